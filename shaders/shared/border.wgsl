@@ -1,0 +1,45 @@
+// Border extrapolation, numbered as `gpucv::Border` and OpenCV's BORDER_* constants.
+//
+//   constant    iiiiii|abcdefgh|iiiiiii   (the caller's value)
+//   replicate   aaaaaa|abcdefgh|hhhhhhh
+//   reflect     fedcba|abcdefgh|hgfedcb
+//   wrap        cdefgh|abcdefgh|abcdefg
+//   reflect-101 gfedcb|abcdefgh|gfedcba   (OpenCV's BORDER_DEFAULT)
+const BORDER_CONSTANT: u32 = 0u;
+const BORDER_REPLICATE: u32 = 1u;
+const BORDER_REFLECT: u32 = 2u;
+const BORDER_WRAP: u32 = 3u;
+const BORDER_REFLECT101: u32 = 4u;
+
+// Maps a coordinate that may lie outside [0, len) to the source coordinate the border mode
+// reads, or -1 for the constant border. Reflections are periodic, so any distance from the
+// edge (a kernel wider than the image) gives what OpenCV's borderInterpolate gives.
+fn border_index(p: i32, len: i32, mode: u32) -> i32 {
+    if (p >= 0 && p < len) {
+        return p;
+    }
+    switch mode {
+        case 1u: {
+            return clamp(p, 0, len - 1);
+        }
+        case 2u: {
+            let period = 2 * len;
+            let q = ((p % period) + period) % period;
+            return select(q, period - 1 - q, q >= len);
+        }
+        case 3u: {
+            return ((p % len) + len) % len;
+        }
+        case 4u: {
+            if (len == 1) {
+                return 0;
+            }
+            let period = 2 * (len - 1);
+            let q = ((p % period) + period) % period;
+            return select(q, period - q, q >= len);
+        }
+        default: {
+            return -1;
+        }
+    }
+}

@@ -1,0 +1,26 @@
+// The header every image kernel's parameters start with, and index helpers.
+//
+// A dispatch computes output rows [dst_row0, dst_row0 + rows). Each image is bound as a range
+// of rows of its buffer (so that images larger than one storage binding are processed band by
+// band); `*_base` is the element index, inside the bound range, of that range's first row.
+#import border
+
+struct ImageParams {
+    width: u32,
+    height: u32,
+    dst_row0: u32,
+    dst_base: u32,
+    src_row0: u32,
+    src_base: u32,
+    border: u32,
+    rows: u32,
+    border_value: vec4<f32>,
+}
+
+fn src_index(img: ImageParams, x: i32, y: i32) -> u32 {
+    return img.src_base + u32(y - i32(img.src_row0)) * img.width + u32(x);
+}
+
+fn dst_index(img: ImageParams, x: u32, y: u32) -> u32 {
+    return img.dst_base + (y - img.dst_row0) * img.width + x;
+}

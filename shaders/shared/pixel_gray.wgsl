@@ -1,0 +1,12 @@
+// Pixel type of single-channel f32 images.
+alias Px = f32;
+const PX_CHANNELS: u32 = 1u;
+
+fn px_from_vec4(v: vec4<f32>) -> Px {
+    return v.x;
+}
+
+// Colour distance used by the bilateral filter (OpenCV: the sum of absolute differences).
+fn px_l1(d: Px) -> f32 {
+    return abs(d);
+}

@@ -1,0 +1,160 @@
+//! CPU references of the kernels, named as they are, written plainly for clarity rather than
+//! speed. Images are interleaved `f32` slices with `channels` values per pixel; each channel
+//! is filtered on its own. The tests compare every GPU kernel with its twin here.
+
+use crate::border::Border;
+use crate::filter::Kernel2d;
+
+/// A CPU image: `width * height * channels` interleaved values.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CpuImage {
+    /// Width in pixels.
+    pub width: usize,
+    /// Height in pixels.
+    pub height: usize,
+    /// Values per pixel (1 or 4).
+    pub channels: usize,
+    /// The values.
+    pub data: Vec<f32>,
+}
+
+impl CpuImage {
+    /// An image from its values.
+    pub fn new(width: usize, height: usize, channels: usize, data: Vec<f32>) -> CpuImage {
+        assert_eq!(data.len(), width * height * channels, "CpuImage size");
+        CpuImage {
+            width,
+            height,
+            channels,
+            data,
+        }
+    }
+
+    /// Value of channel `c` at `(x, y)` with the border applied.
+    pub fn at(&self, x: i64, y: i64, c: usize, border: Border) -> f32 {
+        match (
+            border.index(x, self.width as i64),
+            border.index(y, self.height as i64),
+        ) {
+            (Some(xi), Some(yi)) => self.data[(yi as usize * self.width + xi as usize) * self.channels + c],
+            _ => match border {
+                Border::Constant(v) => v,
+                _ => unreachable!("only the constant border leaves the image"),
+            },
+        }
+    }
+
+    fn map(&self, mut f: impl FnMut(usize, usize, usize) -> f32) -> CpuImage {
+        let mut data = Vec::with_capacity(self.data.len());
+        for y in 0..self.height {
+            for x in 0..self.width {
+                for c in 0..self.channels {
+                    data.push(f(x, y, c));
+                }
+            }
+        }
+        CpuImage { data, ..*self }
+    }
+}
+
+/// Twin of `filter/filter2d`: correlation with the anchor at the centre.
+pub fn filter2d(src: &CpuImage, k: &Kernel2d, border: Border) -> CpuImage {
+    let (rx, ry) = ((k.width() / 2) as i64, (k.height() / 2) as i64);
+    src.map(|x, y, c| {
+        let mut acc = 0.0f64;
+        for j in -ry..=ry {
+            for i in -rx..=rx {
+                let w = k.weights()[((j + ry) * k.width() as i64 + i + rx) as usize];
+                acc += f64::from(w) * f64::from(src.at(x as i64 + i, y as i64 + j, c, border));
+            }
+        }
+        acc as f32
+    })
+}
+
+/// Twin of `filter/separable`: rows with `kx`, then columns with `ky` (OpenCV's order).
+pub fn sep_filter2d(src: &CpuImage, kx: &[f32], ky: &[f32], border: Border) -> CpuImage {
+    let (rx, ry) = ((kx.len() / 2) as i64, (ky.len() / 2) as i64);
+    let row = |x: i64, y: i64, c: usize| -> f64 {
+        (-rx..=rx)
+            .map(|i| f64::from(kx[(i + rx) as usize]) * f64::from(src.at(x + i, y, c, border)))
+            .sum()
+    };
+    src.map(|x, y, c| {
+        let mut acc = 0.0f64;
+        for j in -ry..=ry {
+            let yy = y as i64 + j;
+            // Rows outside the image are the filtered border rows, as after OpenCV's padding.
+            let v = match border.index(yy, src.height as i64) {
+                Some(yi) => row(x as i64, yi, c),
+                None => match border {
+                    Border::Constant(v) => f64::from(v) * kx.iter().map(|&w| f64::from(w)).sum::<f64>(),
+                    _ => unreachable!(),
+                },
+            };
+            acc += f64::from(ky[(j + ry) as usize]) * v;
+        }
+        acc as f32
+    })
+}
+
+/// Twin of `filter/median`: median of the `ksize` x `ksize` window, replicated border.
+pub fn median_blur(src: &CpuImage, ksize: usize) -> CpuImage {
+    let r = (ksize / 2) as i64;
+    src.map(|x, y, c| {
+        let mut v: Vec<f32> = Vec::with_capacity(ksize * ksize);
+        for j in -r..=r {
+            for i in -r..=r {
+                v.push(src.at(x as i64 + i, y as i64 + j, c, Border::Replicate));
+            }
+        }
+        v.sort_by(f32::total_cmp);
+        v[v.len() / 2]
+    })
+}
+
+/// Twin of `filter/bilateral`: OpenCV's bilateral filter over the disc of `radius`.
+pub fn bilateral_filter(src: &CpuImage, radius: usize, sigma_color: f32, sigma_space: f32, border: Border) -> CpuImage {
+    let r = radius as i64;
+    let sc = -0.5 / f64::from(sigma_color).powi(2);
+    let ss = -0.5 / f64::from(sigma_space).powi(2);
+    let colour_channels = src.channels.min(3);
+    let mut out = src.clone();
+    for y in 0..src.height as i64 {
+        for x in 0..src.width as i64 {
+            let mut sum = vec![0.0f64; src.channels];
+            let mut wsum = 0.0f64;
+            for j in -r..=r {
+                for i in -r..=r {
+                    let d2 = (i * i + j * j) as f64;
+                    if d2 > (r * r) as f64 {
+                        continue;
+                    }
+                    let dist: f64 = (0..colour_channels)
+                        .map(|c| f64::from((src.at(x + i, y + j, c, border) - src.at(x, y, c, border)).abs()))
+                        .sum();
+                    let w = (d2 * ss + dist * dist * sc).exp();
+                    for (c, s) in sum.iter_mut().enumerate() {
+                        *s += w * f64::from(src.at(x + i, y + j, c, border));
+                    }
+                    wsum += w;
+                }
+            }
+            for (c, s) in sum.iter().enumerate() {
+                out.data[(y as usize * src.width + x as usize) * src.channels + c] = (s / wsum) as f32;
+            }
+        }
+    }
+    out
+}
+
+/// Twin of `color/rgba_to_gray`.
+pub fn to_gray(src: &CpuImage, weights: [f32; 3]) -> CpuImage {
+    assert_eq!(src.channels, 4, "to_gray takes RGBA");
+    let data = src
+        .data
+        .chunks(4)
+        .map(|p| weights[0] * p[0] + weights[1] * p[1] + weights[2] * p[2])
+        .collect();
+    CpuImage::new(src.width, src.height, 1, data)
+}

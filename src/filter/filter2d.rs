@@ -1,0 +1,94 @@
+//! General 2D correlation (`shaders/filter/filter2d.wgsl`), as `cv2.filter2D`:
+//! `dst(x, y) = sum_{i,j} k(i, j) src(x + i - kw/2, y + j - kh/2)`.
+
+use crate::border::Border;
+use crate::error::{Error, Result};
+use crate::image::{FloatPixel, GpuImage};
+use crate::kernels::{filter2d_tile, radius_bucket, Kernel, SpecValue, Spec};
+use crate::recording::{ImageOp, Recorder};
+
+use super::check_ksize;
+
+/// A 2D filter kernel: odd width and height up to 31, weights row-major.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Kernel2d {
+    width: u32,
+    height: u32,
+    weights: Vec<f32>,
+}
+
+impl Kernel2d {
+    /// A `width` x `height` kernel from row-major weights.
+    pub fn new(width: u32, height: u32, weights: Vec<f32>) -> Result<Kernel2d> {
+        check_ksize("kernel width", width)?;
+        check_ksize("kernel height", height)?;
+        if weights.len() != (width * height) as usize {
+            return Err(Error::param(
+                "kernel",
+                format!(
+                    "a {width}x{height} kernel needs {} weights, got {}",
+                    width * height,
+                    weights.len()
+                ),
+            ));
+        }
+        if weights.iter().any(|w| !w.is_finite()) {
+            return Err(Error::param("kernel", "weights must be finite numbers"));
+        }
+        Ok(Kernel2d {
+            width,
+            height,
+            weights,
+        })
+    }
+
+    /// Width in taps.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Height in taps.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// Weights, row-major.
+    pub fn weights(&self) -> &[f32] {
+        &self.weights
+    }
+}
+
+impl Recorder<'_> {
+    /// General 2D correlation with `kernel`, as `cv2.filter2D(src, -1, kernel, borderType)`.
+    pub fn filter2d<P: FloatPixel>(
+        &mut self,
+        src: &GpuImage<P>,
+        kernel: &Kernel2d,
+        border: Border,
+    ) -> Result<GpuImage<P>> {
+        let dst = self.output::<P>(src.width(), src.height())?;
+        let (rx, ry) = (kernel.width / 2, kernel.height / 2);
+        let max_r = radius_bucket(rx.max(ry));
+        let tile = filter2d_tile(P::KIND, max_r);
+        let weights = self.storage_data(bytemuck::cast_slice(&kernel.weights));
+        let extra: [i32; 4] = [rx as i32, ry as i32, 0, 0];
+        self.image_op(
+            ImageOp {
+                label: "filter2d",
+                kernel: Kernel::Filter2d,
+                spec: Spec::px(P::KIND)
+                    .with("MAX_R", SpecValue::U32(max_r))
+                    .with("TILE", SpecValue::U32(tile)),
+                tile: (tile, tile),
+                halo: ry,
+                border: border.code(),
+                border_value: border.value(),
+                extra: bytemuck::cast_slice(&extra),
+                storage: &[weights.buffer()],
+            },
+            src,
+            &dst,
+        )?;
+        Ok(dst)
+    }
+}

@@ -1,0 +1,65 @@
+//! Separable correlation (`shaders/filter/separable.wgsl`), as `cv2.sepFilter2D`: the row
+//! kernel `kx` then the column kernel `ky`, fused in one pass through workgroup memory.
+
+use crate::border::Border;
+use crate::error::{Error, Result};
+use crate::image::{FloatPixel, GpuImage};
+use crate::kernels::{radius_bucket, separable_tile_h, Kernel, Spec, SpecValue};
+use crate::recording::{ImageOp, Recorder};
+
+use super::check_ksize;
+
+impl Recorder<'_> {
+    /// Separable correlation: `kx` along rows, `ky` along columns (odd lengths up to 31), as
+    /// `cv2.sepFilter2D(src, -1, kx, ky, borderType=border)`.
+    pub fn sep_filter2d<P: FloatPixel>(
+        &mut self,
+        src: &GpuImage<P>,
+        kx: &[f32],
+        ky: &[f32],
+        border: Border,
+    ) -> Result<GpuImage<P>> {
+        self.separable("sep_filter2d", src, kx, ky, border)
+    }
+
+    pub(crate) fn separable<P: FloatPixel>(
+        &mut self,
+        label: &str,
+        src: &GpuImage<P>,
+        kx: &[f32],
+        ky: &[f32],
+        border: Border,
+    ) -> Result<GpuImage<P>> {
+        check_ksize("row kernel length", kx.len() as u32)?;
+        check_ksize("column kernel length", ky.len() as u32)?;
+        if kx.iter().chain(ky).any(|w| !w.is_finite()) {
+            return Err(Error::param("kernel", "weights must be finite numbers"));
+        }
+        let dst = self.output::<P>(src.width(), src.height())?;
+        let (rx, ry) = (kx.len() as u32 / 2, ky.len() as u32 / 2);
+        let max_r = radius_bucket(ry);
+        let tile_h = separable_tile_h(P::KIND);
+        let mut w = kx.to_vec();
+        w.extend_from_slice(ky);
+        let weights = self.storage_data(bytemuck::cast_slice(&w));
+        let extra: [u32; 4] = [rx, ry, kx.len() as u32, 0];
+        self.image_op(
+            ImageOp {
+                label,
+                kernel: Kernel::Separable,
+                spec: Spec::px(P::KIND)
+                    .with("MAX_R", SpecValue::U32(max_r))
+                    .with("TILE_H", SpecValue::U32(tile_h)),
+                tile: (32, tile_h),
+                halo: ry,
+                border: border.code(),
+                border_value: border.value(),
+                extra: bytemuck::cast_slice(&extra),
+                storage: &[weights.buffer()],
+            },
+            src,
+            &dst,
+        )?;
+        Ok(dst)
+    }
+}

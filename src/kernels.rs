@@ -1,0 +1,304 @@
+//! The kernel registry: every WGSL compute kernel of gpucv, its source, its specialisations,
+//! and the preprocessor that resolves `#import` lines against `shaders/shared/`.
+//!
+//! A kernel is specialised by text injected before its source: the pixel type (`Px`, from
+//! `shared/pixel_*.wgsl`) and typed constants such as a tile size. Each (kernel, specialisation)
+//! pair compiles to one pipeline per context, labelled `gpucv.<kernel>`.
+
+use crate::error::{Error, Result};
+
+macro_rules! kernels {
+    ($( $variant:ident => $path:literal ),* $(,)?) => {
+        /// Identifies one WGSL kernel (one file under `shaders/`).
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        #[non_exhaustive]
+        pub enum Kernel {
+            $(
+                #[doc = concat!("`shaders/", $path, ".wgsl`")]
+                $variant,
+            )*
+        }
+
+        impl Kernel {
+            /// Every kernel, for validation and benchmarks.
+            pub const ALL: &'static [Kernel] = &[$(Kernel::$variant),*];
+
+            /// Path under `shaders/` without the extension, e.g. `filter/separable`.
+            pub fn name(self) -> &'static str {
+                match self { $(Kernel::$variant => $path),* }
+            }
+
+            /// The kernel's WGSL source as written (imports unresolved).
+            pub fn source(self) -> &'static str {
+                match self { $(Kernel::$variant => include_str!(concat!("../shaders/", $path, ".wgsl"))),* }
+            }
+        }
+    };
+}
+
+kernels! {
+    CopyVec4 => "util/copy_vec4",
+    UnpackRgba8 => "color/unpack_rgba8",
+    PackRgba8 => "color/pack_rgba8",
+    RgbaToGray => "color/rgba_to_gray",
+    Filter2d => "filter/filter2d",
+    Separable => "filter/separable",
+    Median => "filter/median",
+    Bilateral => "filter/bilateral",
+}
+
+/// Shared WGSL, imported by name with `#import NAME`.
+const SHARED: &[(&str, &str)] = &[
+    ("border", include_str!("../shaders/shared/border.wgsl")),
+    ("image", include_str!("../shaders/shared/image.wgsl")),
+    ("load_src", include_str!("../shaders/shared/load_src.wgsl")),
+    ("pixel_gray", include_str!("../shaders/shared/pixel_gray.wgsl")),
+    ("pixel_rgba", include_str!("../shaders/shared/pixel_rgba.wgsl")),
+];
+
+/// The pixel type a kernel is compiled for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PixelKind {
+    /// The kernel declares its own element types.
+    None,
+    /// `Px = f32`.
+    Gray,
+    /// `Px = vec4<f32>`.
+    Rgba,
+}
+
+/// A constant injected into a kernel's source.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum SpecValue {
+    /// `const NAME: u32 = v;`
+    U32(u32),
+    /// `const NAME: i32 = v;`
+    I32(i32),
+}
+
+/// A specialisation of a kernel: its pixel type and injected constants.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Spec {
+    /// Pixel type.
+    pub px: PixelKind,
+    /// Constants, in the order they are injected.
+    pub consts: Vec<(&'static str, SpecValue)>,
+}
+
+impl Spec {
+    /// No pixel type, no constants.
+    pub fn plain() -> Spec {
+        Spec {
+            px: PixelKind::None,
+            consts: Vec::new(),
+        }
+    }
+
+    /// The given pixel type, no constants.
+    pub fn px(px: PixelKind) -> Spec {
+        Spec {
+            px,
+            consts: Vec::new(),
+        }
+    }
+
+    /// Adds a constant.
+    pub fn with(mut self, name: &'static str, value: SpecValue) -> Spec {
+        self.consts.push((name, value));
+        self
+    }
+}
+
+/// Radius buckets of the tiled filters: a kernel of radius r runs the smallest bucket >= r.
+pub(crate) const RADIUS_BUCKETS: [u32; 3] = [3, 7, 15];
+
+pub(crate) fn radius_bucket(r: u32) -> u32 {
+    RADIUS_BUCKETS
+        .into_iter()
+        .find(|&b| b >= r)
+        .unwrap_or(RADIUS_BUCKETS[2])
+}
+
+/// Output tile side of `filter/filter2d` for a pixel type and radius bucket, chosen so that
+/// the staged tile fits 32 KiB of workgroup memory.
+pub(crate) fn filter2d_tile(px: PixelKind, max_r: u32) -> u32 {
+    if px == PixelKind::Rgba && max_r > 7 {
+        8
+    } else {
+        16
+    }
+}
+
+/// Output rows per workgroup of `filter/separable` for a pixel type.
+pub(crate) fn separable_tile_h(px: PixelKind) -> u32 {
+    if px == PixelKind::Rgba {
+        16
+    } else {
+        32
+    }
+}
+
+impl Kernel {
+    /// Every specialisation that gpucv may compile, so that tests validate all of them.
+    pub fn specs(self) -> Vec<Spec> {
+        let float_px = [PixelKind::Gray, PixelKind::Rgba];
+        match self {
+            Kernel::CopyVec4 | Kernel::UnpackRgba8 | Kernel::PackRgba8 | Kernel::RgbaToGray => {
+                vec![Spec::plain()]
+            }
+            Kernel::Filter2d => float_px
+                .iter()
+                .flat_map(|&px| {
+                    RADIUS_BUCKETS.iter().map(move |&r| {
+                        Spec::px(px)
+                            .with("MAX_R", SpecValue::U32(r))
+                            .with("TILE", SpecValue::U32(filter2d_tile(px, r)))
+                    })
+                })
+                .collect(),
+            Kernel::Separable => float_px
+                .iter()
+                .flat_map(|&px| {
+                    RADIUS_BUCKETS.iter().map(move |&r| {
+                        Spec::px(px)
+                            .with("MAX_R", SpecValue::U32(r))
+                            .with("TILE_H", SpecValue::U32(separable_tile_h(px)))
+                    })
+                })
+                .collect(),
+            Kernel::Median => float_px
+                .iter()
+                .flat_map(|&px| {
+                    [1, 2].map(|r| Spec::px(px).with("MEDIAN_R", SpecValue::I32(r)))
+                })
+                .collect(),
+            Kernel::Bilateral => float_px.iter().map(|&px| Spec::px(px)).collect(),
+        }
+    }
+}
+
+/// WGSL after preprocessing, with a map from each output line to its origin.
+pub struct Preprocessed {
+    /// The complete module source.
+    pub source: String,
+    origins: Vec<(String, usize)>,
+}
+
+impl Preprocessed {
+    /// `file:line` of a 1-based line of [`Preprocessed::source`].
+    pub fn origin(&self, line: usize) -> String {
+        match self.origins.get(line.wrapping_sub(1)) {
+            Some((file, l)) => format!("{file}:{l}"),
+            None => format!("<generated>:{line}"),
+        }
+    }
+}
+
+/// Resolves imports and injects the specialisation.
+pub fn preprocess(kernel: Kernel, spec: &Spec) -> Result<Preprocessed> {
+    let mut out = Preprocessed {
+        source: String::new(),
+        origins: Vec::new(),
+    };
+    for (name, value) in &spec.consts {
+        let line = match value {
+            SpecValue::U32(v) => format!("const {name}: u32 = {v}u;"),
+            SpecValue::I32(v) => format!("const {name}: i32 = {v};"),
+        };
+        out.source.push_str(&line);
+        out.source.push('\n');
+        out.origins
+            .push((format!("<specialisation of {}>", kernel.name()), 1));
+    }
+    let mut imported: Vec<&str> = Vec::new();
+    match spec.px {
+        PixelKind::None => {}
+        PixelKind::Gray => include(&mut out, &mut imported, "pixel_gray", kernel)?,
+        PixelKind::Rgba => include(&mut out, &mut imported, "pixel_rgba", kernel)?,
+    }
+    append(
+        &mut out,
+        &mut imported,
+        &format!("shaders/{}.wgsl", kernel.name()),
+        kernel.source(),
+        kernel,
+    )?;
+    Ok(out)
+}
+
+fn include<'a>(
+    out: &mut Preprocessed,
+    imported: &mut Vec<&'a str>,
+    name: &'a str,
+    kernel: Kernel,
+) -> Result<()> {
+    if imported.contains(&name) {
+        return Ok(());
+    }
+    let Some(&(_, text)) = SHARED.iter().find(|(n, _)| *n == name) else {
+        return Err(Error::Shader {
+            kernel: kernel.name().into(),
+            location: "import".into(),
+            message: format!("unknown import `{name}` (shared modules live in shaders/shared/)"),
+        });
+    };
+    imported.push(name);
+    append(
+        out,
+        imported,
+        &format!("shaders/shared/{name}.wgsl"),
+        text,
+        kernel,
+    )
+}
+
+fn append<'a>(
+    out: &mut Preprocessed,
+    imported: &mut Vec<&'a str>,
+    file: &str,
+    text: &'a str,
+    kernel: Kernel,
+) -> Result<()> {
+    for (i, line) in text.lines().enumerate() {
+        if let Some(name) = line.trim().strip_prefix("#import ") {
+            include(out, imported, name.trim(), kernel)?;
+            continue;
+        }
+        out.source.push_str(line);
+        out.source.push('\n');
+        out.origins.push((file.to_string(), i + 1));
+    }
+    Ok(())
+}
+
+/// Parses and validates a kernel specialisation with naga; errors name the file and line.
+pub fn validate(kernel: Kernel, spec: &Spec) -> Result<naga::Module> {
+    let pre = preprocess(kernel, spec)?;
+    let module = naga::front::wgsl::parse_str(&pre.source).map_err(|e| {
+        let location = e
+            .location(&pre.source)
+            .map(|l| pre.origin(l.line_number as usize))
+            .unwrap_or_else(|| "?".into());
+        Error::Shader {
+            kernel: kernel.name().into(),
+            location,
+            message: e.message().to_string(),
+        }
+    })?;
+    let mut validator = naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::default(),
+    );
+    validator.validate(&module).map_err(|e| {
+        let location = e
+            .location(&pre.source)
+            .map(|l| pre.origin(l.line_number as usize))
+            .unwrap_or_else(|| "?".into());
+        Error::Shader {
+            kernel: kernel.name().into(),
+            location,
+            message: format!("{}", e.as_inner()),
+        }
+    })?;
+    Ok(module)
+}

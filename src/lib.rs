@@ -1,0 +1,36 @@
+//! # gpucv
+//!
+//! A GPU-portable compute-shader engine for classical computer vision: WGSL kernels on wgpu
+//! (Vulkan, Metal, DX12, and Mesa lavapipe for headless tests), with OpenCV's semantics.
+//!
+//! * [`Gpu`] opens an adapter ([`Gpu::new`]) or wraps the caller's device ([`Gpu::from_wgpu`]).
+//! * [`GpuImage`] holds pixels on the GPU, typed by format ([`Gray`], [`Rgba`], [`Rgba8`]).
+//! * [`Recorder`] records many operations into one submission; intermediates stay on the GPU.
+//! * The operations are methods of [`Recorder`], one module per family ([`filter`], [`color`]).
+//! * [`cpu`] has a plain CPU twin of every kernel, which the tests compare against.
+//!
+//! Values of 8-bit images are kept on the 0..255 scale as floats (see [`image`]).
+#![deny(missing_docs)]
+
+pub mod bench;
+pub mod border;
+pub mod color;
+pub mod cpu;
+pub mod demo;
+mod error;
+pub mod filter;
+mod gpu;
+pub mod image;
+pub mod io;
+pub mod kernels;
+mod pool;
+mod recording;
+
+pub use border::Border;
+pub use color::Luma;
+pub use error::{Error, Result};
+pub use filter::Kernel2d;
+pub use gpu::{Gpu, GpuOptions};
+pub use image::{FloatPixel, GpuImage, Gray, Pixel, Rgba, Rgba8};
+pub use pool::PoolStats;
+pub use recording::{OpTiming, Recorder, Report};

@@ -1,0 +1,371 @@
+//! Recording: many operations into one command encoder, one `queue.submit`.
+//!
+//! ```no_run
+//! # fn main() -> gpucv::Result<()> {
+//! use gpucv::{Gpu, GpuImage, Gray, Border};
+//! let gpu = Gpu::new()?;
+//! let img = GpuImage::<Gray>::from_slice(&gpu, 4, 4, &[1.0; 16])?;
+//! let mut rec = gpu.recorder();
+//! let blurred = rec.gaussian_blur(&img, 0, 1.5, Border::Reflect101)?;
+//! let edges = rec.filter2d(&blurred, &gpucv::Kernel2d::new(3, 3, vec![0., -1., 0., -1., 4., -1., 0., -1., 0.])?, Border::Replicate)?;
+//! let report = rec.submit()?;          // one submit; `blurred` never left the GPU
+//! let pixels = edges.download(&gpu)?;  // read back only what is needed
+//! println!("{report}");
+//! # Ok(()) }
+//! ```
+//!
+//! Every operation is its own compute pass; where the device has `TIMESTAMP_QUERY` the pass
+//! writes timestamps at its start and end, and [`Report`] gives each operation's GPU time.
+//! The buffers a recording touches stay alive until it is submitted, then return to the pool.
+
+use std::sync::Arc;
+
+use crate::error::{Error, Result};
+use crate::gpu::Gpu;
+use crate::image::{read_mapped, GpuImage, Pixel};
+use crate::kernels::{Kernel, Spec};
+use crate::pool::Lease;
+
+const QUERIES_PER_SET: u32 = 256;
+
+/// Time of one recorded operation.
+#[derive(Clone, Debug)]
+pub struct OpTiming {
+    /// The operation, e.g. `gaussian_blur`.
+    pub label: String,
+    /// GPU time between the start and the end of its pass, in milliseconds.
+    pub gpu_ms: f64,
+}
+
+/// What a submitted recording measured.
+#[derive(Clone, Debug, Default)]
+pub struct Report {
+    /// One entry per operation, in recording order; empty without `TIMESTAMP_QUERY`.
+    pub ops: Vec<OpTiming>,
+}
+
+impl Report {
+    /// Sum of the operations' GPU times.
+    pub fn total_ms(&self) -> f64 {
+        self.ops.iter().map(|o| o.gpu_ms).sum()
+    }
+}
+
+impl std::fmt::Display for Report {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.ops.is_empty() {
+            return write!(f, "(no GPU timestamps on this adapter)");
+        }
+        for o in &self.ops {
+            writeln!(f, "{:<28} {:>9.3} ms", o.label, o.gpu_ms)?;
+        }
+        write!(f, "{:<28} {:>9.3} ms", "total", self.total_ms())
+    }
+}
+
+/// One row band of an image operation, as the kernel's [`ImageParams`] header describes it.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub(crate) struct ImageParams {
+    pub width: u32,
+    pub height: u32,
+    pub dst_row0: u32,
+    pub dst_base: u32,
+    pub src_row0: u32,
+    pub src_base: u32,
+    pub border: u32,
+    pub rows: u32,
+    pub border_value: [f32; 4],
+}
+
+/// How an image kernel is laid out: its workgroup tile and the rows of halo it reads.
+pub(crate) struct ImageOp<'a> {
+    pub label: &'a str,
+    pub kernel: Kernel,
+    pub spec: Spec,
+    /// Output pixels per workgroup (x, y).
+    pub tile: (u32, u32),
+    /// Source rows read above and below each output row.
+    pub halo: u32,
+    pub border: u32,
+    pub border_value: [f32; 4],
+    /// Kernel-specific uniform bytes after the header.
+    pub extra: &'a [u8],
+    /// Extra read-only storage buffers, bound from binding 3 on.
+    pub storage: &'a [&'a wgpu::Buffer],
+}
+
+/// Records operations for one submission. Create with [`Gpu::recorder`].
+pub struct Recorder<'g> {
+    pub(crate) gpu: &'g Gpu,
+    encoder: wgpu::CommandEncoder,
+    keep: Vec<Arc<Lease>>,
+    query_sets: Vec<wgpu::QuerySet>,
+    labels: Vec<String>,
+}
+
+impl Gpu {
+    /// Starts a recording.
+    pub fn recorder(&self) -> Recorder<'_> {
+        Recorder {
+            gpu: self,
+            encoder: self
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("gpucv.recording"),
+                }),
+            keep: Vec::new(),
+            query_sets: Vec::new(),
+            labels: Vec::new(),
+        }
+    }
+}
+
+impl<'g> Recorder<'g> {
+    /// The context this recording belongs to.
+    pub fn gpu(&self) -> &'g Gpu {
+        self.gpu
+    }
+
+    /// Number of operations recorded so far.
+    pub fn len(&self) -> usize {
+        self.labels.len()
+    }
+
+    /// Whether nothing has been recorded.
+    pub fn is_empty(&self) -> bool {
+        self.labels.is_empty()
+    }
+
+    /// The encoder, for callers who append their own commands between gpucv operations.
+    pub fn encoder(&mut self) -> &mut wgpu::CommandEncoder {
+        &mut self.encoder
+    }
+
+    /// Keeps a buffer alive (out of the pool) until this recording is submitted.
+    pub(crate) fn keep(&mut self, lease: &Arc<Lease>) {
+        self.keep.push(lease.clone());
+    }
+
+    /// A new image for an operation's output, kept until submit.
+    pub(crate) fn output<P: Pixel>(&mut self, width: u32, height: u32) -> Result<GpuImage<P>> {
+        let img = GpuImage::<P>::new(self.gpu, width, height)?;
+        self.keep(&img.lease);
+        Ok(img)
+    }
+
+    /// A read-only storage buffer holding `data` (weights, tables), kept until submit.
+    pub(crate) fn storage_data(&mut self, data: &[u8]) -> Arc<Lease> {
+        let lease = self.gpu.lease(
+            data.len() as u64,
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            "gpucv.data",
+        );
+        self.gpu.queue.write_buffer(lease.buffer(), 0, data);
+        self.keep(&lease);
+        lease
+    }
+
+    fn uniform(&mut self, data: &[u8]) -> Arc<Lease> {
+        let lease = self.gpu.lease(
+            data.len() as u64,
+            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            "gpucv.params",
+        );
+        self.gpu.queue.write_buffer(lease.buffer(), 0, data);
+        self.keep(&lease);
+        lease
+    }
+
+    /// Opens a compute pass for one operation, with timestamps where available.
+    fn begin_pass(&mut self, label: &str) -> wgpu::ComputePass<'_> {
+        let index = self.labels.len() as u32;
+        self.labels.push(label.to_string());
+        let timestamps = if self.gpu.has_timestamps() {
+            let set = (index * 2) / QUERIES_PER_SET;
+            if set as usize == self.query_sets.len() {
+                self.query_sets
+                    .push(self.gpu.device.create_query_set(&wgpu::QuerySetDescriptor {
+                        label: Some("gpucv.timestamps"),
+                        ty: wgpu::QueryType::Timestamp,
+                        count: QUERIES_PER_SET,
+                    }));
+            }
+            let first = (index * 2) % QUERIES_PER_SET;
+            Some(wgpu::ComputePassTimestampWrites {
+                query_set: &self.query_sets[set as usize],
+                beginning_of_pass_write_index: Some(first),
+                end_of_pass_write_index: Some(first + 1),
+            })
+        } else {
+            None
+        };
+        self.encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some(label),
+            timestamp_writes: timestamps,
+        })
+    }
+
+    /// Records one operation made of `(pipeline, bind group, workgroups)` dispatches.
+    pub(crate) fn run(
+        &mut self,
+        label: &str,
+        dispatches: &[(Arc<wgpu::ComputePipeline>, wgpu::BindGroup, [u32; 3])],
+    ) {
+        let mut pass = self.begin_pass(label);
+        for (pipeline, bind_group, groups) in dispatches {
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, bind_group, &[]);
+            pass.dispatch_workgroups(groups[0], groups[1], groups[2]);
+        }
+    }
+
+    /// Bind group of a pipeline's group 0 from buffer bindings numbered 0, 1, 2, ...
+    pub(crate) fn bind_group(
+        &self,
+        pipeline: &wgpu::ComputePipeline,
+        bindings: &[wgpu::BufferBinding<'_>],
+    ) -> wgpu::BindGroup {
+        let layout = pipeline.get_bind_group_layout(0);
+        let entries: Vec<wgpu::BindGroupEntry<'_>> = bindings
+            .iter()
+            .enumerate()
+            .map(|(i, b)| wgpu::BindGroupEntry {
+                binding: i as u32,
+                resource: wgpu::BindingResource::Buffer(b.clone()),
+            })
+            .collect();
+        self.gpu
+            .device
+            .create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("gpucv.bind"),
+                layout: &layout,
+                entries: &entries,
+            })
+    }
+
+    /// Records an image-to-image kernel over `src` into `dst`, split into row bands where an
+    /// image would exceed the storage binding limit.
+    pub(crate) fn image_op<A: Pixel, B: Pixel>(
+        &mut self,
+        op: ImageOp<'_>,
+        src: &GpuImage<A>,
+        dst: &GpuImage<B>,
+    ) -> Result<()> {
+        src.same_size(dst, op.label)?;
+        self.keep(&src.lease);
+        self.keep(&dst.lease);
+        let pipeline = self.gpu.pipeline(op.kernel, &op.spec)?;
+        let (w, h) = (src.width(), src.height());
+        let limit = self.gpu.binding_limit();
+        let align = u64::from(self.gpu.limits().min_storage_buffer_offset_alignment);
+        let row_bytes = u64::from(w) * u64::from(A::BYTES.max(B::BYTES));
+        // Rows per band so that the source band with its halo, plus the alignment slack,
+        // fits one binding; a whole number of workgroup tiles.
+        let max_rows = ((limit.saturating_sub(align)) / row_bytes) as u32;
+        let band = if max_rows >= h + 2 * op.halo {
+            h
+        } else {
+            let usable = max_rows.saturating_sub(2 * op.halo);
+            let rows = usable - usable % op.tile.1;
+            if rows == 0 || (op.border == 3 && op.halo > 0) {
+                return Err(Error::TooLarge {
+                    width: w,
+                    height: h,
+                    bytes: u64::from(h + 2 * op.halo) * row_bytes,
+                    limit_name: if op.border == 3 {
+                        "max_storage_buffer_binding_size (the wrap border cannot be split into bands; use reflect-101)"
+                    } else {
+                        "max_storage_buffer_binding_size"
+                    },
+                    limit,
+                });
+            }
+            rows
+        };
+        let mut dispatches = Vec::new();
+        let mut y0 = 0;
+        while y0 < h {
+            let rows = band.min(h - y0);
+            let s0 = y0.saturating_sub(op.halo);
+            let s1 = (y0 + rows + op.halo).min(h);
+            let (src_binding, src_base) = src.bind_rows(self.gpu, s0, s1 - s0);
+            let (dst_binding, dst_base) = dst.bind_rows(self.gpu, y0, rows);
+            let header = ImageParams {
+                width: w,
+                height: h,
+                dst_row0: y0,
+                dst_base,
+                src_row0: s0,
+                src_base,
+                border: op.border,
+                rows,
+                border_value: op.border_value,
+            };
+            let mut bytes = bytemuck::bytes_of(&header).to_vec();
+            bytes.extend_from_slice(op.extra);
+            bytes.resize(bytes.len().next_multiple_of(16), 0);
+            let params = self.uniform(&bytes);
+            let mut bindings = vec![params.buffer().as_entire_buffer_binding(), src_binding, dst_binding];
+            bindings.extend(op.storage.iter().map(|b| b.as_entire_buffer_binding()));
+            let bind_group = self.bind_group(&pipeline, &bindings);
+            dispatches.push((
+                pipeline.clone(),
+                bind_group,
+                [w.div_ceil(op.tile.0), rows.div_ceil(op.tile.1), 1],
+            ));
+            y0 += rows;
+        }
+        self.run(op.label, &dispatches);
+        Ok(())
+    }
+
+    /// Finishes the recording, submits it once, waits, and returns the operations' GPU times.
+    pub fn submit(mut self) -> Result<Report> {
+        let n = self.labels.len() as u32 * 2;
+        let mut readback = None;
+        if n > 0 && !self.query_sets.is_empty() {
+            let bytes = u64::from(n) * 8;
+            let resolve = self.gpu.lease(
+                bytes,
+                wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                "gpucv.timestamps.resolve",
+            );
+            let staging = self.gpu.lease(
+                bytes,
+                wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                "gpucv.timestamps.readback",
+            );
+            for (i, set) in self.query_sets.iter().enumerate() {
+                let first = i as u32 * QUERIES_PER_SET;
+                let count = (n - first).min(QUERIES_PER_SET);
+                self.encoder.resolve_query_set(
+                    set,
+                    0..count,
+                    resolve.buffer(),
+                    u64::from(first) * 8,
+                );
+            }
+            self.encoder
+                .copy_buffer_to_buffer(resolve.buffer(), 0, staging.buffer(), 0, bytes);
+            readback = Some((resolve, staging, bytes));
+        }
+        self.gpu.queue.submit([self.encoder.finish()]);
+        let mut report = Report::default();
+        match readback {
+            Some((_resolve, staging, bytes)) => {
+                let ticks: Vec<u64> = read_mapped(self.gpu, staging.buffer(), bytes)?;
+                let period_ns = f64::from(self.gpu.queue.get_timestamp_period());
+                for (i, label) in self.labels.drain(..).enumerate() {
+                    let (t0, t1) = (ticks[2 * i], ticks[2 * i + 1]);
+                    report.ops.push(OpTiming {
+                        label,
+                        gpu_ms: t1.saturating_sub(t0) as f64 * period_ns * 1e-6,
+                    });
+                }
+            }
+            None => self.gpu.wait()?,
+        }
+        Ok(report)
+    }
+}

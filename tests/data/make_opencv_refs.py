@@ -1,0 +1,97 @@
+#!/usr/bin/env python3
+"""Make the small OpenCV reference outputs that the Rust tests compare against.
+
+Run once (needs opencv-python-headless and numpy; the tests themselves need no Python):
+
+    python3 tests/data/make_opencv_refs.py /path/to/skimage/data
+
+It writes the cropped test images (PNG) to tests/data/ and OpenCV's float32 results
+(PFM, little-endian, rows bottom to top) to tests/data/opencv/, plus manifest.json that
+records every call and its parameters.
+"""
+import json
+import os
+import sys
+
+import cv2
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+OUT = os.path.join(HERE, "opencv")
+
+
+def write_pfm(path, img):
+    img = np.asarray(img, dtype="<f4")
+    if img.ndim == 2:
+        header = "Pf"
+    else:
+        header = "PF"
+        img = img[:, :, :3]
+    h, w = img.shape[:2]
+    with open(path, "wb") as f:
+        f.write(f"{header}\n{w} {h}\n-1.0\n".encode("ascii"))
+        f.write(np.ascontiguousarray(img[::-1]).tobytes())
+
+
+def main():
+    src = sys.argv[1] if len(sys.argv) > 1 else "skimage/data"
+    os.makedirs(OUT, exist_ok=True)
+    # Small crops keep lavapipe tests fast; chosen for texture and edges.
+    camera = cv2.imread(os.path.join(src, "camera.png"), cv2.IMREAD_GRAYSCALE)[60:156, 200:328]
+    coins = cv2.imread(os.path.join(src, "coins.png"), cv2.IMREAD_GRAYSCALE)[100:196, 40:168]
+    astro_bgr = cv2.imread(os.path.join(src, "astronaut.png"), cv2.IMREAD_COLOR)
+    astro_bgr = cv2.resize(astro_bgr, (256, 256), interpolation=cv2.INTER_AREA)
+    astro_small = astro_bgr[40:136, 64:192]
+    cv2.imwrite(os.path.join(HERE, "camera_128x96.png"), camera)
+    cv2.imwrite(os.path.join(HERE, "coins_128x96.png"), coins)
+    cv2.imwrite(os.path.join(HERE, "astronaut_128x96.png"), astro_small)
+    # The demo's samples, embedded in the binary.
+    full_camera = cv2.imread(os.path.join(src, "camera.png"), cv2.IMREAD_GRAYSCALE)
+    cv2.imwrite(os.path.join(HERE, "camera_256.png"), cv2.resize(full_camera, (256, 256), interpolation=cv2.INTER_AREA))
+    cv2.imwrite(os.path.join(HERE, "astronaut_256.png"), astro_bgr)
+
+    rng = np.random.default_rng(7)
+    k7 = rng.uniform(-1, 1, (7, 7)).astype(np.float32)
+    k3x5 = rng.uniform(-1, 1, (5, 3)).astype(np.float32)  # 3 wide, 5 tall
+    kx5 = rng.uniform(-1, 1, 5).astype(np.float32)
+    ky3 = rng.uniform(-1, 1, 3).astype(np.float32)
+
+    borders = {"reflect101": cv2.BORDER_REFLECT_101, "replicate": cv2.BORDER_REPLICATE,
+               "constant": cv2.BORDER_CONSTANT}
+    manifest = {"kernels": {"k7": k7.tolist(), "k3x5": k3x5.tolist(), "kx5": kx5.tolist(), "ky3": ky3.tolist()},
+                "outputs": []}
+
+    def emit(name, img, op, **params):
+        write_pfm(os.path.join(OUT, name + ".pfm"), img)
+        manifest["outputs"].append({"file": name + ".pfm", "op": op, **params})
+
+    for iname, img8 in (("camera", camera), ("coins", coins)):
+        f = img8.astype(np.float32)
+        emit(f"{iname}_gauss5_s1", cv2.GaussianBlur(f, (5, 5), 1.0), "gaussian", input=iname, ksize=5, sigma=1.0, border="reflect101")
+        emit(f"{iname}_gauss_auto_s2", cv2.GaussianBlur(f, (0, 0), 2.0), "gaussian", input=iname, ksize=0, sigma=2.0, border="reflect101")
+        emit(f"{iname}_gauss7_s0", cv2.GaussianBlur(f, (7, 7), 0), "gaussian", input=iname, ksize=7, sigma=0.0, border="reflect101")
+        for bname, b in borders.items():
+            emit(f"{iname}_filter2d_k7_{bname}", cv2.filter2D(f, -1, k7, borderType=b), "filter2d", input=iname, kernel="k7", border=bname)
+            emit(f"{iname}_gauss9_s3_{bname}", cv2.GaussianBlur(f, (9, 9), 3.0, borderType=b), "gaussian", input=iname, ksize=9, sigma=3.0, border=bname)
+        emit(f"{iname}_filter2d_k3x5", cv2.filter2D(f, -1, k3x5), "filter2d", input=iname, kernel="k3x5", border="reflect101")
+        emit(f"{iname}_sep_kx5_ky3", cv2.sepFilter2D(f, -1, kx5, ky3), "separable", input=iname, kx="kx5", ky="ky3", border="reflect101")
+        emit(f"{iname}_box5", cv2.boxFilter(f, -1, (5, 5)), "box", input=iname, ksize=5, normalize=True, border="reflect101")
+        emit(f"{iname}_box3x7_sum", cv2.boxFilter(f, -1, (3, 7), normalize=False), "box", input=iname, kw=3, kh=7, normalize=False, border="reflect101")
+        emit(f"{iname}_median3", cv2.medianBlur(f, 3), "median", input=iname, ksize=3)
+        emit(f"{iname}_median5", cv2.medianBlur(f, 5), "median", input=iname, ksize=5)
+        emit(f"{iname}_bilateral_d5", cv2.bilateralFilter(f, 5, 30.0, 3.0), "bilateral", input=iname, d=5, sigma_color=30.0, sigma_space=3.0)
+
+    rgb = cv2.cvtColor(astro_small, cv2.COLOR_BGR2RGB).astype(np.float32)
+    emit("astronaut_gray601", cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY), "gray", input="astronaut")
+    emit("astronaut_gauss5_s1", cv2.GaussianBlur(rgb, (5, 5), 1.0), "gaussian", input="astronaut", ksize=5, sigma=1.0, border="reflect101")
+    emit("astronaut_median5", cv2.medianBlur(rgb, 5), "median", input="astronaut", ksize=5)
+    emit("astronaut_bilateral_d5", cv2.bilateralFilter(rgb, 5, 30.0, 3.0), "bilateral", input="astronaut", d=5, sigma_color=30.0, sigma_space=3.0)
+    emit("astronaut_filter2d_k7", cv2.filter2D(rgb, -1, k7), "filter2d", input="astronaut", kernel="k7", border="reflect101")
+    manifest["opencv_version"] = cv2.__version__
+    with open(os.path.join(OUT, "manifest.json"), "w") as fh:
+        json.dump(manifest, fh, indent=1)
+    print(f"wrote {len(manifest['outputs'])} references with OpenCV {cv2.__version__}")
+
+
+if __name__ == "__main__":
+    main()
