@@ -12,6 +12,7 @@ mod gaussian;
 mod median;
 mod separable;
 
+pub use bilateral::bilateral_radius;
 pub use filter2d::Kernel2d;
 pub use gaussian::{gaussian_kernel, gaussian_ksize};
 

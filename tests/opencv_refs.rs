@@ -1,0 +1,131 @@
+//! GPU kernels against OpenCV 5.1's output on real images (tests/data/opencv, made once by
+//! tests/data/make_opencv_refs.py; no Python at test time). Values are on the 0..255 scale.
+
+mod common;
+
+use common::*;
+use gpucv::cpu::CpuImage;
+use gpucv::{Border, Kernel2d, Luma};
+use serde_json::Value;
+
+fn border(name: &str) -> Border {
+    Border::parse(name).unwrap()
+}
+
+fn kernel1d(manifest: &Value, name: &str) -> Vec<f32> {
+    manifest["kernels"][name].as_array().unwrap().iter().map(|v| v.as_f64().unwrap() as f32).collect()
+}
+
+fn kernel2d(manifest: &Value, name: &str) -> Kernel2d {
+    let rows = manifest["kernels"][name].as_array().unwrap();
+    let h = rows.len() as u32;
+    let w = rows[0].as_array().unwrap().len() as u32;
+    let data = rows.iter().flat_map(|r| r.as_array().unwrap().iter().map(|v| v.as_f64().unwrap() as f32)).collect();
+    Kernel2d::new(w, h, data).unwrap()
+}
+
+/// Runs the manifest's operation on the GPU; colour images run as RGBA, and the comparison
+/// uses their three colour channels.
+fn run(manifest: &Value, entry: &Value, input: &CpuImage) -> CpuImage {
+    let g = gpu();
+    let op = entry["op"].as_str().unwrap();
+    let b = entry.get("border").and_then(Value::as_str).map(border).unwrap_or_default();
+    let mut rec = g.recorder();
+    macro_rules! apply {
+        ($img:expr) => {{
+            let img = $img;
+            match op {
+                "gaussian" => rec.gaussian_blur(&img, entry["ksize"].as_u64().unwrap() as u32, entry["sigma"].as_f64().unwrap() as f32, b),
+                "filter2d" => rec.filter2d(&img, &kernel2d(manifest, entry["kernel"].as_str().unwrap()), b),
+                "separable" => rec.sep_filter2d(
+                    &img,
+                    &kernel1d(manifest, entry["kx"].as_str().unwrap()),
+                    &kernel1d(manifest, entry["ky"].as_str().unwrap()),
+                    b,
+                ),
+                "box" => {
+                    let (kw, kh) = match entry.get("ksize") {
+                        Some(k) => (k.as_u64().unwrap() as u32, k.as_u64().unwrap() as u32),
+                        None => (entry["kw"].as_u64().unwrap() as u32, entry["kh"].as_u64().unwrap() as u32),
+                    };
+                    rec.box_filter(&img, kw, kh, entry["normalize"].as_bool().unwrap(), b)
+                }
+                "median" => rec.median_blur(&img, entry["ksize"].as_u64().unwrap() as u32),
+                "bilateral" => rec.bilateral_filter(
+                    &img,
+                    entry["d"].as_i64().unwrap() as i32,
+                    entry["sigma_color"].as_f64().unwrap() as f32,
+                    entry["sigma_space"].as_f64().unwrap() as f32,
+                    b,
+                ),
+                other => panic!("unknown op {other}"),
+            }
+            .unwrap()
+        }};
+    }
+    if op == "gray" {
+        let out = rec.to_gray(&upload_rgba(input), Luma::Rec601).unwrap();
+        rec.submit().unwrap();
+        return download_gray(&out);
+    }
+    if input.channels == 1 {
+        let out = apply!(upload_gray(input));
+        rec.submit().unwrap();
+        download_gray(&out)
+    } else {
+        let out = apply!(upload_rgba(input));
+        rec.submit().unwrap();
+        download_rgba(&out)
+    }
+}
+
+/// Tolerance per operation, absolute on the 0..255 scale. Both sides compute in f32, in
+/// different orders, so sums of many taps differ by a few ulp of their magnitude; OpenCV's
+/// 32F bilateral filter interpolates exp() from a 4096-bin table.
+fn tolerance(op: &str, entry: &Value) -> f32 {
+    match op {
+        "gaussian" | "box" => 1e-4,
+        "separable" => 2e-4,
+        "filter2d" => 1e-3,
+        "median" => 0.0,
+        "bilateral" => 2e-3,
+        "gray" => 1e-4,
+        _ => panic!("no tolerance for {entry}"),
+    }
+}
+
+#[test]
+fn every_opencv_reference_matches() {
+    let manifest: Value =
+        serde_json::from_str(&std::fs::read_to_string(data("opencv/manifest.json")).unwrap()).unwrap();
+    let inputs = [
+        ("camera", load("camera_128x96.png")),
+        ("coins", load("coins_128x96.png")),
+        ("astronaut", load("astronaut_128x96.png")),
+    ];
+    let mut checked = 0;
+    for entry in manifest["outputs"].as_array().unwrap() {
+        let file = entry["file"].as_str().unwrap();
+        let name = file.trim_end_matches(".pfm");
+        let input = &inputs.iter().find(|(n, _)| *n == entry["input"].as_str().unwrap()).unwrap().1;
+        let expected = opencv(name);
+        let actual = run(&manifest, entry, input);
+        let op = entry["op"].as_str().unwrap();
+        // Colour references hold R, G, B; the GPU result's alpha is not compared.
+        assert_close(name, &actual, &expected, tolerance(op, entry), Some(3));
+        checked += 1;
+    }
+    assert!(checked >= 37, "only {checked} references checked");
+}
+
+/// The acceptance check, spelled out: Gaussian 5x5 sigma 1 on a real photograph
+/// matches cv2.GaussianBlur within 1e-4.
+#[test]
+fn gaussian_5x5_sigma1_matches_opencv_within_1e4() {
+    let g = gpu();
+    let img = upload_gray(&load("camera_128x96.png"));
+    let mut rec = g.recorder();
+    let out = rec.gaussian_blur(&img, 5, 1.0, Border::Reflect101).unwrap();
+    rec.submit().unwrap();
+    assert_close("gauss5_s1", &download_gray(&out), &opencv("camera_gauss5_s1"), 1e-4, None);
+}

@@ -1,0 +1,65 @@
+//! Every WGSL kernel, in every specialisation gpucv compiles, parses and validates with naga.
+//! Runs without a GPU.
+
+use gpucv::kernels::{preprocess, validate, Kernel, Spec, PixelKind};
+
+#[test]
+fn every_kernel_specialisation_validates() {
+    let mut failures = Vec::new();
+    let mut count = 0;
+    for &k in Kernel::ALL {
+        let specs = k.specs();
+        assert!(!specs.is_empty(), "{} declares no specialisation", k.name());
+        for spec in specs {
+            count += 1;
+            if let Err(e) = validate(k, &spec) {
+                failures.push(format!("{e}"));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{} of {count} failed:\n{}", failures.len(), failures.join("\n"));
+    assert!(count >= 20, "expected every specialisation to be listed, saw {count}");
+}
+
+#[test]
+fn every_shader_file_is_registered() {
+    // One kernel per file: each .wgsl outside shaders/shared must be a Kernel.
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/shaders");
+    let mut files = Vec::new();
+    for family in std::fs::read_dir(root).unwrap() {
+        let family = family.unwrap().path();
+        if family.file_name().unwrap() == "shared" {
+            continue;
+        }
+        for f in std::fs::read_dir(&family).unwrap() {
+            let p = f.unwrap().path();
+            let name = format!(
+                "{}/{}",
+                family.file_name().unwrap().to_string_lossy(),
+                p.file_stem().unwrap().to_string_lossy()
+            );
+            files.push(name);
+        }
+    }
+    for f in &files {
+        assert!(Kernel::ALL.iter().any(|k| k.name() == f), "shaders/{f}.wgsl is not in the kernel registry");
+    }
+    assert_eq!(files.len(), Kernel::ALL.len());
+}
+
+#[test]
+fn shared_code_is_imported_once() {
+    // filter2d imports load_src, which imports image, which imports border: each appears once.
+    let spec = Kernel::Filter2d.specs().remove(0);
+    let src = preprocess(Kernel::Filter2d, &spec).unwrap().source;
+    assert_eq!(src.matches("fn border_index").count(), 1);
+    assert_eq!(src.matches("struct ImageParams").count(), 1);
+    let _ = Spec::px(PixelKind::Gray);
+}
+
+#[test]
+fn a_shader_error_names_file_and_line() {
+    // Validate a spec that leaves MEDIAN_R undefined: the error must point into median.wgsl.
+    let err = validate(Kernel::Median, &Spec::px(PixelKind::Gray)).unwrap_err().to_string();
+    assert!(err.contains("shaders/filter/median.wgsl:"), "{err}");
+}
