@@ -132,13 +132,14 @@ pub(crate) fn check_size(gpu: &Gpu, width: u32, height: u32, bytes_per_pixel: u3
             limit,
         });
     }
-    let row = u64::from(width) * u64::from(bytes_per_pixel) * 64 + 512;
+    let row = u64::from(width) * u64::from(bytes_per_pixel)
+        + u64::from(gpu.limits().min_storage_buffer_offset_alignment);
     if row > gpu.binding_limit() {
         return Err(Error::TooLarge {
             width,
             height,
             bytes: row,
-            limit_name: "max_storage_buffer_binding_size (for a band of 64 rows)",
+            limit_name: "max_storage_buffer_binding_size (for one row)",
             limit: gpu.binding_limit(),
         });
     }

@@ -40,6 +40,11 @@ pub(crate) struct Lease {
 }
 
 impl Lease {
+    /// Whether this buffer was lent by `pool`.
+    pub(crate) fn belongs_to(&self, pool: &Arc<Pool>) -> bool {
+        std::ptr::eq(self.pool.as_ptr(), Arc::as_ptr(pool))
+    }
+
     pub(crate) fn buffer(&self) -> &wgpu::Buffer {
         self.buffer.as_ref().expect("lease holds its buffer until drop")
     }

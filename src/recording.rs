@@ -253,6 +253,12 @@ impl<'g> Recorder<'g> {
         dst: &GpuImage<B>,
     ) -> Result<()> {
         src.same_size(dst, op.label)?;
+        if !src.lease.belongs_to(&self.gpu.pool) {
+            return Err(Error::param(
+                "image",
+                format!("the input of {} was made on another gpucv context; upload it with this one", op.label),
+            ));
+        }
         self.keep(&src.lease);
         self.keep(&dst.lease);
         let pipeline = self.gpu.pipeline(op.kernel, &op.spec)?;
