@@ -1,1 +1,218 @@
-//! Benchmarks (filled in below).
+//! `gpucv bench`: every kernel timed with GPU timestamps on one image size, reported as GPU
+//! milliseconds, achieved bandwidth, and the fraction of the adapter's own copy bandwidth.
+//!
+//! Achieved bandwidth counts compulsory traffic only: the bytes of the input image read once
+//! plus the output image written once, divided by the kernel's GPU time. The roofline is a
+//! plain `vec4<f32>` copy kernel (`shaders/util/copy_vec4.wgsl`) over an RGBA-float image of
+//! the same size, measured in the same run: `ratio = achieved / copy bandwidth`.
+
+use crate::border::Border;
+use crate::color::Luma;
+use crate::error::{Error, Result};
+use crate::filter::Kernel2d;
+use crate::gpu::Gpu;
+use crate::image::{GpuImage, Gray, Pixel, Rgba, Rgba8};
+use crate::kernels::{Kernel, Spec};
+use crate::recording::Recorder;
+
+impl Recorder<'_> {
+    /// Copies `src` into `dst` with the `vec4` copy kernel: the bandwidth probe of `gpucv bench`.
+    pub fn copy_vec4(&mut self, src: &GpuImage<Rgba>, dst: &GpuImage<Rgba>) -> Result<()> {
+        src.same_size(dst, "copy_vec4")?;
+        let count = src.width() * src.height();
+        if src.byte_len() > self.gpu.binding_limit() {
+            return Err(Error::TooLarge {
+                width: src.width(),
+                height: src.height(),
+                bytes: src.byte_len(),
+                limit_name: "max_storage_buffer_binding_size (copy probe)",
+                limit: self.gpu.binding_limit(),
+            });
+        }
+        self.keep(&src.lease);
+        self.keep(&dst.lease);
+        let pipeline = self.gpu.pipeline(Kernel::CopyVec4, &Spec::plain())?;
+        let groups = count.div_ceil(256);
+        let gx = groups.min(32768);
+        let gy = groups.div_ceil(gx);
+        let params = [count, gx * 256, 0, 0];
+        let uniform = self.uniform(bytemuck::cast_slice(&params));
+        let bind_group = self.bind_group(
+            &pipeline,
+            &[
+                uniform.buffer().as_entire_buffer_binding(),
+                src.buffer().as_entire_buffer_binding(),
+                dst.buffer().as_entire_buffer_binding(),
+            ],
+        );
+        self.run("copy_vec4", &[(pipeline, bind_group, [gx, gy, 1])]);
+        Ok(())
+    }
+}
+
+/// One benchmarked workload.
+#[derive(Clone, Debug)]
+pub struct BenchRow {
+    /// Workload name, e.g. `gaussian_5x5_gray`.
+    pub name: String,
+    /// Median GPU time per run, ms.
+    pub gpu_ms: f64,
+    /// Compulsory bytes moved per run (input + output).
+    pub bytes: u64,
+    /// `bytes / gpu_ms`, GB/s.
+    pub gb_per_s: f64,
+    /// `gb_per_s` over the copy kernel's bandwidth.
+    pub roofline: f64,
+}
+
+/// A whole benchmark run.
+#[derive(Clone, Debug)]
+pub struct BenchResult {
+    /// Adapter name.
+    pub adapter: String,
+    /// Backend and driver.
+    pub backend: String,
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Runs timed per workload.
+    pub iters: usize,
+    /// Copy kernel bandwidth, GB/s (read + write).
+    pub copy_gb_per_s: f64,
+    /// The workloads.
+    pub rows: Vec<BenchRow>,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v[v.len() / 2]
+}
+
+type Workload<'a> = Box<dyn Fn(&mut Recorder<'_>) -> Result<()> + 'a>;
+
+/// Runs every workload on a `width` x `height` image, `iters` timed runs each.
+pub fn run(gpu: &Gpu, width: u32, height: u32, iters: usize) -> Result<BenchResult> {
+    if !gpu.has_timestamps() {
+        return Err(Error::Gpu(
+            "this adapter has no TIMESTAMP_QUERY; gpucv bench measures with GPU timestamps".into(),
+        ));
+    }
+    let iters = iters.max(1);
+    let n = u64::from(width) * u64::from(height);
+    // A smooth test pattern with texture, so median and bilateral see realistic data.
+    let gray: Vec<f32> = (0..n)
+        .map(|i| {
+            let (x, y) = ((i % u64::from(width)) as f32, (i / u64::from(width)) as f32);
+            127.5 + 60.0 * (x * 0.05).sin() * (y * 0.031).cos() + ((i * 2654435761) % 61) as f32
+        })
+        .collect();
+    let rgba: Vec<[f32; 4]> = gray.iter().map(|&v| [v, 255.0 - v, v * 0.5, 255.0]).collect();
+    let rgba8: Vec<[u8; 4]> = rgba.iter().map(|p| p.map(|c| c as u8)).collect();
+    let g = GpuImage::<Gray>::from_slice(gpu, width, height, &gray)?;
+    let c = GpuImage::<Rgba>::from_slice(gpu, width, height, &rgba)?;
+    let c8 = GpuImage::<Rgba8>::from_slice(gpu, width, height, &rgba8)?;
+    let copy_dst = GpuImage::<Rgba>::new(gpu, width, height)?;
+    let k3 = Kernel2d::new(3, 3, vec![1.0 / 9.0; 9])?;
+    let k7 = Kernel2d::new(7, 7, vec![1.0 / 49.0; 49])?;
+    let k15 = Kernel2d::new(15, 15, vec![1.0 / 225.0; 225])?;
+    let gb = u64::from(Gray::BYTES) * n;
+    let cb = u64::from(Rgba::BYTES) * n;
+    let c8b = u64::from(Rgba8::BYTES) * n;
+    let b = Border::Reflect101;
+    let workloads: Vec<(&str, u64, Workload<'_>)> = vec![
+        ("copy_vec4 (roofline)", 2 * cb, Box::new(|r| r.copy_vec4(&c, &copy_dst))),
+        ("gaussian_5x5_gray", 2 * gb, Box::new(|r| r.gaussian_blur(&g, 5, 1.0, b).map(drop))),
+        ("gaussian_17x17_gray", 2 * gb, Box::new(|r| r.gaussian_blur(&g, 0, 2.0, b).map(drop))),
+        ("gaussian_5x5_rgba", 2 * cb, Box::new(|r| r.gaussian_blur(&c, 5, 1.0, b).map(drop))),
+        ("box_5x5_gray", 2 * gb, Box::new(|r| r.box_filter(&g, 5, 5, true, b).map(drop))),
+        ("filter2d_3x3_gray", 2 * gb, Box::new(|r| r.filter2d(&g, &k3, b).map(drop))),
+        ("filter2d_7x7_gray", 2 * gb, Box::new(|r| r.filter2d(&g, &k7, b).map(drop))),
+        ("filter2d_15x15_gray", 2 * gb, Box::new(|r| r.filter2d(&g, &k15, b).map(drop))),
+        ("filter2d_7x7_rgba", 2 * cb, Box::new(|r| r.filter2d(&c, &k7, b).map(drop))),
+        ("median_3x3_gray", 2 * gb, Box::new(|r| r.median_blur(&g, 3).map(drop))),
+        ("median_5x5_gray", 2 * gb, Box::new(|r| r.median_blur(&g, 5).map(drop))),
+        ("bilateral_d5_gray", 2 * gb, Box::new(|r| r.bilateral_filter(&g, 5, 30.0, 3.0, b).map(drop))),
+        ("bilateral_d5_rgba", 2 * cb, Box::new(|r| r.bilateral_filter(&c, 5, 30.0, 3.0, b).map(drop))),
+        ("to_gray_rec601", cb + gb, Box::new(|r| r.to_gray(&c, Luma::Rec601).map(drop))),
+        ("unpack_rgba8", c8b + cb, Box::new(|r| r.unpack_rgba8(&c8).map(drop))),
+        ("pack_rgba8", cb + c8b, Box::new(|r| r.pack_rgba8(&c).map(drop))),
+    ];
+    let mut rows = Vec::new();
+    for (name, bytes, work) in &workloads {
+        // Warm-up: compiles the pipeline and fills the pool.
+        let mut rec = gpu.recorder();
+        work(&mut rec)?;
+        rec.submit()?;
+        let mut rec = gpu.recorder();
+        for _ in 0..iters {
+            work(&mut rec)?;
+        }
+        let report = rec.submit()?;
+        let ms = median(report.ops.iter().map(|o| o.gpu_ms).collect());
+        rows.push(BenchRow {
+            name: name.to_string(),
+            gpu_ms: ms,
+            bytes: *bytes,
+            gb_per_s: *bytes as f64 / (ms * 1e-3) / 1e9,
+            roofline: 0.0,
+        });
+    }
+    let copy = rows[0].gb_per_s;
+    for r in &mut rows {
+        r.roofline = r.gb_per_s / copy;
+    }
+    let (adapter, backend) = match gpu.adapter_info() {
+        Some(i) => (i.name.clone(), format!("{:?}, {} {}", i.backend, i.driver, i.driver_info)),
+        None => (gpu.adapter_name(), "caller's device".into()),
+    };
+    Ok(BenchResult {
+        adapter,
+        backend,
+        width,
+        height,
+        iters,
+        copy_gb_per_s: copy,
+        rows,
+    })
+}
+
+impl BenchResult {
+    /// The table `gpucv bench` prints.
+    pub fn table(&self) -> String {
+        let mut s = format!(
+            "adapter: {} ({})\nimage: {}x{}, median of {} runs, GPU timestamps\ncopy roofline: {:.2} GB/s\n\n{:<24} {:>10} {:>10} {:>9}\n",
+            self.adapter, self.backend, self.width, self.height, self.iters, self.copy_gb_per_s,
+            "kernel", "GPU ms", "GB/s", "roofline"
+        );
+        for r in &self.rows {
+            s.push_str(&format!(
+                "{:<24} {:>10.3} {:>10.2} {:>8.0}%\n",
+                r.name,
+                r.gpu_ms,
+                r.gb_per_s,
+                r.roofline * 100.0
+            ));
+        }
+        s
+    }
+
+    /// The same as JSON.
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "adapter": self.adapter,
+            "backend": self.backend,
+            "width": self.width,
+            "height": self.height,
+            "iters": self.iters,
+            "copy_gb_per_s": self.copy_gb_per_s,
+            "rows": self.rows.iter().map(|r| serde_json::json!({
+                "name": r.name, "gpu_ms": r.gpu_ms, "bytes": r.bytes,
+                "gb_per_s": r.gb_per_s, "roofline": r.roofline,
+            })).collect::<Vec<_>>(),
+        })
+    }
+}

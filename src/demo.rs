@@ -1,1 +1,111 @@
-//! Demo.
+//! `gpucv demo`: the engine's pipelines on sample images built into the binary, recorded in
+//! one submission; every result is written to a folder and every stage's GPU time printed.
+//!
+//! Samples (CC0, from scikit-image's data): the astronaut photograph (colour, 256x256) and
+//! the cameraman (grey, 256x256). Families add their stages to [`run`].
+
+use std::path::{Path, PathBuf};
+
+use crate::border::Border;
+use crate::color::Luma;
+use crate::error::{Error, Result};
+use crate::filter::Kernel2d;
+use crate::gpu::Gpu;
+use crate::image::{GpuImage, Gray, Rgba8};
+use crate::io::{self, HostImage};
+
+const ASTRONAUT_PNG: &[u8] = include_bytes!("../tests/data/astronaut_256.png");
+const CAMERA_PNG: &[u8] = include_bytes!("../tests/data/camera_256.png");
+
+/// One demo stage's result.
+#[derive(Clone, Debug)]
+pub struct Stage {
+    /// What ran.
+    pub name: String,
+    /// GPU time of its operations, ms (0 without timestamps).
+    pub gpu_ms: f64,
+    /// The file written.
+    pub file: PathBuf,
+}
+
+enum Output {
+    Gray(GpuImage<Gray>),
+    Rgba8(GpuImage<Rgba8>),
+}
+
+/// Runs every stage, writes the results into `out_dir` (created if needed).
+pub fn run(gpu: &Gpu, out_dir: &Path) -> Result<Vec<Stage>> {
+    std::fs::create_dir_all(out_dir)
+        .map_err(|e| Error::io(out_dir, format!("cannot create the output folder: {e}")))?;
+    let astronaut = image::load_from_memory(ASTRONAUT_PNG)
+        .map_err(|e| Error::io("<built-in astronaut>", e))?
+        .to_rgba8();
+    let camera = image::load_from_memory(CAMERA_PNG)
+        .map_err(|e| Error::io("<built-in camera>", e))?
+        .to_luma8();
+    let colour = GpuImage::<Rgba8>::from_rgba8(gpu, &astronaut)?;
+    let grey = GpuImage::<Gray>::from_gray8(gpu, &camera)?;
+
+    // Everything below is one recording and one submit; intermediates stay on the GPU.
+    let mut rec = gpu.recorder();
+    // (stage name, number of operations it recorded, output file name, output)
+    let mut stages: Vec<(&str, usize, &str, Output)> = Vec::new();
+    let mut mark = rec.len();
+    let mut step = |rec: &crate::Recorder<'_>| {
+        let n = rec.len() - mark;
+        mark = rec.len();
+        n
+    };
+
+    let photo = rec.unpack_rgba8(&colour)?;
+    let original = rec.pack_rgba8(&photo)?;
+    stages.push(("input: astronaut (unpack/pack)", step(&rec), "astronaut.png", Output::Rgba8(original)));
+    let blurred = rec.gaussian_blur(&photo, 0, 2.0, Border::Reflect101)?;
+    let out = rec.pack_rgba8(&blurred)?;
+    stages.push(("gaussian blur, sigma 2 (17x17), colour", step(&rec), "astronaut_gaussian.png", Output::Rgba8(out)));
+    let smooth = rec.bilateral_filter(&photo, 9, 40.0, 4.0, Border::Reflect101)?;
+    let out = rec.pack_rgba8(&smooth)?;
+    stages.push(("bilateral d=9, sigma_color 40, sigma_space 4", step(&rec), "astronaut_bilateral.png", Output::Rgba8(out)));
+    let median = rec.median_blur(&photo, 5)?;
+    let out = rec.pack_rgba8(&median)?;
+    stages.push(("median 5x5, colour", step(&rec), "astronaut_median.png", Output::Rgba8(out)));
+    let gray = rec.to_gray(&photo, Luma::Rec601)?;
+    stages.push(("colour to grey (Rec. 601)", step(&rec), "astronaut_gray.png", Output::Gray(gray)));
+
+    let sharpen = Kernel2d::new(3, 3, vec![0.0, -1.0, 0.0, -1.0, 5.0, -1.0, 0.0, -1.0, 0.0])?;
+    let sharp = rec.filter2d(&grey, &sharpen, Border::Reflect101)?;
+    stages.push(("filter2d 3x3 sharpen, camera", step(&rec), "camera_sharpen.png", Output::Gray(sharp)));
+    let boxed = rec.box_filter(&grey, 7, 7, true, Border::Reflect101)?;
+    stages.push(("box 7x7, camera", step(&rec), "camera_box7.png", Output::Gray(boxed)));
+    let emboss = Kernel2d::new(3, 3, vec![-2.0, -1.0, 0.0, -1.0, 1.0, 1.0, 0.0, 1.0, 2.0])?;
+    let embossed = rec.filter2d(&grey, &emboss, Border::Replicate)?;
+    stages.push(("filter2d 3x3 emboss, camera", step(&rec), "camera_emboss.png", Output::Gray(embossed)));
+
+    let report = rec.submit()?;
+    let mut results = Vec::new();
+    let mut op = 0;
+    for (name, count, file, output) in stages {
+        let gpu_ms = report.ops.get(op..op + count).map_or(0.0, |o| o.iter().map(|t| t.gpu_ms).sum());
+        op += count;
+        let path = out_dir.join(file);
+        let host = match output {
+            Output::Gray(img) => HostImage::Gray {
+                width: img.width(),
+                height: img.height(),
+                data: img.download(gpu)?,
+            },
+            Output::Rgba8(img) => HostImage::Rgba {
+                width: img.width(),
+                height: img.height(),
+                data: img.download(gpu)?.into_iter().map(|p| p.map(f32::from)).collect(),
+            },
+        };
+        io::write_image(&path, &host)?;
+        results.push(Stage {
+            name: name.to_string(),
+            gpu_ms,
+            file: path,
+        });
+    }
+    Ok(results)
+}

@@ -166,7 +166,8 @@ impl<'g> Recorder<'g> {
         lease
     }
 
-    fn uniform(&mut self, data: &[u8]) -> Arc<Lease> {
+    /// A uniform buffer holding `data`, kept until submit.
+    pub(crate) fn uniform(&mut self, data: &[u8]) -> Arc<Lease> {
         let lease = self.gpu.lease(
             data.len() as u64,
             wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,

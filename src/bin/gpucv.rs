@@ -1,1 +1,349 @@
-fn main(){}
+//! The `gpucv` command line: filters on image files, `info`, `demo` and `bench`.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+use gpucv::io::{self, HostImage};
+use gpucv::{Border, Error, FloatPixel, Gpu, GpuImage, Gray, Kernel2d, Luma, Recorder, Result, Rgba, Rgba8};
+
+#[derive(Parser)]
+#[command(name = "gpucv", version, about = "GPU compute-shader computer vision (WGSL on wgpu)")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Args)]
+struct Io {
+    /// Input image (PNG, JPEG, TIFF or PFM).
+    input: PathBuf,
+    /// Output image: float PFM when it ends in .pfm, else 8-bit PNG/JPEG/TIFF.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Border: reflect101 (default, as OpenCV), replicate, reflect, wrap, constant[:V].
+    #[arg(long, default_value = "reflect101", value_parser = parse_border)]
+    border: Border,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Adapter, backend, driver, limits and features.
+    Info,
+    /// Run every pipeline on built-in samples; write the results and print GPU times.
+    Demo {
+        /// Folder for the results.
+        #[arg(short, long, default_value = "gpucv-demo")]
+        out: PathBuf,
+    },
+    /// Time every kernel with GPU timestamps against the adapter's copy bandwidth.
+    Bench {
+        /// Also write the results as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Image size.
+        #[arg(long, default_value = "1920x1080", value_parser = parse_size)]
+        size: (u32, u32),
+        /// Timed runs per kernel (the median is reported).
+        #[arg(long, default_value_t = 20)]
+        iters: usize,
+    },
+    /// Gaussian blur (cv2.GaussianBlur).
+    Blur {
+        #[command(flatten)]
+        io: Io,
+        /// Standard deviation in pixels (> 0 unless --ksize is given).
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+        sigma: f32,
+        /// Odd kernel side up to 31; 0 derives it from sigma (round(8 sigma + 1) | 1).
+        #[arg(long, default_value_t = 0)]
+        ksize: u32,
+    },
+    /// 2D correlation with a kernel (cv2.filter2D: not flipped, anchor at the centre).
+    Conv {
+        #[command(flatten)]
+        io: Io,
+        /// Kernel file: one row per line, numbers separated by spaces or commas.
+        #[arg(long, conflicts_with = "weights")]
+        kernel: Option<PathBuf>,
+        /// Inline kernel: rows separated by ';', numbers by ',' (e.g. "0,-1,0;-1,5,-1;0,-1,0").
+        #[arg(long, allow_hyphen_values = true)]
+        weights: Option<String>,
+    },
+    /// Box filter (cv2.boxFilter).
+    Box {
+        #[command(flatten)]
+        io: Io,
+        /// Odd window width (and height unless --height).
+        #[arg(long, default_value_t = 3)]
+        ksize: u32,
+        /// Odd window height.
+        #[arg(long)]
+        height: Option<u32>,
+        /// Sum instead of mean.
+        #[arg(long)]
+        sum: bool,
+    },
+    /// Median filter, 3x3 or 5x5 (cv2.medianBlur).
+    Median {
+        #[command(flatten)]
+        io: Io,
+        /// 3 or 5.
+        #[arg(long, default_value_t = 3)]
+        ksize: u32,
+    },
+    /// Bilateral filter (cv2.bilateralFilter).
+    Bilateral {
+        #[command(flatten)]
+        io: Io,
+        /// Window diameter; <= 0 derives it from sigma-space.
+        #[arg(long, default_value_t = 5, allow_negative_numbers = true)]
+        d: i32,
+        /// Colour sigma on the 0..255 scale.
+        #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
+        sigma_color: f32,
+        /// Spatial sigma in pixels.
+        #[arg(long, default_value_t = 3.0, allow_negative_numbers = true)]
+        sigma_space: f32,
+    },
+    /// Colour to grey (Rec. 601 as cv2.cvtColor; --rec709 for Rec. 709).
+    Gray {
+        #[command(flatten)]
+        io: Io,
+        /// Rec. 709 weights.
+        #[arg(long)]
+        rec709: bool,
+    },
+}
+
+fn parse_border(s: &str) -> std::result::Result<Border, String> {
+    Border::parse(s).ok_or_else(|| format!("unknown border {s:?}: use reflect101, replicate, reflect, wrap or constant[:V]"))
+}
+
+fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
+    let (w, h) = s.split_once(['x', 'X']).ok_or("expected WxH, e.g. 1920x1080")?;
+    let w: u32 = w.trim().parse().map_err(|_| format!("bad width in {s:?}"))?;
+    let h: u32 = h.trim().parse().map_err(|_| format!("bad height in {s:?}"))?;
+    if w == 0 || h == 0 {
+        return Err(format!("the size {s} has no pixels"));
+    }
+    Ok((w, h))
+}
+
+fn parse_kernel(text: &str, row_sep: char) -> Result<Kernel2d> {
+    let rows: Vec<Vec<f32>> = text
+        .split(row_sep)
+        .map(str::trim)
+        .filter(|r| !r.is_empty() && !r.starts_with('#'))
+        .map(|r| {
+            r.split(|c: char| c == ',' || c.is_whitespace())
+                .filter(|t| !t.is_empty())
+                .map(|t| t.parse::<f32>().map_err(|_| Error::InvalidParameter { name: "kernel", message: format!("{t:?} is not a number") }))
+                .collect::<Result<Vec<f32>>>()
+        })
+        .collect::<Result<_>>()?;
+    let h = rows.len() as u32;
+    let w = rows.first().map_or(0, |r| r.len()) as u32;
+    if rows.iter().any(|r| r.len() as u32 != w) {
+        return Err(Error::InvalidParameter { name: "kernel", message: "every row needs the same number of weights".into() });
+    }
+    Kernel2d::new(w, h, rows.concat())
+}
+
+/// The absolute path an output will have, if its folder exists.
+fn resolve_output(p: &Path) -> Option<PathBuf> {
+    let parent = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    Some(parent.canonicalize().ok()?.join(p.file_name()?))
+}
+
+/// Refuses an output that is the input, or a format gpucv cannot write, before any work.
+fn check_output(input: &Path, output: &Path) -> Result<()> {
+    let ext = output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    if !matches!(ext.as_deref(), Some("png" | "jpg" | "jpeg" | "tif" | "tiff" | "pfm")) {
+        return Err(Error::Io { path: output.into(), message: "unknown output format: use .png, .jpg, .tif or .pfm".into() });
+    }
+    match (input.canonicalize().ok(), resolve_output(output)) {
+        (Some(i), Some(o)) if i == o => Err(Error::Io { path: output.into(), message: "the output would overwrite the input; choose another output path".into() }),
+        (_, None) => Err(Error::Io { path: output.into(), message: "the output folder does not exist".into() }),
+        _ => Ok(()),
+    }
+}
+
+/// One filter of the command line; runs on grey images or on each channel of colour ones.
+enum Op {
+    Blur { ksize: u32, sigma: f32, border: Border },
+    Conv { kernel: Kernel2d, border: Border },
+    Box { kw: u32, kh: u32, normalize: bool, border: Border },
+    Median { ksize: u32 },
+    Bilateral { d: i32, sigma_color: f32, sigma_space: f32, border: Border },
+    Gray { luma: Luma },
+}
+
+impl Op {
+    fn apply<P: FloatPixel>(&self, rec: &mut Recorder<'_>, img: &GpuImage<P>) -> Result<GpuImage<P>> {
+        match self {
+            Op::Blur { ksize, sigma, border } => rec.gaussian_blur(img, *ksize, *sigma, *border),
+            Op::Conv { kernel, border } => rec.filter2d(img, kernel, *border),
+            Op::Box { kw, kh, normalize, border } => rec.box_filter(img, *kw, *kh, *normalize, *border),
+            Op::Median { ksize } => rec.median_blur(img, *ksize),
+            Op::Bilateral { d, sigma_color, sigma_space, border } => rec.bilateral_filter(img, *d, *sigma_color, *sigma_space, *border),
+            Op::Gray { .. } => unreachable!("grey conversion changes the pixel type"),
+        }
+    }
+
+    fn record(&self, rec: &mut Recorder<'_>, img: Img) -> Result<Img> {
+        Ok(match (self, img) {
+            (Op::Gray { .. }, Img::Gray(g)) => Img::Gray(g),
+            (Op::Gray { luma }, Img::Rgba(c)) => Img::Gray(rec.to_gray(&c, *luma)?),
+            (_, Img::Gray(g)) => Img::Gray(self.apply(rec, &g)?),
+            (_, Img::Rgba(c)) => Img::Rgba(self.apply(rec, &c)?),
+        })
+    }
+}
+
+enum Img {
+    Gray(GpuImage<Gray>),
+    Rgba(GpuImage<Rgba>),
+}
+
+fn is_pfm(p: &Path) -> bool {
+    p.extension().is_some_and(|e| e.eq_ignore_ascii_case("pfm"))
+}
+
+/// Reads the input, records the filter (one submission), writes the output atomically.
+fn run_filter(args: &Io, op: &Op) -> Result<()> {
+    check_output(&args.input, &args.output)?;
+    let host = io::read_image(&args.input)?;
+    let gpu = Gpu::new()?;
+    let mut rec = gpu.recorder();
+    let input = match &host {
+        HostImage::Gray { width, height, data } => Img::Gray(GpuImage::<Gray>::from_slice(&gpu, *width, *height, data)?),
+        // 8-bit colour travels packed (4 bytes a pixel) and is unpacked on the GPU.
+        HostImage::Rgba { width, height, data } if !is_pfm(&args.input) => {
+            let px: Vec<[u8; 4]> = data.iter().map(|p| p.map(|v| v as u8)).collect();
+            let packed = GpuImage::<Rgba8>::from_slice(&gpu, *width, *height, &px)?;
+            Img::Rgba(rec.unpack_rgba8(&packed)?)
+        }
+        HostImage::Rgba { width, height, data } => Img::Rgba(GpuImage::<Rgba>::from_slice(&gpu, *width, *height, data)?),
+    };
+    let result = match op.record(&mut rec, input)? {
+        Img::Gray(g) => {
+            rec.submit()?;
+            HostImage::Gray { width: g.width(), height: g.height(), data: g.download(&gpu)? }
+        }
+        Img::Rgba(c) if is_pfm(&args.output) => {
+            rec.submit()?;
+            HostImage::Rgba { width: c.width(), height: c.height(), data: c.download(&gpu)? }
+        }
+        Img::Rgba(c) => {
+            let packed = rec.pack_rgba8(&c)?;
+            rec.submit()?;
+            HostImage::Rgba {
+                width: c.width(),
+                height: c.height(),
+                data: packed.download(&gpu)?.into_iter().map(|p| p.map(f32::from)).collect(),
+            }
+        }
+    };
+    io::write_image(&args.output, &result)
+}
+
+fn info() -> Result<()> {
+    let gpu = Gpu::new()?;
+    if let Some(i) = gpu.adapter_info() {
+        println!("adapter:  {}", i.name);
+        println!("type:     {:?}", i.device_type);
+        println!("backend:  {:?}", i.backend);
+        println!("driver:   {} {}", i.driver, i.driver_info);
+        println!("vendor:   0x{:04x}, device 0x{:04x}", i.vendor, i.device);
+    }
+    let l = gpu.limits();
+    println!("limits:");
+    println!("  max_buffer_size                      {}", l.max_buffer_size);
+    println!("  max_storage_buffer_binding_size      {}", l.max_storage_buffer_binding_size);
+    println!("  max_compute_workgroup_storage_size   {}", l.max_compute_workgroup_storage_size);
+    println!("  max_compute_invocations_per_workgroup {}", l.max_compute_invocations_per_workgroup);
+    println!("  max_compute_workgroups_per_dimension {}", l.max_compute_workgroups_per_dimension);
+    println!("  min_storage_buffer_offset_alignment  {}", l.min_storage_buffer_offset_alignment);
+    println!("features: {:?}", gpu.device().features());
+    println!("timestamps: {}", if gpu.has_timestamps() { "yes (per-operation GPU times)" } else { "no" });
+    Ok(())
+}
+
+fn demo(out: &Path) -> Result<()> {
+    let gpu = Gpu::new()?;
+    println!("gpucv demo on {}", gpu.adapter_name());
+    let stages = gpucv::demo::run(&gpu, out)?;
+    for s in &stages {
+        println!("{:<48} {:>8.3} ms GPU  {}", s.name, s.gpu_ms, s.file.display());
+    }
+    let total: f64 = stages.iter().map(|s| s.gpu_ms).sum();
+    println!("{} stages in one submission, {:.3} ms GPU; results in {}", stages.len(), total, out.display());
+    Ok(())
+}
+
+fn bench(json: Option<&Path>, size: (u32, u32), iters: usize) -> Result<()> {
+    if let Some(j) = json {
+        if resolve_output(j).is_none() {
+            return Err(Error::Io { path: j.into(), message: "the output folder does not exist".into() });
+        }
+    }
+    let gpu = Gpu::new()?;
+    let result = gpucv::bench::run(&gpu, size.0, size.1, iters)?;
+    print!("{}", result.table());
+    if let Some(j) = json {
+        let text = serde_json::to_string_pretty(&result.to_json()).map_err(|e| Error::Io { path: j.into(), message: e.to_string() })?;
+        io::write_atomic(j, text.as_bytes())?;
+    }
+    Ok(())
+}
+
+fn run(command: Command) -> Result<()> {
+    match command {
+        Command::Info => info(),
+        Command::Demo { out } => demo(&out),
+        Command::Bench { json, size, iters } => bench(json.as_deref(), size, iters),
+        Command::Blur { io, sigma, ksize } => run_filter(&io, &Op::Blur { ksize, sigma, border: io.border }),
+        Command::Conv { io, kernel, weights } => {
+            let kernel = match (kernel, weights) {
+                (Some(path), None) => {
+                    let text = std::fs::read_to_string(&path).map_err(|e| Error::Io { path: path.clone(), message: format!("cannot read the kernel: {e}") })?;
+                    parse_kernel(&text, '\n')?
+                }
+                (None, Some(w)) => parse_kernel(&w, ';')?,
+                _ => return Err(Error::InvalidParameter { name: "kernel", message: "give --kernel FILE or --weights ROWS".into() }),
+            };
+            run_filter(&io, &Op::Conv { kernel, border: io.border })
+        }
+        Command::Box { io, ksize, height, sum } => run_filter(&io, &Op::Box { kw: ksize, kh: height.unwrap_or(ksize), normalize: !sum, border: io.border }),
+        Command::Median { io, ksize } => run_filter(&io, &Op::Median { ksize }),
+        Command::Bilateral { io, d, sigma_color, sigma_space } => {
+            run_filter(&io, &Op::Bilateral { d, sigma_color, sigma_space, border: io.border })
+        }
+        Command::Gray { io, rec709 } => run_filter(&io, &Op::Gray { luma: if rec709 { Luma::Rec709 } else { Luma::Rec601 } }),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) if matches!(e.kind(), clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion | clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand) => {
+            let _ = e.print();
+            return if e.kind() == clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand { ExitCode::from(2) } else { ExitCode::SUCCESS };
+        }
+        Err(e) => {
+            // One line: clap's first line, without the usage block.
+            let text = e.to_string();
+            let first = text.lines().next().unwrap_or("invalid arguments").trim_start_matches("error: ");
+            eprintln!("gpucv: {first} (see gpucv --help)");
+            return ExitCode::from(2);
+        }
+    };
+    match run(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("gpucv: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
