@@ -110,7 +110,10 @@ pub fn run(gpu: &Gpu, width: u32, height: u32, iters: usize) -> Result<BenchResu
             127.5 + 60.0 * (x * 0.05).sin() * (y * 0.031).cos() + ((i * 2654435761) % 61) as f32
         })
         .collect();
-    let rgba: Vec<[f32; 4]> = gray.iter().map(|&v| [v, 255.0 - v, v * 0.5, 255.0]).collect();
+    let rgba: Vec<[f32; 4]> = gray
+        .iter()
+        .map(|&v| [v, 255.0 - v, v * 0.5, 255.0])
+        .collect();
     let rgba8: Vec<[u8; 4]> = rgba.iter().map(|p| p.map(|c| c as u8)).collect();
     let g = GpuImage::<Gray>::from_slice(gpu, width, height, &gray)?;
     let c = GpuImage::<Rgba>::from_slice(gpu, width, height, &rgba)?;
@@ -124,22 +127,86 @@ pub fn run(gpu: &Gpu, width: u32, height: u32, iters: usize) -> Result<BenchResu
     let c8b = u64::from(Rgba8::BYTES) * n;
     let b = Border::Reflect101;
     let workloads: Vec<(&str, u64, Workload<'_>)> = vec![
-        ("copy_vec4 (roofline)", 2 * cb, Box::new(|r| r.copy_vec4(&c, &copy_dst))),
-        ("gaussian_5x5_gray", 2 * gb, Box::new(|r| r.gaussian_blur(&g, 5, 1.0, b).map(drop))),
-        ("gaussian_17x17_gray", 2 * gb, Box::new(|r| r.gaussian_blur(&g, 0, 2.0, b).map(drop))),
-        ("gaussian_5x5_rgba", 2 * cb, Box::new(|r| r.gaussian_blur(&c, 5, 1.0, b).map(drop))),
-        ("box_5x5_gray", 2 * gb, Box::new(|r| r.box_filter(&g, 5, 5, true, b).map(drop))),
-        ("filter2d_3x3_gray", 2 * gb, Box::new(|r| r.filter2d(&g, &k3, b).map(drop))),
-        ("filter2d_7x7_gray", 2 * gb, Box::new(|r| r.filter2d(&g, &k7, b).map(drop))),
-        ("filter2d_15x15_gray", 2 * gb, Box::new(|r| r.filter2d(&g, &k15, b).map(drop))),
-        ("filter2d_7x7_rgba", 2 * cb, Box::new(|r| r.filter2d(&c, &k7, b).map(drop))),
-        ("median_3x3_gray", 2 * gb, Box::new(|r| r.median_blur(&g, 3).map(drop))),
-        ("median_5x5_gray", 2 * gb, Box::new(|r| r.median_blur(&g, 5).map(drop))),
-        ("bilateral_d5_gray", 2 * gb, Box::new(|r| r.bilateral_filter(&g, 5, 30.0, 3.0, b).map(drop))),
-        ("bilateral_d5_rgba", 2 * cb, Box::new(|r| r.bilateral_filter(&c, 5, 30.0, 3.0, b).map(drop))),
-        ("to_gray_rec601", cb + gb, Box::new(|r| r.to_gray(&c, Luma::Rec601).map(drop))),
-        ("unpack_rgba8", c8b + cb, Box::new(|r| r.unpack_rgba8(&c8).map(drop))),
-        ("pack_rgba8", cb + c8b, Box::new(|r| r.pack_rgba8(&c).map(drop))),
+        (
+            "copy_vec4 (roofline)",
+            2 * cb,
+            Box::new(|r| r.copy_vec4(&c, &copy_dst)),
+        ),
+        (
+            "gaussian_5x5_gray",
+            2 * gb,
+            Box::new(|r| r.gaussian_blur(&g, 5, 1.0, b).map(drop)),
+        ),
+        (
+            "gaussian_17x17_gray",
+            2 * gb,
+            Box::new(|r| r.gaussian_blur(&g, 0, 2.0, b).map(drop)),
+        ),
+        (
+            "gaussian_5x5_rgba",
+            2 * cb,
+            Box::new(|r| r.gaussian_blur(&c, 5, 1.0, b).map(drop)),
+        ),
+        (
+            "box_5x5_gray",
+            2 * gb,
+            Box::new(|r| r.box_filter(&g, 5, 5, true, b).map(drop)),
+        ),
+        (
+            "filter2d_3x3_gray",
+            2 * gb,
+            Box::new(|r| r.filter2d(&g, &k3, b).map(drop)),
+        ),
+        (
+            "filter2d_7x7_gray",
+            2 * gb,
+            Box::new(|r| r.filter2d(&g, &k7, b).map(drop)),
+        ),
+        (
+            "filter2d_15x15_gray",
+            2 * gb,
+            Box::new(|r| r.filter2d(&g, &k15, b).map(drop)),
+        ),
+        (
+            "filter2d_7x7_rgba",
+            2 * cb,
+            Box::new(|r| r.filter2d(&c, &k7, b).map(drop)),
+        ),
+        (
+            "median_3x3_gray",
+            2 * gb,
+            Box::new(|r| r.median_blur(&g, 3).map(drop)),
+        ),
+        (
+            "median_5x5_gray",
+            2 * gb,
+            Box::new(|r| r.median_blur(&g, 5).map(drop)),
+        ),
+        (
+            "bilateral_d5_gray",
+            2 * gb,
+            Box::new(|r| r.bilateral_filter(&g, 5, 30.0, 3.0, b).map(drop)),
+        ),
+        (
+            "bilateral_d5_rgba",
+            2 * cb,
+            Box::new(|r| r.bilateral_filter(&c, 5, 30.0, 3.0, b).map(drop)),
+        ),
+        (
+            "to_gray_rec601",
+            cb + gb,
+            Box::new(|r| r.to_gray(&c, Luma::Rec601).map(drop)),
+        ),
+        (
+            "unpack_rgba8",
+            c8b + cb,
+            Box::new(|r| r.unpack_rgba8(&c8).map(drop)),
+        ),
+        (
+            "pack_rgba8",
+            cb + c8b,
+            Box::new(|r| r.pack_rgba8(&c).map(drop)),
+        ),
     ];
     let mut rows = Vec::new();
     for (name, bytes, work) in &workloads {
@@ -166,7 +233,10 @@ pub fn run(gpu: &Gpu, width: u32, height: u32, iters: usize) -> Result<BenchResu
         r.roofline = r.gb_per_s / copy;
     }
     let (adapter, backend) = match gpu.adapter_info() {
-        Some(i) => (i.name.clone(), format!("{:?}, {} {}", i.backend, i.driver, i.driver_info)),
+        Some(i) => (
+            i.name.clone(),
+            format!("{:?}, {} {}", i.backend, i.driver, i.driver_info),
+        ),
         None => (gpu.adapter_name(), "caller's device".into()),
     };
     Ok(BenchResult {

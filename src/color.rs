@@ -44,7 +44,11 @@ impl Recorder<'_> {
     /// Unpacks 8-bit RGBA into four floats on the 0..255 scale.
     pub fn unpack_rgba8(&mut self, src: &GpuImage<Rgba8>) -> Result<GpuImage<Rgba>> {
         let dst = self.output::<Rgba>(src.width(), src.height())?;
-        self.image_op(elementwise("unpack_rgba8", Kernel::UnpackRgba8, &[]), src, &dst)?;
+        self.image_op(
+            elementwise("unpack_rgba8", Kernel::UnpackRgba8, &[]),
+            src,
+            &dst,
+        )?;
         Ok(dst)
     }
 

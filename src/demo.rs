@@ -59,33 +59,76 @@ pub fn run(gpu: &Gpu, out_dir: &Path) -> Result<Vec<Stage>> {
 
     let photo = rec.unpack_rgba8(&colour)?;
     let original = rec.pack_rgba8(&photo)?;
-    stages.push(("input: astronaut (unpack/pack)", step(&rec), "astronaut.png", Output::Rgba8(original)));
+    stages.push((
+        "input: astronaut (unpack/pack)",
+        step(&rec),
+        "astronaut.png",
+        Output::Rgba8(original),
+    ));
     let blurred = rec.gaussian_blur(&photo, 0, 2.0, Border::Reflect101)?;
     let out = rec.pack_rgba8(&blurred)?;
-    stages.push(("gaussian blur, sigma 2 (17x17), colour", step(&rec), "astronaut_gaussian.png", Output::Rgba8(out)));
+    stages.push((
+        "gaussian blur, sigma 2 (17x17), colour",
+        step(&rec),
+        "astronaut_gaussian.png",
+        Output::Rgba8(out),
+    ));
     let smooth = rec.bilateral_filter(&photo, 9, 40.0, 4.0, Border::Reflect101)?;
     let out = rec.pack_rgba8(&smooth)?;
-    stages.push(("bilateral d=9, sigma_color 40, sigma_space 4", step(&rec), "astronaut_bilateral.png", Output::Rgba8(out)));
+    stages.push((
+        "bilateral d=9, sigma_color 40, sigma_space 4",
+        step(&rec),
+        "astronaut_bilateral.png",
+        Output::Rgba8(out),
+    ));
     let median = rec.median_blur(&photo, 5)?;
     let out = rec.pack_rgba8(&median)?;
-    stages.push(("median 5x5, colour", step(&rec), "astronaut_median.png", Output::Rgba8(out)));
+    stages.push((
+        "median 5x5, colour",
+        step(&rec),
+        "astronaut_median.png",
+        Output::Rgba8(out),
+    ));
     let gray = rec.to_gray(&photo, Luma::Rec601)?;
-    stages.push(("colour to grey (Rec. 601)", step(&rec), "astronaut_gray.png", Output::Gray(gray)));
+    stages.push((
+        "colour to grey (Rec. 601)",
+        step(&rec),
+        "astronaut_gray.png",
+        Output::Gray(gray),
+    ));
 
     let sharpen = Kernel2d::new(3, 3, vec![0.0, -1.0, 0.0, -1.0, 5.0, -1.0, 0.0, -1.0, 0.0])?;
     let sharp = rec.filter2d(&grey, &sharpen, Border::Reflect101)?;
-    stages.push(("filter2d 3x3 sharpen, camera", step(&rec), "camera_sharpen.png", Output::Gray(sharp)));
+    stages.push((
+        "filter2d 3x3 sharpen, camera",
+        step(&rec),
+        "camera_sharpen.png",
+        Output::Gray(sharp),
+    ));
     let boxed = rec.box_filter(&grey, 7, 7, true, Border::Reflect101)?;
-    stages.push(("box 7x7, camera", step(&rec), "camera_box7.png", Output::Gray(boxed)));
+    stages.push((
+        "box 7x7, camera",
+        step(&rec),
+        "camera_box7.png",
+        Output::Gray(boxed),
+    ));
     let emboss = Kernel2d::new(3, 3, vec![-2.0, -1.0, 0.0, -1.0, 1.0, 1.0, 0.0, 1.0, 2.0])?;
     let embossed = rec.filter2d(&grey, &emboss, Border::Replicate)?;
-    stages.push(("filter2d 3x3 emboss, camera", step(&rec), "camera_emboss.png", Output::Gray(embossed)));
+    stages.push((
+        "filter2d 3x3 emboss, camera",
+        step(&rec),
+        "camera_emboss.png",
+        Output::Gray(embossed),
+    ));
 
     let report = rec.submit()?;
     let mut results = Vec::new();
     let mut op = 0;
     for (name, count, file, output) in stages {
-        let gpu_ms = report.ops.get(op..op + count).map_or(0.0, |o| o.iter().map(|t| t.gpu_ms).sum());
+        let gpu_ms = report
+            .ops
+            .get(op..op + count)
+            .map_or(0.0, |o| o.iter().map(|t| t.gpu_ms).sum());
         op += count;
         let path = out_dir.join(file);
         let host = match output {
@@ -97,7 +140,11 @@ pub fn run(gpu: &Gpu, out_dir: &Path) -> Result<Vec<Stage>> {
             Output::Rgba8(img) => HostImage::Rgba {
                 width: img.width(),
                 height: img.height(),
-                data: img.download(gpu)?.into_iter().map(|p| p.map(f32::from)).collect(),
+                data: img
+                    .download(gpu)?
+                    .into_iter()
+                    .map(|p| p.map(f32::from))
+                    .collect(),
             },
         };
         io::write_image(&path, &host)?;

@@ -132,7 +132,9 @@ impl Gpu {
         let errors: Arc<Mutex<Vec<String>>> = Arc::default();
         let sink = errors.clone();
         device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
-            sink.lock().unwrap_or_else(|p| p.into_inner()).push(e.to_string());
+            sink.lock()
+                .unwrap_or_else(|p| p.into_inner())
+                .push(e.to_string());
         }));
         let mut gpu = Gpu::build(device, queue, Some(chosen.get_info()), errors);
         gpu.apply(options);
@@ -156,7 +158,7 @@ impl Gpu {
         let timestamps = device.features().contains(wgpu::Features::TIMESTAMP_QUERY);
         Gpu {
             pool: Pool::new(device.clone()),
-            binding_limit: u64::from(limits.max_storage_buffer_binding_size),
+            binding_limit: limits.max_storage_buffer_binding_size,
             device,
             queue,
             info,
@@ -236,7 +238,11 @@ impl Gpu {
     }
 
     /// The pipeline of a kernel specialisation, compiled on first use and cached.
-    pub(crate) fn pipeline(&self, kernel: Kernel, spec: &Spec) -> Result<Arc<wgpu::ComputePipeline>> {
+    pub(crate) fn pipeline(
+        &self,
+        kernel: Kernel,
+        spec: &Spec,
+    ) -> Result<Arc<wgpu::ComputePipeline>> {
         let key = (kernel, spec.clone());
         if let Some(p) = self
             .pipelines

@@ -253,7 +253,12 @@ impl<P: Pixel> GpuImage<P> {
 
     /// Binds rows `[row0, row0 + rows)`; returns the binding and the element index of `row0`
     /// inside it (the binding's offset is aligned down to the device's offset alignment).
-    pub(crate) fn bind_rows(&self, gpu: &Gpu, row0: u32, rows: u32) -> (wgpu::BufferBinding<'_>, u32) {
+    pub(crate) fn bind_rows(
+        &self,
+        gpu: &Gpu,
+        row0: u32,
+        rows: u32,
+    ) -> (wgpu::BufferBinding<'_>, u32) {
         let row_bytes = u64::from(self.width) * u64::from(P::BYTES);
         let start = u64::from(row0) * row_bytes;
         let align = u64::from(gpu.limits().min_storage_buffer_offset_alignment);
@@ -271,7 +276,11 @@ impl<P: Pixel> GpuImage<P> {
 }
 
 /// Maps a MAP_READ buffer after submitted work, copies `bytes` out and unmaps it.
-pub(crate) fn read_mapped<T: bytemuck::Pod>(gpu: &Gpu, buffer: &wgpu::Buffer, bytes: u64) -> Result<Vec<T>> {
+pub(crate) fn read_mapped<T: bytemuck::Pod>(
+    gpu: &Gpu,
+    buffer: &wgpu::Buffer,
+    bytes: u64,
+) -> Result<Vec<T>> {
     let slice = buffer.slice(..bytes);
     let (tx, rx) = std::sync::mpsc::channel();
     slice.map_async(wgpu::MapMode::Read, move |r| {
@@ -299,7 +308,10 @@ impl GpuImage<Gray> {
     }
 
     /// Uploads a float grey image as it is.
-    pub fn from_luma32f(gpu: &Gpu, img: &image::ImageBuffer<image::Luma<f32>, Vec<f32>>) -> Result<Self> {
+    pub fn from_luma32f(
+        gpu: &Gpu,
+        img: &image::ImageBuffer<image::Luma<f32>, Vec<f32>>,
+    ) -> Result<Self> {
         Self::from_slice(gpu, img.width(), img.height(), img.as_raw())
     }
 
@@ -321,7 +333,11 @@ impl GpuImage<Rgba8> {
     /// Downloads into an 8-bit RGBA image.
     pub fn to_rgba8(&self, gpu: &Gpu) -> Result<image::RgbaImage> {
         let data = self.download(gpu)?;
-        image::RgbaImage::from_raw(self.width, self.height, bytemuck::cast_slice(&data).to_vec())
-            .ok_or_else(|| Error::Gpu("readback size mismatch".into()))
+        image::RgbaImage::from_raw(
+            self.width,
+            self.height,
+            bytemuck::cast_slice(&data).to_vec(),
+        )
+        .ok_or_else(|| Error::Gpu("readback size mismatch".into()))
     }
 }

@@ -36,7 +36,9 @@ impl HostImage {
     /// (width, height).
     pub fn size(&self) -> (u32, u32) {
         match self {
-            HostImage::Gray { width, height, .. } | HostImage::Rgba { width, height, .. } => (*width, *height),
+            HostImage::Gray { width, height, .. } | HostImage::Rgba { width, height, .. } => {
+                (*width, *height)
+            }
         }
     }
 }
@@ -68,12 +70,22 @@ pub fn decode(bytes: &[u8]) -> std::result::Result<HostImage, String> {
         image::ColorType::L8 | image::ColorType::La8 => HostImage::Gray {
             width,
             height,
-            data: img.to_luma8().into_raw().into_iter().map(f32::from).collect(),
+            data: img
+                .to_luma8()
+                .into_raw()
+                .into_iter()
+                .map(f32::from)
+                .collect(),
         },
         image::ColorType::L16 | image::ColorType::La16 => HostImage::Gray {
             width,
             height,
-            data: img.to_luma32f().into_raw().into_iter().map(|v| v * 255.0).collect(),
+            data: img
+                .to_luma32f()
+                .into_raw()
+                .into_iter()
+                .map(|v| v * 255.0)
+                .collect(),
         },
         _ => HostImage::Rgba {
             width,
@@ -134,12 +146,19 @@ fn read_pfm(bytes: &[u8]) -> std::result::Result<HostImage, String> {
     }
     vals = flipped;
     Ok(if channels == 1 {
-        HostImage::Gray { width, height, data: vals }
+        HostImage::Gray {
+            width,
+            height,
+            data: vals,
+        }
     } else {
         HostImage::Rgba {
             width,
             height,
-            data: vals.chunks_exact(3).map(|p| [p[0], p[1], p[2], 255.0]).collect(),
+            data: vals
+                .chunks_exact(3)
+                .map(|p| [p[0], p[1], p[2], 255.0])
+                .collect(),
         }
     })
 }
@@ -173,35 +192,51 @@ fn to_u8(v: f32) -> u8 {
 }
 
 fn encoded_bytes(path: &Path, img: &HostImage) -> Result<Vec<u8>> {
-    let format = image::ImageFormat::from_path(path).map_err(|_| {
-        Error::io(path, "unknown output format: use .png, .jpg, .tif or .pfm")
-    })?;
+    let format = image::ImageFormat::from_path(path)
+        .map_err(|_| Error::io(path, "unknown output format: use .png, .jpg, .tif or .pfm"))?;
     if !matches!(
         format,
         image::ImageFormat::Png | image::ImageFormat::Jpeg | image::ImageFormat::Tiff
     ) {
-        return Err(Error::io(path, "unsupported output format: use .png, .jpg, .tif or .pfm"));
+        return Err(Error::io(
+            path,
+            "unsupported output format: use .png, .jpg, .tif or .pfm",
+        ));
     }
     let dynamic = match img {
-        HostImage::Gray { width, height, data } => image::DynamicImage::ImageLuma8(
+        HostImage::Gray {
+            width,
+            height,
+            data,
+        } => image::DynamicImage::ImageLuma8(
             image::GrayImage::from_raw(*width, *height, data.iter().map(|&v| to_u8(v)).collect())
                 .ok_or_else(|| Error::io(path, "internal: size mismatch"))?,
         ),
-        HostImage::Rgba { width, height, data } => {
+        HostImage::Rgba {
+            width,
+            height,
+            data,
+        } => {
             let opaque = data.iter().all(|p| to_u8(p[3]) == 255);
             if opaque || format == image::ImageFormat::Jpeg {
                 image::DynamicImage::ImageRgb8(
                     image::RgbImage::from_raw(
                         *width,
                         *height,
-                        data.iter().flat_map(|p| [to_u8(p[0]), to_u8(p[1]), to_u8(p[2])]).collect(),
+                        data.iter()
+                            .flat_map(|p| [to_u8(p[0]), to_u8(p[1]), to_u8(p[2])])
+                            .collect(),
                     )
                     .ok_or_else(|| Error::io(path, "internal: size mismatch"))?,
                 )
             } else {
                 image::DynamicImage::ImageRgba8(
-                    image::RgbaImage::from_raw(*width, *height, data.iter().flat_map(|p| p.map(to_u8)).collect())
-                        .ok_or_else(|| Error::io(path, "internal: size mismatch"))?,
+                    image::RgbaImage::from_raw(
+                        *width,
+                        *height,
+                        data.iter().flat_map(|p| p.map(to_u8)).collect(),
+                    )
+                    .ok_or_else(|| Error::io(path, "internal: size mismatch"))?,
                 )
             }
         }
@@ -233,7 +268,11 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let name = path
         .file_name()
         .ok_or_else(|| Error::io(path, "the output path names no file"))?;
-    let tmp = dir.join(format!(".{}.tmp-{}", name.to_string_lossy(), std::process::id()));
+    let tmp = dir.join(format!(
+        ".{}.tmp-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
@@ -261,7 +300,10 @@ mod tests {
         let bytes = pfm_bytes(&img);
         // The first stored row is the image's bottom row.
         let header_len = b"Pf\n3 2\n-1.0\n".len();
-        assert_eq!(f32::from_le_bytes(bytes[header_len..header_len + 4].try_into().unwrap()), 3.25);
+        assert_eq!(
+            f32::from_le_bytes(bytes[header_len..header_len + 4].try_into().unwrap()),
+            3.25
+        );
         assert_eq!(read_pfm(&bytes).unwrap(), img);
     }
 }

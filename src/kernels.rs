@@ -52,8 +52,14 @@ const SHARED: &[(&str, &str)] = &[
     ("border", include_str!("../shaders/shared/border.wgsl")),
     ("image", include_str!("../shaders/shared/image.wgsl")),
     ("load_src", include_str!("../shaders/shared/load_src.wgsl")),
-    ("pixel_gray", include_str!("../shaders/shared/pixel_gray.wgsl")),
-    ("pixel_rgba", include_str!("../shaders/shared/pixel_rgba.wgsl")),
+    (
+        "pixel_gray",
+        include_str!("../shaders/shared/pixel_gray.wgsl"),
+    ),
+    (
+        "pixel_rgba",
+        include_str!("../shaders/shared/pixel_rgba.wgsl"),
+    ),
 ];
 
 /// The pixel type a kernel is compiled for.
@@ -168,9 +174,7 @@ impl Kernel {
                 .collect(),
             Kernel::Median => float_px
                 .iter()
-                .flat_map(|&px| {
-                    [1, 2].map(|r| Spec::px(px).with("MEDIAN_R", SpecValue::I32(r)))
-                })
+                .flat_map(|&px| [1, 2].map(|r| Spec::px(px).with("MEDIAN_R", SpecValue::I32(r))))
                 .collect(),
             Kernel::Bilateral => float_px.iter().map(|&px| Spec::px(px)).collect(),
         }

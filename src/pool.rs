@@ -46,7 +46,9 @@ impl Lease {
     }
 
     pub(crate) fn buffer(&self) -> &wgpu::Buffer {
-        self.buffer.as_ref().expect("lease holds its buffer until drop")
+        self.buffer
+            .as_ref()
+            .expect("lease holds its buffer until drop")
     }
 }
 
@@ -130,11 +132,26 @@ mod tests {
 
     #[test]
     fn size_classes_cover_and_bound_slack() {
-        for size in [1u64, 255, 256, 257, 2048, 2049, 4096, 5000, 1 << 20, (1 << 20) + 1, 33_177_600] {
+        for size in [
+            1u64,
+            255,
+            256,
+            257,
+            2048,
+            2049,
+            4096,
+            5000,
+            1 << 20,
+            (1 << 20) + 1,
+            33_177_600,
+        ] {
             let c = size_class(size);
             assert!(c >= size, "{size} -> {c}");
             assert_eq!(c % 256, 0);
-            assert!(c as f64 <= (size.max(256) as f64) * 1.125 + 256.0, "{size} -> {c}");
+            assert!(
+                c as f64 <= (size.max(256) as f64) * 1.125 + 256.0,
+                "{size} -> {c}"
+            );
             assert_eq!(size_class(c), c, "class of a class is itself");
         }
     }

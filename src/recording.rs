@@ -201,10 +201,11 @@ impl<'g> Recorder<'g> {
         } else {
             None
         };
-        self.encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some(label),
-            timestamp_writes: timestamps,
-        })
+        self.encoder
+            .begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some(label),
+                timestamp_writes: timestamps,
+            })
     }
 
     /// Records one operation made of `(pipeline, bind group, workgroups)` dispatches.
@@ -257,7 +258,10 @@ impl<'g> Recorder<'g> {
         if !src.lease.belongs_to(&self.gpu.pool) {
             return Err(Error::param(
                 "image",
-                format!("the input of {} was made on another gpucv context; upload it with this one", op.label),
+                format!(
+                    "the input of {} was made on another gpucv context; upload it with this one",
+                    op.label
+                ),
             ));
         }
         self.keep(&src.lease);
@@ -313,7 +317,11 @@ impl<'g> Recorder<'g> {
             bytes.extend_from_slice(op.extra);
             bytes.resize(bytes.len().next_multiple_of(16), 0);
             let params = self.uniform(&bytes);
-            let mut bindings = vec![params.buffer().as_entire_buffer_binding(), src_binding, dst_binding];
+            let mut bindings = vec![
+                params.buffer().as_entire_buffer_binding(),
+                src_binding,
+                dst_binding,
+            ];
             bindings.extend(op.storage.iter().map(|b| b.as_entire_buffer_binding()));
             let bind_group = self.bind_group(&pipeline, &bindings);
             dispatches.push((

@@ -13,23 +13,47 @@ use gpucv::{Border, Error, Gpu, GpuImage, GpuOptions, Gray, Kernel2d, Rgba8};
 #[test]
 fn band_splitting_gives_the_same_result_as_one_binding() {
     // 128 KiB bindings force a 200x300 image (240 KB grey, 960 KB RGBA) into bands.
-    let small = Gpu::with_options(GpuOptions { max_binding_bytes: Some(128 * 1024), ..Default::default() }).unwrap();
+    let small = Gpu::with_options(GpuOptions {
+        max_binding_bytes: Some(128 * 1024),
+        ..Default::default()
+    })
+    .unwrap();
     assert_eq!(small.binding_limit(), 128 * 1024);
     let img = random(200, 300, 1, 77);
     let colour = random(200, 300, 4, 78);
-    let k = Kernel2d::new(7, 7, random(7, 7, 1, 5).data.iter().map(|v| v / 255.0 - 0.5).collect()).unwrap();
+    let k = Kernel2d::new(
+        7,
+        7,
+        random(7, 7, 1, 5)
+            .data
+            .iter()
+            .map(|v| v / 255.0 - 0.5)
+            .collect(),
+    )
+    .unwrap();
     let run = |g: &Gpu| {
         let gi = GpuImage::<Gray>::from_slice(g, 200, 300, &img.data).unwrap();
-        let px: Vec<[f32; 4]> = colour.data.chunks(4).map(|c| [c[0], c[1], c[2], c[3]]).collect();
+        let px: Vec<[f32; 4]> = colour
+            .data
+            .chunks(4)
+            .map(|c| [c[0], c[1], c[2], c[3]])
+            .collect();
         let ci = GpuImage::<gpucv::Rgba>::from_slice(g, 200, 300, &px).unwrap();
         let mut rec = g.recorder();
         let a = rec.gaussian_blur(&gi, 31, 4.0, Border::Reflect101).unwrap();
         let b = rec.filter2d(&gi, &k, Border::Constant(3.0)).unwrap();
         let c = rec.median_blur(&ci, 5).unwrap();
-        let d = rec.bilateral_filter(&ci, 7, 20.0, 3.0, Border::Replicate).unwrap();
+        let d = rec
+            .bilateral_filter(&ci, 7, 20.0, 3.0, Border::Replicate)
+            .unwrap();
         let e = rec.pack_rgba8(&d).unwrap();
         rec.submit().unwrap();
-        (a.download(g).unwrap(), b.download(g).unwrap(), c.download(g).unwrap(), e.download(g).unwrap())
+        (
+            a.download(g).unwrap(),
+            b.download(g).unwrap(),
+            c.download(g).unwrap(),
+            e.download(g).unwrap(),
+        )
     };
     let whole = run(gpu());
     let banded = run(&small);
@@ -39,12 +63,25 @@ fn band_splitting_gives_the_same_result_as_one_binding() {
     assert_eq!(whole.3, banded.3, "bilateral + pack");
     // And both agree with the CPU.
     let expected = cpu::filter2d(&img, &k, Border::Constant(3.0));
-    assert_close("banded_filter2d", &gpucv::cpu::CpuImage::new(200, 300, 1, banded.1), &expected, 0.02, None);
+    assert_close(
+        "banded_filter2d",
+        &gpucv::cpu::CpuImage::new(200, 300, 1, banded.1),
+        &expected,
+        0.02,
+        None,
+    );
 
     // The wrap border reads the far edge, which a band does not hold: refused, with the limit named.
     let gi = GpuImage::<Gray>::from_slice(&small, 200, 300, &img.data).unwrap();
-    let err = small.recorder().gaussian_blur(&gi, 5, 1.0, Border::Wrap).unwrap_err();
-    assert!(matches!(err, Error::TooLarge { .. }) && err.to_string().contains("max_storage_buffer_binding_size"), "{err}");
+    let err = small
+        .recorder()
+        .gaussian_blur(&gi, 5, 1.0, Border::Wrap)
+        .unwrap_err();
+    assert!(
+        matches!(err, Error::TooLarge { .. })
+            && err.to_string().contains("max_storage_buffer_binding_size"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -76,7 +113,10 @@ fn a_thousand_runs_do_not_grow_memory_and_compile_once() {
         let stats = g.pool_stats();
         match first {
             None => first = Some(stats),
-            Some(f) => assert_eq!(stats.bytes, f.bytes, "pool grew at run {i}: {f:?} -> {stats:?}"),
+            Some(f) => assert_eq!(
+                stats.bytes, f.bytes,
+                "pool grew at run {i}: {f:?} -> {stats:?}"
+            ),
         }
     }
     assert_eq!(g.pipeline_count(), pipelines_before, "pipelines are cached");
@@ -92,13 +132,21 @@ fn one_context_serves_several_threads() {
             std::thread::spawn(move || {
                 let img = random(40 + t, 30, 1, 100 + t as u64);
                 for _ in 0..5 {
-                    let gi = GpuImage::<Gray>::from_slice(&g, img.width as u32, 30, &img.data).unwrap();
+                    let gi =
+                        GpuImage::<Gray>::from_slice(&g, img.width as u32, 30, &img.data).unwrap();
                     let mut rec = g.recorder();
                     let out = rec.box_filter(&gi, 3, 3, true, Border::Replicate).unwrap();
                     rec.submit().unwrap();
-                    let got = gpucv::cpu::CpuImage::new(img.width, 30, 1, out.download(&g).unwrap());
+                    let got =
+                        gpucv::cpu::CpuImage::new(img.width, 30, 1, out.download(&g).unwrap());
                     let k = [1.0 / 3.0; 3];
-                    assert_close(&format!("thread{t}"), &got, &cpu::sep_filter2d(&img, &k, &k, Border::Replicate), 1e-4, None);
+                    assert_close(
+                        &format!("thread{t}"),
+                        &got,
+                        &cpu::sep_filter2d(&img, &k, &k, Border::Replicate),
+                        1e-4,
+                        None,
+                    );
                 }
             })
         })
@@ -111,11 +159,18 @@ fn one_context_serves_several_threads() {
 #[test]
 fn runs_on_the_callers_own_device() {
     // An embedding app (egui, Bevy) creates its device itself and hands it over.
-    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-    let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default())).unwrap();
-    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor::default())).unwrap();
+    let instance =
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    let adapter =
+        pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default()))
+            .unwrap();
+    let (device, queue) =
+        pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor::default())).unwrap();
     let g = Gpu::from_wgpu(device, queue);
-    assert!(!g.has_timestamps(), "the caller's device was made without TIMESTAMP_QUERY");
+    assert!(
+        !g.has_timestamps(),
+        "the caller's device was made without TIMESTAMP_QUERY"
+    );
     let img = random(50, 20, 1, 9);
     let gi = GpuImage::<Gray>::from_slice(&g, 50, 20, &img.data).unwrap();
     let mut rec = g.recorder();
@@ -124,7 +179,13 @@ fn runs_on_the_callers_own_device() {
     assert!(report.ops.is_empty());
     let taps = gpucv::filter::gaussian_kernel(3, 0.0);
     let got = gpucv::cpu::CpuImage::new(50, 20, 1, out.download(&g).unwrap());
-    assert_close("from_wgpu", &got, &cpu::sep_filter2d(&img, &taps, &taps, Border::Reflect101), 1e-4, None);
+    assert_close(
+        "from_wgpu",
+        &got,
+        &cpu::sep_filter2d(&img, &taps, &taps, Border::Reflect101),
+        1e-4,
+        None,
+    );
 }
 
 #[test]
@@ -135,11 +196,20 @@ fn timestamps_time_every_operation() {
     let mut rec = g.recorder();
     let mut cur = img;
     for _ in 0..150 {
-        cur = rec.box_filter(&cur, 3, 3, true, Border::Reflect101).unwrap();
+        cur = rec
+            .box_filter(&cur, 3, 3, true, Border::Reflect101)
+            .unwrap();
     }
     let report = rec.submit().unwrap();
-    assert_eq!(report.ops.len(), 150, "one timing per operation, across several query sets");
-    assert!(report.ops.iter().all(|o| o.label == "box_filter" && o.gpu_ms >= 0.0 && o.gpu_ms < 1000.0));
+    assert_eq!(
+        report.ops.len(),
+        150,
+        "one timing per operation, across several query sets"
+    );
+    assert!(report
+        .ops
+        .iter()
+        .all(|o| o.label == "box_filter" && o.gpu_ms >= 0.0 && o.gpu_ms < 1000.0));
     assert!(report.total_ms() > 0.0);
 }
 
@@ -148,12 +218,16 @@ fn largest_image_8192_squared_round_trips_and_filters() {
     // 8192 x 8192 RGBA8 is 256 MiB: two bindings' worth on lavapipe (128 MiB), so kernels run in bands.
     let g = gpu();
     let (w, h) = (8192u32, 8192u32);
-    let px: Vec<[u8; 4]> = (0..w * h).map(|i| [(i % 251) as u8, (i / 8192 % 256) as u8, (i % 7) as u8, 255]).collect();
+    let px: Vec<[u8; 4]> = (0..w * h)
+        .map(|i| [(i % 251) as u8, (i / 8192 % 256) as u8, (i % 7) as u8, 255])
+        .collect();
     let img = GpuImage::<Rgba8>::from_slice(g, w, h, &px).unwrap();
     let mut rec = g.recorder();
     let src: Vec<f32> = px.iter().map(|p| f32::from(p[0])).collect();
     let gray_in = GpuImage::<Gray>::from_slice(g, w, h, &src).unwrap();
-    let blurred = rec.box_filter(&gray_in, 3, 3, false, Border::Reflect101).unwrap();
+    let blurred = rec
+        .box_filter(&gray_in, 3, 3, false, Border::Reflect101)
+        .unwrap();
     rec.submit().unwrap();
     assert_eq!(img.download(g).unwrap(), px);
     let out = blurred.download(g).unwrap();
@@ -181,21 +255,38 @@ fn bad_parameters_are_typed_errors() {
     let g = gpu();
     let img = upload_gray(&random(8, 8, 1, 2));
     let mut rec = g.recorder();
-    let even = rec.gaussian_blur(&img, 4, 1.0, Border::Reflect101).unwrap_err();
-    assert!(matches!(even, Error::InvalidParameter { name: "ksize", .. }), "{even}");
-    let sigma = rec.gaussian_blur(&img, 0, 0.0, Border::Reflect101).unwrap_err();
-    assert!(matches!(sigma, Error::InvalidParameter { name: "sigma", .. }), "{sigma}");
-    let huge = rec.gaussian_blur(&img, 0, 10.0, Border::Reflect101).unwrap_err();
+    let even = rec
+        .gaussian_blur(&img, 4, 1.0, Border::Reflect101)
+        .unwrap_err();
+    assert!(
+        matches!(even, Error::InvalidParameter { name: "ksize", .. }),
+        "{even}"
+    );
+    let sigma = rec
+        .gaussian_blur(&img, 0, 0.0, Border::Reflect101)
+        .unwrap_err();
+    assert!(
+        matches!(sigma, Error::InvalidParameter { name: "sigma", .. }),
+        "{sigma}"
+    );
+    let huge = rec
+        .gaussian_blur(&img, 0, 10.0, Border::Reflect101)
+        .unwrap_err();
     assert!(huge.to_string().contains("31"), "{huge}");
     let big = Kernel2d::new(33, 3, vec![0.0; 99]).unwrap_err();
     assert!(big.to_string().contains("between 1 and 31"), "{big}");
     assert!(Kernel2d::new(3, 3, vec![0.0; 8]).is_err());
     assert!(rec.median_blur(&img, 7).is_err());
-    assert!(rec.bilateral_filter(&img, 5, -1.0, 2.0, Border::Reflect101).is_err());
+    assert!(rec
+        .bilateral_filter(&img, 5, -1.0, 2.0, Border::Reflect101)
+        .is_err());
     let zero = GpuImage::<Gray>::new(g, 0, 5).unwrap_err();
     assert!(matches!(zero, Error::InvalidSize { .. }), "{zero}");
     let too_big = GpuImage::<gpucv::Rgba>::new(g, 1 << 20, 1 << 20).unwrap_err();
-    assert!(matches!(too_big, Error::TooLarge { .. }) || matches!(too_big, Error::InvalidSize { .. }), "{too_big}");
+    assert!(
+        matches!(too_big, Error::TooLarge { .. }) || matches!(too_big, Error::InvalidSize { .. }),
+        "{too_big}"
+    );
     rec.submit().unwrap();
 }
 
@@ -204,9 +295,13 @@ fn one_by_one_image() {
     let g = gpu();
     let img = GpuImage::<Gray>::from_slice(g, 1, 1, &[42.0]).unwrap();
     let mut rec = g.recorder();
-    let a = rec.gaussian_blur(&img, 31, 3.0, Border::Reflect101).unwrap();
+    let a = rec
+        .gaussian_blur(&img, 31, 3.0, Border::Reflect101)
+        .unwrap();
     let b = rec.median_blur(&a, 5).unwrap();
-    let c = rec.bilateral_filter(&b, 9, 10.0, 3.0, Border::Wrap).unwrap();
+    let c = rec
+        .bilateral_filter(&b, 9, 10.0, 3.0, Border::Wrap)
+        .unwrap();
     rec.submit().unwrap();
     let v = c.download(g).unwrap();
     assert!((v[0] - 42.0).abs() < 1e-4, "{v:?}");

@@ -38,7 +38,13 @@ fn filter2d_matches_cpu_for_every_border_and_size() {
                 rec.submit().unwrap();
                 // f32 on the GPU against f64 on the CPU; sums of up to 961 taps of |w| <= 0.5.
                 let tol = 1e-5 * 255.0 * (kw * kh) as f32;
-                assert_close(&format!("filter2d_{w}x{h}_k{kw}x{kh}_{b:?}"), &download_gray(&out), &cpu::filter2d(&img, &k, b), tol, None);
+                assert_close(
+                    &format!("filter2d_{w}x{h}_k{kw}x{kh}_{b:?}"),
+                    &download_gray(&out),
+                    &cpu::filter2d(&img, &k, b),
+                    tol,
+                    None,
+                );
             }
         }
     }
@@ -58,7 +64,13 @@ fn separable_matches_cpu_for_every_border_and_size() {
                 let out = rec.sep_filter2d(&gi, &kx, &ky, b).unwrap();
                 rec.submit().unwrap();
                 let tol = 1e-5 * 255.0 * (nx + ny) as f32;
-                assert_close(&format!("sep_{w}x{h}_k{nx}x{ny}_{b:?}"), &download_gray(&out), &cpu::sep_filter2d(&img, &kx, &ky, b), tol, None);
+                assert_close(
+                    &format!("sep_{w}x{h}_k{nx}x{ny}_{b:?}"),
+                    &download_gray(&out),
+                    &cpu::sep_filter2d(&img, &kx, &ky, b),
+                    tol,
+                    None,
+                );
             }
         }
     }
@@ -69,7 +81,9 @@ fn gaussian_and_box_match_imageproc_with_replicated_border() {
     // imageproc pads "by continuity", which is the replicate border.
     let g = gpu();
     let img = load("coins_128x96.png");
-    let luma = image::ImageBuffer::<image::Luma<f32>, Vec<f32>>::from_raw(128, 96, img.data.clone()).unwrap();
+    let luma =
+        image::ImageBuffer::<image::Luma<f32>, Vec<f32>>::from_raw(128, 96, img.data.clone())
+            .unwrap();
     let gi = upload_gray(&img);
     for (k, sigma) in [(5u32, 1.0f32), (9, 2.0), (31, 3.5)] {
         let taps = gaussian_kernel(k, f64::from(sigma));
@@ -78,33 +92,73 @@ fn gaussian_and_box_match_imageproc_with_replicated_border() {
         let out = rec.gaussian_blur(&gi, k, sigma, Border::Replicate).unwrap();
         rec.submit().unwrap();
         let expected = CpuImage::new(128, 96, 1, reference.into_raw());
-        assert_close(&format!("imageproc_gauss{k}"), &download_gray(&out), &expected, 2e-4, None);
+        assert_close(
+            &format!("imageproc_gauss{k}"),
+            &download_gray(&out),
+            &expected,
+            2e-4,
+            None,
+        );
     }
     let ones = vec![1.0f32 / 25.0; 25];
-    let reference = imageproc::filter::filter::<_, f32, _, image::Luma<f32>>(&luma, imageproc::kernel::Kernel::new(&ones, 5, 5), |v| v);
+    let reference = imageproc::filter::filter::<_, f32, _, image::Luma<f32>>(
+        &luma,
+        imageproc::kernel::Kernel::new(&ones, 5, 5),
+        |v| v,
+    );
     let mut rec = g.recorder();
     let boxed = rec.box_filter(&gi, 5, 5, true, Border::Replicate).unwrap();
-    let general = rec.filter2d(&gi, &Kernel2d::new(5, 5, ones.clone()).unwrap(), Border::Replicate).unwrap();
+    let general = rec
+        .filter2d(
+            &gi,
+            &Kernel2d::new(5, 5, ones.clone()).unwrap(),
+            Border::Replicate,
+        )
+        .unwrap();
     rec.submit().unwrap();
     let expected = CpuImage::new(128, 96, 1, reference.into_raw());
-    assert_close("imageproc_box5", &download_gray(&boxed), &expected, 1e-4, None);
-    assert_close("imageproc_filter5", &download_gray(&general), &expected, 1e-4, None);
+    assert_close(
+        "imageproc_box5",
+        &download_gray(&boxed),
+        &expected,
+        1e-4,
+        None,
+    );
+    assert_close(
+        "imageproc_filter5",
+        &download_gray(&general),
+        &expected,
+        1e-4,
+        None,
+    );
 }
 
 #[test]
 fn median_matches_imageproc_and_cpu_exactly() {
     let g = gpu();
     let real = load("camera_128x96.png");
-    let gray8 = image::GrayImage::from_raw(128, 96, real.data.iter().map(|&v| v as u8).collect()).unwrap();
+    let gray8 =
+        image::GrayImage::from_raw(128, 96, real.data.iter().map(|&v| v as u8).collect()).unwrap();
     let gi = upload_gray(&real);
     for k in [3u32, 5] {
         let mut rec = g.recorder();
         let out = rec.median_blur(&gi, k).unwrap();
         rec.submit().unwrap();
         let reference = imageproc::filter::median_filter(&gray8, k / 2, k / 2);
-        let expected = CpuImage::new(128, 96, 1, reference.into_raw().into_iter().map(f32::from).collect());
+        let expected = CpuImage::new(
+            128,
+            96,
+            1,
+            reference.into_raw().into_iter().map(f32::from).collect(),
+        );
         // The median of integers is one of them: exact.
-        assert_close(&format!("imageproc_median{k}"), &download_gray(&out), &expected, 0.0, None);
+        assert_close(
+            &format!("imageproc_median{k}"),
+            &download_gray(&out),
+            &expected,
+            0.0,
+            None,
+        );
     }
     for (i, &(w, h)) in SIZES.iter().enumerate() {
         let img = random(w, h, 4, 30 + i as u64);
@@ -113,7 +167,13 @@ fn median_matches_imageproc_and_cpu_exactly() {
             let mut rec = g.recorder();
             let out = rec.median_blur(&gi, k).unwrap();
             rec.submit().unwrap();
-            assert_close(&format!("median_rgba_{w}x{h}_{k}"), &download_rgba(&out), &cpu::median_blur(&img, k as usize), 0.0, None);
+            assert_close(
+                &format!("median_rgba_{w}x{h}_{k}"),
+                &download_rgba(&out),
+                &cpu::median_blur(&img, k as usize),
+                0.0,
+                None,
+            );
         }
     }
 }
@@ -124,21 +184,35 @@ fn bilateral_matches_cpu_grey_and_colour() {
     for (i, &(w, h)) in SIZES.iter().enumerate() {
         for channels in [1usize, 4] {
             let img = random(w, h, channels, 40 + i as u64);
-            for (d, sc, ss, b) in [(5, 30.0f32, 3.0f32, Border::Reflect101), (0, 50.0, 2.0, Border::Constant(0.0)), (9, 10.0, 5.0, Border::Wrap)] {
+            for (d, sc, ss, b) in [
+                (5, 30.0f32, 3.0f32, Border::Reflect101),
+                (0, 50.0, 2.0, Border::Constant(0.0)),
+                (9, 10.0, 5.0, Border::Wrap),
+            ] {
                 let radius = gpucv::filter::bilateral_radius(d, ss) as usize;
                 let expected = cpu::bilateral_filter(&img, radius, sc, ss, b);
                 let mut rec = g.recorder();
                 let actual = if channels == 1 {
-                    let out = rec.bilateral_filter(&upload_gray(&img), d, sc, ss, b).unwrap();
+                    let out = rec
+                        .bilateral_filter(&upload_gray(&img), d, sc, ss, b)
+                        .unwrap();
                     rec.submit().unwrap();
                     download_gray(&out)
                 } else {
-                    let out = rec.bilateral_filter(&upload_rgba(&img), d, sc, ss, b).unwrap();
+                    let out = rec
+                        .bilateral_filter(&upload_rgba(&img), d, sc, ss, b)
+                        .unwrap();
                     rec.submit().unwrap();
                     download_rgba(&out)
                 };
                 // exp() and the f32 weighted mean: a relative 1e-5 of 255.
-                assert_close(&format!("bilateral_{w}x{h}x{channels}_d{d}"), &actual, &expected, 3e-3, None);
+                assert_close(
+                    &format!("bilateral_{w}x{h}x{channels}_d{d}"),
+                    &actual,
+                    &expected,
+                    3e-3,
+                    None,
+                );
             }
         }
     }
@@ -155,14 +229,28 @@ fn colour_filters_work_per_channel() {
     let a = rec.filter2d(&gi, &k, Border::Reflect101).unwrap();
     let b = rec.gaussian_blur(&gi, 9, 2.0, Border::Wrap).unwrap();
     rec.submit().unwrap();
-    assert_close("rgba_filter2d", &download_rgba(&a), &cpu::filter2d(&img, &k, Border::Reflect101), 1e-5 * 255.0 * 35.0, None);
-    assert_close("rgba_gauss", &download_rgba(&b), &cpu::sep_filter2d(&img, &taps, &taps, Border::Wrap), 2e-4, None);
+    assert_close(
+        "rgba_filter2d",
+        &download_rgba(&a),
+        &cpu::filter2d(&img, &k, Border::Reflect101),
+        1e-5 * 255.0 * 35.0,
+        None,
+    );
+    assert_close(
+        "rgba_gauss",
+        &download_rgba(&b),
+        &cpu::sep_filter2d(&img, &taps, &taps, Border::Wrap),
+        2e-4,
+        None,
+    );
 }
 
 #[test]
 fn rgba8_round_trip_and_grey_conversion() {
     let g = gpu();
-    let photo = image::open(data("astronaut_128x96.png")).unwrap().to_rgba8();
+    let photo = image::open(data("astronaut_128x96.png"))
+        .unwrap()
+        .to_rgba8();
     let packed = GpuImage::<Rgba8>::from_rgba8(g, &photo).unwrap();
     let mut rec = g.recorder();
     let floats = rec.unpack_rgba8(&packed).unwrap();
@@ -170,11 +258,32 @@ fn rgba8_round_trip_and_grey_conversion() {
     let gray709 = rec.to_gray(&floats, Luma::Rec709).unwrap();
     let repacked = rec.pack_rgba8(&floats).unwrap();
     rec.submit().unwrap();
-    assert_eq!(repacked.to_rgba8(g).unwrap(), photo, "unpack then pack is the identity");
-    let cpu_img = CpuImage::new(128, 96, 4, photo.as_raw().iter().map(|&v| f32::from(v)).collect());
+    assert_eq!(
+        repacked.to_rgba8(g).unwrap(),
+        photo,
+        "unpack then pack is the identity"
+    );
+    let cpu_img = CpuImage::new(
+        128,
+        96,
+        4,
+        photo.as_raw().iter().map(|&v| f32::from(v)).collect(),
+    );
     assert_close("rgba_unpack", &download_rgba(&floats), &cpu_img, 0.0, None);
-    assert_close("gray601", &download_gray(&gray601), &cpu::to_gray(&cpu_img, Luma::Rec601.weights()), 1e-4, None);
-    assert_close("gray709", &download_gray(&gray709), &cpu::to_gray(&cpu_img, Luma::Rec709.weights()), 1e-4, None);
+    assert_close(
+        "gray601",
+        &download_gray(&gray601),
+        &cpu::to_gray(&cpu_img, Luma::Rec601.weights()),
+        1e-4,
+        None,
+    );
+    assert_close(
+        "gray709",
+        &download_gray(&gray709),
+        &cpu::to_gray(&cpu_img, Luma::Rec709.weights()),
+        1e-4,
+        None,
+    );
 }
 
 #[test]
@@ -185,7 +294,10 @@ fn pack_rounds_half_to_even_and_saturates() {
     let mut rec = g.recorder();
     let packed = rec.pack_rgba8(&img).unwrap();
     rec.submit().unwrap();
-    assert_eq!(packed.download(g).unwrap(), vec![[0, 0, 2, 254], [255, 2, 255, 0]]);
+    assert_eq!(
+        packed.download(g).unwrap(),
+        vec![[0, 0, 2, 254], [255, 2, 255, 0]]
+    );
 }
 
 #[test]
@@ -193,7 +305,13 @@ fn upload_with_stride_skips_padding() {
     let g = gpu();
     let data: Vec<f32> = (0..5 * 3).map(|i| i as f32).collect();
     let img = GpuImage::<Gray>::from_slice_with_stride(g, 3, 3, 5, &data).unwrap();
-    assert_eq!(img.download(g).unwrap(), vec![0., 1., 2., 5., 6., 7., 10., 11., 12.]);
+    assert_eq!(
+        img.download(g).unwrap(),
+        vec![0., 1., 2., 5., 6., 7., 10., 11., 12.]
+    );
     let short = GpuImage::<Gray>::from_slice_with_stride(g, 3, 3, 5, &data[..11]);
-    assert!(matches!(short, Err(gpucv::Error::DataLength { .. })), "{short:?}");
+    assert!(
+        matches!(short, Err(gpucv::Error::DataLength { .. })),
+        "{short:?}"
+    );
 }

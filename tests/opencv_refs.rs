@@ -13,14 +13,27 @@ fn border(name: &str) -> Border {
 }
 
 fn kernel1d(manifest: &Value, name: &str) -> Vec<f32> {
-    manifest["kernels"][name].as_array().unwrap().iter().map(|v| v.as_f64().unwrap() as f32).collect()
+    manifest["kernels"][name]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap() as f32)
+        .collect()
 }
 
 fn kernel2d(manifest: &Value, name: &str) -> Kernel2d {
     let rows = manifest["kernels"][name].as_array().unwrap();
     let h = rows.len() as u32;
     let w = rows[0].as_array().unwrap().len() as u32;
-    let data = rows.iter().flat_map(|r| r.as_array().unwrap().iter().map(|v| v.as_f64().unwrap() as f32)).collect();
+    let data = rows
+        .iter()
+        .flat_map(|r| {
+            r.as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap() as f32)
+        })
+        .collect();
     Kernel2d::new(w, h, data).unwrap()
 }
 
@@ -29,14 +42,27 @@ fn kernel2d(manifest: &Value, name: &str) -> Kernel2d {
 fn run(manifest: &Value, entry: &Value, input: &CpuImage) -> CpuImage {
     let g = gpu();
     let op = entry["op"].as_str().unwrap();
-    let b = entry.get("border").and_then(Value::as_str).map(border).unwrap_or_default();
+    let b = entry
+        .get("border")
+        .and_then(Value::as_str)
+        .map(border)
+        .unwrap_or_default();
     let mut rec = g.recorder();
     macro_rules! apply {
         ($img:expr) => {{
             let img = $img;
             match op {
-                "gaussian" => rec.gaussian_blur(&img, entry["ksize"].as_u64().unwrap() as u32, entry["sigma"].as_f64().unwrap() as f32, b),
-                "filter2d" => rec.filter2d(&img, &kernel2d(manifest, entry["kernel"].as_str().unwrap()), b),
+                "gaussian" => rec.gaussian_blur(
+                    &img,
+                    entry["ksize"].as_u64().unwrap() as u32,
+                    entry["sigma"].as_f64().unwrap() as f32,
+                    b,
+                ),
+                "filter2d" => rec.filter2d(
+                    &img,
+                    &kernel2d(manifest, entry["kernel"].as_str().unwrap()),
+                    b,
+                ),
                 "separable" => rec.sep_filter2d(
                     &img,
                     &kernel1d(manifest, entry["kx"].as_str().unwrap()),
@@ -46,7 +72,10 @@ fn run(manifest: &Value, entry: &Value, input: &CpuImage) -> CpuImage {
                 "box" => {
                     let (kw, kh) = match entry.get("ksize") {
                         Some(k) => (k.as_u64().unwrap() as u32, k.as_u64().unwrap() as u32),
-                        None => (entry["kw"].as_u64().unwrap() as u32, entry["kh"].as_u64().unwrap() as u32),
+                        None => (
+                            entry["kw"].as_u64().unwrap() as u32,
+                            entry["kh"].as_u64().unwrap() as u32,
+                        ),
                     };
                     rec.box_filter(&img, kw, kh, entry["normalize"].as_bool().unwrap(), b)
                 }
@@ -97,7 +126,8 @@ fn tolerance(op: &str, entry: &Value) -> f32 {
 #[test]
 fn every_opencv_reference_matches() {
     let manifest: Value =
-        serde_json::from_str(&std::fs::read_to_string(data("opencv/manifest.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(data("opencv/manifest.json")).unwrap())
+            .unwrap();
     let inputs = [
         ("camera", load("camera_128x96.png")),
         ("coins", load("coins_128x96.png")),
@@ -107,7 +137,11 @@ fn every_opencv_reference_matches() {
     for entry in manifest["outputs"].as_array().unwrap() {
         let file = entry["file"].as_str().unwrap();
         let name = file.trim_end_matches(".pfm");
-        let input = &inputs.iter().find(|(n, _)| *n == entry["input"].as_str().unwrap()).unwrap().1;
+        let input = &inputs
+            .iter()
+            .find(|(n, _)| *n == entry["input"].as_str().unwrap())
+            .unwrap()
+            .1;
         let expected = opencv(name);
         let actual = run(&manifest, entry, input);
         let op = entry["op"].as_str().unwrap();
@@ -127,5 +161,11 @@ fn gaussian_5x5_sigma1_matches_opencv_within_1e4() {
     let mut rec = g.recorder();
     let out = rec.gaussian_blur(&img, 5, 1.0, Border::Reflect101).unwrap();
     rec.submit().unwrap();
-    assert_close("gauss5_s1", &download_gray(&out), &opencv("camera_gauss5_s1"), 1e-4, None);
+    assert_close(
+        "gauss5_s1",
+        &download_gray(&out),
+        &opencv("camera_gauss5_s1"),
+        1e-4,
+        None,
+    );
 }

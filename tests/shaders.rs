@@ -1,7 +1,7 @@
 //! Every WGSL kernel, in every specialisation gpucv compiles, parses and validates with naga.
 //! Runs without a GPU.
 
-use gpucv::kernels::{preprocess, validate, Kernel, Spec, PixelKind};
+use gpucv::kernels::{preprocess, validate, Kernel, PixelKind, Spec};
 
 #[test]
 fn every_kernel_specialisation_validates() {
@@ -17,8 +17,16 @@ fn every_kernel_specialisation_validates() {
             }
         }
     }
-    assert!(failures.is_empty(), "{} of {count} failed:\n{}", failures.len(), failures.join("\n"));
-    assert!(count >= 20, "expected every specialisation to be listed, saw {count}");
+    assert!(
+        failures.is_empty(),
+        "{} of {count} failed:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+    assert!(
+        count >= 20,
+        "expected every specialisation to be listed, saw {count}"
+    );
 }
 
 #[test]
@@ -42,7 +50,10 @@ fn every_shader_file_is_registered() {
         }
     }
     for f in &files {
-        assert!(Kernel::ALL.iter().any(|k| k.name() == f), "shaders/{f}.wgsl is not in the kernel registry");
+        assert!(
+            Kernel::ALL.iter().any(|k| k.name() == f),
+            "shaders/{f}.wgsl is not in the kernel registry"
+        );
     }
     assert_eq!(files.len(), Kernel::ALL.len());
 }
@@ -60,6 +71,8 @@ fn shared_code_is_imported_once() {
 #[test]
 fn a_shader_error_names_file_and_line() {
     // Validate a spec that leaves MEDIAN_R undefined: the error must point into median.wgsl.
-    let err = validate(Kernel::Median, &Spec::px(PixelKind::Gray)).unwrap_err().to_string();
+    let err = validate(Kernel::Median, &Spec::px(PixelKind::Gray))
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("shaders/filter/median.wgsl:"), "{err}");
 }

@@ -5,10 +5,16 @@ use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
 use gpucv::io::{self, HostImage};
-use gpucv::{Border, Error, FloatPixel, Gpu, GpuImage, Gray, Kernel2d, Luma, Recorder, Result, Rgba, Rgba8};
+use gpucv::{
+    Border, Error, FloatPixel, Gpu, GpuImage, Gray, Kernel2d, Luma, Recorder, Result, Rgba, Rgba8,
+};
 
 #[derive(Parser)]
-#[command(name = "gpucv", version, about = "GPU compute-shader computer vision (WGSL on wgpu)")]
+#[command(
+    name = "gpucv",
+    version,
+    about = "GPU compute-shader computer vision (WGSL on wgpu)"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -117,13 +123,23 @@ enum Command {
 }
 
 fn parse_border(s: &str) -> std::result::Result<Border, String> {
-    Border::parse(s).ok_or_else(|| format!("unknown border {s:?}: use reflect101, replicate, reflect, wrap or constant[:V]"))
+    Border::parse(s).ok_or_else(|| {
+        format!("unknown border {s:?}: use reflect101, replicate, reflect, wrap or constant[:V]")
+    })
 }
 
 fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
-    let (w, h) = s.split_once(['x', 'X']).ok_or("expected WxH, e.g. 1920x1080")?;
-    let w: u32 = w.trim().parse().map_err(|_| format!("bad width in {s:?}"))?;
-    let h: u32 = h.trim().parse().map_err(|_| format!("bad height in {s:?}"))?;
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or("expected WxH, e.g. 1920x1080")?;
+    let w: u32 = w
+        .trim()
+        .parse()
+        .map_err(|_| format!("bad width in {s:?}"))?;
+    let h: u32 = h
+        .trim()
+        .parse()
+        .map_err(|_| format!("bad height in {s:?}"))?;
     if w == 0 || h == 0 {
         return Err(format!("the size {s} has no pixels"));
     }
@@ -138,55 +154,120 @@ fn parse_kernel(text: &str, row_sep: char) -> Result<Kernel2d> {
         .map(|r| {
             r.split(|c: char| c == ',' || c.is_whitespace())
                 .filter(|t| !t.is_empty())
-                .map(|t| t.parse::<f32>().map_err(|_| Error::InvalidParameter { name: "kernel", message: format!("{t:?} is not a number") }))
+                .map(|t| {
+                    t.parse::<f32>().map_err(|_| Error::InvalidParameter {
+                        name: "kernel",
+                        message: format!("{t:?} is not a number"),
+                    })
+                })
                 .collect::<Result<Vec<f32>>>()
         })
         .collect::<Result<_>>()?;
     let h = rows.len() as u32;
     let w = rows.first().map_or(0, |r| r.len()) as u32;
     if rows.iter().any(|r| r.len() as u32 != w) {
-        return Err(Error::InvalidParameter { name: "kernel", message: "every row needs the same number of weights".into() });
+        return Err(Error::InvalidParameter {
+            name: "kernel",
+            message: "every row needs the same number of weights".into(),
+        });
     }
     Kernel2d::new(w, h, rows.concat())
 }
 
 /// The absolute path an output will have, if its folder exists.
 fn resolve_output(p: &Path) -> Option<PathBuf> {
-    let parent = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let parent = p
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     Some(parent.canonicalize().ok()?.join(p.file_name()?))
 }
 
 /// Refuses an output that is the input, or a format gpucv cannot write, before any work.
 fn check_output(input: &Path, output: &Path) -> Result<()> {
-    let ext = output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    if !matches!(ext.as_deref(), Some("png" | "jpg" | "jpeg" | "tif" | "tiff" | "pfm")) {
-        return Err(Error::Io { path: output.into(), message: "unknown output format: use .png, .jpg, .tif or .pfm".into() });
+    let ext = output
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    if !matches!(
+        ext.as_deref(),
+        Some("png" | "jpg" | "jpeg" | "tif" | "tiff" | "pfm")
+    ) {
+        return Err(Error::Io {
+            path: output.into(),
+            message: "unknown output format: use .png, .jpg, .tif or .pfm".into(),
+        });
     }
     match (input.canonicalize().ok(), resolve_output(output)) {
-        (Some(i), Some(o)) if i == o => Err(Error::Io { path: output.into(), message: "the output would overwrite the input; choose another output path".into() }),
-        (_, None) => Err(Error::Io { path: output.into(), message: "the output folder does not exist".into() }),
+        (Some(i), Some(o)) if i == o => Err(Error::Io {
+            path: output.into(),
+            message: "the output would overwrite the input; choose another output path".into(),
+        }),
+        (_, None) => Err(Error::Io {
+            path: output.into(),
+            message: "the output folder does not exist".into(),
+        }),
         _ => Ok(()),
     }
 }
 
 /// One filter of the command line; runs on grey images or on each channel of colour ones.
 enum Op {
-    Blur { ksize: u32, sigma: f32, border: Border },
-    Conv { kernel: Kernel2d, border: Border },
-    Box { kw: u32, kh: u32, normalize: bool, border: Border },
-    Median { ksize: u32 },
-    Bilateral { d: i32, sigma_color: f32, sigma_space: f32, border: Border },
-    Gray { luma: Luma },
+    Blur {
+        ksize: u32,
+        sigma: f32,
+        border: Border,
+    },
+    Conv {
+        kernel: Kernel2d,
+        border: Border,
+    },
+    Box {
+        kw: u32,
+        kh: u32,
+        normalize: bool,
+        border: Border,
+    },
+    Median {
+        ksize: u32,
+    },
+    Bilateral {
+        d: i32,
+        sigma_color: f32,
+        sigma_space: f32,
+        border: Border,
+    },
+    Gray {
+        luma: Luma,
+    },
 }
 
 impl Op {
-    fn apply<P: FloatPixel>(&self, rec: &mut Recorder<'_>, img: &GpuImage<P>) -> Result<GpuImage<P>> {
+    fn apply<P: FloatPixel>(
+        &self,
+        rec: &mut Recorder<'_>,
+        img: &GpuImage<P>,
+    ) -> Result<GpuImage<P>> {
         match self {
-            Op::Blur { ksize, sigma, border } => rec.gaussian_blur(img, *ksize, *sigma, *border),
+            Op::Blur {
+                ksize,
+                sigma,
+                border,
+            } => rec.gaussian_blur(img, *ksize, *sigma, *border),
             Op::Conv { kernel, border } => rec.filter2d(img, kernel, *border),
-            Op::Box { kw, kh, normalize, border } => rec.box_filter(img, *kw, *kh, *normalize, *border),
+            Op::Box {
+                kw,
+                kh,
+                normalize,
+                border,
+            } => rec.box_filter(img, *kw, *kh, *normalize, *border),
             Op::Median { ksize } => rec.median_blur(img, *ksize),
-            Op::Bilateral { d, sigma_color, sigma_space, border } => rec.bilateral_filter(img, *d, *sigma_color, *sigma_space, *border),
+            Op::Bilateral {
+                d,
+                sigma_color,
+                sigma_space,
+                border,
+            } => rec.bilateral_filter(img, *d, *sigma_color, *sigma_space, *border),
             Op::Gray { .. } => unreachable!("grey conversion changes the pixel type"),
         }
     }
@@ -217,23 +298,43 @@ fn run_filter(args: &Io, op: &Op) -> Result<()> {
     let gpu = Gpu::new()?;
     let mut rec = gpu.recorder();
     let input = match &host {
-        HostImage::Gray { width, height, data } => Img::Gray(GpuImage::<Gray>::from_slice(&gpu, *width, *height, data)?),
+        HostImage::Gray {
+            width,
+            height,
+            data,
+        } => Img::Gray(GpuImage::<Gray>::from_slice(&gpu, *width, *height, data)?),
         // 8-bit colour travels packed (4 bytes a pixel) and is unpacked on the GPU.
-        HostImage::Rgba { width, height, data } if !is_pfm(&args.input) => {
+        HostImage::Rgba {
+            width,
+            height,
+            data,
+        } if !is_pfm(&args.input) => {
             let px: Vec<[u8; 4]> = data.iter().map(|p| p.map(|v| v as u8)).collect();
             let packed = GpuImage::<Rgba8>::from_slice(&gpu, *width, *height, &px)?;
             Img::Rgba(rec.unpack_rgba8(&packed)?)
         }
-        HostImage::Rgba { width, height, data } => Img::Rgba(GpuImage::<Rgba>::from_slice(&gpu, *width, *height, data)?),
+        HostImage::Rgba {
+            width,
+            height,
+            data,
+        } => Img::Rgba(GpuImage::<Rgba>::from_slice(&gpu, *width, *height, data)?),
     };
     let result = match op.record(&mut rec, input)? {
         Img::Gray(g) => {
             rec.submit()?;
-            HostImage::Gray { width: g.width(), height: g.height(), data: g.download(&gpu)? }
+            HostImage::Gray {
+                width: g.width(),
+                height: g.height(),
+                data: g.download(&gpu)?,
+            }
         }
         Img::Rgba(c) if is_pfm(&args.output) => {
             rec.submit()?;
-            HostImage::Rgba { width: c.width(), height: c.height(), data: c.download(&gpu)? }
+            HostImage::Rgba {
+                width: c.width(),
+                height: c.height(),
+                data: c.download(&gpu)?,
+            }
         }
         Img::Rgba(c) => {
             let packed = rec.pack_rgba8(&c)?;
@@ -241,7 +342,11 @@ fn run_filter(args: &Io, op: &Op) -> Result<()> {
             HostImage::Rgba {
                 width: c.width(),
                 height: c.height(),
-                data: packed.download(&gpu)?.into_iter().map(|p| p.map(f32::from)).collect(),
+                data: packed
+                    .download(&gpu)?
+                    .into_iter()
+                    .map(|p| p.map(f32::from))
+                    .collect(),
             }
         }
     };
@@ -259,14 +364,39 @@ fn info() -> Result<()> {
     }
     let l = gpu.limits();
     println!("limits:");
-    println!("  max_buffer_size                      {}", l.max_buffer_size);
-    println!("  max_storage_buffer_binding_size      {}", l.max_storage_buffer_binding_size);
-    println!("  max_compute_workgroup_storage_size   {}", l.max_compute_workgroup_storage_size);
-    println!("  max_compute_invocations_per_workgroup {}", l.max_compute_invocations_per_workgroup);
-    println!("  max_compute_workgroups_per_dimension {}", l.max_compute_workgroups_per_dimension);
-    println!("  min_storage_buffer_offset_alignment  {}", l.min_storage_buffer_offset_alignment);
+    println!(
+        "  max_buffer_size                      {}",
+        l.max_buffer_size
+    );
+    println!(
+        "  max_storage_buffer_binding_size      {}",
+        l.max_storage_buffer_binding_size
+    );
+    println!(
+        "  max_compute_workgroup_storage_size   {}",
+        l.max_compute_workgroup_storage_size
+    );
+    println!(
+        "  max_compute_invocations_per_workgroup {}",
+        l.max_compute_invocations_per_workgroup
+    );
+    println!(
+        "  max_compute_workgroups_per_dimension {}",
+        l.max_compute_workgroups_per_dimension
+    );
+    println!(
+        "  min_storage_buffer_offset_alignment  {}",
+        l.min_storage_buffer_offset_alignment
+    );
     println!("features: {:?}", gpu.device().features());
-    println!("timestamps: {}", if gpu.has_timestamps() { "yes (per-operation GPU times)" } else { "no" });
+    println!(
+        "timestamps: {}",
+        if gpu.has_timestamps() {
+            "yes (per-operation GPU times)"
+        } else {
+            "no"
+        }
+    );
     Ok(())
 }
 
@@ -275,24 +405,40 @@ fn demo(out: &Path) -> Result<()> {
     println!("gpucv demo on {}", gpu.adapter_name());
     let stages = gpucv::demo::run(&gpu, out)?;
     for s in &stages {
-        println!("{:<48} {:>8.3} ms GPU  {}", s.name, s.gpu_ms, s.file.display());
+        println!(
+            "{:<48} {:>8.3} ms GPU  {}",
+            s.name,
+            s.gpu_ms,
+            s.file.display()
+        );
     }
     let total: f64 = stages.iter().map(|s| s.gpu_ms).sum();
-    println!("{} stages in one submission, {:.3} ms GPU; results in {}", stages.len(), total, out.display());
+    println!(
+        "{} stages in one submission, {:.3} ms GPU; results in {}",
+        stages.len(),
+        total,
+        out.display()
+    );
     Ok(())
 }
 
 fn bench(json: Option<&Path>, size: (u32, u32), iters: usize) -> Result<()> {
     if let Some(j) = json {
         if resolve_output(j).is_none() {
-            return Err(Error::Io { path: j.into(), message: "the output folder does not exist".into() });
+            return Err(Error::Io {
+                path: j.into(),
+                message: "the output folder does not exist".into(),
+            });
         }
     }
     let gpu = Gpu::new()?;
     let result = gpucv::bench::run(&gpu, size.0, size.1, iters)?;
     print!("{}", result.table());
     if let Some(j) = json {
-        let text = serde_json::to_string_pretty(&result.to_json()).map_err(|e| Error::Io { path: j.into(), message: e.to_string() })?;
+        let text = serde_json::to_string_pretty(&result.to_json()).map_err(|e| Error::Io {
+            path: j.into(),
+            message: e.to_string(),
+        })?;
         io::write_atomic(j, text.as_bytes())?;
     }
     Ok(())
@@ -303,38 +449,115 @@ fn run(command: Command) -> Result<()> {
         Command::Info => info(),
         Command::Demo { out } => demo(&out),
         Command::Bench { json, size, iters } => bench(json.as_deref(), size, iters),
-        Command::Blur { io, sigma, ksize } => run_filter(&io, &Op::Blur { ksize, sigma, border: io.border }),
-        Command::Conv { io, kernel, weights } => {
+        Command::Blur { io, sigma, ksize } => run_filter(
+            &io,
+            &Op::Blur {
+                ksize,
+                sigma,
+                border: io.border,
+            },
+        ),
+        Command::Conv {
+            io,
+            kernel,
+            weights,
+        } => {
             let kernel = match (kernel, weights) {
                 (Some(path), None) => {
-                    let text = std::fs::read_to_string(&path).map_err(|e| Error::Io { path: path.clone(), message: format!("cannot read the kernel: {e}") })?;
+                    let text = std::fs::read_to_string(&path).map_err(|e| Error::Io {
+                        path: path.clone(),
+                        message: format!("cannot read the kernel: {e}"),
+                    })?;
                     parse_kernel(&text, '\n')?
                 }
                 (None, Some(w)) => parse_kernel(&w, ';')?,
-                _ => return Err(Error::InvalidParameter { name: "kernel", message: "give --kernel FILE or --weights ROWS".into() }),
+                _ => {
+                    return Err(Error::InvalidParameter {
+                        name: "kernel",
+                        message: "give --kernel FILE or --weights ROWS".into(),
+                    })
+                }
             };
-            run_filter(&io, &Op::Conv { kernel, border: io.border })
+            run_filter(
+                &io,
+                &Op::Conv {
+                    kernel,
+                    border: io.border,
+                },
+            )
         }
-        Command::Box { io, ksize, height, sum } => run_filter(&io, &Op::Box { kw: ksize, kh: height.unwrap_or(ksize), normalize: !sum, border: io.border }),
+        Command::Box {
+            io,
+            ksize,
+            height,
+            sum,
+        } => run_filter(
+            &io,
+            &Op::Box {
+                kw: ksize,
+                kh: height.unwrap_or(ksize),
+                normalize: !sum,
+                border: io.border,
+            },
+        ),
         Command::Median { io, ksize } => run_filter(&io, &Op::Median { ksize }),
-        Command::Bilateral { io, d, sigma_color, sigma_space } => {
-            run_filter(&io, &Op::Bilateral { d, sigma_color, sigma_space, border: io.border })
-        }
-        Command::Gray { io, rec709 } => run_filter(&io, &Op::Gray { luma: if rec709 { Luma::Rec709 } else { Luma::Rec601 } }),
+        Command::Bilateral {
+            io,
+            d,
+            sigma_color,
+            sigma_space,
+        } => run_filter(
+            &io,
+            &Op::Bilateral {
+                d,
+                sigma_color,
+                sigma_space,
+                border: io.border,
+            },
+        ),
+        Command::Gray { io, rec709 } => run_filter(
+            &io,
+            &Op::Gray {
+                luma: if rec709 { Luma::Rec709 } else { Luma::Rec601 },
+            },
+        ),
     }
 }
 
 fn main() -> ExitCode {
+    // Mesa's Vulkan drivers probe Wayland when they load; without XDG_RUNTIME_DIR libwayland
+    // prints an error line on every run. A folder with no display socket makes the probe fail
+    // quietly, which is all a headless tool needs. Done first, while this is the only thread.
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none()
+        && std::env::var_os("WAYLAND_DISPLAY").is_none()
+    {
+        std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
+    }
     let cli = match Cli::try_parse() {
         Ok(c) => c,
-        Err(e) if matches!(e.kind(), clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion | clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand) => {
+        Err(e)
+            if matches!(
+                e.kind(),
+                clap::error::ErrorKind::DisplayHelp
+                    | clap::error::ErrorKind::DisplayVersion
+                    | clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            ) =>
+        {
             let _ = e.print();
-            return if e.kind() == clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand { ExitCode::from(2) } else { ExitCode::SUCCESS };
+            return if e.kind() == clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
         }
         Err(e) => {
             // One line: clap's first line, without the usage block.
             let text = e.to_string();
-            let first = text.lines().next().unwrap_or("invalid arguments").trim_start_matches("error: ");
+            let first = text
+                .lines()
+                .next()
+                .unwrap_or("invalid arguments")
+                .trim_start_matches("error: ");
             eprintln!("gpucv: {first} (see gpucv --help)");
             return ExitCode::from(2);
         }

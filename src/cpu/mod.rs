@@ -36,7 +36,9 @@ impl CpuImage {
             border.index(x, self.width as i64),
             border.index(y, self.height as i64),
         ) {
-            (Some(xi), Some(yi)) => self.data[(yi as usize * self.width + xi as usize) * self.channels + c],
+            (Some(xi), Some(yi)) => {
+                self.data[(yi as usize * self.width + xi as usize) * self.channels + c]
+            }
             _ => match border {
                 Border::Constant(v) => v,
                 _ => unreachable!("only the constant border leaves the image"),
@@ -88,7 +90,9 @@ pub fn sep_filter2d(src: &CpuImage, kx: &[f32], ky: &[f32], border: Border) -> C
             let v = match border.index(yy, src.height as i64) {
                 Some(yi) => row(x as i64, yi, c),
                 None => match border {
-                    Border::Constant(v) => f64::from(v) * kx.iter().map(|&w| f64::from(w)).sum::<f64>(),
+                    Border::Constant(v) => {
+                        f64::from(v) * kx.iter().map(|&w| f64::from(w)).sum::<f64>()
+                    }
                     _ => unreachable!(),
                 },
             };
@@ -114,7 +118,13 @@ pub fn median_blur(src: &CpuImage, ksize: usize) -> CpuImage {
 }
 
 /// Twin of `filter/bilateral`: OpenCV's bilateral filter over the disc of `radius`.
-pub fn bilateral_filter(src: &CpuImage, radius: usize, sigma_color: f32, sigma_space: f32, border: Border) -> CpuImage {
+pub fn bilateral_filter(
+    src: &CpuImage,
+    radius: usize,
+    sigma_color: f32,
+    sigma_space: f32,
+    border: Border,
+) -> CpuImage {
     let r = radius as i64;
     let sc = -0.5 / f64::from(sigma_color).powi(2);
     let ss = -0.5 / f64::from(sigma_space).powi(2);
@@ -131,7 +141,11 @@ pub fn bilateral_filter(src: &CpuImage, radius: usize, sigma_color: f32, sigma_s
                         continue;
                     }
                     let dist: f64 = (0..colour_channels)
-                        .map(|c| f64::from((src.at(x + i, y + j, c, border) - src.at(x, y, c, border)).abs()))
+                        .map(|c| {
+                            f64::from(
+                                (src.at(x + i, y + j, c, border) - src.at(x, y, c, border)).abs(),
+                            )
+                        })
                         .sum();
                     let w = (d2 * ss + dist * dist * sc).exp();
                     for (c, s) in sum.iter_mut().enumerate() {
@@ -141,7 +155,8 @@ pub fn bilateral_filter(src: &CpuImage, radius: usize, sigma_color: f32, sigma_s
                 }
             }
             for (c, s) in sum.iter().enumerate() {
-                out.data[(y as usize * src.width + x as usize) * src.channels + c] = (s / wsum) as f32;
+                out.data[(y as usize * src.width + x as usize) * src.channels + c] =
+                    (s / wsum) as f32;
             }
         }
     }

@@ -32,16 +32,25 @@ impl Recorder<'_> {
         border: Border,
     ) -> Result<GpuImage<P>> {
         if !(sigma_color.is_finite() && sigma_color > 0.0) {
-            return Err(Error::param("sigma_color", format!("must be > 0, got {sigma_color}")));
+            return Err(Error::param(
+                "sigma_color",
+                format!("must be > 0, got {sigma_color}"),
+            ));
         }
         if !(sigma_space.is_finite() && sigma_space > 0.0) {
-            return Err(Error::param("sigma_space", format!("must be > 0, got {sigma_space}")));
+            return Err(Error::param(
+                "sigma_space",
+                format!("must be > 0, got {sigma_space}"),
+            ));
         }
         let r = bilateral_radius(d, sigma_space);
         if 2 * r + 1 > MAX_KERNEL {
             return Err(Error::param(
                 "d",
-                format!("the window is {} pixels wide; the largest is {MAX_KERNEL}", 2 * r + 1),
+                format!(
+                    "the window is {} pixels wide; the largest is {MAX_KERNEL}",
+                    2 * r + 1
+                ),
             ));
         }
         let dst = self.output::<P>(src.width(), src.height())?;

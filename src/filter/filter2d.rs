@@ -4,7 +4,7 @@
 use crate::border::Border;
 use crate::error::{Error, Result};
 use crate::image::{FloatPixel, GpuImage};
-use crate::kernels::{filter2d_tile, radius_bucket, Kernel, SpecValue, Spec};
+use crate::kernels::{filter2d_tile, radius_bucket, Kernel, Spec, SpecValue};
 use crate::recording::{ImageOp, Recorder};
 
 use super::check_ksize;

@@ -9,7 +9,11 @@ use crate::recording::{ImageOp, Recorder};
 impl Recorder<'_> {
     /// Median over a `ksize` x `ksize` window (3 or 5), per channel, with the replicated
     /// border that `cv2.medianBlur` uses.
-    pub fn median_blur<P: FloatPixel>(&mut self, src: &GpuImage<P>, ksize: u32) -> Result<GpuImage<P>> {
+    pub fn median_blur<P: FloatPixel>(
+        &mut self,
+        src: &GpuImage<P>,
+        ksize: u32,
+    ) -> Result<GpuImage<P>> {
         if ksize != 3 && ksize != 5 {
             return Err(Error::param(
                 "ksize",

@@ -22,7 +22,7 @@ use crate::error::{Error, Result};
 pub const MAX_KERNEL: u32 = 31;
 
 pub(crate) fn check_ksize(name: &'static str, k: u32) -> Result<()> {
-    if k == 0 || k % 2 == 0 || k > MAX_KERNEL {
+    if k == 0 || k.is_multiple_of(2) || k > MAX_KERNEL {
         return Err(Error::param(
             name,
             format!("a kernel side must be odd and between 1 and {MAX_KERNEL}, got {k}"),

@@ -19,35 +19,63 @@ pub fn gpu() -> &'static Gpu {
 }
 
 pub fn data(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name)
 }
 
 /// A test image as a CPU image (grey: 1 channel; colour: 4 channels with alpha).
 pub fn load(name: &str) -> CpuImage {
     match read_image(&data(name)).unwrap() {
-        HostImage::Gray { width, height, data } => CpuImage::new(width as usize, height as usize, 1, data),
-        HostImage::Rgba { width, height, data } => {
-            CpuImage::new(width as usize, height as usize, 4, data.into_iter().flatten().collect())
-        }
+        HostImage::Gray {
+            width,
+            height,
+            data,
+        } => CpuImage::new(width as usize, height as usize, 1, data),
+        HostImage::Rgba {
+            width,
+            height,
+            data,
+        } => CpuImage::new(
+            width as usize,
+            height as usize,
+            4,
+            data.into_iter().flatten().collect(),
+        ),
     }
 }
 
 /// An OpenCV reference (PFM; colour references have 3 channels).
 pub fn opencv(name: &str) -> CpuImage {
     match read_image(&data(&format!("opencv/{name}.pfm"))).unwrap() {
-        HostImage::Gray { width, height, data } => CpuImage::new(width as usize, height as usize, 1, data),
-        HostImage::Rgba { width, height, data } => {
-            CpuImage::new(width as usize, height as usize, 4, data.into_iter().flatten().collect())
-        }
+        HostImage::Gray {
+            width,
+            height,
+            data,
+        } => CpuImage::new(width as usize, height as usize, 1, data),
+        HostImage::Rgba {
+            width,
+            height,
+            data,
+        } => CpuImage::new(
+            width as usize,
+            height as usize,
+            4,
+            data.into_iter().flatten().collect(),
+        ),
     }
 }
 
 /// Deterministic pseudo-random image in 0..255.
 pub fn random(width: usize, height: usize, channels: usize, seed: u64) -> CpuImage {
-    let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    let mut s = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     let data = (0..width * height * channels)
         .map(|_| {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((s >> 40) as f32 / (1u64 << 24) as f32) * 255.0
         })
         .collect();
@@ -61,25 +89,52 @@ pub fn upload_gray(img: &CpuImage) -> GpuImage<Gray> {
 
 pub fn upload_rgba(img: &CpuImage) -> GpuImage<Rgba> {
     assert_eq!(img.channels, 4);
-    let px: Vec<[f32; 4]> = img.data.chunks(4).map(|c| [c[0], c[1], c[2], c[3]]).collect();
+    let px: Vec<[f32; 4]> = img
+        .data
+        .chunks(4)
+        .map(|c| [c[0], c[1], c[2], c[3]])
+        .collect();
     GpuImage::from_slice(gpu(), img.width as u32, img.height as u32, &px).unwrap()
 }
 
 pub fn download_gray(img: &GpuImage<Gray>) -> CpuImage {
-    CpuImage::new(img.width() as usize, img.height() as usize, 1, img.download(gpu()).unwrap())
+    CpuImage::new(
+        img.width() as usize,
+        img.height() as usize,
+        1,
+        img.download(gpu()).unwrap(),
+    )
 }
 
 pub fn download_rgba(img: &GpuImage<Rgba>) -> CpuImage {
     let px = img.download(gpu()).unwrap();
-    CpuImage::new(img.width() as usize, img.height() as usize, 4, px.into_iter().flatten().collect())
+    CpuImage::new(
+        img.width() as usize,
+        img.height() as usize,
+        4,
+        px.into_iter().flatten().collect(),
+    )
 }
 
 /// Asserts |actual - expected| <= tol on every value of the first `channels` channels
 /// (`None`: all). On failure writes the actual and the |difference| images (PFM) under
 /// tests/output/ and reports the worst pixel.
-pub fn assert_close(name: &str, actual: &CpuImage, expected: &CpuImage, tol: f32, channels: Option<usize>) {
-    assert_eq!((actual.width, actual.height), (expected.width, expected.height), "{name}: size");
-    let ch = channels.unwrap_or(actual.channels).min(actual.channels).min(expected.channels);
+pub fn assert_close(
+    name: &str,
+    actual: &CpuImage,
+    expected: &CpuImage,
+    tol: f32,
+    channels: Option<usize>,
+) {
+    assert_eq!(
+        (actual.width, actual.height),
+        (expected.width, expected.height),
+        "{name}: size"
+    );
+    let ch = channels
+        .unwrap_or(actual.channels)
+        .min(actual.channels)
+        .min(expected.channels);
     let mut worst = (0.0f32, 0usize, 0usize, 0usize);
     let mut diff = vec![0.0f32; actual.width * actual.height];
     for y in 0..actual.height {
@@ -87,7 +142,11 @@ pub fn assert_close(name: &str, actual: &CpuImage, expected: &CpuImage, tol: f32
             for c in 0..ch {
                 let a = actual.data[(y * actual.width + x) * actual.channels + c];
                 let e = expected.data[(y * expected.width + x) * expected.channels + c];
-                let d = if a.is_nan() || e.is_nan() { f32::INFINITY } else { (a - e).abs() };
+                let d = if a.is_nan() || e.is_nan() {
+                    f32::INFINITY
+                } else {
+                    (a - e).abs()
+                };
                 diff[y * actual.width + x] = diff[y * actual.width + x].max(d);
                 if d > worst.0 {
                     worst = (d, x, y, c);
@@ -106,7 +165,11 @@ pub fn assert_close(name: &str, actual: &CpuImage, expected: &CpuImage, tol: f32
         let _ = gpucv::io::write_image(&dir.join(format!("{name}.actual.pfm")), &plane(actual));
         let _ = gpucv::io::write_image(
             &dir.join(format!("{name}.diff.pfm")),
-            &HostImage::Gray { width: actual.width as u32, height: actual.height as u32, data: diff },
+            &HostImage::Gray {
+                width: actual.width as u32,
+                height: actual.height as u32,
+                data: diff,
+            },
         );
         panic!(
             "{name}: max |diff| {} > tolerance {tol} at ({}, {}) channel {} (see tests/output/{name}.*.pfm)",

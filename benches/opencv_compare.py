@@ -1,0 +1,116 @@
+#!/usr/bin/env python3
+"""gpucv against OpenCV on the same workloads, in the same run.
+
+    pip install opencv-python-headless numpy
+    cargo build --release
+    python3 benches/opencv_compare.py [--size 1920x1080] [--iters 20] [--gpucv target/release/gpucv]
+
+Runs `gpucv bench --json` (GPU timestamps) and then the same operations through OpenCV on the
+CPU (wall time, median of the runs, OpenCV's own thread count), and prints the time ratio
+gpucv / OpenCV per workload: below 1 means gpucv is faster. The machines are noisy: compare
+ratios within one run, not absolute times across runs.
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import cv2
+import numpy as np
+
+
+def median_ms(fn, iters):
+    fn()  # warm-up
+    times = []
+    for _ in range(iters):
+        t0 = time.perf_counter()
+        fn()
+        times.append((time.perf_counter() - t0) * 1e3)
+    times.sort()
+    return times[len(times) // 2]
+
+
+def workloads(w, h):
+    """The same inputs as gpucv bench (src/bench.rs): a textured pattern on the 0..255 scale."""
+    i = np.arange(w * h, dtype=np.uint64)
+    x = (i % w).astype(np.float32)
+    y = (i // w).astype(np.float32)
+    g = (127.5 + 60.0 * np.sin(x * 0.05) * np.cos(y * 0.031) + ((i * 2654435761) % 61).astype(np.float32))
+    g = g.astype(np.float32).reshape(h, w)
+    c4 = np.stack([g, 255.0 - g, g * 0.5, np.full_like(g, 255.0)], axis=-1).astype(np.float32)
+    c3 = np.ascontiguousarray(c4[:, :, :3])
+    c8 = c4.astype(np.uint8)
+    k3 = np.full((3, 3), 1 / 9, np.float32)
+    k7 = np.full((7, 7), 1 / 49, np.float32)
+    k15 = np.full((15, 15), 1 / 225, np.float32)
+    dst4 = np.empty_like(c4)
+    return {
+        "copy_vec4 (roofline)": lambda: np.copyto(dst4, c4),
+        "gaussian_5x5_gray": lambda: cv2.GaussianBlur(g, (5, 5), 1.0),
+        "gaussian_17x17_gray": lambda: cv2.GaussianBlur(g, (0, 0), 2.0),
+        "gaussian_5x5_rgba": lambda: cv2.GaussianBlur(c4, (5, 5), 1.0),
+        "box_5x5_gray": lambda: cv2.boxFilter(g, -1, (5, 5)),
+        "filter2d_3x3_gray": lambda: cv2.filter2D(g, -1, k3),
+        "filter2d_7x7_gray": lambda: cv2.filter2D(g, -1, k7),
+        "filter2d_15x15_gray": lambda: cv2.filter2D(g, -1, k15),
+        "filter2d_7x7_rgba": lambda: cv2.filter2D(c4, -1, k7),
+        "median_3x3_gray": lambda: cv2.medianBlur(g, 3),
+        "median_5x5_gray": lambda: cv2.medianBlur(g, 5),
+        "bilateral_d5_gray": lambda: cv2.bilateralFilter(g, 5, 30.0, 3.0),
+        # OpenCV's bilateral filter takes 1 or 3 channels: RGB stands in for RGBA.
+        "bilateral_d5_rgba": lambda: cv2.bilateralFilter(c3, 5, 30.0, 3.0),
+        "to_gray_rec601": lambda: cv2.cvtColor(c4, cv2.COLOR_RGBA2GRAY),
+        "unpack_rgba8": lambda: c8.astype(np.float32),
+        "pack_rgba8": lambda: np.clip(np.rint(c4), 0, 255).astype(np.uint8),
+    }
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--size", default="1920x1080")
+    ap.add_argument("--iters", type=int, default=20)
+    ap.add_argument("--gpucv", default=None, help="gpucv binary (default: target/release, then target/debug)")
+    ap.add_argument("--json", default=None, help="also write the combined results as JSON")
+    args = ap.parse_args()
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    exe = args.gpucv
+    if exe is None:
+        for cand in ("target/release/gpucv", "target/debug/gpucv"):
+            if os.path.exists(os.path.join(root, cand)):
+                exe = os.path.join(root, cand)
+                break
+    if exe is None:
+        sys.exit("opencv_compare: no gpucv binary; run `cargo build --release` first or pass --gpucv PATH")
+    w, h = (int(v) for v in args.size.lower().split("x"))
+
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "bench.json")
+        run = subprocess.run([exe, "bench", "--size", args.size, "--iters", str(args.iters), "--json", out],
+                             capture_output=True, text=True)
+        if run.returncode != 0:
+            sys.exit(f"opencv_compare: gpucv bench failed: {run.stderr.strip()}")
+        gpu = json.load(open(out))
+
+    cv_times = {name: median_ms(fn, args.iters) for name, fn in workloads(w, h).items()}
+    print(f"gpucv: {gpu['adapter']} ({gpu['backend']})")
+    print(f"OpenCV {cv2.__version__}, {cv2.getNumThreads()} threads, CPU wall time")
+    print(f"{w}x{h}, median of {args.iters} runs\n")
+    print(f"{'workload':<24} {'gpucv ms':>10} {'OpenCV ms':>10} {'gpucv/OpenCV':>13}")
+    rows = []
+    for r in gpu["rows"]:
+        cv_ms = cv_times.get(r["name"])
+        if cv_ms is None:
+            continue
+        ratio = r["gpu_ms"] / cv_ms
+        rows.append({"name": r["name"], "gpucv_ms": r["gpu_ms"], "opencv_ms": cv_ms, "ratio": ratio})
+        print(f"{r['name']:<24} {r['gpu_ms']:>10.3f} {cv_ms:>10.3f} {ratio:>13.2f}")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump({"gpucv": gpu, "opencv_version": cv2.__version__, "rows": rows}, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()
