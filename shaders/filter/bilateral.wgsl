@@ -17,7 +17,7 @@ struct Params {
 @group(0) @binding(2) var<storage, read_write> dst: array<Px>;
 
 @compute @workgroup_size(16, 16)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(workgroup_id) wg: vec3<u32>) {
     let img = params.img;
     if (gid.x >= img.width || gid.y >= img.rows) {
         return;
@@ -26,6 +26,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let y = i32(img.dst_row0 + gid.y);
     let r = params.radius;
     let center = load_src(x, y);
+    // One test for the whole workgroup's footprint keeps the branch uniform.
+    let gx = i32(wg.x * 16u);
+    let gy = i32(img.dst_row0 + wg.y * 16u);
+    let inside = rect_inside(gx - r, gy - r, gx + 16 + r, gy + 16 + r);
     var sum = Px(0.0);
     var wsum = 0.0;
     for (var j = -r; j <= r; j++) {
@@ -34,7 +38,12 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             if (d2 > f32(r * r)) {
                 continue;
             }
-            let p = load_src(x + i, y + j);
+            var p: Px;
+            if (inside) {
+                p = load_inside(x + i, y + j);
+            } else {
+                p = load_src(x + i, y + j);
+            }
             let c = px_l1(p - center);
             let w = exp(d2 * params.space_coeff + c * c * params.color_coeff);
             sum += w * p;

@@ -32,9 +32,18 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid:
     let y0 = i32(img.dst_row0 + wg.y * TILE) - ry;
     let span_x = TILE + 2u * u32(rx);
     let span_y = TILE + 2u * u32(ry);
-    for (var ty = lid.y; ty < span_y; ty += TILE) {
-        for (var tx = lid.x; tx < span_x; tx += TILE) {
-            tile[ty * SPAN + tx] = load_src(x0 + i32(tx), y0 + i32(ty));
+    let inside = rect_inside(x0, y0, x0 + i32(span_x), y0 + i32(span_y));
+    if (inside) {
+        for (var ty = lid.y; ty < span_y; ty += TILE) {
+            for (var tx = lid.x; tx < span_x; tx += TILE) {
+                tile[ty * SPAN + tx] = load_inside(x0 + i32(tx), y0 + i32(ty));
+            }
+        }
+    } else {
+        for (var ty = lid.y; ty < span_y; ty += TILE) {
+            for (var tx = lid.x; tx < span_x; tx += TILE) {
+                tile[ty * SPAN + tx] = load_src(x0 + i32(tx), y0 + i32(ty));
+            }
         }
     }
     workgroupBarrier();

@@ -17,18 +17,31 @@ struct Params {
 @group(0) @binding(2) var<storage, read_write> dst: array<Px>;
 
 @compute @workgroup_size(16, 16)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(workgroup_id) wg: vec3<u32>) {
     let img = params.img;
     if (gid.x >= img.width || gid.y >= img.rows) {
         return;
     }
     let y = img.dst_row0 + gid.y;
+    let x = i32(gid.x);
     var v: array<Px, COUNT>;
     var n = 0u;
-    for (var j = -MEDIAN_R; j <= MEDIAN_R; j++) {
-        for (var i = -MEDIAN_R; i <= MEDIAN_R; i++) {
-            v[n] = load_src(i32(gid.x) + i, i32(y) + j);
-            n++;
+    // One test for the whole workgroup's footprint keeps the branch uniform.
+    let gx = i32(wg.x * 16u);
+    let gy = i32(img.dst_row0 + wg.y * 16u);
+    if (rect_inside(gx - MEDIAN_R, gy - MEDIAN_R, gx + 16 + MEDIAN_R, gy + 16 + MEDIAN_R)) {
+        for (var j = -MEDIAN_R; j <= MEDIAN_R; j++) {
+            for (var i = -MEDIAN_R; i <= MEDIAN_R; i++) {
+                v[n] = load_inside(x + i, i32(y) + j);
+                n++;
+            }
+        }
+    } else {
+        for (var j = -MEDIAN_R; j <= MEDIAN_R; j++) {
+            for (var i = -MEDIAN_R; i <= MEDIAN_R; i++) {
+                v[n] = load_src(x + i, i32(y) + j);
+                n++;
+            }
         }
     }
     // Partial selection sort: after step i, v[i] holds the (i+1)-th smallest.

@@ -33,11 +33,19 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid:
     let x = i32(wg.x * TILE_W + lid.x);
     let y0 = i32(img.dst_row0 + wg.y * TILE_H);
     let rows = TILE_H + 2u * u32(ry);
+    let x0 = i32(wg.x * TILE_W);
+    let inside = rect_inside(x0 - rx, y0 - ry, x0 + i32(TILE_W) + rx, y0 + i32(rows) - ry);
     for (var r = lid.y; r < rows; r += GROUP_H) {
         let y = y0 - ry + i32(r);
         var acc = Px(0.0);
-        for (var k = -rx; k <= rx; k++) {
-            acc += weights[u32(k + rx)] * load_src(x + k, y);
+        if (inside) {
+            for (var k = -rx; k <= rx; k++) {
+                acc += weights[u32(k + rx)] * load_inside(x + k, y);
+            }
+        } else {
+            for (var k = -rx; k <= rx; k++) {
+                acc += weights[u32(k + rx)] * load_src(x + k, y);
+            }
         }
         rowpass[r * TILE_W + lid.x] = acc;
     }

@@ -12,3 +12,15 @@ fn load_src(x: i32, y: i32) -> Px {
     }
     return src[src_index(img, xi, yi)];
 }
+
+// Reads a pixel known to lie inside the image: the fast path of workgroups whose whole
+// footprint is interior, where border handling would only cost time.
+fn load_inside(x: i32, y: i32) -> Px {
+    return src[src_index(params.img, x, y)];
+}
+
+// Whether the rectangle [x0, x1) x [y0, y1) lies inside the image.
+fn rect_inside(x0: i32, y0: i32, x1: i32, y1: i32) -> bool {
+    let img = params.img;
+    return x0 >= 0 && y0 >= 0 && x1 <= i32(img.width) && y1 <= i32(img.height);
+}
