@@ -135,12 +135,13 @@ pub(crate) fn filter2d_tile(px: PixelKind, max_r: u32) -> u32 {
     }
 }
 
-/// Output rows per workgroup of `filter/separable` for a pixel type.
-pub(crate) fn separable_tile_h(px: PixelKind) -> u32 {
+/// Output tile of `filter/separable` for a pixel type: (invocations across, each owning four
+/// columns; output rows). The row pass of the tile and its halo fits 32 KiB.
+pub(crate) fn separable_tile(px: PixelKind) -> (u32, u32) {
     if px == PixelKind::Rgba {
-        16
+        (8, 16)
     } else {
-        32
+        (16, 32)
     }
 }
 
@@ -165,10 +166,15 @@ impl Kernel {
             Kernel::Separable => float_px
                 .iter()
                 .flat_map(|&px| {
-                    RADIUS_BUCKETS.iter().map(move |&r| {
-                        Spec::px(px)
-                            .with("MAX_R", SpecValue::U32(r))
-                            .with("TILE_H", SpecValue::U32(separable_tile_h(px)))
+                    RADIUS_BUCKETS.iter().flat_map(move |&r| {
+                        let (groups_x, tile_h) = separable_tile(px);
+                        (0..=RADIUS_BUCKETS[2] as i32).map(move |rx| {
+                            Spec::px(px)
+                                .with("MAX_R", SpecValue::U32(r))
+                                .with("TILE_H", SpecValue::U32(tile_h))
+                                .with("GROUPS_X", SpecValue::U32(groups_x))
+                                .with("RX", SpecValue::I32(rx))
+                        })
                     })
                 })
                 .collect(),

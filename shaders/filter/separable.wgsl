@@ -1,11 +1,17 @@
 // Separable correlation, fused into one pass: dst = ky^T * (src * kx), as cv2.sepFilter2D.
-// A workgroup owns a TILE_W x TILE_H block of output. Stage 1 filters the block's rows and
-// its ry-row halo horizontally (reading global memory, border applied) into workgroup memory;
-// stage 2 filters that vertically and writes the block. The intermediate never leaves the chip.
-// Specialisation: TILE_H (output rows per workgroup), MAX_R (largest radius the tile holds).
+//
+// A workgroup owns a TILE_W x TILE_H block of output and each invocation four adjacent
+// columns of it (a Px4). Stage 1 filters the block's rows and the ry-row halo horizontally:
+// an invocation reads kx + 3 source pixels once and accumulates all four outputs from them,
+// then stores the four as one Px4 in workgroup memory. The taps are held in registers. Stage 2 filters vertically from there
+// (one Px4 read per tap for four outputs) and writes the block. The intermediate never
+// leaves the chip, and every source pixel is read about once per row it contributes to.
+// Specialisation: RX (the row kernel's radius, so that the row loops unroll), TILE_H (output
+// rows per workgroup), MAX_R (largest column radius the tile holds), GROUPS_X (invocations
+// across; TILE_W = 4 GROUPS_X).
 #import load_src
 
-const TILE_W: u32 = 32u;
+const TILE_W: u32 = 4u * GROUPS_X;
 const GROUP_H: u32 = 8u;
 const ROWS: u32 = TILE_H + 2u * MAX_R;
 
@@ -23,48 +29,66 @@ struct Params {
 @group(0) @binding(2) var<storage, read_write> dst: array<Px>;
 @group(0) @binding(3) var<storage, read> weights: array<f32>;
 
-var<workgroup> rowpass: array<Px, TILE_W * ROWS>;
+var<workgroup> rowpass: array<Px4, GROUPS_X * ROWS>;
 
-@compute @workgroup_size(32, 8)
+@compute @workgroup_size(GROUPS_X, GROUP_H)
 fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
     let img = params.img;
-    let rx = params.rx;
+    let rx = RX;
     let ry = params.ry;
-    let x = i32(wg.x * TILE_W + lid.x);
+    let x0 = i32(wg.x * TILE_W);
+    let cx = x0 + 4 * i32(lid.x);
     let y0 = i32(img.dst_row0 + wg.y * TILE_H);
     let rows = TILE_H + 2u * u32(ry);
-    let x0 = i32(wg.x * TILE_W);
+    let kw = 2 * rx + 1;
+    let kh = 2 * ry + 1;
+    // The taps live in registers for the whole tile.
+    var wx: array<f32, 2 * RX + 1>;
+    var wy: array<f32, 2u * MAX_R + 1u>;
+    for (var k = 0; k < kw; k++) {
+        wx[k] = weights[k];
+    }
+    for (var k = 0; k < kh; k++) {
+        wy[k] = weights[params.ky_offset + u32(k)];
+    }
     let inside = rect_inside(x0 - rx, y0 - ry, x0 + i32(TILE_W) + rx, y0 + i32(rows) - ry);
+    var win: array<Px, 2 * RX + 4>;
     for (var r = lid.y; r < rows; r += GROUP_H) {
         let y = y0 - ry + i32(r);
-        var acc = Px(0.0);
+        // The kw + 3 source pixels that the four outputs of this row need, each read once.
         if (inside) {
-            for (var k = -rx; k <= rx; k++) {
-                acc += weights[u32(k + rx)] * load_inside(x + k, y);
+            for (var t = 0; t < kw + 3; t++) {
+                win[t] = load_inside(cx - rx + t, y);
             }
         } else {
-            for (var k = -rx; k <= rx; k++) {
-                acc += weights[u32(k + rx)] * load_src(x + k, y);
+            for (var t = 0; t < kw + 3; t++) {
+                win[t] = load_src(cx - rx + t, y);
             }
         }
-        rowpass[r * TILE_W + lid.x] = acc;
+        var acc = Px4();
+        for (var k = 0; k < kw; k++) {
+            let w = wx[k];
+            acc += Px4(w * win[k], w * win[k + 1], w * win[k + 2], w * win[k + 3]);
+        }
+        rowpass[r * GROUPS_X + lid.x] = acc;
     }
     workgroupBarrier();
 
-    if (u32(x) >= img.width) {
-        return;
-    }
-    let kh = u32(2 * ry + 1);
     let end = img.dst_row0 + img.rows;
     for (var r = lid.y; r < TILE_H; r += GROUP_H) {
         let y = u32(y0) + r;
         if (y >= end) {
             break;
         }
-        var acc = Px(0.0);
-        for (var k = 0u; k < kh; k++) {
-            acc += weights[params.ky_offset + k] * rowpass[(r + k) * TILE_W + lid.x];
+        var acc = Px4();
+        for (var k = 0; k < kh; k++) {
+            acc += wy[k] * rowpass[(r + u32(k)) * GROUPS_X + lid.x];
         }
-        dst[dst_index(img, u32(x), y)] = acc;
+        for (var q = 0u; q < 4u; q++) {
+            let x = u32(cx) + q;
+            if (x < img.width) {
+                dst[dst_index(img, x, y)] = acc[q];
+            }
+        }
     }
 }

@@ -10,3 +10,7 @@ fn px_from_vec4(v: vec4<f32>) -> Px {
 fn px_l1(d: Px) -> f32 {
     return abs(d);
 }
+
+// Four horizontally adjacent pixels, the unit of register-blocked kernels; `q[i]` is a Px.
+alias Px4 = vec4<f32>;
+

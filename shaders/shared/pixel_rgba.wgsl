@@ -11,3 +11,7 @@ fn px_l1(d: Px) -> f32 {
     let a = abs(d.xyz);
     return a.x + a.y + a.z;
 }
+
+// Four horizontally adjacent pixels, the unit of register-blocked kernels; `q[i]` is a Px.
+alias Px4 = mat4x4<f32>;
+

@@ -4,7 +4,7 @@
 use crate::border::Border;
 use crate::error::{Error, Result};
 use crate::image::{FloatPixel, GpuImage};
-use crate::kernels::{radius_bucket, separable_tile_h, Kernel, Spec, SpecValue};
+use crate::kernels::{radius_bucket, separable_tile, Kernel, Spec, SpecValue};
 use crate::recording::{ImageOp, Recorder};
 
 use super::check_ksize;
@@ -38,7 +38,7 @@ impl Recorder<'_> {
         let dst = self.output::<P>(src.width(), src.height())?;
         let (rx, ry) = (kx.len() as u32 / 2, ky.len() as u32 / 2);
         let max_r = radius_bucket(ry);
-        let tile_h = separable_tile_h(P::KIND);
+        let (groups_x, tile_h) = separable_tile(P::KIND);
         let mut w = kx.to_vec();
         w.extend_from_slice(ky);
         let weights = self.storage_data(bytemuck::cast_slice(&w));
@@ -49,8 +49,10 @@ impl Recorder<'_> {
                 kernel: Kernel::Separable,
                 spec: Spec::px(P::KIND)
                     .with("MAX_R", SpecValue::U32(max_r))
-                    .with("TILE_H", SpecValue::U32(tile_h)),
-                tile: (32, tile_h),
+                    .with("TILE_H", SpecValue::U32(tile_h))
+                    .with("GROUPS_X", SpecValue::U32(groups_x))
+                    .with("RX", SpecValue::I32(rx as i32)),
+                tile: (4 * groups_x, tile_h),
                 halo: ry,
                 border: border.code(),
                 border_value: border.value(),
