@@ -36,7 +36,7 @@ fn elementwise<'a>(label: &'a str, kernel: Kernel, extra: &'a [u8]) -> ImageOp<'
         border: Border::Replicate.code(),
         border_value: [0.0; 4],
         extra,
-        storage: &[],
+        buffers: &[],
     }
 }
 

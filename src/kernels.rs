@@ -125,13 +125,13 @@ pub(crate) fn radius_bucket(r: u32) -> u32 {
         .unwrap_or(RADIUS_BUCKETS[2])
 }
 
-/// Output tile side of `filter/filter2d` for a pixel type and radius bucket, chosen so that
-/// the staged tile fits 32 KiB of workgroup memory.
-pub(crate) fn filter2d_tile(px: PixelKind, max_r: u32) -> u32 {
-    if px == PixelKind::Rgba && max_r > 7 {
-        8
-    } else {
-        16
+/// Output tile of `filter/filter2d` for a pixel type and radius bucket: (invocations across,
+/// each owning four columns; output rows), so that the staged tile fits 32 KiB.
+pub(crate) fn filter2d_tile(px: PixelKind, max_r: u32) -> (u32, u32) {
+    match (px, max_r) {
+        (PixelKind::Rgba, r) if r > 7 => (4, 8),
+        (PixelKind::Rgba, _) => (8, 8),
+        _ => (8, 16),
     }
 }
 
@@ -157,9 +157,11 @@ impl Kernel {
                 .iter()
                 .flat_map(|&px| {
                     RADIUS_BUCKETS.iter().map(move |&r| {
+                        let (groups_x, tile_h) = filter2d_tile(px, r);
                         Spec::px(px)
                             .with("MAX_R", SpecValue::U32(r))
-                            .with("TILE", SpecValue::U32(filter2d_tile(px, r)))
+                            .with("GROUPS_X", SpecValue::U32(groups_x))
+                            .with("TILE_H", SpecValue::U32(tile_h))
                     })
                 })
                 .collect(),

@@ -91,8 +91,8 @@ pub(crate) struct ImageOp<'a> {
     pub border_value: [f32; 4],
     /// Kernel-specific uniform bytes after the header.
     pub extra: &'a [u8],
-    /// Extra read-only storage buffers, bound from binding 3 on.
-    pub storage: &'a [&'a wgpu::Buffer],
+    /// Extra buffers (weights, tables), bound whole from binding 3 on.
+    pub buffers: &'a [&'a wgpu::Buffer],
 }
 
 /// Records operations for one submission. Create with [`Gpu::recorder`].
@@ -322,7 +322,7 @@ impl<'g> Recorder<'g> {
                 src_binding,
                 dst_binding,
             ];
-            bindings.extend(op.storage.iter().map(|b| b.as_entire_buffer_binding()));
+            bindings.extend(op.buffers.iter().map(|b| b.as_entire_buffer_binding()));
             let bind_group = self.bind_group(&pipeline, &bindings);
             dispatches.push((
                 pipeline.clone(),

@@ -69,7 +69,7 @@ impl Recorder<'_> {
                 border: border.code(),
                 border_value: border.value(),
                 extra: &extra,
-                storage: &[],
+                buffers: &[],
             },
             src,
             &dst,

@@ -69,8 +69,11 @@ impl Recorder<'_> {
         let dst = self.output::<P>(src.width(), src.height())?;
         let (rx, ry) = (kernel.width / 2, kernel.height / 2);
         let max_r = radius_bucket(rx.max(ry));
-        let tile = filter2d_tile(P::KIND, max_r);
-        let weights = self.storage_data(bytemuck::cast_slice(&kernel.weights));
+        let (groups_x, tile_h) = filter2d_tile(P::KIND, max_r);
+        // The uniform array holds 31 x 31 taps; unused ones stay zero.
+        let mut taps = vec![0.0f32; 241 * 4];
+        taps[..kernel.weights.len()].copy_from_slice(&kernel.weights);
+        let weights = self.uniform(bytemuck::cast_slice(&taps));
         let extra: [i32; 4] = [rx as i32, ry as i32, 0, 0];
         self.image_op(
             ImageOp {
@@ -78,13 +81,14 @@ impl Recorder<'_> {
                 kernel: Kernel::Filter2d,
                 spec: Spec::px(P::KIND)
                     .with("MAX_R", SpecValue::U32(max_r))
-                    .with("TILE", SpecValue::U32(tile)),
-                tile: (tile, tile),
+                    .with("GROUPS_X", SpecValue::U32(groups_x))
+                    .with("TILE_H", SpecValue::U32(tile_h)),
+                tile: (4 * groups_x, tile_h),
                 halo: ry,
                 border: border.code(),
                 border_value: border.value(),
                 extra: bytemuck::cast_slice(&extra),
-                storage: &[weights.buffer()],
+                buffers: &[weights.buffer()],
             },
             src,
             &dst,

@@ -32,7 +32,7 @@ impl Recorder<'_> {
                 border: Border::Replicate.code(),
                 border_value: [0.0; 4],
                 extra: &[],
-                storage: &[],
+                buffers: &[],
             },
             src,
             &dst,

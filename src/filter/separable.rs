@@ -57,7 +57,7 @@ impl Recorder<'_> {
                 border: border.code(),
                 border_value: border.value(),
                 extra: bytemuck::cast_slice(&extra),
-                storage: &[weights.buffer()],
+                buffers: &[weights.buffer()],
             },
             src,
             &dst,
