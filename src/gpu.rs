@@ -253,8 +253,7 @@ impl Gpu {
             return Ok(p.clone());
         }
         // Validate on the host first: naga's error names the WGSL file and line.
-        kernels::validate(kernel, spec)?;
-        let pre = kernels::preprocess(kernel, spec)?;
+        let pre = kernels::validate(kernel, spec)?;
         let label = format!("gpucv.{}", kernel.name());
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = self

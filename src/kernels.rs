@@ -190,6 +190,7 @@ impl Kernel {
 }
 
 /// WGSL after preprocessing, with a map from each output line to its origin.
+#[derive(Debug)]
 pub struct Preprocessed {
     /// The complete module source.
     pub source: String,
@@ -284,7 +285,8 @@ fn append<'a>(
 }
 
 /// Parses and validates a kernel specialisation with naga; errors name the file and line.
-pub fn validate(kernel: Kernel, spec: &Spec) -> Result<naga::Module> {
+/// Returns the preprocessed source that was validated.
+pub fn validate(kernel: Kernel, spec: &Spec) -> Result<Preprocessed> {
     let pre = preprocess(kernel, spec)?;
     let module = naga::front::wgsl::parse_str(&pre.source).map_err(|e| {
         let location = e
@@ -312,5 +314,5 @@ pub fn validate(kernel: Kernel, spec: &Spec) -> Result<naga::Module> {
             message: format!("{}", e.as_inner()),
         }
     })?;
-    Ok(module)
+    Ok(pre)
 }

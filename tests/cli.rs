@@ -209,6 +209,39 @@ fn an_input_is_never_overwritten() {
 }
 
 #[test]
+fn adapter_choice_follows_the_environment() {
+    let with_env = |vars: &[(&str, &str)]| {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_gpucv"));
+        cmd.arg("info");
+        for (k, v) in vars {
+            cmd.env(k, v);
+        }
+        cmd.output().unwrap()
+    };
+    fails_with(
+        &with_env(&[("WGPU_ADAPTER_NAME", "no-such-adapter")]),
+        "matches no adapter",
+    );
+    // No Vulkan driver at all: the error names the package that provides one.
+    fails_with(
+        &with_env(&[
+            ("VK_ICD_FILENAMES", "/nonexistent/icd.json"),
+            ("VK_DRIVER_FILES", "/nonexistent/icd.json"),
+            ("WGPU_BACKEND", "vulkan"),
+        ]),
+        "mesa-vulkan-drivers",
+    );
+    let name = gpu().adapter_name();
+    let out = with_env(&[("WGPU_ADAPTER_NAME", &name[..4])]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains(&name));
+}
+
+#[test]
 fn info_and_demo_run() {
     let out = gpucv(&["info"]);
     assert!(out.status.success());
