@@ -24,46 +24,23 @@ pub fn data(name: &str) -> PathBuf {
         .join(name)
 }
 
-/// A test image as a CPU image (grey: 1 channel; colour: 4 channels with alpha).
-pub fn load(name: &str) -> CpuImage {
-    match read_image(&data(name)).unwrap() {
-        HostImage::Gray {
-            width,
-            height,
-            data,
-        } => CpuImage::new(width as usize, height as usize, 1, data),
-        HostImage::Rgba {
-            width,
-            height,
-            data,
-        } => CpuImage::new(
-            width as usize,
-            height as usize,
-            4,
-            data.into_iter().flatten().collect(),
-        ),
+fn to_cpu(img: HostImage) -> CpuImage {
+    match img {
+        HostImage::Gray { width, height, data } => CpuImage::new(width as usize, height as usize, 1, data),
+        HostImage::Rgba { width, height, data } => {
+            CpuImage::new(width as usize, height as usize, 4, data.into_iter().flatten().collect())
+        }
     }
 }
 
-/// An OpenCV reference (PFM; colour references have 3 channels).
+/// A test image as a CPU image (grey: 1 channel; colour: 4 channels with alpha).
+pub fn load(name: &str) -> CpuImage {
+    to_cpu(read_image(&data(name)).unwrap())
+}
+
+/// An OpenCV reference (PFM; colour references have R, G, B and alpha 255).
 pub fn opencv(name: &str) -> CpuImage {
-    match read_image(&data(&format!("opencv/{name}.pfm"))).unwrap() {
-        HostImage::Gray {
-            width,
-            height,
-            data,
-        } => CpuImage::new(width as usize, height as usize, 1, data),
-        HostImage::Rgba {
-            width,
-            height,
-            data,
-        } => CpuImage::new(
-            width as usize,
-            height as usize,
-            4,
-            data.into_iter().flatten().collect(),
-        ),
-    }
+    to_cpu(read_image(&data(&format!("opencv/{name}.pfm"))).unwrap())
 }
 
 /// Deterministic pseudo-random image in 0..255.
