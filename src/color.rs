@@ -33,6 +33,7 @@ fn elementwise<'a>(label: &'a str, kernel: Kernel, extra: &'a [u8]) -> ImageOp<'
         spec: Spec::plain(),
         tile: (16, 16),
         halo: 0,
+        reach: 0,
         border: Border::Replicate.code(),
         border_value: [0.0; 4],
         extra,

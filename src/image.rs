@@ -263,7 +263,10 @@ impl<P: Pixel> GpuImage<P> {
         let start = u64::from(row0) * row_bytes;
         let align = u64::from(gpu.limits().min_storage_buffer_offset_alignment);
         let aligned = start - start % align;
-        let size = start + u64::from(rows) * row_bytes - aligned;
+        // Rounded up to whole vec4s, as kernels bind grey images as arrays of vec4.
+        let size = (start + u64::from(rows) * row_bytes - aligned)
+            .next_multiple_of(16)
+            .min(self.buffer().size() - aligned);
         (
             wgpu::BufferBinding {
                 buffer: self.buffer(),

@@ -75,8 +75,15 @@ pub(crate) struct ImageParams {
     pub src_base: u32,
     pub border: u32,
     pub rows: u32,
+    pub flags: u32,
+    pub _pad: [u32; 3],
     pub border_value: [f32; 4],
 }
+
+/// `FLAG_QUAD_ROWS` of `shaders/shared/image.wgsl`.
+const FLAG_QUAD_ROWS: u32 = 1;
+/// `FLAG_NEAR_BORDER` of `shaders/shared/image.wgsl`.
+const FLAG_NEAR_BORDER: u32 = 2;
 
 /// How an image kernel is laid out: its workgroup tile and the rows of halo it reads.
 pub(crate) struct ImageOp<'a> {
@@ -87,6 +94,8 @@ pub(crate) struct ImageOp<'a> {
     pub tile: (u32, u32),
     /// Source rows read above and below each output row.
     pub halo: u32,
+    /// Largest distance, in either direction, at which the kernel reads for a valid output.
+    pub reach: u32,
     pub border: u32,
     pub border_value: [f32; 4],
     /// Kernel-specific uniform bytes after the header.
@@ -273,7 +282,7 @@ impl<'g> Recorder<'g> {
         let row_bytes = u64::from(w) * u64::from(A::BYTES.max(B::BYTES));
         // Rows per band so that the source band with its halo, plus the alignment slack,
         // fits one binding; a whole number of workgroup tiles.
-        let max_rows = ((limit.saturating_sub(align)) / row_bytes) as u32;
+        let max_rows = ((limit.saturating_sub(align + 16)) / row_bytes) as u32;
         let band = if max_rows >= h + 2 * op.halo {
             h
         } else {
@@ -311,6 +320,16 @@ impl<'g> Recorder<'g> {
                 src_base,
                 border: op.border,
                 rows,
+                flags: if w % 4 == 0 && src_base % 4 == 0 && dst_base % 4 == 0 {
+                    FLAG_QUAD_ROWS
+                } else {
+                    0
+                } | if op.reach < w.min(h) {
+                    FLAG_NEAR_BORDER
+                } else {
+                    0
+                },
+                _pad: [0; 3],
                 border_value: op.border_value,
             };
             let mut bytes = bytemuck::bytes_of(&header).to_vec();

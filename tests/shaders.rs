@@ -63,7 +63,7 @@ fn shared_code_is_imported_once() {
     // filter2d imports load_src, which imports image, which imports border: each appears once.
     let spec = Kernel::Filter2d.specs().remove(0);
     let src = preprocess(Kernel::Filter2d, &spec).unwrap().source;
-    assert_eq!(src.matches("fn border_index").count(), 1);
+    assert_eq!(src.matches("fn border_index(").count(), 1);
     assert_eq!(src.matches("struct ImageParams").count(), 1);
     let _ = Spec::px(PixelKind::Gray);
 }

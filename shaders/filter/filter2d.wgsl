@@ -24,8 +24,8 @@ struct Params {
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<storage, read> src: array<Px>;
-@group(0) @binding(2) var<storage, read_write> dst: array<Px>;
+@group(0) @binding(1) var<storage, read> src: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read_write> dst: array<vec4<f32>>;
 @group(0) @binding(3) var<uniform> weights: array<vec4<f32>, MAX_TAP_VEC4>;
 
 var<workgroup> tile: array<Px, SPAN_X * SPAN_Y>;
@@ -77,10 +77,5 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid:
             acc += Px4(w * win[i], w * win[i + 1u], w * win[i + 2u], w * win[i + 3u]);
         }
     }
-    let y = img.dst_row0 + yb;
-    for (var q = 0u; q < 4u; q++) {
-        if (x + q < img.width) {
-            dst[dst_index(img, x + q, y)] = acc[q];
-        }
-    }
+    store4(x, img.dst_row0 + yb, acc);
 }

@@ -14,6 +14,9 @@
 const TILE_W: u32 = 4u * GROUPS_X;
 const GROUP_H: u32 = 8u;
 const ROWS: u32 = TILE_H + 2u * MAX_R;
+// vec4s each side of a four-pixel group that the row window reaches, and the vec4s read.
+const QR: i32 = (RX + 3) / 4;
+const QUADS: i32 = 2 * QR + 1;
 
 struct Params {
     img: ImageParams,
@@ -25,8 +28,8 @@ struct Params {
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<storage, read> src: array<Px>;
-@group(0) @binding(2) var<storage, read_write> dst: array<Px>;
+@group(0) @binding(1) var<storage, read> src: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read_write> dst: array<vec4<f32>>;
 @group(0) @binding(3) var<storage, read> weights: array<f32>;
 
 var<workgroup> rowpass: array<Px4, GROUPS_X * ROWS>;
@@ -52,17 +55,32 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid:
         wy[k] = weights[params.ky_offset + u32(k)];
     }
     let inside = rect_inside(x0 - rx, y0 - ry, x0 + i32(TILE_W) + rx, y0 + i32(rows) - ry);
+    // Grey rows that start on 16-byte boundaries are read four pixels at a time: the window
+    // cx - rx .. cx + 3 + rx lies in the QUADS vec4s from cx - 4 QR on.
+    let quad_rows = PX_CHANNELS == 1u && (img.flags & FLAG_QUAD_ROWS) != 0u
+        && rect_inside(x0 - 4 * QR, y0 - ry, x0 + i32(TILE_W) + 4 * QR, y0 + i32(rows) - ry);
     var win: array<Px, 2 * RX + 4>;
+    var quads: array<vec4<f32>, QUADS>;
     for (var r = lid.y; r < rows; r += GROUP_H) {
         let y = y0 - ry + i32(r);
         // The kw + 3 source pixels that the four outputs of this row need, each read once.
-        if (inside) {
+        if (quad_rows) {
+            let q0 = src_index(img, cx - 4 * QR, y) >> 2u;
+            for (var i = 0u; i < u32(QUADS); i++) {
+                quads[i] = src[q0 + i];
+            }
+            for (var t = 0; t < kw + 3; t++) {
+                let c = u32(t + 4 * QR - RX);
+                win[t] = quad_px(quads[c >> 2u], c & 3u);
+            }
+        } else if (inside) {
             for (var t = 0; t < kw + 3; t++) {
                 win[t] = load_inside(cx - rx + t, y);
             }
         } else {
+            let yi = border_map(y, img.height, img);
             for (var t = 0; t < kw + 3; t++) {
-                win[t] = load_src(cx - rx + t, y);
+                win[t] = load_row(cx - rx + t, yi);
             }
         }
         var acc = Px4();
@@ -84,11 +102,8 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid:
         for (var k = 0; k < kh; k++) {
             acc += wy[k] * rowpass[(r + u32(k)) * GROUPS_X + lid.x];
         }
-        for (var q = 0u; q < 4u; q++) {
-            let x = u32(cx) + q;
-            if (x < img.width) {
-                dst[dst_index(img, x, y)] = acc[q];
-            }
+        if (u32(cx) < img.width) {
+            store4(u32(cx), y, acc);
         }
     }
 }

@@ -43,3 +43,29 @@ fn border_index(p: i32, len: i32, mode: u32) -> i32 {
         }
     }
 }
+
+// border_index for coordinates less than one image length outside [0, len) (the kernel's
+// radius is smaller than the image), without branches or divisions: cheap where invocations
+// run in lock-step. Farther coordinates come back clamped into the image, a valid address
+// whose value the caller discards.
+fn border_index_near(p: i32, len: i32, mode: u32) -> i32 {
+    let lo = p < 0;
+    let hi = p >= len;
+    var q = p;
+    switch mode {
+        case 2u: {
+            q = select(select(p, 2 * len - 1 - p, hi), -p - 1, lo);
+        }
+        case 3u: {
+            q = select(select(p, p - len, hi), p + len, lo);
+        }
+        case 4u: {
+            q = select(select(p, 2 * len - 2 - p, hi), -p, lo);
+        }
+        case 0u: {
+            return select(p, -1, lo || hi);
+        }
+        default: {}
+    }
+    return clamp(q, 0, len - 1);
+}

@@ -66,6 +66,7 @@ impl Recorder<'_> {
                 spec: Spec::px(P::KIND),
                 tile: (16, 16),
                 halo: r,
+                reach: r,
                 border: border.code(),
                 border_value: border.value(),
                 extra: &extra,

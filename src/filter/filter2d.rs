@@ -85,6 +85,7 @@ impl Recorder<'_> {
                     .with("TILE_H", SpecValue::U32(tile_h)),
                 tile: (4 * groups_x, tile_h),
                 halo: ry,
+                reach: rx.max(ry),
                 border: border.code(),
                 border_value: border.value(),
                 extra: bytemuck::cast_slice(&extra),

@@ -29,6 +29,7 @@ impl Recorder<'_> {
                 spec: Spec::px(P::KIND).with("MEDIAN_R", SpecValue::I32(r as i32)),
                 tile: (16, 16),
                 halo: r,
+                reach: r,
                 border: Border::Replicate.code(),
                 border_value: [0.0; 4],
                 extra: &[],

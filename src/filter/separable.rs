@@ -54,6 +54,7 @@ impl Recorder<'_> {
                     .with("RX", SpecValue::I32(rx as i32)),
                 tile: (4 * groups_x, tile_h),
                 halo: ry,
+                reach: rx.max(ry),
                 border: border.code(),
                 border_value: border.value(),
                 extra: bytemuck::cast_slice(&extra),

@@ -26,10 +26,21 @@ pub fn data(name: &str) -> PathBuf {
 
 fn to_cpu(img: HostImage) -> CpuImage {
     match img {
-        HostImage::Gray { width, height, data } => CpuImage::new(width as usize, height as usize, 1, data),
-        HostImage::Rgba { width, height, data } => {
-            CpuImage::new(width as usize, height as usize, 4, data.into_iter().flatten().collect())
-        }
+        HostImage::Gray {
+            width,
+            height,
+            data,
+        } => CpuImage::new(width as usize, height as usize, 1, data),
+        HostImage::Rgba {
+            width,
+            height,
+            data,
+        } => CpuImage::new(
+            width as usize,
+            height as usize,
+            4,
+            data.into_iter().flatten().collect(),
+        ),
     }
 }
 
