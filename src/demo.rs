@@ -1,5 +1,7 @@
 //! `gpucv demo`: the engine's pipelines on sample images built into the binary, recorded in
 //! one submission; every result is written to a folder and every stage's GPU time printed.
+//! The stages run once untimed first, so that a driver's first-dispatch shader compilation
+//! (lavapipe compiles there) is not counted as kernel time.
 //!
 //! Samples (CC0, from scikit-image's data): the astronaut photograph (colour, 256x256) and
 //! the cameraman (grey, 256x256). Families add their stages to [`run`].
@@ -46,81 +48,11 @@ pub fn run(gpu: &Gpu, out_dir: &Path) -> Result<Vec<Stage>> {
     let colour = GpuImage::<Rgba8>::from_rgba8(gpu, &astronaut)?;
     let grey = GpuImage::<Gray>::from_gray8(gpu, &camera)?;
 
-    // Everything below is one recording and one submit; intermediates stay on the GPU.
+    // Drivers that compile shaders at their first dispatch (lavapipe) would count that in the
+    // first submission's timestamps: one untimed run first, then the timed one.
+    gpu.recorder_with(|rec| record(rec, &colour, &grey).map(drop))?;
     let mut rec = gpu.recorder();
-    // (stage name, number of operations it recorded, output file name, output)
-    let mut stages: Vec<(&str, usize, &str, Output)> = Vec::new();
-    let mut mark = rec.len();
-    let mut step = |rec: &crate::Recorder<'_>| {
-        let n = rec.len() - mark;
-        mark = rec.len();
-        n
-    };
-
-    let photo = rec.unpack_rgba8(&colour)?;
-    let original = rec.pack_rgba8(&photo)?;
-    stages.push((
-        "input: astronaut (unpack/pack)",
-        step(&rec),
-        "astronaut.png",
-        Output::Rgba8(original),
-    ));
-    let blurred = rec.gaussian_blur(&photo, 0, 2.0, Border::Reflect101)?;
-    let out = rec.pack_rgba8(&blurred)?;
-    stages.push((
-        "gaussian blur, sigma 2 (17x17), colour",
-        step(&rec),
-        "astronaut_gaussian.png",
-        Output::Rgba8(out),
-    ));
-    let smooth = rec.bilateral_filter(&photo, 9, 40.0, 4.0, Border::Reflect101)?;
-    let out = rec.pack_rgba8(&smooth)?;
-    stages.push((
-        "bilateral d=9, sigma_color 40, sigma_space 4",
-        step(&rec),
-        "astronaut_bilateral.png",
-        Output::Rgba8(out),
-    ));
-    let median = rec.median_blur(&photo, 5)?;
-    let out = rec.pack_rgba8(&median)?;
-    stages.push((
-        "median 5x5, colour",
-        step(&rec),
-        "astronaut_median.png",
-        Output::Rgba8(out),
-    ));
-    let gray = rec.to_gray(&photo, Luma::Rec601)?;
-    stages.push((
-        "colour to grey (Rec. 601)",
-        step(&rec),
-        "astronaut_gray.png",
-        Output::Gray(gray),
-    ));
-
-    let sharpen = Kernel2d::new(3, 3, vec![0.0, -1.0, 0.0, -1.0, 5.0, -1.0, 0.0, -1.0, 0.0])?;
-    let sharp = rec.filter2d(&grey, &sharpen, Border::Reflect101)?;
-    stages.push((
-        "filter2d 3x3 sharpen, camera",
-        step(&rec),
-        "camera_sharpen.png",
-        Output::Gray(sharp),
-    ));
-    let boxed = rec.box_filter(&grey, 7, 7, true, Border::Reflect101)?;
-    stages.push((
-        "box 7x7, camera",
-        step(&rec),
-        "camera_box7.png",
-        Output::Gray(boxed),
-    ));
-    let emboss = Kernel2d::new(3, 3, vec![-2.0, -1.0, 0.0, -1.0, 1.0, 1.0, 0.0, 1.0, 2.0])?;
-    let embossed = rec.filter2d(&grey, &emboss, Border::Replicate)?;
-    stages.push((
-        "filter2d 3x3 emboss, camera",
-        step(&rec),
-        "camera_emboss.png",
-        Output::Gray(embossed),
-    ));
-
+    let stages = record(&mut rec, &colour, &grey)?;
     let report = rec.submit()?;
     let mut results = Vec::new();
     let mut op = 0;
@@ -155,4 +87,89 @@ pub fn run(gpu: &Gpu, out_dir: &Path) -> Result<Vec<Stage>> {
         });
     }
     Ok(results)
+}
+
+type Staged = Vec<(&'static str, usize, &'static str, Output)>;
+
+/// Records every stage; returns (name, operations recorded, file name, output) per stage.
+fn record(
+    rec: &mut crate::Recorder<'_>,
+    colour: &GpuImage<Rgba8>,
+    grey: &GpuImage<Gray>,
+) -> Result<Staged> {
+    // One recording and one submit; intermediates stay on the GPU.
+    // (stage name, number of operations it recorded, output file name, output)
+    let mut stages: Staged = Vec::new();
+    let mut mark = rec.len();
+    let mut step = |rec: &crate::Recorder<'_>| {
+        let n = rec.len() - mark;
+        mark = rec.len();
+        n
+    };
+
+    let photo = rec.unpack_rgba8(colour)?;
+    let original = rec.pack_rgba8(&photo)?;
+    stages.push((
+        "input: astronaut (unpack/pack)",
+        step(rec),
+        "astronaut.png",
+        Output::Rgba8(original),
+    ));
+    let blurred = rec.gaussian_blur(&photo, 0, 2.0, Border::Reflect101)?;
+    let out = rec.pack_rgba8(&blurred)?;
+    stages.push((
+        "gaussian blur, sigma 2 (17x17), colour",
+        step(rec),
+        "astronaut_gaussian.png",
+        Output::Rgba8(out),
+    ));
+    let smooth = rec.bilateral_filter(&photo, 9, 40.0, 4.0, Border::Reflect101)?;
+    let out = rec.pack_rgba8(&smooth)?;
+    stages.push((
+        "bilateral d=9, sigma_color 40, sigma_space 4",
+        step(rec),
+        "astronaut_bilateral.png",
+        Output::Rgba8(out),
+    ));
+    let median = rec.median_blur(&photo, 5)?;
+    let out = rec.pack_rgba8(&median)?;
+    stages.push((
+        "median 5x5, colour",
+        step(rec),
+        "astronaut_median.png",
+        Output::Rgba8(out),
+    ));
+    let gray = rec.to_gray(&photo, Luma::Rec601)?;
+    stages.push((
+        "colour to grey (Rec. 601)",
+        step(rec),
+        "astronaut_gray.png",
+        Output::Gray(gray),
+    ));
+
+    let sharpen = Kernel2d::new(3, 3, vec![0.0, -1.0, 0.0, -1.0, 5.0, -1.0, 0.0, -1.0, 0.0])?;
+    let sharp = rec.filter2d(grey, &sharpen, Border::Reflect101)?;
+    stages.push((
+        "filter2d 3x3 sharpen, camera",
+        step(rec),
+        "camera_sharpen.png",
+        Output::Gray(sharp),
+    ));
+    let boxed = rec.box_filter(grey, 7, 7, true, Border::Reflect101)?;
+    stages.push((
+        "box 7x7, camera",
+        step(rec),
+        "camera_box7.png",
+        Output::Gray(boxed),
+    ));
+    let emboss = Kernel2d::new(3, 3, vec![-2.0, -1.0, 0.0, -1.0, 1.0, 1.0, 0.0, 1.0, 2.0])?;
+    let embossed = rec.filter2d(grey, &emboss, Border::Replicate)?;
+    stages.push((
+        "filter2d 3x3 emboss, camera",
+        step(rec),
+        "camera_emboss.png",
+        Output::Gray(embossed),
+    ));
+
+    Ok(stages)
 }

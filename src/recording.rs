@@ -130,6 +130,15 @@ impl Gpu {
     }
 }
 
+impl Gpu {
+    /// Records with `f` and submits: `gpu.recorder_with(|rec| { ...; Ok(()) })`.
+    pub fn recorder_with(&self, f: impl FnOnce(&mut Recorder<'_>) -> Result<()>) -> Result<Report> {
+        let mut rec = self.recorder();
+        f(&mut rec)?;
+        rec.submit()
+    }
+}
+
 impl<'g> Recorder<'g> {
     /// The context this recording belongs to.
     pub fn gpu(&self) -> &'g Gpu {
