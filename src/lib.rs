@@ -33,4 +33,4 @@ pub use filter::Kernel2d;
 pub use gpu::{Gpu, GpuOptions};
 pub use image::{FloatPixel, GpuImage, Gray, Pixel, Rgba, Rgba8};
 pub use pool::PoolStats;
-pub use recording::{OpTiming, Recorder, Report};
+pub use recording::{OpTiming, Recorder, Report, Submission};

@@ -364,9 +364,16 @@ impl<'g> Recorder<'g> {
     }
 
     /// Finishes the recording, submits it once, waits, and returns the operations' GPU times.
-    pub fn submit(mut self) -> Result<Report> {
+    pub fn submit(self) -> Result<Report> {
+        self.submit_async().wait()
+    }
+
+    /// Finishes the recording and submits it once, without waiting: for a render loop that
+    /// checks [`Submission::is_done`] each frame. Outputs may be used in later recordings at
+    /// once (the queue keeps the order).
+    pub fn submit_async(mut self) -> Submission<'g> {
         let n = self.labels.len() as u32 * 2;
-        let mut readback = None;
+        let mut staging = None;
         if n > 0 && !self.query_sets.is_empty() {
             let bytes = u64::from(n) * 8;
             let resolve = self.gpu.lease(
@@ -374,7 +381,7 @@ impl<'g> Recorder<'g> {
                 wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
                 "gpucv.timestamps.resolve",
             );
-            let staging = self.gpu.lease(
+            let readback = self.gpu.lease(
                 bytes,
                 wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
                 "gpucv.timestamps.readback",
@@ -390,16 +397,50 @@ impl<'g> Recorder<'g> {
                 );
             }
             self.encoder
-                .copy_buffer_to_buffer(resolve.buffer(), 0, staging.buffer(), 0, bytes);
-            readback = Some((resolve, staging, bytes));
+                .copy_buffer_to_buffer(resolve.buffer(), 0, readback.buffer(), 0, bytes);
+            self.keep(&resolve);
+            staging = Some((readback, bytes));
         }
         self.gpu.queue.submit([self.encoder.finish()]);
+        let done = Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let flag = done.clone();
+        self.gpu.queue.on_submitted_work_done(move || {
+            flag.store(true, std::sync::atomic::Ordering::Release);
+        });
+        // The pool may lend these buffers again now: later GPU work is queued after this.
+        self.keep.clear();
+        Submission {
+            gpu: self.gpu,
+            labels: std::mem::take(&mut self.labels),
+            staging,
+            done,
+        }
+    }
+}
+
+/// A submitted recording. [`Submission::wait`] gives its [`Report`].
+pub struct Submission<'g> {
+    gpu: &'g Gpu,
+    labels: Vec<String>,
+    staging: Option<(Arc<Lease>, u64)>,
+    done: Arc<std::sync::atomic::AtomicBool>,
+}
+
+impl Submission<'_> {
+    /// Whether the GPU has finished this work (polls the device, never blocks).
+    pub fn is_done(&self) -> bool {
+        let _ = self.gpu.device.poll(wgpu::PollType::Poll);
+        self.done.load(std::sync::atomic::Ordering::Acquire)
+    }
+
+    /// Waits for the work and returns the operations' GPU times.
+    pub fn wait(self) -> Result<Report> {
         let mut report = Report::default();
-        match readback {
-            Some((_resolve, staging, bytes)) => {
+        match self.staging {
+            Some((staging, bytes)) => {
                 let ticks: Vec<u64> = read_mapped(self.gpu, staging.buffer(), bytes)?;
                 let period_ns = f64::from(self.gpu.queue.get_timestamp_period());
-                for (i, label) in self.labels.drain(..).enumerate() {
+                for (i, label) in self.labels.into_iter().enumerate() {
                     let (t0, t1) = (ticks[2 * i], ticks[2 * i + 1]);
                     report.ops.push(OpTiming {
                         label,

@@ -306,3 +306,35 @@ fn one_by_one_image() {
     let v = c.download(g).unwrap();
     assert!((v[0] - 42.0).abs() < 1e-4, "{v:?}");
 }
+
+#[test]
+fn submit_async_returns_at_once_and_reports_later() {
+    let g = gpu();
+    let img = upload_gray(&random(96, 64, 1, 21));
+    let mut rec = g.recorder();
+    let a = rec.gaussian_blur(&img, 9, 2.0, Border::Reflect101).unwrap();
+    let b = rec.median_blur(&a, 5).unwrap();
+    let pending = rec.submit_async();
+    // A later recording may use the outputs at once: the queue keeps the order.
+    let mut rec = g.recorder();
+    let c = rec.box_filter(&b, 3, 3, true, Border::Reflect101).unwrap();
+    rec.submit().unwrap();
+    assert!(
+        pending.is_done(),
+        "the later submit waited for the GPU, so this one is done"
+    );
+    let report = pending.wait().unwrap();
+    assert_eq!(
+        report
+            .ops
+            .iter()
+            .map(|o| o.label.as_str())
+            .collect::<Vec<_>>(),
+        ["gaussian_blur", "median_blur"]
+    );
+    let taps = gpucv::filter::gaussian_kernel(9, 2.0);
+    let host = cpu::sep_filter2d(&random(96, 64, 1, 21), &taps, &taps, Border::Reflect101);
+    let k = [1.0f32 / 3.0; 3];
+    let expected = cpu::sep_filter2d(&cpu::median_blur(&host, 5), &k, &k, Border::Reflect101);
+    assert_close("async_chain", &download_gray(&c), &expected, 1e-3, None);
+}
