@@ -174,22 +174,19 @@ impl<'g> Recorder<'g> {
 
     /// A read-only storage buffer holding `data` (weights, tables), kept until submit.
     pub(crate) fn storage_data(&mut self, data: &[u8]) -> Arc<Lease> {
-        let lease = self.gpu.lease(
-            data.len() as u64,
-            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-            "gpucv.data",
-        );
-        self.gpu.queue.write_buffer(lease.buffer(), 0, data);
-        self.keep(&lease);
-        lease
+        self.filled(data, wgpu::BufferUsages::STORAGE, "gpucv.data")
     }
 
     /// A uniform buffer holding `data`, kept until submit.
     pub(crate) fn uniform(&mut self, data: &[u8]) -> Arc<Lease> {
+        self.filled(data, wgpu::BufferUsages::UNIFORM, "gpucv.params")
+    }
+
+    fn filled(&mut self, data: &[u8], usage: wgpu::BufferUsages, label: &str) -> Arc<Lease> {
         let lease = self.gpu.lease(
             data.len() as u64,
-            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            "gpucv.params",
+            usage | wgpu::BufferUsages::COPY_DST,
+            label,
         );
         self.gpu.queue.write_buffer(lease.buffer(), 0, data);
         self.keep(&lease);
