@@ -17,6 +17,9 @@ pub struct GpuOptions {
     pub max_binding_bytes: Option<u64>,
     /// Do not record GPU timestamps even where the adapter supports them.
     pub disable_timestamps: bool,
+    /// The most complex values one FFT workgroup holds (the adapter's workgroup memory
+    /// always limits it). Lower values force the multi-pass FFT plans, for tests.
+    pub fft_workgroup_elements: Option<u32>,
 }
 
 /// A GPU device and queue with gpucv's pipelines and buffer pool.
@@ -31,6 +34,8 @@ pub struct Gpu {
     errors: Arc<Mutex<Vec<String>>>,
     binding_limit: u64,
     timestamps: bool,
+    pub(crate) fft_cap: u32,
+    pub(crate) fft_plans: Mutex<HashMap<u32, Arc<crate::fft::plan::AxisPlan>>>,
 }
 
 impl std::fmt::Debug for Gpu {
@@ -165,6 +170,8 @@ impl Gpu {
             pipelines: Mutex::default(),
             errors,
             timestamps,
+            fft_cap: (limits.max_compute_workgroup_storage_size / 8).clamp(1, 8192),
+            fft_plans: Mutex::default(),
         }
     }
 
@@ -174,6 +181,9 @@ impl Gpu {
         }
         if options.disable_timestamps {
             self.timestamps = false;
+        }
+        if let Some(n) = options.fft_workgroup_elements {
+            self.fft_cap = self.fft_cap.min(n.max(8));
         }
     }
 

@@ -2,6 +2,7 @@
 //!
 //! * [`Gray`]: one `f32` per pixel.
 //! * [`Rgba`]: four `f32` per pixel (R, G, B, A); the filters work on it channel by channel.
+//! * [`Complex`]: two `f32` per value (real, imaginary): spectra of [`crate::fft`].
 //! * [`Rgba8`]: four bytes packed in one `u32` (R in the low byte), the compact form of 8-bit
 //!   colour photos; [`crate::Recorder::unpack_rgba8`] and [`crate::Recorder::pack_rgba8`]
 //!   convert to and from [`Rgba`].
@@ -47,10 +48,14 @@ pub struct Rgba;
 /// Four 8-bit channels packed in a `u32`, R in the low byte.
 #[derive(Clone, Copy, Debug)]
 pub struct Rgba8;
+/// A complex `f32` value `[re, im]`: the element of spectra.
+#[derive(Clone, Copy, Debug)]
+pub struct Complex;
 
 impl sealed::Sealed for Gray {}
 impl sealed::Sealed for Rgba {}
 impl sealed::Sealed for Rgba8 {}
+impl sealed::Sealed for Complex {}
 
 impl Pixel for Gray {
     type Host = f32;
@@ -69,6 +74,12 @@ impl Pixel for Rgba8 {
     const BYTES: u32 = 4;
     const KIND: PixelKind = PixelKind::None;
     const NAME: &'static str = "rgba8";
+}
+impl Pixel for Complex {
+    type Host = [f32; 2];
+    const BYTES: u32 = 8;
+    const KIND: PixelKind = PixelKind::None;
+    const NAME: &'static str = "complex f32";
 }
 impl FloatPixel for Gray {}
 impl FloatPixel for Rgba {}

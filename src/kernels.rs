@@ -45,6 +45,7 @@ kernels! {
     Separable => "filter/separable",
     Median => "filter/median",
     Bilateral => "filter/bilateral",
+    FftAxisPass => "fft/axis_pass",
 }
 
 /// Shared WGSL, imported by name with `#import NAME`.
@@ -185,6 +186,7 @@ impl Kernel {
                 .flat_map(|&px| [1, 2].map(|r| Spec::px(px).with("MEDIAN_R", SpecValue::I32(r))))
                 .collect(),
             Kernel::Bilateral => float_px.iter().map(|&px| Spec::px(px)).collect(),
+            Kernel::FftAxisPass => crate::fft::plan::validation_specs(),
         }
     }
 }

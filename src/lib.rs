@@ -4,9 +4,11 @@
 //! (Vulkan, Metal, DX12, and Mesa lavapipe for headless tests), with OpenCV's semantics.
 //!
 //! * [`Gpu`] opens an adapter ([`Gpu::new`]) or wraps the caller's device ([`Gpu::from_wgpu`]).
-//! * [`GpuImage`] holds pixels on the GPU, typed by format ([`Gray`], [`Rgba`], [`Rgba8`]).
+//! * [`GpuImage`] holds pixels on the GPU, typed by format ([`Gray`], [`Rgba`], [`Rgba8`],
+//!   and [`Complex`] for spectra).
 //! * [`Recorder`] records many operations into one submission; intermediates stay on the GPU.
-//! * The operations are methods of [`Recorder`], one module per family ([`filter`], [`color`]).
+//! * The operations are methods of [`Recorder`], one module per family ([`filter`], [`color`],
+//!   [`fft`]).
 //! * [`cpu`] has a plain CPU twin of every kernel, which the tests compare against.
 //!
 //! Values of 8-bit images are kept on the 0..255 scale as floats (see [`image`]).
@@ -18,6 +20,7 @@ pub mod color;
 pub mod cpu;
 pub mod demo;
 mod error;
+pub mod fft;
 pub mod filter;
 mod gpu;
 pub mod image;
@@ -29,8 +32,9 @@ mod recording;
 pub use border::Border;
 pub use color::Luma;
 pub use error::{Error, Result};
+pub use fft::Direction;
 pub use filter::Kernel2d;
 pub use gpu::{Gpu, GpuOptions};
-pub use image::{FloatPixel, GpuImage, Gray, Pixel, Rgba, Rgba8};
+pub use image::{Complex, FloatPixel, GpuImage, Gray, Pixel, Rgba, Rgba8};
 pub use pool::PoolStats;
 pub use recording::{OpTiming, Recorder, Report, Submission};

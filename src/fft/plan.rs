@@ -1,0 +1,381 @@
+//! FFT plans: how a transform of one length is split into passes of `shaders/fft/axis_pass`,
+//! with the tables (twiddles, chirp, chirp spectrum) computed once in f64 and kept on the GPU.
+//!
+//! * A length whose prime factors are 2, 3, 5 and 7 and that fits one workgroup's memory runs
+//!   in one pass (radices 8, 4, 2, 7, 5, 3).
+//! * A longer such length N = M1 * M2 runs as a four-step FFT: M2 transforms of length M1
+//!   with a twiddle, then M1 of length M2, through a temporary buffer (two passes).
+//! * Any other length runs Bluestein's algorithm with an inner length M >= 2N - 1 that is
+//!   7-smooth: one pass when M fits workgroup memory, otherwise three.
+
+use std::sync::Arc;
+
+use crate::error::{Error, Result};
+use crate::gpu::Gpu;
+use crate::kernels::{Spec, SpecValue};
+
+/// Stages a workgroup can run (`R0..R11` of the kernel).
+pub(crate) const MAX_STAGES: usize = 12;
+
+/// One in-workgroup transform: its length, radices and tiling.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) struct Shape {
+    pub n: u32,
+    pub radices: Vec<u32>,
+    /// Transforms per workgroup.
+    pub count: u32,
+    /// Invocations per workgroup.
+    pub wg: u32,
+}
+
+impl Shape {
+    pub fn new(n: u32, cap: u32) -> Option<Shape> {
+        let radices = radices(n)?;
+        if radices.len() > MAX_STAGES || n > cap.max(1) {
+            return None;
+        }
+        let count = (cap / n).clamp(1, 64);
+        let wg = ((count * n) / 8).next_power_of_two().clamp(32, 256);
+        Some(Shape {
+            n,
+            radices,
+            count,
+            wg,
+        })
+    }
+
+    pub fn spec(&self) -> Spec {
+        const NAMES: [&str; MAX_STAGES] = [
+            "R0", "R1", "R2", "R3", "R4", "R5", "R6", "R7", "R8", "R9", "R10", "R11",
+        ];
+        let mut spec = Spec::plain()
+            .with("N", SpecValue::U32(self.n))
+            .with("COUNT", SpecValue::U32(self.count))
+            .with("WG", SpecValue::U32(self.wg))
+            .with("NSTAGES", SpecValue::U32(self.radices.len() as u32));
+        for (i, name) in NAMES.iter().enumerate() {
+            let r = self.radices.get(i).copied().unwrap_or(1);
+            spec = spec.with(name, SpecValue::U32(r));
+        }
+        spec
+    }
+
+    /// Where the forward (decimation-in-frequency) stages leave frequency `k`.
+    pub fn position(&self, k: u32) -> u32 {
+        let (mut pos, mut rem, mut span) = (0, k, self.n);
+        for &r in &self.radices {
+            let m = span / r;
+            pos += (rem % r) * m;
+            rem /= r;
+            span = m;
+        }
+        pos
+    }
+}
+
+/// Radices for `n` if its prime factors are 2, 3, 5 and 7 (empty for n = 1).
+pub(crate) fn radices(mut n: u32) -> Option<Vec<u32>> {
+    if n == 0 {
+        return None;
+    }
+    let mut twos = 0;
+    while n % 2 == 0 {
+        n /= 2;
+        twos += 1;
+    }
+    let mut out = vec![8; twos / 3];
+    match twos % 3 {
+        1 => out.push(2),
+        2 => out.push(4),
+        _ => {}
+    }
+    for p in [7, 5, 3] {
+        while n % p == 0 {
+            n /= p;
+            out.push(p);
+        }
+    }
+    (n == 1).then_some(out)
+}
+
+fn smooth_at_least(n: u64) -> u64 {
+    (n..)
+        .find(|&m| m <= u64::from(u32::MAX) && radices(m as u32).is_some())
+        .unwrap_or(n)
+}
+
+/// The split of a 7-smooth `n` into `m1 * m2`, both fitting `cap`, closest to balanced.
+fn split(n: u32, cap: u32) -> Option<(Shape, Shape)> {
+    let mut best: Option<(u32, u32)> = None;
+    for m1 in 2..=cap.min(n / 2) {
+        if n % m1 != 0 || n / m1 > cap {
+            continue;
+        }
+        let m2 = n / m1;
+        let worse = |b: (u32, u32)| b.0.abs_diff(b.1) > m1.abs_diff(m2);
+        if best.is_none_or(worse) {
+            best = Some((m1, m2));
+        }
+    }
+    let (m1, m2) = best?;
+    Some((Shape::new(m1, cap)?, Shape::new(m2, cap)?))
+}
+
+/// How an axis transform is carried out.
+#[derive(Debug)]
+pub(crate) enum Layout {
+    /// One pass in workgroup memory.
+    Single(Shape),
+    /// Two passes: M2 transforms of length M1, then M1 of length M2.
+    FourStep(Shape, Shape),
+    /// Bluestein in one pass of inner length M.
+    Bluestein(Shape),
+    /// Bluestein with an inner four-step transform of length M = M1 * M2 (three passes).
+    BluesteinFourStep(Shape, Shape),
+}
+
+/// A cached plan for one transform length.
+#[derive(Debug)]
+pub(crate) struct AxisPlan {
+    pub n: u32,
+    /// Inner length: n, or Bluestein's M.
+    pub m: u32,
+    pub layout: Layout,
+    pub tables: wgpu::Buffer,
+    /// Offsets (in complex values) of the stage twiddles of the first and second shape.
+    pub tw: [u32; 2],
+    pub big: u32,
+    pub chirp: u32,
+    pub bhat: u32,
+}
+
+impl AxisPlan {
+    /// Number of passes over memory.
+    pub fn passes(&self) -> usize {
+        match self.layout {
+            Layout::Single(_) | Layout::Bluestein(_) => 1,
+            Layout::FourStep(..) => 2,
+            Layout::BluesteinFourStep(..) => 3,
+        }
+    }
+
+    /// The shapes this plan compiles.
+    pub fn shapes(&self) -> Vec<&Shape> {
+        match &self.layout {
+            Layout::Single(s) | Layout::Bluestein(s) => vec![s],
+            Layout::FourStep(a, b) | Layout::BluesteinFourStep(a, b) => vec![a, b],
+        }
+    }
+}
+
+/// The layout gpucv uses for length `n` with `cap` complex values per workgroup.
+pub(crate) fn layout(n: u32, cap: u32) -> Result<(Layout, u32)> {
+    if n == 0 {
+        return Err(Error::param(
+            "FFT length",
+            "a transform needs at least one value",
+        ));
+    }
+    if radices(n).is_some() {
+        if let Some(s) = Shape::new(n, cap) {
+            return Ok((Layout::Single(s), n));
+        }
+        if let Some((a, b)) = split(n, cap) {
+            return Ok((Layout::FourStep(a, b), n));
+        }
+    }
+    let m = smooth_at_least(2 * u64::from(n) - 1);
+    let too_long = || {
+        Error::param(
+            "FFT length",
+            format!(
+                "a length of {n} needs an inner transform of {m}, more than this adapter's \
+                 {cap} x {cap} values of workgroup memory allow"
+            ),
+        )
+    };
+    let m = u32::try_from(m).map_err(|_| too_long())?;
+    if let Some(s) = Shape::new(m, cap) {
+        return Ok((Layout::Bluestein(s), m));
+    }
+    let (a, b) = split(m, cap).ok_or_else(too_long)?;
+    Ok((Layout::BluesteinFourStep(a, b), m))
+}
+
+fn unit(turns: f64) -> [f32; 2] {
+    let a = -2.0 * std::f64::consts::PI * turns;
+    [a.cos() as f32, a.sin() as f32]
+}
+
+/// exp(-2 pi i e / n) for e in 0..n.
+fn roots(n: u32) -> Vec<[f32; 2]> {
+    (0..n).map(|e| unit(f64::from(e) / f64::from(n))).collect()
+}
+
+fn build(gpu: &Gpu, n: u32) -> Result<AxisPlan> {
+    let (layout, m) = layout(n, gpu.fft_cap)?;
+    let mut table: Vec<[f32; 2]> = Vec::new();
+    let mut tw = [0u32; 2];
+    let (mut big, mut chirp, mut bhat) = (0u32, 0u32, 0u32);
+    let shapes: Vec<Shape> = match &layout {
+        Layout::Single(s) | Layout::Bluestein(s) => vec![s.clone()],
+        Layout::FourStep(a, b) | Layout::BluesteinFourStep(a, b) => vec![a.clone(), b.clone()],
+    };
+    for (i, s) in shapes.iter().enumerate() {
+        tw[i] = table.len() as u32;
+        table.extend(roots(s.n));
+    }
+    if shapes.len() == 2 {
+        big = table.len() as u32;
+        table.extend(roots(m));
+    }
+    if matches!(layout, Layout::Bluestein(_) | Layout::BluesteinFourStep(..)) {
+        // chirp c[j] = exp(-pi i j^2 / n), with j^2 reduced mod 2n in integers for accuracy.
+        let two_n = 2 * u64::from(n);
+        let phase = |j: u64| ((j * j) % two_n) as f64 / two_n as f64;
+        chirp = table.len() as u32;
+        table.extend((0..u64::from(n)).map(|j| unit(phase(j))));
+        // b[j] = conj(c[j]) at j and M - j; its spectrum over M, divided by M for the inverse.
+        let mut b = vec![rustfft::num_complex::Complex64::new(0.0, 0.0); m as usize];
+        for j in 0..u64::from(n) {
+            let a = 2.0 * std::f64::consts::PI * phase(j);
+            let v = rustfft::num_complex::Complex64::new(a.cos(), a.sin());
+            b[j as usize] = v;
+            if j > 0 {
+                b[m as usize - j as usize] = v;
+            }
+        }
+        rustfft::FftPlanner::<f64>::new()
+            .plan_fft_forward(m as usize)
+            .process(&mut b);
+        let scale = 1.0 / f64::from(m);
+        let at = |k: u32| {
+            let v = b[k as usize] * scale;
+            [v.re as f32, v.im as f32]
+        };
+        bhat = table.len() as u32;
+        match &layout {
+            Layout::Bluestein(s) => {
+                // Stored where the forward stages leave each frequency.
+                let mut perm = vec![[0f32; 2]; m as usize];
+                for k in 0..m {
+                    perm[s.position(k) as usize] = at(k);
+                }
+                table.extend(perm);
+            }
+            Layout::BluesteinFourStep(a, s2) => {
+                // Row k1 of the second pass holds frequencies k1 + M1 * k2.
+                let mut perm = vec![[0f32; 2]; m as usize];
+                for k1 in 0..a.n {
+                    for k2 in 0..s2.n {
+                        perm[(k1 * s2.n + s2.position(k2)) as usize] = at(k1 + a.n * k2);
+                    }
+                }
+                table.extend(perm);
+            }
+            _ => unreachable!(),
+        }
+    }
+    let bytes: &[u8] = bytemuck::cast_slice(&table);
+    let tables = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("gpucv.fft.tables"),
+        size: (bytes.len() as u64).next_multiple_of(16).max(16),
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    gpu.queue.write_buffer(&tables, 0, bytes);
+    Ok(AxisPlan {
+        n,
+        m,
+        layout,
+        tables,
+        tw,
+        big,
+        chirp,
+        bhat,
+    })
+}
+
+impl Gpu {
+    /// The plan for transforms of length `n`, made once per context.
+    pub(crate) fn fft_plan(&self, n: u32) -> Result<Arc<AxisPlan>> {
+        if let Some(p) = self.fft_plans.lock().unwrap().get(&n) {
+            return Ok(p.clone());
+        }
+        let plan = Arc::new(build(self, n)?);
+        self.fft_plans
+            .lock()
+            .unwrap()
+            .entry(n)
+            .or_insert(plan.clone());
+        Ok(plan)
+    }
+}
+
+/// Specialisations of `fft/axis_pass` for the validation test: the shapes of a spread of
+/// lengths, with the workgroup memory of lavapipe (4,096 complex values).
+pub(crate) fn validation_specs() -> Vec<Spec> {
+    let mut specs: Vec<Spec> = Vec::new();
+    let sizes = (1..=64).chain([
+        97, 125, 243, 343, 480, 1000, 1024, 1080, 1920, 2048, 2187, 4096, 4093,
+    ]);
+    for n in sizes {
+        if let Ok((layout, _)) = layout(n, 4096) {
+            let shapes = match &layout {
+                Layout::Single(s) | Layout::Bluestein(s) => vec![s.clone()],
+                Layout::FourStep(a, b) | Layout::BluesteinFourStep(a, b) => {
+                    vec![a.clone(), b.clone()]
+                }
+            };
+            for s in shapes {
+                let spec = s.spec();
+                if !specs.contains(&spec) {
+                    specs.push(spec);
+                }
+            }
+        }
+    }
+    specs
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn radices_cover_smooth_numbers() {
+        assert_eq!(radices(1), Some(vec![]));
+        assert_eq!(radices(4096), Some(vec![8, 8, 8, 8]));
+        assert_eq!(radices(1000), Some(vec![8, 5, 5, 5]));
+        assert_eq!(radices(1080), Some(vec![8, 5, 3, 3, 3]));
+        assert_eq!(radices(97), None);
+        for n in 1..5000u32 {
+            if let Some(r) = radices(n) {
+                assert_eq!(r.iter().product::<u32>(), n);
+            }
+        }
+    }
+
+    #[test]
+    fn positions_are_a_permutation() {
+        for n in [1, 2, 8, 12, 1000, 2187] {
+            let s = Shape::new(n, 4096).unwrap();
+            let mut seen = vec![false; n as usize];
+            for k in 0..n {
+                seen[s.position(k) as usize] = true;
+            }
+            assert!(seen.iter().all(|&b| b), "n = {n}");
+        }
+    }
+
+    #[test]
+    fn every_length_to_8192_has_a_layout() {
+        for n in 1..=8192 {
+            let (l, m) = layout(n, 4096).unwrap();
+            assert!(m >= n);
+            if let Layout::Bluestein(_) | Layout::BluesteinFourStep(..) = l {
+                assert!(m >= 2 * n - 1);
+            }
+        }
+    }
+}
