@@ -1,6 +1,9 @@
 //! `gpucv bench`: every kernel timed with GPU timestamps on one image size, reported as GPU
 //! milliseconds, achieved bandwidth, and the fraction of the adapter's own copy bandwidth.
 //!
+//! The FFT workloads (2D complex forward and real-to-complex at [`FFT_SIZES`]) also report
+//! rustfft's time on one CPU thread in the same run.
+//!
 //! Achieved bandwidth counts compulsory traffic only: the bytes of the input image read once
 //! plus the output image written once, divided by the kernel's GPU time. The roofline is a
 //! plain `vec4<f32>` copy kernel (`shaders/util/copy_vec4.wgsl`) over an RGBA-float image of
@@ -9,9 +12,10 @@
 use crate::border::Border;
 use crate::color::Luma;
 use crate::error::{Error, Result};
+use crate::fft::Direction;
 use crate::filter::Kernel2d;
 use crate::gpu::Gpu;
-use crate::image::{GpuImage, Gray, Pixel, Rgba, Rgba8};
+use crate::image::{Complex, GpuImage, Gray, Pixel, Rgba, Rgba8};
 use crate::kernels::{Kernel, Spec};
 use crate::recording::Recorder;
 
@@ -63,6 +67,8 @@ pub struct BenchRow {
     pub gb_per_s: f64,
     /// `gb_per_s` over the copy kernel's bandwidth.
     pub roofline: f64,
+    /// The same workload on the CPU in this run (rustfft, one thread), ms, where measured.
+    pub cpu_ms: Option<f64>,
 }
 
 /// A whole benchmark run.
@@ -94,8 +100,137 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 type Workload<'a> = Box<dyn Fn(&mut Recorder<'_>) -> Result<()> + 'a>;
 
-/// Runs every workload on a `width` x `height` image, `iters` timed runs each.
+/// Which workloads `gpucv bench` runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Suite {
+    /// Filters and FFTs.
+    All,
+    /// The image filters at the chosen size.
+    Filters,
+    /// The 2D FFTs at the sizes of [`FFT_SIZES`].
+    Fft,
+}
+
+/// Sizes of the FFT benchmark (C2C and R2C at each).
+pub const FFT_SIZES: [(u32, u32); 7] = [
+    (256, 256),
+    (512, 512),
+    (1024, 1024),
+    (2048, 2048),
+    (4096, 4096),
+    (1920, 1080),
+    (1000, 1000),
+];
+
+/// Runs the filter workloads on a `width` x `height` image, `iters` timed runs each.
 pub fn run(gpu: &Gpu, width: u32, height: u32, iters: usize) -> Result<BenchResult> {
+    run_suite(gpu, width, height, iters, Suite::Filters, &FFT_SIZES)
+}
+
+/// Times one workload: a warm-up, then `iters` runs in one recording; the median over runs
+/// of the GPU time of the operations each run recorded.
+fn time_workload(gpu: &Gpu, work: &Workload<'_>, iters: usize) -> Result<f64> {
+    // Warm-up: compiles the pipelines and fills the pool.
+    let mut rec = gpu.recorder();
+    work(&mut rec)?;
+    rec.submit()?;
+    let mut rec = gpu.recorder();
+    for _ in 0..iters {
+        work(&mut rec)?;
+    }
+    let report = rec.submit()?;
+    let per = (report.ops.len() / iters).max(1);
+    Ok(median(
+        report
+            .ops
+            .chunks(per)
+            .map(|c| c.iter().map(|o| o.gpu_ms).sum())
+            .collect(),
+    ))
+}
+
+/// rustfft's 2D complex transform (rows, transpose, rows, transpose) on one CPU thread, ms.
+fn rustfft_2d_ms(width: u32, height: u32, iters: usize) -> f64 {
+    use rustfft::num_complex::Complex32;
+    let (w, h) = (width as usize, height as usize);
+    let mut planner = rustfft::FftPlanner::<f32>::new();
+    let (fw, fh) = (planner.plan_fft_forward(w), planner.plan_fft_forward(h));
+    let mut data: Vec<Complex32> = (0..w * h)
+        .map(|i| Complex32::new((i % 251) as f32, 0.0))
+        .collect();
+    let mut t = vec![Complex32::new(0.0, 0.0); w * h];
+    let mut once = || {
+        fw.process(&mut data);
+        for y in 0..h {
+            for x in 0..w {
+                t[x * h + y] = data[y * w + x];
+            }
+        }
+        fh.process(&mut t);
+        for y in 0..h {
+            for x in 0..w {
+                data[y * w + x] = t[x * h + y];
+            }
+        }
+    };
+    once();
+    let mut times = Vec::new();
+    for _ in 0..iters.clamp(1, 5) {
+        let t0 = std::time::Instant::now();
+        once();
+        times.push(t0.elapsed().as_secs_f64() * 1e3);
+    }
+    median(times)
+}
+
+/// The FFT workloads: 2D C2C forward and R2C at each size.
+fn fft_rows(gpu: &Gpu, sizes: &[(u32, u32)], iters: usize) -> Result<Vec<BenchRow>> {
+    let mut rows = Vec::new();
+    for &(w, h) in sizes {
+        let n = u64::from(w) * u64::from(h);
+        let real: Vec<f32> = (0..n).map(|i| ((i * 2654435761) % 251) as f32).collect();
+        let cplx: Vec<[f32; 2]> = real.iter().map(|&v| [v, 0.0]).collect();
+        let g = GpuImage::<Gray>::from_slice(gpu, w, h, &real)?;
+        let c = GpuImage::<Complex>::from_slice(gpu, w, h, &cplx)?;
+        let half = u64::from(w / 2 + 1) * u64::from(h);
+        let cases: [(String, u64, Workload<'_>, Option<f64>); 2] = [
+            (
+                format!("fft_c2c_{w}x{h}"),
+                16 * n,
+                Box::new(|r| r.fft2(&c, Direction::Forward).map(drop)),
+                Some(rustfft_2d_ms(w, h, iters)),
+            ),
+            (
+                format!("fft_r2c_{w}x{h}"),
+                4 * n + 8 * half,
+                Box::new(|r| r.rfft2(&g).map(drop)),
+                None,
+            ),
+        ];
+        for (name, bytes, work, cpu_ms) in &cases {
+            let ms = time_workload(gpu, work, iters)?;
+            rows.push(BenchRow {
+                name: name.clone(),
+                gpu_ms: ms,
+                bytes: *bytes,
+                gb_per_s: *bytes as f64 / (ms * 1e-3) / 1e9,
+                roofline: 0.0,
+                cpu_ms: *cpu_ms,
+            });
+        }
+    }
+    Ok(rows)
+}
+
+/// Runs the workloads of `suite`: filters on a `width` x `height` image, FFTs at `fft_sizes`.
+pub fn run_suite(
+    gpu: &Gpu,
+    width: u32,
+    height: u32,
+    iters: usize,
+    suite: Suite,
+    fft_sizes: &[(u32, u32)],
+) -> Result<BenchResult> {
     if !gpu.has_timestamps() {
         return Err(Error::Gpu(
             "this adapter has no TIMESTAMP_QUERY; gpucv bench measures with GPU timestamps".into(),
@@ -209,24 +344,23 @@ pub fn run(gpu: &Gpu, width: u32, height: u32, iters: usize) -> Result<BenchResu
         ),
     ];
     let mut rows = Vec::new();
-    for (name, bytes, work) in &workloads {
-        // Warm-up: compiles the pipeline and fills the pool.
-        let mut rec = gpu.recorder();
-        work(&mut rec)?;
-        rec.submit()?;
-        let mut rec = gpu.recorder();
-        for _ in 0..iters {
-            work(&mut rec)?;
+    for (i, (name, bytes, work)) in workloads.iter().enumerate() {
+        if i > 0 && suite == Suite::Fft {
+            break;
         }
-        let report = rec.submit()?;
-        let ms = median(report.ops.iter().map(|o| o.gpu_ms).collect());
+        let ms = time_workload(gpu, work, iters)?;
         rows.push(BenchRow {
             name: name.to_string(),
             gpu_ms: ms,
             bytes: *bytes,
             gb_per_s: *bytes as f64 / (ms * 1e-3) / 1e9,
             roofline: 0.0,
+            cpu_ms: None,
         });
+    }
+    drop(workloads);
+    if suite != Suite::Filters {
+        rows.extend(fft_rows(gpu, fft_sizes, iters)?);
     }
     let copy = rows[0].gb_per_s;
     for r in &mut rows {
@@ -254,17 +388,19 @@ impl BenchResult {
     /// The table `gpucv bench` prints.
     pub fn table(&self) -> String {
         let mut s = format!(
-            "adapter: {} ({})\nimage: {}x{}, median of {} runs, GPU timestamps\ncopy roofline: {:.2} GB/s\n\n{:<24} {:>10} {:>10} {:>9}\n",
+            "adapter: {} ({})\nimage: {}x{}, median of {} runs, GPU timestamps\ncopy roofline: {:.2} GB/s\n\n{:<24} {:>10} {:>10} {:>9} {:>12}\n",
             self.adapter, self.backend, self.width, self.height, self.iters, self.copy_gb_per_s,
-            "kernel", "GPU ms", "GB/s", "roofline"
+            "kernel", "GPU ms", "GB/s", "roofline", "rustfft ms"
         );
         for r in &self.rows {
+            let cpu = r.cpu_ms.map(|c| format!("{c:.3}")).unwrap_or_default();
             s.push_str(&format!(
-                "{:<24} {:>10.3} {:>10.2} {:>8.0}%\n",
+                "{:<24} {:>10.3} {:>10.2} {:>8.0}% {:>12}\n",
                 r.name,
                 r.gpu_ms,
                 r.gb_per_s,
-                r.roofline * 100.0
+                r.roofline * 100.0,
+                cpu
             ));
         }
         s
@@ -281,7 +417,7 @@ impl BenchResult {
             "copy_gb_per_s": self.copy_gb_per_s,
             "rows": self.rows.iter().map(|r| serde_json::json!({
                 "name": r.name, "gpu_ms": r.gpu_ms, "bytes": r.bytes,
-                "gb_per_s": r.gb_per_s, "roofline": r.roofline,
+                "gb_per_s": r.gb_per_s, "roofline": r.roofline, "cpu_ms": r.cpu_ms,
             })).collect::<Vec<_>>(),
         })
     }

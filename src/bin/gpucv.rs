@@ -53,6 +53,9 @@ enum Command {
         /// Timed runs per kernel (the median is reported).
         #[arg(long, default_value_t = 20)]
         iters: usize,
+        /// Which workloads: all, filters (at --size) or fft (2D FFTs from 256x256 to 4096x4096).
+        #[arg(long, default_value = "all", value_parser = parse_suite)]
+        suite: gpucv::bench::Suite,
     },
     /// Gaussian blur (cv2.GaussianBlur).
     Blur {
@@ -126,6 +129,15 @@ fn parse_border(s: &str) -> std::result::Result<Border, String> {
     Border::parse(s).ok_or_else(|| {
         format!("unknown border {s:?}: use reflect101, replicate, reflect, wrap or constant[:V]")
     })
+}
+
+fn parse_suite(s: &str) -> std::result::Result<gpucv::bench::Suite, String> {
+    match s {
+        "all" => Ok(gpucv::bench::Suite::All),
+        "filters" => Ok(gpucv::bench::Suite::Filters),
+        "fft" => Ok(gpucv::bench::Suite::Fft),
+        _ => Err(format!("unknown suite {s:?}: use all, filters or fft")),
+    }
 }
 
 fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
@@ -422,7 +434,12 @@ fn demo(out: &Path) -> Result<()> {
     Ok(())
 }
 
-fn bench(json: Option<&Path>, size: (u32, u32), iters: usize) -> Result<()> {
+fn bench(
+    json: Option<&Path>,
+    size: (u32, u32),
+    iters: usize,
+    suite: gpucv::bench::Suite,
+) -> Result<()> {
     if let Some(j) = json {
         if resolve_output(j).is_none() {
             return Err(Error::Io {
@@ -432,7 +449,8 @@ fn bench(json: Option<&Path>, size: (u32, u32), iters: usize) -> Result<()> {
         }
     }
     let gpu = Gpu::new()?;
-    let result = gpucv::bench::run(&gpu, size.0, size.1, iters)?;
+    let result =
+        gpucv::bench::run_suite(&gpu, size.0, size.1, iters, suite, &gpucv::bench::FFT_SIZES)?;
     print!("{}", result.table());
     if let Some(j) = json {
         let text = serde_json::to_string_pretty(&result.to_json()).map_err(|e| Error::Io {
@@ -448,7 +466,12 @@ fn run(command: Command) -> Result<()> {
     match command {
         Command::Info => info(),
         Command::Demo { out } => demo(&out),
-        Command::Bench { json, size, iters } => bench(json.as_deref(), size, iters),
+        Command::Bench {
+            json,
+            size,
+            iters,
+            suite,
+        } => bench(json.as_deref(), size, iters, suite),
         Command::Blur { io, sigma, ksize } => run_filter(
             &io,
             &Op::Blur {

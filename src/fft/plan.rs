@@ -35,7 +35,9 @@ impl Shape {
             return None;
         }
         let count = (cap / n).clamp(1, 64);
-        let wg = ((count * n) / 8).next_power_of_two().clamp(32, 256);
+        // 64 invocations suit lavapipe best (fewer fibres to switch at each barrier) and are
+        // two warps or one wavefront on GPUs.
+        let wg = (count * n).next_power_of_two().clamp(8, 64);
         Some(Shape {
             n,
             radices,
