@@ -46,6 +46,11 @@ kernels! {
     Median => "filter/median",
     Bilateral => "filter/bilateral",
     FftAxisPass => "fft/axis_pass",
+    FftPad => "fft/pad",
+    FftSpectrumMul => "fft/spectrum_mul",
+    FftSpectrumMask => "fft/spectrum_mask",
+    FftSpectrumView => "fft/spectrum_view",
+    FftPhaseSwap => "fft/phase_swap",
 }
 
 /// Shared WGSL, imported by name with `#import NAME`.
@@ -151,7 +156,15 @@ impl Kernel {
     pub fn specs(self) -> Vec<Spec> {
         let float_px = [PixelKind::Gray, PixelKind::Rgba];
         match self {
-            Kernel::CopyVec4 | Kernel::UnpackRgba8 | Kernel::PackRgba8 | Kernel::RgbaToGray => {
+            Kernel::CopyVec4
+            | Kernel::UnpackRgba8
+            | Kernel::PackRgba8
+            | Kernel::RgbaToGray
+            | Kernel::FftPad
+            | Kernel::FftSpectrumMul
+            | Kernel::FftSpectrumMask
+            | Kernel::FftSpectrumView
+            | Kernel::FftPhaseSwap => {
                 vec![Spec::plain()]
             }
             Kernel::Filter2d => float_px

@@ -273,8 +273,11 @@ fn bad_parameters_are_typed_errors() {
         .gaussian_blur(&img, 0, 10.0, Border::Reflect101)
         .unwrap_err();
     assert!(huge.to_string().contains("31"), "{huge}");
-    let big = Kernel2d::new(33, 3, vec![0.0; 99]).unwrap_err();
-    assert!(big.to_string().contains("between 1 and 31"), "{big}");
+    let big = Kernel2d::new(33, 3, vec![0.0; 99]).unwrap();
+    let spatial = rec.filter2d(&img, &big, Border::Reflect101).unwrap_err();
+    assert!(spatial.to_string().contains("up to 31 taps"), "{spatial}");
+    let even = Kernel2d::new(4, 3, vec![0.0; 12]).unwrap_err();
+    assert!(even.to_string().contains("must be odd"), "{even}");
     assert!(Kernel2d::new(3, 3, vec![0.0; 8]).is_err());
     assert!(rec.median_blur(&img, 7).is_err());
     assert!(rec

@@ -23,6 +23,11 @@ use crate::recording::Recorder;
 
 use pass::{AxisJob, Mode, Side};
 
+pub use filtering::{fast_length, Pass, SpectrumView, SPATIAL_MAX_TAPS};
+
+/// Largest kernel side of the FFT convolution, in taps.
+pub const MAX_FFT_KERNEL: u32 = 1025;
+
 /// Direction of a transform.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Direction {

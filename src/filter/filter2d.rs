@@ -7,9 +7,9 @@ use crate::image::{FloatPixel, GpuImage};
 use crate::kernels::{filter2d_tile, radius_bucket, Kernel, Spec, SpecValue};
 use crate::recording::{ImageOp, Recorder};
 
-use super::check_ksize;
-
-/// A 2D filter kernel: odd width and height up to 31, weights row-major.
+/// A 2D filter kernel: odd width and height (up to 31 for the spatial [`Recorder::filter2d`],
+/// up to [`crate::fft::MAX_FFT_KERNEL`] for [`Recorder::convolve`] and
+/// [`Recorder::fft_convolve`]), weights row-major.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Kernel2d {
     width: u32,
@@ -20,8 +20,17 @@ pub struct Kernel2d {
 impl Kernel2d {
     /// A `width` x `height` kernel from row-major weights.
     pub fn new(width: u32, height: u32, weights: Vec<f32>) -> Result<Kernel2d> {
-        check_ksize("kernel width", width)?;
-        check_ksize("kernel height", height)?;
+        for (name, k) in [("kernel width", width), ("kernel height", height)] {
+            if k == 0 || k % 2 == 0 || k > crate::fft::MAX_FFT_KERNEL {
+                return Err(Error::param(
+                    name,
+                    format!(
+                        "a kernel side must be odd and between 1 and {}, got {k}",
+                        crate::fft::MAX_FFT_KERNEL
+                    ),
+                ));
+            }
+        }
         if weights.len() != (width * height) as usize {
             return Err(Error::param(
                 "kernel",
@@ -66,6 +75,20 @@ impl Recorder<'_> {
         kernel: &Kernel2d,
         border: Border,
     ) -> Result<GpuImage<P>> {
+        for (name, k) in [
+            ("kernel width", kernel.width),
+            ("kernel height", kernel.height),
+        ] {
+            if k > super::MAX_KERNEL {
+                return Err(Error::param(
+                    name,
+                    format!(
+                        "the spatial filter2d takes kernels up to {} taps, got {k}; Recorder::convolve and fft_convolve take larger ones",
+                        super::MAX_KERNEL
+                    ),
+                ));
+            }
+        }
         let dst = self.output::<P>(src.width(), src.height())?;
         let (rx, ry) = (kernel.width / 2, kernel.height / 2);
         let max_r = radius_bucket(rx.max(ry));
