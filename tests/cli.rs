@@ -275,6 +275,8 @@ fn bench_prints_the_roofline_table() {
         "64x48",
         "--iters",
         "2",
+        "--fft-sizes",
+        "64x64,97x50",
         "--json",
         json.to_str().unwrap(),
     ]);
@@ -291,7 +293,145 @@ fn bench_prints_the_roofline_table() {
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let rows = v["rows"].as_array().unwrap();
-    assert!(rows.len() >= 15);
+    assert!(rows.len() >= 19);
+    assert!(
+        text.contains("fft_r2c_97x50") && text.contains("rustfft"),
+        "{text}"
+    );
     assert!(rows.iter().all(|r| r["gpu_ms"].as_f64().unwrap() > 0.0));
     fails_with(&gpucv(&["bench", "--size", "0x10"]), "no pixels");
+}
+
+fn ok(out: &Output) {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+fn gray_of(path: &Path) -> (u32, u32, Vec<f32>) {
+    match read_image(path).unwrap() {
+        HostImage::Gray {
+            width,
+            height,
+            data,
+        } => (width, height, data),
+        HostImage::Rgba { .. } => panic!("{} is not grey", path.display()),
+    }
+}
+
+#[test]
+fn fft_commands_write_spectra_and_filtered_images() {
+    let cam = data("camera_128x96.png");
+    let ast = data("astronaut_128x96.png");
+    let (c, a) = (cam.to_str().unwrap(), ast.to_str().unwrap());
+    // The spectrum's centre is frequency zero: log(1 + sum of the grey levels).
+    let (spec, phase) = (tmp("spectrum.pfm"), tmp("phase.png"));
+    ok(&gpucv(&[
+        "fft",
+        c,
+        "-o",
+        spec.to_str().unwrap(),
+        "--phase",
+        phase.to_str().unwrap(),
+    ]));
+    let (w, h, s) = gray_of(&spec);
+    let (_, _, img) = gray_of(&cam);
+    assert_eq!((w, h), (128, 96));
+    let dc = (1.0 + img.iter().map(|&v| f64::from(v)).sum::<f64>()).ln();
+    let centre = f64::from(s[48 * 128 + 64]);
+    assert!((centre - dc).abs() <= 1e-5 * dc, "{centre} vs {dc}");
+    assert_eq!(read_image(&phase).unwrap().size(), (128, 96));
+    let png = tmp("spectrum.png");
+    ok(&gpucv(&["fft", c, "-o", png.to_str().unwrap()]));
+    let (_, _, p) = gray_of(&png);
+    assert_eq!(
+        p.iter().copied().fold(0.0, f32::max),
+        255.0,
+        "PNG is stretched to 0..255"
+    );
+
+    // fftconv --sigma equals the spatial Gaussian blur (same kernel, same border).
+    let (f, b) = (tmp("fftconv.pfm"), tmp("spatial.pfm"));
+    ok(&gpucv(&[
+        "fftconv",
+        c,
+        "--sigma",
+        "1.5",
+        "-o",
+        f.to_str().unwrap(),
+    ]));
+    ok(&gpucv(&[
+        "blur",
+        c,
+        "--sigma",
+        "1.5",
+        "-o",
+        b.to_str().unwrap(),
+    ]));
+    let (_, _, fv) = gray_of(&f);
+    let (_, _, bv) = gray_of(&b);
+    let err = fv
+        .iter()
+        .zip(&bv)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f32::max);
+    assert!(err <= 1e-3, "fftconv vs blur: {err}");
+
+    // conv with a kernel wider than 31 taps runs through the FFT.
+    let kfile = tmp("wide.txt");
+    let row = vec!["1"; 35].join(" ");
+    std::fs::write(&kfile, vec![row; 3].join("\n")).unwrap();
+    let wide = tmp("wide.pfm");
+    ok(&gpucv(&[
+        "conv",
+        c,
+        "--kernel",
+        kfile.to_str().unwrap(),
+        "-o",
+        wide.to_str().unwrap(),
+        "--border",
+        "replicate",
+    ]));
+    let k = gpucv::Kernel2d::new(35, 3, vec![1.0; 105]).unwrap();
+    let (_, _, wv) = gray_of(&wide);
+    let expected = gpucv::cpu::filter2d(&load("camera_128x96.png"), &k, gpucv::Border::Replicate);
+    let err = wv
+        .iter()
+        .zip(&expected.data)
+        .map(|(x, y)| (x - y).abs() / y.abs().max(1.0))
+        .fold(0.0, f32::max);
+    assert!(err <= 1e-5, "35x3 conv vs CPU: relative {err}");
+
+    for cmd in ["hybrid", "swap-phase"] {
+        let out = tmp(&format!("{cmd}.png"));
+        ok(&gpucv(&[cmd, c, a, "-o", out.to_str().unwrap()]));
+        assert_eq!(read_image(&out).unwrap().size(), (128, 96), "{cmd}");
+    }
+}
+
+#[test]
+fn fft_commands_refuse_bad_input() {
+    let cam = data("camera_128x96.png");
+    let big = data("camera_256.png");
+    let (c, b) = (cam.to_str().unwrap(), big.to_str().unwrap());
+    let out = tmp("never.png");
+    let o = out.to_str().unwrap();
+    let _ = std::fs::remove_file(&out);
+    fails_with(&gpucv(&["hybrid", c, b, "-o", o]), "same size");
+    fails_with(&gpucv(&["swap-phase", c, b, "-o", o]), "same size");
+    fails_with(
+        &gpucv(&["hybrid", c, c, "-o", o, "--low-sigma", "0"]),
+        "--low-sigma",
+    );
+    fails_with(
+        &gpucv(&["hybrid", c, c, "-o", o, "--high-sigma", "-1"]),
+        "--high-sigma",
+    );
+    fails_with(&gpucv(&["fftconv", c, "--sigma", "0", "-o", o]), "--sigma");
+    fails_with(&gpucv(&["fftconv", c, "--sigma", "500", "-o", o]), "1025");
+    fails_with(&gpucv(&["fftconv", c, "-o", o]), "--kernel FILE or --sigma");
+    fails_with(&gpucv(&["fft", c, "-o", c]), "overwrite the input");
+    assert!(!out.exists(), "nothing written on failure");
 }

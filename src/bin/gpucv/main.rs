@@ -1,4 +1,7 @@
-//! The `gpucv` command line: filters on image files, `info`, `demo` and `bench`.
+//! The `gpucv` command line: filters on image files, FFT spectra and frequency-domain
+//! filtering, `info`, `demo` and `bench`.
+
+mod frequency;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -56,6 +59,9 @@ enum Command {
         /// Which workloads: all, filters (at --size) or fft (2D FFTs from 256x256 to 4096x4096).
         #[arg(long, default_value = "all", value_parser = parse_suite)]
         suite: gpucv::bench::Suite,
+        /// FFT sizes, comma-separated (default: 256x256 to 4096x4096, 1920x1080, 1000x1000).
+        #[arg(long, value_delimiter = ',', value_parser = parse_size)]
+        fft_sizes: Vec<(u32, u32)>,
     },
     /// Gaussian blur (cv2.GaussianBlur).
     Blur {
@@ -68,7 +74,8 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         ksize: u32,
     },
-    /// 2D correlation with a kernel (cv2.filter2D: not flipped, anchor at the centre).
+    /// 2D correlation with a kernel (cv2.filter2D: not flipped, anchor at the centre); kernels
+    /// above 13x13 taps (or wider than 31) run through the FFT.
     Conv {
         #[command(flatten)]
         io: Io,
@@ -114,6 +121,56 @@ enum Command {
         /// Spatial sigma in pixels.
         #[arg(long, default_value_t = 3.0, allow_negative_numbers = true)]
         sigma_space: f32,
+    },
+    /// Centred log(1 + |F|) spectrum (fftshift) of an image's grey levels; PFM keeps the
+    /// values, PNG is stretched to 0..255.
+    Fft {
+        /// Input image (colour is converted to grey with Rec. 601 weights).
+        input: PathBuf,
+        /// Output spectrum.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Also write the centred phase (radians in PFM; -pi..pi stretched to 0..255 in PNG).
+        #[arg(long)]
+        phase: Option<PathBuf>,
+    },
+    /// Correlation through the FFT (cv2.filter2D semantics, any odd kernel size up to 1025),
+    /// with a kernel file or a Gaussian of --sigma pixels (cv2.GaussianBlur).
+    Fftconv {
+        #[command(flatten)]
+        io: Io,
+        /// Kernel file: one row per line, numbers separated by spaces or commas.
+        #[arg(long, conflicts_with = "sigma")]
+        kernel: Option<PathBuf>,
+        /// Gaussian standard deviation in pixels (kernel side round(8 sigma + 1) | 1).
+        #[arg(long, allow_negative_numbers = true)]
+        sigma: Option<f64>,
+    },
+    /// Hybrid image (Oliva et al. 2006): A low-passed plus B high-passed, same size.
+    Hybrid {
+        /// Image seen from afar (low frequencies).
+        a: PathBuf,
+        /// Image seen up close (high frequencies).
+        b: PathBuf,
+        /// Output image.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Gaussian low-pass of A, in pixels.
+        #[arg(long, default_value_t = 6.0, allow_negative_numbers = true)]
+        low_sigma: f64,
+        /// Gaussian high-pass of B (B minus its blur), in pixels.
+        #[arg(long, default_value_t = 3.0, allow_negative_numbers = true)]
+        high_sigma: f64,
+    },
+    /// The phase of A's spectrum with the magnitude of B's, transformed back (same size).
+    SwapPhase {
+        /// Image giving the phase (the result looks like it).
+        a: PathBuf,
+        /// Image giving the magnitude.
+        b: PathBuf,
+        /// Output image.
+        #[arg(short, long)]
+        output: PathBuf,
     },
     /// Colour to grey (Rec. 601 as cv2.cvtColor; --rec709 for Rec. 709).
     Gray {
@@ -439,6 +496,7 @@ fn bench(
     size: (u32, u32),
     iters: usize,
     suite: gpucv::bench::Suite,
+    fft_sizes: &[(u32, u32)],
 ) -> Result<()> {
     if let Some(j) = json {
         if resolve_output(j).is_none() {
@@ -449,8 +507,12 @@ fn bench(
         }
     }
     let gpu = Gpu::new()?;
-    let result =
-        gpucv::bench::run_suite(&gpu, size.0, size.1, iters, suite, &gpucv::bench::FFT_SIZES)?;
+    let fft_sizes = if fft_sizes.is_empty() {
+        &gpucv::bench::FFT_SIZES[..]
+    } else {
+        fft_sizes
+    };
+    let result = gpucv::bench::run_suite(&gpu, size.0, size.1, iters, suite, fft_sizes)?;
     print!("{}", result.table());
     if let Some(j) = json {
         let text = serde_json::to_string_pretty(&result.to_json()).map_err(|e| Error::Io {
@@ -471,7 +533,8 @@ fn run(command: Command) -> Result<()> {
             size,
             iters,
             suite,
-        } => bench(json.as_deref(), size, iters, suite),
+            fft_sizes,
+        } => bench(json.as_deref(), size, iters, suite, &fft_sizes),
         Command::Blur { io, sigma, ksize } => run_filter(
             &io,
             &Op::Blur {
@@ -501,14 +564,53 @@ fn run(command: Command) -> Result<()> {
                     })
                 }
             };
-            run_filter(
-                &io,
-                &Op::Conv {
-                    kernel,
-                    border: io.border,
-                },
-            )
+            let spatial = kernel.width() <= gpucv::filter::MAX_KERNEL
+                && kernel.height() <= gpucv::filter::MAX_KERNEL
+                && kernel.width() * kernel.height() <= gpucv::fft::SPATIAL_MAX_TAPS;
+            if spatial {
+                run_filter(
+                    &io,
+                    &Op::Conv {
+                        kernel,
+                        border: io.border,
+                    },
+                )
+            } else {
+                frequency::convolve(&io.input, &io.output, &kernel, io.border)
+            }
         }
+        Command::Fft {
+            input,
+            output,
+            phase,
+        } => frequency::spectrum(&input, &output, phase.as_deref()),
+        Command::Fftconv { io, kernel, sigma } => {
+            let kernel = match (kernel, sigma) {
+                (Some(path), None) => {
+                    let text = std::fs::read_to_string(&path).map_err(|e| Error::Io {
+                        path: path.clone(),
+                        message: format!("cannot read the kernel: {e}"),
+                    })?;
+                    parse_kernel(&text, '\n')?
+                }
+                (None, Some(s)) => frequency::gaussian_2d(s)?,
+                _ => {
+                    return Err(Error::InvalidParameter {
+                        name: "kernel",
+                        message: "give --kernel FILE or --sigma S".into(),
+                    })
+                }
+            };
+            frequency::convolve(&io.input, &io.output, &kernel, io.border)
+        }
+        Command::Hybrid {
+            a,
+            b,
+            output,
+            low_sigma,
+            high_sigma,
+        } => frequency::hybrid(&a, &b, &output, low_sigma, high_sigma),
+        Command::SwapPhase { a, b, output } => frequency::swap_phase(&a, &b, &output),
         Command::Box {
             io,
             ksize,
