@@ -32,7 +32,16 @@ pub struct Stage {
 
 enum Output {
     Gray(GpuImage<Gray>),
+    /// Stretched from its own range to 0..255 (spectra).
+    GrayStretched(GpuImage<Gray>),
     Rgba8(GpuImage<Rgba8>),
+}
+
+fn stretched(v: Vec<f32>) -> Vec<f32> {
+    let lo = v.iter().copied().fold(f32::INFINITY, f32::min);
+    let hi = v.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    let s = if hi > lo { 255.0 / (hi - lo) } else { 0.0 };
+    v.into_iter().map(|x| (x - lo) * s).collect()
 }
 
 /// Runs every stage, writes the results into `out_dir` (created if needed).
@@ -68,6 +77,11 @@ pub fn run(gpu: &Gpu, out_dir: &Path) -> Result<Vec<Stage>> {
                 width: img.width(),
                 height: img.height(),
                 data: img.download(gpu)?,
+            },
+            Output::GrayStretched(img) => HostImage::Gray {
+                width: img.width(),
+                height: img.height(),
+                data: stretched(img.download(gpu)?),
             },
             Output::Rgba8(img) => HostImage::Rgba {
                 width: img.width(),
@@ -144,7 +158,7 @@ fn record(
         "colour to grey (Rec. 601)",
         step(rec),
         "astronaut_gray.png",
-        Output::Gray(gray),
+        Output::Gray(gray.clone()),
     ));
 
     let sharpen = Kernel2d::new(3, 3, vec![0.0, -1.0, 0.0, -1.0, 5.0, -1.0, 0.0, -1.0, 0.0])?;
@@ -169,6 +183,41 @@ fn record(
         step(rec),
         "camera_emboss.png",
         Output::Gray(embossed),
+    ));
+
+    let spectrum = rec.log_spectrum(grey)?;
+    stages.push((
+        "FFT: centred log(1 + |F|) spectrum, camera",
+        step(rec),
+        "camera_spectrum.png",
+        Output::GrayStretched(spectrum),
+    ));
+    // A 41x41 disc (lens blur): far beyond the spatial kernel, through the FFT.
+    let disc: Vec<f32> = (0..41 * 41)
+        .map(|i| {
+            let (x, y) = (i % 41 - 20, i / 41 - 20);
+            if x * x + y * y <= 400 {
+                1.0
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let sum: f32 = disc.iter().sum();
+    let disc = Kernel2d::new(41, 41, disc.iter().map(|v| v / sum).collect())?;
+    let bokeh = rec.fft_convolve(grey, &disc, Border::Reflect101)?;
+    stages.push((
+        "FFT convolution, 41x41 disc, camera",
+        step(rec),
+        "camera_disc41_fft.png",
+        Output::Gray(bokeh),
+    ));
+    let hybrid = rec.hybrid_image(grey, &gray, 6.0, 3.0)?;
+    stages.push((
+        "hybrid: camera low-pass 6 + astronaut high-pass 3",
+        step(rec),
+        "hybrid_camera_astronaut.png",
+        Output::Gray(hybrid),
     ));
 
     Ok(stages)
