@@ -3,11 +3,14 @@
 
     pip install opencv-python-headless numpy
     cargo build --release
-    python3 benches/opencv_compare.py [--size 1920x1080] [--iters 20] [--gpucv target/release/gpucv]
+    python3 benches/opencv_compare.py [--size 1920x1080] [--iters 20] [--suite all|filters|fft]
+                                      [--fft-sizes 1024x1024,...] [--gpucv target/release/gpucv]
 
 Runs `gpucv bench --json` (GPU timestamps) and then the same operations through OpenCV on the
 CPU (wall time, median of the runs, OpenCV's own thread count), and prints the time ratio
-gpucv / OpenCV per workload: below 1 means gpucv is faster. The machines are noisy: compare
+gpucv / OpenCV per workload: below 1 means gpucv is faster. The FFT workloads (2D complex
+forward and real-to-complex) are also run through numpy.fft (fft2 / rfft2), and gpucv's own
+rustfft figure (one CPU thread, from the same gpucv run) is shown beside them. The machines are noisy: compare
 ratios within one run, not absolute times across runs.
 """
 import argparse
@@ -68,10 +71,25 @@ def workloads(w, h):
     }
 
 
+def fft_workloads(w, h):
+    """The FFT inputs of gpucv bench (src/bench.rs): ((i * 2654435761) % 251) as floats."""
+    i = np.arange(w * h, dtype=np.uint64)
+    g = ((i * 2654435761) % 251).astype(np.float32).reshape(h, w)
+    c2 = np.ascontiguousarray(np.stack([g, np.zeros_like(g)], axis=-1))  # OpenCV 2-channel complex
+    c = g.astype(np.complex64)
+    return {
+        f"fft_c2c_{w}x{h}": (lambda: cv2.dft(c2), lambda: np.fft.fft2(c)),
+        # OpenCV's real transform writes its packed (CCS) half spectrum: the R2C equivalent.
+        f"fft_r2c_{w}x{h}": (lambda: cv2.dft(g), lambda: np.fft.rfft2(g)),
+    }
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--size", default="1920x1080")
     ap.add_argument("--iters", type=int, default=20)
+    ap.add_argument("--suite", default="all", choices=["all", "filters", "fft"])
+    ap.add_argument("--fft-sizes", default=None, help="comma-separated WxH list (default: gpucv's)")
     ap.add_argument("--gpucv", default=None, help="gpucv binary (default: target/release, then target/debug)")
     ap.add_argument("--json", default=None, help="also write the combined results as JSON")
     args = ap.parse_args()
@@ -88,25 +106,43 @@ def main():
 
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "bench.json")
-        run = subprocess.run([exe, "bench", "--size", args.size, "--iters", str(args.iters), "--json", out],
-                             capture_output=True, text=True)
+        cmd = [exe, "bench", "--size", args.size, "--iters", str(args.iters), "--suite", args.suite, "--json", out]
+        if args.fft_sizes:
+            cmd += ["--fft-sizes", args.fft_sizes]
+        run = subprocess.run(cmd, capture_output=True, text=True)
         if run.returncode != 0:
             sys.exit(f"opencv_compare: gpucv bench failed: {run.stderr.strip()}")
         gpu = json.load(open(out))
 
-    cv_times = {name: median_ms(fn, args.iters) for name, fn in workloads(w, h).items()}
+    cv_times = {}
+    if args.suite != "fft":
+        cv_times = {name: median_ms(fn, args.iters) for name, fn in workloads(w, h).items()}
+    np_times = {}
+    for r in gpu["rows"]:
+        name = r["name"]
+        if name.startswith("fft_") and name not in cv_times:
+            fw, fh = (int(v) for v in name.rsplit("_", 1)[1].split("x"))
+            for key, (cv_fn, np_fn) in fft_workloads(fw, fh).items():
+                cv_times[key] = median_ms(cv_fn, min(args.iters, 10))
+                np_times[key] = median_ms(np_fn, min(args.iters, 10))
     print(f"gpucv: {gpu['adapter']} ({gpu['backend']})")
     print(f"OpenCV {cv2.__version__}, {cv2.getNumThreads()} threads, CPU wall time")
     print(f"{w}x{h}, median of {args.iters} runs\n")
-    print(f"{'workload':<24} {'gpucv ms':>10} {'OpenCV ms':>10} {'gpucv/OpenCV':>13}")
+    print(f"{'workload':<24} {'gpucv ms':>10} {'OpenCV ms':>10} {'gpucv/OpenCV':>13} {'numpy ms':>10} {'rustfft ms':>11}")
     rows = []
     for r in gpu["rows"]:
         cv_ms = cv_times.get(r["name"])
         if cv_ms is None:
             continue
         ratio = r["gpu_ms"] / cv_ms
-        rows.append({"name": r["name"], "gpucv_ms": r["gpu_ms"], "opencv_ms": cv_ms, "ratio": ratio})
-        print(f"{r['name']:<24} {r['gpu_ms']:>10.3f} {cv_ms:>10.3f} {ratio:>13.2f}")
+        np_ms = np_times.get(r["name"])
+        rust_ms = r.get("cpu_ms")
+        rows.append({"name": r["name"], "gpucv_ms": r["gpu_ms"], "opencv_ms": cv_ms, "ratio": ratio,
+                     "numpy_ms": np_ms, "rustfft_ms": rust_ms})
+        extra = ""
+        if np_ms is not None:
+            extra = f" {np_ms:>10.3f} {rust_ms:>11.3f}" if rust_ms else f" {np_ms:>10.3f} {'-':>11}"
+        print(f"{r['name']:<24} {r['gpu_ms']:>10.3f} {cv_ms:>10.3f} {ratio:>13.2f}{extra}")
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"gpucv": gpu, "opencv_version": cv2.__version__, "rows": rows}, f, indent=1)

@@ -220,6 +220,14 @@ impl Gpu {
         self.binding_limit
     }
 
+    /// Whether the adapter is a CPU implementation (lavapipe, WARP), which some kernels
+    /// tune for.
+    pub fn is_cpu(&self) -> bool {
+        self.info
+            .as_ref()
+            .is_some_and(|i| i.device_type == wgpu::DeviceType::Cpu)
+    }
+
     /// Whether recordings carry per-operation GPU timestamps.
     pub fn has_timestamps(&self) -> bool {
         self.timestamps

@@ -18,7 +18,8 @@
 //   the inverse (MODE_MERGE_PAIR).
 //
 // Source and destination are bound as plain f32 arrays (a complex element is two floats).
-// Specialisation: N, COUNT, WG, NSTAGES, R0..R11 (1 for unused stages).
+// Specialisation: N, COUNT, WG, NSTAGES, R0..R11 (1 for unused stages), and LOAD_MODE,
+// STORE_MODE and FLAGS (constants, so that each pass compiles to straight-line code).
 
 const MODE_COMPLEX: u32 = 0u;
 const MODE_REAL: u32 = 1u;
@@ -61,7 +62,7 @@ struct Side {
     ni: u32,
     // Indices at or past `valid` read as zero and are not written.
     valid: u32,
-    mode: u32,
+    _pad: u32,
 }
 
 struct Params {
@@ -71,7 +72,7 @@ struct Params {
     batch: u32,
     tl: u32,
     th: u32,
-    flags: u32,
+    _flags: u32,
     // Pair modes (whose sides use `st` as the row length): the image's rows and real width.
     pr_rows: u32,
     pr_w: u32,
@@ -119,7 +120,7 @@ fn load_c(e: u32) -> vec2<f32> {
 fn load_value(t: u32, n: u32) -> vec2<f32> {
     let s = params.src;
     let tt = t + s.t0;
-    switch s.mode {
+    switch LOAD_MODE {
         case MODE_COMPLEX: {
             return load_c(s.off + tt * s.st + n * s.sn);
         }
@@ -171,7 +172,7 @@ fn load_value(t: u32, n: u32) -> vec2<f32> {
 fn store_value(t: u32, n: u32, v: vec2<f32>) {
     let d = params.dst;
     let tt = t + d.t0;
-    switch d.mode {
+    switch STORE_MODE {
         case MODE_COMPLEX: {
             let e = d.off + tt * d.st + n * d.sn;
             dst[2u * e] = v.x;
@@ -406,7 +407,7 @@ fn slot(e: u32, lo_fast: bool) -> vec2<u32> {
 fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
     let lo0 = wg.x * COUNT;
     let hi = wg.y;
-    let flags = params.flags;
+    let flags = FLAGS;
 
     for (var e = lid; e < TILE; e += WG) {
         let ci = slot(e, (flags & F_LO_FAST_IN) != 0u);

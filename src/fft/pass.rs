@@ -66,7 +66,7 @@ struct GpuSide {
     nb: u32,
     ni: u32,
     valid: u32,
-    mode: u32,
+    _pad: u32,
 }
 
 #[repr(C)]
@@ -77,7 +77,7 @@ struct Params {
     batch: u32,
     tl: u32,
     th: u32,
-    flags: u32,
+    _flags: u32,
     pr_rows: u32,
     pr_w: u32,
     _pad: u32,
@@ -127,7 +127,7 @@ fn side(s: &Side<'_>, t0: u32, nb: u32, ni: u32, valid: u32) -> GpuSide {
         nb,
         ni,
         valid,
-        mode: s.mode as u32,
+        _pad: 0,
     }
 }
 
@@ -140,7 +140,7 @@ fn temp_side(m: u32, nb: u32, ni: u32) -> GpuSide {
         nb,
         ni,
         valid: m,
-        mode: Mode::Complex as u32,
+        _pad: 0,
     }
 }
 
@@ -340,15 +340,26 @@ impl Recorder<'_> {
                     ]
                 }
             };
-            for p in passes {
-                let pipeline = self.gpu.pipeline(Kernel::FftAxisPass, &p.shape.spec())?;
+            let last = passes.len() - 1;
+            for (i, p) in passes.into_iter().enumerate() {
+                let load = if i == 0 { job.src.mode } else { Mode::Complex };
+                let store = if i == last { job.dst.mode } else { Mode::Complex };
+                // On CPU adapters (lavapipe) reading each transform's elements in turn beats
+                // reading across neighbouring transforms; GPUs want the latter (coalescing).
+                let flags = if self.gpu.is_cpu() {
+                    p.flags & !(F_LO_FAST_IN | F_LO_FAST_OUT)
+                } else {
+                    p.flags
+                };
+                let spec = p.shape.spec(load as u32, store as u32, flags);
+                let pipeline = self.gpu.pipeline(Kernel::FftAxisPass, &spec)?;
                 let params = Params {
                     src: p.src.1,
                     dst: p.dst.1,
                     batch: p.lo_count,
                     tl: p.tl,
                     th: p.th,
-                    flags: p.flags,
+                    _flags: flags,
                     pr_rows: job.pair_rows,
                     pr_w: job.pair_width,
                     _pad: 0,

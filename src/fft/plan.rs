@@ -46,7 +46,8 @@ impl Shape {
         })
     }
 
-    pub fn spec(&self) -> Spec {
+    /// The kernel specialisation for a pass with these modes and flags.
+    pub fn spec(&self, load: u32, store: u32, flags: u32) -> Spec {
         const NAMES: [&str; MAX_STAGES] = [
             "R0", "R1", "R2", "R3", "R4", "R5", "R6", "R7", "R8", "R9", "R10", "R11",
         ];
@@ -54,7 +55,10 @@ impl Shape {
             .with("N", SpecValue::U32(self.n))
             .with("COUNT", SpecValue::U32(self.count))
             .with("WG", SpecValue::U32(self.wg))
-            .with("NSTAGES", SpecValue::U32(self.radices.len() as u32));
+            .with("NSTAGES", SpecValue::U32(self.radices.len() as u32))
+            .with("LOAD_MODE", SpecValue::U32(load))
+            .with("STORE_MODE", SpecValue::U32(store))
+            .with("FLAGS", SpecValue::U32(flags));
         for (i, name) in NAMES.iter().enumerate() {
             let r = self.radices.get(i).copied().unwrap_or(1);
             spec = spec.with(name, SpecValue::U32(r));
@@ -330,9 +334,29 @@ pub(crate) fn validation_specs() -> Vec<Spec> {
                 }
             };
             for s in shapes {
-                let spec = s.spec();
-                if !specs.contains(&spec) {
-                    specs.push(spec);
+                // Every shape in the plain complex pass; the modes and flags of the real
+                // transforms, four-step and Bluestein passes on a few shapes.
+                let mut combos = vec![(0, 0, 0)];
+                if [1, 7, 97, 480, 1000, 4093].contains(&n) {
+                    combos.extend([
+                        (1, 0, 0),
+                        (2, 0, 0),
+                        (3, 0, 16),
+                        (0, 0, 48),
+                        (4, 2, 0),
+                        (2, 0, 11),
+                        (0, 0, 52),
+                        (0, 0, 53),
+                        (0, 0, 12),
+                        (0, 2, 34),
+                        (0, 1, 0),
+                    ]);
+                }
+                for (load, store, flags) in combos {
+                    let spec = s.spec(load, store, flags);
+                    if !specs.contains(&spec) {
+                        specs.push(spec);
+                    }
                 }
             }
         }
