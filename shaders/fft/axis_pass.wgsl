@@ -2,7 +2,7 @@
 //
 // Each workgroup loads COUNT transforms of length N = R0 * R1 * ... into workgroup memory,
 // runs the radix stages there (in-place Sande-Tukey, decimation in frequency, radices 2, 3,
-// 4, 5, 7 and 8), and writes the result back in natural order. Around that core, flags of the
+// 4, 5, 7, 8 and 16), and writes the result back in natural order. Around that core, flags of the
 // uniform header give the pieces that larger plans are built from:
 //
 // * four-step passes (an axis longer than workgroup memory is split as N = M1 * M2): the
@@ -200,6 +200,9 @@ const S5 = array<f32, 5>(0.0, 0.9510565162951535, 0.5877852522924732, -0.5877852
 const C7 = array<f32, 7>(1.0, 0.6234898018587336, -0.22252093395631434, -0.9009688679024191, -0.9009688679024191, -0.22252093395631434, 0.6234898018587336);
 const S7 = array<f32, 7>(0.0, 0.7818314824680298, 0.9749279121818236, 0.4338837391175582, -0.4338837391175582, -0.9749279121818236, -0.7818314824680298);
 const SQRT_HALF: f32 = 0.7071067811865476;
+// cos and sin of 2 pi j / 16 for j = 0..9 (the products n1 * k1 of a 4 x 4 split).
+const C16 = array<f32, 10>(1.0, 0.9238795325112867, 0.7071067811865476, 0.38268343236508984, 0.0, -0.3826834323650897, -0.7071067811865475, -0.9238795325112867, -1.0, -0.9238795325112868);
+const S16 = array<f32, 10>(0.0, 0.3826834323650898, 0.7071067811865476, 0.9238795325112867, 1.0, 0.9238795325112867, 0.7071067811865476, 0.3826834323650899, 0.0, -0.38268343236508967);
 
 // v * (s i)
 fn rot(v: vec2<f32>, s: f32) -> vec2<f32> {
@@ -214,9 +217,9 @@ fn dft4(a0: vec2<f32>, a1: vec2<f32>, a2: vec2<f32>, a3: vec2<f32>, s: f32) -> a
     return array<vec2<f32>, 4>(t0 + t2, t1 + t3, t0 - t2, t1 - t3);
 }
 
-// The DFT of length R (2..8) of x[0..R] with W_R = exp(s 2 pi i / R).
-fn dft(R: u32, x: array<vec2<f32>, 8>, s: f32) -> array<vec2<f32>, 8> {
-    var y: array<vec2<f32>, 8>;
+// The DFT of length R (2, 3, 4, 5, 7, 8 or 16) of x[0..R] with W_R = exp(s 2 pi i / R).
+fn dft(R: u32, x: array<vec2<f32>, 16>, s: f32) -> array<vec2<f32>, 16> {
+    var y: array<vec2<f32>, 16>;
     switch R {
         case 1u: {
             y[0] = x[0];
@@ -252,6 +255,25 @@ fn dft(R: u32, x: array<vec2<f32>, 8>, s: f32) -> array<vec2<f32>, 8> {
             y[3] = o[1];
             y[5] = o[2];
             y[7] = o[3];
+        }
+        case 16u: {
+            // 4 x 4: DFT4 down the columns, twiddles W16^(n1 k1), DFT4 along the rows.
+            var b: array<vec2<f32>, 16>;
+            for (var n1 = 0u; n1 < 4u; n1++) {
+                let q = dft4(x[n1], x[n1 + 4u], x[n1 + 8u], x[n1 + 12u], s);
+                for (var k1 = 0u; k1 < 4u; k1++) {
+                    let j = n1 * k1;
+                    let w = vec2<f32>(C16[j], s * S16[j]);
+                    b[n1 * 4u + k1] = cmul(q[k1], w);
+                }
+            }
+            for (var k1 = 0u; k1 < 4u; k1++) {
+                let q = dft4(b[k1], b[4u + k1], b[8u + k1], b[12u + k1], s);
+                y[k1] = q[0];
+                y[k1 + 4u] = q[1];
+                y[k1 + 8u] = q[2];
+                y[k1 + 12u] = q[3];
+            }
         }
         default: {
             // Odd prime radix 3, 5 or 7: pairs (r, R - r) share a cosine and a sine.
@@ -301,7 +323,7 @@ fn dif_stage(lid: u32, R: u32, L: u32, s: f32) {
         let blk = qq / m;
         let j = qq - blk * m;
         let base = c * N + blk * L + j;
-        var x: array<vec2<f32>, 8>;
+        var x: array<vec2<f32>, 16>;
         for (var r = 0u; r < R; r++) {
             x[r] = sh[base + r * m];
         }
@@ -327,7 +349,7 @@ fn dit_stage(lid: u32, R: u32, L: u32, s: f32) {
         let blk = qq / m;
         let j = qq - blk * m;
         let base = c * N + blk * L + j;
-        var x: array<vec2<f32>, 8>;
+        var x: array<vec2<f32>, 16>;
         x[0] = sh[base];
         for (var t = 1u; t < R; t++) {
             x[t] = cmul(sh[base + t * m], twiddle(t * j * step, s));

@@ -343,7 +343,11 @@ impl Recorder<'_> {
             let last = passes.len() - 1;
             for (i, p) in passes.into_iter().enumerate() {
                 let load = if i == 0 { job.src.mode } else { Mode::Complex };
-                let store = if i == last { job.dst.mode } else { Mode::Complex };
+                let store = if i == last {
+                    job.dst.mode
+                } else {
+                    Mode::Complex
+                };
                 // On CPU adapters (lavapipe) reading each transform's elements in turn beats
                 // reading across neighbouring transforms; GPUs want the latter (coalescing).
                 let flags = if self.gpu.is_cpu() {

@@ -2,7 +2,7 @@
 //! with the tables (twiddles, chirp, chirp spectrum) computed once in f64 and kept on the GPU.
 //!
 //! * A length whose prime factors are 2, 3, 5 and 7 and that fits one workgroup's memory runs
-//!   in one pass (radices 8, 4, 2, 7, 5, 3).
+//!   in one pass (radices 16, 8, 4, 2, 7, 5, 3).
 //! * A longer such length N = M1 * M2 runs as a four-step FFT: M2 transforms of length M1
 //!   with a twiddle, then M1 of length M2, through a temporary buffer (two passes).
 //! * Any other length runs Bluestein's algorithm with an inner length M >= 2N - 1 that is
@@ -84,17 +84,16 @@ pub(crate) fn radices(mut n: u32) -> Option<Vec<u32>> {
     if n == 0 {
         return None;
     }
-    let mut twos = 0;
+    let mut twos = 0usize;
     while n % 2 == 0 {
         n /= 2;
         twos += 1;
     }
-    let mut out = vec![8; twos / 3];
-    match twos % 3 {
-        1 => out.push(2),
-        2 => out.push(4),
-        _ => {}
-    }
+    // The fewest stages of radix 16 at most, as even as possible: 2^10 = 16 * 8 * 8.
+    let stages = twos.div_ceil(4);
+    let mut out: Vec<u32> = (0..stages)
+        .map(|i| 1 << (twos / stages + usize::from(i < twos % stages)))
+        .collect();
     for p in [7, 5, 3] {
         while n % p == 0 {
             n /= p;
@@ -371,7 +370,10 @@ mod tests {
     #[test]
     fn radices_cover_smooth_numbers() {
         assert_eq!(radices(1), Some(vec![]));
-        assert_eq!(radices(4096), Some(vec![8, 8, 8, 8]));
+        assert_eq!(radices(4096), Some(vec![16, 16, 16]));
+        assert_eq!(radices(1024), Some(vec![16, 8, 8]));
+        assert_eq!(radices(32), Some(vec![8, 4]));
+        assert_eq!(radices(2), Some(vec![2]));
         assert_eq!(radices(1000), Some(vec![8, 5, 5, 5]));
         assert_eq!(radices(1080), Some(vec![8, 5, 3, 3, 3]));
         assert_eq!(radices(97), None);
