@@ -222,6 +222,42 @@ fn fft_rows(gpu: &Gpu, sizes: &[(u32, u32)], iters: usize) -> Result<Vec<BenchRo
     Ok(rows)
 }
 
+/// Kernel sides of the spatial / FFT convolution crossover measurement.
+pub const CROSSOVER_SIDES: [u32; 6] = [7, 11, 13, 15, 21, 31];
+
+/// The same box-like correlation through `filter2d` (spatial) and `fft_convolve`, at the
+/// filter image size: where the FFT starts to win is `convolve`'s switch-over point.
+fn conv_crossover(gpu: &Gpu, g: &GpuImage<Gray>, iters: usize) -> Result<Vec<BenchRow>> {
+    let bytes = 2 * u64::from(Gray::BYTES) * u64::from(g.width()) * u64::from(g.height());
+    let mut rows = Vec::new();
+    for k in CROSSOVER_SIDES {
+        let kernel = Kernel2d::new(k, k, vec![1.0 / (k * k) as f32; (k * k) as usize])?;
+        let b = Border::Reflect101;
+        let cases: [(String, Workload<'_>); 2] = [
+            (
+                format!("conv_spatial_{k}x{k}"),
+                Box::new(|r| r.filter2d(g, &kernel, b).map(drop)),
+            ),
+            (
+                format!("conv_fft_{k}x{k}"),
+                Box::new(|r| r.fft_convolve(g, &kernel, b).map(drop)),
+            ),
+        ];
+        for (name, work) in &cases {
+            let ms = time_workload(gpu, work, iters.min(5))?;
+            rows.push(BenchRow {
+                name: name.clone(),
+                gpu_ms: ms,
+                bytes,
+                gb_per_s: bytes as f64 / (ms * 1e-3) / 1e9,
+                roofline: 0.0,
+                cpu_ms: None,
+            });
+        }
+    }
+    Ok(rows)
+}
+
 /// Runs the workloads of `suite`: filters on a `width` x `height` image, FFTs at `fft_sizes`.
 pub fn run_suite(
     gpu: &Gpu,
@@ -361,6 +397,7 @@ pub fn run_suite(
     drop(workloads);
     if suite != Suite::Filters {
         rows.extend(fft_rows(gpu, fft_sizes, iters)?);
+        rows.extend(conv_crossover(gpu, &g, iters)?);
     }
     let copy = rows[0].gb_per_s;
     for r in &mut rows {

@@ -242,6 +242,5 @@ impl Recorder<'_> {
 /// transform length (n itself, or Bluestein's padded length).
 pub fn plan_summary(gpu: &crate::Gpu, n: u32) -> Result<(usize, u32)> {
     let p = gpu.fft_plan(n)?;
-    let _ = p.shapes();
     Ok((p.passes(), p.m))
 }

@@ -85,7 +85,7 @@ pub(crate) fn radices(mut n: u32) -> Option<Vec<u32>> {
         return None;
     }
     let mut twos = 0usize;
-    while n % 2 == 0 {
+    while n.is_multiple_of(2) {
         n /= 2;
         twos += 1;
     }
@@ -95,7 +95,7 @@ pub(crate) fn radices(mut n: u32) -> Option<Vec<u32>> {
         .map(|i| 1 << (twos / stages + usize::from(i < twos % stages)))
         .collect();
     for p in [7, 5, 3] {
-        while n % p == 0 {
+        while n.is_multiple_of(p) {
             n /= p;
             out.push(p);
         }
@@ -113,7 +113,7 @@ fn smooth_at_least(n: u64) -> u64 {
 fn split(n: u32, cap: u32) -> Option<(Shape, Shape)> {
     let mut best: Option<(u32, u32)> = None;
     for m1 in 2..=cap.min(n / 2) {
-        if n % m1 != 0 || n / m1 > cap {
+        if !n.is_multiple_of(m1) || n / m1 > cap {
             continue;
         }
         let m2 = n / m1;
@@ -161,14 +161,6 @@ impl AxisPlan {
             Layout::Single(_) | Layout::Bluestein(_) => 1,
             Layout::FourStep(..) => 2,
             Layout::BluesteinFourStep(..) => 3,
-        }
-    }
-
-    /// The shapes this plan compiles.
-    pub fn shapes(&self) -> Vec<&Shape> {
-        match &self.layout {
-            Layout::Single(s) | Layout::Bluestein(s) => vec![s],
-            Layout::FourStep(a, b) | Layout::BluesteinFourStep(a, b) => vec![a, b],
         }
     }
 }

@@ -21,7 +21,7 @@ impl Kernel2d {
     /// A `width` x `height` kernel from row-major weights.
     pub fn new(width: u32, height: u32, weights: Vec<f32>) -> Result<Kernel2d> {
         for (name, k) in [("kernel width", width), ("kernel height", height)] {
-            if k == 0 || k % 2 == 0 || k > crate::fft::MAX_FFT_KERNEL {
+            if k == 0 || k.is_multiple_of(2) || k > crate::fft::MAX_FFT_KERNEL {
                 return Err(Error::param(
                     name,
                     format!(

@@ -187,7 +187,7 @@ pub fn convolve(input: &Path, output: &Path, kernel: &Kernel2d, border: Border) 
         &gpu,
         img.width,
         img.height,
-        &[img.planes.clone()],
+        std::slice::from_ref(&img.planes),
         |rec, i| rec.fft_convolve(&i[0], kernel, border),
     )?;
     Planes { planes, ..img }.write(output)

@@ -75,7 +75,7 @@ enum Command {
         ksize: u32,
     },
     /// 2D correlation with a kernel (cv2.filter2D: not flipped, anchor at the centre); kernels
-    /// above 13x13 taps (or wider than 31) run through the FFT.
+    /// above 15x15 taps (or wider than 31) run through the FFT.
     Conv {
         #[command(flatten)]
         io: Io,
