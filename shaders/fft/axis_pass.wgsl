@@ -312,17 +312,25 @@ fn dft(R: u32, x: array<vec2<f32>, 16>, s: f32) -> array<vec2<f32>, 16> {
 }
 
 // One decimation-in-frequency stage: sub-transforms of length L, radix R, in place.
-fn dif_stage(lid: u32, R: u32, L: u32, s: f32) {
+// Butterfly q of a stage (radix R, span L): its first element and its index j in the block.
+fn butterfly(q: u32, R: u32, L: u32) -> vec2<u32> {
     let m = L / R;
     let per = N / R;
-    let total = COUNT * per;
+    let c = q / per;
+    let qq = q - c * per;
+    let blk = qq / m;
+    let j = qq - blk * m;
+    return vec2<u32>(c * N + blk * L + j, j);
+}
+
+fn dif_stage(lid: u32, R: u32, L: u32, s: f32) {
+    let m = L / R;
+    let total = COUNT * (N / R);
     let step = N / L;
     for (var q = lid; q < total; q += WG) {
-        let c = q / per;
-        let qq = q - c * per;
-        let blk = qq / m;
-        let j = qq - blk * m;
-        let base = c * N + blk * L + j;
+        let bj = butterfly(q, R, L);
+        let base = bj.x;
+        let j = bj.y;
         var x: array<vec2<f32>, 16>;
         for (var r = 0u; r < R; r++) {
             x[r] = sh[base + r * m];
@@ -340,15 +348,12 @@ fn dif_stage(lid: u32, R: u32, L: u32, s: f32) {
 // order that the forward stages leave, and the last one writes natural order.
 fn dit_stage(lid: u32, R: u32, L: u32, s: f32) {
     let m = L / R;
-    let per = N / R;
-    let total = COUNT * per;
+    let total = COUNT * (N / R);
     let step = N / L;
     for (var q = lid; q < total; q += WG) {
-        let c = q / per;
-        let qq = q - c * per;
-        let blk = qq / m;
-        let j = qq - blk * m;
-        let base = c * N + blk * L + j;
+        let bj = butterfly(q, R, L);
+        let base = bj.x;
+        let j = bj.y;
         var x: array<vec2<f32>, 16>;
         x[0] = sh[base];
         for (var t = 1u; t < R; t++) {

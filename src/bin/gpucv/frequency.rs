@@ -219,6 +219,21 @@ pub fn gaussian_2d(sigma: f64) -> Result<Kernel2d> {
     Kernel2d::new(k, k, w)
 }
 
+/// The planes of one image.
+type PlaneSet = Vec<Vec<f32>>;
+
+/// Reads two images that must have the same size; both as colour planes if either is colour.
+fn read_pair(a: &Path, b: &Path, what: &str) -> Result<(Planes, PlaneSet, PlaneSet)> {
+    let (ia, ib) = (Planes::read(a)?, Planes::read(b)?);
+    ia.same_size(&ib, what)?;
+    let (pa, pb) = if ia.planes.len() == ib.planes.len() {
+        (ia.planes.clone(), ib.planes.clone())
+    } else {
+        (ia.as_colour(), ib.as_colour())
+    };
+    Ok((ia, pa, pb))
+}
+
 /// `gpucv hybrid`: low-passed A plus high-passed B.
 pub fn hybrid(a: &Path, b: &Path, output: &Path, low: f64, high: f64) -> Result<()> {
     super::check_output(a, output)?;
@@ -231,13 +246,7 @@ pub fn hybrid(a: &Path, b: &Path, output: &Path, low: f64, high: f64) -> Result<
             });
         }
     }
-    let (ia, ib) = (Planes::read(a)?, Planes::read(b)?);
-    ia.same_size(&ib, "a hybrid image")?;
-    let (pa, pb) = if ia.planes.len() == ib.planes.len() {
-        (ia.planes.clone(), ib.planes.clone())
-    } else {
-        (ia.as_colour(), ib.as_colour())
-    };
+    let (ia, pa, pb) = read_pair(a, b, "a hybrid image")?;
     let gpu = Gpu::new()?;
     let (planes, _, _) = per_plane(&gpu, ia.width, ia.height, &[pa, pb], |rec, i| {
         rec.hybrid_image(&i[0], &i[1], low, high)
@@ -255,13 +264,7 @@ pub fn hybrid(a: &Path, b: &Path, output: &Path, low: f64, high: f64) -> Result<
 pub fn swap_phase(a: &Path, b: &Path, output: &Path) -> Result<()> {
     super::check_output(a, output)?;
     super::check_output(b, output)?;
-    let (ia, ib) = (Planes::read(a)?, Planes::read(b)?);
-    ia.same_size(&ib, "a phase swap")?;
-    let (pa, pb) = if ia.planes.len() == ib.planes.len() {
-        (ia.planes.clone(), ib.planes.clone())
-    } else {
-        (ia.as_colour(), ib.as_colour())
-    };
+    let (ia, pa, pb) = read_pair(a, b, "a phase swap")?;
     let gpu = Gpu::new()?;
     let (planes, _, _) = per_plane(&gpu, ia.width, ia.height, &[pa, pb], |rec, i| {
         rec.swap_phase(&i[0], &i[1])

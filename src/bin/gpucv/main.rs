@@ -243,6 +243,15 @@ fn parse_kernel(text: &str, row_sep: char) -> Result<Kernel2d> {
     Kernel2d::new(w, h, rows.concat())
 }
 
+/// A kernel file: one row per line.
+fn read_kernel(path: &Path) -> Result<Kernel2d> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+        path: path.into(),
+        message: format!("cannot read the kernel: {e}"),
+    })?;
+    parse_kernel(&text, '\n')
+}
+
 /// The absolute path an output will have, if its folder exists.
 fn resolve_output(p: &Path) -> Option<PathBuf> {
     let parent = p
@@ -549,13 +558,7 @@ fn run(command: Command) -> Result<()> {
             weights,
         } => {
             let kernel = match (kernel, weights) {
-                (Some(path), None) => {
-                    let text = std::fs::read_to_string(&path).map_err(|e| Error::Io {
-                        path: path.clone(),
-                        message: format!("cannot read the kernel: {e}"),
-                    })?;
-                    parse_kernel(&text, '\n')?
-                }
+                (Some(path), None) => read_kernel(&path)?,
                 (None, Some(w)) => parse_kernel(&w, ';')?,
                 _ => {
                     return Err(Error::InvalidParameter {
@@ -586,13 +589,7 @@ fn run(command: Command) -> Result<()> {
         } => frequency::spectrum(&input, &output, phase.as_deref()),
         Command::Fftconv { io, kernel, sigma } => {
             let kernel = match (kernel, sigma) {
-                (Some(path), None) => {
-                    let text = std::fs::read_to_string(&path).map_err(|e| Error::Io {
-                        path: path.clone(),
-                        message: format!("cannot read the kernel: {e}"),
-                    })?;
-                    parse_kernel(&text, '\n')?
-                }
+                (Some(path), None) => read_kernel(&path)?,
                 (None, Some(s)) => frequency::gaussian_2d(s)?,
                 _ => {
                     return Err(Error::InvalidParameter {
