@@ -51,6 +51,7 @@ kernels! {
     FftSpectrumMask => "fft/spectrum_mask",
     FftSpectrumView => "fft/spectrum_view",
     FftPhaseSwap => "fft/phase_swap",
+    GradientPolar => "gradient/polar",
 }
 
 /// Shared WGSL, imported by name with `#import NAME`.
@@ -164,7 +165,8 @@ impl Kernel {
             | Kernel::FftSpectrumMul
             | Kernel::FftSpectrumMask
             | Kernel::FftSpectrumView
-            | Kernel::FftPhaseSwap => {
+            | Kernel::FftPhaseSwap
+            | Kernel::GradientPolar => {
                 vec![Spec::plain()]
             }
             Kernel::Filter2d => float_px

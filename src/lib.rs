@@ -8,7 +8,7 @@
 //!   and [`Complex`] for spectra).
 //! * [`Recorder`] records many operations into one submission; intermediates stay on the GPU.
 //! * The operations are methods of [`Recorder`], one module per family ([`filter`], [`color`],
-//!   [`fft`]).
+//!   [`fft`], [`derivative`]).
 //! * [`cpu`] has a plain CPU twin of every kernel, which the tests compare against.
 //!
 //! Values of 8-bit images are kept on the 0..255 scale as floats (see [`image`]).
@@ -19,6 +19,7 @@ pub mod border;
 pub mod color;
 pub mod cpu;
 pub mod demo;
+pub mod derivative;
 mod error;
 pub mod fft;
 pub mod filter;

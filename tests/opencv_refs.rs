@@ -87,6 +87,20 @@ fn run(manifest: &Value, entry: &Value, input: &CpuImage) -> CpuImage {
                     entry["sigma_space"].as_f64().unwrap() as f32,
                     b,
                 ),
+                "sobel" => rec.sobel(
+                    &img,
+                    entry["dx"].as_u64().unwrap() as u32,
+                    entry["dy"].as_u64().unwrap() as u32,
+                    entry["ksize"].as_i64().unwrap() as i32,
+                    entry["scale"].as_f64().unwrap() as f32,
+                    b,
+                ),
+                "laplacian" => rec.laplacian(
+                    &img,
+                    entry["ksize"].as_u64().unwrap() as u32,
+                    entry["scale"].as_f64().unwrap() as f32,
+                    b,
+                ),
                 other => panic!("unknown op {other}"),
             }
             .unwrap()
@@ -119,6 +133,9 @@ fn tolerance(op: &str, entry: &Value) -> f32 {
         "median" => 0.0,
         "bilateral" => 2e-3,
         "gray" => 1e-4,
+        // Integer taps on integer inputs: every partial sum is an exact float, so any order of
+        // summation gives OpenCV's value exactly; 1e-5 is the bound.
+        "sobel" | "laplacian" => 1e-5,
         _ => panic!("no tolerance for {entry}"),
     }
 }
@@ -149,7 +166,7 @@ fn every_opencv_reference_matches() {
         assert_close(name, &actual, &expected, tolerance(op, entry), Some(3));
         checked += 1;
     }
-    assert!(checked >= 37, "only {checked} references checked");
+    assert!(checked >= 79, "only {checked} references checked");
 }
 
 /// The acceptance check, spelled out: Gaussian 5x5 sigma 1 on a real photograph

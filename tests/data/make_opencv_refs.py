@@ -80,6 +80,17 @@ def main():
         emit(f"{iname}_median3", cv2.medianBlur(f, 3), "median", input=iname, ksize=3)
         emit(f"{iname}_median5", cv2.medianBlur(f, 5), "median", input=iname, ksize=5)
         emit(f"{iname}_bilateral_d5", cv2.bilateralFilter(f, 5, 30.0, 3.0), "bilateral", input=iname, d=5, sigma_color=30.0, sigma_space=3.0)
+        # Derivatives: every order cv2.Sobel allows at apertures 1, 3, 5, 7 (a selection), Scharr, Laplacian.
+        for dx, dy, ks in ((1, 0, 3), (0, 1, 3), (1, 1, 3), (2, 0, 3), (0, 2, 3), (1, 0, 1), (0, 2, 1),
+                           (1, 0, 5), (0, 1, 5), (2, 1, 5), (3, 0, 5), (0, 4, 5), (1, 0, 7), (2, 2, 7)):
+            emit(f"{iname}_sobel_{dx}{dy}_k{ks}", cv2.Sobel(f, cv2.CV_32F, dx, dy, ksize=ks), "sobel", input=iname,
+                 dx=dx, dy=dy, ksize=ks, scale=1.0, border="reflect101")
+        emit(f"{iname}_sobel_10_k3_replicate_s05", cv2.Sobel(f, cv2.CV_32F, 1, 0, ksize=3, scale=0.5, borderType=cv2.BORDER_REPLICATE),
+             "sobel", input=iname, dx=1, dy=0, ksize=3, scale=0.5, border="replicate")
+        emit(f"{iname}_scharr_10", cv2.Scharr(f, cv2.CV_32F, 1, 0), "sobel", input=iname, dx=1, dy=0, ksize=-1, scale=1.0, border="reflect101")
+        emit(f"{iname}_scharr_01", cv2.Scharr(f, cv2.CV_32F, 0, 1), "sobel", input=iname, dx=0, dy=1, ksize=-1, scale=1.0, border="reflect101")
+        for ks in (1, 3, 5, 7):
+            emit(f"{iname}_laplacian_k{ks}", cv2.Laplacian(f, cv2.CV_32F, ksize=ks), "laplacian", input=iname, ksize=ks, scale=1.0, border="reflect101")
 
     rgb = cv2.cvtColor(astro_small, cv2.COLOR_BGR2RGB).astype(np.float32)
     emit("astronaut_gray601", cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY), "gray", input="astronaut")
