@@ -435,3 +435,67 @@ fn fft_commands_refuse_bad_input() {
     fails_with(&gpucv(&["fft", c, "-o", c]), "overwrite the input");
     assert!(!out.exists(), "nothing written on failure");
 }
+
+#[test]
+fn sobel_command_matches_opencv() {
+    let cam = data("camera_128x96.png");
+    let c = cam.to_str().unwrap();
+    let out = tmp("sobel_21_k5.pfm");
+    ok(&gpucv(&[
+        "sobel",
+        c,
+        "--dx",
+        "2",
+        "--dy",
+        "1",
+        "--ksize",
+        "5",
+        "-o",
+        out.to_str().unwrap(),
+    ]));
+    let (_, _, v) = gray_of(&out);
+    let want = opencv("camera_sobel_21_k5");
+    let err = v
+        .iter()
+        .zip(&want.data)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f32::max);
+    assert!(
+        err <= 1e-5,
+        "sobel --dx 2 --dy 1 --ksize 5 vs cv2.Sobel: {err}"
+    );
+    let mag = tmp("sobel_mag.pfm");
+    ok(&gpucv(&[
+        "sobel",
+        c,
+        "--magnitude",
+        "-o",
+        mag.to_str().unwrap(),
+    ]));
+    let (_, _, m) = gray_of(&mag);
+    let (gx, gy) = (opencv("camera_sobel_10_k3"), opencv("camera_sobel_01_k3"));
+    for i in 0..m.len() {
+        let want = gx.data[i].hypot(gy.data[i]);
+        assert!(
+            (m[i] - want).abs() <= 1e-4 * want.max(1.0),
+            "magnitude at {i}"
+        );
+    }
+    fails_with(
+        &gpucv(&[
+            "sobel",
+            c,
+            "--dx",
+            "0",
+            "--dy",
+            "0",
+            "-o",
+            out.to_str().unwrap(),
+        ]),
+        "dx and dy",
+    );
+    fails_with(
+        &gpucv(&["sobel", c, "--ksize", "4", "-o", out.to_str().unwrap()]),
+        "1, 3, 5 or 7",
+    );
+}

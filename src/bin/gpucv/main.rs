@@ -172,6 +172,27 @@ enum Command {
         #[arg(short, long)]
         output: PathBuf,
     },
+    /// Sobel derivative (cv2.Sobel, float output; colour per channel), or with --magnitude the
+    /// L2 gradient magnitude of the grey levels (Rec. 601 for colour).
+    Sobel {
+        #[command(flatten)]
+        io: Io,
+        /// x derivative order.
+        #[arg(long, default_value_t = 1)]
+        dx: u32,
+        /// y derivative order.
+        #[arg(long, default_value_t = 0)]
+        dy: u32,
+        /// Aperture: 1, 3, 5, 7, or -1 for Scharr.
+        #[arg(long, default_value_t = 3, allow_negative_numbers = true)]
+        ksize: i32,
+        /// Scale of the result.
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+        scale: f32,
+        /// Write sqrt(dx^2 + dy^2) of the first derivatives instead.
+        #[arg(long, conflicts_with_all = ["dx", "dy"])]
+        magnitude: bool,
+    },
     /// Colour to grey (Rec. 601 as cv2.cvtColor; --rec709 for Rec. 709).
     Gray {
         #[command(flatten)]
@@ -318,6 +339,18 @@ enum Op {
     Gray {
         luma: Luma,
     },
+    Sobel {
+        dx: u32,
+        dy: u32,
+        ksize: i32,
+        scale: f32,
+        border: Border,
+    },
+    Magnitude {
+        ksize: i32,
+        scale: f32,
+        border: Border,
+    },
 }
 
 impl Op {
@@ -346,7 +379,16 @@ impl Op {
                 sigma_space,
                 border,
             } => rec.bilateral_filter(img, *d, *sigma_color, *sigma_space, *border),
-            Op::Gray { .. } => unreachable!("grey conversion changes the pixel type"),
+            Op::Sobel {
+                dx,
+                dy,
+                ksize,
+                scale,
+                border,
+            } => rec.sobel(img, *dx, *dy, *ksize, *scale, *border),
+            Op::Gray { .. } | Op::Magnitude { .. } => {
+                unreachable!("these change the pixel type")
+            }
         }
     }
 
@@ -354,6 +396,22 @@ impl Op {
         Ok(match (self, img) {
             (Op::Gray { .. }, Img::Gray(g)) => Img::Gray(g),
             (Op::Gray { luma }, Img::Rgba(c)) => Img::Gray(rec.to_gray(&c, *luma)?),
+            (
+                Op::Magnitude {
+                    ksize,
+                    scale,
+                    border,
+                },
+                img,
+            ) => {
+                let g = match img {
+                    Img::Gray(g) => g,
+                    Img::Rgba(c) => rec.to_gray(&c, Luma::Rec601)?,
+                };
+                let dx = rec.sobel(&g, 1, 0, *ksize, *scale, *border)?;
+                let dy = rec.sobel(&g, 0, 1, *ksize, *scale, *border)?;
+                Img::Gray(rec.gradient_magnitude(&dx, &dy, gpucv::derivative::Norm::L2)?)
+            }
             (_, Img::Gray(g)) => Img::Gray(self.apply(rec, &g)?),
             (_, Img::Rgba(c)) => Img::Rgba(self.apply(rec, &c)?),
         })
@@ -635,6 +693,31 @@ fn run(command: Command) -> Result<()> {
                 sigma_color,
                 sigma_space,
                 border: io.border,
+            },
+        ),
+        Command::Sobel {
+            io,
+            dx,
+            dy,
+            ksize,
+            scale,
+            magnitude,
+        } => run_filter(
+            &io,
+            &if magnitude {
+                Op::Magnitude {
+                    ksize,
+                    scale,
+                    border: io.border,
+                }
+            } else {
+                Op::Sobel {
+                    dx,
+                    dy,
+                    ksize,
+                    scale,
+                    border: io.border,
+                }
             },
         ),
         Command::Gray { io, rec709 } => run_filter(
