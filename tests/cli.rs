@@ -474,12 +474,9 @@ fn sobel_command_matches_opencv() {
     ]));
     let (_, _, m) = gray_of(&mag);
     let (gx, gy) = (opencv("camera_sobel_10_k3"), opencv("camera_sobel_01_k3"));
-    for i in 0..m.len() {
+    for (i, v) in m.iter().enumerate() {
         let want = gx.data[i].hypot(gy.data[i]);
-        assert!(
-            (m[i] - want).abs() <= 1e-4 * want.max(1.0),
-            "magnitude at {i}"
-        );
+        assert!((v - want).abs() <= 1e-4 * want.max(1.0), "magnitude at {i}");
     }
     fails_with(
         &gpucv(&[
