@@ -185,6 +185,16 @@ fn record(
         Output::Gray(embossed),
     ));
 
+    let gx = rec.sobel(grey, 1, 0, 3, 1.0, Border::Reflect101)?;
+    let gy = rec.sobel(grey, 0, 1, 3, 1.0, Border::Reflect101)?;
+    let magnitude = rec.gradient_magnitude(&gx, &gy, crate::derivative::Norm::L2)?;
+    stages.push((
+        "Sobel 3x3 gradient magnitude, camera",
+        step(rec),
+        "camera_sobel_magnitude.png",
+        Output::GrayStretched(magnitude),
+    ));
+
     let spectrum = rec.log_spectrum(grey)?;
     stages.push((
         "FFT: centred log(1 + |F|) spectrum, camera",
