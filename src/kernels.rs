@@ -52,6 +52,8 @@ kernels! {
     FftSpectrumView => "fft/spectrum_view",
     FftPhaseSwap => "fft/phase_swap",
     GradientPolar => "gradient/polar",
+    PyrDown => "pyramid/pyr_down",
+    PyrUp => "pyramid/pyr_up",
 }
 
 /// Shared WGSL, imported by name with `#import NAME`.
@@ -200,7 +202,9 @@ impl Kernel {
                 .iter()
                 .flat_map(|&px| [1, 2].map(|r| Spec::px(px).with("MEDIAN_R", SpecValue::I32(r))))
                 .collect(),
-            Kernel::Bilateral => float_px.iter().map(|&px| Spec::px(px)).collect(),
+            Kernel::Bilateral | Kernel::PyrDown | Kernel::PyrUp => {
+                float_px.iter().map(|&px| Spec::px(px)).collect()
+            }
             Kernel::FftAxisPass => crate::fft::plan::validation_specs(),
         }
     }

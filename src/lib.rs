@@ -28,6 +28,7 @@ pub mod image;
 pub mod io;
 pub mod kernels;
 mod pool;
+pub mod pyramid;
 mod recording;
 
 pub use border::Border;

@@ -101,6 +101,15 @@ fn run(manifest: &Value, entry: &Value, input: &CpuImage) -> CpuImage {
                     entry["scale"].as_f64().unwrap() as f32,
                     b,
                 ),
+                "pyr_down" => rec.pyr_down(&img, b),
+                "pyr_up" => {
+                    let size = entry["size"].as_array().unwrap();
+                    rec.pyr_up_to(
+                        &img,
+                        size[0].as_u64().unwrap() as u32,
+                        size[1].as_u64().unwrap() as u32,
+                    )
+                }
                 other => panic!("unknown op {other}"),
             }
             .unwrap()
@@ -111,6 +120,23 @@ fn run(manifest: &Value, entry: &Value, input: &CpuImage) -> CpuImage {
         rec.submit().unwrap();
         return download_gray(&out);
     }
+    // Pyramid references may use a crop (odd sizes) from the top-left corner.
+    let cropped;
+    let input = match entry.get("crop").and_then(Value::as_array) {
+        Some(c) => {
+            let (w, h) = (
+                c[0].as_u64().unwrap() as usize,
+                c[1].as_u64().unwrap() as usize,
+            );
+            let ch = input.channels;
+            let data = (0..h)
+                .flat_map(|y| input.data[y * input.width * ch..(y * input.width + w) * ch].to_vec())
+                .collect();
+            cropped = CpuImage::new(w, h, ch, data);
+            &cropped
+        }
+        None => input,
+    };
     if input.channels == 1 {
         let out = apply!(upload_gray(input));
         rec.submit().unwrap();
@@ -136,6 +162,8 @@ fn tolerance(op: &str, entry: &Value) -> f32 {
         // Integer taps on integer inputs: every partial sum is an exact float, so any order of
         // summation gives OpenCV's value exactly; 1e-5 is the bound.
         "sobel" | "laplacian" => 1e-5,
+        // Binomial taps on integers: exact sums, then a power-of-two division.
+        "pyr_down" | "pyr_up" => 1e-5,
         _ => panic!("no tolerance for {entry}"),
     }
 }
@@ -166,7 +194,7 @@ fn every_opencv_reference_matches() {
         assert_close(name, &actual, &expected, tolerance(op, entry), Some(3));
         checked += 1;
     }
-    assert!(checked >= 79, "only {checked} references checked");
+    assert!(checked >= 91, "only {checked} references checked");
 }
 
 /// The acceptance check, spelled out: Gaussian 5x5 sigma 1 on a real photograph

@@ -89,6 +89,13 @@ def main():
              "sobel", input=iname, dx=1, dy=0, ksize=3, scale=0.5, border="replicate")
         emit(f"{iname}_scharr_10", cv2.Scharr(f, cv2.CV_32F, 1, 0), "sobel", input=iname, dx=1, dy=0, ksize=-1, scale=1.0, border="reflect101")
         emit(f"{iname}_scharr_01", cv2.Scharr(f, cv2.CV_32F, 0, 1), "sobel", input=iname, dx=0, dy=1, ksize=-1, scale=1.0, border="reflect101")
+        # Pyramids, on the image and on an odd-sized crop (127x95).
+        odd = np.ascontiguousarray(f[:95, :127])
+        emit(f"{iname}_pyrdown", cv2.pyrDown(f), "pyr_down", input=iname, crop=[128, 96], border="reflect101")
+        emit(f"{iname}_pyrdown_odd", cv2.pyrDown(odd), "pyr_down", input=iname, crop=[127, 95], border="reflect101")
+        emit(f"{iname}_pyrdown_odd_replicate", cv2.pyrDown(odd, borderType=cv2.BORDER_REPLICATE), "pyr_down", input=iname, crop=[127, 95], border="replicate")
+        emit(f"{iname}_pyrup", cv2.pyrUp(f), "pyr_up", input=iname, crop=[128, 96], size=[256, 192])
+        emit(f"{iname}_pyrup_odd", cv2.pyrUp(odd, dstsize=(253, 189)), "pyr_up", input=iname, crop=[127, 95], size=[253, 189])
         for ks in (1, 3, 5, 7):
             emit(f"{iname}_laplacian_k{ks}", cv2.Laplacian(f, cv2.CV_32F, ksize=ks), "laplacian", input=iname, ksize=ks, scale=1.0, border="reflect101")
 
@@ -98,6 +105,8 @@ def main():
     emit("astronaut_median5", cv2.medianBlur(rgb, 5), "median", input="astronaut", ksize=5)
     emit("astronaut_bilateral_d5", cv2.bilateralFilter(rgb, 5, 30.0, 3.0), "bilateral", input="astronaut", d=5, sigma_color=30.0, sigma_space=3.0)
     emit("astronaut_filter2d_k7", cv2.filter2D(rgb, -1, k7), "filter2d", input="astronaut", kernel="k7", border="reflect101")
+    emit("astronaut_pyrdown", cv2.pyrDown(rgb), "pyr_down", input="astronaut", crop=[128, 96], border="reflect101")
+    emit("astronaut_pyrup", cv2.pyrUp(rgb), "pyr_up", input="astronaut", crop=[128, 96], size=[256, 192])
     manifest["opencv_version"] = cv2.__version__
     with open(os.path.join(OUT, "manifest.json"), "w") as fh:
         json.dump(manifest, fh, indent=1)

@@ -1,0 +1,157 @@
+//! Gaussian pyramids with OpenCV's semantics: `cv2.pyrDown` (5x5 binomial, output
+//! `ceil(w / 2) x ceil(h / 2)`) and `cv2.pyrUp` (output `2w x 2h`, or a size within one pixel
+//! of it), and a whole pyramid recorded in one submission.
+
+use crate::border::Border;
+use crate::error::{Error, Result};
+use crate::image::{FloatPixel, GpuImage};
+use crate::kernels::{Kernel, Spec};
+use crate::recording::Recorder;
+
+impl Recorder<'_> {
+    fn resample<P: FloatPixel>(
+        &mut self,
+        label: &str,
+        kernel: Kernel,
+        src: &GpuImage<P>,
+        size: (u32, u32),
+        params: &[u32],
+    ) -> Result<GpuImage<P>> {
+        let limit = self.gpu.binding_limit();
+        let bytes = src
+            .byte_len()
+            .max(u64::from(size.0) * u64::from(size.1) * u64::from(P::BYTES));
+        if bytes + 16 > limit {
+            return Err(Error::TooLarge {
+                width: src.width().max(size.0),
+                height: src.height().max(size.1),
+                bytes,
+                limit_name:
+                    "max_storage_buffer_binding_size (pyramids keep a level in one binding)",
+                limit,
+            });
+        }
+        if !src.lease.belongs_to(&self.gpu.pool) {
+            return Err(Error::param(
+                "image",
+                format!("the input of {label} was made on another gpucv context; upload it with this one"),
+            ));
+        }
+        self.keep(&src.lease);
+        let dst = self.output::<P>(size.0, size.1)?;
+        let pipeline = self.gpu.pipeline(kernel, &Spec::px(P::KIND))?;
+        let uniform = self.uniform(bytemuck::cast_slice(params));
+        let (sb, _) = src.bind_rows(self.gpu, 0, src.height());
+        let (db, _) = dst.bind_rows(self.gpu, 0, dst.height());
+        let bind_group = self.bind_group(
+            &pipeline,
+            &[uniform.buffer().as_entire_buffer_binding(), sb, db],
+        );
+        self.run(
+            label,
+            &[(
+                pipeline,
+                bind_group,
+                [size.0.div_ceil(16), size.1.div_ceil(16), 1],
+            )],
+        );
+        Ok(dst)
+    }
+
+    /// `cv2.pyrDown(src, borderType=border)`: blur with the 5x5 binomial kernel, keep every other
+    /// pixel; `ceil(w / 2) x ceil(h / 2)`. OpenCV takes reflect-101 (its default), replicate or
+    /// reflect; so does gpucv.
+    pub fn pyr_down<P: FloatPixel>(
+        &mut self,
+        src: &GpuImage<P>,
+        border: Border,
+    ) -> Result<GpuImage<P>> {
+        if matches!(border, Border::Constant(_) | Border::Wrap) {
+            return Err(Error::param(
+                "border",
+                "pyrDown takes reflect101, replicate or reflect (as OpenCV)",
+            ));
+        }
+        let size = (src.width().div_ceil(2), src.height().div_ceil(2));
+        let params = [
+            src.width(),
+            src.height(),
+            size.0,
+            size.1,
+            border.code(),
+            0,
+            0,
+            0,
+        ];
+        self.resample("pyr_down", Kernel::PyrDown, src, size, &params)
+    }
+
+    /// `cv2.pyrUp(src)`: `2w x 2h`.
+    pub fn pyr_up<P: FloatPixel>(&mut self, src: &GpuImage<P>) -> Result<GpuImage<P>> {
+        self.pyr_up_to(src, 2 * src.width(), 2 * src.height())
+    }
+
+    /// `cv2.pyrUp(src, dstsize=(width, height))`: each side `2n` or, for an odd side of the
+    /// level below, `2n - 1` (as OpenCV allows, |size - 2n| <= size % 2).
+    pub fn pyr_up_to<P: FloatPixel>(
+        &mut self,
+        src: &GpuImage<P>,
+        width: u32,
+        height: u32,
+    ) -> Result<GpuImage<P>> {
+        let ok = |d: u32, n: u32| d.abs_diff(2 * n) <= d % 2 && d > 0;
+        if !ok(width, src.width()) || !ok(height, src.height()) {
+            return Err(Error::param(
+                "pyrUp size",
+                format!(
+                    "a {}x{} level goes up to {}x{} (or one less on an odd side), not {width}x{height}",
+                    src.width(),
+                    src.height(),
+                    2 * src.width(),
+                    2 * src.height()
+                ),
+            ));
+        }
+        let params = [src.width(), src.height(), width, height];
+        self.resample("pyr_up", Kernel::PyrUp, src, (width, height), &params)
+    }
+
+    /// Levels `0..levels` of the Gaussian pyramid (level 0 is `src`), each the `pyr_down` of the
+    /// one before, all recorded into this submission. A level of 1x1 ends what the size allows.
+    pub fn gaussian_pyramid<P: FloatPixel>(
+        &mut self,
+        src: &GpuImage<P>,
+        levels: u32,
+        border: Border,
+    ) -> Result<Vec<GpuImage<P>>> {
+        let max = max_levels(src.width(), src.height());
+        if levels == 0 || levels > max {
+            return Err(Error::param(
+                "levels",
+                format!(
+                    "a {}x{} image has 1 to {max} pyramid levels (down to 1x1), not {levels}",
+                    src.width(),
+                    src.height()
+                ),
+            ));
+        }
+        let mut out = vec![src.clone()];
+        for _ in 1..levels {
+            let next = self.pyr_down(out.last().unwrap(), border)?;
+            out.push(next);
+        }
+        Ok(out)
+    }
+}
+
+/// Levels a pyramid of a `w x h` image can have: halving (rounding up) until 1x1.
+pub fn max_levels(w: u32, h: u32) -> u32 {
+    let mut n = 1;
+    let (mut w, mut h) = (w, h);
+    while w > 1 || h > 1 {
+        w = w.div_ceil(2);
+        h = h.div_ceil(2);
+        n += 1;
+    }
+    n
+}
