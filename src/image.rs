@@ -262,6 +262,15 @@ impl<P: Pixel> GpuImage<P> {
         Ok(())
     }
 
+    /// Binds the whole image (its pixel bytes, not the pooled buffer's full size).
+    pub(crate) fn binding(&self) -> wgpu::BufferBinding<'_> {
+        wgpu::BufferBinding {
+            buffer: self.buffer(),
+            offset: 0,
+            size: std::num::NonZeroU64::new(self.byte_len().next_multiple_of(4)),
+        }
+    }
+
     /// Binds rows `[row0, row0 + rows)`; returns the binding and the element index of `row0`
     /// inside it (the binding's offset is aligned down to the device's offset alignment).
     pub(crate) fn bind_rows(

@@ -165,6 +165,18 @@ impl<'g> Recorder<'g> {
         self.keep.push(lease.clone());
     }
 
+    /// Checks that an operation's input belongs to this context and keeps it until submit.
+    pub(crate) fn input<P: Pixel>(&mut self, img: &GpuImage<P>, what: &str) -> Result<()> {
+        if !img.lease.belongs_to(&self.gpu.pool) {
+            return Err(Error::param(
+                "image",
+                format!("the input of {what} was made on another gpucv context; upload it with this one"),
+            ));
+        }
+        self.keep(&img.lease);
+        Ok(())
+    }
+
     /// A new image for an operation's output, kept until submit.
     pub(crate) fn output<P: Pixel>(&mut self, width: u32, height: u32) -> Result<GpuImage<P>> {
         let img = GpuImage::<P>::new(self.gpu, width, height)?;
@@ -270,16 +282,7 @@ impl<'g> Recorder<'g> {
         dst: &GpuImage<B>,
     ) -> Result<()> {
         src.same_size(dst, op.label)?;
-        if !src.lease.belongs_to(&self.gpu.pool) {
-            return Err(Error::param(
-                "image",
-                format!(
-                    "the input of {} was made on another gpucv context; upload it with this one",
-                    op.label
-                ),
-            ));
-        }
-        self.keep(&src.lease);
+        self.input(src, op.label)?;
         self.keep(&dst.lease);
         let pipeline = self.gpu.pipeline(op.kernel, &op.spec)?;
         let (w, h) = (src.width(), src.height());

@@ -252,8 +252,8 @@ impl Recorder<'_> {
                 limit,
             });
         }
-        self.keep(&dx.lease);
-        self.keep(&dy.lease);
+        self.input(dx, label)?;
+        self.input(dy, label)?;
         let (w, h) = (dx.width(), dx.height());
         let dst = self.output::<Gray>(w, h)?;
         let pipeline = self.gpu.pipeline(Kernel::GradientPolar, &Spec::plain())?;
@@ -262,21 +262,13 @@ impl Recorder<'_> {
             &pipeline,
             &[
                 uniform.buffer().as_entire_buffer_binding(),
-                bind(dx),
-                bind(dy),
-                bind(&dst),
+                dx.binding(),
+                dy.binding(),
+                dst.binding(),
             ],
         );
         self.run(label, &[(pipeline, bind_group, [w.div_ceil(256), h, 1])]);
         Ok(dst)
-    }
-}
-
-fn bind(img: &GpuImage<Gray>) -> wgpu::BufferBinding<'_> {
-    wgpu::BufferBinding {
-        buffer: img.buffer(),
-        offset: 0,
-        size: std::num::NonZeroU64::new(img.byte_len()),
     }
 }
 

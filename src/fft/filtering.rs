@@ -5,7 +5,7 @@
 use crate::border::Border;
 use crate::error::{Error, Result};
 use crate::filter::{Kernel2d, MAX_KERNEL};
-use crate::image::{Complex, GpuImage, Gray, Pixel};
+use crate::image::{Complex, GpuImage, Gray};
 use crate::kernels::{Kernel, Spec};
 use crate::recording::Recorder;
 
@@ -77,14 +77,14 @@ impl Recorder<'_> {
         let (w, h) = (inputs[0].width(), inputs[0].height());
         for i in inputs {
             inputs[0].same_size(*i, label)?;
-            self.keep(&i.lease);
+            self.input(*i, label)?;
         }
         let dst = self.output::<Complex>(w, h)?;
         let pipeline = self.gpu.pipeline(kernel, &Spec::plain())?;
         let uniform = self.uniform(params);
         let mut bindings = vec![uniform.buffer().as_entire_buffer_binding()];
-        bindings.extend(inputs.iter().map(|i| whole(*i)));
-        bindings.push(whole(&dst));
+        bindings.extend(inputs.iter().map(|i| i.binding()));
+        bindings.push(dst.binding());
         let bind_group = self.bind_group(&pipeline, &bindings);
         self.run(label, &[(pipeline, bind_group, groups)]);
         Ok(dst)
@@ -154,7 +154,7 @@ impl Recorder<'_> {
                 ),
             ));
         }
-        self.keep(&spectrum.lease);
+        self.input(spectrum, "spectrum_view")?;
         let dst = self.output::<Gray>(width, h)?;
         let mode = match view {
             SpectrumView::LogMagnitude => 0u32,
@@ -167,8 +167,8 @@ impl Recorder<'_> {
             &pipeline,
             &[
                 uniform.buffer().as_entire_buffer_binding(),
-                whole(spectrum),
-                whole(&dst),
+                spectrum.binding(),
+                dst.binding(),
             ],
         );
         self.run(
@@ -206,7 +206,7 @@ impl Recorder<'_> {
         reach: (i32, i32),
         border: Border,
     ) -> Result<GpuImage<Gray>> {
-        self.keep(&src.lease);
+        self.input(src, "fft_pad")?;
         let dst = self.output::<Gray>(dst_w, dst_h)?;
         let pipeline = self.gpu.pipeline(Kernel::FftPad, &Spec::plain())?;
         let params: [u32; 12] = [
@@ -228,8 +228,8 @@ impl Recorder<'_> {
             &pipeline,
             &[
                 uniform.buffer().as_entire_buffer_binding(),
-                whole(src),
-                whole(&dst),
+                src.binding(),
+                dst.binding(),
             ],
         );
         self.run(
@@ -368,13 +368,5 @@ impl Recorder<'_> {
             [half.div_ceil(256), h, 1],
         )?;
         self.irfft2(&f, phase_of.width())
-    }
-}
-
-fn whole<P: Pixel>(img: &GpuImage<P>) -> wgpu::BufferBinding<'_> {
-    wgpu::BufferBinding {
-        buffer: img.buffer(),
-        offset: 0,
-        size: std::num::NonZeroU64::new(img.byte_len().next_multiple_of(4)),
     }
 }

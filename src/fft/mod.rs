@@ -56,24 +56,13 @@ fn scale(dir: Direction, n: u32) -> f32 {
 }
 
 impl Recorder<'_> {
-    fn check_ours<P: Pixel>(&mut self, img: &GpuImage<P>, what: &str) -> Result<()> {
-        if !img.lease.belongs_to(&self.gpu.pool) {
-            return Err(Error::param(
-                "image",
-                format!("the input of {what} was made on another gpucv context; upload it with this one"),
-            ));
-        }
-        self.keep(&img.lease);
-        Ok(())
-    }
-
     /// 1D transform of every row: `height` transforms of length `width`.
     pub fn fft_rows(
         &mut self,
         src: &GpuImage<Complex>,
         dir: Direction,
     ) -> Result<GpuImage<Complex>> {
-        self.check_ours(src, "fft_rows")?;
+        self.input(src, "fft_rows")?;
         let (w, h) = (src.width(), src.height());
         let dst = self.output::<Complex>(w, h)?;
         let plan = self.gpu.fft_plan(w)?;
@@ -99,7 +88,7 @@ impl Recorder<'_> {
         src: &GpuImage<Complex>,
         dir: Direction,
     ) -> Result<GpuImage<Complex>> {
-        self.check_ours(src, "fft_cols")?;
+        self.input(src, "fft_cols")?;
         let (w, h) = (src.width(), src.height());
         let dst = self.output::<Complex>(w, h)?;
         let plan = self.gpu.fft_plan(h)?;
@@ -128,7 +117,7 @@ impl Recorder<'_> {
     /// 2D forward transform of a real image, the full spectrum (as `numpy.fft.fft2` of a real
     /// array). [`Recorder::rfft2`] computes the half that carries all information, faster.
     pub fn fft2_real(&mut self, src: &GpuImage<Gray>) -> Result<GpuImage<Complex>> {
-        self.check_ours(src, "fft2_real")?;
+        self.input(src, "fft2_real")?;
         let (w, h) = (src.width(), src.height());
         let rows_out = self.output::<Complex>(w, h)?;
         let plan = self.gpu.fft_plan(w)?;
@@ -151,7 +140,7 @@ impl Recorder<'_> {
     /// 2D transform of a real image: the half spectrum, `height` rows of `width / 2 + 1`
     /// frequencies, as `numpy.fft.rfft2` (the other half is its conjugate mirror).
     pub fn rfft2(&mut self, src: &GpuImage<Gray>) -> Result<GpuImage<Complex>> {
-        self.check_ours(src, "rfft2")?;
+        self.input(src, "rfft2")?;
         let (w, h) = (src.width(), src.height());
         let half = w / 2 + 1;
         // Rows 2t and 2t + 1 go through one complex transform as real and imaginary parts;
@@ -192,7 +181,7 @@ impl Recorder<'_> {
     /// Inverse of [`Recorder::rfft2`]: a real `width` x `height` image from its half spectrum
     /// (`width / 2 + 1` columns), as `numpy.fft.irfft2(s, (height, width))`.
     pub fn irfft2(&mut self, spectrum: &GpuImage<Complex>, width: u32) -> Result<GpuImage<Gray>> {
-        self.check_ours(spectrum, "irfft2")?;
+        self.input(spectrum, "irfft2")?;
         let (half, h) = (spectrum.width(), spectrum.height());
         if width == 0 || width / 2 + 1 != half {
             return Err(Error::param(

@@ -153,10 +153,10 @@ fn sign(dir: Direction) -> f32 {
 
 impl Recorder<'_> {
     /// Records `job` with `plan` as one operation (one compute pass, one timing).
-    pub(crate) fn fft_axis(
+    pub(crate) fn fft_axis<'p>(
         &mut self,
         label: &str,
-        plan: &AxisPlan,
+        plan: &'p AxisPlan,
         job: &AxisJob<'_>,
     ) -> Result<()> {
         let limit = self.gpu.binding_limit();
@@ -212,61 +212,58 @@ impl Recorder<'_> {
         let mut t0 = 0;
         while t0 < job.batch {
             let c = chunk.min(job.batch - t0);
-            let passes: Vec<PassDesc<'_>> = match &plan.layout {
-                Layout::Single(s) => vec![PassDesc {
-                    shape: s,
+            // The first pass of a four-step plan: M2 transforms of length M1 over the column
+            // view (logical index n1 * M2 + n2) of each source transform, twiddled into a
+            // temporary; `extra` adds Bluestein's chirp.
+            let column_pass =
+                |a: &'p Shape, m2: u32, extra: u32, dir: f32, big_sign: f32| PassDesc {
+                    shape: a,
                     tw: plan.tw[0],
-                    src: (Buf::Src, side(&job.src, t0, 0, 1, n)),
-                    dst: (Buf::Dst, side(&job.dst, t0, 0, 1, n)),
-                    lo_count: c,
-                    hi_count: 1,
-                    tl: 1,
-                    th: 0,
-                    flags: src_fast(&job.src) | dst_fast(&job.dst),
+                    src: (Buf::Src, side(&job.src, t0, 1, m2, n)),
+                    dst: (Buf::Temp(0), temp_side(m, 1, m2)),
+                    lo_count: m2,
+                    hi_count: c,
+                    tl: 0,
+                    th: 1,
+                    flags: extra
+                        | F_TWIDDLE_OUT
+                        | F_LO_FAST_OUT
+                        | (F_LO_FAST_IN * u32::from(job.src.sn == 1)),
                     dir,
-                    big_sign: 1.0,
+                    big_sign,
                     bhat_stride: 0,
-                    scale: job.scale,
-                }],
-                Layout::Bluestein(s) => vec![PassDesc {
-                    shape: s,
-                    tw: plan.tw[0],
-                    src: (Buf::Src, side(&job.src, t0, 0, 1, n)),
-                    dst: (Buf::Dst, side(&job.dst, t0, 0, 1, n)),
-                    lo_count: c,
-                    hi_count: 1,
-                    tl: 1,
-                    th: 0,
-                    flags: F_CHIRP_IN
-                        | F_CHIRP_OUT
-                        | F_CONVOLVE
-                        | src_fast(&job.src)
-                        | dst_fast(&job.dst),
-                    dir: -1.0,
-                    big_sign: 1.0,
-                    bhat_stride: 0,
-                    scale: job.scale,
-                }],
+                    scale: 1.0,
+                };
+            let passes: Vec<PassDesc<'p>> = match &plan.layout {
+                Layout::Single(s) | Layout::Bluestein(s) => {
+                    let bluestein = matches!(plan.layout, Layout::Bluestein(_));
+                    vec![PassDesc {
+                        shape: s,
+                        tw: plan.tw[0],
+                        src: (Buf::Src, side(&job.src, t0, 0, 1, n)),
+                        dst: (Buf::Dst, side(&job.dst, t0, 0, 1, n)),
+                        lo_count: c,
+                        hi_count: 1,
+                        tl: 1,
+                        th: 0,
+                        flags: src_fast(&job.src)
+                            | dst_fast(&job.dst)
+                            | if bluestein {
+                                F_CHIRP_IN | F_CHIRP_OUT | F_CONVOLVE
+                            } else {
+                                0
+                            },
+                        // Bluestein's inner transforms run forward then inverse whatever `dir`.
+                        dir: if bluestein { -1.0 } else { dir },
+                        big_sign: 1.0,
+                        bhat_stride: 0,
+                        scale: job.scale,
+                    }]
+                }
                 Layout::FourStep(a, b) => {
                     let (m1, m2) = (a.n, b.n);
                     vec![
-                        PassDesc {
-                            shape: a,
-                            tw: plan.tw[0],
-                            src: (Buf::Src, side(&job.src, t0, 1, m2, n)),
-                            dst: (Buf::Temp(0), temp_side(m, 1, m2)),
-                            lo_count: m2,
-                            hi_count: c,
-                            tl: 0,
-                            th: 1,
-                            flags: F_TWIDDLE_OUT
-                                | F_LO_FAST_OUT
-                                | (F_LO_FAST_IN * u32::from(job.src.sn == 1)),
-                            dir,
-                            big_sign: -dir,
-                            bhat_stride: 0,
-                            scale: 1.0,
-                        },
+                        column_pass(a, m2, 0, dir, -dir),
                         PassDesc {
                             shape: b,
                             tw: plan.tw[1],
@@ -285,32 +282,15 @@ impl Recorder<'_> {
                     ]
                 }
                 Layout::BluesteinFourStep(a, b) => {
-                    let (m1, m2) = (a.n, b.n);
+                    let m2 = b.n;
                     vec![
-                        PassDesc {
-                            shape: a,
-                            tw: plan.tw[0],
-                            src: (Buf::Src, side(&job.src, t0, 1, m2, n)),
-                            dst: (Buf::Temp(0), temp_side(m, 1, m2)),
-                            lo_count: m2,
-                            hi_count: c,
-                            tl: 0,
-                            th: 1,
-                            flags: F_CHIRP_IN
-                                | F_TWIDDLE_OUT
-                                | F_LO_FAST_OUT
-                                | (F_LO_FAST_IN * u32::from(job.src.sn == 1)),
-                            dir: -1.0,
-                            big_sign: 1.0,
-                            bhat_stride: 0,
-                            scale: 1.0,
-                        },
+                        column_pass(a, m2, F_CHIRP_IN, -1.0, 1.0),
                         PassDesc {
                             shape: b,
                             tw: plan.tw[1],
                             src: (Buf::Temp(0), temp_side(m, m2, 1)),
                             dst: (Buf::Temp(1), temp_side(m, m2, 1)),
-                            lo_count: m1,
+                            lo_count: a.n,
                             hi_count: c,
                             tl: 0,
                             th: 1,

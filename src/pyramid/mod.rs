@@ -31,13 +31,7 @@ impl Recorder<'_> {
                 limit,
             });
         }
-        if !src.lease.belongs_to(&self.gpu.pool) {
-            return Err(Error::param(
-                "image",
-                format!("the input of {label} was made on another gpucv context; upload it with this one"),
-            ));
-        }
-        self.keep(&src.lease);
+        self.input(src, label)?;
         let dst = self.output::<P>(size.0, size.1)?;
         let pipeline = self.gpu.pipeline(kernel, &Spec::px(P::KIND))?;
         let uniform = self.uniform(bytemuck::cast_slice(params));
