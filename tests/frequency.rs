@@ -47,49 +47,44 @@ fn random_kernel(w: u32, h: u32, seed: u64) -> Kernel2d {
     Kernel2d::new(w, h, r.iter().map(|v| v / sum).collect()).unwrap()
 }
 
-/// Full 2D spectrum in f64 (rows then columns), `data` row-major.
+/// Unnormalised 2D transform in f64 (rows then columns) of row-major `d`, in place.
+fn transform_2d(d: &mut [C], w: usize, h: usize, forward: bool) {
+    let mut p = rustfft::FftPlanner::<f64>::new();
+    let (fw, fh) = if forward {
+        (p.plan_fft_forward(w), p.plan_fft_forward(h))
+    } else {
+        (p.plan_fft_inverse(w), p.plan_fft_inverse(h))
+    };
+    for row in d.chunks_mut(w) {
+        fw.process(row);
+    }
+    let mut col = vec![C::new(0.0, 0.0); h];
+    for x in 0..w {
+        for y in 0..h {
+            col[y] = d[y * w + x];
+        }
+        fh.process(&mut col);
+        for y in 0..h {
+            d[y * w + x] = col[y];
+        }
+    }
+}
+
+/// Full 2D spectrum of a real image.
 fn spectrum(img: &CpuImage) -> Vec<C> {
-    let (w, h) = (img.width, img.height);
     let mut d: Vec<C> = img
         .data
         .iter()
         .map(|&v| C::new(f64::from(v), 0.0))
         .collect();
-    let mut p = rustfft::FftPlanner::<f64>::new();
-    let (fw, fh) = (p.plan_fft_forward(w), p.plan_fft_forward(h));
-    for row in d.chunks_mut(w) {
-        fw.process(row);
-    }
-    let mut col = vec![C::new(0.0, 0.0); h];
-    for x in 0..w {
-        for y in 0..h {
-            col[y] = d[y * w + x];
-        }
-        fh.process(&mut col);
-        for y in 0..h {
-            d[y * w + x] = col[y];
-        }
-    }
+    transform_2d(&mut d, img.width, img.height, true);
     d
 }
 
+/// The real part of the inverse 2D transform (divided by the size, as numpy).
 fn inverse_real(spec: &[C], w: usize, h: usize) -> CpuImage {
     let mut d = spec.to_vec();
-    let mut p = rustfft::FftPlanner::<f64>::new();
-    let (fw, fh) = (p.plan_fft_inverse(w), p.plan_fft_inverse(h));
-    for row in d.chunks_mut(w) {
-        fw.process(row);
-    }
-    let mut col = vec![C::new(0.0, 0.0); h];
-    for x in 0..w {
-        for y in 0..h {
-            col[y] = d[y * w + x];
-        }
-        fh.process(&mut col);
-        for y in 0..h {
-            d[y * w + x] = col[y];
-        }
-    }
+    transform_2d(&mut d, w, h, false);
     let s = 1.0 / (w * h) as f64;
     CpuImage::new(w, h, 1, d.iter().map(|v| (v.re * s) as f32).collect())
 }

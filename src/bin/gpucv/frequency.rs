@@ -106,7 +106,7 @@ fn per_plane(
     height: u32,
     inputs: &[Vec<Vec<f32>>],
     f: impl Fn(&mut Recorder<'_>, &[GpuImage<Gray>]) -> Result<GpuImage<Gray>>,
-) -> Result<(Vec<Vec<f32>>, u32, u32)> {
+) -> Result<Vec<Vec<f32>>> {
     let mut rec = gpu.recorder();
     let mut outs = Vec::new();
     for c in 0..inputs[0].len() {
@@ -117,12 +117,7 @@ fn per_plane(
         outs.push(f(&mut rec, &imgs)?);
     }
     rec.submit()?;
-    let (w, h) = (outs[0].width(), outs[0].height());
-    let planes = outs
-        .iter()
-        .map(|o| o.download(gpu))
-        .collect::<Result<Vec<_>>>()?;
-    Ok((planes, w, h))
+    outs.iter().map(|o| o.download(gpu)).collect()
 }
 
 /// Stretches values to 0..255 (for PNG output of spectra).
@@ -183,7 +178,7 @@ pub fn convolve(input: &Path, output: &Path, kernel: &Kernel2d, border: Border) 
     super::check_output(input, output)?;
     let img = Planes::read(input)?;
     let gpu = Gpu::new()?;
-    let (planes, _, _) = per_plane(
+    let planes = per_plane(
         &gpu,
         img.width,
         img.height,
@@ -219,11 +214,17 @@ pub fn gaussian_2d(sigma: f64) -> Result<Kernel2d> {
     Kernel2d::new(k, k, w)
 }
 
-/// The planes of one image.
-type PlaneSet = Vec<Vec<f32>>;
-
-/// Reads two images that must have the same size; both as colour planes if either is colour.
-fn read_pair(a: &Path, b: &Path, what: &str) -> Result<(Planes, PlaneSet, PlaneSet)> {
+/// Runs `f` on each plane of two images of the same size (both as colour if either is) and
+/// writes the result: the body of `hybrid` and `swap-phase`.
+fn two_images(
+    a: &Path,
+    b: &Path,
+    output: &Path,
+    what: &str,
+    f: impl Fn(&mut Recorder<'_>, &GpuImage<Gray>, &GpuImage<Gray>) -> Result<GpuImage<Gray>>,
+) -> Result<()> {
+    super::check_output(a, output)?;
+    super::check_output(b, output)?;
     let (ia, ib) = (Planes::read(a)?, Planes::read(b)?);
     ia.same_size(&ib, what)?;
     let (pa, pb) = if ia.planes.len() == ib.planes.len() {
@@ -231,13 +232,21 @@ fn read_pair(a: &Path, b: &Path, what: &str) -> Result<(Planes, PlaneSet, PlaneS
     } else {
         (ia.as_colour(), ib.as_colour())
     };
-    Ok((ia, pa, pb))
+    let gpu = Gpu::new()?;
+    let planes = per_plane(&gpu, ia.width, ia.height, &[pa, pb], |rec, i| {
+        f(rec, &i[0], &i[1])
+    })?;
+    Planes {
+        width: ia.width,
+        height: ia.height,
+        planes,
+        alpha: None,
+    }
+    .write(output)
 }
 
 /// `gpucv hybrid`: low-passed A plus high-passed B.
 pub fn hybrid(a: &Path, b: &Path, output: &Path, low: f64, high: f64) -> Result<()> {
-    super::check_output(a, output)?;
-    super::check_output(b, output)?;
     for (name, s) in [("--low-sigma", low), ("--high-sigma", high)] {
         if !(s.is_finite() && s > 0.0) {
             return Err(Error::InvalidParameter {
@@ -246,34 +255,14 @@ pub fn hybrid(a: &Path, b: &Path, output: &Path, low: f64, high: f64) -> Result<
             });
         }
     }
-    let (ia, pa, pb) = read_pair(a, b, "a hybrid image")?;
-    let gpu = Gpu::new()?;
-    let (planes, _, _) = per_plane(&gpu, ia.width, ia.height, &[pa, pb], |rec, i| {
-        rec.hybrid_image(&i[0], &i[1], low, high)
-    })?;
-    Planes {
-        width: ia.width,
-        height: ia.height,
-        planes,
-        alpha: None,
-    }
-    .write(output)
+    two_images(a, b, output, "a hybrid image", |rec, x, y| {
+        rec.hybrid_image(x, y, low, high)
+    })
 }
 
 /// `gpucv swap-phase`: the phase of A with the magnitude of B.
 pub fn swap_phase(a: &Path, b: &Path, output: &Path) -> Result<()> {
-    super::check_output(a, output)?;
-    super::check_output(b, output)?;
-    let (ia, pa, pb) = read_pair(a, b, "a phase swap")?;
-    let gpu = Gpu::new()?;
-    let (planes, _, _) = per_plane(&gpu, ia.width, ia.height, &[pa, pb], |rec, i| {
-        rec.swap_phase(&i[0], &i[1])
-    })?;
-    Planes {
-        width: ia.width,
-        height: ia.height,
-        planes,
-        alpha: None,
-    }
-    .write(output)
+    two_images(a, b, output, "a phase swap", |rec, x, y| {
+        rec.swap_phase(x, y)
+    })
 }
