@@ -15,7 +15,7 @@ use super::plan::radices;
 /// [`SPATIAL_MAX_TAPS`]) run in the spatial domain in [`Recorder::convolve`]; larger ones
 /// through the FFT. Measured on lavapipe at 1920x1080 (docs/BENCHMARKS.md, `conv_*` rows of
 /// `gpucv bench --suite fft`): the spatial kernel costs about 1.5 ms per tap there, the FFT
-/// path 300-440 ms whatever the kernel's size, so they cross between 15x15 and 17x17.
+/// path 300-520 ms whatever the kernel's size; two runs crossed between 13x13 and 17x17.
 pub const SPATIAL_MAX_TAPS: u32 = 15 * 15;
 
 /// How a spectrum is shown by [`Recorder::spectrum_view`].
