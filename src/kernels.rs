@@ -54,6 +54,7 @@ kernels! {
     GradientPolar => "gradient/polar",
     PyrDown => "pyramid/pyr_down",
     PyrUp => "pyramid/pyr_up",
+    Mix => "util/mix",
 }
 
 /// Shared WGSL, imported by name with `#import NAME`.
@@ -202,7 +203,7 @@ impl Kernel {
                 .iter()
                 .flat_map(|&px| [1, 2].map(|r| Spec::px(px).with("MEDIAN_R", SpecValue::I32(r))))
                 .collect(),
-            Kernel::Bilateral | Kernel::PyrDown | Kernel::PyrUp => {
+            Kernel::Bilateral | Kernel::PyrDown | Kernel::PyrUp | Kernel::Mix => {
                 float_px.iter().map(|&px| Spec::px(px)).collect()
             }
             Kernel::FftAxisPass => crate::fft::plan::validation_specs(),

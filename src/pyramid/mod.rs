@@ -1,6 +1,10 @@
 //! Gaussian pyramids with OpenCV's semantics: `cv2.pyrDown` (5x5 binomial, output
 //! `ceil(w / 2) x ceil(h / 2)`) and `cv2.pyrUp` (output `2w x 2h`, or a size within one pixel
-//! of it), and a whole pyramid recorded in one submission.
+//! of it), and a whole pyramid recorded in one submission. Laplacian pyramids (each level minus
+//! the next one up-sampled, as OpenCV's tutorials build them) collapse back to their image, and
+//! two images blend through them under a mask ([`Recorder::pyramid_blend`]).
+
+mod blend;
 
 use crate::border::Border;
 use crate::error::{Error, Result};
@@ -16,6 +20,7 @@ impl Recorder<'_> {
         src: &GpuImage<P>,
         size: (u32, u32),
         params: &[u32],
+        base: Option<&GpuImage<P>>,
     ) -> Result<GpuImage<P>> {
         let limit = self.gpu.binding_limit();
         let bytes = src
@@ -37,10 +42,20 @@ impl Recorder<'_> {
         let uniform = self.uniform(bytemuck::cast_slice(params));
         let (sb, _) = src.bind_rows(self.gpu, 0, src.height());
         let (db, _) = dst.bind_rows(self.gpu, 0, dst.height());
-        let bind_group = self.bind_group(
-            &pipeline,
-            &[uniform.buffer().as_entire_buffer_binding(), sb, db],
-        );
+        let mut bindings = vec![uniform.buffer().as_entire_buffer_binding(), sb, db];
+        if kernel == Kernel::PyrUp {
+            // pyr_up always binds a base level: the source itself when there is none.
+            let b = match base {
+                Some(b) => {
+                    b.same_size(&dst, label)?;
+                    self.input(b, label)?;
+                    b.binding()
+                }
+                None => src.binding(),
+            };
+            bindings.push(b);
+        }
+        let bind_group = self.bind_group(&pipeline, &bindings);
         self.run(
             label,
             &[(
@@ -77,7 +92,7 @@ impl Recorder<'_> {
             0,
             0,
         ];
-        self.resample("pyr_down", Kernel::PyrDown, src, size, &params)
+        self.resample("pyr_down", Kernel::PyrDown, src, size, &params, None)
     }
 
     /// `cv2.pyrUp(src)`: `2w x 2h`.
@@ -93,6 +108,15 @@ impl Recorder<'_> {
         width: u32,
         height: u32,
     ) -> Result<GpuImage<P>> {
+        self.pyr_up_mode(src, (width, height), UpMode::Plain)
+    }
+
+    fn pyr_up_mode<P: FloatPixel>(
+        &mut self,
+        src: &GpuImage<P>,
+        (width, height): (u32, u32),
+        mode: UpMode<'_, P>,
+    ) -> Result<GpuImage<P>> {
         let ok = |d: u32, n: u32| d.abs_diff(2 * n) <= d % 2 && d > 0;
         if !ok(width, src.width()) || !ok(height, src.height()) {
             return Err(Error::param(
@@ -106,8 +130,13 @@ impl Recorder<'_> {
                 ),
             ));
         }
-        let params = [src.width(), src.height(), width, height];
-        self.resample("pyr_up", Kernel::PyrUp, src, (width, height), &params)
+        let (code, base, label) = match mode {
+            UpMode::Plain => (0, None, "pyr_up"),
+            UpMode::SubtractFrom(b) => (1, Some(b), "laplacian_level"),
+            UpMode::AddTo(b) => (2, Some(b), "collapse_level"),
+        };
+        let params = [src.width(), src.height(), width, height, code, 0, 0, 0];
+        self.resample(label, Kernel::PyrUp, src, (width, height), &params, base)
     }
 
     /// Levels `0..levels` of the Gaussian pyramid (level 0 is `src`), each the `pyr_down` of the
@@ -136,6 +165,51 @@ impl Recorder<'_> {
         }
         Ok(out)
     }
+}
+
+impl Recorder<'_> {
+    /// The Laplacian pyramid of `levels` levels: level `i < levels - 1` is Gaussian level `i`
+    /// minus `cv2.pyrUp` of Gaussian level `i + 1` (at level `i`'s size), and the last level is
+    /// the last Gaussian level. [`Recorder::collapse_laplacian`] returns the image.
+    pub fn laplacian_pyramid<P: FloatPixel>(
+        &mut self,
+        src: &GpuImage<P>,
+        levels: u32,
+        border: Border,
+    ) -> Result<Vec<GpuImage<P>>> {
+        let gauss = self.gaussian_pyramid(src, levels, border)?;
+        let mut out = Vec::with_capacity(gauss.len());
+        for pair in gauss.windows(2) {
+            let size = (pair[0].width(), pair[0].height());
+            out.push(self.pyr_up_mode(&pair[1], size, UpMode::SubtractFrom(&pair[0]))?);
+        }
+        out.push(gauss.last().unwrap().clone());
+        Ok(out)
+    }
+
+    /// Rebuilds an image from its Laplacian pyramid: from the smallest level up, each
+    /// `cv2.pyrUp` to the next level's size plus that level.
+    pub fn collapse_laplacian<P: FloatPixel>(
+        &mut self,
+        levels: &[GpuImage<P>],
+    ) -> Result<GpuImage<P>> {
+        let Some(top) = levels.last() else {
+            return Err(Error::param("levels", "a pyramid needs at least one level"));
+        };
+        let mut cur = top.clone();
+        for level in levels.iter().rev().skip(1) {
+            let size = (level.width(), level.height());
+            cur = self.pyr_up_mode(&cur, size, UpMode::AddTo(level))?;
+        }
+        Ok(cur)
+    }
+}
+
+/// What `pyr_up` writes: the up-sampled level, or a base level minus or plus it.
+enum UpMode<'a, P: FloatPixel> {
+    Plain,
+    SubtractFrom(&'a GpuImage<P>),
+    AddTo(&'a GpuImage<P>),
 }
 
 /// Levels a pyramid of a `w x h` image can have: halving (rounding up) until 1x1.

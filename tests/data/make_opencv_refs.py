@@ -96,8 +96,28 @@ def main():
         emit(f"{iname}_pyrdown_odd_replicate", cv2.pyrDown(odd, borderType=cv2.BORDER_REPLICATE), "pyr_down", input=iname, crop=[127, 95], border="replicate")
         emit(f"{iname}_pyrup", cv2.pyrUp(f), "pyr_up", input=iname, crop=[128, 96], size=[256, 192])
         emit(f"{iname}_pyrup_odd", cv2.pyrUp(odd, dstsize=(253, 189)), "pyr_up", input=iname, crop=[127, 95], size=[253, 189])
+        # Laplacian pyramid level 0: the image minus pyrUp(pyrDown(image)).
+        emit(f"{iname}_laplevel0", f - cv2.pyrUp(cv2.pyrDown(f), dstsize=(128, 96)), "laplacian_level", input=iname)
         for ks in (1, 3, 5, 7):
             emit(f"{iname}_laplacian_k{ks}", cv2.Laplacian(f, cv2.CV_32F, ksize=ks), "laplacian", input=iname, ksize=ks, scale=1.0, border="reflect101")
+
+    # Pyramid blending (Burt-Adelson) of camera (left) and coins (right) under a hard vertical
+    # mask, 4 levels, with cv2.pyrDown / cv2.pyrUp in float32.
+    def lap_pyr(img, n):
+        g = [img]
+        for _ in range(n - 1):
+            g.append(cv2.pyrDown(g[-1]))
+        return [g[i] - cv2.pyrUp(g[i + 1], dstsize=g[i].shape[::-1]) for i in range(n - 1)] + [g[-1]], g
+    mask = np.zeros((96, 128), np.float32)
+    mask[:, :64] = 1.0
+    la, _ = lap_pyr(camera.astype(np.float32), 4)
+    lb, _ = lap_pyr(coins.astype(np.float32), 4)
+    _, gm = lap_pyr(mask, 4)
+    mixed = [m * a + (1 - m) * b for a, b, m in zip(la, lb, gm)]
+    out = mixed[-1]
+    for lvl in reversed(mixed[:-1]):
+        out = cv2.pyrUp(out, dstsize=lvl.shape[::-1]) + lvl
+    emit("camera_coins_blend4", out, "pyramid_blend", a="camera", b="coins", mask="left half", levels=4)
 
     rgb = cv2.cvtColor(astro_small, cv2.COLOR_BGR2RGB).astype(np.float32)
     emit("astronaut_gray601", cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY), "gray", input="astronaut")
