@@ -58,7 +58,7 @@ impl Planes {
     }
 
     /// Three planes, repeating a grey one, for mixing with a colour image.
-    fn as_colour(&self) -> Vec<Vec<f32>> {
+    pub fn as_colour(&self) -> Vec<Vec<f32>> {
         if self.planes.len() == 3 {
             self.planes.clone()
         } else {
@@ -66,7 +66,7 @@ impl Planes {
         }
     }
 
-    fn same_size(&self, other: &Planes, what: &str) -> Result<()> {
+    pub fn same_size(&self, other: &Planes, what: &str) -> Result<()> {
         if (self.width, self.height) != (other.width, other.height) {
             return Err(Error::SizeMismatch(format!(
                 "{what} needs two images of the same size, got {}x{} and {}x{}",
@@ -128,7 +128,7 @@ fn normalised(v: &[f32], lo: Option<f32>, hi: Option<f32>) -> Vec<f32> {
     v.iter().map(|x| (x - lo) * scale).collect()
 }
 
-fn is_pfm(p: &Path) -> bool {
+pub fn is_pfm(p: &Path) -> bool {
     p.extension().is_some_and(|e| e.eq_ignore_ascii_case("pfm"))
 }
 

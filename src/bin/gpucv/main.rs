@@ -1,6 +1,7 @@
 //! The `gpucv` command line: filters on image files, FFT spectra and frequency-domain
 //! filtering, `info`, `demo` and `bench`.
 
+mod features;
 mod frequency;
 
 use std::path::{Path, PathBuf};
@@ -192,6 +193,45 @@ enum Command {
         /// Write sqrt(dx^2 + dy^2) of the first derivatives instead.
         #[arg(long, conflicts_with_all = ["dx", "dy"])]
         magnitude: bool,
+    },
+    /// Gaussian (cv2.pyrDown) or Laplacian pyramid: writes DIR/level0 ... level{N-1}.
+    Pyramid {
+        /// Input image.
+        input: PathBuf,
+        /// Output folder (created if missing).
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Number of levels, the input included.
+        #[arg(long, default_value_t = 4)]
+        levels: u32,
+        /// Laplacian levels (each Gaussian level minus the next one up-sampled; the last is
+        /// the smallest Gaussian level). PNG shows them offset by 128.
+        #[arg(long)]
+        laplacian: bool,
+        /// pfm (float values) or png.
+        #[arg(long, default_value = "png", value_parser = features::parse_format)]
+        format: features::Format,
+        /// Border: reflect101 (default, as OpenCV), replicate or reflect.
+        #[arg(long, default_value = "reflect101", value_parser = parse_border)]
+        border: Border,
+    },
+    /// Pyramid blending: A where MASK is white, B where it is black, seamlessly joined.
+    Blend {
+        /// Image shown where the mask is 1 (white).
+        a: PathBuf,
+        /// Image shown where the mask is 0 (black).
+        b: PathBuf,
+        /// Weight of A: 8-bit images are scaled to 0..1, PFM is taken as is.
+        mask: PathBuf,
+        /// Output image.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Pyramid levels (default: 6, or what the size allows).
+        #[arg(long)]
+        levels: Option<u32>,
+        /// Border: reflect101 (default), replicate or reflect.
+        #[arg(long, default_value = "reflect101", value_parser = parse_border)]
+        border: Border,
     },
     /// Colour to grey (Rec. 601 as cv2.cvtColor; --rec709 for Rec. 709).
     Gray {
@@ -720,6 +760,22 @@ fn run(command: Command) -> Result<()> {
                 }
             },
         ),
+        Command::Pyramid {
+            input,
+            output,
+            levels,
+            laplacian,
+            format,
+            border,
+        } => features::pyramid(&input, levels, laplacian, &output, format, border),
+        Command::Blend {
+            a,
+            b,
+            mask,
+            output,
+            levels,
+            border,
+        } => features::blend(&a, &b, &mask, &output, levels, border),
         Command::Gray { io, rec709 } => run_filter(
             &io,
             &Op::Gray {
