@@ -55,6 +55,10 @@ kernels! {
     PyrDown => "pyramid/pyr_down",
     PyrUp => "pyramid/pyr_up",
     Mix => "util/mix",
+    CannyNms => "edges/canny_nms",
+    CannyLink => "edges/canny_link",
+    CannyMark => "edges/canny_mark",
+    CannyOutput => "edges/canny_output",
 }
 
 /// Shared WGSL, imported by name with `#import NAME`.
@@ -62,6 +66,10 @@ const SHARED: &[(&str, &str)] = &[
     ("border", include_str!("../shaders/shared/border.wgsl")),
     ("image", include_str!("../shaders/shared/image.wgsl")),
     ("load_src", include_str!("../shaders/shared/load_src.wgsl")),
+    (
+        "union_find",
+        include_str!("../shaders/shared/union_find.wgsl"),
+    ),
     (
         "pixel_gray",
         include_str!("../shaders/shared/pixel_gray.wgsl"),
@@ -169,7 +177,10 @@ impl Kernel {
             | Kernel::FftSpectrumMask
             | Kernel::FftSpectrumView
             | Kernel::FftPhaseSwap
-            | Kernel::GradientPolar => {
+            | Kernel::GradientPolar
+            | Kernel::CannyLink
+            | Kernel::CannyMark
+            | Kernel::CannyOutput => {
                 vec![Spec::plain()]
             }
             Kernel::Filter2d => float_px
@@ -207,6 +218,9 @@ impl Kernel {
                 float_px.iter().map(|&px| Spec::px(px)).collect()
             }
             Kernel::FftAxisPass => crate::fft::plan::validation_specs(),
+            Kernel::CannyNms => (1..=3)
+                .map(|r| Spec::plain().with("R", SpecValue::I32(r)))
+                .collect(),
         }
     }
 }

@@ -20,6 +20,7 @@ pub mod color;
 pub mod cpu;
 pub mod demo;
 pub mod derivative;
+pub mod edges;
 mod error;
 pub mod fft;
 pub mod filter;

@@ -82,7 +82,13 @@ fn colour_laplacian_pyramid_of_an_odd_size_collapses_exactly() {
     let back = rec.collapse_laplacian(&lap).unwrap();
     rec.submit().unwrap();
     assert_eq!((lap[1].width(), lap[1].height()), (19, 12));
-    assert_close("collapse rgba", &common::download_rgba(&back), &cpu, 1e-5, None);
+    assert_close(
+        "collapse rgba",
+        &common::download_rgba(&back),
+        &cpu,
+        1e-5,
+        None,
+    );
 }
 
 #[test]

@@ -173,3 +173,100 @@ pub fn to_gray(src: &CpuImage, weights: [f32; 3]) -> CpuImage {
         .collect();
     CpuImage::new(src.width, src.height, 1, data)
 }
+
+/// `cv2.Canny(img, low, high, 3, l2)` on a grey image of 8-bit levels (rounded and saturated
+/// first): Sobel 3x3 with a replicated border, NMS, double threshold and a flood fill from
+/// the strong pixels (8-connected). 255 on edges.
+pub fn canny(img: &[f32], w: usize, h: usize, low: f64, high: f64, l2: bool) -> Vec<f32> {
+    let px = |x: i64, y: i64| -> i32 {
+        let x = x.clamp(0, w as i64 - 1) as usize;
+        let y = y.clamp(0, h as i64 - 1) as usize;
+        img[y * w + x].clamp(0.0, 255.0).round_ties_even() as i32
+    };
+    let (mut dx, mut dy, mut mag) = (vec![0i32; w * h], vec![0i32; w * h], vec![0i64; w * h]);
+    for y in 0..h as i64 {
+        for x in 0..w as i64 {
+            let gx = (px(x + 1, y - 1) + 2 * px(x + 1, y) + px(x + 1, y + 1))
+                - (px(x - 1, y - 1) + 2 * px(x - 1, y) + px(x - 1, y + 1));
+            let gy = (px(x - 1, y + 1) + 2 * px(x, y + 1) + px(x + 1, y + 1))
+                - (px(x - 1, y - 1) + 2 * px(x, y - 1) + px(x + 1, y - 1));
+            let i = y as usize * w + x as usize;
+            dx[i] = gx;
+            dy[i] = gy;
+            mag[i] = if l2 {
+                i64::from(gx * gx + gy * gy)
+            } else {
+                i64::from(gx.abs() + gy.abs())
+            };
+        }
+    }
+    let t = |v: f64| -> i64 {
+        let v = if l2 { v.min(32767.0) } else { v };
+        (if l2 && v > 0.0 { v * v } else { v }).floor() as i64
+    };
+    let (low, high) = (t(low), t(high));
+    let m = |x: i64, y: i64| -> i64 {
+        if x < 0 || y < 0 || x >= w as i64 || y >= h as i64 {
+            0
+        } else {
+            mag[y as usize * w + x as usize]
+        }
+    };
+    // 0 no, 1 candidate, 2 edge.
+    let mut state = vec![0u8; w * h];
+    let mut stack = Vec::new();
+    for y in 0..h as i64 {
+        for x in 0..w as i64 {
+            let i = y as usize * w + x as usize;
+            let v = mag[i];
+            if v <= low {
+                continue;
+            }
+            // Direction by the angle of (dx, dy): within 22.5 degrees of horizontal, of
+            // vertical, or diagonal (the sign of dx * dy picks which).
+            let (ax, ay) = (f64::from(dx[i].abs()), f64::from(dy[i].abs()));
+            let t22 = (22.5f64).to_radians().tan();
+            let t67 = (67.5f64).to_radians().tan();
+            let is_max = if ay < ax * t22 {
+                v > m(x - 1, y) && v >= m(x + 1, y)
+            } else if ay > ax * t67 {
+                v > m(x, y - 1) && v >= m(x, y + 1)
+            } else {
+                let s = if (dx[i] < 0) != (dy[i] < 0) { -1 } else { 1 };
+                v > m(x - s, y - 1) && v > m(x + s, y + 1)
+            };
+            if is_max {
+                state[i] = 1;
+                if v > high {
+                    state[i] = 2;
+                    stack.push((x, y));
+                }
+            }
+        }
+    }
+    while let Some((x, y)) = stack.pop() {
+        for (ox, oy) in [
+            (-1, -1),
+            (0, -1),
+            (1, -1),
+            (-1, 0),
+            (1, 0),
+            (-1, 1),
+            (0, 1),
+            (1, 1),
+        ] {
+            let (nx, ny) = (x + ox, y + oy);
+            if nx >= 0 && ny >= 0 && nx < w as i64 && ny < h as i64 {
+                let j = ny as usize * w + nx as usize;
+                if state[j] == 1 {
+                    state[j] = 2;
+                    stack.push((nx, ny));
+                }
+            }
+        }
+    }
+    state
+        .iter()
+        .map(|&s| if s == 2 { 255.0 } else { 0.0 })
+        .collect()
+}

@@ -127,6 +127,19 @@ def main():
     emit("astronaut_filter2d_k7", cv2.filter2D(rgb, -1, k7), "filter2d", input="astronaut", kernel="k7", border="reflect101")
     emit("astronaut_pyrdown", cv2.pyrDown(rgb), "pyr_down", input="astronaut", crop=[128, 96], border="reflect101")
     emit("astronaut_pyrup", cv2.pyrUp(rgb), "pyr_up", input="astronaut", crop=[128, 96], size=[256, 192])
+    # Canny on real photographs (8-bit PNG edge maps, 0/255): apertures 3, 5, 7, L1 and L2.
+    astro_gray = cv2.cvtColor(astro_bgr, cv2.COLOR_BGR2GRAY)
+    cv2.imwrite(os.path.join(HERE, "astronaut_256_gray.png"), astro_gray)
+    canny_inputs = {"camera256": cv2.resize(full_camera, (256, 256), interpolation=cv2.INTER_AREA),
+                    "astro256": astro_gray, "coins": coins}
+    canny_cases = [(50, 150, 3, False), (50, 150, 3, True), (100, 200, 3, False), (100, 200, 3, True),
+                   (500, 1500, 5, False), (300, 900, 5, True), (2000, 6000, 7, False), (1500, 4000, 7, True)]
+    for cname, c8 in canny_inputs.items():
+        for lo, hi, ap, l2 in canny_cases:
+            name = f"canny_{cname}_{lo}_{hi}_k{ap}_{'l2' if l2 else 'l1'}"
+            cv2.imwrite(os.path.join(OUT, name + ".png"), cv2.Canny(c8, lo, hi, apertureSize=ap, L2gradient=l2))
+            manifest["outputs"].append({"file": name + ".png", "op": "canny", "input": cname, "low": lo,
+                                        "high": hi, "aperture": ap, "l2": l2})
     manifest["opencv_version"] = cv2.__version__
     with open(os.path.join(OUT, "manifest.json"), "w") as fh:
         json.dump(manifest, fh, indent=1)
