@@ -59,6 +59,9 @@ kernels! {
     CannyLink => "edges/canny_link",
     CannyMark => "edges/canny_mark",
     CannyOutput => "edges/canny_output",
+    MatchCorrelate => "matching/correlate",
+    MatchRowSums => "matching/row_sums",
+    MatchScore => "matching/score",
 }
 
 /// Shared WGSL, imported by name with `#import NAME`.
@@ -180,7 +183,10 @@ impl Kernel {
             | Kernel::GradientPolar
             | Kernel::CannyLink
             | Kernel::CannyMark
-            | Kernel::CannyOutput => {
+            | Kernel::CannyOutput
+            | Kernel::MatchCorrelate
+            | Kernel::MatchRowSums
+            | Kernel::MatchScore => {
                 vec![Spec::plain()]
             }
             Kernel::Filter2d => float_px

@@ -28,6 +28,7 @@ mod gpu;
 pub mod image;
 pub mod io;
 pub mod kernels;
+pub mod matching;
 mod pool;
 pub mod pyramid;
 mod recording;

@@ -1,7 +1,8 @@
 // Copies a real image into a larger (or smaller) canvas: dst(x, y) = src(x - ox, y - oy),
 // with the border mode for source coordinates up to (bx, by) outside the image and zero
 // beyond. It pads images for FFT convolution (as cv2.copyMakeBorder, then zeros up to the
-// transform size) and crops the result back.
+// transform size) and crops the result back. `bias` is subtracted from the image's own
+// pixels (template matching centres the image to keep the FFT's rounding small).
 #import border
 
 struct Params {
@@ -15,7 +16,7 @@ struct Params {
     by: i32,
     border: u32,
     border_value: f32,
-    _pad0: u32,
+    bias: f32,
     _pad1: u32,
 }
 
@@ -40,7 +41,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         if (ix < 0 || iy < 0) {
             v = p.border_value;
         } else {
-            v = src[u32(iy) * p.src_w + u32(ix)];
+            v = src[u32(iy) * p.src_w + u32(ix)] - p.bias;
         }
     }
     dst[gid.y * p.dst_w + gid.x] = v;

@@ -196,7 +196,6 @@ impl Recorder<'_> {
 
     /// Copies `src` into a `dst_w` x `dst_h` canvas at offset (ox, oy), extending it by the
     /// border mode up to (bx, by) pixels outside, zero beyond.
-    #[allow(clippy::too_many_arguments)]
     fn fft_pad(
         &mut self,
         src: &GpuImage<Gray>,
@@ -205,6 +204,19 @@ impl Recorder<'_> {
         offset: (i32, i32),
         reach: (i32, i32),
         border: Border,
+    ) -> Result<GpuImage<Gray>> {
+        self.fft_pad_biased(src, (dst_w, dst_h), offset, reach, border, 0.0)
+    }
+
+    /// [`Recorder::fft_pad`] with `bias` subtracted from the image's pixels.
+    pub(crate) fn fft_pad_biased(
+        &mut self,
+        src: &GpuImage<Gray>,
+        (dst_w, dst_h): (u32, u32),
+        offset: (i32, i32),
+        reach: (i32, i32),
+        border: Border,
+        bias: f32,
     ) -> Result<GpuImage<Gray>> {
         self.input(src, "fft_pad")?;
         let dst = self.output::<Gray>(dst_w, dst_h)?;
@@ -220,7 +232,7 @@ impl Recorder<'_> {
             reach.1 as u32,
             border.code(),
             border.value()[0].to_bits(),
-            0,
+            bias.to_bits(),
             0,
         ];
         let uniform = self.uniform(bytemuck::cast_slice(&params));

@@ -140,6 +140,17 @@ def main():
             cv2.imwrite(os.path.join(OUT, name + ".png"), cv2.Canny(c8, lo, hi, apertureSize=ap, L2gradient=l2))
             manifest["outputs"].append({"file": name + ".png", "op": "canny", "input": cname, "low": lo,
                                         "high": hi, "aperture": ap, "l2": l2})
+    # Template matching on float32 input, OpenCV's own CPU path (IPP off: IPP's routines round
+    # differently, by up to 2e-5). Templates cut from the image: (x, y, w, h).
+    cv2.ipp.setUseIPP(False)
+    cf = camera.astype(np.float32)
+    methods = {"sqdiff": cv2.TM_SQDIFF, "ccorr_normed": cv2.TM_CCORR_NORMED, "ccoeff_normed": cv2.TM_CCOEFF_NORMED}
+    for tx, ty, tw, th in ((40, 30, 16, 16), (60, 40, 24, 20), (10, 10, 48, 32)):
+        t = np.ascontiguousarray(cf[ty:ty + th, tx:tx + tw])
+        for mname, m in methods.items():
+            name = f"camera_match_{tw}x{th}_{mname}"
+            emit(name, cv2.matchTemplate(cf, t, m), "match_template", input="camera", template=[tx, ty, tw, th], method=mname)
+    cv2.ipp.setUseIPP(True)
     manifest["opencv_version"] = cv2.__version__
     with open(os.path.join(OUT, "manifest.json"), "w") as fh:
         json.dump(manifest, fh, indent=1)

@@ -153,3 +153,22 @@ pub fn blend(
     }
     .write(output)
 }
+
+/// `gpucv canny`: the 0/255 edge map of the image's grey levels (Rec. 601 for colour).
+pub fn canny(input: &Path, output: &Path, params: &gpucv::edges::Canny) -> Result<()> {
+    crate::check_output(input, output)?;
+    params.magnitude_thresholds()?;
+    let img = Planes::read(input)?;
+    let gpu = Gpu::new()?;
+    let g = GpuImage::<Gray>::from_slice(&gpu, img.width, img.height, &img.luma())?;
+    let mut rec = gpu.recorder();
+    let edges = rec.canny(&g, params)?;
+    rec.submit()?;
+    Planes {
+        width: img.width,
+        height: img.height,
+        planes: vec![edges.download(&gpu)?],
+        alpha: None,
+    }
+    .write(output)
+}

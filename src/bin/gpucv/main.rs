@@ -233,6 +233,29 @@ enum Command {
         #[arg(long, default_value = "reflect101", value_parser = parse_border)]
         border: Border,
     },
+    /// Canny edges (cv2.Canny): 255 on edges, 0 elsewhere; colour is taken as Rec. 601 grey.
+    Canny {
+        /// Input image (8-bit levels; floats are rounded and saturated to 0..255).
+        input: PathBuf,
+        /// Output edge map.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Lower hysteresis threshold (gradient magnitude on the 8-bit scale).
+        #[arg(long, allow_negative_numbers = true)]
+        low: f64,
+        /// Upper hysteresis threshold (not below --low).
+        #[arg(long, allow_negative_numbers = true)]
+        high: f64,
+        /// L2 gradient magnitude (OpenCV's L2gradient=True).
+        #[arg(long)]
+        l2: bool,
+        /// Sobel aperture: 3, 5 or 7.
+        #[arg(long, default_value_t = 3)]
+        ksize: u32,
+        /// Gaussian pre-blur sigma in pixels (none by default, as cv2.Canny).
+        #[arg(long, allow_negative_numbers = true)]
+        blur: Option<f32>,
+    },
     /// Colour to grey (Rec. 601 as cv2.cvtColor; --rec709 for Rec. 709).
     Gray {
         #[command(flatten)]
@@ -776,6 +799,25 @@ fn run(command: Command) -> Result<()> {
             levels,
             border,
         } => features::blend(&a, &b, &mask, &output, levels, border),
+        Command::Canny {
+            input,
+            output,
+            low,
+            high,
+            l2,
+            ksize,
+            blur,
+        } => features::canny(
+            &input,
+            &output,
+            &gpucv::edges::Canny {
+                low,
+                high,
+                aperture: ksize,
+                l2,
+                blur,
+            },
+        ),
         Command::Gray { io, rec709 } => run_filter(
             &io,
             &Op::Gray {
