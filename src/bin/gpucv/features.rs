@@ -172,3 +172,124 @@ pub fn canny(input: &Path, output: &Path, params: &gpucv::edges::Canny) -> Resul
     }
     .write(output)
 }
+
+/// Method names of `gpucv match`.
+pub fn parse_method(s: &str) -> std::result::Result<gpucv::matching::MatchMethod, String> {
+    use gpucv::matching::MatchMethod;
+    match s.to_ascii_lowercase().as_str() {
+        "ncc" | "ccoeff_normed" => Ok(MatchMethod::CcoeffNormed),
+        "ccorr" | "ccorr_normed" => Ok(MatchMethod::CcorrNormed),
+        "ssd" | "sqdiff" => Ok(MatchMethod::SqDiff),
+        _ => Err(format!(
+            "unknown method {s:?}: use ncc (TM_CCOEFF_NORMED), ccorr (TM_CCORR_NORMED) or ssd (TM_SQDIFF)"
+        )),
+    }
+}
+
+/// `gpucv match`: the score map of the template over the image (PFM: the scores; PNG:
+/// stretched, best white), and the `top` best positions on stdout as `x y score scale`, one
+/// per line, best first; with `levels` > 1 the search runs over the image's Gaussian pyramid
+/// and positions are in the image's pixels.
+pub fn match_template(
+    image: &Path,
+    template: &Path,
+    output: &Path,
+    method: gpucv::matching::MatchMethod,
+    top: usize,
+    min_distance: Option<u32>,
+    levels: u32,
+) -> Result<()> {
+    use gpucv::matching::{best_matches, Template};
+    crate::check_output(image, output)?;
+    crate::check_output(template, output)?;
+    if top == 0 || levels == 0 {
+        return Err(Error::InvalidParameter {
+            name: if top == 0 { "--top" } else { "--levels" },
+            message: "must be at least 1".into(),
+        });
+    }
+    let (img, tpl) = (Planes::read(image)?, Planes::read(template)?);
+    if tpl.width > img.width || tpl.height > img.height {
+        return Err(Error::InvalidParameter {
+            name: "template",
+            message: format!(
+                "the {}x{} template is larger than the {}x{} image",
+                tpl.width, tpl.height, img.width, img.height
+            ),
+        });
+    }
+    let gpu = Gpu::new()?;
+    let g = GpuImage::<Gray>::from_slice(&gpu, img.width, img.height, &img.luma())?;
+    let templ = Template::from_slice(&gpu, tpl.width, tpl.height, &tpl.luma())?;
+    let mut rec = gpu.recorder();
+    let maps = rec.match_template_multiscale(&g, &templ, method, levels)?;
+    rec.submit()?;
+    let min_distance = min_distance.unwrap_or(tpl.width.max(tpl.height).div_ceil(2));
+    let mut found = Vec::new();
+    let mut level0 = Vec::new();
+    for (level, m) in maps.iter().enumerate() {
+        let scores = m.download(&gpu)?;
+        let scale = (1u32 << level) as f32;
+        for mut b in best_matches(&scores, m.width(), m.height(), top, min_distance, method) {
+            b.x *= scale;
+            b.y *= scale;
+            b.level = level as u32;
+            found.push(b);
+        }
+        if level == 0 {
+            level0 = scores;
+        }
+    }
+    // Across levels: best first, suppressing positions near a better one.
+    found.sort_by(|a, b| {
+        let o = a.score.total_cmp(&b.score);
+        if method.higher_is_better() {
+            o.reverse()
+        } else {
+            o
+        }
+    });
+    let mut kept: Vec<gpucv::matching::Match> = Vec::new();
+    for b in found {
+        if kept.len() == top {
+            break;
+        }
+        if kept
+            .iter()
+            .all(|k| (k.x - b.x).abs().max((k.y - b.y).abs()) >= min_distance as f32)
+        {
+            kept.push(b);
+        }
+    }
+    let (ow, oh) = (maps[0].width(), maps[0].height());
+    let data = if is_pfm(output) {
+        level0
+    } else {
+        let (lo, hi) = level0
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
+        let s = if hi > lo { 255.0 / (hi - lo) } else { 0.0 };
+        level0
+            .iter()
+            .map(|&v| {
+                let t = (v - lo) * s;
+                if method.higher_is_better() {
+                    t
+                } else {
+                    255.0 - t
+                }
+            })
+            .collect()
+    };
+    Planes {
+        width: ow,
+        height: oh,
+        planes: vec![data],
+        alpha: None,
+    }
+    .write(output)?;
+    for k in kept {
+        println!("{} {} {} {}", k.x, k.y, k.score, 1u32 << k.level);
+    }
+    Ok(())
+}

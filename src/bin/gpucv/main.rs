@@ -256,6 +256,31 @@ enum Command {
         #[arg(long, allow_negative_numbers = true)]
         blur: Option<f32>,
     },
+    /// Template matching (cv2.matchTemplate): writes the score map and prints the best
+    /// positions as `x y score scale`, one per line, best first.
+    Match {
+        /// Image searched (colour is taken as Rec. 601 grey).
+        image: PathBuf,
+        /// Template (not larger than the image).
+        template: PathBuf,
+        /// Score map, (W - w + 1) x (H - h + 1): PFM keeps the scores, PNG is stretched with
+        /// the best matches white.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// ncc (TM_CCOEFF_NORMED), ccorr (TM_CCORR_NORMED) or ssd (TM_SQDIFF).
+        #[arg(long, default_value = "ncc", value_parser = features::parse_method)]
+        method: gpucv::matching::MatchMethod,
+        /// How many best positions to print.
+        #[arg(long, default_value_t = 1)]
+        top: usize,
+        /// Smallest distance between two reported positions (default: half the template).
+        #[arg(long)]
+        min_dist: Option<u32>,
+        /// Search this many levels of the image's Gaussian pyramid (objects 1x, 2x, 4x ... the
+        /// template's size); the map written is level 0's.
+        #[arg(long, default_value_t = 1)]
+        levels: u32,
+    },
     /// Colour to grey (Rec. 601 as cv2.cvtColor; --rec709 for Rec. 709).
     Gray {
         #[command(flatten)]
@@ -818,6 +843,15 @@ fn run(command: Command) -> Result<()> {
                 blur,
             },
         ),
+        Command::Match {
+            image,
+            template,
+            output,
+            method,
+            top,
+            min_dist,
+            levels,
+        } => features::match_template(&image, &template, &output, method, top, min_dist, levels),
         Command::Gray { io, rec709 } => run_filter(
             &io,
             &Op::Gray {
