@@ -496,3 +496,224 @@ fn sobel_command_matches_opencv() {
         "1, 3, 5 or 7",
     );
 }
+
+#[test]
+fn pyramid_and_blend_commands() {
+    let cam = data("camera_128x96.png");
+    let c = cam.to_str().unwrap();
+    let dir = tmp("pyr_lap");
+    let _ = std::fs::remove_dir_all(&dir);
+    ok(&gpucv(&[
+        "pyramid",
+        c,
+        "--levels",
+        "3",
+        "--laplacian",
+        "--format",
+        "pfm",
+        "-o",
+        dir.to_str().unwrap(),
+    ]));
+    let (w, h, l0) = gray_of(&dir.join("level0.pfm"));
+    assert_eq!((w, h), (128, 96));
+    let want = opencv("camera_laplevel0");
+    let err = l0
+        .iter()
+        .zip(&want.data)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f32::max);
+    assert!(err <= 1e-4, "pyramid --laplacian level 0 vs OpenCV: {err}");
+    assert_eq!(gray_of(&dir.join("level2.pfm")).0, 32);
+    let png = tmp("pyr_png");
+    ok(&gpucv(&[
+        "pyramid",
+        c,
+        "--levels",
+        "2",
+        "-o",
+        png.to_str().unwrap(),
+    ]));
+    assert_eq!(gray_of(&png.join("level1.png")).0, 64);
+    fails_with(
+        &gpucv(&["pyramid", c, "--levels", "9", "-o", png.to_str().unwrap()]),
+        "1 to 8",
+    );
+    // Blend: camera on the left, coins on the right of a hard mask.
+    let mask = tmp("half_mask.png");
+    let m: Vec<f32> = (0..128 * 96)
+        .map(|i| if i % 128 < 64 { 255.0 } else { 0.0 })
+        .collect();
+    gpucv::io::write_image(
+        &mask,
+        &HostImage::Gray {
+            width: 128,
+            height: 96,
+            data: m,
+        },
+    )
+    .unwrap();
+    let coins = data("coins_128x96.png");
+    let out = tmp("blend.pfm");
+    ok(&gpucv(&[
+        "blend",
+        c,
+        coins.to_str().unwrap(),
+        mask.to_str().unwrap(),
+        "--levels",
+        "4",
+        "-o",
+        out.to_str().unwrap(),
+    ]));
+    let (_, _, b) = gray_of(&out);
+    let want = opencv("camera_coins_blend4");
+    let err = b
+        .iter()
+        .zip(&want.data)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f32::max);
+    assert!(err <= 1e-3, "blend vs the OpenCV construction: {err}");
+    let ast = data("astronaut_256.png");
+    fails_with(
+        &gpucv(&[
+            "blend",
+            c,
+            ast.to_str().unwrap(),
+            mask.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ]),
+        "same size",
+    );
+}
+
+#[test]
+fn canny_command_equals_opencv_and_refuses_bad_thresholds() {
+    let cam = data("camera_256.png");
+    let c = cam.to_str().unwrap();
+    let out = tmp("canny.png");
+    ok(&gpucv(&[
+        "canny",
+        c,
+        "--low",
+        "50",
+        "--high",
+        "150",
+        "--l2",
+        "-o",
+        out.to_str().unwrap(),
+    ]));
+    let (_, _, e) = gray_of(&out);
+    let want = load("opencv/canny_camera256_50_150_k3_l2.png");
+    let wrong = e.iter().zip(&want.data).filter(|(a, b)| a != b).count();
+    assert_eq!(wrong, 0, "gpucv canny vs cv2.Canny: {wrong} pixels differ");
+    ok(&gpucv(&[
+        "canny",
+        c,
+        "--low",
+        "20",
+        "--high",
+        "60",
+        "--blur",
+        "1.4",
+        "-o",
+        out.to_str().unwrap(),
+    ]));
+    fails_with(
+        &gpucv(&[
+            "canny",
+            c,
+            "--low",
+            "150",
+            "--high",
+            "50",
+            "-o",
+            out.to_str().unwrap(),
+        ]),
+        "low threshold",
+    );
+    fails_with(
+        &gpucv(&[
+            "canny",
+            c,
+            "--low",
+            "1",
+            "--high",
+            "5",
+            "--ksize",
+            "9",
+            "-o",
+            out.to_str().unwrap(),
+        ]),
+        "3, 5 or 7",
+    );
+}
+
+#[test]
+fn match_command_prints_the_best_positions() {
+    let cam = data("camera_128x96.png");
+    let c = cam.to_str().unwrap();
+    let (w, _, px) = gray_of(&cam);
+    let t: Vec<f32> = (0..16)
+        .flat_map(|j| px[(30 + j) * w as usize + 40..(30 + j) * w as usize + 56].to_vec())
+        .collect();
+    let templ = tmp("templ16.png");
+    gpucv::io::write_image(
+        &templ,
+        &HostImage::Gray {
+            width: 16,
+            height: 16,
+            data: t,
+        },
+    )
+    .unwrap();
+    let heat = tmp("heat.pfm");
+    let out = gpucv(&[
+        "match",
+        c,
+        templ.to_str().unwrap(),
+        "--top",
+        "3",
+        "-o",
+        heat.to_str().unwrap(),
+    ]);
+    ok(&out);
+    let text = String::from_utf8_lossy(&out.stdout);
+    let lines: Vec<Vec<f32>> = text
+        .lines()
+        .map(|l| l.split(' ').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(lines.len(), 3, "{text}");
+    assert_eq!((lines[0][0], lines[0][1]), (40.0, 30.0));
+    assert!(lines[0][2] > 0.9999 && lines[1][2] < lines[0][2]);
+    let (hw, hh, scores) = gray_of(&heat);
+    assert_eq!((hw, hh), (113, 81));
+    let want = opencv("camera_match_16x16_ccoeff_normed");
+    let err = scores
+        .iter()
+        .zip(&want.data)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f32::max);
+    assert!(err <= 1e-4, "match heat map vs cv2.matchTemplate: {err}");
+    fails_with(
+        &gpucv(&[
+            "match",
+            templ.to_str().unwrap(),
+            c,
+            "-o",
+            heat.to_str().unwrap(),
+        ]),
+        "larger than",
+    );
+    fails_with(
+        &gpucv(&[
+            "match",
+            c,
+            templ.to_str().unwrap(),
+            "--method",
+            "sad",
+            "-o",
+            heat.to_str().unwrap(),
+        ]),
+        "unknown method",
+    );
+}

@@ -267,7 +267,9 @@ pub fn match_template(
     } else {
         let (lo, hi) = level0
             .iter()
-            .fold((f32::INFINITY, f32::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(l, h), &v| {
+                (l.min(v), h.max(v))
+            });
         let s = if hi > lo { 255.0 / (hi - lo) } else { 0.0 };
         level0
             .iter()
