@@ -195,6 +195,32 @@ fn record(
         Output::GrayStretched(magnitude),
     ));
 
+    let pyramid = rec.gaussian_pyramid(grey, 4, Border::Reflect101)?;
+    stages.push((
+        "Gaussian pyramid, 4 levels, camera (level 2)",
+        step(rec),
+        "camera_pyramid_level2.png",
+        Output::Gray(pyramid[2].clone()),
+    ));
+    let mask: Vec<f32> = (0..grey.width() * grey.height())
+        .map(|i| if i % grey.width() < grey.width() / 2 { 1.0 } else { 0.0 })
+        .collect();
+    let mask = GpuImage::<Gray>::from_slice(rec.gpu(), grey.width(), grey.height(), &mask)?;
+    let blend = rec.pyramid_blend(grey, &gray, &mask, 6, Border::Reflect101)?;
+    stages.push((
+        "pyramid blend, camera | astronaut, 6 levels",
+        step(rec),
+        "blend_camera_astronaut.png",
+        Output::Gray(blend),
+    ));
+    let edges = rec.canny(grey, &crate::edges::Canny::new(50.0, 150.0).l2(true))?;
+    stages.push((
+        "Canny (50, 150), L2, camera",
+        step(rec),
+        "camera_canny.png",
+        Output::Gray(edges),
+    ));
+
     let spectrum = rec.log_spectrum(grey)?;
     stages.push((
         "FFT: centred log(1 + |F|) spectrum, camera",
