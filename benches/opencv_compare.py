@@ -50,6 +50,16 @@ def workloads(w, h):
     k7 = np.full((7, 7), 1 / 49, np.float32)
     k15 = np.full((15, 15), 1 / 225, np.float32)
     dst4 = np.empty_like(c4)
+    g8 = np.clip(np.rint(g), 0, 255).astype(np.uint8)  # Canny takes 8-bit input
+    tw, th = min(64, w), min(64, h)
+    y0, x0 = (h - th) // 2, (w - tw) // 2
+    templ = np.ascontiguousarray(g[y0:y0 + th, x0:x0 + tw])
+
+    def pyramid():
+        level = g
+        for _ in range(3):
+            level = cv2.pyrDown(level)
+
     return {
         "copy_vec4 (roofline)": lambda: np.copyto(dst4, c4),
         "gaussian_5x5_gray": lambda: cv2.GaussianBlur(g, (5, 5), 1.0),
@@ -65,6 +75,10 @@ def workloads(w, h):
         "bilateral_d5_gray": lambda: cv2.bilateralFilter(g, 5, 30.0, 3.0),
         # OpenCV's bilateral filter takes 1 or 3 channels: RGB stands in for RGBA.
         "bilateral_d5_rgba": lambda: cv2.bilateralFilter(c3, 5, 30.0, 3.0),
+        "pyramid_4_levels_gray": pyramid,
+        "sobel_dx_dy_3x3_gray": lambda: (cv2.Sobel(g, cv2.CV_32F, 1, 0, ksize=3), cv2.Sobel(g, cv2.CV_32F, 0, 1, ksize=3)),
+        "canny_50_150_l2_gray": lambda: cv2.Canny(g8, 50, 150, L2gradient=True),
+        "ncc_64x64_template_gray": lambda: cv2.matchTemplate(g, templ, cv2.TM_CCOEFF_NORMED),
         "to_gray_rec601": lambda: cv2.cvtColor(c4, cv2.COLOR_RGBA2GRAY),
         "unpack_rgba8": lambda: c8.astype(np.float32),
         "pack_rgba8": lambda: np.clip(np.rint(c4), 0, 255).astype(np.uint8),

@@ -293,7 +293,19 @@ pub fn run_suite(
     let k3 = Kernel2d::new(3, 3, vec![1.0 / 9.0; 9])?;
     let k7 = Kernel2d::new(7, 7, vec![1.0 / 49.0; 49])?;
     let k15 = Kernel2d::new(15, 15, vec![1.0 / 225.0; 225])?;
+    // NCC template: a 64x64 patch of the image (or what fits).
+    let (tw, th) = (64.min(width), 64.min(height));
+    let patch: Vec<f32> = (0..th)
+        .flat_map(|y| {
+            let row = ((height - th) / 2 + y) * width + (width - tw) / 2;
+            gray[row as usize..(row + tw) as usize].to_vec()
+        })
+        .collect();
+    let templ = crate::matching::Template::from_slice(gpu, tw, th, &patch)?;
+    let canny = crate::edges::Canny::new(50.0, 150.0).l2(true);
     let gb = u64::from(Gray::BYTES) * n;
+    // Each pyrDown reads its level and writes a quarter of it.
+    let pyramid_bytes = (0..3).map(|l| gb / (1 << (2 * l)) * 5 / 4).sum::<u64>();
     let cb = u64::from(Rgba::BYTES) * n;
     let c8b = u64::from(Rgba8::BYTES) * n;
     let b = Border::Reflect101;
@@ -362,6 +374,32 @@ pub fn run_suite(
             "bilateral_d5_rgba",
             2 * cb,
             Box::new(|r| r.bilateral_filter(&c, 5, 30.0, 3.0, b).map(drop)),
+        ),
+        (
+            "pyramid_4_levels_gray",
+            pyramid_bytes,
+            Box::new(|r| r.gaussian_pyramid(&g, 4, b).map(drop)),
+        ),
+        (
+            "sobel_dx_dy_3x3_gray",
+            4 * gb,
+            Box::new(|r| {
+                r.sobel(&g, 1, 0, 3, 1.0, b)?;
+                r.sobel(&g, 0, 1, 3, 1.0, b).map(drop)
+            }),
+        ),
+        (
+            "canny_50_150_l2_gray",
+            2 * gb,
+            Box::new(|r| r.canny(&g, &canny).map(drop)),
+        ),
+        (
+            "ncc_64x64_template_gray",
+            2 * gb,
+            Box::new(|r| {
+                r.match_template(&g, &templ, crate::matching::MatchMethod::CcoeffNormed)
+                    .map(drop)
+            }),
         ),
         (
             "to_gray_rec601",
