@@ -203,7 +203,13 @@ fn record(
         Output::Gray(pyramid[2].clone()),
     ));
     let mask: Vec<f32> = (0..grey.width() * grey.height())
-        .map(|i| if i % grey.width() < grey.width() / 2 { 1.0 } else { 0.0 })
+        .map(|i| {
+            if i % grey.width() < grey.width() / 2 {
+                1.0
+            } else {
+                0.0
+            }
+        })
         .collect();
     let mask = GpuImage::<Gray>::from_slice(rec.gpu(), grey.width(), grey.height(), &mask)?;
     let blend = rec.pyramid_blend(grey, &gray, &mask, 6, Border::Reflect101)?;

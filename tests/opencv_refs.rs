@@ -110,6 +110,9 @@ fn run(manifest: &Value, entry: &Value, input: &CpuImage) -> CpuImage {
                         size[1].as_u64().unwrap() as u32,
                     )
                 }
+                "laplacian_level" => rec
+                    .laplacian_pyramid(&img, 2, b)
+                    .map(|levels| levels[0].clone()),
                 other => panic!("unknown op {other}"),
             }
             .unwrap()
@@ -164,6 +167,8 @@ fn tolerance(op: &str, entry: &Value) -> f32 {
         "sobel" | "laplacian" => 1e-5,
         // Binomial taps on integers: exact sums, then a power-of-two division.
         "pyr_down" | "pyr_up" => 1e-5,
+        // Two exact pyramid sums, then a subtraction that rounds once.
+        "laplacian_level" => 1e-4,
         _ => panic!("no tolerance for {entry}"),
     }
 }
@@ -181,6 +186,14 @@ fn every_opencv_reference_matches() {
     let mut checked = 0;
     for entry in manifest["outputs"].as_array().unwrap() {
         let file = entry["file"].as_str().unwrap();
+        // These take two inputs or a template and have tests of their own: pyramid blending
+        // in tests/pyramid.rs, Canny in tests/edges.rs, matchTemplate in tests/matching.rs.
+        if matches!(
+            entry["op"].as_str().unwrap(),
+            "pyramid_blend" | "canny" | "match_template"
+        ) {
+            continue;
+        }
         let name = file.trim_end_matches(".pfm");
         let input = &inputs
             .iter()
@@ -194,7 +207,7 @@ fn every_opencv_reference_matches() {
         assert_close(name, &actual, &expected, tolerance(op, entry), Some(3));
         checked += 1;
     }
-    assert!(checked >= 91, "only {checked} references checked");
+    assert!(checked >= 93, "only {checked} references checked");
 }
 
 /// The acceptance check, spelled out: Gaussian 5x5 sigma 1 on a real photograph
