@@ -62,11 +62,22 @@ kernels! {
     MatchCorrelate => "matching/correlate",
     MatchRowSums => "matching/row_sums",
     MatchScore => "matching/score",
+    StereoCensus => "stereo/census",
+    StereoAggregate => "stereo/aggregate",
+    StereoSelect => "stereo/select",
+    StereoRefine => "stereo/refine",
+    StereoFill => "stereo/fill",
+    StereoDepth => "stereo/depth",
+    StereoColormap => "stereo/colormap",
 }
 
 /// Shared WGSL, imported by name with `#import NAME`.
 const SHARED: &[(&str, &str)] = &[
     ("border", include_str!("../shaders/shared/border.wgsl")),
+    (
+        "float_bits",
+        include_str!("../shaders/shared/float_bits.wgsl"),
+    ),
     ("image", include_str!("../shaders/shared/image.wgsl")),
     ("load_src", include_str!("../shaders/shared/load_src.wgsl")),
     (
@@ -186,7 +197,13 @@ impl Kernel {
             | Kernel::CannyOutput
             | Kernel::MatchCorrelate
             | Kernel::MatchRowSums
-            | Kernel::MatchScore => {
+            | Kernel::MatchScore
+            | Kernel::StereoCensus
+            | Kernel::StereoSelect
+            | Kernel::StereoRefine
+            | Kernel::StereoFill
+            | Kernel::StereoDepth
+            | Kernel::StereoColormap => {
                 vec![Spec::plain()]
             }
             Kernel::Filter2d => float_px
@@ -224,6 +241,10 @@ impl Kernel {
                 float_px.iter().map(|&px| Spec::px(px)).collect()
             }
             Kernel::FftAxisPass => crate::fft::plan::validation_specs(),
+            Kernel::StereoAggregate => crate::stereo::MAX_D_BUCKETS
+                .iter()
+                .map(|&d| Spec::plain().with("MAX_D", SpecValue::U32(d)))
+                .collect(),
             Kernel::CannyNms => (1..=3)
                 .map(|r| Spec::plain().with("R", SpecValue::I32(r)))
                 .collect(),

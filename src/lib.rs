@@ -32,6 +32,7 @@ pub mod matching;
 mod pool;
 pub mod pyramid;
 mod recording;
+pub mod stereo;
 
 pub use border::Border;
 pub use color::Luma;

@@ -1,0 +1,129 @@
+// Semi-global matching, one path direction: every invocation walks one line of the band in
+// direction (dir_x, dir_y), carrying the path cost of each disparity (Hirschmueller 2008):
+//   L(p, d) = C(p, d) + min(L(p-r, d), L(p-r, d +- 1) + P1, min_k L(p-r, k) + P2) - min_k L(p-r, k)
+// with C the Hamming distance between the left census at p and the right census at
+// x - d_min - d (the number of census bits where that pixel does not exist). P2 is optionally
+// divided by the intensity step |I(p) - I(p-r)| (not below P1). The sum over directions,
+// S(p, d), is kept as u16 pairs (disparities 2k and 2k+1 in one u32): the first direction
+// writes it, the others add. MAX_D (a specialisation constant) bounds the disparities.
+
+struct Params {
+    width: u32,
+    height: u32,
+    // First row of the band and its number of rows.
+    y0: u32,
+    rows: u32,
+    d_min: i32,
+    // Disparities searched, and that rounded up to even (S's layout).
+    num_d: u32,
+    num_d2: u32,
+    p1: u32,
+    p2: u32,
+    p2_gradient: u32,
+    dir_x: i32,
+    dir_y: i32,
+    lines: u32,
+    // Cost where the right pixel does not exist.
+    invalid_cost: u32,
+    // 1: the first direction (write S rather than add to it).
+    first: u32,
+    _pad: u32,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read> census_l: array<vec2<u32>>;
+@group(0) @binding(2) var<storage, read> census_r: array<vec2<u32>>;
+@group(0) @binding(3) var<storage, read> img_l: array<f32>;
+@group(0) @binding(4) var<storage, read_write> sums: array<u32>;
+
+const BIG: u32 = 0x3fffffffu;
+
+fn cost(x: i32, cl: vec2<u32>, d: u32, row: u32) -> u32 {
+    let xr = x - params.d_min - i32(d);
+    if (xr < 0 || xr >= i32(params.width) || d >= params.num_d) {
+        return params.invalid_cost;
+    }
+    let cr = census_r[row + u32(xr)];
+    let h = cl ^ cr;
+    return countOneBits(h.x) + countOneBits(h.y);
+}
+
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let p = params;
+    let line = gid.x;
+    if (line >= p.lines) {
+        return;
+    }
+    let w = i32(p.width);
+    let y_first = i32(p.y0);
+    let y_last = i32(p.y0 + p.rows) - 1;
+    // The line's first pixel: on the edge the direction enters through.
+    var x = 0;
+    var y = 0;
+    if (p.dir_y == 0) {
+        x = select(w - 1, 0, p.dir_x > 0);
+        y = y_first + i32(line);
+    } else if (line < p.width) {
+        x = i32(line);
+        y = select(y_last, y_first, p.dir_y > 0);
+    } else {
+        let j = i32(line - p.width) + 1;
+        x = select(w - 1, 0, p.dir_x > 0);
+        y = select(y_last - j, y_first + j, p.dir_y > 0);
+    }
+    var prev: array<u32, MAX_D>;
+    var prev_min = 0u;
+    var first_pixel = true;
+    var last_v = 0.0;
+    loop {
+        if (x < 0 || x >= w || y < y_first || y > y_last) {
+            break;
+        }
+        let row = u32(y) * p.width;
+        let pix = row + u32(x);
+        let cl = census_l[pix];
+        let v = img_l[pix];
+        var p2 = p.p2;
+        if (p.p2_gradient != 0u && !first_pixel) {
+            let step = u32(abs(v - last_v));
+            p2 = max(p.p1, p.p2 / max(step, 1u));
+        }
+        let base = (u32(y - y_first) * p.width + u32(x)) * (p.num_d2 / 2u);
+        var new_min = BIG;
+        var left_old = BIG;
+        for (var k = 0u; k < p.num_d2 / 2u; k++) {
+            var l = vec2<u32>(0u, 0u);
+            for (var e = 0u; e < 2u; e++) {
+                let d = 2u * k + e;
+                let c = cost(x, cl, d, row);
+                var value = c;
+                if (!first_pixel) {
+                    let cur_old = prev[d];
+                    var right_old = BIG;
+                    if (d + 1u < p.num_d2) {
+                        right_old = prev[d + 1u];
+                    }
+                    let best = min(min(cur_old, min(left_old, right_old) + p.p1), prev_min + p2);
+                    value = c + best - prev_min;
+                    left_old = cur_old;
+                }
+                prev[d] = value;
+                new_min = min(new_min, value);
+                l[e] = value;
+            }
+            let idx = base + k;
+            if (p.first != 0u) {
+                sums[idx] = l.x | (l.y << 16u);
+            } else {
+                let s = sums[idx];
+                sums[idx] = ((s & 0xffffu) + l.x) | (((s >> 16u) + l.y) << 16u);
+            }
+        }
+        prev_min = new_min;
+        first_pixel = false;
+        last_v = v;
+        x += p.dir_x;
+        y += p.dir_y;
+    }
+}

@@ -1,0 +1,553 @@
+//! Census-transform stereo with semi-global matching (Zabih and Woodfill 1994; Hirschmueller
+//! 2008), after libSGM and OpenCV's StereoSGBM: census of the left and right views, Hamming
+//! matching costs over a disparity range `[min, min + num)`, cost aggregation along 4 or 8
+//! paths with penalties P1 and P2, winner-takes-all with a uniqueness test and subpixel
+//! refinement, a 3x3 median, the left-right consistency check and optional hole filling.
+//! Disparities are left-view pixels; invalid ones are `+inf`, never 0.
+//!
+//! Memory: the matching costs are never stored; the aggregated cost S is kept as u16 for one
+//! band of rows at a time (`width x rows x num` x 2 bytes within one storage binding). When
+//! the whole image fits, SGM is exact; otherwise the image is cut into row bands that overlap
+//! by a margin (up to 32 rows), so that vertical and diagonal paths enter each band's core
+//! already converged. Horizontal paths always run across the whole row.
+
+use crate::error::{Error, Result};
+use crate::image::{GpuImage, Gray, Rgba8};
+use crate::kernels::{Kernel, Spec, SpecValue};
+use crate::recording::Recorder;
+
+/// Bounds of the per-path disparity arrays of `stereo/aggregate` (a specialisation each).
+pub(crate) const MAX_D_BUCKETS: [u32; 4] = [64, 128, 256, 512];
+
+/// The largest number of disparities one run searches.
+pub const MAX_DISPARITIES: u32 = 512;
+
+/// Census window of [`StereoParams`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Census {
+    /// Odd window width.
+    pub width: u32,
+    /// Odd window height.
+    pub height: u32,
+    /// Centre-symmetric census: compare pixel pairs mirrored about the centre (half the
+    /// bits; allows windows up to 129 pixels).
+    pub symmetric: bool,
+}
+
+impl Census {
+    /// A `width x height` census (9x7 is libSGM's).
+    pub fn new(width: u32, height: u32) -> Census {
+        Census {
+            width,
+            height,
+            symmetric: false,
+        }
+    }
+
+    /// Bits per pixel.
+    pub fn bits(&self) -> u32 {
+        let n = self.width * self.height;
+        if self.symmetric {
+            (n - 1) / 2
+        } else {
+            n - 1
+        }
+    }
+
+    fn check(&self) -> Result<()> {
+        if self.width % 2 == 0 || self.height % 2 == 0 || self.width * self.height < 9 {
+            return Err(Error::param(
+                "census",
+                format!(
+                    "the census window must have odd sides, at least 3x3, got {}x{}",
+                    self.width, self.height
+                ),
+            ));
+        }
+        if self.bits() > 64 {
+            return Err(Error::param(
+                "census",
+                format!(
+                    "a {}x{} census needs {} bits, more than 64 (use 9x7 or smaller, or the \
+                     centre-symmetric census)",
+                    self.width,
+                    self.height,
+                    self.bits()
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Subpixel refinement of [`StereoParams`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Subpixel {
+    /// Integer disparities.
+    None,
+    /// The vertex of the parabola through the costs at d - 1, d, d + 1.
+    Parabola,
+    /// The crossing of two lines of equal and opposite slope (libSGM's; less biased
+    /// towards integers for the L1-like census cost).
+    Equiangular,
+}
+
+/// Parameters of [`Recorder::stereo_sgm`]. The defaults are libSGM's and give the best
+/// results measured on the Middlebury pairs (see `benches/stereo_accuracy.py`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StereoParams {
+    /// Smallest disparity searched (may be negative or above 0).
+    pub min_disparity: i32,
+    /// Number of disparities searched, 1 to [`MAX_DISPARITIES`].
+    pub num_disparities: u32,
+    /// Census window.
+    pub census: Census,
+    /// 4 (horizontal and vertical) or 8 (with the diagonals) aggregation paths.
+    pub paths: u32,
+    /// Penalty of a disparity change of one.
+    pub p1: u32,
+    /// Penalty of a larger change (at least `p1`).
+    pub p2: u32,
+    /// Divide P2 by the intensity step along the path (not below P1): depth edges follow
+    /// image edges.
+    pub p2_gradient: bool,
+    /// Subpixel refinement.
+    pub subpixel: Subpixel,
+    /// A disparity is kept when its cost is at most this times the best cost more than one
+    /// disparity away (1.0: no test).
+    pub uniqueness: f32,
+    /// Left-right check: the right view's disparity must agree within this many pixels.
+    pub lr_check: Option<f32>,
+    /// 3x3 median of the valid disparities.
+    pub median: bool,
+    /// Fill invalid pixels along each row with the farther bounding disparity (a dense map;
+    /// off by default, as the filled values are guesses).
+    pub fill_holes: bool,
+    /// Bytes of GPU memory for the aggregated costs of one band (default and maximum: the
+    /// adapter's storage binding limit).
+    pub band_bytes: Option<u64>,
+}
+
+impl Default for StereoParams {
+    fn default() -> Self {
+        StereoParams {
+            min_disparity: 0,
+            num_disparities: 128,
+            census: Census::new(9, 7),
+            paths: 8,
+            p1: 10,
+            p2: 120,
+            p2_gradient: false,
+            subpixel: Subpixel::Equiangular,
+            uniqueness: 0.95,
+            lr_check: Some(1.0),
+            median: true,
+            fill_holes: false,
+            band_bytes: None,
+        }
+    }
+}
+
+/// The 8 path directions; the first 4 are the horizontal and vertical ones.
+const DIRECTIONS: [(i32, i32); 8] = [
+    (1, 0),
+    (-1, 0),
+    (0, 1),
+    (0, -1),
+    (1, 1),
+    (-1, 1),
+    (1, -1),
+    (-1, -1),
+];
+
+/// Row bands of an SGM run over `height` rows when `max_rows` rows of costs fit: (first row,
+/// rows, first core row, core rows); `None` when not even a band with margins fits.
+pub fn bands(height: u32, max_rows: u32) -> Option<Vec<(u32, u32, u32, u32)>> {
+    if max_rows >= height {
+        return Some(vec![(0, height, 0, height)]);
+    }
+    let margin = (max_rows / 4).min(32);
+    let core = max_rows.checked_sub(2 * margin).filter(|&c| c > 0)?;
+    let mut out = Vec::new();
+    let mut c0 = 0;
+    while c0 < height {
+        let c1 = (c0 + core).min(height);
+        let y0 = c0.saturating_sub(margin);
+        let y1 = (c1 + margin).min(height);
+        out.push((y0, y1 - y0, c0, c1 - c0));
+        c0 = c1;
+    }
+    Some(out)
+}
+
+/// Middlebury calibration (calib.txt): focal length (px), baseline and doffs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Calibration {
+    /// Focal length in pixels (`cam0`'s first entry).
+    pub focal: f64,
+    /// Baseline (Middlebury: millimetres), the unit of the depth.
+    pub baseline: f64,
+    /// x difference of the principal points.
+    pub doffs: f64,
+}
+
+impl Calibration {
+    /// Parses a Middlebury `calib.txt` (`cam0=[f 0 cx; 0 f cy; 0 0 1]`, `doffs=`,
+    /// `baseline=`).
+    pub fn parse(text: &str) -> Result<Calibration> {
+        let mut focal = None;
+        let mut baseline = None;
+        let mut doffs = Some(0.0);
+        for line in text.lines() {
+            let Some((key, value)) = line.split_once('=') else {
+                continue;
+            };
+            let value = value.trim();
+            match key.trim() {
+                "cam0" => {
+                    focal = value
+                        .trim_start_matches('[')
+                        .split(|c: char| c.is_whitespace() || c == ';')
+                        .find(|t| !t.is_empty())
+                        .and_then(|t| t.parse::<f64>().ok());
+                }
+                "baseline" => baseline = value.parse::<f64>().ok(),
+                "doffs" => doffs = value.parse::<f64>().ok(),
+                _ => {}
+            }
+        }
+        match (focal, baseline, doffs) {
+            (Some(focal), Some(baseline), Some(doffs)) if focal > 0.0 && baseline > 0.0 => {
+                Ok(Calibration {
+                    focal,
+                    baseline,
+                    doffs,
+                })
+            }
+            _ => Err(Error::param(
+                "calibration",
+                "calib.txt needs cam0=[f ...], baseline= and (optionally) doffs= with f and \
+                 the baseline positive",
+            )),
+        }
+    }
+}
+
+impl Recorder<'_> {
+    /// Disparity of the left view (pixels; `+inf` where invalid) from a rectified pair of
+    /// grey images of the same size.
+    pub fn stereo_sgm(
+        &mut self,
+        left: &GpuImage<Gray>,
+        right: &GpuImage<Gray>,
+        params: &StereoParams,
+    ) -> Result<GpuImage<Gray>> {
+        left.same_size(right, "stereo (the left and right views)")?;
+        let (w, h) = (left.width(), left.height());
+        let p = params;
+        p.census.check()?;
+        if p.num_disparities == 0 || p.num_disparities > MAX_DISPARITIES {
+            return Err(Error::param(
+                "disparities",
+                format!(
+                    "the number of disparities must be 1 to {MAX_DISPARITIES}, got {}",
+                    p.num_disparities
+                ),
+            ));
+        }
+        let max_d = i64::from(p.min_disparity) + i64::from(p.num_disparities) - 1;
+        if p.min_disparity.unsigned_abs() >= w || max_d >= i64::from(w) {
+            return Err(Error::param(
+                "disparities",
+                format!(
+                    "the disparity range [{}, {max_d}] is wider than the {w}-pixel image",
+                    p.min_disparity
+                ),
+            ));
+        }
+        if p.paths != 4 && p.paths != 8 {
+            return Err(Error::param(
+                "paths",
+                format!("SGM aggregates along 4 or 8 paths, got {}", p.paths),
+            ));
+        }
+        if p.p1 == 0 || p.p2 < p.p1 || p.p2 > 4000 {
+            return Err(Error::param(
+                "penalties",
+                format!(
+                    "the penalties need 0 < P1 <= P2 <= 4000, got P1 {} and P2 {}",
+                    p.p1, p.p2
+                ),
+            ));
+        }
+        if !(p.uniqueness > 0.0 && p.uniqueness <= 1.0) {
+            return Err(Error::param(
+                "uniqueness",
+                format!(
+                    "the uniqueness ratio must be in (0, 1], got {}",
+                    p.uniqueness
+                ),
+            ));
+        }
+        if let Some(m) = p.lr_check {
+            if !(m >= 0.0 && m.is_finite()) {
+                return Err(Error::param(
+                    "lr_check",
+                    format!("the left-right tolerance must be >= 0 pixels, got {m}"),
+                ));
+            }
+        }
+        let limit = self.gpu.binding_limit();
+        let census_bytes = u64::from(w) * u64::from(h) * 8;
+        if census_bytes > limit {
+            return Err(Error::TooLarge {
+                width: w,
+                height: h,
+                bytes: census_bytes,
+                limit_name: "max_storage_buffer_binding_size (the census of a view is one binding)",
+                limit,
+            });
+        }
+        self.input(left, "stereo_sgm")?;
+        self.input(right, "stereo_sgm")?;
+        let num_d2 = p.num_disparities.next_multiple_of(2);
+        let row_bytes = u64::from(w) * u64::from(num_d2) * 2;
+        let budget = p.band_bytes.unwrap_or(limit).min(limit);
+        let max_rows = (budget / row_bytes).min(u64::from(h)) as u32;
+        let Some(bands) = bands(h, max_rows) else {
+            return Err(Error::TooLarge {
+                width: w,
+                height: h,
+                bytes: row_bytes * 16,
+                limit_name: "the cost band (a band of 16 rows of width x disparities x 2 bytes must fit one storage binding)",
+                limit: budget,
+            });
+        };
+        let band_rows = bands.iter().map(|b| b.1).max().unwrap_or(1);
+
+        // Census of both views.
+        let census_pipe = self.gpu.pipeline(Kernel::StereoCensus, &Spec::plain())?;
+        let census_params: [u32; 8] = [
+            w,
+            h,
+            p.census.width / 2,
+            p.census.height / 2,
+            u32::from(p.census.symmetric),
+            0,
+            0,
+            0,
+        ];
+        let census_uniform = self.uniform(bytemuck::cast_slice(&census_params));
+        let cl = self.output::<Gray>(2 * w, h)?;
+        let cr = self.output::<Gray>(2 * w, h)?;
+        let mut dispatches = Vec::new();
+        for (src, dst) in [(left, &cl), (right, &cr)] {
+            let bind = self.bind_group(
+                &census_pipe,
+                &[
+                    census_uniform.buffer().as_entire_buffer_binding(),
+                    src.binding(),
+                    dst.binding(),
+                ],
+            );
+            dispatches.push((
+                census_pipe.clone(),
+                bind,
+                [w.div_ceil(16), h.div_ceil(16), 1],
+            ));
+        }
+        self.run("stereo_census", &dispatches);
+
+        let bucket = MAX_D_BUCKETS
+            .into_iter()
+            .find(|&b| b >= num_d2)
+            .unwrap_or(MAX_DISPARITIES);
+        let agg_pipe = self.gpu.pipeline(
+            Kernel::StereoAggregate,
+            &Spec::plain().with("MAX_D", SpecValue::U32(bucket)),
+        )?;
+        let select_pipe = self.gpu.pipeline(Kernel::StereoSelect, &Spec::plain())?;
+        let sums = self.output::<Gray>(w * num_d2 / 2, band_rows)?;
+        let raw_l = self.output::<Gray>(w, h)?;
+        let raw_r = self.output::<Gray>(w, h)?;
+        let mut agg = Vec::new();
+        let mut select = Vec::new();
+        for &(y0, rows, core0, core_rows) in &bands {
+            for (i, &(dx, dy)) in DIRECTIONS[..p.paths as usize].iter().enumerate() {
+                let lines = if dy == 0 {
+                    rows
+                } else if dx == 0 {
+                    w
+                } else {
+                    w + rows - 1
+                };
+                let params: [u32; 16] = [
+                    w,
+                    h,
+                    y0,
+                    rows,
+                    p.min_disparity as u32,
+                    p.num_disparities,
+                    num_d2,
+                    p.p1,
+                    p.p2,
+                    u32::from(p.p2_gradient),
+                    dx as u32,
+                    dy as u32,
+                    lines,
+                    p.census.bits(),
+                    u32::from(i == 0),
+                    0,
+                ];
+                let uniform = self.uniform(bytemuck::cast_slice(&params));
+                let bind = self.bind_group(
+                    &agg_pipe,
+                    &[
+                        uniform.buffer().as_entire_buffer_binding(),
+                        cl.binding(),
+                        cr.binding(),
+                        left.binding(),
+                        sums.binding(),
+                    ],
+                );
+                agg.push((agg_pipe.clone(), bind, [lines.div_ceil(64), 1, 1]));
+            }
+            let sub = match p.subpixel {
+                Subpixel::None => 0u32,
+                Subpixel::Parabola => 1,
+                Subpixel::Equiangular => 2,
+            };
+            let params: [u32; 12] = [
+                w,
+                y0,
+                core0,
+                core_rows,
+                p.min_disparity as u32,
+                p.num_disparities,
+                num_d2,
+                sub,
+                p.uniqueness.to_bits(),
+                0,
+                0,
+                0,
+            ];
+            let uniform = self.uniform(bytemuck::cast_slice(&params));
+            let bind = self.bind_group(
+                &select_pipe,
+                &[
+                    uniform.buffer().as_entire_buffer_binding(),
+                    sums.binding(),
+                    raw_l.binding(),
+                    raw_r.binding(),
+                ],
+            );
+            select.push((
+                select_pipe.clone(),
+                bind,
+                [w.div_ceil(64), core_rows.div_ceil(4), 1],
+            ));
+        }
+        // Bands reuse one cost buffer: aggregate and select alternate, in order.
+        let mut steps = Vec::new();
+        let per_band = p.paths as usize;
+        for (b, s) in select.into_iter().enumerate() {
+            steps.extend(agg[b * per_band..(b + 1) * per_band].iter().cloned());
+            steps.push(s);
+        }
+        self.run("stereo_sgm", &steps);
+
+        let out = self.output::<Gray>(w, h)?;
+        let refine = self.gpu.pipeline(Kernel::StereoRefine, &Spec::plain())?;
+        let params: [u32; 8] = [
+            w,
+            h,
+            u32::from(p.median),
+            u32::from(p.lr_check.is_some()),
+            p.lr_check.unwrap_or(0.0).to_bits(),
+            0,
+            0,
+            0,
+        ];
+        let uniform = self.uniform(bytemuck::cast_slice(&params));
+        let bind = self.bind_group(
+            &refine,
+            &[
+                uniform.buffer().as_entire_buffer_binding(),
+                raw_l.binding(),
+                raw_r.binding(),
+                out.binding(),
+            ],
+        );
+        let mut post = vec![(refine, bind, [w.div_ceil(16), h.div_ceil(16), 1])];
+        if p.fill_holes {
+            let fill = self.gpu.pipeline(Kernel::StereoFill, &Spec::plain())?;
+            let uniform = self.uniform(bytemuck::cast_slice(&[w, h, 0, 0]));
+            let bind = self.bind_group(
+                &fill,
+                &[uniform.buffer().as_entire_buffer_binding(), out.binding()],
+            );
+            post.push((fill, bind, [h.div_ceil(64), 1, 1]));
+        }
+        self.run("stereo_refine", &post);
+        Ok(out)
+    }
+
+    /// Depth `Z = f B / (d + doffs)` from a disparity map (`+inf` where the disparity is
+    /// invalid or `d + doffs <= 0`), in the baseline's unit.
+    pub fn disparity_to_depth(
+        &mut self,
+        disparity: &GpuImage<Gray>,
+        calib: &Calibration,
+    ) -> Result<GpuImage<Gray>> {
+        let (w, h) = (disparity.width(), disparity.height());
+        self.input(disparity, "disparity_to_depth")?;
+        let dst = self.output::<Gray>(w, h)?;
+        let pipe = self.gpu.pipeline(Kernel::StereoDepth, &Spec::plain())?;
+        let params: [u32; 4] = [
+            w * h,
+            w,
+            ((calib.focal * calib.baseline) as f32).to_bits(),
+            (calib.doffs as f32).to_bits(),
+        ];
+        let uniform = self.uniform(bytemuck::cast_slice(&params));
+        let bind = self.bind_group(
+            &pipe,
+            &[
+                uniform.buffer().as_entire_buffer_binding(),
+                disparity.binding(),
+                dst.binding(),
+            ],
+        );
+        self.run(
+            "disparity_to_depth",
+            &[(pipe, bind, [w.div_ceil(256), h, 1])],
+        );
+        Ok(dst)
+    }
+
+    /// A colour image of `img` through the turbo colour map, `lo` dark blue to `hi` dark red;
+    /// invalid values (`+inf`, NaN) black.
+    pub fn colormap_turbo(
+        &mut self,
+        img: &GpuImage<Gray>,
+        lo: f32,
+        hi: f32,
+    ) -> Result<GpuImage<Rgba8>> {
+        let (w, h) = (img.width(), img.height());
+        self.input(img, "colormap_turbo")?;
+        let dst = self.output::<Rgba8>(w, h)?;
+        let pipe = self.gpu.pipeline(Kernel::StereoColormap, &Spec::plain())?;
+        let params: [u32; 4] = [w * h, w, lo.to_bits(), hi.to_bits()];
+        let uniform = self.uniform(bytemuck::cast_slice(&params));
+        let bind = self.bind_group(
+            &pipe,
+            &[
+                uniform.buffer().as_entire_buffer_binding(),
+                img.binding(),
+                dst.binding(),
+            ],
+        );
+        self.run("colormap_turbo", &[(pipe, bind, [w.div_ceil(256), h, 1])]);
+        Ok(dst)
+    }
+}

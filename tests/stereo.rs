@@ -1,0 +1,243 @@
+//! Census + SGM stereo on random-dot stereograms with known disparity, and the stereo
+//! utilities (bands, calibration, depth, colour map).
+
+mod common;
+
+use common::gpu;
+use gpucv::stereo::{Calibration, Census, StereoParams, Subpixel};
+use gpucv::GpuImage;
+
+/// A random-dot stereogram: the right view is random dots; the left view shows each right
+/// pixel shifted by the disparity (a background plane and two raised rectangles). Returns
+/// (left, right, disparity, non-occluded mask).
+fn stereogram(w: usize, h: usize, d_bg: i32) -> (Vec<f32>, Vec<f32>, Vec<i32>, Vec<bool>) {
+    let right = common::random(w, h, 1, 42).data;
+    let mut disp = vec![d_bg; w * h];
+    for y in 0..h {
+        for x in 0..w {
+            if (w / 4..w / 2).contains(&x) && (h / 4..3 * h / 4).contains(&y) {
+                disp[y * w + x] = d_bg + 9;
+            }
+            if (5 * w / 8..7 * w / 8).contains(&x) && (h / 8..h / 2).contains(&y) {
+                disp[y * w + x] = d_bg + 4;
+            }
+        }
+    }
+    let mut left = vec![0.0; w * h];
+    let mut visible = vec![false; w * h];
+    for y in 0..h {
+        // The right pixel each left pixel sees; a left pixel is occluded in the right view
+        // when a nearer (larger-disparity) left pixel sees the same right pixel.
+        let mut owner = vec![i32::MIN; w];
+        for x in 0..w {
+            let xr = x as i32 - disp[y * w + x];
+            if xr >= 0 {
+                let xr = xr as usize;
+                left[y * w + x] = right[y * w + xr];
+                owner[xr] = owner[xr].max(disp[y * w + x]);
+            } else {
+                left[y * w + x] = right[y * w + (x % 7)];
+            }
+        }
+        for x in 0..w {
+            let xr = x as i32 - disp[y * w + x];
+            visible[y * w + x] = xr >= 0 && owner[xr as usize] == disp[y * w + x];
+        }
+    }
+    // What the left camera sees and the right one does not is new texture, not a copy.
+    let fresh = common::random(w, h, 1, 43).data;
+    for i in 0..w * h {
+        if !visible[i] {
+            left[i] = fresh[i];
+        }
+    }
+    (left, right, disp, visible)
+}
+
+fn run(w: usize, h: usize, left: &[f32], right: &[f32], params: &StereoParams) -> Vec<f32> {
+    let g = gpu();
+    let l = GpuImage::from_slice(g, w as u32, h as u32, left).unwrap();
+    let r = GpuImage::from_slice(g, w as u32, h as u32, right).unwrap();
+    let mut rec = g.recorder();
+    let d = rec.stereo_sgm(&l, &r, params).unwrap();
+    rec.submit().unwrap();
+    d.download(g).unwrap()
+}
+
+/// Share of non-occluded pixels whose disparity equals the truth (|d - gt| <= tol).
+fn exact_share(d: &[f32], gt: &[i32], visible: &[bool], tol: f32) -> f64 {
+    let mut n = 0;
+    let mut good = 0;
+    for i in 0..d.len() {
+        if visible[i] {
+            n += 1;
+            if (d[i] - gt[i] as f32).abs() <= tol {
+                good += 1;
+            }
+        }
+    }
+    good as f64 / n as f64
+}
+
+#[test]
+fn random_dot_stereograms_are_recovered_exactly() {
+    let (w, h) = (288usize, 160usize);
+    let (left, right, gt, visible) = stereogram(w, h, 6);
+    for paths in [4, 8] {
+        let params = StereoParams {
+            num_disparities: 32,
+            paths,
+            subpixel: Subpixel::None,
+            ..StereoParams::default()
+        };
+        let d = run(w, h, &left, &right, &params);
+        let share = exact_share(&d, &gt, &visible, 0.0);
+        // The bound: exact on >= 99 % of the non-occluded pixels.
+        assert!(
+            share >= 0.99,
+            "{paths} paths: exact on {:.2} %",
+            100.0 * share
+        );
+        // Disparities lie in the searched range; invalid pixels are +inf (the left-right
+        // check removes some at the image's left edge, where nothing matches).
+        assert!(d
+            .iter()
+            .all(|&v| v == f32::INFINITY || (0.0..32.0).contains(&v)));
+        assert!(d.contains(&f32::INFINITY));
+    }
+}
+
+#[test]
+fn a_minimum_disparity_and_row_bands_give_the_same_result() {
+    let (w, h) = (352usize, 160usize);
+    let (left, right, gt, visible) = stereogram(w, h, 40);
+    let base = StereoParams {
+        min_disparity: 32,
+        num_disparities: 32,
+        ..StereoParams::default()
+    };
+    let whole = run(w, h, &left, &right, &base);
+    let share = exact_share(&whole, &gt, &visible, 0.5);
+    assert!(
+        share >= 0.99,
+        "min disparity 32: within 0.5 px on {:.2} %",
+        100.0 * share
+    );
+    // A budget of 40 rows of costs: bands of 20 core rows with 10-row margins.
+    let banded = run(
+        w,
+        h,
+        &left,
+        &right,
+        &StereoParams {
+            band_bytes: Some((w * 32 * 2 * 40) as u64),
+            ..base
+        },
+    );
+    let share = exact_share(&banded, &gt, &visible, 0.5);
+    assert!(
+        share >= 0.99,
+        "banded: within 0.5 px on {:.2} %",
+        100.0 * share
+    );
+    let differ = whole
+        .iter()
+        .zip(&banded)
+        .filter(|(a, b)| (*a - *b).abs() > 0.5 && !(a.is_infinite() && b.is_infinite()))
+        .count();
+    assert!(differ * 100 <= whole.len(), "bands change {differ} pixels");
+}
+
+#[test]
+fn hole_filling_leaves_no_invalid_pixel() {
+    let (w, h) = (128usize, 64usize);
+    let (left, right, _, _) = stereogram(w, h, 6);
+    let d = run(
+        w,
+        h,
+        &left,
+        &right,
+        &StereoParams {
+            num_disparities: 24,
+            fill_holes: true,
+            ..StereoParams::default()
+        },
+    );
+    assert!(d.iter().all(|v| v.is_finite()), "holes left after filling");
+}
+
+#[test]
+fn bands_cover_the_image_once() {
+    let b = gpucv::stereo::bands(100, 40).unwrap();
+    let mut covered = vec![0; 100];
+    for &(y0, rows, c0, cr) in &b {
+        assert!(y0 <= c0 && c0 + cr <= y0 + rows && y0 + rows <= 100);
+        for c in covered.iter_mut().skip(c0 as usize).take(cr as usize) {
+            *c += 1;
+        }
+    }
+    assert!(covered.iter().all(|&c| c == 1));
+    assert_eq!(
+        gpucv::stereo::bands(100, 100).unwrap(),
+        vec![(0, 100, 0, 100)]
+    );
+}
+
+#[test]
+fn bad_stereo_input_is_a_typed_error() {
+    let g = gpu();
+    let a = GpuImage::from_slice(g, 64, 32, &vec![0.0; 64 * 32]).unwrap();
+    let b = GpuImage::from_slice(g, 60, 32, &vec![0.0; 60 * 32]).unwrap();
+    let mut rec = g.recorder();
+    let e = rec
+        .stereo_sgm(&a, &b, &StereoParams::default())
+        .unwrap_err();
+    assert!(e.to_string().contains("64x32"), "{e}");
+    let e = rec
+        .stereo_sgm(&a, &a, &StereoParams::default())
+        .unwrap_err();
+    assert!(e.to_string().contains("wider than"), "{e}");
+    let wide = StereoParams {
+        num_disparities: 16,
+        census: Census::new(11, 9),
+        ..StereoParams::default()
+    };
+    let e = rec.stereo_sgm(&a, &a, &wide).unwrap_err();
+    assert!(e.to_string().contains("more than 64"), "{e}");
+}
+
+#[test]
+fn depth_and_colour_map() {
+    let calib = Calibration::parse(
+        "cam0=[994.978 0 311.193; 0 994.978 254.877; 0 0 1]\ncam1=[994.978 0 342.279; 0 994.978 254.877; 0 0 1]\ndoffs=31.086\nbaseline=193.001\nwidth=741\n",
+    )
+    .unwrap();
+    assert_eq!(
+        (calib.focal, calib.baseline, calib.doffs),
+        (994.978, 193.001, 31.086)
+    );
+    assert!(Calibration::parse("baseline=1").is_err());
+    let g = gpu();
+    let disp = GpuImage::from_slice(g, 4, 1, &[10.0, 0.0, f32::INFINITY, 50.0]).unwrap();
+    let mut rec = g.recorder();
+    let z = rec.disparity_to_depth(&disp, &calib).unwrap();
+    let c = rec.colormap_turbo(&disp, 0.0, 50.0).unwrap();
+    rec.submit().unwrap();
+    let z = z.download(g).unwrap();
+    let fb = 994.978f64 * 193.001;
+    for (i, d) in [(0usize, 10.0f64), (1, 0.0), (3, 50.0)] {
+        let want = fb / (d + 31.086);
+        assert!(
+            (f64::from(z[i]) - want).abs() <= 1e-5 * want,
+            "depth at {i}"
+        );
+    }
+    assert_eq!(z[2], f32::INFINITY);
+    let c = c.download(g).unwrap();
+    assert_eq!(c[2], [0, 0, 0, 255], "invalid is black");
+    // Turbo: blue at 0.2 of the range, dark red at its top.
+    assert!(
+        c[0][2] > c[0][0] && c[3][0] > c[3][2] && c[3][0] < 200,
+        "{c:?}"
+    );
+}
