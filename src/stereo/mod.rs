@@ -55,7 +55,10 @@ impl Census {
     }
 
     fn check(&self) -> Result<()> {
-        if self.width % 2 == 0 || self.height % 2 == 0 || self.width * self.height < 9 {
+        if self.width.is_multiple_of(2)
+            || self.height.is_multiple_of(2)
+            || self.width * self.height < 9
+        {
             return Err(Error::param(
                 "census",
                 format!(
