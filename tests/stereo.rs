@@ -241,3 +241,50 @@ fn depth_and_colour_map() {
         "{c:?}"
     );
 }
+
+/// Lines longer than one invocation's loop budget on lavapipe (65,535 iterations: 640 pixels
+/// x 128 disparity pairs) run in several dispatches that carry the path state. A flat strip at
+/// the far right of the rows gets its disparity only from the left-to-right path: it must
+/// arrive there.
+#[test]
+fn long_lines_carry_the_path_to_their_far_end() {
+    let (w, h) = (640usize, 40usize);
+    let (mut left, mut right, gt, visible) = stereogram(w, h, 20);
+    // The same flat grey in both views, where the background (disparity 20) would be.
+    for y in 0..h {
+        for x in 590..w {
+            left[y * w + x] = 128.0;
+            right[y * w + x - 20] = 128.0;
+        }
+    }
+    let d = run(
+        w,
+        h,
+        &left,
+        &right,
+        &StereoParams {
+            num_disparities: 256,
+            paths: 4,
+            subpixel: Subpixel::None,
+            uniqueness: 1.0,
+            lr_check: None,
+            median: false,
+            ..StereoParams::default()
+        },
+    );
+    let textured: Vec<usize> = (0..w * h).filter(|i| i % w < 560 && visible[*i]).collect();
+    let good = textured.iter().filter(|&&i| d[i] == gt[i] as f32).count();
+    assert!(
+        good * 100 >= textured.len() * 99,
+        "textured: {good} of {}",
+        textured.len()
+    );
+    let flat: Vec<usize> = (0..w * h).filter(|i| i % w >= 620).collect();
+    let carried = flat.iter().filter(|&&i| d[i] == 20.0).count();
+    // Carried, most of the strip takes it (80 % here); cut off, none does.
+    assert!(
+        carried * 4 >= flat.len() * 3,
+        "flat strip: {carried} of {} at 20",
+        flat.len()
+    );
+}

@@ -6,6 +6,11 @@
 // divided by the intensity step |I(p) - I(p-r)| (not below P1). The sum over directions,
 // S(p, d), is kept as u16 pairs (disparities 2k and 2k+1 in one u32): the first direction
 // writes it, the others add. MAX_D (a specialisation constant) bounds the disparities.
+//
+// A dispatch advances every line by at most `steps` pixels from step `step0`, and keeps each
+// line's path costs in `state` for the next dispatch: lavapipe (Mesa 22's gallivm) stops any
+// loop after 65,535 iterations in one invocation, counted over all its entries, so a line of
+// 4K pixels times 128 disparity pairs must not run in one invocation.
 
 struct Params {
     width: u32,
@@ -27,7 +32,12 @@ struct Params {
     invalid_cost: u32,
     // 1: the first direction (write S rather than add to it).
     first: u32,
-    _pad: u32,
+    // This dispatch's part of each line: steps [step0, step0 + steps).
+    step0: u32,
+    steps: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -35,6 +45,9 @@ struct Params {
 @group(0) @binding(2) var<storage, read> census_r: array<vec2<u32>>;
 @group(0) @binding(3) var<storage, read> img_l: array<f32>;
 @group(0) @binding(4) var<storage, read_write> sums: array<u32>;
+// Per line: the path costs of its last pixel (num_d2 values), then its minimum and that
+// pixel's intensity (as bits).
+@group(0) @binding(5) var<storage, read_write> state: array<u32>;
 
 const BIG: u32 = 0x3fffffffu;
 
@@ -76,10 +89,26 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     var prev_min = 0u;
     var first_pixel = true;
     var last_v = 0.0;
-    loop {
+    let slot = line * (p.num_d2 + 2u);
+    if (p.step0 > 0u) {
+        x += i32(p.step0) * p.dir_x;
+        y += i32(p.step0) * p.dir_y;
         if (x < 0 || x >= w || y < y_first || y > y_last) {
+            return;
+        }
+        for (var d = 0u; d < p.num_d2; d++) {
+            prev[d] = state[slot + d];
+        }
+        prev_min = state[slot + p.num_d2];
+        last_v = bitcast<f32>(state[slot + p.num_d2 + 1u]);
+        first_pixel = false;
+    }
+    var taken = 0u;
+    loop {
+        if (taken == p.steps || x < 0 || x >= w || y < y_first || y > y_last) {
             break;
         }
+        taken += 1u;
         let row = u32(y) * p.width;
         let pix = row + u32(x);
         let cl = census_l[pix];
@@ -125,5 +154,12 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         last_v = v;
         x += p.dir_x;
         y += p.dir_y;
+    }
+    if (!first_pixel) {
+        for (var d = 0u; d < p.num_d2; d++) {
+            state[slot + d] = prev[d];
+        }
+        state[slot + p.num_d2] = prev_min;
+        state[slot + p.num_d2 + 1u] = bitcast<u32>(last_v);
     }
 }

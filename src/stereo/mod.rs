@@ -19,6 +19,10 @@ use crate::recording::Recorder;
 /// Bounds of the per-path disparity arrays of `stereo/aggregate` (a specialisation each).
 pub(crate) const MAX_D_BUCKETS: [u32; 4] = [64, 128, 256, 512];
 
+/// Inner-loop iterations (disparity pairs x pixels) one aggregation invocation may run:
+/// below lavapipe's limit of 65,535 per loop and invocation.
+const LOOP_BUDGET: u32 = 60_000;
+
 /// The largest number of disparities one run searches.
 pub const MAX_DISPARITIES: u32 = 512;
 
@@ -371,6 +375,10 @@ impl Recorder<'_> {
         )?;
         let select_pipe = self.gpu.pipeline(Kernel::StereoSelect, &Spec::plain())?;
         let sums = self.output::<Gray>(w * num_d2 / 2, band_rows)?;
+        // Path state between the dispatches of a line (see shaders/stereo/aggregate.wgsl).
+        let steps = (LOOP_BUDGET / (num_d2 / 2)).max(1);
+        let max_lines = w + band_rows;
+        let state = self.output::<Gray>(num_d2 + 2, max_lines)?;
         let raw_l = self.output::<Gray>(w, h)?;
         let raw_r = self.output::<Gray>(w, h)?;
         let mut agg = Vec::new();
@@ -383,6 +391,13 @@ impl Recorder<'_> {
                     w
                 } else {
                     w + rows - 1
+                };
+                let len = if dy == 0 {
+                    w
+                } else if dx == 0 {
+                    rows
+                } else {
+                    w.min(rows)
                 };
                 let params: [u32; 16] = [
                     w,
@@ -402,18 +417,28 @@ impl Recorder<'_> {
                     u32::from(i == 0),
                     0,
                 ];
-                let uniform = self.uniform(bytemuck::cast_slice(&params));
-                let bind = self.bind_group(
-                    &agg_pipe,
-                    &[
-                        uniform.buffer().as_entire_buffer_binding(),
-                        cl.binding(),
-                        cr.binding(),
-                        left.binding(),
-                        sums.binding(),
-                    ],
-                );
-                agg.push((agg_pipe.clone(), bind, [lines.div_ceil(64), 1, 1]));
+                let mut chunks = Vec::new();
+                let mut step0 = 0;
+                while step0 < len {
+                    let mut words = params.to_vec();
+                    words[15] = step0;
+                    words.extend_from_slice(&[steps, 0, 0, 0, 0, 0, 0, 0]);
+                    let uniform = self.uniform(bytemuck::cast_slice(&words[..20]));
+                    let bind = self.bind_group(
+                        &agg_pipe,
+                        &[
+                            uniform.buffer().as_entire_buffer_binding(),
+                            cl.binding(),
+                            cr.binding(),
+                            left.binding(),
+                            sums.binding(),
+                            state.binding(),
+                        ],
+                    );
+                    chunks.push((agg_pipe.clone(), bind, [lines.div_ceil(64), 1, 1]));
+                    step0 += steps;
+                }
+                agg.push(chunks);
             }
             let sub = match p.subpixel {
                 Subpixel::None => 0u32,
@@ -451,13 +476,15 @@ impl Recorder<'_> {
             ));
         }
         // Bands reuse one cost buffer: aggregate and select alternate, in order.
-        let mut steps = Vec::new();
+        let mut work = Vec::new();
         let per_band = p.paths as usize;
         for (b, s) in select.into_iter().enumerate() {
-            steps.extend(agg[b * per_band..(b + 1) * per_band].iter().cloned());
-            steps.push(s);
+            for chunks in &agg[b * per_band..(b + 1) * per_band] {
+                work.extend(chunks.iter().cloned());
+            }
+            work.push(s);
         }
-        self.run("stereo_sgm", &steps);
+        self.run("stereo_sgm", &work);
 
         let out = self.output::<Gray>(w, h)?;
         let refine = self.gpu.pipeline(Kernel::StereoRefine, &Spec::plain())?;

@@ -3,6 +3,7 @@
 
 mod features;
 mod frequency;
+mod stereo;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -280,6 +281,69 @@ enum Command {
         /// template's size); the map written is level 0's.
         #[arg(long, default_value_t = 1)]
         levels: u32,
+    },
+    /// Disparity of a rectified stereo pair: census transform and semi-global matching.
+    /// Writes the left view's disparity in pixels (PFM: float32, invalid = +inf).
+    Stereo {
+        /// Left view.
+        left: PathBuf,
+        /// Right view (same size).
+        right: PathBuf,
+        /// Disparity output (.pfm keeps the values; 8-bit formats saturate, invalid = 0).
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Smallest disparity searched.
+        #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
+        min_disp: i32,
+        /// Number of disparities searched (up to 512).
+        #[arg(long, default_value_t = 128)]
+        max_disp: u32,
+        /// Census window, WxH with odd sides (at most 64 bits).
+        #[arg(long, default_value = "9x7", value_parser = stereo::parse_census)]
+        census: (u32, u32),
+        /// Centre-symmetric census (half the bits: windows up to 129 pixels).
+        #[arg(long)]
+        symmetric: bool,
+        /// Aggregation paths: 4 or 8.
+        #[arg(long, default_value_t = 8)]
+        paths: u32,
+        /// Penalty of a disparity step of one.
+        #[arg(long, default_value_t = 10)]
+        p1: u32,
+        /// Penalty of larger steps.
+        #[arg(long, default_value_t = 120)]
+        p2: u32,
+        /// Divide P2 by the intensity step along each path.
+        #[arg(long)]
+        p2_gradient: bool,
+        /// Subpixel refinement: equiangular (default), parabola or none.
+        #[arg(long, default_value = "equiangular", num_args = 0..=1,
+              default_missing_value = "equiangular", value_parser = stereo::parse_subpixel)]
+        subpixel: gpucv::stereo::Subpixel,
+        /// Left-right check tolerance in pixels (on by default).
+        #[arg(long, default_value_t = 1.0, num_args = 0..=1, default_missing_value = "1")]
+        lr_check: f32,
+        /// Turn the left-right check off.
+        #[arg(long)]
+        no_lr_check: bool,
+        /// Uniqueness ratio: best cost <= ratio x the best one more than a disparity away.
+        #[arg(long, default_value_t = 0.95)]
+        uniqueness: f32,
+        /// No 3x3 median.
+        #[arg(long)]
+        no_median: bool,
+        /// Fill invalid pixels from their row's farther neighbour (a dense map).
+        #[arg(long)]
+        fill: bool,
+        /// Also write the disparity through the turbo colour map (invalid black).
+        #[arg(long)]
+        color: Option<PathBuf>,
+        /// Middlebury calib.txt (cam0 focal length, baseline, doffs) for --depth.
+        #[arg(long)]
+        calib: Option<PathBuf>,
+        /// Also write depth f B / (d + doffs) in the baseline's unit (PFM; invalid = +inf).
+        #[arg(long)]
+        depth: Option<PathBuf>,
     },
     /// Colour to grey (Rec. 601 as cv2.cvtColor; --rec709 for Rec. 709).
     Gray {
@@ -852,6 +916,52 @@ fn run(command: Command) -> Result<()> {
             min_dist,
             levels,
         } => features::match_template(&image, &template, &output, method, top, min_dist, levels),
+        Command::Stereo {
+            left,
+            right,
+            output,
+            min_disp,
+            max_disp,
+            census,
+            symmetric,
+            paths,
+            p1,
+            p2,
+            p2_gradient,
+            subpixel,
+            lr_check,
+            no_lr_check,
+            uniqueness,
+            no_median,
+            fill,
+            color,
+            calib,
+            depth,
+        } => stereo::stereo(
+            &left,
+            &right,
+            &output,
+            &stereo::params(
+                min_disp,
+                max_disp,
+                census,
+                symmetric,
+                paths,
+                p1,
+                p2,
+                p2_gradient,
+                subpixel,
+                uniqueness,
+                (!no_lr_check).then_some(lr_check),
+                !no_median,
+                fill,
+            ),
+            &stereo::Outputs {
+                color: color.as_deref(),
+                calib: calib.as_deref(),
+                depth: depth.as_deref(),
+            },
+        ),
         Command::Gray { io, rec709 } => run_filter(
             &io,
             &Op::Gray {
