@@ -18,6 +18,9 @@ use crate::io::{self, HostImage};
 
 const ASTRONAUT_PNG: &[u8] = include_bytes!("../tests/data/astronaut_256.png");
 const CAMERA_PNG: &[u8] = include_bytes!("../tests/data/camera_256.png");
+// Middlebury 2014 "motorcycle" (from scikit-image), rectified, downscaled to 370x250.
+const MOTORCYCLE_LEFT_PNG: &[u8] = include_bytes!("../tests/data/motorcycle_left_370.png");
+const MOTORCYCLE_RIGHT_PNG: &[u8] = include_bytes!("../tests/data/motorcycle_right_370.png");
 
 /// One demo stage's result.
 #[derive(Clone, Debug)]
@@ -56,12 +59,22 @@ pub fn run(gpu: &Gpu, out_dir: &Path) -> Result<Vec<Stage>> {
         .to_luma8();
     let colour = GpuImage::<Rgba8>::from_rgba8(gpu, &astronaut)?;
     let grey = GpuImage::<Gray>::from_gray8(gpu, &camera)?;
+    let view = |bytes: &[u8], name: &str| -> Result<GpuImage<Gray>> {
+        let img = image::load_from_memory(bytes)
+            .map_err(|e| Error::io(name, e))?
+            .to_luma8();
+        GpuImage::<Gray>::from_gray8(gpu, &img)
+    };
+    let pair = (
+        view(MOTORCYCLE_LEFT_PNG, "<built-in motorcycle left>")?,
+        view(MOTORCYCLE_RIGHT_PNG, "<built-in motorcycle right>")?,
+    );
 
     // Drivers that compile shaders at their first dispatch (lavapipe) would count that in the
     // first submission's timestamps: one untimed run first, then the timed one.
-    gpu.recorder_with(|rec| record(rec, &colour, &grey).map(drop))?;
+    gpu.recorder_with(|rec| record(rec, &colour, &grey, &pair).map(drop))?;
     let mut rec = gpu.recorder();
-    let stages = record(&mut rec, &colour, &grey)?;
+    let stages = record(&mut rec, &colour, &grey, &pair)?;
     let report = rec.submit()?;
     let mut results = Vec::new();
     let mut op = 0;
@@ -110,6 +123,7 @@ fn record(
     rec: &mut crate::Recorder<'_>,
     colour: &GpuImage<Rgba8>,
     grey: &GpuImage<Gray>,
+    (left, right): &(GpuImage<Gray>, GpuImage<Gray>),
 ) -> Result<Staged> {
     // One recording and one submit; intermediates stay on the GPU.
     // (stage name, number of operations it recorded, output file name, output)
@@ -260,6 +274,19 @@ fn record(
         step(rec),
         "hybrid_camera_astronaut.png",
         Output::Gray(hybrid),
+    ));
+
+    let params = crate::stereo::StereoParams {
+        num_disparities: 48,
+        ..Default::default()
+    };
+    let disparity = rec.stereo_sgm(left, right, &params)?;
+    let coloured = rec.colormap_turbo(&disparity, 0.0, 47.0)?;
+    stages.push((
+        "stereo: census 9x7, SGM 8 paths, 48 disparities, motorcycle",
+        step(rec),
+        "motorcycle_disparity.png",
+        Output::Rgba8(coloured),
     ));
 
     Ok(stages)

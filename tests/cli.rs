@@ -717,3 +717,71 @@ fn match_command_prints_the_best_positions() {
         "unknown method",
     );
 }
+
+#[test]
+fn stereo_command_writes_disparity_colour_and_depth() {
+    let (l, r) = (data("motorcycle_left_370.png"), data("motorcycle_right_370.png"));
+    let (l, r) = (l.to_str().unwrap(), r.to_str().unwrap());
+    let (out, colour, depth, calib) = (
+        tmp("moto_disp.pfm"),
+        tmp("moto_disp.png"),
+        tmp("moto_depth.pfm"),
+        tmp("calib.txt"),
+    );
+    // Middlebury's calib.txt of the pair at this size (half of the skimage copy's numbers).
+    std::fs::write(
+        &calib,
+        "cam0=[497.489 0 155.597; 0 497.489 127.439; 0 0 1]\ndoffs=15.543\nbaseline=193.001\n",
+    )
+    .unwrap();
+    ok(&gpucv(&[
+        "stereo",
+        l,
+        r,
+        "-o",
+        out.to_str().unwrap(),
+        "--max-disp",
+        "48",
+        "--paths",
+        "4",
+        "--color",
+        colour.to_str().unwrap(),
+        "--calib",
+        calib.to_str().unwrap(),
+        "--depth",
+        depth.to_str().unwrap(),
+    ]));
+    let (w, h, d) = gray_of(&out);
+    assert_eq!((w, h), (370, 250));
+    let valid: Vec<f32> = d.iter().copied().filter(|v| v.is_finite()).collect();
+    assert!(valid.len() * 10 > d.len() * 7, "{} of {} valid", valid.len(), d.len());
+    assert!(valid.iter().all(|&v| (0.0..48.0).contains(&v)));
+    assert!(d.iter().any(|v| *v == f32::INFINITY), "invalid pixels are +inf");
+    let (_, _, z) = gray_of(&depth);
+    for (dv, zv) in d.iter().zip(&z) {
+        if dv.is_finite() {
+            let want = 497.489 * 193.001 / (f64::from(*dv) + 15.543);
+            assert!((f64::from(*zv) - want).abs() <= 1e-4 * want);
+        } else {
+            assert_eq!(*zv, f32::INFINITY);
+        }
+    }
+    assert!(colour.exists());
+    let small = data("camera_128x96.png");
+    fails_with(
+        &gpucv(&["stereo", l, small.to_str().unwrap(), "-o", out.to_str().unwrap()]),
+        "same size",
+    );
+    fails_with(
+        &gpucv(&["stereo", l, r, "--max-disp", "400", "-o", out.to_str().unwrap()]),
+        "wider than",
+    );
+    fails_with(
+        &gpucv(&["stereo", l, r, "--census", "11x11", "-o", out.to_str().unwrap()]),
+        "more than 64",
+    );
+    fails_with(
+        &gpucv(&["stereo", l, r, "--depth", depth.to_str().unwrap(), "-o", out.to_str().unwrap()]),
+        "--calib",
+    );
+}
