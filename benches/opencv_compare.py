@@ -98,11 +98,36 @@ def fft_workloads(w, h):
     }
 
 
+def stereo_workload(name):
+    """cv2.StereoSGBM on the stereo pair of gpucv bench (src/bench.rs) for a row
+    `stereo_WxH_dD_pP`: MODE_SGBM for 4 paths (OpenCV's default single-pass mode), MODE_HH
+    (full 8-path) for 8."""
+    size, d, p = name.split("_")[1:4]
+    w, h = (int(v) for v in size.split("x"))
+    d, p = int(d[1:]), int(p[1:])
+    x = np.arange(w + 20, dtype=np.int64)[None, :]
+    y = np.arange(h, dtype=np.int64)[:, None]
+    def pattern(xs):
+        i = ((y * w + xs) % (1 << 30)).astype(np.uint64)
+        v = 127.5 + 60.0 * np.sin(xs.astype(np.float32) * np.float32(0.05)) * np.cos(y.astype(np.float32) * np.float32(0.031))
+        return np.round(v + ((i * 2654435761) % 61).astype(np.float32))
+    shift = min(20, w // 4)
+    left = np.clip(pattern(x[:, :w]), 0, 255).astype(np.uint8)
+    right = np.clip(pattern(x[:, :w] + shift), 0, 255).astype(np.uint8)
+    block = 5
+    num = (min(d, w - 1) + 15) // 16 * 16
+    sgbm = cv2.StereoSGBM_create(0, num, block, P1=8 * block * block, P2=32 * block * block,
+                                 disp12MaxDiff=1, uniquenessRatio=10,
+                                 mode=cv2.STEREO_SGBM_MODE_SGBM if p == 4 else cv2.STEREO_SGBM_MODE_HH)
+    return lambda: sgbm.compute(left, right)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--size", default="1920x1080")
     ap.add_argument("--iters", type=int, default=20)
-    ap.add_argument("--suite", default="all", choices=["all", "filters", "fft"])
+    ap.add_argument("--suite", default="all", choices=["all", "filters", "fft", "stereo"])
+    ap.add_argument("--stereo", default=None, help="stereo cases WxH:D:P, comma-separated (default: gpucv's)")
     ap.add_argument("--fft-sizes", default=None, help="comma-separated WxH list (default: gpucv's)")
     ap.add_argument("--gpucv", default=None, help="gpucv binary (default: target/release, then target/debug)")
     ap.add_argument("--json", default=None, help="also write the combined results as JSON")
@@ -123,15 +148,20 @@ def main():
         cmd = [exe, "bench", "--size", args.size, "--iters", str(args.iters), "--suite", args.suite, "--json", out]
         if args.fft_sizes:
             cmd += ["--fft-sizes", args.fft_sizes]
+        if args.stereo:
+            cmd += ["--stereo", args.stereo]
         run = subprocess.run(cmd, capture_output=True, text=True)
         if run.returncode != 0:
             sys.exit(f"opencv_compare: gpucv bench failed: {run.stderr.strip()}")
         gpu = json.load(open(out))
 
     cv_times = {}
-    if args.suite != "fft":
+    if args.suite not in ("fft", "stereo"):
         cv_times = {name: median_ms(fn, args.iters) for name, fn in workloads(w, h).items()}
     np_times = {}
+    for r in gpu["rows"]:
+        if r["name"].startswith("stereo_"):
+            cv_times[r["name"]] = median_ms(stereo_workload(r["name"]), min(args.iters, 3))
     for r in gpu["rows"]:
         name = r["name"]
         if name.startswith("fft_") and name not in cv_times:

@@ -109,6 +109,8 @@ pub enum Suite {
     Filters,
     /// The 2D FFTs at the sizes of [`FFT_SIZES`].
     Fft,
+    /// Census + SGM stereo at the sizes of [`STEREO_CASES`].
+    Stereo,
 }
 
 /// Sizes of the FFT benchmark (C2C and R2C at each).
@@ -122,9 +124,21 @@ pub const FFT_SIZES: [(u32, u32); 7] = [
     (1000, 1000),
 ];
 
+/// Stereo cases of the benchmark: (width, height, disparities, paths). The first is libSGM's
+/// reference case.
+pub const STEREO_CASES: [(u32, u32, u32, u32); 2] = [(1024, 440, 128, 4), (1920, 1080, 256, 8)];
+
 /// Runs the filter workloads on a `width` x `height` image, `iters` timed runs each.
 pub fn run(gpu: &Gpu, width: u32, height: u32, iters: usize) -> Result<BenchResult> {
-    run_suite(gpu, width, height, iters, Suite::Filters, &FFT_SIZES)
+    run_suite(
+        gpu,
+        width,
+        height,
+        iters,
+        Suite::Filters,
+        &FFT_SIZES,
+        &STEREO_CASES,
+    )
 }
 
 /// Times one workload: a warm-up, then `iters` runs in one recording; the median over runs
@@ -147,6 +161,78 @@ fn time_workload(gpu: &Gpu, work: &Workload<'_>, iters: usize) -> Result<f64> {
             .map(|c| c.iter().map(|o| o.gpu_ms).sum())
             .collect(),
     ))
+}
+
+/// The stereo workloads: census + SGM + refinement on a textured pair shifted by 20 pixels;
+/// one row for the whole, then one per stage with its share. At most 3 timed runs each (the
+/// 1080p case takes seconds per run on lavapipe).
+pub fn stereo_rows(
+    gpu: &Gpu,
+    cases: &[(u32, u32, u32, u32)],
+    iters: usize,
+) -> Result<Vec<BenchRow>> {
+    let mut rows = Vec::new();
+    let runs = iters.clamp(1, 3);
+    for &(w, h, d, paths) in cases {
+        let pattern = |x: i64, y: i64| -> f32 {
+            let i = (y * i64::from(w) + x).rem_euclid(1 << 30) as u64;
+            (127.5
+                + 60.0 * ((x as f32) * 0.05).sin() * ((y as f32) * 0.031).cos()
+                + ((i * 2654435761) % 61) as f32)
+                .round()
+        };
+        let shift = 20.min(i64::from(w) / 4);
+        let left: Vec<f32> = (0..i64::from(h))
+            .flat_map(|y| (0..i64::from(w)).map(move |x| (x, y)))
+            .map(|(x, y)| pattern(x, y))
+            .collect();
+        let right: Vec<f32> = (0..i64::from(h))
+            .flat_map(|y| (0..i64::from(w)).map(move |x| (x, y)))
+            .map(|(x, y)| pattern(x + shift, y))
+            .collect();
+        let l = GpuImage::<Gray>::from_slice(gpu, w, h, &left)?;
+        let r = GpuImage::<Gray>::from_slice(gpu, w, h, &right)?;
+        let params = crate::stereo::StereoParams {
+            num_disparities: d.min(w - 1),
+            paths,
+            ..Default::default()
+        };
+        let mut rec = gpu.recorder();
+        rec.stereo_sgm(&l, &r, &params)?;
+        rec.submit()?;
+        let mut rec = gpu.recorder();
+        for _ in 0..runs {
+            rec.stereo_sgm(&l, &r, &params)?;
+        }
+        let report = rec.submit()?;
+        let per = (report.ops.len() / runs).max(1);
+        let stage_ms = |k: usize| median(report.ops.chunks(per).map(|c| c[k].gpu_ms).collect());
+        let total = median(
+            report
+                .ops
+                .chunks(per)
+                .map(|c| c.iter().map(|o| o.gpu_ms).sum())
+                .collect(),
+        );
+        let bytes = 12 * u64::from(w) * u64::from(h);
+        let name = format!("stereo_{w}x{h}_d{d}_p{paths}");
+        let row = |name: String, ms: f64| BenchRow {
+            name,
+            gpu_ms: ms,
+            bytes,
+            gb_per_s: bytes as f64 / (ms * 1e-3) / 1e9,
+            roofline: 0.0,
+            cpu_ms: None,
+        };
+        rows.push(row(name.clone(), total));
+        if report.ops.len() >= per && per >= 3 {
+            for (k, stage) in ["census", "sgm", "refine"].iter().enumerate().take(per) {
+                let ms = stage_ms(k);
+                rows.push(row(format!("  {stage} {:.0}%", 100.0 * ms / total), ms));
+            }
+        }
+    }
+    Ok(rows)
 }
 
 /// rustfft's 2D complex transform (rows, transpose, rows, transpose) on one CPU thread, ms.
@@ -266,6 +352,7 @@ pub fn run_suite(
     iters: usize,
     suite: Suite,
     fft_sizes: &[(u32, u32)],
+    stereo_cases: &[(u32, u32, u32, u32)],
 ) -> Result<BenchResult> {
     if !gpu.has_timestamps() {
         return Err(Error::Gpu(
@@ -419,7 +506,7 @@ pub fn run_suite(
     ];
     let mut rows = Vec::new();
     for (i, (name, bytes, work)) in workloads.iter().enumerate() {
-        if i > 0 && suite == Suite::Fft {
+        if i > 0 && (suite == Suite::Fft || suite == Suite::Stereo) {
             break;
         }
         let ms = time_workload(gpu, work, iters)?;
@@ -433,9 +520,12 @@ pub fn run_suite(
         });
     }
     drop(workloads);
-    if suite != Suite::Filters {
+    if suite == Suite::All || suite == Suite::Fft {
         rows.extend(fft_rows(gpu, fft_sizes, iters)?);
         rows.extend(conv_crossover(gpu, &g, iters)?);
+    }
+    if suite == Suite::All || suite == Suite::Stereo {
+        rows.extend(stereo_rows(gpu, stereo_cases, iters)?);
     }
     let copy = rows[0].gb_per_s;
     for r in &mut rows {

@@ -277,6 +277,8 @@ fn bench_prints_the_roofline_table() {
         "2",
         "--fft-sizes",
         "64x64,97x50",
+        "--stereo",
+        "96x64:16:4",
         "--json",
         json.to_str().unwrap(),
     ]);
@@ -296,6 +298,10 @@ fn bench_prints_the_roofline_table() {
     assert!(rows.len() >= 19);
     assert!(
         text.contains("fft_r2c_97x50") && text.contains("rustfft"),
+        "{text}"
+    );
+    assert!(
+        text.contains("stereo_96x64_d16_p4") && text.contains("sgm"),
         "{text}"
     );
     assert!(rows.iter().all(|r| r["gpu_ms"].as_f64().unwrap() > 0.0));
@@ -720,7 +726,10 @@ fn match_command_prints_the_best_positions() {
 
 #[test]
 fn stereo_command_writes_disparity_colour_and_depth() {
-    let (l, r) = (data("motorcycle_left_370.png"), data("motorcycle_right_370.png"));
+    let (l, r) = (
+        data("motorcycle_left_370.png"),
+        data("motorcycle_right_370.png"),
+    );
     let (l, r) = (l.to_str().unwrap(), r.to_str().unwrap());
     let (out, colour, depth, calib) = (
         tmp("moto_disp.pfm"),
@@ -754,9 +763,17 @@ fn stereo_command_writes_disparity_colour_and_depth() {
     let (w, h, d) = gray_of(&out);
     assert_eq!((w, h), (370, 250));
     let valid: Vec<f32> = d.iter().copied().filter(|v| v.is_finite()).collect();
-    assert!(valid.len() * 10 > d.len() * 7, "{} of {} valid", valid.len(), d.len());
+    assert!(
+        valid.len() * 10 > d.len() * 7,
+        "{} of {} valid",
+        valid.len(),
+        d.len()
+    );
     assert!(valid.iter().all(|&v| (0.0..48.0).contains(&v)));
-    assert!(d.iter().any(|v| *v == f32::INFINITY), "invalid pixels are +inf");
+    assert!(
+        d.iter().any(|v| *v == f32::INFINITY),
+        "invalid pixels are +inf"
+    );
     let (_, _, z) = gray_of(&depth);
     for (dv, zv) in d.iter().zip(&z) {
         if dv.is_finite() {
@@ -769,19 +786,49 @@ fn stereo_command_writes_disparity_colour_and_depth() {
     assert!(colour.exists());
     let small = data("camera_128x96.png");
     fails_with(
-        &gpucv(&["stereo", l, small.to_str().unwrap(), "-o", out.to_str().unwrap()]),
+        &gpucv(&[
+            "stereo",
+            l,
+            small.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ]),
         "same size",
     );
     fails_with(
-        &gpucv(&["stereo", l, r, "--max-disp", "400", "-o", out.to_str().unwrap()]),
+        &gpucv(&[
+            "stereo",
+            l,
+            r,
+            "--max-disp",
+            "400",
+            "-o",
+            out.to_str().unwrap(),
+        ]),
         "wider than",
     );
     fails_with(
-        &gpucv(&["stereo", l, r, "--census", "11x11", "-o", out.to_str().unwrap()]),
+        &gpucv(&[
+            "stereo",
+            l,
+            r,
+            "--census",
+            "11x11",
+            "-o",
+            out.to_str().unwrap(),
+        ]),
         "more than 64",
     );
     fails_with(
-        &gpucv(&["stereo", l, r, "--depth", depth.to_str().unwrap(), "-o", out.to_str().unwrap()]),
+        &gpucv(&[
+            "stereo",
+            l,
+            r,
+            "--depth",
+            depth.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ]),
         "--calib",
     );
 }

@@ -58,12 +58,17 @@ enum Command {
         /// Timed runs per kernel (the median is reported).
         #[arg(long, default_value_t = 20)]
         iters: usize,
-        /// Which workloads: all, filters (at --size) or fft (2D FFTs from 256x256 to 4096x4096).
+        /// Which workloads: all, filters (at --size), fft (2D FFTs from 256x256 to 4096x4096)
+        /// or stereo.
         #[arg(long, default_value = "all", value_parser = parse_suite)]
         suite: gpucv::bench::Suite,
         /// FFT sizes, comma-separated (default: 256x256 to 4096x4096, 1920x1080, 1000x1000).
         #[arg(long, value_delimiter = ',', value_parser = parse_size)]
         fft_sizes: Vec<(u32, u32)>,
+        /// Stereo cases WxH:DISPARITIES:PATHS, comma-separated (default:
+        /// 1024x440:128:4,1920x1080:256:8).
+        #[arg(long, value_delimiter = ',', value_parser = parse_stereo_case)]
+        stereo: Vec<(u32, u32, u32, u32)>,
     },
     /// Gaussian blur (cv2.GaussianBlur).
     Blur {
@@ -366,8 +371,26 @@ fn parse_suite(s: &str) -> std::result::Result<gpucv::bench::Suite, String> {
         "all" => Ok(gpucv::bench::Suite::All),
         "filters" => Ok(gpucv::bench::Suite::Filters),
         "fft" => Ok(gpucv::bench::Suite::Fft),
-        _ => Err(format!("unknown suite {s:?}: use all, filters or fft")),
+        "stereo" => Ok(gpucv::bench::Suite::Stereo),
+        _ => Err(format!(
+            "unknown suite {s:?}: use all, filters, fft or stereo"
+        )),
     }
+}
+
+fn parse_stereo_case(s: &str) -> std::result::Result<(u32, u32, u32, u32), String> {
+    let parts: Vec<&str> = s.split(':').collect();
+    let [size, d, p] = parts.as_slice() else {
+        return Err(format!(
+            "expected WxH:DISPARITIES:PATHS, e.g. 1024x440:128:4, got {s:?}"
+        ));
+    };
+    let (w, h) = parse_size(size)?;
+    let d: u32 = d
+        .parse()
+        .map_err(|_| format!("bad disparity count in {s:?}"))?;
+    let p: u32 = p.parse().map_err(|_| format!("bad path count in {s:?}"))?;
+    Ok((w, h, d, p))
 }
 
 fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
@@ -716,6 +739,7 @@ fn bench(
     iters: usize,
     suite: gpucv::bench::Suite,
     fft_sizes: &[(u32, u32)],
+    stereo: &[(u32, u32, u32, u32)],
 ) -> Result<()> {
     if let Some(j) = json {
         if resolve_output(j).is_none() {
@@ -731,7 +755,12 @@ fn bench(
     } else {
         fft_sizes
     };
-    let result = gpucv::bench::run_suite(&gpu, size.0, size.1, iters, suite, fft_sizes)?;
+    let stereo = if stereo.is_empty() {
+        &gpucv::bench::STEREO_CASES[..]
+    } else {
+        stereo
+    };
+    let result = gpucv::bench::run_suite(&gpu, size.0, size.1, iters, suite, fft_sizes, stereo)?;
     print!("{}", result.table());
     if let Some(j) = json {
         let text = serde_json::to_string_pretty(&result.to_json()).map_err(|e| Error::Io {
@@ -753,7 +782,8 @@ fn run(command: Command) -> Result<()> {
             iters,
             suite,
             fft_sizes,
-        } => bench(json.as_deref(), size, iters, suite, &fft_sizes),
+            stereo,
+        } => bench(json.as_deref(), size, iters, suite, &fft_sizes, &stereo),
         Command::Blur { io, sigma, ksize } => run_filter(
             &io,
             &Op::Blur {
