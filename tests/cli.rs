@@ -770,10 +770,7 @@ fn stereo_command_writes_disparity_colour_and_depth() {
         d.len()
     );
     assert!(valid.iter().all(|&v| (0.0..48.0).contains(&v)));
-    assert!(
-        d.iter().any(|v| *v == f32::INFINITY),
-        "invalid pixels are +inf"
-    );
+    assert!(d.contains(&f32::INFINITY), "invalid pixels are +inf");
     let (_, _, z) = gray_of(&depth);
     for (dv, zv) in d.iter().zip(&z) {
         if dv.is_finite() {
