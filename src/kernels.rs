@@ -69,6 +69,8 @@ kernels! {
     StereoFill => "stereo/fill",
     StereoDepth => "stereo/depth",
     StereoColormap => "stereo/colormap",
+    CornerResponse => "features/corner_response",
+    CornerCandidates => "features/corner_candidates",
 }
 
 /// Shared WGSL, imported by name with `#import NAME`.
@@ -203,7 +205,9 @@ impl Kernel {
             | Kernel::StereoRefine
             | Kernel::StereoFill
             | Kernel::StereoDepth
-            | Kernel::StereoColormap => {
+            | Kernel::StereoColormap
+            | Kernel::CornerResponse
+            | Kernel::CornerCandidates => {
                 vec![Spec::plain()]
             }
             Kernel::Filter2d => float_px

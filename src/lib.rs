@@ -22,6 +22,7 @@ pub mod demo;
 pub mod derivative;
 pub mod edges;
 mod error;
+pub mod features;
 pub mod fft;
 pub mod filter;
 mod gpu;

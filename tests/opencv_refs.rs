@@ -186,11 +186,12 @@ fn every_opencv_reference_matches() {
     let mut checked = 0;
     for entry in manifest["outputs"].as_array().unwrap() {
         let file = entry["file"].as_str().unwrap();
-        // These take two inputs or a template and have tests of their own: pyramid blending
-        // in tests/pyramid.rs, Canny in tests/edges.rs, matchTemplate in tests/matching.rs.
+        // These take two inputs or a template, or need relative tolerances, and have tests of
+        // their own: pyramid blending in tests/pyramid.rs, Canny in tests/edges.rs,
+        // matchTemplate in tests/matching.rs, corner responses in tests/features.rs.
         if matches!(
             entry["op"].as_str().unwrap(),
-            "pyramid_blend" | "canny" | "match_template"
+            "pyramid_blend" | "canny" | "match_template" | "corner_min_eigen" | "corner_harris"
         ) {
             continue;
         }

@@ -151,6 +151,18 @@ def main():
             name = f"camera_match_{tw}x{th}_{mname}"
             emit(name, cv2.matchTemplate(cf, t, m), "match_template", input="camera", template=[tx, ty, tw, th], method=mname)
     cv2.ipp.setUseIPP(True)
+
+    # Corner responses on float input, and goodFeaturesToTrack corner lists on 8-bit input.
+    for block in (3, 5):
+        emit(f"camera_mineigen_b{block}", cv2.cornerMinEigenVal(cf, block, 3), "corner_min_eigen", input="camera", block=block)
+        emit(f"camera_harris_b{block}", cv2.cornerHarris(cf, block, 3, 0.04), "corner_harris", input="camera", block=block, k=0.04)
+    cam256 = canny_inputs["camera256"]
+    corners = {}
+    for name, harris in (("shi_tomasi", False), ("harris", True)):
+        pts = cv2.goodFeaturesToTrack(cam256, 200, 0.01, 10, blockSize=3, useHarrisDetector=harris, k=0.04)
+        corners[name] = pts.reshape(-1, 2).tolist()
+    manifest["good_features_camera256"] = {"max_corners": 200, "quality": 0.01, "min_distance": 10,
+                                           "block": 3, "k": 0.04, "corners": corners}
     manifest["opencv_version"] = cv2.__version__
     with open(os.path.join(OUT, "manifest.json"), "w") as fh:
         json.dump(manifest, fh, indent=1)
