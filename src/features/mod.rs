@@ -81,7 +81,7 @@ impl Recorder<'_> {
         block: u32,
         response: Response,
     ) -> Result<(GpuImage<Gray>, GpuImage<Gray>)> {
-        if !(3..=7).contains(&block) || block % 2 == 0 {
+        if !(3..=7).contains(&block) || block.is_multiple_of(2) {
             return Err(Error::param(
                 "block size",
                 format!("the corner window must be odd, 3 to 7 pixels, got {block}"),
