@@ -829,3 +829,54 @@ fn stereo_command_writes_disparity_colour_and_depth() {
         "--calib",
     );
 }
+
+#[test]
+fn corners_command_writes_opencvs_corners() {
+    let cam = data("camera_256.png");
+    let c = cam.to_str().unwrap();
+    let csv = tmp("corners.csv");
+    ok(&gpucv(&[
+        "corners",
+        c,
+        "--max",
+        "200",
+        "--quality",
+        "0.01",
+        "--min-dist",
+        "10",
+        "-o",
+        csv.to_str().unwrap(),
+    ]));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let pts: Vec<(f32, f32)> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f32> = l.split(',').map(|t| t.parse().unwrap()).collect();
+            (v[0], v[1])
+        })
+        .collect();
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(data("opencv/manifest.json")).unwrap())
+            .unwrap();
+    let cv = manifest["good_features_camera256"]["corners"]["shi_tomasi"]
+        .as_array()
+        .unwrap();
+    let same = cv
+        .iter()
+        .filter(|p| {
+            let (x, y) = (p[0].as_f64().unwrap() as f32, p[1].as_f64().unwrap() as f32);
+            pts.contains(&(x, y))
+        })
+        .count();
+    assert!(
+        same * 100 >= cv.len() * 97,
+        "{same} of {} corners",
+        cv.len()
+    );
+    let out = gpucv(&["corners", c, "--max", "3"]);
+    ok(&out);
+    assert_eq!(String::from_utf8_lossy(&out.stdout).lines().count(), 4);
+    fails_with(&gpucv(&["corners", c, "--block", "4"]), "odd, 3 to 7");
+    fails_with(&gpucv(&["corners", c, "--quality", "0"]), "quality level");
+}

@@ -295,3 +295,30 @@ pub fn match_template(
     }
     Ok(())
 }
+
+/// `gpucv corners`: goodFeaturesToTrack on the image's grey levels; `x,y,response` lines (a
+/// CSV with a header) to the file or, without one, to stdout.
+pub fn corners(
+    input: &Path,
+    output: Option<&Path>,
+    params: &gpucv::features::GoodFeatures,
+) -> Result<()> {
+    if let Some(o) = output {
+        crate::check_output_any(input, o)?;
+    }
+    let img = Planes::read(input)?;
+    let gpu = Gpu::new()?;
+    let g = GpuImage::<Gray>::from_slice(&gpu, img.width, img.height, &img.luma())?;
+    let found = gpu.good_features_to_track(&g, params)?;
+    let mut text = String::from("x,y,response\n");
+    for c in &found {
+        text.push_str(&format!("{},{},{}\n", c.x, c.y, c.response));
+    }
+    match output {
+        Some(o) => gpucv::io::write_atomic(o, text.as_bytes()),
+        None => {
+            print!("{text}");
+            Ok(())
+        }
+    }
+}

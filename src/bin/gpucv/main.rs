@@ -350,6 +350,29 @@ enum Command {
         #[arg(long)]
         depth: Option<PathBuf>,
     },
+    /// Corners to track (cv2.goodFeaturesToTrack): x,y,response per line, best first.
+    Corners {
+        /// Input image (colour is taken as Rec. 601 grey).
+        input: PathBuf,
+        /// CSV output (default: stdout).
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// At most this many corners (0: all).
+        #[arg(long, default_value_t = 1000)]
+        max: usize,
+        /// Drop corners weaker than this fraction of the strongest.
+        #[arg(long, default_value_t = 0.01)]
+        quality: f32,
+        /// Smallest distance between corners, pixels.
+        #[arg(long, default_value_t = 10.0)]
+        min_dist: f32,
+        /// Structure-tensor window: 3, 5 or 7.
+        #[arg(long, default_value_t = 3)]
+        block: u32,
+        /// Harris response with this k instead of Shi-Tomasi's minimum eigenvalue.
+        #[arg(long)]
+        harris: Option<f32>,
+    },
     /// Colour to grey (Rec. 601 as cv2.cvtColor; --rec709 for Rec. 709).
     Gray {
         #[command(flatten)]
@@ -472,6 +495,21 @@ fn check_output(input: &Path, output: &Path) -> Result<()> {
             message: "unknown output format: use .png, .jpg, .tif or .pfm".into(),
         });
     }
+    match (input.canonicalize().ok(), resolve_output(output)) {
+        (Some(i), Some(o)) if i == o => Err(Error::Io {
+            path: output.into(),
+            message: "the output would overwrite the input; choose another output path".into(),
+        }),
+        (_, None) => Err(Error::Io {
+            path: output.into(),
+            message: "the output folder does not exist".into(),
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// Refuses an output (of any format) that is the input or lies in a missing folder.
+fn check_output_any(input: &Path, output: &Path) -> Result<()> {
     match (input.canonicalize().ok(), resolve_output(output)) {
         (Some(i), Some(o)) if i == o => Err(Error::Io {
             path: output.into(),
@@ -990,6 +1028,28 @@ fn run(command: Command) -> Result<()> {
                 color: color.as_deref(),
                 calib: calib.as_deref(),
                 depth: depth.as_deref(),
+            },
+        ),
+        Command::Corners {
+            input,
+            output,
+            max,
+            quality,
+            min_dist,
+            block,
+            harris,
+        } => features::corners(
+            &input,
+            output.as_deref(),
+            &gpucv::features::GoodFeatures {
+                max_corners: max,
+                quality_level: quality,
+                min_distance: min_dist,
+                block_size: block,
+                response: match harris {
+                    Some(k) => gpucv::features::Response::Harris { k },
+                    None => gpucv::features::Response::MinEigen,
+                },
             },
         ),
         Command::Gray { io, rec709 } => run_filter(
