@@ -71,6 +71,7 @@ kernels! {
     StereoColormap => "stereo/colormap",
     CornerResponse => "features/corner_response",
     CornerCandidates => "features/corner_candidates",
+    LkSparse => "flow/lk_sparse",
 }
 
 /// Shared WGSL, imported by name with `#import NAME`.
@@ -207,7 +208,8 @@ impl Kernel {
             | Kernel::StereoDepth
             | Kernel::StereoColormap
             | Kernel::CornerResponse
-            | Kernel::CornerCandidates => {
+            | Kernel::CornerCandidates
+            | Kernel::LkSparse => {
                 vec![Spec::plain()]
             }
             Kernel::Filter2d => float_px

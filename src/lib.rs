@@ -25,6 +25,7 @@ mod error;
 pub mod features;
 pub mod fft;
 pub mod filter;
+pub mod flow;
 mod gpu;
 pub mod image;
 pub mod io;

@@ -1,0 +1,158 @@
+//! Lucas-Kanade optical flow. Sparse pyramidal tracking with `cv2.calcOpticalFlowPyrLK`'s
+//! semantics (Bouguet's iterative solve at every level, coarse to fine; Scharr gradients;
+//! bilinear sampling; per-point status and error), thousands of points in one submission.
+
+use crate::border::Border;
+use crate::error::{Error, Result};
+use crate::gpu::Gpu;
+use crate::image::{GpuImage, Gray};
+use crate::kernels::{Kernel, Spec};
+
+/// Parameters of [`Gpu::track_points`], with OpenCV's defaults.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LkParams {
+    /// Odd window side (21 as OpenCV's default 21x21), up to 41.
+    pub win_size: u32,
+    /// Pyramid levels above the image (OpenCV's `maxLevel`, default 3).
+    pub max_level: u32,
+    /// Iterations per level at most.
+    pub max_iters: u32,
+    /// Stop when a step is at most this long, pixels.
+    pub epsilon: f32,
+    /// Points whose structure tensor's smaller eigenvalue (OpenCV's scale: over the window
+    /// area, derivatives as its Scharr fixed point) is below this are lost.
+    pub min_eig_threshold: f32,
+}
+
+impl Default for LkParams {
+    fn default() -> Self {
+        LkParams {
+            win_size: 21,
+            max_level: 3,
+            max_iters: 30,
+            epsilon: 0.01,
+            min_eig_threshold: 1e-4,
+        }
+    }
+}
+
+/// One tracked point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tracked {
+    /// Position in the next frame.
+    pub x: f32,
+    /// Row in the next frame.
+    pub y: f32,
+    /// Whether the point was tracked (OpenCV's status 1).
+    pub found: bool,
+    /// Mean absolute difference of the two windows at level 0 (OpenCV's default error).
+    pub error: f32,
+}
+
+/// OpenCV's eigenvalue threshold is on derivatives 32 times the true ones, squared, and
+/// 2^-20: 1024 times smaller than the true derivatives' eigenvalue.
+const CV_EIG_SCALE: f32 = 1024.0;
+
+impl Gpu {
+    /// Tracks `points` (pixel positions in `prev`) into `next`: `cv2.calcOpticalFlowPyrLK(prev,
+    /// next, points, None, winSize, maxLevel, criteria)`. Both pyramids, the Scharr gradients
+    /// and every level's solve for every point are one submission. A NaN point is returned
+    /// lost.
+    pub fn track_points(
+        &self,
+        prev: &GpuImage<Gray>,
+        next: &GpuImage<Gray>,
+        points: &[[f32; 2]],
+        params: &LkParams,
+    ) -> Result<Vec<Tracked>> {
+        prev.same_size(next, "optical flow (the two frames)")?;
+        let (w, h) = (prev.width(), prev.height());
+        if params.win_size.is_multiple_of(2) || !(3..=41).contains(&params.win_size) {
+            return Err(Error::param(
+                "window",
+                format!(
+                    "the window side must be odd, 3 to 41 pixels, got {}",
+                    params.win_size
+                ),
+            ));
+        }
+        let levels = params.max_level + 1;
+        let max = crate::pyramid::max_levels(w, h);
+        let win = params.win_size;
+        // Each level must still hold the window.
+        let (mut lw, mut lh, mut fit) = (w, h, 0);
+        while fit < levels && lw >= win.div_ceil(2) && lh >= win.div_ceil(2) {
+            fit += 1;
+            lw = lw.div_ceil(2);
+            lh = lh.div_ceil(2);
+        }
+        if levels > max || fit < levels {
+            return Err(Error::param(
+                "levels",
+                format!(
+                    "a {w}x{h} frame allows at most {} pyramid levels above it for a {win}-pixel window, got {}",
+                    fit.saturating_sub(1),
+                    params.max_level
+                ),
+            ));
+        }
+        if points.is_empty() {
+            return Ok(Vec::new());
+        }
+        let n = points.len() as u32;
+        let pts = GpuImage::<crate::image::Complex>::from_slice(self, n, 1, points)?;
+        let state = GpuImage::<crate::image::Rgba>::new(self, n, 1)?;
+        let mut rec = self.recorder();
+        rec.input(&pts, "track_points")?;
+        rec.keep(&state.lease);
+        let pp = rec.gaussian_pyramid(prev, levels, Border::Reflect101)?;
+        let np = rec.gaussian_pyramid(next, levels, Border::Reflect101)?;
+        let pipe = self.pipeline(Kernel::LkSparse, &Spec::plain())?;
+        let mut dispatches = Vec::new();
+        for level in (0..levels as usize).rev() {
+            let (a, b) = (&pp[level], &np[level]);
+            let gx = rec.scharr(a, 1, 0, 1.0 / 32.0, Border::Reflect101)?;
+            let gy = rec.scharr(a, 0, 1, 1.0 / 32.0, Border::Reflect101)?;
+            let params_words: [u32; 12] = [
+                a.width(),
+                a.height(),
+                n,
+                win / 2,
+                params.max_iters,
+                u32::from(level + 1 == levels as usize),
+                u32::from(level == 0),
+                0,
+                (1.0f32 / (1u32 << level) as f32).to_bits(),
+                params.epsilon.to_bits(),
+                (params.min_eig_threshold * CV_EIG_SCALE).to_bits(),
+                0,
+            ];
+            let uniform = rec.uniform(bytemuck::cast_slice(&params_words));
+            let bind = rec.bind_group(
+                &pipe,
+                &[
+                    uniform.buffer().as_entire_buffer_binding(),
+                    a.binding(),
+                    b.binding(),
+                    gx.binding(),
+                    gy.binding(),
+                    pts.binding(),
+                    state.binding(),
+                ],
+            );
+            dispatches.push((pipe.clone(), bind, [n.div_ceil(64), 1, 1]));
+        }
+        rec.run("lk_sparse", &dispatches);
+        rec.submit()?;
+        Ok(state
+            .download(self)?
+            .into_iter()
+            .map(|s| Tracked {
+                x: s[0],
+                y: s[1],
+                found: s[2] != 0.0,
+                error: s[3],
+            })
+            .collect())
+    }
+}
