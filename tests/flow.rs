@@ -116,13 +116,15 @@ fn accuracy(
     (good as f64 / pts.len() as f64, errs[errs.len() / 2])
 }
 
+type Motion = dyn Fn(f64, f64) -> (f64, f64);
+
 #[test]
 fn sparse_lk_recovers_subpixel_translations_and_rotations() {
     // (name, motion, tolerance in px, share of points within it). Translations: the issue's
     // 0.05 px. The rotation moves a 21x21 window's pixels by up to 0.26 px from its centre's
     // motion, which a translational window cannot follow: cv2.calcOpticalFlowPyrLK on the
     // same frames has a median error of 0.10 px and 22 % of points within 0.05 px.
-    let cases: [(&str, Box<dyn Fn(f64, f64) -> (f64, f64)>, f64, f64); 3] = [
+    let cases: [(&str, Box<Motion>, f64, f64); 3] = [
         (
             "translation (2.35, -1.6)",
             Box::new(|_, _| (2.35, -1.6)),
