@@ -273,3 +273,36 @@ fn sparse_lk_agrees_with_opencv_on_rubberwhale() {
         both.len()
     );
 }
+
+#[test]
+fn ten_thousand_points_in_one_submission() {
+    let g = gpu();
+    let (a, b, w, h) = moved(|_, _| (1.25, -0.5));
+    let ga = GpuImage::<gpucv::Gray>::from_slice(g, w as u32, h as u32, &a).unwrap();
+    let gb = GpuImage::<gpucv::Gray>::from_slice(g, w as u32, h as u32, &b).unwrap();
+    let pts: Vec<[f32; 2]> = (0..10_000)
+        .map(|i| [28.0 + (i % 100) as f32 * 2.0, 28.0 + (i / 100) as f32 * 2.0])
+        .collect();
+    let t = std::time::Instant::now();
+    let out = g
+        .track_points(&ga, &gb, &pts, &LkParams::default())
+        .unwrap();
+    assert_eq!(out.len(), 10_000);
+    // Grid points include flat sky: those are lost; the others move by (1.25, -0.5).
+    let found: Vec<usize> = (0..pts.len()).filter(|&i| out[i].found).collect();
+    assert!(found.len() > 5_000, "only {} found", found.len());
+    let good = found
+        .iter()
+        .filter(|&&i| (out[i].x - pts[i][0] - 1.25).hypot(out[i].y - pts[i][1] + 0.5) <= 0.1)
+        .count();
+    assert!(
+        good * 100 >= found.len() * 90,
+        "{good} of {} within 0.1 px",
+        found.len()
+    );
+    println!(
+        "10,000 points: {} found, {good} within 0.1 px, {:?}",
+        found.len(),
+        t.elapsed()
+    );
+}
