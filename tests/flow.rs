@@ -306,3 +306,60 @@ fn ten_thousand_points_in_one_submission() {
         t.elapsed()
     );
 }
+
+#[test]
+fn flo_files_read_and_write_as_opencv_does() {
+    let path = common::data("opencv/field_7x5.flo");
+    let (w, h, flow) = gpucv::flow::read_flo(&path).unwrap();
+    assert_eq!((w, h), (7, 5));
+    for y in 0..5 {
+        for x in 0..7 {
+            let f = flow[y * 7 + x];
+            assert_eq!(f, [x as f32 - 3.5 + 0.25 * y as f32, 0.5 * y as f32 - 1.0]);
+        }
+    }
+    // Written back, the bytes are cv2.writeOpticalFlow's.
+    let out = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/output/field.flo");
+    std::fs::create_dir_all(out.parent().unwrap()).unwrap();
+    gpucv::flow::write_flo(&out, w, h, &flow).unwrap();
+    assert_eq!(std::fs::read(&out).unwrap(), std::fs::read(&path).unwrap());
+    // Truncated or foreign files are errors that say why.
+    let bad = out.with_extension("bad.flo");
+    std::fs::write(&bad, &std::fs::read(&path).unwrap()[..50]).unwrap();
+    let e = gpucv::flow::read_flo(&bad).unwrap_err();
+    assert!(e.to_string().contains("bytes"), "{e}");
+    std::fs::write(&bad, b"P5\n7 5\n255\n....").unwrap();
+    let e = gpucv::flow::read_flo(&bad).unwrap_err();
+    assert!(e.to_string().contains("magic"), "{e}");
+    assert!(gpucv::flow::write_flo(&out, 3, 3, &[[0.0; 2]; 8]).is_err());
+}
+
+#[test]
+fn the_colour_wheel_codes_direction_and_length() {
+    use gpucv::flow::flow_to_color;
+    let c = flow_to_color(
+        &[
+            [0.0, 0.0],
+            [1.0, 0.0],
+            [-1.0, 0.0],
+            [0.0, 1.0],
+            [0.5, 0.0],
+            [2.0, 0.0],
+            [f32::NAN, 0.0],
+        ],
+        Some(1.0),
+    );
+    assert_eq!(c[0], [255, 255, 255, 255], "no motion is white");
+    // Middlebury's coding: right is red, left is cyan-blue, down is yellow-green.
+    assert!(
+        c[1][0] == 255 && c[1][1] < 10 && c[1][2] < 60,
+        "right: {:?}",
+        c[1]
+    );
+    assert!(c[2][0] < 10 && c[2][2] > 200, "left: {:?}", c[2]);
+    assert!(c[3][1] > 200 && c[3][2] < 10, "down: {:?}", c[3]);
+    // Half the length: half as saturated; beyond the maximum: dimmed; NaN: black.
+    assert!(c[4][1] > 120 && c[4][1] < 135, "half: {:?}", c[4]);
+    assert_eq!(c[5][0], 191);
+    assert_eq!(c[6], [0, 0, 0, 255]);
+}

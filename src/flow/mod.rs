@@ -2,6 +2,10 @@
 //! semantics (Bouguet's iterative solve at every level, coarse to fine; Scharr gradients;
 //! bilinear sampling; per-point status and error), thousands of points in one submission.
 
+mod flo;
+
+pub use flo::{flow_to_color, read_flo, write_flo};
+
 use crate::border::Border;
 use crate::error::{Error, Result};
 use crate::gpu::Gpu;

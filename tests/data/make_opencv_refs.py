@@ -172,6 +172,11 @@ def main():
     p1, st, err = cv2.calcOpticalFlowPyrLK(r1, r2, p0, None)
     manifest["lk_rubberwhale"] = {"points": p0.reshape(-1, 2).tolist(), "tracked": p1.reshape(-1, 2).tolist(),
                                   "status": st.reshape(-1).tolist(), "win": 21, "max_level": 3}
+    # A small flow field written by cv2.writeOpticalFlow: u = x - 3.5 + 0.25 y, v = 0.5 y - 1.
+    ys, xs = np.mgrid[0:5, 0:7].astype(np.float32)
+    field = np.stack([xs - 3.5 + 0.25 * ys, 0.5 * ys - 1.0], axis=-1).astype(np.float32)
+    cv2.writeOpticalFlow(os.path.join(OUT, "field_7x5.flo"), field)
+    manifest["flo_7x5"] = {"file": "field_7x5.flo", "u": "x - 3.5 + 0.25 y", "v": "0.5 y - 1"}
     manifest["opencv_version"] = cv2.__version__
     with open(os.path.join(OUT, "manifest.json"), "w") as fh:
         json.dump(manifest, fh, indent=1)
