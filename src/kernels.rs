@@ -72,6 +72,9 @@ kernels! {
     CornerResponse => "features/corner_response",
     CornerCandidates => "features/corner_candidates",
     LkSparse => "flow/lk_sparse",
+    DenseGrad => "flow/dense_grad",
+    DenseIterate => "flow/dense_iterate",
+    DenseUpsample => "flow/dense_upsample",
 }
 
 /// Shared WGSL, imported by name with `#import NAME`.
@@ -209,7 +212,10 @@ impl Kernel {
             | Kernel::StereoColormap
             | Kernel::CornerResponse
             | Kernel::CornerCandidates
-            | Kernel::LkSparse => {
+            | Kernel::LkSparse
+            | Kernel::DenseGrad
+            | Kernel::DenseIterate
+            | Kernel::DenseUpsample => {
                 vec![Spec::plain()]
             }
             Kernel::Filter2d => float_px

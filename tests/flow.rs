@@ -363,3 +363,79 @@ fn the_colour_wheel_codes_direction_and_length() {
     assert_eq!(c[5][0], 191);
     assert_eq!(c[6], [0, 0, 0, 255]);
 }
+
+/// Mean endpoint error of a dense flow against `motion`, over all pixels more than `margin`
+/// from the border, and over those with confidence >= `conf`.
+fn dense_epe(
+    flow: &[[f32; 4]],
+    w: usize,
+    h: usize,
+    motion: &Motion,
+    margin: usize,
+    conf: f32,
+) -> (f64, f64, f64) {
+    let (mut all, mut n, mut good, mut ng) = (0.0, 0usize, 0.0, 0usize);
+    for y in margin..h - margin {
+        for x in margin..w - margin {
+            let f = flow[y * w + x];
+            let (u, v) = motion(x as f64, y as f64);
+            let e = (f64::from(f[0]) - u).hypot(f64::from(f[1]) - v);
+            all += e;
+            n += 1;
+            if f[2] >= conf {
+                good += e;
+                ng += 1;
+            }
+        }
+    }
+    (
+        all / n as f64,
+        good / ng.max(1) as f64,
+        ng as f64 / n as f64,
+    )
+}
+
+fn dense(a: &[f32], b: &[f32], w: usize, h: usize, p: &gpucv::flow::DenseParams) -> Vec<[f32; 4]> {
+    let g = gpu();
+    let ga = GpuImage::<gpucv::Gray>::from_slice(g, w as u32, h as u32, a).unwrap();
+    let gb = GpuImage::<gpucv::Gray>::from_slice(g, w as u32, h as u32, b).unwrap();
+    let mut rec = g.recorder();
+    let f = rec.dense_flow(&ga, &gb, p).unwrap();
+    rec.submit().unwrap();
+    f.download(g).unwrap()
+}
+
+#[test]
+fn dense_lk_follows_known_motions() {
+    // (motion, bound on the mean endpoint error over pixels 16 or more from the border: sky
+    // included). cv2.calcOpticalFlowFarneback (0.5, 3, 15, 3, 5, 1.2) on the same motions of
+    // the same image (OpenCV's own cubic resampling, 8-bit): 0.14, 1.00, 3.59 and 1.38 px.
+    let cases: [(&str, Box<Motion>, f64); 4] = [
+        ("translation (0.3, 0.2)", Box::new(|_, _| (0.3, 0.2)), 0.1),
+        (
+            "translation (2.35, -1.6)",
+            Box::new(|_, _| (2.35, -1.6)),
+            0.15,
+        ),
+        ("translation (7.4, 5.2)", Box::new(|_, _| (7.4, 5.2)), 0.35),
+        (
+            "rotation 2 deg",
+            Box::new(|x, y| {
+                let (c, s) = ((2f64).to_radians().cos(), (2f64).to_radians().sin());
+                let (dx, dy) = (x - 128.0, y - 128.0);
+                (c * dx - s * dy - dx, s * dx + c * dy - dy)
+            }),
+            0.3,
+        ),
+    ];
+    for (name, motion, bound) in cases {
+        let (a, b, w, h) = moved(&motion);
+        let f = dense(&a, &b, w, h, &gpucv::flow::DenseParams::default());
+        let (all, confident, share) = dense_epe(&f, w, h, &*motion, 16, 1.0);
+        println!(
+            "{name}: mean EPE {all:.4} px; {confident:.4} px on the {:.0} % of pixels with confidence >= 1",
+            100.0 * share
+        );
+        assert!(all <= bound, "{name}: mean EPE {all} > {bound}");
+    }
+}

@@ -2,8 +2,10 @@
 //! semantics (Bouguet's iterative solve at every level, coarse to fine; Scharr gradients;
 //! bilinear sampling; per-point status and error), thousands of points in one submission.
 
+mod dense;
 mod flo;
 
+pub use dense::DenseParams;
 pub use flo::{flow_to_color, read_flo, write_flo};
 
 use crate::border::Border;

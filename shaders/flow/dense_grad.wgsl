@@ -1,0 +1,39 @@
+// Dense Lucas-Kanade, per level: the previous frame's Scharr gradient (divided by 32, the
+// true derivative; reflect-101 border) and the structure tensor's products per pixel,
+// (Ix^2, Ix Iy, Iy^2, 0), which a box filter then sums over the window.
+#import border
+
+struct Params {
+    width: u32,
+    height: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read> src: array<f32>;
+// (Ix, Iy, 0, 0).
+@group(0) @binding(2) var<storage, read_write> grad: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read_write> tensor: array<vec4<f32>>;
+
+fn at(x: i32, y: i32) -> f32 {
+    let xi = border_index(x, i32(params.width), BORDER_REFLECT101);
+    let yi = border_index(y, i32(params.height), BORDER_REFLECT101);
+    return src[u32(yi) * params.width + u32(xi)];
+}
+
+@compute @workgroup_size(16, 16)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    if (gid.x >= params.width || gid.y >= params.height) {
+        return;
+    }
+    let x = i32(gid.x);
+    let y = i32(gid.y);
+    let ix = (3.0 * (at(x + 1, y - 1) + at(x + 1, y + 1)) + 10.0 * at(x + 1, y)
+        - 3.0 * (at(x - 1, y - 1) + at(x - 1, y + 1)) - 10.0 * at(x - 1, y)) / 32.0;
+    let iy = (3.0 * (at(x - 1, y + 1) + at(x + 1, y + 1)) + 10.0 * at(x, y + 1)
+        - 3.0 * (at(x - 1, y - 1) + at(x + 1, y - 1)) - 10.0 * at(x, y - 1)) / 32.0;
+    let i = gid.y * params.width + gid.x;
+    grad[i] = vec4<f32>(ix, iy, 0.0, 0.0);
+    tensor[i] = vec4<f32>(ix * ix, ix * iy, iy * iy, 0.0);
+}
