@@ -880,3 +880,79 @@ fn corners_command_writes_opencvs_corners() {
     fails_with(&gpucv(&["corners", c, "--block", "4"]), "odd, 3 to 7");
     fails_with(&gpucv(&["corners", c, "--quality", "0"]), "quality level");
 }
+
+#[test]
+fn flow_command_writes_a_flo_file_and_its_colours() {
+    // B is A moved by (2, 1): A(x, y) = camera(x + 2, y + 1), B = camera.
+    let (w, h, cam) = gray_of(&data("camera_256.png"));
+    let (cw, ch) = (160usize, 120usize);
+    let crop = |ox: usize, oy: usize| -> Vec<f32> {
+        (0..ch)
+            .flat_map(|y| {
+                let row = (y + oy + 60) * w as usize + ox + 40;
+                cam[row..row + cw].to_vec()
+            })
+            .collect()
+    };
+    assert!(h >= 200);
+    let (a, b) = (tmp("flow_a.png"), tmp("flow_b.png"));
+    for (path, data) in [(&a, crop(2, 1)), (&b, crop(0, 0))] {
+        gpucv::io::write_image(
+            path,
+            &HostImage::Gray {
+                width: cw as u32,
+                height: ch as u32,
+                data,
+            },
+        )
+        .unwrap();
+    }
+    let (flo, colour) = (tmp("flow.flo"), tmp("flow.png"));
+    ok(&gpucv(&[
+        "flow",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "-o",
+        flo.to_str().unwrap(),
+        "--color",
+        colour.to_str().unwrap(),
+    ]));
+    let (fw, fh, field) = gpucv::flow::read_flo(&flo).unwrap();
+    assert_eq!((fw, fh), (cw as u32, ch as u32));
+    let mut near = 0;
+    let mut n = 0;
+    for y in 16..ch - 16 {
+        for x in 16..cw - 16 {
+            let f = field[y * cw + x];
+            n += 1;
+            if (f[0] - 2.0).hypot(f[1] - 1.0) <= 0.25 {
+                near += 1;
+            }
+        }
+    }
+    assert!(near * 10 >= n * 8, "{near} of {n} within 0.25 px of (2, 1)");
+    assert!(colour.exists());
+    fails_with(
+        &gpucv(&[
+            "flow",
+            a.to_str().unwrap(),
+            b.to_str().unwrap(),
+            "--win",
+            "4",
+            "-o",
+            flo.to_str().unwrap(),
+        ]),
+        "odd",
+    );
+    let big = data("camera_256.png");
+    fails_with(
+        &gpucv(&[
+            "flow",
+            a.to_str().unwrap(),
+            big.to_str().unwrap(),
+            "-o",
+            flo.to_str().unwrap(),
+        ]),
+        "same size",
+    );
+}

@@ -417,7 +417,7 @@ fn dense_lk_follows_known_motions() {
             Box::new(|_, _| (2.35, -1.6)),
             0.15,
         ),
-        ("translation (7.4, 5.2)", Box::new(|_, _| (7.4, 5.2)), 0.35),
+        ("translation (7.4, 5.2)", Box::new(|_, _| (7.4, 5.2)), 0.15),
         (
             "rotation 2 deg",
             Box::new(|x, y| {

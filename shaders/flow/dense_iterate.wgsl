@@ -3,8 +3,9 @@
 // `iters` steps F += -(G + lambda I)^-1 b, where G is the window's Gaussian-weighted structure
 // tensor (precomputed: it does not depend on F) and b = sum w(y - x) grad I(y) (J(y + F) - I(y))
 // over the window shifted by this pixel's own flow. The damping lambda keeps flat windows and
-// edges (the aperture problem) near their starting flow. Writes G's smaller eigenvalue as the
-// confidence (third channel).
+// edges (the aperture problem) near their starting flow; a pixel whose solve wanders farther
+// than the window's radius from it keeps the starting flow (it left the basin where the
+// linearisation holds). Writes G's smaller eigenvalue as the confidence (third channel).
 #import border
 
 struct Params {
@@ -53,7 +54,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let c = g.z + p.lambda;
     let det = a * c - b * b;
     let lmin = 0.5 * ((g.x + g.z) - sqrt((g.x - g.z) * (g.x - g.z) + 4.0 * g.y * g.y));
-    var f = flow[i].xy;
+    let f0 = flow[i].xy;
+    var f = f0;
     let x = i32(gid.x);
     let y = i32(gid.y);
     let r = p.r;
@@ -86,6 +88,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                 break;
             }
         }
+    }
+    let moved = f - f0;
+    if (!(dot(moved, moved) <= f32(r * r))) {
+        f = f0;
     }
     flow[i] = vec4<f32>(f, lmin, 0.0);
 }

@@ -322,3 +322,42 @@ pub fn corners(
         }
     }
 }
+
+/// `gpucv flow`: dense Lucas-Kanade flow from A to B as a Middlebury .flo (and optionally
+/// its colour coding).
+pub fn flow(
+    a: &Path,
+    b: &Path,
+    output: &Path,
+    params: &gpucv::flow::DenseParams,
+    color: Option<&Path>,
+) -> Result<()> {
+    for input in [a, b] {
+        crate::check_output_any(input, output)?;
+        if let Some(c) = color {
+            crate::check_output(input, c)?;
+        }
+    }
+    let (ia, ib) = (Planes::read(a)?, Planes::read(b)?);
+    ia.same_size(&ib, "flow")?;
+    let gpu = Gpu::new()?;
+    let ga = GpuImage::<Gray>::from_slice(&gpu, ia.width, ia.height, &ia.luma())?;
+    let gb = GpuImage::<Gray>::from_slice(&gpu, ib.width, ib.height, &ib.luma())?;
+    let mut rec = gpu.recorder();
+    let f = rec.dense_flow(&ga, &gb, params)?;
+    rec.submit()?;
+    let field: Vec<[f32; 2]> = f.download(&gpu)?.iter().map(|p| [p[0], p[1]]).collect();
+    gpucv::flow::write_flo(output, ia.width, ia.height, &field)?;
+    if let Some(c) = color {
+        let px = gpucv::flow::flow_to_color(&field, None);
+        gpucv::io::write_image(
+            c,
+            &gpucv::io::HostImage::Rgba {
+                width: ia.width,
+                height: ia.height,
+                data: px.iter().map(|p| p.map(f32::from)).collect(),
+            },
+        )?;
+    }
+    Ok(())
+}

@@ -373,6 +373,28 @@ enum Command {
         #[arg(long)]
         harris: Option<f32>,
     },
+    /// Dense optical flow (pyramidal Lucas-Kanade) from A to B, as a Middlebury .flo file.
+    Flow {
+        /// First frame.
+        a: PathBuf,
+        /// Second frame (same size).
+        b: PathBuf,
+        /// Output .flo (u right, v down, pixels).
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Pyramid levels above the frame.
+        #[arg(long, default_value_t = 3)]
+        levels: u32,
+        /// Odd window side.
+        #[arg(long, default_value_t = 15)]
+        win: u32,
+        /// Iterations per level.
+        #[arg(long, default_value_t = 10)]
+        iters: u32,
+        /// Also write the Middlebury colour coding of the flow.
+        #[arg(long)]
+        color: Option<PathBuf>,
+    },
     /// Colour to grey (Rec. 601 as cv2.cvtColor; --rec709 for Rec. 709).
     Gray {
         #[command(flatten)]
@@ -1051,6 +1073,26 @@ fn run(command: Command) -> Result<()> {
                     None => gpucv::features::Response::MinEigen,
                 },
             },
+        ),
+        Command::Flow {
+            a,
+            b,
+            output,
+            levels,
+            win,
+            iters,
+            color,
+        } => features::flow(
+            &a,
+            &b,
+            &output,
+            &gpucv::flow::DenseParams {
+                max_level: levels,
+                win_size: win,
+                iters,
+                ..Default::default()
+            },
+            color.as_deref(),
         ),
         Command::Gray { io, rec709 } => run_filter(
             &io,
