@@ -272,6 +272,34 @@ fn sparse_lk_agrees_with_opencv_on_rubberwhale() {
         "{close} of {} within 0.1 px of OpenCV",
         both.len()
     );
+    // The forward-backward check drops the points that do not track back to their start.
+    let fb = g
+        .track_points(
+            &ga,
+            &gb,
+            &pts,
+            &LkParams {
+                forward_backward: Some(0.5),
+                ..LkParams::default()
+            },
+        )
+        .unwrap();
+    let kept: Vec<usize> = (0..pts.len())
+        .filter(|&i| status[i] && fb[i].found)
+        .collect();
+    let kept_close = kept
+        .iter()
+        .filter(|&&i| (fb[i].x - cv[i][0]).hypot(fb[i].y - cv[i][1]) <= 0.1)
+        .count();
+    println!(
+        "forward-backward 0.5 px: {} kept, {kept_close} within 0.1 px of OpenCV",
+        kept.len()
+    );
+    assert!(kept.len() < both.len() && kept.len() * 10 >= both.len() * 7);
+    assert!(
+        kept_close * both.len() >= close * kept.len(),
+        "the check must not keep worse points"
+    );
 }
 
 #[test]

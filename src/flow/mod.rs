@@ -11,8 +11,9 @@ pub use flo::{flow_to_color, read_flo, write_flo};
 use crate::border::Border;
 use crate::error::{Error, Result};
 use crate::gpu::Gpu;
-use crate::image::{GpuImage, Gray};
+use crate::image::{Complex, GpuImage, Gray, Rgba};
 use crate::kernels::{Kernel, Spec};
+use crate::recording::Recorder;
 
 /// Parameters of [`Gpu::track_points`], with OpenCV's defaults.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -28,6 +29,9 @@ pub struct LkParams {
     /// Points whose structure tensor's smaller eigenvalue (OpenCV's scale: over the window
     /// area, derivatives as its Scharr fixed point) is below this are lost.
     pub min_eig_threshold: f32,
+    /// Forward-backward check: a point is lost when tracking it back from where it was found
+    /// lands farther than this many pixels from where it started (`None`: no check).
+    pub forward_backward: Option<f32>,
 }
 
 impl Default for LkParams {
@@ -38,6 +42,7 @@ impl Default for LkParams {
             max_iters: 30,
             epsilon: 0.01,
             min_eig_threshold: 1e-4,
+            forward_backward: None,
         }
     }
 }
@@ -59,18 +64,16 @@ pub struct Tracked {
 /// 2^-20: 1024 times smaller than the true derivatives' eigenvalue.
 const CV_EIG_SCALE: f32 = 1024.0;
 
-impl Gpu {
-    /// Tracks `points` (pixel positions in `prev`) into `next`: `cv2.calcOpticalFlowPyrLK(prev,
-    /// next, points, None, winSize, maxLevel, criteria)`. Both pyramids, the Scharr gradients
-    /// and every level's solve for every point are one submission. A NaN point is returned
-    /// lost.
-    pub fn track_points(
-        &self,
+impl Recorder<'_> {
+    /// Records the sparse tracker for points held on the GPU (`[x, y]` per point, a
+    /// `n x 1` image): returns `[x, y, found (1 or 0), error]` per point, in `next`.
+    pub fn lk_track(
+        &mut self,
         prev: &GpuImage<Gray>,
         next: &GpuImage<Gray>,
-        points: &[[f32; 2]],
+        points: &GpuImage<Complex>,
         params: &LkParams,
-    ) -> Result<Vec<Tracked>> {
+    ) -> Result<GpuImage<Rgba>> {
         prev.same_size(next, "optical flow (the two frames)")?;
         let (w, h) = (prev.width(), prev.height());
         if params.win_size.is_multiple_of(2) || !(3..=41).contains(&params.win_size) {
@@ -102,23 +105,17 @@ impl Gpu {
                 ),
             ));
         }
-        if points.is_empty() {
-            return Ok(Vec::new());
-        }
-        let n = points.len() as u32;
-        let pts = GpuImage::<crate::image::Complex>::from_slice(self, n, 1, points)?;
-        let state = GpuImage::<crate::image::Rgba>::new(self, n, 1)?;
-        let mut rec = self.recorder();
-        rec.input(&pts, "track_points")?;
-        rec.keep(&state.lease);
-        let pp = rec.gaussian_pyramid(prev, levels, Border::Reflect101)?;
-        let np = rec.gaussian_pyramid(next, levels, Border::Reflect101)?;
-        let pipe = self.pipeline(Kernel::LkSparse, &Spec::plain())?;
+        let n = points.width() * points.height();
+        self.input(points, "lk_track")?;
+        let state = self.output::<Rgba>(n, 1)?;
+        let pp = self.gaussian_pyramid(prev, levels, Border::Reflect101)?;
+        let np = self.gaussian_pyramid(next, levels, Border::Reflect101)?;
+        let pipe = self.gpu.pipeline(Kernel::LkSparse, &Spec::plain())?;
         let mut dispatches = Vec::new();
         for level in (0..levels as usize).rev() {
             let (a, b) = (&pp[level], &np[level]);
-            let gx = rec.scharr(a, 1, 0, 1.0 / 32.0, Border::Reflect101)?;
-            let gy = rec.scharr(a, 0, 1, 1.0 / 32.0, Border::Reflect101)?;
+            let gx = self.scharr(a, 1, 0, 1.0 / 32.0, Border::Reflect101)?;
+            let gy = self.scharr(a, 0, 1, 1.0 / 32.0, Border::Reflect101)?;
             let params_words: [u32; 12] = [
                 a.width(),
                 a.height(),
@@ -133,8 +130,8 @@ impl Gpu {
                 (params.min_eig_threshold * CV_EIG_SCALE).to_bits(),
                 0,
             ];
-            let uniform = rec.uniform(bytemuck::cast_slice(&params_words));
-            let bind = rec.bind_group(
+            let uniform = self.uniform(bytemuck::cast_slice(&params_words));
+            let bind = self.bind_group(
                 &pipe,
                 &[
                     uniform.buffer().as_entire_buffer_binding(),
@@ -142,23 +139,61 @@ impl Gpu {
                     b.binding(),
                     gx.binding(),
                     gy.binding(),
-                    pts.binding(),
+                    points.binding(),
                     state.binding(),
                 ],
             );
             dispatches.push((pipe.clone(), bind, [n.div_ceil(64), 1, 1]));
         }
-        rec.run("lk_sparse", &dispatches);
-        rec.submit()?;
-        Ok(state
-            .download(self)?
-            .into_iter()
-            .map(|s| Tracked {
-                x: s[0],
-                y: s[1],
-                found: s[2] != 0.0,
-                error: s[3],
-            })
-            .collect())
+        self.run("lk_sparse", &dispatches);
+        Ok(state)
+    }
+}
+
+impl Gpu {
+    /// Tracks `points` (pixel positions in `prev`) into `next`: `cv2.calcOpticalFlowPyrLK(prev,
+    /// next, points, None, winSize, maxLevel, criteria)`. Both pyramids, the Scharr gradients
+    /// and every level's solve for every point are one submission (two with the
+    /// forward-backward check). A NaN point is returned lost.
+    pub fn track_points(
+        &self,
+        prev: &GpuImage<Gray>,
+        next: &GpuImage<Gray>,
+        points: &[[f32; 2]],
+        params: &LkParams,
+    ) -> Result<Vec<Tracked>> {
+        prev.same_size(next, "optical flow (the two frames)")?;
+        if points.is_empty() {
+            return Ok(Vec::new());
+        }
+        let run =
+            |a: &GpuImage<Gray>, b: &GpuImage<Gray>, pts: &[[f32; 2]]| -> Result<Vec<Tracked>> {
+                let n = pts.len() as u32;
+                let img = GpuImage::<Complex>::from_slice(self, n, 1, pts)?;
+                let mut rec = self.recorder();
+                let state = rec.lk_track(a, b, &img, params)?;
+                rec.submit()?;
+                Ok(state
+                    .download(self)?
+                    .into_iter()
+                    .map(|s| Tracked {
+                        x: s[0],
+                        y: s[1],
+                        found: s[2] != 0.0,
+                        error: s[3],
+                    })
+                    .collect())
+            };
+        let mut out = run(prev, next, points)?;
+        if let Some(limit) = params.forward_backward {
+            let back_pts: Vec<[f32; 2]> = out.iter().map(|t| [t.x, t.y]).collect();
+            let back = run(next, prev, &back_pts)?;
+            for ((t, b), p) in out.iter_mut().zip(&back).zip(points) {
+                if !b.found || (b.x - p[0]).hypot(b.y - p[1]) > limit {
+                    t.found = false;
+                }
+            }
+        }
+        Ok(out)
     }
 }
