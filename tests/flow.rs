@@ -467,3 +467,53 @@ fn dense_lk_follows_known_motions() {
         assert!(all <= bound, "{name}: mean EPE {all} > {bound}");
     }
 }
+
+#[test]
+fn tracks_follow_a_sequence_and_are_topped_up() {
+    let g = gpu();
+    let mut tracker = gpucv::flow::Tracker::new(gpucv::flow::TrackerParams {
+        max_tracks: 120,
+        ..Default::default()
+    });
+    let step = (1.5, 0.7);
+    let frames = 6;
+    for k in 0..frames {
+        let s = k as f64;
+        let (_, b, w, h) = moved(move |_, _| (step.0 * s, step.1 * s));
+        let img = GpuImage::<gpucv::Gray>::from_slice(g, w as u32, h as u32, &b).unwrap();
+        tracker.step(g, img).unwrap();
+    }
+    let active: Vec<&gpucv::flow::Track> = tracker.active().collect();
+    // The camera image offers about a hundred corners 10 px apart.
+    assert!(
+        active.len() <= 120 && active.len() >= 80,
+        "{} active",
+        active.len()
+    );
+    // Tracks that lived through the whole sequence moved by 5 steps, each point by one.
+    let full: Vec<&&gpucv::flow::Track> =
+        active.iter().filter(|t| t.points.len() == frames).collect();
+    assert!(full.len() >= 60, "only {} tracks lasted", full.len());
+    let mut good = 0;
+    for t in &full {
+        let (f0, x0, y0) = t.points[0];
+        let (f1, x1, y1) = *t.points.last().unwrap();
+        assert_eq!((f0, f1), (0, frames - 1));
+        let n = (frames - 1) as f32;
+        if (x1 - x0 - 1.5 * n).hypot(y1 - y0 - 0.7 * n) <= 0.2 {
+            good += 1;
+        }
+    }
+    assert!(
+        good * 10 >= full.len() * 9,
+        "{good} of {} within 0.2 px after 5 frames",
+        full.len()
+    );
+    // Ids are unique; the overlay draws on the frame.
+    let mut ids: Vec<u64> = tracker.tracks.iter().map(|t| t.id).collect();
+    ids.dedup();
+    assert_eq!(ids.len(), tracker.tracks.len());
+    let mut canvas = vec![[0u8, 0, 0, 255]; 256 * 256];
+    gpucv::flow::draw_tracks(&mut canvas, 256, 256, &tracker.tracks, frames - 1, 10);
+    assert!(canvas.iter().filter(|p| p[..3] != [0, 0, 0]).count() > 500);
+}

@@ -4,9 +4,11 @@
 
 mod dense;
 mod flo;
+mod tracker;
 
 pub use dense::DenseParams;
 pub use flo::{flow_to_color, read_flo, write_flo};
+pub use tracker::{draw_tracks, Track, Tracker, TrackerParams};
 
 use crate::border::Border;
 use crate::error::{Error, Result};
