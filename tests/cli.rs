@@ -956,3 +956,77 @@ fn flow_command_writes_a_flo_file_and_its_colours() {
         "same size",
     );
 }
+
+#[test]
+fn track_command_writes_tracks_and_overlays() {
+    // Three crops of camera moving by (-2, -1) pixels a frame: the content moves by (2, 1).
+    let (w, _, cam) = gray_of(&data("camera_256.png"));
+    let (cw, ch) = (160usize, 120usize);
+    let mut paths = Vec::new();
+    for k in 0..3usize {
+        let (ox, oy) = (44 - 2 * k, 62 - k);
+        let px: Vec<f32> = (0..ch)
+            .flat_map(|y| {
+                let row = (y + oy) * w as usize + ox;
+                cam[row..row + cw].to_vec()
+            })
+            .collect();
+        let p = tmp(&format!("track_{k}.png"));
+        gpucv::io::write_image(
+            &p,
+            &HostImage::Gray {
+                width: cw as u32,
+                height: ch as u32,
+                data: px,
+            },
+        )
+        .unwrap();
+        paths.push(p);
+    }
+    let (csv, dir) = (tmp("tracks.csv"), tmp("track_overlay"));
+    let mut args = vec!["track"];
+    args.extend(paths.iter().map(|p| p.to_str().unwrap()));
+    args.extend([
+        "--max",
+        "50",
+        "-o",
+        csv.to_str().unwrap(),
+        "--overlay",
+        dir.to_str().unwrap(),
+    ]);
+    ok(&gpucv(&args));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<Vec<f32>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let mut by_track: std::collections::BTreeMap<u32, Vec<(f32, f32, f32)>> = Default::default();
+    for r in &rows {
+        by_track
+            .entry(r[0] as u32)
+            .or_default()
+            .push((r[1], r[2], r[3]));
+    }
+    let full: Vec<&Vec<(f32, f32, f32)>> = by_track.values().filter(|t| t.len() == 3).collect();
+    assert!(full.len() >= 10, "{} tracks over 3 frames", full.len());
+    let good = full
+        .iter()
+        .filter(|t| (t[2].1 - t[0].1 - 4.0).hypot(t[2].2 - t[0].2 - 2.0) <= 0.2)
+        .count();
+    assert!(
+        good * 10 >= full.len() * 9,
+        "{good} of {} moved by (4, 2)",
+        full.len()
+    );
+    assert!(dir.join("frame0002.png").exists());
+    fails_with(
+        &gpucv(&[
+            "track",
+            paths[0].to_str().unwrap(),
+            "-o",
+            csv.to_str().unwrap(),
+        ]),
+        "",
+    );
+}

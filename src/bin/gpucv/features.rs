@@ -361,3 +361,90 @@ pub fn flow(
     }
     Ok(())
 }
+
+/// `gpucv track`: corners tracked over the frames in order; `track,frame,x,y` lines (CSV with
+/// a header), and with `overlay` each frame with the live tracks drawn, as
+/// DIR/frame0000.png ...
+pub fn track(
+    frames: &[std::path::PathBuf],
+    output: &Path,
+    params: &gpucv::flow::TrackerParams,
+    overlay: Option<&Path>,
+) -> Result<()> {
+    if frames.len() < 2 {
+        return Err(Error::InvalidParameter {
+            name: "frames",
+            message: "give at least two frames".into(),
+        });
+    }
+    for f in frames {
+        crate::check_output_any(f, output)?;
+    }
+    if let Some(dir) = overlay {
+        if dir.exists() && !dir.is_dir() {
+            return Err(Error::Io {
+                path: dir.into(),
+                message: "the overlay output is a file, not a folder".into(),
+            });
+        }
+    }
+    let gpu = Gpu::new()?;
+    let mut tracker = gpucv::flow::Tracker::new(*params);
+    let mut size = None;
+    let mut greys = Vec::new();
+    for f in frames {
+        let img = Planes::read(f)?;
+        match size {
+            None => size = Some((img.width, img.height)),
+            Some(s) if s != (img.width, img.height) => {
+                return Err(Error::SizeMismatch(format!(
+                    "track needs frames of one size: {} is {}x{}, the first {}x{}",
+                    f.display(),
+                    img.width,
+                    img.height,
+                    s.0,
+                    s.1
+                )))
+            }
+            _ => {}
+        }
+        let luma = img.luma();
+        let g = GpuImage::<Gray>::from_slice(&gpu, img.width, img.height, &luma)?;
+        tracker.step(&gpu, g)?;
+        if overlay.is_some() {
+            greys.push(luma);
+        }
+    }
+    let mut text = String::from("track,frame,x,y\n");
+    for t in &tracker.tracks {
+        for &(frame, x, y) in &t.points {
+            text.push_str(&format!("{},{frame},{x},{y}\n", t.id));
+        }
+    }
+    gpucv::io::write_atomic(output, text.as_bytes())?;
+    if let (Some(dir), Some((w, h))) = (overlay, size) {
+        std::fs::create_dir_all(dir).map_err(|e| Error::Io {
+            path: dir.into(),
+            message: format!("cannot create the folder: {e}"),
+        })?;
+        for (k, luma) in greys.iter().enumerate() {
+            let mut rgba: Vec<[u8; 4]> = luma
+                .iter()
+                .map(|&v| {
+                    let g = v.clamp(0.0, 255.0) as u8;
+                    [g, g, g, 255]
+                })
+                .collect();
+            gpucv::flow::draw_tracks(&mut rgba, w, h, &tracker.tracks, k, 10);
+            gpucv::io::write_image(
+                &dir.join(format!("frame{k:04}.png")),
+                &gpucv::io::HostImage::Rgba {
+                    width: w,
+                    height: h,
+                    data: rgba.iter().map(|p| p.map(f32::from)).collect(),
+                },
+            )?;
+        }
+    }
+    Ok(())
+}

@@ -395,6 +395,22 @@ enum Command {
         #[arg(long)]
         color: Option<PathBuf>,
     },
+    /// Corner tracks over a sequence (sparse LK with the forward-backward check; new corners
+    /// where tracks are lost): writes track,frame,x,y per line.
+    Track {
+        /// The frames, in order (same size).
+        #[arg(required = true, num_args = 2..)]
+        frames: Vec<PathBuf>,
+        /// CSV of the tracks.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Tracks at most.
+        #[arg(long, default_value_t = 500)]
+        max: usize,
+        /// Also draw the tracks on every frame, into this folder (frame0000.png ...).
+        #[arg(long)]
+        overlay: Option<PathBuf>,
+    },
     /// Colour to grey (Rec. 601 as cv2.cvtColor; --rec709 for Rec. 709).
     Gray {
         #[command(flatten)]
@@ -1093,6 +1109,20 @@ fn run(command: Command) -> Result<()> {
                 ..Default::default()
             },
             color.as_deref(),
+        ),
+        Command::Track {
+            frames,
+            output,
+            max,
+            overlay,
+        } => features::track(
+            &frames,
+            &output,
+            &gpucv::flow::TrackerParams {
+                max_tracks: max,
+                ..Default::default()
+            },
+            overlay.as_deref(),
         ),
         Command::Gray { io, rec709 } => run_filter(
             &io,
