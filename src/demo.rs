@@ -21,6 +21,9 @@ const CAMERA_PNG: &[u8] = include_bytes!("../tests/data/camera_256.png");
 // Middlebury 2014 "motorcycle" (from scikit-image), rectified, downscaled to 370x250.
 const MOTORCYCLE_LEFT_PNG: &[u8] = include_bytes!("../tests/data/motorcycle_left_370.png");
 const MOTORCYCLE_RIGHT_PNG: &[u8] = include_bytes!("../tests/data/motorcycle_right_370.png");
+// Middlebury "RubberWhale" frames 10 and 11 (from Debian's opencv-doc), 584x388.
+const RUBBERWHALE_1_PNG: &[u8] = include_bytes!("../tests/data/rubberwhale1.png");
+const RUBBERWHALE_2_PNG: &[u8] = include_bytes!("../tests/data/rubberwhale2.png");
 
 /// One demo stage's result.
 #[derive(Clone, Debug)]
@@ -38,6 +41,13 @@ enum Output {
     /// Stretched from its own range to 0..255 (spectra).
     GrayStretched(GpuImage<Gray>),
     Rgba8(GpuImage<Rgba8>),
+    /// A flow field (u, v, ...) in the Middlebury colour coding.
+    FlowColour(GpuImage<crate::image::Rgba>),
+    /// Tracked points drawn from their start to where they were found, on a grey frame.
+    Tracks {
+        found: GpuImage<crate::image::Rgba>,
+        start: Vec<[f32; 2]>,
+    },
 }
 
 fn stretched(v: Vec<f32>) -> Vec<f32> {
@@ -69,12 +79,44 @@ pub fn run(gpu: &Gpu, out_dir: &Path) -> Result<Vec<Stage>> {
         view(MOTORCYCLE_LEFT_PNG, "<built-in motorcycle left>")?,
         view(MOTORCYCLE_RIGHT_PNG, "<built-in motorcycle right>")?,
     );
+    let frames = (
+        view(RUBBERWHALE_1_PNG, "<built-in RubberWhale 1>")?,
+        view(RUBBERWHALE_2_PNG, "<built-in RubberWhale 2>")?,
+    );
+    // The corners to track come first (goodFeaturesToTrack reads its candidates back).
+    let corners: Vec<[f32; 2]> = gpu
+        .good_features_to_track(
+            &frames.0,
+            &crate::features::GoodFeatures {
+                max_corners: 400,
+                min_distance: 8.0,
+                ..Default::default()
+            },
+        )?
+        .iter()
+        .map(|c| [c.x, c.y])
+        .collect();
+    let corner_img = GpuImage::<crate::image::Complex>::from_slice(
+        gpu,
+        corners.len().max(1) as u32,
+        1,
+        &if corners.is_empty() {
+            vec![[0.0; 2]]
+        } else {
+            corners.clone()
+        },
+    )?;
+    let flow_in = FlowInput {
+        frames: &frames,
+        corners: &corner_img,
+        start: &corners,
+    };
 
     // Drivers that compile shaders at their first dispatch (lavapipe) would count that in the
     // first submission's timestamps: one untimed run first, then the timed one.
-    gpu.recorder_with(|rec| record(rec, &colour, &grey, &pair).map(drop))?;
+    gpu.recorder_with(|rec| record(rec, &colour, &grey, &pair, &flow_in).map(drop))?;
     let mut rec = gpu.recorder();
-    let stages = record(&mut rec, &colour, &grey, &pair)?;
+    let stages = record(&mut rec, &colour, &grey, &pair, &flow_in)?;
     let report = rec.submit()?;
     let mut results = Vec::new();
     let mut op = 0;
@@ -96,6 +138,47 @@ pub fn run(gpu: &Gpu, out_dir: &Path) -> Result<Vec<Stage>> {
                 height: img.height(),
                 data: stretched(img.download(gpu)?),
             },
+            Output::FlowColour(flow) => {
+                let field: Vec<[f32; 2]> =
+                    flow.download(gpu)?.iter().map(|p| [p[0], p[1]]).collect();
+                HostImage::Rgba {
+                    width: flow.width(),
+                    height: flow.height(),
+                    data: crate::flow::flow_to_color(&field, None)
+                        .iter()
+                        .map(|p| p.map(f32::from))
+                        .collect(),
+                }
+            }
+            Output::Tracks { found, start } => {
+                let (w, h) = (frames.0.width(), frames.0.height());
+                let mut canvas: Vec<[u8; 4]> = frames
+                    .1
+                    .download(gpu)?
+                    .iter()
+                    .map(|&v| {
+                        let g = v.clamp(0.0, 255.0) as u8;
+                        [g, g, g, 255]
+                    })
+                    .collect();
+                let tracks: Vec<crate::flow::Track> = found
+                    .download(gpu)?
+                    .iter()
+                    .zip(&start)
+                    .enumerate()
+                    .filter(|(_, (f, _))| f[2] != 0.0)
+                    .map(|(i, (f, s))| crate::flow::Track {
+                        id: i as u64,
+                        points: vec![(0, s[0], s[1]), (1, f[0], f[1])],
+                    })
+                    .collect();
+                crate::flow::draw_tracks(&mut canvas, w, h, &tracks, 1, 1);
+                HostImage::Rgba {
+                    width: w,
+                    height: h,
+                    data: canvas.iter().map(|p| p.map(f32::from)).collect(),
+                }
+            }
             Output::Rgba8(img) => HostImage::Rgba {
                 width: img.width(),
                 height: img.height(),
@@ -118,12 +201,20 @@ pub fn run(gpu: &Gpu, out_dir: &Path) -> Result<Vec<Stage>> {
 
 type Staged = Vec<(&'static str, usize, &'static str, Output)>;
 
+/// The optical-flow stages' inputs: two frames and the corners of the first.
+struct FlowInput<'a> {
+    frames: &'a (GpuImage<Gray>, GpuImage<Gray>),
+    corners: &'a GpuImage<crate::image::Complex>,
+    start: &'a [[f32; 2]],
+}
+
 /// Records every stage; returns (name, operations recorded, file name, output) per stage.
 fn record(
     rec: &mut crate::Recorder<'_>,
     colour: &GpuImage<Rgba8>,
     grey: &GpuImage<Gray>,
     (left, right): &(GpuImage<Gray>, GpuImage<Gray>),
+    flow_in: &FlowInput<'_>,
 ) -> Result<Staged> {
     // One recording and one submit; intermediates stay on the GPU.
     // (stage name, number of operations it recorded, output file name, output)
@@ -287,6 +378,32 @@ fn record(
         step(rec),
         "motorcycle_disparity.png",
         Output::Rgba8(coloured),
+    ));
+
+    let (f1, f2) = flow_in.frames;
+    let flow = rec.dense_flow(
+        f1,
+        f2,
+        &crate::flow::DenseParams {
+            iters: 5,
+            ..Default::default()
+        },
+    )?;
+    stages.push((
+        "dense LK flow, RubberWhale (Middlebury colours)",
+        step(rec),
+        "rubberwhale_flow.png",
+        Output::FlowColour(flow),
+    ));
+    let found = rec.lk_track(f1, f2, flow_in.corners, &crate::flow::LkParams::default())?;
+    stages.push((
+        "sparse LK, 400 corners, RubberWhale",
+        step(rec),
+        "rubberwhale_tracks.png",
+        Output::Tracks {
+            found,
+            start: flow_in.start.to_vec(),
+        },
     ));
 
     Ok(stages)
