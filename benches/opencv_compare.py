@@ -122,11 +122,31 @@ def stereo_workload(name):
     return lambda: sgbm.compute(left, right)
 
 
+def flow_workloads(w, h):
+    """The optical-flow rows of gpucv bench (src/bench.rs, flow_rows): the same pattern and
+    the same moved by (1.5, 0.75) px, 8-bit for OpenCV's trackers."""
+    y, x = np.mgrid[0:h, 0:w].astype(np.float32)
+    def pattern(x, y):
+        return 127.5 + 60.0 * np.sin(x * 0.05) * np.cos(y * 0.031) + 30.0 * np.sin(x * 0.21 + y * 0.17)
+    a = pattern(x, y).astype(np.float32)
+    b = pattern(x - 1.5, y - 0.75).astype(np.float32)
+    a8, b8 = (np.clip(np.rint(v), 0, 255).astype(np.uint8) for v in (a, b))
+    i = np.arange(2000)
+    pts = np.stack([32.0 + (i % 50) * (w - 64.0) / 50.0, 32.0 + (i // 50) * (h - 64.0) / 40.0], -1)
+    pts = pts.astype(np.float32).reshape(-1, 1, 2)
+    return {
+        # gpucv's row is the GPU response only (the host sorts the candidates after).
+        "corner_response_3x3_gray": lambda: cv2.cornerMinEigenVal(a, 3),
+        "lk_sparse_2000pts_21x21_l3": lambda: cv2.calcOpticalFlowPyrLK(a8, b8, pts, None, winSize=(21, 21), maxLevel=3),
+        "dense_lk_15x15_l3": lambda: cv2.calcOpticalFlowFarneback(a8, b8, None, 0.5, 3, 15, 3, 5, 1.2, 0),
+    }
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--size", default="1920x1080")
     ap.add_argument("--iters", type=int, default=20)
-    ap.add_argument("--suite", default="all", choices=["all", "filters", "fft", "stereo"])
+    ap.add_argument("--suite", default="all", choices=["all", "filters", "fft", "stereo", "flow"])
     ap.add_argument("--stereo", default=None, help="stereo cases WxH:D:P, comma-separated (default: gpucv's)")
     ap.add_argument("--fft-sizes", default=None, help="comma-separated WxH list (default: gpucv's)")
     ap.add_argument("--gpucv", default=None, help="gpucv binary (default: target/release, then target/debug)")
@@ -156,10 +176,14 @@ def main():
         gpu = json.load(open(out))
 
     cv_times = {}
-    if args.suite not in ("fft", "stereo"):
+    if args.suite not in ("fft", "stereo", "flow"):
         cv_times = {name: median_ms(fn, args.iters) for name, fn in workloads(w, h).items()}
     np_times = {}
+    flow = None
     for r in gpu["rows"]:
+        if r["name"] in ("corner_response_3x3_gray", "lk_sparse_2000pts_21x21_l3", "dense_lk_15x15_l3"):
+            flow = flow or flow_workloads(w, h)
+            cv_times[r["name"]] = median_ms(flow[r["name"]], min(args.iters, 3))
         if r["name"].startswith("stereo_"):
             cv_times[r["name"]] = median_ms(stereo_workload(r["name"]), min(args.iters, 3))
     for r in gpu["rows"]:

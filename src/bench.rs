@@ -111,6 +111,8 @@ pub enum Suite {
     Fft,
     /// Census + SGM stereo at the sizes of [`STEREO_CASES`].
     Stereo,
+    /// Corners, sparse and dense Lucas-Kanade at the chosen size.
+    Flow,
 }
 
 /// Sizes of the FFT benchmark (C2C and R2C at each).
@@ -231,6 +233,100 @@ pub fn stereo_rows(
                 rows.push(row(format!("  {stage} {:.0}%", 100.0 * ms / total), ms));
             }
         }
+    }
+    Ok(rows)
+}
+
+/// The optical-flow workloads at `width x height`: the corner response (goodFeaturesToTrack's
+/// GPU part), sparse LK of 2,000 points (21x21, 3 levels) and dense LK (one timed run: it takes
+/// tens of seconds on lavapipe at 1080p), between the bench pattern and itself moved by
+/// (1.5, 0.75) pixels.
+pub fn flow_rows(gpu: &Gpu, width: u32, height: u32, iters: usize) -> Result<Vec<BenchRow>> {
+    let pattern = |x: f32, y: f32| -> f32 {
+        127.5 + 60.0 * (x * 0.05).sin() * (y * 0.031).cos() + 30.0 * (x * 0.21 + y * 0.17).sin()
+    };
+    let n = u64::from(width) * u64::from(height);
+    let a: Vec<f32> = (0..n)
+        .map(|i| pattern((i % u64::from(width)) as f32, (i / u64::from(width)) as f32))
+        .collect();
+    let b: Vec<f32> = (0..n)
+        .map(|i| {
+            pattern(
+                (i % u64::from(width)) as f32 - 1.5,
+                (i / u64::from(width)) as f32 - 0.75,
+            )
+        })
+        .collect();
+    let ga = GpuImage::<Gray>::from_slice(gpu, width, height, &a)?;
+    let gb = GpuImage::<Gray>::from_slice(gpu, width, height, &b)?;
+    // 2,000 points on a grid inside the frame.
+    let pts: Vec<[f32; 2]> = (0..2000)
+        .map(|i| {
+            [
+                32.0 + (i % 50) as f32 * (width as f32 - 64.0) / 50.0,
+                32.0 + (i / 50) as f32 * (height as f32 - 64.0) / 40.0,
+            ]
+        })
+        .collect();
+    let points = GpuImage::<crate::image::Complex>::from_slice(gpu, 2000, 1, &pts)?;
+    // 3 levels above the frame where the 21-pixel window fits them (small bench sizes).
+    let mut max_level = 0;
+    while max_level < 3 && width.min(height) >> (max_level + 1) >= 11 {
+        max_level += 1;
+    }
+    let lk = crate::flow::LkParams {
+        max_level,
+        ..Default::default()
+    };
+    let gb_bytes = u64::from(Gray::BYTES) * n;
+    let mut rows = Vec::new();
+    let cases: Vec<(&str, u64, Workload<'_>, usize)> = vec![
+        (
+            "corner_response_3x3_gray",
+            2 * gb_bytes,
+            Box::new(|r| {
+                r.corner_response(&ga, 3, crate::features::Response::MinEigen)
+                    .map(drop)
+            }),
+            iters,
+        ),
+        (
+            "lk_sparse_2000pts_21x21_l3",
+            2 * gb_bytes,
+            Box::new(|r| r.lk_track(&ga, &gb, &points, &lk).map(drop)),
+            iters.min(5),
+        ),
+        (
+            "dense_lk_15x15_l3",
+            2 * gb_bytes + 16 * n,
+            Box::new(|r| {
+                r.dense_flow(&ga, &gb, &crate::flow::DenseParams::default())
+                    .map(drop)
+            }),
+            1,
+        ),
+    ];
+    for (name, bytes, work, runs) in &cases {
+        let ms = if *runs == 1 {
+            // Compile the pipelines on a small frame, then one timed run.
+            let small = GpuImage::<Gray>::from_slice(gpu, 64, 64, &[0.0; 4096])?;
+            let mut rec = gpu.recorder();
+            rec.dense_flow(&small, &small, &crate::flow::DenseParams::default())?;
+            rec.submit()?;
+            let mut rec = gpu.recorder();
+            work(&mut rec)?;
+            rec.submit()?.total_ms()
+        } else {
+            time_workload(gpu, work, *runs)?
+        };
+        rows.push(BenchRow {
+            name: name.to_string(),
+            gpu_ms: ms,
+            bytes: *bytes,
+            gb_per_s: *bytes as f64 / (ms * 1e-3) / 1e9,
+            roofline: 0.0,
+            cpu_ms: None,
+        });
     }
     Ok(rows)
 }
@@ -506,7 +602,7 @@ pub fn run_suite(
     ];
     let mut rows = Vec::new();
     for (i, (name, bytes, work)) in workloads.iter().enumerate() {
-        if i > 0 && (suite == Suite::Fft || suite == Suite::Stereo) {
+        if i > 0 && matches!(suite, Suite::Fft | Suite::Stereo | Suite::Flow) {
             break;
         }
         let ms = time_workload(gpu, work, iters)?;
@@ -526,6 +622,9 @@ pub fn run_suite(
     }
     if suite == Suite::All || suite == Suite::Stereo {
         rows.extend(stereo_rows(gpu, stereo_cases, iters)?);
+    }
+    if suite == Suite::All || suite == Suite::Flow {
+        rows.extend(flow_rows(gpu, width, height, iters)?);
     }
     let copy = rows[0].gb_per_s;
     for r in &mut rows {

@@ -58,8 +58,8 @@ enum Command {
         /// Timed runs per kernel (the median is reported).
         #[arg(long, default_value_t = 20)]
         iters: usize,
-        /// Which workloads: all, filters (at --size), fft (2D FFTs from 256x256 to 4096x4096)
-        /// or stereo.
+        /// Which workloads: all, filters (at --size), fft (2D FFTs from 256x256 to 4096x4096),
+        /// stereo or flow (corners, sparse and dense LK at --size).
         #[arg(long, default_value = "all", value_parser = parse_suite)]
         suite: gpucv::bench::Suite,
         /// FFT sizes, comma-separated (default: 256x256 to 4096x4096, 1920x1080, 1000x1000).
@@ -433,8 +433,9 @@ fn parse_suite(s: &str) -> std::result::Result<gpucv::bench::Suite, String> {
         "filters" => Ok(gpucv::bench::Suite::Filters),
         "fft" => Ok(gpucv::bench::Suite::Fft),
         "stereo" => Ok(gpucv::bench::Suite::Stereo),
+        "flow" => Ok(gpucv::bench::Suite::Flow),
         _ => Err(format!(
-            "unknown suite {s:?}: use all, filters, fft or stereo"
+            "unknown suite {s:?}: use all, filters, fft, stereo or flow"
         )),
     }
 }
