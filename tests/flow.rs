@@ -490,10 +490,18 @@ fn tracks_follow_a_sequence_and_are_topped_up() {
         "{} active",
         active.len()
     );
-    // Tracks that lived through the whole sequence moved by 5 steps, each point by one.
-    let full: Vec<&&gpucv::flow::Track> =
-        active.iter().filter(|t| t.points.len() == frames).collect();
-    assert!(full.len() >= 60, "only {} tracks lasted", full.len());
+    // Tracks that lived through the whole sequence moved by 5 steps, each point by one
+    // (those starting 16 px or more inside: the synthetic frames repeat their edge pixels,
+    // which do not move).
+    let full: Vec<&&gpucv::flow::Track> = active
+        .iter()
+        .filter(|t| t.points.len() == frames)
+        .filter(|t| {
+            let (_, x, y) = t.points[0];
+            (16.0..240.0).contains(&x) && (16.0..240.0).contains(&y)
+        })
+        .collect();
+    assert!(full.len() >= 50, "only {} tracks lasted", full.len());
     let mut good = 0;
     for t in &full {
         let (f0, x0, y0) = t.points[0];

@@ -5,7 +5,8 @@
 // stopping when |step| <= eps or when a step undoes the last one (then half of it is taken
 // back, as OpenCV). Level L starts from twice level L+1's result. A point whose G is
 // ill-conditioned (its smaller eigenvalue over the window area below `min_eig`), or that
-// leaves the image, gets status 0 at level 0. Samples outside the image read reflect-101.
+// leaves the image, gets status 0 at level 0. Samples outside the image read reflect-101
+// (the gradient's normal component negated there, as the gradient of the reflected image).
 #import border
 #import float_bits
 
@@ -48,11 +49,13 @@ fn at(img_id: u32, x: i32, y: i32) -> f32 {
         case 1u: {
             return next_img[i];
         }
+        // Outside the image the gradient is that of the reflected image (OpenCV takes the
+        // derivatives of its reflect-101 padded pyramid): its normal component changes sign.
         case 2u: {
-            return grad_x[i];
+            return select(grad_x[i], -grad_x[i], x < 0 || x >= i32(params.width));
         }
         default: {
-            return grad_y[i];
+            return select(grad_y[i], -grad_y[i], y < 0 || y >= i32(params.height));
         }
     }
 }
