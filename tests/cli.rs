@@ -1008,7 +1008,13 @@ fn track_command_writes_tracks_and_overlays() {
             .or_default()
             .push((r[1], r[2], r[3]));
     }
-    let full: Vec<&Vec<(f32, f32, f32)>> = by_track.values().filter(|t| t.len() == 3).collect();
+    // Tracks over all 3 frames that start 16 px or more inside (at the edges content enters
+    // and leaves the crop).
+    let full: Vec<&Vec<(f32, f32, f32)>> = by_track
+        .values()
+        .filter(|t| t.len() == 3)
+        .filter(|t| (16.0..144.0).contains(&t[0].1) && (16.0..104.0).contains(&t[0].2))
+        .collect();
     assert!(full.len() >= 10, "{} tracks over 3 frames", full.len());
     let good = full
         .iter()
