@@ -120,35 +120,64 @@ type Motion = dyn Fn(f64, f64) -> (f64, f64);
 
 #[test]
 fn sparse_lk_recovers_subpixel_translations_and_rotations() {
-    // (name, motion, tolerance in px, share of points within it). Translations: the issue's
-    // 0.05 px. The rotation moves a 21x21 window's pixels by up to 0.26 px from its centre's
-    // motion, which a translational window cannot follow: cv2.calcOpticalFlowPyrLK on the
-    // same frames has a median error of 0.10 px and 22 % of points within 0.05 px.
-    let cases: [(&str, Box<Motion>, f64, f64); 3] = [
+    // (name, motion, tolerance in px, share of points within it, largest median error).
+    // Translations: the 0.05 px. The other fields move a 21x21 window's pixels by up
+    // to a few tenths of a pixel from its centre's motion, which a translational window cannot
+    // follow; their bounds are cv2.calcOpticalFlowPyrLK's own results on the same motions of
+    // the same image (OpenCV's cubic resampling, 8-bit): median errors 0.1009, 0.1023 and
+    // 0.1471 px; for the affine and non-rigid fields 96.0 % and 79.2 % of points within
+    // 0.3 px (the rotation's share is held at 90 %, measured here).
+    let rotation = |deg: f64| {
+        move |x: f64, y: f64| {
+            let (c, s) = (deg.to_radians().cos(), deg.to_radians().sin());
+            let (dx, dy) = (x - 128.0, y - 128.0);
+            (c * dx - s * dy - dx, s * dx + c * dy - dy)
+        }
+    };
+    let cases: [(&str, Box<Motion>, f64, f64, f64); 5] = [
         (
             "translation (2.35, -1.6)",
             Box::new(|_, _| (2.35, -1.6)),
             0.05,
             0.95,
+            0.02,
         ),
         (
             "translation (7.4, 5.2), pyramid",
             Box::new(|_, _| (7.4, 5.2)),
             0.05,
             0.95,
+            0.02,
         ),
         (
             "rotation 1.5 deg about the centre",
-            Box::new(|x, y| {
-                let (c, s) = ((1.5f64).to_radians().cos(), (1.5f64).to_radians().sin());
-                let (dx, dy) = (x - 128.0, y - 128.0);
-                (c * dx - s * dy - dx, s * dx + c * dy - dy)
-            }),
+            Box::new(rotation(1.5)),
             0.3,
             0.9,
+            0.101,
+        ),
+        (
+            "affine (scale 2 %, shear 1 %, shift (1, -0.5))",
+            Box::new(|x, y| {
+                let (dx, dy) = (x - 128.0, y - 128.0);
+                (0.02 * dx - 0.01 * dy + 1.0, 0.01 * dx + 0.02 * dy - 0.5)
+            }),
+            0.3,
+            0.96,
+            0.1023,
+        ),
+        (
+            "smooth non-rigid field",
+            Box::new(|x, y| {
+                let tau = std::f64::consts::TAU;
+                (1.5 * (tau * y / 128.0).sin(), (tau * x / 160.0).cos())
+            }),
+            0.3,
+            0.792,
+            0.1471,
         ),
     ];
-    for (name, motion, tol, want) in cases {
+    for (name, motion, tol, want, max_median) in cases {
         let (a, b, w, h) = moved(&motion);
         let (pts, out) = track(&a, &b, w, h, &LkParams::default());
         assert!(pts.len() >= 50, "{name}: only {} corners", pts.len());
@@ -162,8 +191,10 @@ fn sparse_lk_recovers_subpixel_translations_and_rotations() {
             "{name}: {:.1} % within {tol} px, median error {median:.4}",
             100.0 * share
         );
-        // The rotation's median error must not exceed OpenCV's on the same frames (0.1009).
-        assert!(median <= 0.101, "{name}: median error {median}");
+        assert!(
+            median <= max_median,
+            "{name}: median error {median} > {max_median}"
+        );
     }
 }
 
