@@ -304,7 +304,7 @@ enum Command {
         #[arg(long, default_value_t = 128)]
         max_disp: u32,
         /// Census window, WxH with odd sides (at most 64 bits).
-        #[arg(long, default_value = "9x7", value_parser = stereo::parse_census)]
+        #[arg(long, default_value = "9x7", value_parser = parse_size)]
         census: (u32, u32),
         /// Centre-symmetric census (half the bits: windows up to 129 pixels).
         #[arg(long)]
@@ -534,17 +534,7 @@ fn check_output(input: &Path, output: &Path) -> Result<()> {
             message: "unknown output format: use .png, .jpg, .tif or .pfm".into(),
         });
     }
-    match (input.canonicalize().ok(), resolve_output(output)) {
-        (Some(i), Some(o)) if i == o => Err(Error::Io {
-            path: output.into(),
-            message: "the output would overwrite the input; choose another output path".into(),
-        }),
-        (_, None) => Err(Error::Io {
-            path: output.into(),
-            message: "the output folder does not exist".into(),
-        }),
-        _ => Ok(()),
-    }
+    check_output_any(input, output)
 }
 
 /// Refuses an output (of any format) that is the input or lies in a missing folder.

@@ -8,19 +8,6 @@ use gpucv::{Error, Gpu, GpuImage, Gray, Result};
 
 use crate::frequency::Planes;
 
-pub fn parse_census(s: &str) -> std::result::Result<(u32, u32), String> {
-    let (w, h) = s.split_once(['x', 'X']).ok_or("expected WxH, e.g. 9x7")?;
-    let w: u32 = w
-        .trim()
-        .parse()
-        .map_err(|_| format!("bad width in {s:?}"))?;
-    let h: u32 = h
-        .trim()
-        .parse()
-        .map_err(|_| format!("bad height in {s:?}"))?;
-    Ok((w, h))
-}
-
 pub fn parse_subpixel(s: &str) -> std::result::Result<Subpixel, String> {
     match s.to_ascii_lowercase().as_str() {
         "none" | "off" => Ok(Subpixel::None),
