@@ -324,7 +324,7 @@ pub fn best_matches(
         }
     };
     // Candidates: local extrema in their 3x3 neighbourhood, best first.
-    let mut cand: Vec<(usize, f32)> = Vec::new();
+    let mut cand: Vec<Match> = Vec::new();
     for y in 0..height as usize {
         for x in 0..w {
             let v = scores[y * w + x];
@@ -350,12 +350,29 @@ pub fn best_matches(
                 }
             }
             if peak {
-                cand.push((y * w + x, v));
+                cand.push(Match {
+                    x: x as f32,
+                    y: y as f32,
+                    score: v,
+                    level: 0,
+                });
             }
         }
     }
-    cand.sort_by(|a, b| {
-        let o = a.1.total_cmp(&b.1);
+    suppress(cand, k, min_distance, method)
+}
+
+/// Greedy non-maximum suppression of matches (any levels, positions in one frame): best first
+/// (ties in the given order), each kept when at least `min_distance` pixels (Chebyshev) from
+/// every better one kept, `k` at most.
+pub fn suppress(
+    mut matches: Vec<Match>,
+    k: usize,
+    min_distance: u32,
+    method: MatchMethod,
+) -> Vec<Match> {
+    matches.sort_by(|a, b| {
+        let o = a.score.total_cmp(&b.score);
         if method.higher_is_better() {
             o.reverse()
         } else {
@@ -363,21 +380,15 @@ pub fn best_matches(
         }
     });
     let mut out: Vec<Match> = Vec::new();
-    for (i, v) in cand {
+    for m in matches {
         if out.len() == k {
             break;
         }
-        let (x, y) = ((i % w) as f32, (i / w) as f32);
         let far = out
             .iter()
-            .all(|m| (m.x - x).abs().max((m.y - y).abs()) >= min_distance as f32);
+            .all(|o| (o.x - m.x).abs().max((o.y - m.y).abs()) >= min_distance as f32);
         if far {
-            out.push(Match {
-                x,
-                y,
-                score: v,
-                level: 0,
-            });
+            out.push(m);
         }
     }
     out

@@ -241,26 +241,7 @@ pub fn match_template(
         }
     }
     // Across levels: best first, suppressing positions near a better one.
-    found.sort_by(|a, b| {
-        let o = a.score.total_cmp(&b.score);
-        if method.higher_is_better() {
-            o.reverse()
-        } else {
-            o
-        }
-    });
-    let mut kept: Vec<gpucv::matching::Match> = Vec::new();
-    for b in found {
-        if kept.len() == top {
-            break;
-        }
-        if kept
-            .iter()
-            .all(|k| (k.x - b.x).abs().max((k.y - b.y).abs()) >= min_distance as f32)
-        {
-            kept.push(b);
-        }
-    }
+    let kept = gpucv::matching::suppress(found, top, min_distance, method);
     let (ow, oh) = (maps[0].width(), maps[0].height());
     let data = if is_pfm(output) {
         level0
