@@ -280,6 +280,7 @@ pub fn flow_rows(gpu: &Gpu, width: u32, height: u32, iters: usize) -> Result<Vec
     };
     let gb_bytes = u64::from(Gray::BYTES) * n;
     let mut rows = Vec::new();
+    // (name, bytes, workload, timed runs; 0: one run after a warm-up on a small frame).
     let cases: Vec<(&str, u64, Workload<'_>, usize)> = vec![
         (
             "corner_response_3x3_gray",
@@ -303,11 +304,11 @@ pub fn flow_rows(gpu: &Gpu, width: u32, height: u32, iters: usize) -> Result<Vec
                 r.dense_flow(&ga, &gb, &crate::flow::DenseParams::default())
                     .map(drop)
             }),
-            1,
+            0,
         ),
     ];
     for (name, bytes, work, runs) in &cases {
-        let ms = if *runs == 1 {
+        let ms = if *runs == 0 {
             // Compile the pipelines on a small frame, then one timed run.
             let small = GpuImage::<Gray>::from_slice(gpu, 64, 64, &[0.0; 4096])?;
             let mut rec = gpu.recorder();
