@@ -106,8 +106,9 @@ impl Recorder<'_> {
         }
         self.input(img, "corner_response")?;
         let dst = self.output::<Gray>(w, h)?;
-        let max_key = GpuImage::<Gray>::from_slice(self.gpu, 1, 1, &[0.0])?;
-        self.keep(&max_key.lease);
+        // Key 0 is below every response's key.
+        let max_key = self.output::<Gray>(1, 1)?;
+        self.encoder().clear_buffer(max_key.buffer(), 0, None);
         let (mode, k) = match response {
             Response::MinEigen => (0u32, 0.0f32),
             Response::Harris { k } => (1, k),
@@ -166,8 +167,9 @@ impl Gpu {
             let (resp, max_key) =
                 rec.corner_response_max(img, params.block_size, params.response)?;
             let slots = 1 + 3 * capacity;
-            let list = GpuImage::<Gray>::from_slice(self, slots, 1, &vec![0.0; slots as usize])?;
-            rec.keep(&list.lease);
+            // Only the counter needs a start value: the kernel writes the slots it counts.
+            let list = rec.output::<Gray>(slots, 1)?;
+            rec.encoder().clear_buffer(list.buffer(), 0, Some(16));
             let pipe = self.pipeline(Kernel::CornerCandidates, &Spec::plain())?;
             let uniform = rec.uniform(bytemuck::cast_slice(&[
                 w,

@@ -98,9 +98,8 @@ impl Recorder<'_> {
             let size = self.uniform(bytemuck::cast_slice(&[lw, lh, 0, 0]));
             let f = match flow.take() {
                 None => {
-                    let zeros = vec![[0.0f32; 4]; (lw * lh) as usize];
-                    let z = GpuImage::<Rgba>::from_slice(self.gpu, lw, lh, &zeros)?;
-                    self.keep(&z.lease);
+                    let z = self.output::<Rgba>(lw, lh)?;
+                    self.encoder().clear_buffer(z.buffer(), 0, None);
                     z
                 }
                 Some(coarse) => {
