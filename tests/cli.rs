@@ -1036,3 +1036,75 @@ fn track_command_writes_tracks_and_overlays() {
         "",
     );
 }
+
+#[test]
+fn track_follows_given_points_as_opencv() {
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(data("opencv/manifest.json")).unwrap())
+            .unwrap();
+    let r = &manifest["lk_basketball"];
+    let list = |v: &serde_json::Value| -> Vec<(f32, f32)> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|p| (p[0].as_f64().unwrap() as f32, p[1].as_f64().unwrap() as f32))
+            .collect()
+    };
+    let (pts, cv) = (list(&r["points"]), list(&r["tracked"]));
+    let points = tmp("track_points.csv");
+    let mut text = String::from("x,y\n");
+    for (x, y) in &pts {
+        text.push_str(&format!("{x},{y}\n"));
+    }
+    std::fs::write(&points, text).unwrap();
+    let csv = tmp("track_given.csv");
+    let (a, b) = (data("basketball1.png"), data("basketball2.png"));
+    ok(&gpucv(&[
+        "track",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "--points",
+        points.to_str().unwrap(),
+        "--fb",
+        "0",
+        "-o",
+        csv.to_str().unwrap(),
+    ]));
+    let rows: Vec<Vec<f32>> = std::fs::read_to_string(&csv)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    // Track k starts at given point k; no corners are added.
+    assert!(rows.iter().all(|r| (r[0] as usize) < pts.len()));
+    let moved: Vec<&Vec<f32>> = rows.iter().filter(|r| r[1] == 1.0).collect();
+    assert!(
+        moved.len() * 100 >= pts.len() * 95,
+        "{} tracked",
+        moved.len()
+    );
+    let close = moved
+        .iter()
+        .filter(|r| {
+            let (x, y) = cv[r[0] as usize];
+            (r[2] - x).hypot(r[3] - y) <= 0.1
+        })
+        .count();
+    assert!(close * 100 >= moved.len() * 95, "{close} within 0.1 px");
+    // A points file with a bad line, and a limit that is not a positive number, are refused.
+    std::fs::write(&points, "x,y\n1,2\nthree,4\n").unwrap();
+    let args = [
+        "track",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "--points",
+        points.to_str().unwrap(),
+        "-o",
+        csv.to_str().unwrap(),
+    ];
+    fails_with(&gpucv(&args), "line 3");
+    let mut nan = args.to_vec();
+    nan.extend(["--fb", "NaN"]);
+    fails_with(&gpucv(&nan), "forward-backward");
+}

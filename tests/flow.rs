@@ -249,30 +249,31 @@ fn lost_points_and_bad_input() {
         .is_err());
 }
 
-#[test]
-fn sparse_lk_agrees_with_opencv_on_rubberwhale() {
+/// Sparse LK against cv2.calcOpticalFlowPyrLK (OpenCV's defaults) on a real frame pair, from
+/// the same 500 cv2.goodFeaturesToTrack corners: returns (both tracked, within 0.1 px).
+fn agreement_with_opencv(pair: &str) -> (usize, usize) {
     let g = gpu();
     let manifest: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(common::data("opencv/manifest.json")).unwrap(),
     )
     .unwrap();
-    let r = &manifest["lk_rubberwhale"];
-    let pair = |v: &serde_json::Value| -> Vec<[f32; 2]> {
+    let r = &manifest[format!("lk_{pair}")];
+    let pair_list = |v: &serde_json::Value| -> Vec<[f32; 2]> {
         v.as_array()
             .unwrap()
             .iter()
             .map(|p| [p[0].as_f64().unwrap() as f32, p[1].as_f64().unwrap() as f32])
             .collect()
     };
-    let (pts, cv) = (pair(&r["points"]), pair(&r["tracked"]));
+    let (pts, cv) = (pair_list(&r["points"]), pair_list(&r["tracked"]));
     let status: Vec<bool> = r["status"]
         .as_array()
         .unwrap()
         .iter()
         .map(|s| s.as_u64().unwrap() == 1)
         .collect();
-    let a = load("rubberwhale1.png");
-    let b = load("rubberwhale2.png");
+    let a = load(&format!("{pair}1.png"));
+    let b = load(&format!("{pair}2.png"));
     let ga = common::upload_gray(&a);
     let gb = common::upload_gray(&b);
     let ours = g
@@ -286,29 +287,57 @@ fn sparse_lk_agrees_with_opencv_on_rubberwhale() {
         .filter(|&&i| (ours[i].x - cv[i][0]).hypot(ours[i].y - cv[i][1]) <= 0.1)
         .count();
     println!(
-        "RubberWhale: {} points, both tracked {}, within 0.1 px of OpenCV {close}",
+        "{pair}: {} points, OpenCV tracked {}, gpucv {}, both {}, within 0.1 px of OpenCV {close}",
         pts.len(),
+        status.iter().filter(|&&s| s).count(),
+        ours.iter().filter(|t| t.found).count(),
         both.len()
     );
-    // The issue asks for 0.1 px on >= 95 % of the points both track. Measured: 94.6 % (473
-    // of 500); all 27 others lie within half a window (10 px) of the frame's edge, where
-    // OpenCV's padded pyramid and 14-bit fixed-point sums settle elsewhere. Held to what is
-    // reached.
+    // Both must track nearly all the corners, and agree on which.
     assert!(
-        both.len() * 10 >= pts.len() * 9,
-        "only {} tracked by both",
-        both.len()
+        both.len() * 100 >= pts.len() * 95,
+        "only {} of {} tracked by both",
+        both.len(),
+        pts.len()
     );
-    assert!(
-        close * 1000 >= both.len() * 945,
-        "{close} of {} within 0.1 px of OpenCV",
-        both.len()
-    );
-    // The forward-backward check drops the points that do not track back to their start.
+    (both.len(), close)
+}
+
+#[test]
+fn sparse_lk_agrees_with_opencv_on_real_frames() {
+    // The issue asks for 0.1 px on >= 95 % of the points both track. Measured: RubberWhale
+    // 500 of 500, basketball 410 of 410 (OpenCV sums in 14-bit fixed point, gpucv in f32).
+    for pair in ["rubberwhale", "basketball"] {
+        let (both, close) = agreement_with_opencv(pair);
+        assert!(
+            close * 100 >= both * 95,
+            "{pair}: {close} of {both} within 0.1 px of OpenCV"
+        );
+    }
+}
+
+#[test]
+fn forward_backward_check_drops_points_that_do_not_track_back() {
+    let g = gpu();
+    let a = common::upload_gray(&load("basketball1.png"));
+    let b = common::upload_gray(&load("basketball2.png"));
+    let corners = g
+        .good_features_to_track(
+            &a,
+            &GoodFeatures {
+                max_corners: 500,
+                quality_level: 0.01,
+                min_distance: 7.0,
+                ..GoodFeatures::default()
+            },
+        )
+        .unwrap();
+    let pts: Vec<[f32; 2]> = corners.iter().map(|c| [c.x, c.y]).collect();
+    let plain = g.track_points(&a, &b, &pts, &LkParams::default()).unwrap();
     let fb = g
         .track_points(
-            &ga,
-            &gb,
+            &a,
+            &b,
             &pts,
             &LkParams {
                 forward_backward: Some(0.5),
@@ -316,22 +345,26 @@ fn sparse_lk_agrees_with_opencv_on_rubberwhale() {
             },
         )
         .unwrap();
-    let kept: Vec<usize> = (0..pts.len())
-        .filter(|&i| status[i] && fb[i].found)
-        .collect();
-    let kept_close = kept
-        .iter()
-        .filter(|&&i| (fb[i].x - cv[i][0]).hypot(fb[i].y - cv[i][1]) <= 0.1)
-        .count();
-    println!(
-        "forward-backward 0.5 px: {} kept, {kept_close} within 0.1 px of OpenCV",
-        kept.len()
-    );
-    assert!(kept.len() < both.len() && kept.len() * 10 >= both.len() * 7);
-    assert!(
-        kept_close * both.len() >= close * kept.len(),
-        "the check must not keep worse points"
-    );
+    let back_pts: Vec<[f32; 2]> = plain.iter().map(|t| [t.x, t.y]).collect();
+    let back = g
+        .track_points(&b, &a, &back_pts, &LkParams::default())
+        .unwrap();
+    let (mut kept, mut dropped) = (0, 0);
+    for i in 0..pts.len() {
+        // Independent of the check's own code path: the two runs done here by hand.
+        let returns = plain[i].found
+            && back[i].found
+            && (back[i].x - pts[i][0]).hypot(back[i].y - pts[i][1]) <= 0.5;
+        assert_eq!(fb[i].found, returns, "point {i}");
+        if fb[i].found {
+            assert_eq!((fb[i].x, fb[i].y), (plain[i].x, plain[i].y));
+            kept += 1;
+        } else if plain[i].found {
+            dropped += 1;
+        }
+    }
+    println!("forward-backward 0.5 px on basketball: {kept} kept, {dropped} dropped");
+    assert!(kept * 10 >= pts.len() * 7 && dropped > 0);
 }
 
 #[test]

@@ -4,9 +4,9 @@
 // `max_iters` Newton steps d += G^-1 b with b the window's sum of (I - J(x + d)) grad I,
 // stopping when |step| <= eps or when a step undoes the last one (then half of it is taken
 // back, as OpenCV). Level L starts from twice level L+1's result. A point whose G is
-// ill-conditioned (its smaller eigenvalue over the window area below `min_eig`), or that
-// leaves the image, gets status 0 at level 0. Samples outside the image read reflect-101
-// (the gradient's normal component negated there, as the gradient of the reflected image).
+// ill-conditioned (its smaller eigenvalue over the window area below `min_eig`), or whose
+// window leaves OpenCV's padded frame, gets status 0 at level 0. Image samples outside the
+// frame read reflect-101 and gradient samples read 0, as OpenCV pads its pyramid.
 #import border
 #import float_bits
 
@@ -38,6 +38,10 @@ struct Params {
 // (1 tracked, 0 lost) and the error (mean |I - J| over the window at level 0).
 @group(0) @binding(6) var<storage, read_write> state: array<vec4<f32>>;
 
+fn outside(x: i32, y: i32) -> bool {
+    return x < 0 || y < 0 || x >= i32(params.width) || y >= i32(params.height);
+}
+
 fn at(img_id: u32, x: i32, y: i32) -> f32 {
     let xi = u32(border_index(x, i32(params.width), BORDER_REFLECT101));
     let yi = u32(border_index(y, i32(params.height), BORDER_REFLECT101));
@@ -49,13 +53,13 @@ fn at(img_id: u32, x: i32, y: i32) -> f32 {
         case 1u: {
             return next_img[i];
         }
-        // Outside the image the gradient is that of the reflected image (OpenCV takes the
-        // derivatives of its reflect-101 padded pyramid): its normal component changes sign.
+        // Outside the image the gradient is 0, as OpenCV pads its derivatives (the
+        // window then constrains the point by its pixels inside the frame only).
         case 2u: {
-            return select(grad_x[i], -grad_x[i], x < 0 || x >= i32(params.width));
+            return select(grad_x[i], 0.0, outside(x, y));
         }
         default: {
-            return select(grad_y[i], -grad_y[i], y < 0 || y >= i32(params.height));
+            return select(grad_y[i], 0.0, outside(x, y));
         }
     }
 }
@@ -93,6 +97,12 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let prev_pt = src * p.scale;
     let r = p.win_r;
+    // OpenCV's bounds on the point itself: its window's corner within one window side of
+    // the frame (its padded pyramid), else skipped at this level and lost at level 0.
+    if (prev_pt.x < -f32(r + 1) || prev_pt.y < -f32(r + 1) || prev_pt.x >= f32(p.width) + f32(r) || prev_pt.y >= f32(p.height) + f32(r)) {
+        state[k] = vec4<f32>(st.xy, select(st.z, 0.0, p.last != 0u), st.w);
+        return;
+    }
     let area = f32((2 * r + 1) * (2 * r + 1));
     var a11 = 0.0;
     var a12 = 0.0;
@@ -120,7 +130,9 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let h = f32(p.height);
     var lost = false;
     for (var it = 0u; it < p.max_iters; it++) {
-        if (next_pt.x < -f32(r) || next_pt.y < -f32(r) || next_pt.x >= w || next_pt.y >= h) {
+        // OpenCV's bounds: the window's corner at least one window side before the frame
+        // and before its far edge.
+        if (next_pt.x < -f32(r + 1) || next_pt.y < -f32(r + 1) || next_pt.x >= w + f32(r) || next_pt.y >= h + f32(r)) {
             lost = true;
             break;
         }

@@ -28,6 +28,9 @@ pub struct TrackerParams {
     pub features: GoodFeatures,
     /// The tracker between frames (the forward-backward check is on by default, 1 px).
     pub lk: LkParams,
+    /// Whether new corners are added where tracks are lost (on by default); off, only the
+    /// tracks given to [`Tracker::seed`] are followed.
+    pub top_up: bool,
 }
 
 impl Default for TrackerParams {
@@ -39,6 +42,7 @@ impl Default for TrackerParams {
                 forward_backward: Some(1.0),
                 ..LkParams::default()
             },
+            top_up: true,
         }
     }
 }
@@ -72,6 +76,28 @@ impl Tracker {
         self.active.iter().map(|&i| &self.tracks[i])
     }
 
+    /// Starts tracks at `points`, positions in the last frame given to [`Tracker::step`] (or,
+    /// before the first, in the first frame): to follow chosen points instead of, or beside,
+    /// detected corners. NaN points are ignored.
+    pub fn seed(&mut self, points: &[[f32; 2]]) {
+        let frame = if self.prev.is_some() {
+            self.frame - 1
+        } else {
+            0
+        };
+        for p in points
+            .iter()
+            .filter(|p| p[0].is_finite() && p[1].is_finite())
+        {
+            self.tracks.push(Track {
+                id: self.next_id,
+                points: vec![(frame, p[0], p[1])],
+            });
+            self.next_id += 1;
+            self.active.push(self.tracks.len() - 1);
+        }
+    }
+
     /// Adds the next frame: carries the live tracks into it, drops the lost ones, and starts
     /// new tracks at corners away from the others, up to `max_tracks`.
     pub fn step(&mut self, gpu: &Gpu, frame: GpuImage<Gray>) -> Result<()> {
@@ -95,7 +121,7 @@ impl Tracker {
             }
             self.active = alive;
         }
-        if self.active.len() < self.params.max_tracks {
+        if self.params.top_up && self.active.len() < self.params.max_tracks {
             let found = gpu.good_features_to_track(
                 &frame,
                 &GoodFeatures {

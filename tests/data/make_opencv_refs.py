@@ -163,14 +163,15 @@ def main():
         corners[name] = pts.reshape(-1, 2).tolist()
     manifest["good_features_camera256"] = {"max_corners": 200, "quality": 0.01, "min_distance": 10,
                                            "block": 3, "k": 0.04, "corners": corners}
-    # Sparse pyramidal LK on Middlebury RubberWhale (frames 10 and 11, from Debian's
-    # opencv-doc; tests/data/rubberwhale{1,2}.png), OpenCV's defaults (21x21, maxLevel 3,
-    # 30 iterations / 0.01).
-    r1 = cv2.imread(os.path.join(HERE, "rubberwhale1.png"), cv2.IMREAD_GRAYSCALE)
-    r2 = cv2.imread(os.path.join(HERE, "rubberwhale2.png"), cv2.IMREAD_GRAYSCALE)
-    p0 = cv2.goodFeaturesToTrack(r1, 500, 0.01, 7)
-    p1, st, err = cv2.calcOpticalFlowPyrLK(r1, r2, p0, None)
-    manifest["lk_rubberwhale"] = {"points": p0.reshape(-1, 2).tolist(), "tracked": p1.reshape(-1, 2).tolist(),
+    # Sparse pyramidal LK on real frame pairs from Debian's opencv-doc: Middlebury RubberWhale
+    # (frames 10 and 11) and basketball, grey (tests/data/{rubberwhale,basketball}{1,2}.png),
+    # with OpenCV's defaults (21x21, maxLevel 3, 30 iterations / 0.01).
+    for pair in ("rubberwhale", "basketball"):
+        f1 = cv2.imread(os.path.join(HERE, f"{pair}1.png"), cv2.IMREAD_GRAYSCALE)
+        f2 = cv2.imread(os.path.join(HERE, f"{pair}2.png"), cv2.IMREAD_GRAYSCALE)
+        p0 = cv2.goodFeaturesToTrack(f1, 500, 0.01, 7)
+        p1, st, err = cv2.calcOpticalFlowPyrLK(f1, f2, p0, None)
+        manifest[f"lk_{pair}"] = {"points": p0.reshape(-1, 2).tolist(), "tracked": p1.reshape(-1, 2).tolist(),
                                   "status": st.reshape(-1).tolist(), "win": 21, "max_level": 3}
     # A small flow field written by cv2.writeOpticalFlow: u = x - 3.5 + 0.25 y, v = 0.5 y - 1.
     ys, xs = np.mgrid[0:5, 0:7].astype(np.float32)

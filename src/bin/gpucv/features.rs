@@ -351,14 +351,26 @@ pub fn track(
     output: &Path,
     params: &gpucv::flow::TrackerParams,
     overlay: Option<&Path>,
+    points: Option<&Path>,
 ) -> Result<()> {
+    if params
+        .lk
+        .forward_backward
+        .is_some_and(|l| !(l.is_finite() && l > 0.0))
+    {
+        return Err(Error::InvalidParameter {
+            name: "fb",
+            message: "the forward-backward limit must be a positive number of pixels (0: off)"
+                .into(),
+        });
+    }
     if frames.len() < 2 {
         return Err(Error::InvalidParameter {
             name: "frames",
             message: "give at least two frames".into(),
         });
     }
-    for f in frames {
+    for f in frames.iter().map(|f| f.as_path()).chain(points) {
         crate::check_output_any(f, output)?;
     }
     if let Some(dir) = overlay {
@@ -369,8 +381,12 @@ pub fn track(
             });
         }
     }
+    let seeds = points.map(read_points).transpose()?;
     let gpu = Gpu::new()?;
     let mut tracker = gpucv::flow::Tracker::new(*params);
+    if let Some(s) = &seeds {
+        tracker.seed(s);
+    }
     let mut size = None;
     let mut greys = Vec::new();
     for f in frames {
@@ -428,4 +444,38 @@ pub fn track(
         }
     }
     Ok(())
+}
+
+/// Points from a CSV file: x and y first on each line (more columns ignored); a first line
+/// that does not parse is taken as a header.
+fn read_points(path: &Path) -> Result<Vec<[f32; 2]>> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+        path: path.into(),
+        message: format!("cannot read the points: {e}"),
+    })?;
+    let mut out = Vec::new();
+    for (k, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() {
+            continue;
+        }
+        let mut cols = line.split(',').map(|c| c.trim().parse::<f32>());
+        match (cols.next(), cols.next()) {
+            (Some(Ok(x)), Some(Ok(y))) if x.is_finite() && y.is_finite() => out.push([x, y]),
+            _ if k == 0 => {}
+            _ => {
+                return Err(Error::Io {
+                    path: path.into(),
+                    message: format!("line {}: expected x,y, got {line:?}", k + 1),
+                })
+            }
+        }
+    }
+    if out.is_empty() {
+        return Err(Error::Io {
+            path: path.into(),
+            message: "no points in the file".into(),
+        });
+    }
+    Ok(out)
 }

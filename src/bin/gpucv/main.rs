@@ -410,6 +410,13 @@ enum Command {
         /// Also draw the tracks on every frame, into this folder (frame0000.png ...).
         #[arg(long)]
         overlay: Option<PathBuf>,
+        /// Follow these points of the first frame (CSV, x,y first on each line, as `gpucv
+        /// corners` writes) instead of detected corners; none are added.
+        #[arg(long)]
+        points: Option<PathBuf>,
+        /// Forward-backward check, pixels (0: off).
+        #[arg(long, default_value_t = 1.0)]
+        fb: f32,
     },
     /// Colour to grey (Rec. 601 as cv2.cvtColor; --rec709 for Rec. 709).
     Gray {
@@ -1106,14 +1113,22 @@ fn run(command: Command) -> Result<()> {
             output,
             max,
             overlay,
+            points,
+            fb,
         } => features::track(
             &frames,
             &output,
             &gpucv::flow::TrackerParams {
                 max_tracks: max,
+                lk: gpucv::flow::LkParams {
+                    forward_backward: (fb != 0.0).then_some(fb),
+                    ..Default::default()
+                },
+                top_up: points.is_none(),
                 ..Default::default()
             },
             overlay.as_deref(),
+            points.as_deref(),
         ),
         Command::Gray { io, rec709 } => run_filter(
             &io,
