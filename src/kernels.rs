@@ -73,7 +73,9 @@ kernels! {
     CornerCandidates => "features/corner_candidates",
     LkSparse => "flow/lk_sparse",
     DenseGrad => "flow/dense_grad",
-    DenseIterate => "flow/dense_iterate",
+    DenseRows => "flow/dense_rows",
+    DenseBox => "flow/dense_box",
+    DenseCols => "flow/dense_cols",
     DenseUpsample => "flow/dense_upsample",
 }
 
@@ -214,7 +216,9 @@ impl Kernel {
             | Kernel::CornerCandidates
             | Kernel::LkSparse
             | Kernel::DenseGrad
-            | Kernel::DenseIterate
+            | Kernel::DenseRows
+            | Kernel::DenseBox
+            | Kernel::DenseCols
             | Kernel::DenseUpsample => {
                 vec![Spec::plain()]
             }

@@ -503,7 +503,7 @@ fn dense_lk_follows_known_motions() {
     // (motion, bound on the mean endpoint error over pixels 16 or more from the border: sky
     // included). cv2.calcOpticalFlowFarneback (0.5, 3, 15, 3, 5, 1.2) on the same motions of
     // the same image (OpenCV's own cubic resampling, 8-bit): 0.14, 1.00, 3.59 and 1.38 px.
-    let cases: [(&str, Box<Motion>, f64); 4] = [
+    let cases: [(&str, Box<Motion>, f64); 6] = [
         ("translation (0.3, 0.2)", Box::new(|_, _| (0.3, 0.2)), 0.1),
         (
             "translation (2.35, -1.6)",
@@ -517,6 +517,22 @@ fn dense_lk_follows_known_motions() {
                 let (c, s) = ((2f64).to_radians().cos(), (2f64).to_radians().sin());
                 let (dx, dy) = (x - 128.0, y - 128.0);
                 (c * dx - s * dy - dx, s * dx + c * dy - dy)
+            }),
+            0.3,
+        ),
+        (
+            "affine (scale 2 %, shear 1 %, shift (1, -0.5))",
+            Box::new(|x, y| {
+                let (dx, dy) = (x - 128.0, y - 128.0);
+                (0.02 * dx - 0.01 * dy + 1.0, 0.01 * dx + 0.02 * dy - 0.5)
+            }),
+            0.3,
+        ),
+        (
+            "smooth non-rigid field",
+            Box::new(|x, y| {
+                let tau = std::f64::consts::TAU;
+                (1.5 * (tau * y / 128.0).sin(), (tau * x / 160.0).cos())
             }),
             0.3,
         ),

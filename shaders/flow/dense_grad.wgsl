@@ -1,5 +1,5 @@
 // Dense Lucas-Kanade, per level: the previous frame's Scharr gradient (divided by 32, the
-// true derivative; reflect-101 border) and the structure tensor's products per pixel,
+// true derivative; reflect-101 border) with the pixel itself, and the structure tensor's products per pixel,
 // (Ix^2, Ix Iy, Iy^2, 0), which a box filter then sums over the window.
 #import border
 
@@ -12,7 +12,7 @@ struct Params {
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> src: array<f32>;
-// (Ix, Iy, 0, 0).
+// (Ix, Iy, I, 0).
 @group(0) @binding(2) var<storage, read_write> grad: array<vec4<f32>>;
 @group(0) @binding(3) var<storage, read_write> tensor: array<vec4<f32>>;
 
@@ -34,6 +34,6 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let iy = (3.0 * (at(x - 1, y + 1) + at(x + 1, y + 1)) + 10.0 * at(x, y + 1)
         - 3.0 * (at(x - 1, y - 1) + at(x + 1, y - 1)) - 10.0 * at(x, y - 1)) / 32.0;
     let i = gid.y * params.width + gid.x;
-    grad[i] = vec4<f32>(ix, iy, 0.0, 0.0);
+    grad[i] = vec4<f32>(ix, iy, at(x, y), 0.0);
     tensor[i] = vec4<f32>(ix * ix, ix * iy, iy * iy, 0.0);
 }

@@ -1,16 +1,18 @@
 //! Dense pyramidal Lucas-Kanade: a flow vector for every pixel. At each level, coarse to
-//! fine, the previous frame's structure tensor is summed over a Gaussian window (a separable
-//! blur: it does not depend on the flow), then every pixel iterates the Lucas-Kanade step of
-//! its own window, shifted by its own flow, as the sparse tracker does for a point. (Summing
-//! the per-pixel warped mismatch with a filter instead couples neighbouring windows and drifts
-//! with iterations; measured and dropped.) The flow goes from level to level by bilinear
-//! up-sampling (doubled), optionally through a 3x3 median. Output: (u, v, confidence, 0)
-//! per pixel, u to the right and v down; the confidence is the window tensor's smaller
-//! eigenvalue (mean squared gradient, intensity units per pixel squared).
+//! fine, the previous frame's structure tensor is averaged over the square window (running
+//! sums along rows, then columns: it does not depend on the flow), then every iteration
+//! solves each pixel's windowed Lucas-Kanade step, damped, with the mismatch of every pixel
+//! in the window linearised about that pixel's own flow (one sample of the next frame per
+//! pixel and iteration, two running-sum passes: `dense_rows`, `dense_cols`). The fixed point
+//! is each window's least-squares flow, as a per-pixel run of the sparse tracker would give
+//! where the flow is smooth over the window. The flow goes from level to level by bilinear
+//! up-sampling (doubled), optionally through a 3x3 median. Output: (u, v, confidence, 0) per
+//! pixel, u to the right and v down; the confidence is the window tensor's smaller eigenvalue
+//! (mean squared gradient, intensity units per pixel squared).
 
 use crate::border::Border;
 use crate::error::{Error, Result};
-use crate::image::{GpuImage, Gray, Rgba};
+use crate::image::{Complex, GpuImage, Gray, Rgba};
 use crate::kernels::{Kernel, Spec};
 use crate::recording::Recorder;
 
@@ -21,15 +23,13 @@ pub struct DenseParams {
     pub max_level: u32,
     /// Odd window side.
     pub win_size: u32,
-    /// Iterations per level at most (each pixel solves its own window).
+    /// Iterations per level (each a damped solve of every pixel's window).
     pub iters: u32,
-    /// Stop a pixel's iterations when its step is at most this long, pixels.
-    pub epsilon: f32,
     /// Damping added to the window tensor (intensity^2 per pixel^2): windows whose smaller
     /// eigenvalue is well below it (flat regions, edges) stay near the flow of the coarser
     /// level.
     pub min_eig: f32,
-    /// A 3x3 median of the flow after every level.
+    /// A 3x3 median of the flow after every level but the last (between levels).
     pub smooth: bool,
 }
 
@@ -39,7 +39,6 @@ impl Default for DenseParams {
             max_level: 3,
             win_size: 15,
             iters: 10,
-            epsilon: 0.01,
             min_eig: 0.01,
             smooth: true,
         }
@@ -85,25 +84,21 @@ impl Recorder<'_> {
         let pp = self.gaussian_pyramid(prev, levels, Border::Reflect101)?;
         let np = self.gaussian_pyramid(next, levels, Border::Reflect101)?;
         let grad_pipe = self.gpu.pipeline(Kernel::DenseGrad, &Spec::plain())?;
-        let iter_pipe = self.gpu.pipeline(Kernel::DenseIterate, &Spec::plain())?;
+        let rows_pipe = self.gpu.pipeline(Kernel::DenseRows, &Spec::plain())?;
+        let cols_pipe = self.gpu.pipeline(Kernel::DenseCols, &Spec::plain())?;
         let up_pipe = self.gpu.pipeline(Kernel::DenseUpsample, &Spec::plain())?;
-        // The window: Gaussian with OpenCV's sigma for its size (the same weights in the
-        // tensor's blur and in the kernel's sums).
-        let sigma = ((win - 1) as f32 * 0.5 - 1.0) * 0.3 + 0.8;
+        let box_pipe = self.gpu.pipeline(Kernel::DenseBox, &Spec::plain())?;
         let mut flow: Option<GpuImage<Rgba>> = None;
         for level in (0..levels as usize).rev() {
             let (a, b) = (&pp[level], &np[level]);
             let (lw, lh) = (a.width(), a.height());
             let groups = [lw.div_ceil(16), lh.div_ceil(16), 1];
             let size = self.uniform(bytemuck::cast_slice(&[lw, lh, 0, 0]));
-            let f = match flow.take() {
-                None => {
-                    let z = self.output::<Rgba>(lw, lh)?;
-                    self.encoder().clear_buffer(z.buffer(), 0, None);
-                    z
-                }
+            // The level's starting flow: zero at the top, else the coarser level's doubled.
+            let start = self.output::<Rgba>(lw, lh)?;
+            match flow.take() {
+                None => self.encoder().clear_buffer(start.buffer(), 0, None),
                 Some(coarse) => {
-                    let up = self.output::<Rgba>(lw, lh)?;
                     let u = self.uniform(bytemuck::cast_slice(&[
                         coarse.width(),
                         coarse.height(),
@@ -115,13 +110,12 @@ impl Recorder<'_> {
                         &[
                             u.buffer().as_entire_buffer_binding(),
                             coarse.binding(),
-                            up.binding(),
+                            start.binding(),
                         ],
                     );
                     self.run("dense_upsample", &[(up_pipe.clone(), bind, groups)]);
-                    up
                 }
-            };
+            }
             let grad = self.output::<Rgba>(lw, lh)?;
             let tensor = self.output::<Rgba>(lw, lh)?;
             let bind = self.bind_group(
@@ -134,35 +128,96 @@ impl Recorder<'_> {
                 ],
             );
             self.run("dense_gradient", &[(grad_pipe.clone(), bind, groups)]);
-            let tensor_w = self.gaussian_blur(&tensor, win, sigma, Border::Reflect101)?;
-            let step = self.uniform(bytemuck::cast_slice(&[
+            let tensor_w = self.window_mean(&box_pipe, &tensor, win)?;
+            let f = self.output::<Rgba>(lw, lh)?;
+            self.encoder().copy_buffer_to_buffer(
+                start.buffer(),
+                0,
+                f.buffer(),
+                0,
+                start.buffer().size(),
+            );
+            let rows = self.output::<Complex>(lw, lh)?;
+            let rows_u = self.uniform(bytemuck::cast_slice(&[lw, lh, win / 2, 0]));
+            let cols_u = self.uniform(bytemuck::cast_slice(&[
                 lw,
                 lh,
                 win / 2,
-                params.iters,
-                sigma.to_bits(),
-                params.epsilon.to_bits(),
                 params.min_eig.to_bits(),
-                0,
             ]));
-            let bind = self.bind_group(
-                &iter_pipe,
+            let rows_bind = self.bind_group(
+                &rows_pipe,
                 &[
-                    step.buffer().as_entire_buffer_binding(),
-                    a.binding(),
+                    rows_u.buffer().as_entire_buffer_binding(),
                     b.binding(),
                     grad.binding(),
+                    f.binding(),
+                    rows.binding(),
+                ],
+            );
+            let cols_bind = self.bind_group(
+                &cols_pipe,
+                &[
+                    cols_u.buffer().as_entire_buffer_binding(),
+                    rows.binding(),
                     tensor_w.binding(),
+                    start.binding(),
                     f.binding(),
                 ],
             );
-            self.run("dense_iterate", &[(iter_pipe.clone(), bind, groups)]);
-            flow = Some(if params.smooth {
+            for _ in 0..params.iters {
+                self.run(
+                    "dense_rows",
+                    &[(
+                        rows_pipe.clone(),
+                        rows_bind.clone(),
+                        [lh.div_ceil(64), 1, 1],
+                    )],
+                );
+                self.run(
+                    "dense_cols",
+                    &[(
+                        cols_pipe.clone(),
+                        cols_bind.clone(),
+                        [lw.div_ceil(64), 1, 1],
+                    )],
+                );
+            }
+            flow = Some(if params.smooth && level > 0 {
                 self.median_blur(&f, 3)?
             } else {
                 f
             });
         }
         Ok(flow.expect("at least one level"))
+    }
+
+    /// The mean of `img` over the `win x win` window around each pixel (reflect-101), by
+    /// running sums along rows, then columns.
+    fn window_mean(
+        &mut self,
+        pipe: &std::sync::Arc<wgpu::ComputePipeline>,
+        img: &GpuImage<Rgba>,
+        win: u32,
+    ) -> Result<GpuImage<Rgba>> {
+        let (w, h) = (img.width(), img.height());
+        let rows = self.output::<Rgba>(w, h)?;
+        let out = self.output::<Rgba>(w, h)?;
+        for (vertical, src, dst, lines) in [(0u32, img, &rows, h), (1, &rows, &out, w)] {
+            let u = self.uniform(bytemuck::cast_slice(&[w, h, win / 2, vertical]));
+            let bind = self.bind_group(
+                pipe,
+                &[
+                    u.buffer().as_entire_buffer_binding(),
+                    src.binding(),
+                    dst.binding(),
+                ],
+            );
+            self.run(
+                "dense_box",
+                &[(pipe.clone(), bind, [lines.div_ceil(64), 1, 1])],
+            );
+        }
+        Ok(out)
     }
 }

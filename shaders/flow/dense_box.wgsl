@@ -1,0 +1,59 @@
+// Dense Lucas-Kanade's window sums: the mean over a (2r + 1)-pixel line of a four-channel
+// image, along rows or along columns (reflect-101 border), two passes making the square
+// window. One invocation walks one whole line with a running sum (one pixel in and one out per
+// step), started afresh every 64 pixels so that f32 rounding does not build up along the line.
+
+struct Params {
+    width: u32,
+    height: u32,
+    r: i32,
+    // 0: along rows (one invocation per row); 1: along columns.
+    vertical: u32,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read> src: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read_write> dst: array<vec4<f32>>;
+
+const RESTART: i32 = 64;
+
+// The pixel at position p (reflected into the line) of the line starting at `base`.
+fn tap(base: u32, stride: u32, len: i32, p: i32) -> vec4<f32> {
+    var q = p;
+    if (len == 1) {
+        q = 0;
+    } else {
+        let period = 2 * (len - 1);
+        q = ((q % period) + period) % period;
+        q = select(q, period - q, q >= len);
+    }
+    return src[base + u32(q) * stride];
+}
+
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let p = params;
+    let vertical = p.vertical != 0u;
+    let lines = select(p.height, p.width, vertical);
+    let line = gid.x;
+    if (line >= lines) {
+        return;
+    }
+    let len = i32(select(p.width, p.height, vertical));
+    let stride = select(1u, p.width, vertical);
+    let base = select(line * p.width, line, vertical);
+    let r = p.r;
+    let inv = 1.0 / f32(2 * r + 1);
+    var sum = vec4<f32>(0.0);
+    for (var x = 0; x < len; x++) {
+        if (x % RESTART == 0) {
+            sum = vec4<f32>(0.0);
+            for (var k = -r; k <= r; k++) {
+                sum += tap(base, stride, len, x + k);
+            }
+        } else {
+            sum += tap(base, stride, len, x + r) - tap(base, stride, len, x - r - 1);
+        }
+        dst[base + u32(x) * stride] = sum * inv;
+    }
+}

@@ -1,0 +1,83 @@
+// Dense Lucas-Kanade, one iteration, first half: each pixel's term and its sums along rows.
+// With F the current flow, e = J(x + F(x)) - I(x) (bilinear, reflect-101) and g = grad I(x),
+// the term is g (g . F(x) - e). Summed over a window around x it gives G F' for the window's
+// own Lucas-Kanade step from F(x), every pixel's mismatch linearised about its own flow:
+// J(y + F(x)) ~ J(y + F(y)) + g(y) . (F(x) - F(y)). That keeps the window's least-squares
+// solve (not each pixel's) as the fixed point, at one sample of J per pixel and iteration
+// instead of a window's. One invocation walks a row with a running sum over the last 2r + 1
+// terms (kept in a ring; the sum is taken afresh from the ring every 64 pixels so that f32
+// rounding does not build up), writing the row means; dense_cols finishes the window.
+#import border
+
+struct Params {
+    width: u32,
+    height: u32,
+    r: i32,
+    _pad: u32,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read> next_img: array<f32>;
+// (Ix, Iy, I, 0) of the previous frame.
+@group(0) @binding(2) var<storage, read> grad: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read> flow: array<vec4<f32>>;
+@group(0) @binding(4) var<storage, read_write> rows: array<vec2<f32>>;
+
+const RESTART: i32 = 64;
+
+fn at(x: i32, y: i32) -> f32 {
+    let xi = border_index(x, i32(params.width), BORDER_REFLECT101);
+    let yi = border_index(y, i32(params.height), BORDER_REFLECT101);
+    return next_img[u32(yi) * params.width + u32(xi)];
+}
+
+// The term of pixel (x, y), x reflected into the row.
+fn term(xv: i32, y: i32) -> vec2<f32> {
+    let x = border_index(xv, i32(params.width), BORDER_REFLECT101);
+    let i = u32(y) * params.width + u32(x);
+    let f = flow[i].xy;
+    let g = grad[i];
+    let p = vec2<f32>(f32(x), f32(y)) + f;
+    let q = floor(p);
+    let t = p - q;
+    let qx = i32(q.x);
+    let qy = i32(q.y);
+    let j = mix(mix(at(qx, qy), at(qx + 1, qy), t.x), mix(at(qx, qy + 1), at(qx + 1, qy + 1), t.x), t.y);
+    let s = dot(g.xy, f) - (j - g.z);
+    return g.xy * s;
+}
+
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let y = i32(gid.x);
+    if (gid.x >= params.height) {
+        return;
+    }
+    let r = params.r;
+    let n = 2 * r + 1;
+    let inv = 1.0 / f32(n);
+    let w = i32(params.width);
+    var ring: array<vec2<f32>, 64>;
+    var sum = vec2<f32>(0.0);
+    for (var k = -r; k <= r; k++) {
+        let v = term(k, y);
+        ring[k + r] = v;
+        sum += v;
+    }
+    let row = u32(y) * params.width;
+    rows[row] = sum * inv;
+    for (var x = 1; x < w; x++) {
+        // The slot of position x + r, which held x - r - 1.
+        let slot = (x + 2 * r) % n;
+        let v = term(x + r, y);
+        sum += v - ring[slot];
+        ring[slot] = v;
+        if (x % RESTART == 0) {
+            sum = vec2<f32>(0.0);
+            for (var k = 0; k < n; k++) {
+                sum += ring[k];
+            }
+        }
+        rows[row + u32(x)] = sum * inv;
+    }
+}
