@@ -54,6 +54,8 @@ kernels! {
     GradientPolar => "gradient/polar",
     PyrDown => "pyramid/pyr_down",
     PyrUp => "pyramid/pyr_up",
+    Resize => "geometry/resize",
+    Warp => "geometry/warp",
     Mix => "util/mix",
     CannyNms => "edges/canny_nms",
     CannyLink => "edges/canny_link",
@@ -253,9 +255,12 @@ impl Kernel {
                 .iter()
                 .flat_map(|&px| [1, 2].map(|r| Spec::px(px).with("MEDIAN_R", SpecValue::I32(r))))
                 .collect(),
-            Kernel::Bilateral | Kernel::PyrDown | Kernel::PyrUp | Kernel::Mix => {
-                float_px.iter().map(|&px| Spec::px(px)).collect()
-            }
+            Kernel::Bilateral
+            | Kernel::PyrDown
+            | Kernel::PyrUp
+            | Kernel::Mix
+            | Kernel::Resize
+            | Kernel::Warp => float_px.iter().map(|&px| Spec::px(px)).collect(),
             Kernel::FftAxisPass => crate::fft::plan::validation_specs(),
             Kernel::StereoAggregate => crate::stereo::MAX_D_BUCKETS
                 .iter()

@@ -26,6 +26,7 @@ pub mod features;
 pub mod fft;
 pub mod filter;
 pub mod flow;
+pub mod geometry;
 mod gpu;
 pub mod image;
 pub mod io;

@@ -102,6 +102,15 @@ fn run(manifest: &Value, entry: &Value, input: &CpuImage) -> CpuImage {
                     b,
                 ),
                 "pyr_down" => rec.pyr_down(&img, b),
+                "resize" => {
+                    let size = entry["size"].as_array().unwrap();
+                    rec.resize(
+                        &img,
+                        size[0].as_u64().unwrap() as u32,
+                        size[1].as_u64().unwrap() as u32,
+                        gpucv::geometry::Interp::parse(entry["interp"].as_str().unwrap()).unwrap(),
+                    )
+                }
                 "pyr_up" => {
                     let size = entry["size"].as_array().unwrap();
                     rec.pyr_up_to(
@@ -167,6 +176,13 @@ fn tolerance(op: &str, entry: &Value) -> f32 {
         "sobel" | "laplacian" => 1e-5,
         // Binomial taps on integers: exact sums, then a power-of-two division.
         "pyr_down" | "pyr_up" => 1e-5,
+        // cv2.resize's float path: the same positions and weights (f32 against OpenCV's f32
+        // tables), sums in another order: 1e-4 absolute on this 0..255 scale (the issue's
+        // 1e-4, 255 times tighter than on a 0..1 scale), except bicubic, whose 16 taps with
+        // negative lobes reach partial sums near 300 and differ by up to ~16 f32 ulp of them:
+        // 5e-4 (2e-6 of full scale).
+        "resize" if entry["interp"] == "cubic" => 5e-4,
+        "resize" => 1e-4,
         // Two exact pyramid sums, then a subtraction that rounds once.
         "laplacian_level" => 1e-4,
         _ => panic!("no tolerance for {entry}"),

@@ -173,6 +173,46 @@ def main():
         p1, st, err = cv2.calcOpticalFlowPyrLK(f1, f2, p0, None)
         manifest[f"lk_{pair}"] = {"points": p0.reshape(-1, 2).tolist(), "tracked": p1.reshape(-1, 2).tolist(),
                                   "status": st.reshape(-1).tolist(), "win": 21, "max_level": 3}
+    # Resizing (float32, OpenCV's pixel centres): up, down, non-integer and anisotropic.
+    interps = {"nearest": cv2.INTER_NEAREST, "linear": cv2.INTER_LINEAR, "cubic": cv2.INTER_CUBIC, "area": cv2.INTER_AREA}
+    for iname, img8 in (("camera", camera), ("coins", coins)):
+        f = img8.astype(np.float32)
+        for (w, h) in ((200, 150), (64, 48), (50, 37), (300, 61), (32, 24)):
+            for mname, m in interps.items():
+                emit(f"{iname}_resize_{w}x{h}_{mname}", cv2.resize(f, (w, h), interpolation=m), "resize",
+                     input=iname, size=[w, h], interp=mname)
+    # Warps (float32): OpenCV rounds source positions to 1/32 pixel; the Rust side bounds the
+    # difference that makes.
+    f = camera.astype(np.float32)
+    aff = np.array([[0.9, -0.2, 12.5], [0.15, 1.05, -6.25]])
+    hom = np.array([[1.02, 0.05, -4.0], [-0.03, 0.97, 3.0], [2e-4, -1e-4, 1.0]])
+    geo = {"affine": aff.tolist(), "homography": hom.tolist(), "warps": []}
+    for mname in ("nearest", "linear", "cubic"):
+        for bname in ("constant", "replicate", "reflect101"):
+            b = borders[bname] if bname in borders else cv2.BORDER_CONSTANT
+            name = f"camera_warp_affine_{mname}_{bname}"
+            write_pfm(os.path.join(OUT, name + ".pfm"),
+                      cv2.warpAffine(f, aff, (140, 100), flags=interps[mname], borderMode=b, borderValue=7.0))
+            geo["warps"].append({"file": name + ".pfm", "kind": "affine", "interp": mname, "border": bname})
+            name = f"camera_warp_perspective_{mname}_{bname}"
+            write_pfm(os.path.join(OUT, name + ".pfm"),
+                      cv2.warpPerspective(f, hom, (140, 100), flags=interps[mname], borderMode=b, borderValue=7.0))
+            geo["warps"].append({"file": name + ".pfm", "kind": "perspective", "interp": mname, "border": bname})
+    # remap with an analytic map (x + 3 sin(y / 9), y + 2 cos(x / 13)), and undistortion.
+    ys, xs = np.mgrid[0:96, 0:128].astype(np.float32)
+    mx = (xs + 3.0 * np.sin(ys / 9.0)).astype(np.float32)
+    my = (ys + 2.0 * np.cos(xs / 13.0)).astype(np.float32)
+    write_pfm(os.path.join(OUT, "camera_remap_linear.pfm"), cv2.remap(f, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT_101))
+    geo["warps"].append({"file": "camera_remap_linear.pfm", "kind": "remap", "interp": "linear", "border": "reflect101"})
+    k = np.array([[110.0, 0.0, 63.0], [0.0, 105.0, 49.5], [0.0, 0.0, 1.0]])
+    d = np.array([-0.28, 0.09, 0.001, -0.002, -0.01])
+    write_pfm(os.path.join(OUT, "camera_undistort.pfm"), cv2.undistort(f, k, d))
+    geo["warps"].append({"file": "camera_undistort.pfm", "kind": "undistort", "interp": "linear", "border": "constant"})
+    geo["camera"] = {"K": k.tolist(), "dist": d.tolist()}
+    pts = np.array([[[3.0, 4.0]], [[120.0, 90.0]], [[64.0, 48.0]], [[10.0, 80.0]]])
+    geo["undistort_points"] = {"points": pts.reshape(-1, 2).tolist(),
+                               "undistorted": cv2.undistortPoints(pts, k, d, None, k, criteria=(cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 200, 1e-14)).reshape(-1, 2).tolist()}
+    manifest["geometry"] = geo
     # A small flow field written by cv2.writeOpticalFlow: u = x - 3.5 + 0.25 y, v = 0.5 y - 1.
     ys, xs = np.mgrid[0:5, 0:7].astype(np.float32)
     field = np.stack([xs - 3.5 + 0.25 * ys, 0.5 * ys - 1.0], axis=-1).astype(np.float32)

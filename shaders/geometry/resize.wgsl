@@ -1,0 +1,178 @@
+// cv2.resize on float images, with its pixel-centre convention (scale = source / output size
+// per axis; positions from exact integer ratios):
+//   0 nearest: source index floor(x * scale), at most the last (INTER_NEAREST);
+//   1 bilinear: position (x + 0.5) scale - 0.5, clamped to the edge pixels (INTER_LINEAR);
+//   2 bicubic: the same position, Keys a = -0.75, taps clamped into the image (INTER_CUBIC);
+//   3 area, shrinking along both axes: each output pixel the mean of the source area it
+//     covers, partial pixels weighted by their covered share (INTER_AREA);
+//   4 area, growing along an axis: bilinear with OpenCV's area weights
+//     (t = (x + 1) - (floor(x scale) + 1) / scale, its fractional part, 0 when <= 0).
+
+struct Params {
+    src_w: u32,
+    src_h: u32,
+    dst_w: u32,
+    dst_h: u32,
+    mode: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read> src: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read_write> dst: array<vec4<f32>>;
+
+fn at(x: i32, y: i32) -> Px {
+    let xi = clamp(x, 0, i32(params.src_w) - 1);
+    let yi = clamp(y, 0, i32(params.src_h) - 1);
+    return px_load(u32(yi) * params.src_w + u32(xi));
+}
+
+// The position (d + 0.5) n / m - 0.5 of output pixel d (of m) on a source axis of n pixels,
+// as (floor, fraction), from exact integers: ((2d + 1) n - m) / 2m.
+fn centre_pos(d: u32, n: u32, m: u32) -> vec2<f32> {
+    let num = i32((2u * d + 1u) * n) - i32(m);
+    let den = i32(2u * m);
+    var s = num / den;
+    if (num < 0 && s * den != num) {
+        s -= 1;
+    }
+    return vec2<f32>(f32(s), f32(num - s * den) / f32(den));
+}
+
+// Bilinear position and weight along one axis (OpenCV's clamping at the edges).
+fn linear_axis(d: u32, n: u32, m: u32, area: bool) -> vec2<f32> {
+    var s: i32;
+    var t: f32;
+    if (area) {
+        // s = floor(d n / m), t = frac((d + 1) - (s + 1) m / n), 0 when <= 0.
+        s = i32((d * n) / m);
+        let num = i32((d + 1u) * n) - (s + 1) * i32(m);
+        t = select(f32(num % i32(n)) / f32(n), 0.0, num <= 0);
+    } else {
+        let c = centre_pos(d, n, m);
+        s = i32(c.x);
+        t = c.y;
+    }
+    if (s < 0) {
+        s = 0;
+        t = 0.0;
+    }
+    if (s >= i32(n) - 1) {
+        s = i32(n) - 1;
+        t = 0.0;
+    }
+    return vec2<f32>(f32(s), t);
+}
+
+fn cubic_weights(t: f32) -> vec4<f32> {
+    let a = -0.75;
+    let w0 = ((a * (t + 1.0) - 5.0 * a) * (t + 1.0) + 8.0 * a) * (t + 1.0) - 4.0 * a;
+    let w1 = ((a + 2.0) * t - (a + 3.0)) * t * t + 1.0;
+    let w2 = ((a + 2.0) * (1.0 - t) - (a + 3.0)) * (1.0 - t) * (1.0 - t) + 1.0;
+    return vec4<f32>(w0, w1, w2, 1.0 - w0 - w1 - w2);
+}
+
+// The source pixels an output pixel covers along an axis (OpenCV's computeResizeAreaTab):
+// lo - 1 partly (w_before), lo .. hi - 1 wholly (inv, one over the cell's width), hi partly
+// (w_after); the weights already divided by the cell's width.
+struct Span {
+    lo: i32,
+    hi: i32,
+    w_before: f32,
+    w_after: f32,
+    inv: f32,
+}
+
+fn area_span(d: u32, n: u32, m: u32) -> Span {
+    // Everything in units of 1 / m: the cell is [d n, d n + n).
+    let f1 = i32(d * n);
+    let f2 = f1 + i32(n);
+    let cell = min(i32(n), i32(n * m) - f1);
+    let s2 = min(f2 / i32(m), i32(n) - 1);
+    let s1 = min((f1 + i32(m) - 1) / i32(m), s2);
+    let before = s1 * i32(m) - f1;
+    let after = f2 - s2 * i32(m);
+    let eps = 1e-3 * f32(m);
+    var sp: Span;
+    sp.inv = f32(m) / f32(cell);
+    sp.lo = s1;
+    sp.hi = s2;
+    sp.w_before = select(0.0, f32(before) / f32(cell), f32(before) > eps);
+    sp.w_after = select(0.0, f32(min(min(after, i32(m)), cell)) / f32(cell), f32(after) > eps);
+    return sp;
+}
+
+@compute @workgroup_size(16, 16)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let p = params;
+    if (gid.x >= p.dst_w || gid.y >= p.dst_h) {
+        return;
+    }
+    let o = gid.y * p.dst_w + gid.x;
+    switch p.mode {
+        case 0u: {
+            let x = min(i32((gid.x * p.src_w) / p.dst_w), i32(p.src_w) - 1);
+            let y = min(i32((gid.y * p.src_h) / p.dst_h), i32(p.src_h) - 1);
+            px_store(o, at(x, y));
+        }
+        case 1u, 4u: {
+            let area = p.mode == 4u;
+            let ax = linear_axis(gid.x, p.src_w, p.dst_w, area);
+            let ay = linear_axis(gid.y, p.src_h, p.dst_h, area);
+            let x = i32(ax.x);
+            let y = i32(ay.x);
+            let top = at(x, y) * (1.0 - ax.y) + at(x + 1, y) * ax.y;
+            let bottom = at(x, y + 1) * (1.0 - ax.y) + at(x + 1, y + 1) * ax.y;
+            px_store(o, top * (1.0 - ay.y) + bottom * ay.y);
+        }
+        case 2u: {
+            let cx = centre_pos(gid.x, p.src_w, p.dst_w);
+            let cy = centre_pos(gid.y, p.src_h, p.dst_h);
+            let x = i32(cx.x);
+            let y = i32(cy.x);
+            let wx = cubic_weights(cx.y);
+            let wy = cubic_weights(cy.y);
+            var acc = Px(0.0);
+            for (var j = 0; j < 4; j++) {
+                var row = Px(0.0);
+                for (var i = 0; i < 4; i++) {
+                    row += at(x + i - 1, y + j - 1) * wx[i];
+                }
+                acc += row * wy[j];
+            }
+            px_store(o, acc);
+        }
+        default: {
+            let sx = area_span(gid.x, p.src_w, p.dst_w);
+            let sy = area_span(gid.y, p.src_h, p.dst_h);
+            var acc = Px(0.0);
+            for (var y = sy.lo - 1; y <= sy.hi; y++) {
+                var wy = sy.inv;
+                if (y == sy.lo - 1) {
+                    wy = sy.w_before;
+                } else if (y == sy.hi) {
+                    wy = sy.w_after;
+                }
+                if (wy == 0.0) {
+                    continue;
+                }
+                var row = Px(0.0);
+                for (var x = sx.lo - 1; x <= sx.hi; x++) {
+                    var wx = sx.inv;
+                    if (x == sx.lo - 1) {
+                        wx = sx.w_before;
+                    } else if (x == sx.hi) {
+                        wx = sx.w_after;
+                    }
+                    if (wx != 0.0) {
+                        row += at(x, y) * wx;
+                    }
+                }
+                acc += row * wy;
+            }
+            px_store(o, acc);
+        }
+    }
+}

@@ -1,0 +1,317 @@
+//! Homographies from point correspondences: the normalised DLT (Hartley: both point sets
+//! moved to their centroid and scaled to a mean distance of sqrt 2, the 2n x 9 system solved
+//! for its least singular vector) and RANSAC over noisy matches (`cv2.findHomography(...,
+//! RANSAC)`), on the host in f64: a homography is a 9x9 eigenproblem, too small for a GPU.
+
+use glam::{DMat3, DVec3};
+
+use super::{mat3, rows};
+use crate::error::{Error, Result};
+
+/// RANSAC settings, with `cv2.findHomography`'s defaults.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ransac {
+    /// A pair is an inlier when its reprojection error is at most this, pixels.
+    pub threshold: f64,
+    /// Samples drawn at most.
+    pub max_iters: u32,
+    /// Stop when a sample of inliers only has been drawn with this probability.
+    pub confidence: f64,
+    /// Seed of the sampler (results are reproducible).
+    pub seed: u64,
+}
+
+impl Default for Ransac {
+    fn default() -> Self {
+        Ransac {
+            threshold: 3.0,
+            max_iters: 2000,
+            confidence: 0.995,
+            seed: 0x9e37_79b9_7f4a_7c15,
+        }
+    }
+}
+
+/// The homography H (row-major, H[2][2] = 1) with dst ~ H src, by the normalised DLT over all
+/// pairs (least squares for more than four). Errors: fewer than four pairs, lengths that
+/// differ, non-finite points, or points that are (nearly) collinear.
+pub fn find_homography(src: &[[f64; 2]], dst: &[[f64; 2]]) -> Result<[[f64; 3]; 3]> {
+    check_pairs(src, dst)?;
+    if collinear(src) || collinear(dst) {
+        return Err(Error::param(
+            "points",
+            "the points are collinear (or nearly): they do not determine a homography",
+        ));
+    }
+    let h = dlt(src, dst).ok_or_else(|| Error::param("points", "the points are degenerate"))?;
+    Ok(rows(&h))
+}
+
+/// RANSAC: the homography with the most inliers among 4-pair samples, refitted by the DLT on
+/// its inliers; returns it and which pairs are inliers.
+pub fn find_homography_ransac(
+    src: &[[f64; 2]],
+    dst: &[[f64; 2]],
+    params: &Ransac,
+) -> Result<([[f64; 3]; 3], Vec<bool>)> {
+    check_pairs(src, dst)?;
+    let ok = params.threshold > 0.0 && params.confidence > 0.0 && params.confidence < 1.0;
+    if !ok {
+        return Err(Error::param(
+            "ransac",
+            "the threshold must be positive and the confidence in (0, 1)",
+        ));
+    }
+    if collinear(src) || collinear(dst) {
+        return Err(Error::param(
+            "points",
+            "the points are collinear (or nearly): they do not determine a homography",
+        ));
+    }
+    let n = src.len();
+    let mut rng = params.seed | 1;
+    let mut next = move || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        rng
+    };
+    let t2 = params.threshold * params.threshold;
+    let inliers_of = |h: &DMat3| -> Vec<bool> {
+        (0..n)
+            .map(|i| reproj_err2(h, src[i], dst[i]) <= t2)
+            .collect()
+    };
+    let mut best: Option<(usize, DMat3)> = None;
+    let mut needed = f64::from(params.max_iters);
+    let mut it = 0u32;
+    while f64::from(it) < needed && it < params.max_iters {
+        it += 1;
+        let mut idx = [0usize; 4];
+        let mut k = 0;
+        while k < 4 {
+            let c = (next() % n as u64) as usize;
+            if !idx[..k].contains(&c) {
+                idx[k] = c;
+                k += 1;
+            }
+        }
+        let s: Vec<[f64; 2]> = idx.iter().map(|&i| src[i]).collect();
+        let d: Vec<[f64; 2]> = idx.iter().map(|&i| dst[i]).collect();
+        if any_three_collinear(&s) || any_three_collinear(&d) {
+            continue;
+        }
+        let Some(h) = dlt(&s, &d) else { continue };
+        let count = inliers_of(&h).iter().filter(|&&b| b).count();
+        if best.as_ref().is_none_or(|b| count > b.0) {
+            best = Some((count, h));
+            let w = count as f64 / n as f64;
+            let p_fail = 1.0 - w.powi(4);
+            needed = if p_fail <= 0.0 {
+                0.0
+            } else {
+                ((1.0 - params.confidence).ln() / p_fail.ln()).ceil()
+            };
+        }
+    }
+    let (_, h) = best.ok_or_else(|| {
+        Error::param(
+            "points",
+            "every sample of four pairs was degenerate (collinear points)",
+        )
+    })?;
+    let mut mask = inliers_of(&h);
+    let mut h = h;
+    // Refit on the inliers (twice: the refit may gain a few).
+    for _ in 0..2 {
+        let s: Vec<[f64; 2]> = (0..n).filter(|&i| mask[i]).map(|i| src[i]).collect();
+        let d: Vec<[f64; 2]> = (0..n).filter(|&i| mask[i]).map(|i| dst[i]).collect();
+        if s.len() < 4 || collinear(&s) || collinear(&d) {
+            break;
+        }
+        match dlt(&s, &d) {
+            Some(r) => {
+                let m = inliers_of(&r);
+                if m.iter().filter(|&&b| b).count() < s.len() {
+                    break;
+                }
+                h = r;
+                mask = m;
+            }
+            None => break,
+        }
+    }
+    Ok((rows(&h), mask))
+}
+
+/// Maps a point through a homography (row-major).
+pub fn apply_homography(h: &[[f64; 3]; 3], p: [f64; 2]) -> [f64; 2] {
+    let v = mat3(h) * DVec3::new(p[0], p[1], 1.0);
+    [v.x / v.z, v.y / v.z]
+}
+
+fn reproj_err2(h: &DMat3, s: [f64; 2], d: [f64; 2]) -> f64 {
+    let v = *h * DVec3::new(s[0], s[1], 1.0);
+    if v.z == 0.0 {
+        return f64::INFINITY;
+    }
+    let (x, y) = (v.x / v.z - d[0], v.y / v.z - d[1]);
+    x * x + y * y
+}
+
+fn check_pairs(src: &[[f64; 2]], dst: &[[f64; 2]]) -> Result<()> {
+    if src.len() != dst.len() {
+        return Err(Error::param(
+            "points",
+            format!(
+                "{} source points but {} destination points",
+                src.len(),
+                dst.len()
+            ),
+        ));
+    }
+    if src.len() < 4 {
+        return Err(Error::param(
+            "points",
+            format!(
+                "a homography needs at least four point pairs, got {}",
+                src.len()
+            ),
+        ));
+    }
+    if src.iter().chain(dst).flatten().any(|v| !v.is_finite()) {
+        return Err(Error::param("points", "a point is not a finite number"));
+    }
+    Ok(())
+}
+
+/// Whether the points lie (nearly) on one line: the smaller principal axis of their spread
+/// below 1e-6 of the larger.
+fn collinear(p: &[[f64; 2]]) -> bool {
+    let n = p.len() as f64;
+    let (mx, my) = p
+        .iter()
+        .fold((0.0, 0.0), |a, q| (a.0 + q[0] / n, a.1 + q[1] / n));
+    let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
+    for q in p {
+        let (x, y) = (q[0] - mx, q[1] - my);
+        sxx += x * x;
+        sxy += x * y;
+        syy += y * y;
+    }
+    let tr = sxx + syy;
+    let disc = ((sxx - syy) * (sxx - syy) + 4.0 * sxy * sxy).sqrt();
+    let (hi, lo) = ((tr + disc) / 2.0, (tr - disc) / 2.0);
+    hi.is_nan() || hi <= 0.0 || lo <= 1e-12 * hi
+}
+
+fn any_three_collinear(p: &[[f64; 2]]) -> bool {
+    let scale = p
+        .iter()
+        .flat_map(|q| p.iter().map(move |r| (q[0] - r[0]).hypot(q[1] - r[1])))
+        .fold(0.0f64, f64::max);
+    for a in 0..p.len() {
+        for b in a + 1..p.len() {
+            for c in b + 1..p.len() {
+                let cross = (p[b][0] - p[a][0]) * (p[c][1] - p[a][1])
+                    - (p[b][1] - p[a][1]) * (p[c][0] - p[a][0]);
+                if cross.abs() <= 1e-9 * scale * scale {
+                    return true;
+                }
+            }
+        }
+    }
+    false
+}
+
+/// Hartley's normalisation: the similarity taking the points to centroid 0 and mean distance
+/// sqrt 2.
+fn normalizer(p: &[[f64; 2]]) -> DMat3 {
+    let n = p.len() as f64;
+    let (mx, my) = p
+        .iter()
+        .fold((0.0, 0.0), |a, q| (a.0 + q[0] / n, a.1 + q[1] / n));
+    let mean = p.iter().map(|q| (q[0] - mx).hypot(q[1] - my)).sum::<f64>() / n;
+    let s = if mean > 0.0 {
+        std::f64::consts::SQRT_2 / mean
+    } else {
+        1.0
+    };
+    mat3(&[[s, 0.0, -s * mx], [0.0, s, -s * my], [0.0, 0.0, 1.0]])
+}
+
+fn dlt(src: &[[f64; 2]], dst: &[[f64; 2]]) -> Option<DMat3> {
+    let (ts, td) = (normalizer(src), normalizer(dst));
+    // A^T A of the 2n x 9 system, accumulated row by row.
+    let mut ata = [[0.0f64; 9]; 9];
+    for (s, d) in src.iter().zip(dst) {
+        let a = ts * DVec3::new(s[0], s[1], 1.0);
+        let b = td * DVec3::new(d[0], d[1], 1.0);
+        let (x, y, u, v) = (a.x, a.y, b.x, b.y);
+        let r1 = [-x, -y, -1.0, 0.0, 0.0, 0.0, u * x, u * y, u];
+        let r2 = [0.0, 0.0, 0.0, -x, -y, -1.0, v * x, v * y, v];
+        for r in [r1, r2] {
+            for i in 0..9 {
+                for j in 0..9 {
+                    ata[i][j] += r[i] * r[j];
+                }
+            }
+        }
+    }
+    let h = smallest_eigenvector(ata);
+    let hn = mat3(&[[h[0], h[1], h[2]], [h[3], h[4], h[5]], [h[6], h[7], h[8]]]);
+    let m = td.inverse() * hn * ts;
+    let z = m.z_axis.z;
+    if !z.is_finite() || z.abs() < 1e-300 {
+        return None;
+    }
+    let m = m * (1.0 / z);
+    m.to_cols_array().iter().all(|v| v.is_finite()).then_some(m)
+}
+
+/// The eigenvector of the least eigenvalue of a symmetric 9x9 matrix (cyclic Jacobi).
+fn smallest_eigenvector(mut a: [[f64; 9]; 9]) -> [f64; 9] {
+    let mut v = [[0.0f64; 9]; 9];
+    for (i, row) in v.iter_mut().enumerate() {
+        row[i] = 1.0;
+    }
+    for _ in 0..100 {
+        let off: f64 = (0..9)
+            .flat_map(|i| (0..9).filter(move |&j| j != i).map(move |j| (i, j)))
+            .map(|(i, j)| a[i][j] * a[i][j])
+            .sum();
+        let diag: f64 = (0..9).map(|i| a[i][i] * a[i][i]).sum();
+        if off <= 1e-30 * diag.max(f64::MIN_POSITIVE) {
+            break;
+        }
+        for p in 0..9 {
+            for q in p + 1..9 {
+                if a[p][q].abs() < 1e-300 {
+                    continue;
+                }
+                let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for row in a.iter_mut() {
+                    let (akp, akq) = (row[p], row[q]);
+                    row[p] = c * akp - s * akq;
+                    row[q] = s * akp + c * akq;
+                }
+                let (rp, rq) = (a[p], a[q]);
+                a[p] = std::array::from_fn(|k| c * rp[k] - s * rq[k]);
+                a[q] = std::array::from_fn(|k| s * rp[k] + c * rq[k]);
+                for row in v.iter_mut() {
+                    let (vkp, vkq) = (row[p], row[q]);
+                    row[p] = c * vkp - s * vkq;
+                    row[q] = s * vkp + c * vkq;
+                }
+            }
+        }
+    }
+    let k = (0..9)
+        .min_by(|&i, &j| a[i][i].total_cmp(&a[j][j]))
+        .expect("nine eigenvalues");
+    std::array::from_fn(|i| v[i][k])
+}
