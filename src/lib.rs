@@ -27,6 +27,8 @@ pub mod fft;
 pub mod filter;
 pub mod flow;
 pub mod geometry;
+/// The matrix library of the host-side geometry (f64 `DMat3`, `DVec3`), re-exported.
+pub use glam;
 mod gpu;
 pub mod image;
 pub mod io;

@@ -6,9 +6,10 @@
 //! [`find_homography_ransac`]).
 //!
 //! Sampling follows OpenCV's pixel-centre convention: pixel (x, y) is the point (x, y), the
-//! image spans [-0.5, w - 0.5]. OpenCV's warps quantise the source position to 1/32 pixel
-//! (`INTER_TAB_SIZE`); gpucv samples at the exact f32 position, so the two differ by at most
-//! the image's change over 1/64 pixel per axis.
+//! image spans [-0.5, w - 0.5]. gpucv samples at the f32 source position. OpenCV 5.1's float
+//! warpAffine / warpPerspective / remap agree with it within 0.004 (0..255 images);
+//! `cv2.undistort` goes through fixed-point maps that round positions to 1/32 pixel, so it
+//! differs by up to the image's change over 1/64 pixel per axis.
 
 mod camera;
 mod homography;
@@ -17,8 +18,6 @@ pub use camera::{Camera, Distortion};
 pub use homography::{apply_homography, find_homography, find_homography_ransac, Ransac};
 
 use glam::{DMat3, DVec3};
-
-// (re-exported for callers building matrices)
 
 use crate::border::Border;
 use crate::error::{Error, Result};
@@ -91,7 +90,16 @@ pub fn invert_homography(h: &[[f64; 3]; 3]) -> Result<[[f64; 3]; 3]> {
     Ok(rows(&m.inverse()))
 }
 
-/// A glam matrix from rows.
+/// A glam matrix from rows (row-major arrays, as OpenCV prints them).
+pub fn mat3_of(r: &[[f64; 3]; 3]) -> DMat3 {
+    mat3(r)
+}
+
+/// Rows of a glam matrix.
+pub fn rows_of(m: &DMat3) -> [[f64; 3]; 3] {
+    rows(m)
+}
+
 pub(crate) fn mat3(r: &[[f64; 3]; 3]) -> DMat3 {
     DMat3::from_cols(
         DVec3::new(r[0][0], r[1][0], r[2][0]),
