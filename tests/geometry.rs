@@ -413,3 +413,133 @@ fn homographies_from_point_pairs() {
         .undistort_rectify(&img, &cam, &view, Interp::Bilinear, Border::Replicate)
         .is_err());
 }
+
+fn rig_from(v: &Value) -> gpucv::geometry::StereoRig {
+    let cam = |k: &Value, d: &Value| {
+        let k: [[f64; 3]; 3] = matrix(k);
+        let mut c = Camera::new(k[0][0], k[1][1], k[0][2], k[1][2]);
+        let d: Vec<f64> = d
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        c.dist = Distortion::from_slice(&d).unwrap();
+        c
+    };
+    let t: Vec<f64> = v["T"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    gpucv::geometry::StereoRig {
+        left: cam(&v["K1"], &v["D1"]),
+        right: cam(&v["K2"], &v["D2"]),
+        r: matrix(&v["R"]),
+        t: [t[0], t[1], t[2]],
+        size: (
+            v["size"][0].as_u64().unwrap() as u32,
+            v["size"][1].as_u64().unwrap() as u32,
+        ),
+    }
+}
+
+#[test]
+fn stereo_rectification_matches_opencv_and_aligns_rows() {
+    let m = manifest();
+    for v in m["geometry"]["rigs"].as_array().unwrap() {
+        let rig = rig_from(v);
+        let rect = gpucv::geometry::stereo_rectify(&rig).unwrap();
+        let r1: [[f64; 3]; 3] = matrix(&v["R1"]);
+        let r2: [[f64; 3]; 3] = matrix(&v["R2"]);
+        for i in 0..3 {
+            for j in 0..3 {
+                assert!(
+                    (rect.r1[i][j] - r1[i][j]).abs() < 1e-9,
+                    "R1 {:?} vs {r1:?}",
+                    rect.r1
+                );
+                assert!(
+                    (rect.r2[i][j] - r2[i][j]).abs() < 1e-9,
+                    "R2 {:?} vs {r2:?}",
+                    rect.r2
+                );
+            }
+        }
+        for (name, ours) in [("P1", rect.p1), ("P2", rect.p2)] {
+            for i in 0..3 {
+                for j in 0..4 {
+                    let want = v[name][i][j].as_f64().unwrap();
+                    // OpenCV stores the undistorted corners in float32: 1e-3 px on the
+                    // principal point; the rest agree to f64 rounding.
+                    assert!(
+                        (ours[i][j] - want).abs() < 1e-3,
+                        "{name}[{i}][{j}]: {} vs {want}",
+                        ours[i][j]
+                    );
+                }
+            }
+        }
+        for i in 0..4 {
+            for j in 0..4 {
+                let want = v["Q"][i][j].as_f64().unwrap();
+                assert!(
+                    (rect.q[i][j] - want).abs() < 1e-3 * want.abs().max(1.0),
+                    "Q[{i}][{j}]"
+                );
+            }
+        }
+        // Synthetic scene: points seen by both cameras land on the same rectified row.
+        let mut worst = 0.0f64;
+        let (w, h) = (f64::from(rig.size.0), f64::from(rig.size.1));
+        for i in 0..200 {
+            let f = i as f64;
+            let z = 20.0 * w / 128.0 + 10.0 * (f * 0.7).sin().abs() * w / 128.0;
+            let left_px = [
+                w * (0.1 + 0.8 * (f * 0.37).sin().abs()),
+                h * (0.1 + 0.8 * (f * 0.61).cos().abs()),
+            ];
+            let world = rig.left.back_project(left_px, z);
+            let mut right = rig.right;
+            right.r = rig.r;
+            right.t = rig.t;
+            let Some(right_px) = right.project(world) else {
+                continue;
+            };
+            let a = rect.rectify_point(&rig.left, 0, left_px);
+            let b = rect.rectify_point(&rig.right, 1, right_px);
+            worst = worst.max((a[1] - b[1]).abs());
+        }
+        println!(
+            "rig {}x{}: worst row misalignment {worst:.2e} px",
+            rig.size.0, rig.size.1
+        );
+        assert!(worst <= 0.01, "rows differ by {worst} px");
+        // The rectified left image, against initUndistortRectifyMap + remap (float maps).
+        if let Some(file) = v.get("left_image").and_then(Value::as_str) {
+            let g = gpu();
+            let img = upload_gray(&load("camera_128x96.png"));
+            let mut rec = g.recorder();
+            let out = rec
+                .undistort_rectify(
+                    &img,
+                    &rig.left,
+                    &rect.view(0, rig.size),
+                    Interp::Bilinear,
+                    Border::Constant(0.0),
+                )
+                .unwrap();
+            rec.submit().unwrap();
+            let got = out.download(g).unwrap();
+            let want = opencv(file.trim_end_matches(".pfm"));
+            let worst = got
+                .iter()
+                .zip(&want.data)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0f32, f32::max);
+            println!("rectified left image: max |gpucv - OpenCV| {worst}");
+            assert!(worst <= 0.05, "rectified image differs by {worst}");
+        }
+    }
+}

@@ -53,8 +53,13 @@ impl Distortion {
     /// The inverse of [`Distortion::apply`] by fixed-point iteration (as cv2.undistortPoints,
     /// run to convergence: at most 100 steps, until a step is below 1e-14).
     pub fn remove(&self, xd: f64, yd: f64) -> (f64, f64) {
+        self.remove_steps(xd, yd, 100)
+    }
+
+    /// [`Distortion::remove`] with at most `steps` iterations (OpenCV's C API default is 5).
+    pub fn remove_steps(&self, xd: f64, yd: f64, steps: u32) -> (f64, f64) {
         let (mut x, mut y) = (xd, yd);
-        for _ in 0..100 {
+        for _ in 0..steps {
             let r2 = x * x + y * y;
             let radial = 1.0 + r2 * (self.k1 + r2 * (self.k2 + r2 * self.k3));
             let dx = 2.0 * self.p1 * x * y + self.p2 * (r2 + 2.0 * x * x);

@@ -2,7 +2,8 @@
 //! bicubic, area) and one warp kernel for `cv2.warpAffine`, `cv2.warpPerspective`, `cv2.remap`
 //! and `cv2.undistort` / `initUndistortRectifyMap` + `remap` (nearest, bilinear or bicubic,
 //! every border mode of the core). On the host (f64, glam): the pinhole camera with
-//! Brown-Conrady distortion ([`Camera`]) and homographies from point pairs, the normalised DLT and RANSAC ([`find_homography`],
+//! Brown-Conrady distortion ([`Camera`]), `cv2.stereoRectify` ([`stereo_rectify`]) and
+//! homographies from point pairs, the normalised DLT and RANSAC ([`find_homography`],
 //! [`find_homography_ransac`]).
 //!
 //! Sampling follows OpenCV's pixel-centre convention: pixel (x, y) is the point (x, y), the
@@ -13,9 +14,11 @@
 
 mod camera;
 mod homography;
+mod rectify;
 
 pub use camera::{Camera, Distortion};
 pub use homography::{apply_homography, find_homography, find_homography_ransac, Ransac};
+pub use rectify::{stereo_rectify, Rectification, StereoRig};
 
 use glam::{DMat3, DVec3};
 

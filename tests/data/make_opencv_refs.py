@@ -212,6 +212,27 @@ def main():
     pts = np.array([[[3.0, 4.0]], [[120.0, 90.0]], [[64.0, 48.0]], [[10.0, 80.0]]])
     geo["undistort_points"] = {"points": pts.reshape(-1, 2).tolist(),
                                "undistorted": cv2.undistortPoints(pts, k, d, None, k, criteria=(cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 200, 1e-14)).reshape(-1, 2).tolist()}
+    # stereoRectify (defaults: CALIB_ZERO_DISPARITY, alpha -1) on two rigs, and the rectified
+    # left view of the 128x96 one through float maps.
+    rigs = []
+    for (w, h, t, rv) in ((640, 480, [-60.0, 0.5, 1.0], [0.01, -0.02, 0.005]),
+                          (128, 96, [-8.0, -0.3, 0.2], [-0.015, 0.03, -0.01])):
+        k1 = np.array([[0.95 * w, 0.0, w / 2 - 3.0], [0.0, 0.96 * w, h / 2 + 2.0], [0.0, 0.0, 1.0]])
+        k2 = np.array([[0.97 * w, 0.0, w / 2 + 4.0], [0.0, 0.955 * w, h / 2 - 1.5], [0.0, 0.0, 1.0]])
+        d1 = np.array([-0.21, 0.06, 0.001, -0.0008, -0.01])
+        d2 = np.array([-0.18, 0.04, -0.0005, 0.0012, 0.0])
+        rot, _ = cv2.Rodrigues(np.array(rv))
+        tv = np.array(t).reshape(3, 1)
+        r1, r2, p1, p2, q, _, _ = cv2.stereoRectify(k1, d1, k2, d2, (w, h), rot, tv)
+        rig = {"size": [w, h], "K1": k1.tolist(), "D1": d1.tolist(), "K2": k2.tolist(), "D2": d2.tolist(),
+               "R": rot.tolist(), "T": tv.reshape(-1).tolist(), "R1": r1.tolist(), "R2": r2.tolist(), "P1": p1.tolist(),
+               "P2": p2.tolist(), "Q": q.tolist()}
+        if w == 128:
+            mx1, my1 = cv2.initUndistortRectifyMap(k1, d1, r1, p1, (w, h), cv2.CV_32FC1)
+            write_pfm(os.path.join(OUT, "camera_rectified_left.pfm"), cv2.remap(f, mx1, my1, cv2.INTER_LINEAR))
+            rig["left_image"] = "camera_rectified_left.pfm"
+        rigs.append(rig)
+    geo["rigs"] = rigs
     manifest["geometry"] = geo
     # A small flow field written by cv2.writeOpticalFlow: u = x - 3.5 + 0.25 y, v = 0.5 y - 1.
     ys, xs = np.mgrid[0:5, 0:7].astype(np.float32)
