@@ -1108,3 +1108,247 @@ fn track_follows_given_points_as_opencv() {
     nan.extend(["--fb", "NaN"]);
     fails_with(&gpucv(&nan), "forward-backward");
 }
+
+fn max_diff(a: &[f32], b: &[f32]) -> f32 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f32::max)
+}
+
+#[test]
+fn resize_warp_and_undistort_commands_match_opencv() {
+    let cam = data("camera_128x96.png");
+    let cam = cam.to_str().unwrap();
+    let out = tmp("resized.pfm");
+    ok(&gpucv(&[
+        "resize",
+        cam,
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "200x150",
+        "--interp",
+        "area",
+    ]));
+    let (w, h, got) = gray_of(&out);
+    assert_eq!((w, h), (200, 150));
+    assert!(max_diff(&got, &opencv("camera_resize_200x150_area").data) <= 1e-4);
+    ok(&gpucv(&[
+        "resize",
+        cam,
+        "-o",
+        out.to_str().unwrap(),
+        "--scale",
+        "0.5",
+    ]));
+    assert_eq!(gray_of(&out).0, 64);
+    let warped = tmp("warped.pfm");
+    ok(&gpucv(&[
+        "warp",
+        cam,
+        "-o",
+        warped.to_str().unwrap(),
+        "--affine",
+        "0.9,-0.2,12.5,0.15,1.05,-6.25",
+        "--size",
+        "140x100",
+    ]));
+    let (_, _, got) = gray_of(&warped);
+    assert!(max_diff(&got, &opencv("camera_warp_affine_linear_reflect101").data) <= 0.01);
+    // The camera file, JSON with nested rows.
+    let camera = tmp("camera.json");
+    std::fs::write(
+        &camera,
+        r#"{"K": [[110, 0, 63], [0, 105, 49.5], [0, 0, 1]], "dist": [-0.28, 0.09, 0.001, -0.002, -0.01]}"#,
+    )
+    .unwrap();
+    let und = tmp("undistorted.pfm");
+    ok(&gpucv(&[
+        "undistort",
+        cam,
+        "-o",
+        und.to_str().unwrap(),
+        "--camera",
+        camera.to_str().unwrap(),
+    ]));
+    let (_, _, got) = gray_of(&und);
+    let want = opencv("camera_undistort").data;
+    let mean = got
+        .iter()
+        .zip(&want)
+        .map(|(a, b)| (a - b).abs())
+        .sum::<f32>()
+        / got.len() as f32;
+    // OpenCV's fixed-point maps round positions to 1/32 px (tests/geometry.rs bounds it).
+    assert!(mean <= 0.25 && max_diff(&got, &want) <= 8.0, "mean {mean}");
+    // Bad input: a singular matrix, a camera file without K, a negative scale.
+    fails_with(
+        &gpucv(&[
+            "warp",
+            cam,
+            "-o",
+            warped.to_str().unwrap(),
+            "--affine",
+            "1,2,0,2,4,0",
+        ]),
+        "singular",
+    );
+    std::fs::write(&camera, r#"{"dist": [0, 0, 0, 0]}"#).unwrap();
+    fails_with(
+        &gpucv(&[
+            "undistort",
+            cam,
+            "-o",
+            und.to_str().unwrap(),
+            "--camera",
+            camera.to_str().unwrap(),
+        ]),
+        "camera matrix",
+    );
+    fails_with(
+        &gpucv(&["resize", cam, "-o", out.to_str().unwrap(), "--scale", "-2"]),
+        "scale",
+    );
+}
+
+#[test]
+fn rectify_command_reads_opencv_yaml() {
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(data("opencv/manifest.json")).unwrap())
+            .unwrap();
+    let rig = &manifest["geometry"]["rigs"][1];
+    let mat = |name: &str| -> String {
+        let v: Vec<String> = rig[name]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|r| match r.as_array() {
+                Some(row) => row
+                    .iter()
+                    .map(|x| format!("{:e}", x.as_f64().unwrap()))
+                    .collect::<Vec<_>>(),
+                None => vec![format!("{:e}", r.as_f64().unwrap())],
+            })
+            .collect();
+        let (rows, cols) = match v.len() {
+            9 => (3, 3),
+            n => (1, n),
+        };
+        format!("{name}: !!opencv-matrix\n   rows: {rows}\n   cols: {cols}\n   dt: d\n   data: [ {} ]\n", v.join(", "))
+    };
+    // OpenCV FileStorage YAML, as cv2.FileStorage writes it (data wrapped over lines).
+    let mut yaml = String::from("%YAML:1.0\n---\nimage_width: 128\nimage_height: 96\n");
+    for (file_name, key) in [
+        ("M1", "K1"),
+        ("D1", "D1"),
+        ("M2", "K2"),
+        ("D2", "D2"),
+        ("R", "R"),
+        ("T", "T"),
+    ] {
+        yaml.push_str(
+            &mat(key)
+                .replacen(key, file_name, 1)
+                .replace(", ", ",\n       "),
+        );
+    }
+    let calib = tmp("stereo.yml");
+    std::fs::write(&calib, yaml).unwrap();
+    let dir = tmp("rectified");
+    let cam = data("camera_128x96.png");
+    let cam = cam.to_str().unwrap();
+    ok(&gpucv(&[
+        "rectify",
+        cam,
+        cam,
+        "--calib",
+        calib.to_str().unwrap(),
+        "-o",
+        dir.to_str().unwrap(),
+        "--format",
+        "pfm",
+    ]));
+    let (_, _, left) = gray_of(&dir.join("left.pfm"));
+    assert!(max_diff(&left, &opencv("camera_rectified_left").data) <= 0.05);
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("rectification.json")).unwrap())
+            .unwrap();
+    for i in 0..3 {
+        for j in 0..4 {
+            let (a, b) = (
+                json["P2"][i][j].as_f64().unwrap(),
+                rig["P2"][i][j].as_f64().unwrap(),
+            );
+            assert!((a - b).abs() < 1e-3, "P2[{i}][{j}] {a} vs {b}");
+        }
+    }
+    // The wrong size for the calibration is refused.
+    let big = data("camera_256.png");
+    fails_with(
+        &gpucv(&[
+            "rectify",
+            big.to_str().unwrap(),
+            big.to_str().unwrap(),
+            "--calib",
+            calib.to_str().unwrap(),
+            "-o",
+            dir.to_str().unwrap(),
+        ]),
+        "calibration is for 128x96",
+    );
+}
+
+#[test]
+fn stereo_rectifies_first_with_a_calibration() {
+    // An ideal rig (no distortion, no rotation, fx = fy): rectification is the identity, so the
+    // disparity equals the one of the plain command.
+    let (l, r) = (
+        data("motorcycle_left_370.png"),
+        data("motorcycle_right_370.png"),
+    );
+    let calib = tmp("ideal_rig.json");
+    std::fs::write(
+        &calib,
+        r#"{"left": {"K": [300, 0, 184, 0, 300, 124.5, 0, 0, 1]}, "right": {"K": [300, 0, 184, 0, 300, 124.5, 0, 0, 1]},
+            "R": [1, 0, 0, 0, 1, 0, 0, 0, 1], "T": [-1, 0, 0]}"#,
+    )
+    .unwrap();
+    let (plain, rect) = (tmp("disp_plain.pfm"), tmp("disp_rect.pfm"));
+    let args = |o: &Path| {
+        vec![
+            l.to_str().unwrap().to_string(),
+            r.to_str().unwrap().to_string(),
+            "-o".into(),
+            o.to_str().unwrap().to_string(),
+            "--max-disp".into(),
+            "64".into(),
+        ]
+    };
+    let run = |mut a: Vec<String>, extra: &[&str]| {
+        a.insert(0, "stereo".into());
+        a.extend(extra.iter().map(|s| s.to_string()));
+        let refs: Vec<&str> = a.iter().map(String::as_str).collect();
+        gpucv(&refs)
+    };
+    ok(&run(args(&plain), &[]));
+    ok(&run(args(&rect), &["--rectify", calib.to_str().unwrap()]));
+    let (_, _, a) = gray_of(&plain);
+    let (_, _, b) = gray_of(&rect);
+    // The rectified views equal the inputs up to f32 rounding of the positions, which can flip
+    // the census comparisons of equal 8-bit neighbours: compare the disparities within 1 px.
+    let both: Vec<(f32, f32)> = a
+        .iter()
+        .zip(&b)
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .map(|(x, y)| (*x, *y))
+        .collect();
+    let close = both.iter().filter(|(x, y)| (x - y).abs() <= 1.0).count();
+    println!("{} valid in both, {close} within 1 px", both.len());
+    assert!(
+        both.len() * 10 >= a.len() * 8 && close * 100 >= both.len() * 97,
+        "{close} of {} within 1 px",
+        both.len()
+    );
+}

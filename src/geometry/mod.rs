@@ -12,6 +12,7 @@
 //! `cv2.undistort` goes through fixed-point maps that round positions to 1/32 pixel, so it
 //! differs by up to the image's change over 1/64 pixel per axis.
 
+mod calib_file;
 mod camera;
 mod homography;
 mod rectify;

@@ -3,6 +3,7 @@
 
 mod features;
 mod frequency;
+mod geometry;
 mod stereo;
 
 use std::path::{Path, PathBuf};
@@ -349,6 +350,10 @@ enum Command {
         /// Also write depth f B / (d + doffs) in the baseline's unit (PFM; invalid = +inf).
         #[arg(long)]
         depth: Option<PathBuf>,
+        /// The views are not rectified: rectify them first with this stereo calibration
+        /// (JSON or OpenCV YAML: K1, D1, K2, D2, R, T; see `gpucv rectify`).
+        #[arg(long)]
+        rectify: Option<PathBuf>,
     },
     /// Corners to track (cv2.goodFeaturesToTrack): x,y,response per line, best first.
     Corners {
@@ -417,6 +422,80 @@ enum Command {
         /// Forward-backward check, pixels (0: off).
         #[arg(long, default_value_t = 1.0)]
         fb: f32,
+    },
+    /// Resize (cv2.resize): --size WxH or --scale S; --interp nearest|linear|cubic|area.
+    Resize {
+        #[command(flatten)]
+        io: Io,
+        /// Output size.
+        #[arg(long, value_parser = parse_size, conflicts_with = "scale", required_unless_present = "scale")]
+        size: Option<(u32, u32)>,
+        /// Scale factor for both axes (output = round(input * S)).
+        #[arg(long, allow_negative_numbers = true)]
+        scale: Option<f64>,
+        /// Interpolation.
+        #[arg(long, default_value = "linear", value_parser = geometry::parse_interp)]
+        interp: gpucv::geometry::Interp,
+    },
+    /// Affine or perspective warp (cv2.warpAffine / cv2.warpPerspective): the matrix maps the
+    /// input to the output (--inverse: the output to the input).
+    Warp {
+        #[command(flatten)]
+        io: Io,
+        /// 2x3 affine matrix, row-major: a,b,c,d,e,f.
+        #[arg(
+            long,
+            allow_hyphen_values = true,
+            conflicts_with = "homography",
+            required_unless_present = "homography"
+        )]
+        affine: Option<String>,
+        /// 3x3 homography, row-major: h1,...,h9.
+        #[arg(long, allow_hyphen_values = true)]
+        homography: Option<String>,
+        /// Output size (default: the input's).
+        #[arg(long, value_parser = parse_size)]
+        size: Option<(u32, u32)>,
+        /// The matrix maps output pixels to input pixels (WARP_INVERSE_MAP).
+        #[arg(long)]
+        inverse: bool,
+        /// Interpolation (nearest, linear, cubic).
+        #[arg(long, default_value = "linear", value_parser = geometry::parse_interp)]
+        interp: gpucv::geometry::Interp,
+    },
+    /// Remove lens distortion (cv2.undistort) with a camera file (JSON or OpenCV YAML: K, dist).
+    Undistort {
+        /// Input image.
+        input: PathBuf,
+        /// Output image.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Camera file (see the README: K, distortion k1,k2,p1,p2[,k3]).
+        #[arg(long)]
+        camera: PathBuf,
+        /// Interpolation (nearest, linear, cubic).
+        #[arg(long, default_value = "linear", value_parser = geometry::parse_interp)]
+        interp: gpucv::geometry::Interp,
+    },
+    /// Rectify a calibrated stereo pair (cv2.stereoRectify + initUndistortRectifyMap + remap):
+    /// writes DIR/left.EXT, DIR/right.EXT and DIR/rectification.json (R1, R2, P1, P2, Q).
+    Rectify {
+        /// Left view.
+        left: PathBuf,
+        /// Right view (same size).
+        right: PathBuf,
+        /// Stereo calibration file (JSON or OpenCV YAML: K1, D1, K2, D2, R, T).
+        #[arg(long)]
+        calib: PathBuf,
+        /// Output folder.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Image format of the rectified views: png or pfm.
+        #[arg(long, default_value = "png")]
+        format: String,
+        /// Interpolation (nearest, linear, cubic).
+        #[arg(long, default_value = "linear", value_parser = geometry::parse_interp)]
+        interp: gpucv::geometry::Interp,
     },
     /// Colour to grey (Rec. 601 as cv2.cvtColor; --rec709 for Rec. 709).
     Gray {
@@ -561,6 +640,21 @@ fn check_output_any(input: &Path, output: &Path) -> Result<()> {
 
 /// One filter of the command line; runs on grey images or on each channel of colour ones.
 enum Op {
+    Resize {
+        size: geometry::Size,
+        interp: gpucv::geometry::Interp,
+    },
+    Warp {
+        matrix: geometry::Matrix,
+        size: Option<(u32, u32)>,
+        inverse: bool,
+        interp: gpucv::geometry::Interp,
+        border: Border,
+    },
+    Undistort {
+        camera: gpucv::geometry::Camera,
+        interp: gpucv::geometry::Interp,
+    },
     Blur {
         ksize: u32,
         sigma: f32,
@@ -635,6 +729,28 @@ impl Op {
                 scale,
                 border,
             } => rec.sobel(img, *dx, *dy, *ksize, *scale, *border),
+            Op::Resize { size, interp } => {
+                let (w, h) = size.pixels(img.width(), img.height())?;
+                rec.resize(img, w, h, *interp)
+            }
+            Op::Warp {
+                matrix,
+                size,
+                inverse,
+                interp,
+                border,
+            } => {
+                let size = size.unwrap_or((img.width(), img.height()));
+                match matrix {
+                    geometry::Matrix::Affine(m) => {
+                        rec.warp_affine(img, m, size, *interp, *border, *inverse)
+                    }
+                    geometry::Matrix::Homography(h) => {
+                        rec.warp_perspective(img, h, size, *interp, *border, *inverse)
+                    }
+                }
+            }
+            Op::Undistort { camera, interp } => rec.undistort(img, camera, *interp),
             Op::Gray { .. } | Op::Magnitude { .. } => {
                 unreachable!("these change the pixel type")
             }
@@ -1041,6 +1157,7 @@ fn run(command: Command) -> Result<()> {
             color,
             calib,
             depth,
+            rectify,
         } => stereo::stereo(
             &left,
             &right,
@@ -1064,6 +1181,7 @@ fn run(command: Command) -> Result<()> {
                 color: color.as_deref(),
                 calib: calib.as_deref(),
                 depth: depth.as_deref(),
+                rectify: rectify.as_deref(),
             },
         ),
         Command::Corners {
@@ -1130,6 +1248,66 @@ fn run(command: Command) -> Result<()> {
             overlay.as_deref(),
             points.as_deref(),
         ),
+        Command::Resize {
+            io,
+            size,
+            scale,
+            interp,
+        } => run_filter(
+            &io,
+            &Op::Resize {
+                size: size.map_or_else(
+                    || geometry::Size::Scale(scale.unwrap_or(1.0)),
+                    geometry::Size::Pixels,
+                ),
+                interp,
+            },
+        ),
+        Command::Warp {
+            io,
+            affine,
+            homography,
+            size,
+            inverse,
+            interp,
+        } => geometry::warp_matrix(affine.as_deref(), homography.as_deref()).and_then(|m| {
+            run_filter(
+                &io,
+                &Op::Warp {
+                    matrix: m,
+                    size,
+                    inverse,
+                    interp,
+                    border: io.border,
+                },
+            )
+        }),
+        Command::Undistort {
+            input,
+            output,
+            camera,
+            interp,
+        } => gpucv::geometry::Camera::read(&camera).and_then(|cam| {
+            run_filter(
+                &Io {
+                    input,
+                    output,
+                    border: Border::Constant(0.0),
+                },
+                &Op::Undistort {
+                    camera: cam,
+                    interp,
+                },
+            )
+        }),
+        Command::Rectify {
+            left,
+            right,
+            calib,
+            output,
+            format,
+            interp,
+        } => geometry::rectify(&left, &right, &calib, &output, &format, interp),
         Command::Gray { io, rec709 } => run_filter(
             &io,
             &Op::Gray {

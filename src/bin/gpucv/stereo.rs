@@ -1,4 +1,5 @@
-//! `gpucv stereo`: disparity (and optionally depth and a colour map) from a rectified pair.
+//! `gpucv stereo`: disparity (and optionally depth and a colour map) from a rectified pair, or
+//! from an unrectified one with its stereo calibration (`--rectify`).
 
 use std::path::Path;
 
@@ -24,6 +25,8 @@ pub struct Outputs<'a> {
     pub color: Option<&'a Path>,
     pub calib: Option<&'a Path>,
     pub depth: Option<&'a Path>,
+    /// A stereo calibration: rectify the views before matching.
+    pub rectify: Option<&'a Path>,
 }
 
 pub fn stereo(
@@ -36,6 +39,9 @@ pub fn stereo(
     for out in [Some(output), outs.color, outs.depth].into_iter().flatten() {
         crate::check_output(left, out)?;
         crate::check_output(right, out)?;
+        for c in [outs.rectify, outs.calib].into_iter().flatten() {
+            crate::check_output_any(c, out)?;
+        }
     }
     let calib = match (outs.calib, outs.depth) {
         (Some(c), Some(_)) => {
@@ -56,9 +62,31 @@ pub fn stereo(
     let (l, r) = (Planes::read(left)?, Planes::read(right)?);
     l.same_size(&r, "stereo")?;
     let gpu = Gpu::new()?;
-    let gl = GpuImage::<Gray>::from_slice(&gpu, l.width, l.height, &l.luma())?;
-    let gr = GpuImage::<Gray>::from_slice(&gpu, r.width, r.height, &r.luma())?;
+    let rig = match outs.rectify {
+        Some(p) => {
+            let rig = gpucv::geometry::StereoRig::read(p, Some((l.width, l.height)))?;
+            if rig.size != (l.width, l.height) {
+                return Err(Error::SizeMismatch(format!(
+                    "the calibration is for {}x{} images, the views are {}x{}",
+                    rig.size.0, rig.size.1, l.width, l.height
+                )));
+            }
+            Some((rig, gpucv::geometry::stereo_rectify(&rig)?))
+        }
+        None => None,
+    };
+    let mut gl = GpuImage::<Gray>::from_slice(&gpu, l.width, l.height, &l.luma())?;
+    let mut gr = GpuImage::<Gray>::from_slice(&gpu, r.width, r.height, &r.luma())?;
     let mut rec = gpu.recorder();
+    if let Some((rig, rect)) = &rig {
+        let view = |k| rect.view(k, rig.size);
+        let (interp, border) = (
+            gpucv::geometry::Interp::Bilinear,
+            gpucv::Border::Constant(0.0),
+        );
+        gl = rec.undistort_rectify(&gl, &rig.left, &view(0), interp, border)?;
+        gr = rec.undistort_rectify(&gr, &rig.right, &view(1), interp, border)?;
+    }
     let disp = rec.stereo_sgm(&gl, &gr, params)?;
     let lo = params.min_disparity as f32;
     let hi = lo + params.num_disparities as f32 - 1.0;
