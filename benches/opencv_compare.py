@@ -3,7 +3,7 @@
 
     pip install opencv-python-headless numpy
     cargo build --release
-    python3 benches/opencv_compare.py [--size 1920x1080] [--iters 20] [--suite all|filters|fft]
+    python3 benches/opencv_compare.py [--size 1920x1080] [--iters 20] [--suite all|filters|fft|stereo|flow|geometry]
                                       [--fft-sizes 1024x1024,...] [--gpucv target/release/gpucv]
 
 Runs `gpucv bench --json` (GPU timestamps) and then the same operations through OpenCV on the
@@ -85,6 +85,41 @@ def workloads(w, h):
     }
 
 
+def geometry_workloads(w, h):
+    """The geometry rows of gpucv bench (src/bench.rs, geometry_rows): the same pattern, matrices,
+    map and camera."""
+    i = np.arange(w * h, dtype=np.uint64)
+    x = (i % w).astype(np.float32)
+    y = (i // w).astype(np.float32)
+    g = (127.5 + 60.0 * np.sin(x * 0.05) * np.cos(y * 0.031) + ((i * 2654435761) % 61).astype(np.float32))
+    g = g.astype(np.float32).reshape(h, w)
+    c4 = np.stack([g, 255.0 - g, g * 0.5, np.full_like(g, 255.0)], axis=-1).astype(np.float32)
+    hw, hh = (w + 1) // 2, (h + 1) // 2
+    half = cv2.resize(g, (hw, hh), interpolation=cv2.INTER_AREA)
+    cx, cy = (w - 1) / 2, (h - 1) / 2
+    a, s = np.radians(5.0), 1.1
+    aff = np.array([[s * np.cos(a), -s * np.sin(a), cx - s * (np.cos(a) * cx - np.sin(a) * cy)],
+                    [s * np.sin(a), s * np.cos(a), cy - s * (np.sin(a) * cx + np.cos(a) * cy)]])
+    hom = np.array([[1.02, 0.05, -4.0], [-0.03, 0.97, 3.0], [2e-5, -1e-5, 1.0]])
+    ys, xs = np.mgrid[0:h, 0:w].astype(np.float32)
+    mx = (xs + 3.0 * np.sin(ys / 9.0)).astype(np.float32)
+    my = (ys + 2.0 * np.cos(xs / 13.0)).astype(np.float32)
+    k = np.array([[0.9 * w, 0, cx], [0, 0.9 * w, cy], [0, 0, 1.0]])
+    d = np.array([-0.28, 0.09, 0.001, -0.002, 0.0])
+    b = cv2.BORDER_REFLECT_101
+    return {
+        "resize_half_area_gray": lambda: cv2.resize(g, (hw, hh), interpolation=cv2.INTER_AREA),
+        "resize_half_linear_rgba": lambda: cv2.resize(c4, (hw, hh), interpolation=cv2.INTER_LINEAR),
+        "resize_double_linear_gray": lambda: cv2.resize(half, (w, h), interpolation=cv2.INTER_LINEAR),
+        "resize_double_cubic_gray": lambda: cv2.resize(half, (w, h), interpolation=cv2.INTER_CUBIC),
+        "warp_affine_linear_gray": lambda: cv2.warpAffine(g, aff, (w, h), flags=cv2.INTER_LINEAR, borderMode=b),
+        "warp_perspective_linear_gray": lambda: cv2.warpPerspective(g, hom, (w, h), flags=cv2.INTER_LINEAR, borderMode=b),
+        "remap_linear_gray": lambda: cv2.remap(g, mx, my, cv2.INTER_LINEAR, borderMode=b),
+        # cv2.undistort builds its maps on every call, as gpucv computes them in the kernel.
+        "undistort_linear_gray": lambda: cv2.undistort(g, k, d),
+    }
+
+
 def fft_workloads(w, h):
     """The FFT inputs of gpucv bench (src/bench.rs): ((i * 2654435761) % 251) as floats."""
     i = np.arange(w * h, dtype=np.uint64)
@@ -146,7 +181,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--size", default="1920x1080")
     ap.add_argument("--iters", type=int, default=20)
-    ap.add_argument("--suite", default="all", choices=["all", "filters", "fft", "stereo", "flow"])
+    ap.add_argument("--suite", default="all", choices=["all", "filters", "fft", "stereo", "flow", "geometry"])
     ap.add_argument("--stereo", default=None, help="stereo cases WxH:D:P, comma-separated (default: gpucv's)")
     ap.add_argument("--fft-sizes", default=None, help="comma-separated WxH list (default: gpucv's)")
     ap.add_argument("--gpucv", default=None, help="gpucv binary (default: target/release, then target/debug)")
@@ -176,10 +211,13 @@ def main():
         gpu = json.load(open(out))
 
     cv_times = {}
-    if args.suite not in ("fft", "stereo", "flow"):
+    if args.suite not in ("fft", "stereo", "flow", "geometry"):
         cv_times = {name: median_ms(fn, args.iters) for name, fn in workloads(w, h).items()}
     np_times = {}
     flow = None
+    if args.suite in ("all", "geometry"):
+        for name, fn in geometry_workloads(w, h).items():
+            cv_times[name] = median_ms(fn, args.iters)
     for r in gpu["rows"]:
         if r["name"] in ("corner_response_3x3_gray", "lk_sparse_2000pts_21x21_l3", "dense_lk_15x15_l3"):
             flow = flow or flow_workloads(w, h)

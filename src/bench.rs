@@ -113,6 +113,8 @@ pub enum Suite {
     Stereo,
     /// Corners, sparse and dense Lucas-Kanade at the chosen size.
     Flow,
+    /// Resize, warps, remap and undistortion at the chosen size.
+    Geometry,
 }
 
 /// Sizes of the FFT benchmark (C2C and R2C at each).
@@ -233,6 +235,111 @@ pub fn stereo_rows(
                 rows.push(row(format!("  {stage} {:.0}%", 100.0 * ms / total), ms));
             }
         }
+    }
+    Ok(rows)
+}
+
+/// The geometry workloads on the bench pattern (`g` grey, `c` RGBA): resize to half (area,
+/// bilinear on RGBA) and to double (bilinear, from half size), an affine and a perspective
+/// warp (bilinear, same size), a remap with a wavy map and an undistortion. The same in
+/// `benches/opencv_compare.py --suite geometry`.
+pub fn geometry_rows(
+    gpu: &Gpu,
+    g: &GpuImage<Gray>,
+    c: &GpuImage<Rgba>,
+    iters: usize,
+) -> Result<Vec<BenchRow>> {
+    use crate::geometry::{Camera, Distortion, Interp};
+    let (w, h) = (g.width(), g.height());
+    let (hw, hh) = (w.div_ceil(2), h.div_ceil(2));
+    let mut rec = gpu.recorder();
+    let half = rec.resize(g, hw, hh, Interp::Area)?;
+    rec.submit()?;
+    let (cx, cy) = (f64::from(w - 1) / 2.0, f64::from(h - 1) / 2.0);
+    let (a, s) = (5f64.to_radians(), 1.1);
+    let aff = [
+        [
+            s * a.cos(),
+            -s * a.sin(),
+            cx - s * (a.cos() * cx - a.sin() * cy),
+        ],
+        [
+            s * a.sin(),
+            s * a.cos(),
+            cy - s * (a.sin() * cx + a.cos() * cy),
+        ],
+    ];
+    let hom = [[1.02, 0.05, -4.0], [-0.03, 0.97, 3.0], [2e-5, -1e-5, 1.0]];
+    let map: Vec<[f32; 2]> = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x as f32, y as f32)))
+        .map(|(x, y)| [x + 3.0 * (y / 9.0).sin(), y + 2.0 * (x / 13.0).cos()])
+        .collect();
+    let map = GpuImage::<Complex>::from_slice(gpu, w, h, &map)?;
+    let mut cam = Camera::new(0.9 * f64::from(w), 0.9 * f64::from(w), cx, cy);
+    cam.dist = Distortion {
+        k1: -0.28,
+        k2: 0.09,
+        p1: 0.001,
+        p2: -0.002,
+        k3: 0.0,
+    };
+    let b = Border::Reflect101;
+    let lin = Interp::Bilinear;
+    let gb = u64::from(Gray::BYTES) * u64::from(w) * u64::from(h);
+    let cb = u64::from(Rgba::BYTES) * u64::from(w) * u64::from(h);
+    let workloads: Vec<(&str, u64, Workload<'_>)> = vec![
+        (
+            "resize_half_area_gray",
+            gb + gb / 4,
+            Box::new(|r| r.resize(g, hw, hh, Interp::Area).map(drop)),
+        ),
+        (
+            "resize_half_linear_rgba",
+            cb + cb / 4,
+            Box::new(|r| r.resize(c, hw, hh, lin).map(drop)),
+        ),
+        (
+            "resize_double_linear_gray",
+            gb + gb / 4,
+            Box::new(|r| r.resize(&half, w, h, lin).map(drop)),
+        ),
+        (
+            "resize_double_cubic_gray",
+            gb + gb / 4,
+            Box::new(|r| r.resize(&half, w, h, Interp::Bicubic).map(drop)),
+        ),
+        (
+            "warp_affine_linear_gray",
+            2 * gb,
+            Box::new(|r| r.warp_affine(g, &aff, (w, h), lin, b, false).map(drop)),
+        ),
+        (
+            "warp_perspective_linear_gray",
+            2 * gb,
+            Box::new(|r| r.warp_perspective(g, &hom, (w, h), lin, b, false).map(drop)),
+        ),
+        (
+            "remap_linear_gray",
+            4 * gb,
+            Box::new(|r| r.remap(g, &map, lin, b).map(drop)),
+        ),
+        (
+            "undistort_linear_gray",
+            2 * gb,
+            Box::new(|r| r.undistort(g, &cam, lin).map(drop)),
+        ),
+    ];
+    let mut rows = Vec::new();
+    for (name, bytes, work) in &workloads {
+        let ms = time_workload(gpu, work, iters)?;
+        rows.push(BenchRow {
+            name: name.to_string(),
+            gpu_ms: ms,
+            bytes: *bytes,
+            gb_per_s: *bytes as f64 / (ms * 1e-3) / 1e9,
+            roofline: 0.0,
+            cpu_ms: None,
+        });
     }
     Ok(rows)
 }
@@ -603,7 +710,12 @@ pub fn run_suite(
     ];
     let mut rows = Vec::new();
     for (i, (name, bytes, work)) in workloads.iter().enumerate() {
-        if i > 0 && matches!(suite, Suite::Fft | Suite::Stereo | Suite::Flow) {
+        if i > 0
+            && matches!(
+                suite,
+                Suite::Fft | Suite::Stereo | Suite::Flow | Suite::Geometry
+            )
+        {
             break;
         }
         let ms = time_workload(gpu, work, iters)?;
@@ -626,6 +738,9 @@ pub fn run_suite(
     }
     if suite == Suite::All || suite == Suite::Flow {
         rows.extend(flow_rows(gpu, width, height, iters)?);
+    }
+    if suite == Suite::All || suite == Suite::Geometry {
+        rows.extend(geometry_rows(gpu, &g, &c, iters)?);
     }
     let copy = rows[0].gb_per_s;
     for r in &mut rows {

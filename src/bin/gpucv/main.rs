@@ -520,8 +520,9 @@ fn parse_suite(s: &str) -> std::result::Result<gpucv::bench::Suite, String> {
         "fft" => Ok(gpucv::bench::Suite::Fft),
         "stereo" => Ok(gpucv::bench::Suite::Stereo),
         "flow" => Ok(gpucv::bench::Suite::Flow),
+        "geometry" => Ok(gpucv::bench::Suite::Geometry),
         _ => Err(format!(
-            "unknown suite {s:?}: use all, filters, fft, stereo or flow"
+            "unknown suite {s:?}: use all, filters, fft, stereo, flow or geometry"
         )),
     }
 }
