@@ -90,7 +90,8 @@ pub fn stereo_rectify(rig: &StereoRig) -> Result<Rectification> {
         .to_cols_array()
         .iter()
         .fold(0.0f64, |a, v| a.max(v.abs()));
-    let rotation_ok = ortho < 1e-6 && r.determinant() > 0.0;
+    // Hand-written files round R: within 1e-3 of orthonormal is taken (as its rotation vector).
+    let rotation_ok = ortho < 1e-3 && r.determinant() > 0.0;
     if !rotation_ok {
         return Err(Error::param(
             "calibration",
