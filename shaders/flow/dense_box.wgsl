@@ -3,6 +3,8 @@
 // window. One invocation walks one whole line with a running sum (one pixel in and one out per
 // step), started afresh every 64 pixels so that f32 rounding does not build up along the line.
 
+#import border
+
 struct Params {
     width: u32,
     height: u32,
@@ -15,19 +17,12 @@ struct Params {
 @group(0) @binding(1) var<storage, read> src: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read_write> dst: array<vec4<f32>>;
 
+// A power of two (the test below masks).
 const RESTART: i32 = 64;
 
 // The pixel at position p (reflected into the line) of the line starting at `base`.
 fn tap(base: u32, stride: u32, len: i32, p: i32) -> vec4<f32> {
-    var q = p;
-    if (len == 1) {
-        q = 0;
-    } else {
-        let period = 2 * (len - 1);
-        q = ((q % period) + period) % period;
-        q = select(q, period - q, q >= len);
-    }
-    return src[base + u32(q) * stride];
+    return src[base + u32(border_index(p, len, BORDER_REFLECT101)) * stride];
 }
 
 @compute @workgroup_size(64)
@@ -46,7 +41,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let inv = 1.0 / f32(2 * r + 1);
     var sum = vec4<f32>(0.0);
     for (var x = 0; x < len; x++) {
-        if (x % RESTART == 0) {
+        if ((x & (RESTART - 1)) == 0) {
             sum = vec4<f32>(0.0);
             for (var k = -r; k <= r; k++) {
                 sum += tap(base, stride, len, x + k);

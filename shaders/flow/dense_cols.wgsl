@@ -63,12 +63,16 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         sum += v;
     }
     solve(x, sum * inv);
+    var slot = n - 1;
+    var restart = RESTART;
     for (var y = 1; y < h; y++) {
-        let slot = (y + 2 * r) % n;
+        slot = select(slot + 1, 0, slot + 1 == n);
         let v = row_mean(x, y + r);
         sum += v - ring[slot];
         ring[slot] = v;
-        if (y % RESTART == 0) {
+        restart -= 1;
+        if (restart == 0) {
+            restart = RESTART;
             sum = vec2<f32>(0.0);
             for (var k = 0; k < n; k++) {
                 sum += ring[k];

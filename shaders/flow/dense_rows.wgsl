@@ -66,13 +66,18 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let row = u32(y) * params.width;
     rows[row] = sum * inv;
+    var slot = n - 1;
+    var restart = RESTART;
     for (var x = 1; x < w; x++) {
         // The slot of position x + r, which held x - r - 1.
-        let slot = (x + 2 * r) % n;
+        // (x + 2r) mod n, kept by a counter: integer division runs one lane at a time on CPUs.
+        slot = select(slot + 1, 0, slot + 1 == n);
         let v = term(x + r, y);
         sum += v - ring[slot];
         ring[slot] = v;
-        if (x % RESTART == 0) {
+        restart -= 1;
+        if (restart == 0) {
+            restart = RESTART;
             sum = vec2<f32>(0.0);
             for (var k = 0; k < n; k++) {
                 sum += ring[k];

@@ -29,15 +29,25 @@ fn at(x: i32, y: i32) -> Px {
     return px_load(u32(yi) * params.src_w + u32(xi));
 }
 
+// floor(a / b) for b > 0 without an integer division (which CPU back ends such as lavapipe
+// run one lane at a time): a float quotient, corrected by one either way; exact while |a| and
+// b stay below 2^24.
+fn floor_div(a: i32, b: i32) -> i32 {
+    var q = i32(floor(f32(a) / f32(b)));
+    if (q * b > a) {
+        q -= 1;
+    } else if ((q + 1) * b <= a) {
+        q += 1;
+    }
+    return q;
+}
+
 // The position (d + 0.5) n / m - 0.5 of output pixel d (of m) on a source axis of n pixels,
 // as (floor, fraction), from exact integers: ((2d + 1) n - m) / 2m.
 fn centre_pos(d: u32, n: u32, m: u32) -> vec2<f32> {
     let num = i32((2u * d + 1u) * n) - i32(m);
     let den = i32(2u * m);
-    var s = num / den;
-    if (num < 0 && s * den != num) {
-        s -= 1;
-    }
+    let s = floor_div(num, den);
     return vec2<f32>(f32(s), f32(num - s * den) / f32(den));
 }
 
@@ -47,9 +57,9 @@ fn linear_axis(d: u32, n: u32, m: u32, area: bool) -> vec2<f32> {
     var t: f32;
     if (area) {
         // s = floor(d n / m), t = frac((d + 1) - (s + 1) m / n), 0 when <= 0.
-        s = i32((d * n) / m);
+        s = floor_div(i32(d * n), i32(m));
         let num = i32((d + 1u) * n) - (s + 1) * i32(m);
-        t = select(f32(num % i32(n)) / f32(n), 0.0, num <= 0);
+        t = select(f32(num - floor_div(num, i32(n)) * i32(n)) / f32(n), 0.0, num <= 0);
     } else {
         let c = centre_pos(d, n, m);
         s = i32(c.x);
@@ -90,8 +100,8 @@ fn area_span(d: u32, n: u32, m: u32) -> Span {
     let f1 = i32(d * n);
     let f2 = f1 + i32(n);
     let cell = min(i32(n), i32(n * m) - f1);
-    let s2 = min(f2 / i32(m), i32(n) - 1);
-    let s1 = min((f1 + i32(m) - 1) / i32(m), s2);
+    let s2 = min(floor_div(f2, i32(m)), i32(n) - 1);
+    let s1 = min(floor_div(f1 + i32(m) - 1, i32(m)), s2);
     let before = s1 * i32(m) - f1;
     let after = f2 - s2 * i32(m);
     let eps = 1e-3 * f32(m);
@@ -113,8 +123,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let o = gid.y * p.dst_w + gid.x;
     switch p.mode {
         case 0u: {
-            let x = min(i32((gid.x * p.src_w) / p.dst_w), i32(p.src_w) - 1);
-            let y = min(i32((gid.y * p.src_h) / p.dst_h), i32(p.src_h) - 1);
+            let x = min(floor_div(i32(gid.x * p.src_w), i32(p.dst_w)), i32(p.src_w) - 1);
+            let y = min(floor_div(i32(gid.y * p.src_h), i32(p.dst_h)), i32(p.src_h) - 1);
             px_store(o, at(x, y));
         }
         case 1u, 4u: {

@@ -11,6 +11,15 @@ const BORDER_REFLECT: u32 = 2u;
 const BORDER_WRAP: u32 = 3u;
 const BORDER_REFLECT101: u32 = 4u;
 
+// p mod m (m > 0, result in [0, m)) without an integer division: CPU back ends such as
+// lavapipe run integer division one lane at a time, and a lock-step group computes every
+// branch some lane takes. A float quotient, corrected by one either way (exact while |p| < 2^24).
+fn border_mod(p: i32, m: i32) -> i32 {
+    var r = p - m * i32(floor(f32(p) / f32(m)));
+    r = select(r, r + m, r < 0);
+    return select(r, r - m, r >= m);
+}
+
 // Maps a coordinate that may lie outside [0, len) to the source coordinate the border mode
 // reads, or -1 for the constant border. Reflections are periodic, so any distance from the
 // edge (a kernel wider than the image) gives what OpenCV's borderInterpolate gives.
@@ -24,18 +33,18 @@ fn border_index(p: i32, len: i32, mode: u32) -> i32 {
         }
         case 2u: {
             let period = 2 * len;
-            let q = ((p % period) + period) % period;
+            let q = border_mod(p, period);
             return select(q, period - 1 - q, q >= len);
         }
         case 3u: {
-            return ((p % len) + len) % len;
+            return border_mod(p, len);
         }
         case 4u: {
             if (len == 1) {
                 return 0;
             }
             let period = 2 * (len - 1);
-            let q = ((p % period) + period) % period;
+            let q = border_mod(p, period);
             return select(q, period - q, q >= len);
         }
         default: {
