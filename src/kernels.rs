@@ -79,6 +79,7 @@ kernels! {
     DenseBox => "flow/dense_box",
     DenseCols => "flow/dense_cols",
     DenseUpsample => "flow/dense_upsample",
+    FlowColor => "flow/flow_color",
 }
 
 /// Shared WGSL, imported by name with `#import NAME`.
@@ -221,7 +222,8 @@ impl Kernel {
             | Kernel::DenseRows
             | Kernel::DenseBox
             | Kernel::DenseCols
-            | Kernel::DenseUpsample => {
+            | Kernel::DenseUpsample
+            | Kernel::FlowColor => {
                 vec![Spec::plain()]
             }
             Kernel::Filter2d => float_px

@@ -606,3 +606,36 @@ fn tracks_follow_a_sequence_and_are_topped_up() {
     gpucv::flow::draw_tracks(&mut canvas, 256, 256, &tracker.tracks, frames - 1, 10);
     assert!(canvas.iter().filter(|p| p[..3] != [0, 0, 0]).count() > 500);
 }
+
+#[test]
+fn the_gpu_colour_wheel_matches_the_host_one() {
+    let g = gpu();
+    // Every direction and lengths up to twice the scale, plus a non-finite vector.
+    let (w, h) = (64u32, 48u32);
+    let field: Vec<[f32; 4]> = (0..w * h)
+        .map(|i| {
+            if i == 7 {
+                return [f32::NAN, 0.0, 0.0, 0.0];
+            }
+            let (x, y) = ((i % w) as f32, (i / w) as f32);
+            [(x - 32.0) * 0.25, (y - 24.0) * 0.25, 0.0, 0.0]
+        })
+        .collect();
+    let img = GpuImage::<gpucv::Rgba>::from_slice(g, w, h, &field).unwrap();
+    let mut rec = g.recorder();
+    let col = rec.flow_color(&img, 5.0).unwrap();
+    rec.submit().unwrap();
+    let got = col.download(g).unwrap();
+    let uv: Vec<[f32; 2]> = field.iter().map(|f| [f[0], f[1]]).collect();
+    let want = gpucv::flow::flow_to_color(&uv, Some(5.0));
+    let mut worst = 0.0f32;
+    for (a, b) in got.iter().zip(&want) {
+        for c in 0..4 {
+            worst = worst.max((a[c] - f32::from(b[c])).abs());
+        }
+    }
+    // f32 atan2 and rounding in another order: at most one level of 255.
+    assert!(worst <= 1.0, "GPU and host colours differ by {worst}");
+    let mut rec = g.recorder();
+    assert!(rec.flow_color(&img, 0.0).is_err());
+}

@@ -192,6 +192,36 @@ impl Recorder<'_> {
         Ok(flow.expect("at least one level"))
     }
 
+    /// The Middlebury colour coding of a flow field (`flow`'s first two channels, as
+    /// [`Recorder::dense_flow`] returns it) on the GPU, [`flow_to_color`](super::flow_to_color)
+    /// with a given `max_radius`: RGBA on the 0..255 scale, for display without a readback.
+    pub fn flow_color(&mut self, flow: &GpuImage<Rgba>, max_radius: f32) -> Result<GpuImage<Rgba>> {
+        if !(max_radius.is_finite() && max_radius > 0.0) {
+            return Err(Error::param(
+                "max radius",
+                format!("the colour scale must be a positive number of pixels, got {max_radius}"),
+            ));
+        }
+        self.input(flow, "flow_color")?;
+        let (w, h) = (flow.width(), flow.height());
+        let out = self.output::<Rgba>(w, h)?;
+        let n = w * h;
+        let pipe = self.gpu.pipeline(Kernel::FlowColor, &Spec::plain())?;
+        let u = self.uniform(bytemuck::cast_slice(&[n, 0, 0, max_radius.to_bits()]));
+        let bind = self.bind_group(
+            &pipe,
+            &[
+                u.buffer().as_entire_buffer_binding(),
+                flow.binding(),
+                out.binding(),
+            ],
+        );
+        let groups = n.div_ceil(256);
+        let gx = groups.min(65535);
+        self.run("flow_color", &[(pipe, bind, [gx, groups.div_ceil(gx), 1])]);
+        Ok(out)
+    }
+
     /// The mean of `img` over the `win x win` window around each pixel (reflect-101), by
     /// running sums along rows, then columns.
     fn window_mean(
