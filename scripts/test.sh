@@ -3,4 +3,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
-cargo test --locked --all-targets "$@"
+cargo test --locked --workspace --all-targets "$@"
+# The viewer's real window, under Xvfb, for a few frames on built-in samples: fails if it
+# cannot start, shows an error or no output.
+for args in "--pipeline canny" "tests/data/rubberwhale1.png tests/data/rubberwhale2.png --pipeline dense"; do
+    xvfb-run -a -s '-screen 0 1280x800x24' cargo run -q --locked -p gpucv-viewer -- $args --frames 10
+done

@@ -1,0 +1,91 @@
+//! `gpucv-viewer [FILES... | FOLDER] [--stereo] [--pipeline NAME] [--fps N] [--frames N]`
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use gpucv_viewer::{Options, Pipeline, ViewerApp};
+
+fn usage() -> &'static str {
+    "usage: gpucv-viewer [FILES... | FOLDER] [--stereo] [--pipeline NAME] [--fps N] [--frames N]\n\
+     \x20 FILES      one image, a stereo pair (--stereo) or frames of a sequence; none: the built-in samples\n\
+     \x20 --pipeline blur, median, bilateral, fft, hybrid, pyramid, sobel, canny, template, stereo, sparse, dense\n\
+     \x20 --fps      playback rate of sequences (default 10)\n\
+     \x20 --frames   close after this many frames (smoke tests)"
+}
+
+fn parse(args: &[String]) -> Result<Options, String> {
+    let mut o = Options::default();
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "-h" | "--help" => return Err(String::new()),
+            "--stereo" => o.stereo = true,
+            "--pipeline" => {
+                let v = it.next().ok_or("--pipeline needs a name")?;
+                o.pipeline =
+                    Some(Pipeline::parse(v).ok_or_else(|| format!("unknown pipeline {v:?}"))?);
+            }
+            "--fps" => {
+                let v = it.next().ok_or("--fps needs a number")?;
+                let f: f32 = v.parse().map_err(|_| format!("bad --fps {v:?}"))?;
+                if !(f > 0.0 && f <= 240.0) {
+                    return Err(format!("--fps must be in (0, 240], got {v}"));
+                }
+                o.fps = Some(f);
+            }
+            "--frames" => {
+                let v = it.next().ok_or("--frames needs a count")?;
+                o.quit_after = Some(v.parse().map_err(|_| format!("bad --frames {v:?}"))?);
+            }
+            s if s.starts_with('-') => return Err(format!("unknown option {s}")),
+            f => {
+                let p = PathBuf::from(f);
+                if !p.exists() {
+                    return Err(format!("{f}: no such file or folder"));
+                }
+                o.files.push(p);
+            }
+        }
+    }
+    Ok(o)
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let options = match parse(&args) {
+        Ok(o) => o,
+        Err(e) if e.is_empty() => {
+            println!("{}", usage());
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => {
+            eprintln!("gpucv-viewer: {e} (see gpucv-viewer --help)");
+            return ExitCode::from(2);
+        }
+    };
+    let native = eframe::NativeOptions {
+        renderer: eframe::Renderer::Wgpu,
+        viewport: egui::ViewportBuilder::default()
+            .with_inner_size([1280.0, 800.0])
+            .with_title("gpucv viewer")
+            .with_drag_and_drop(true),
+        wgpu_options: egui_wgpu::WgpuConfiguration {
+            wgpu_setup: gpucv_viewer::with_viewer_device(egui_wgpu::WgpuSetup::CreateNew(
+                egui_wgpu::WgpuSetupCreateNew::without_display_handle(),
+            )),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    match eframe::run_native(
+        "gpucv viewer",
+        native,
+        Box::new(move |cc| Ok(Box::new(ViewerApp::new(cc, options)))),
+    ) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("gpucv-viewer: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

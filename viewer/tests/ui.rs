@@ -1,0 +1,157 @@
+//! The viewer driven headless on lavapipe with egui_kittest: a sample opens, every pipeline
+//! runs and shows an output, a slider changes it, and the window matches its snapshot.
+
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use gpucv_viewer::{Options, Pipeline, ViewerApp};
+
+fn harness(options: Options) -> Harness<'static, ViewerApp> {
+    Harness::builder()
+        .with_size(egui::Vec2::new(1100.0, 720.0))
+        .wgpu_setup(gpucv_viewer::with_viewer_device(
+            egui_kittest::wgpu::default_wgpu_setup(),
+        ))
+        .build_eframe(move |cc| ViewerApp::new(cc, options))
+}
+
+#[test]
+fn every_pipeline_runs_and_its_slider_changes_the_output() {
+    let mut h = harness(Options::default());
+    h.run_steps(2);
+    assert!(h.state().errors.is_empty(), "{:?}", h.state().errors);
+    assert_eq!(h.state().frames.len(), 1, "the camera sample opens");
+    // The two-view pipelines are disabled on one image; open the samples they need.
+    for p in Pipeline::ALL {
+        let sample = match p {
+            Pipeline::Stereo => Some(1),
+            Pipeline::Tracks | Pipeline::DenseFlow | Pipeline::Hybrid => Some(2),
+            _ => None,
+        };
+        if let Some(k) = sample {
+            h.get_by_label(["camera", "motorcycle (stereo)", "RubberWhale (frames)"][k])
+                .click();
+            h.run_steps(2);
+        } else if h.state().frames.len() != 1 {
+            h.get_by_label("camera").click();
+            h.run_steps(2);
+        }
+        h.get_by_label(p.name()).click();
+        h.run_steps(2);
+        let app = h.state();
+        assert_eq!(app.pipeline, p);
+        assert!(app.errors.is_empty(), "{}: {:?}", p.name(), app.errors);
+        let before = app
+            .output_sum()
+            .unwrap_or_else(|| panic!("{}: no output", p.name()));
+        assert!(
+            before.is_finite() && before != 0.0,
+            "{}: empty output",
+            p.name()
+        );
+        // Move the pipeline's first slider (as a drag of the value would) and check the output.
+        let changed = {
+            let params = &mut h.state_mut().params;
+            match p {
+                Pipeline::Blur => params.blur_sigma = 3.5,
+                Pipeline::Median => params.median_ksize = 3,
+                Pipeline::Bilateral => params.bilateral_sigma_color = 80.0,
+                Pipeline::Spectrum => params.spectrum_gain = 40.0,
+                Pipeline::Hybrid => params.hybrid_low = 12.0,
+                Pipeline::Pyramid => params.pyramid_level = 3,
+                Pipeline::Sobel => params.sobel_gain = 3.0,
+                Pipeline::Canny => params.canny_high = 300.0,
+                Pipeline::Match => params.match_size = 48,
+                Pipeline::Stereo => params.stereo_p2 = 300,
+                Pipeline::Tracks => params.tracks_max = 50,
+                Pipeline::DenseFlow => params.flow_max_radius = 1.0,
+            }
+            p != Pipeline::Tracks
+        };
+        h.run_steps(2);
+        let after = h
+            .state()
+            .output_sum()
+            .unwrap_or_else(|| panic!("{}: no output: {:?}", p.name(), h.state().errors));
+        if changed {
+            assert!(
+                (after - before).abs() > 1e-6 * before.abs(),
+                "{}: the output did not change ({before} then {after}; {:?})",
+                p.name(),
+                h.state().errors
+            );
+        } else {
+            assert!(h.state().tracks() > 0, "no tracks");
+        }
+    }
+}
+
+#[test]
+fn a_slider_drag_through_the_ui_reruns_the_pipeline() {
+    let mut h = harness(Options {
+        pipeline: Some(Pipeline::Blur),
+        ..Options::default()
+    });
+    h.run_steps(2);
+    let before = h.state().output_sum().unwrap();
+    let sigma = h.state().params.blur_sigma;
+    // Keyboard on the focused slider: arrow keys step its value.
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, "sigma")
+        .focus();
+    h.run_steps(1);
+    for _ in 0..10 {
+        h.key_press(egui::Key::ArrowRight);
+        h.run_steps(1);
+    }
+    h.run_steps(2);
+    assert!(
+        h.state().params.blur_sigma > sigma,
+        "the slider did not move"
+    );
+    assert!(h.state().output_sum().unwrap() != before);
+}
+
+#[test]
+fn bad_files_show_an_error_and_the_viewer_keeps_running() {
+    let dir = std::env::temp_dir().join("gpucv_viewer_test");
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("not_an_image.png");
+    std::fs::write(&bad, b"definitely not a png").unwrap();
+    let mut h = harness(Options::default());
+    h.run_steps(2);
+    h.state_mut().open_paths(&[bad], false);
+    h.run_steps(2);
+    assert_eq!(h.state().errors.len(), 1, "{:?}", h.state().errors);
+    assert!(h.state().errors[0].contains("not_an_image.png"));
+    // The camera stays open and the pipeline still runs.
+    assert_eq!(h.state().frames.len(), 1);
+    assert!(h.state().output_sum().is_some());
+    // Two images of different sizes.
+    let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data");
+    h.state_mut().open_paths(
+        &[data.join("camera_256.png"), data.join("coins_128x96.png")],
+        true,
+    );
+    h.run_steps(2);
+    assert!(
+        h.state().errors.iter().any(|e| e.contains("one size")),
+        "{:?}",
+        h.state().errors
+    );
+}
+
+#[test]
+fn the_window_matches_its_snapshot() {
+    let mut h = harness(Options {
+        pipeline: Some(Pipeline::Canny),
+        ..Options::default()
+    });
+    // Timings differ from run to run: hidden for the picture.
+    h.state_mut().show_timings = false;
+    h.run_steps(3);
+    // Lavapipe renders the same on every run; the tolerance allows anti-aliasing noise on
+    // other adapters (egui_kittest's default per-pixel threshold, 200 pixels).
+    h.snapshot_options(
+        "canny_camera",
+        &egui_kittest::SnapshotOptions::new().max_failed_pixels(200),
+    );
+}
