@@ -26,6 +26,9 @@ pub struct Options {
     pub fps: Option<f32>,
     /// Close after this many frames (for smoke tests under Xvfb).
     pub quit_after: Option<u64>,
+    /// Frame-rate benchmark: run every pipeline (that the inputs allow) for this many frames,
+    /// re-running it on every frame, print frames per second, and close.
+    pub bench: Option<u64>,
 }
 
 /// What the inputs are.
@@ -162,6 +165,17 @@ pub struct ViewerApp {
     quit_after: Option<u64>,
     /// Whether the timings (numbers and plot) are shown.
     pub show_timings: bool,
+    bench: Option<Bench>,
+}
+
+/// The frame-rate benchmark's progress.
+struct Bench {
+    frames: u64,
+    index: usize,
+    count: u64,
+    start: Instant,
+    gpu_ms: f64,
+    rows: Vec<(Pipeline, f64, f64)>,
 }
 
 impl ViewerApp {
@@ -202,6 +216,14 @@ impl ViewerApp {
             frames_drawn: 0,
             quit_after: options.quit_after,
             show_timings: true,
+            bench: options.bench.map(|frames| Bench {
+                frames: frames.max(2),
+                index: 0,
+                count: 0,
+                start: Instant::now(),
+                gpu_ms: 0.0,
+                rows: Vec::new(),
+            }),
         };
         if app.gpu.is_none() {
             app.errors
@@ -899,6 +921,57 @@ impl ViewerApp {
     }
 }
 
+impl ViewerApp {
+    /// One frame of the frame-rate benchmark: the current pipeline re-runs every frame; after
+    /// `frames` frames the next one starts; at the end the table is printed and the window closes.
+    fn bench_step(&mut self, ctx: &egui::Context) {
+        let Some(b) = &mut self.bench else { return };
+        let allowed: Vec<Pipeline> = Pipeline::ALL
+            .into_iter()
+            .filter(|p| !p.needs_two() || self.frames.len() >= 2)
+            .collect();
+        if b.index >= allowed.len() {
+            return;
+        }
+        if b.count == 0 {
+            self.pipeline = allowed[b.index];
+            self.stage = 0;
+            b.start = Instant::now();
+            b.gpu_ms = 0.0;
+        } else if let Some(out) = &self.output {
+            b.gpu_ms += out.timings.iter().map(|t| t.1).sum::<f64>();
+        }
+        b.count += 1;
+        if b.count > b.frames {
+            // The first frame (pipeline switch, shader compilation) is not counted.
+            let secs = b.start.elapsed().as_secs_f64();
+            let n = (b.frames - 1) as f64;
+            b.rows.push((allowed[b.index], n / secs, b.gpu_ms / n));
+            b.index += 1;
+            b.count = 0;
+            if b.index >= allowed.len() {
+                let (w, h) = self.frames.first().map_or((0, 0), |f| f.size());
+                println!(
+                    "gpucv-viewer frame rate at {w}x{h} ({} frames per pipeline)",
+                    b.frames - 1
+                );
+                println!("{:<20} {:>8} {:>12}", "pipeline", "fps", "GPU ms/run");
+                for (p, fps, ms) in &b.rows {
+                    println!("{:<20} {:>8.1} {:>12.1}", p.name(), fps, ms);
+                }
+                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+                return;
+            }
+        }
+        if b.count == 1 {
+            b.start = Instant::now();
+        }
+        // Re-run on the next frame, as a playing sequence does.
+        self.ran = None;
+        ctx.request_repaint();
+    }
+}
+
 fn push(h: &mut VecDeque<f64>, v: f64) {
     if h.len() >= 200 {
         h.pop_front();
@@ -1051,6 +1124,7 @@ impl eframe::App for ViewerApp {
         });
         self.browser_window(&ctx);
         self.frames_drawn += 1;
+        self.bench_step(&ctx);
         if self.quit_after.is_some_and(|n| self.frames_drawn == n) {
             // Smoke-test mode: report, and fail if anything went wrong.
             println!(

@@ -1,4 +1,4 @@
-//! `gpucv-viewer [FILES... | FOLDER] [--stereo] [--pipeline NAME] [--fps N] [--frames N]`
+//! `gpucv-viewer [FILES... | FOLDER] [--stereo] [--pipeline NAME] [--fps N] [--frames N] [--bench N]`
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -6,11 +6,12 @@ use std::process::ExitCode;
 use gpucv_viewer::{Options, Pipeline, ViewerApp};
 
 fn usage() -> &'static str {
-    "usage: gpucv-viewer [FILES... | FOLDER] [--stereo] [--pipeline NAME] [--fps N] [--frames N]\n\
+    "usage: gpucv-viewer [FILES... | FOLDER] [--stereo] [--pipeline NAME] [--fps N] [--frames N] [--bench N]\n\
      \x20 FILES      one image, a stereo pair (--stereo) or frames of a sequence; none: the built-in samples\n\
      \x20 --pipeline blur, median, bilateral, fft, hybrid, pyramid, sobel, canny, template, stereo, sparse, dense\n\
      \x20 --fps      playback rate of sequences (default 10)\n\
-     \x20 --frames   close after this many frames (smoke tests)"
+     \x20 --frames   close after this many frames (smoke tests)\n\
+     \x20 --bench    frame rate of every pipeline over N frames each (re-run every frame), then close"
 }
 
 fn parse(args: &[String]) -> Result<Options, String> {
@@ -32,6 +33,10 @@ fn parse(args: &[String]) -> Result<Options, String> {
                     return Err(format!("--fps must be in (0, 240], got {v}"));
                 }
                 o.fps = Some(f);
+            }
+            "--bench" => {
+                let v = it.next().ok_or("--bench needs a frame count")?;
+                o.bench = Some(v.parse().map_err(|_| format!("bad --bench {v:?}"))?);
             }
             "--frames" => {
                 let v = it.next().ok_or("--frames needs a count")?;
@@ -70,6 +75,12 @@ fn main() -> ExitCode {
             .with_title("gpucv viewer")
             .with_drag_and_drop(true),
         wgpu_options: egui_wgpu::WgpuConfiguration {
+            // Present without waiting for vertical sync where the surface allows it: the
+            // frame rate is the pipelines' (and lavapipe's FIFO presentation stalls frames).
+            surface: egui_wgpu::SurfaceConfig {
+                present_mode: wgpu::PresentMode::AutoNoVsync,
+                desired_maximum_frame_latency: Some(2),
+            },
             wgpu_setup: gpucv_viewer::with_viewer_device(egui_wgpu::WgpuSetup::CreateNew(
                 egui_wgpu::WgpuSetupCreateNew::without_display_handle(),
             )),

@@ -155,3 +155,45 @@ fn the_window_matches_its_snapshot() {
         &egui_kittest::SnapshotOptions::new().max_failed_pixels(200),
     );
 }
+
+#[test]
+fn the_output_saves_with_its_parameters() {
+    let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data");
+    let mut h = harness(Options {
+        files: vec![data.join("rubberwhale1.png"), data.join("rubberwhale2.png")],
+        pipeline: Some(Pipeline::DenseFlow),
+        ..Options::default()
+    });
+    h.run_steps(2);
+    assert!(h.state().errors.is_empty(), "{:?}", h.state().errors);
+    let dir = std::env::temp_dir().join("gpucv_viewer_save");
+    std::fs::create_dir_all(&dir).unwrap();
+    let flo = dir.join("flow.flo");
+    h.state_mut().save(&flo).unwrap();
+    let (w, hh, field) = gpucv::flow::read_flo(&flo).unwrap();
+    assert_eq!(
+        (w, hh),
+        (h.state().frames[0].size().0, h.state().frames[0].size().1)
+    );
+    // RubberWhale moves by at most a few pixels: a plausible, finite field.
+    let finite = field
+        .iter()
+        .filter(|f| f[0].is_finite() && f[1].is_finite())
+        .count();
+    assert_eq!(finite, field.len());
+    let max = field
+        .iter()
+        .map(|f| f[0].hypot(f[1]))
+        .fold(0.0f32, f32::max);
+    assert!(max > 0.1 && max < 20.0, "largest flow {max}");
+    let json = std::fs::read_to_string(flo.with_extension("json")).unwrap();
+    assert!(
+        json.contains("Dense flow") && json.contains("flow_win: 15"),
+        "{json}"
+    );
+    // The colour picture as PNG.
+    let png = dir.join("flow.png");
+    h.state_mut().save(&png).unwrap();
+    let img = gpucv::io::read_image(&png).unwrap();
+    assert_eq!(img.size(), (w, hh));
+}
