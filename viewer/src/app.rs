@@ -560,13 +560,13 @@ impl ViewerApp {
             };
             gpucv::io::write_image(path, &host).map_err(|e| e.to_string())?;
         }
-        let json = format!(
-            "{{\n  \"pipeline\": \"{}\",\n  \"stage\": \"{}\",\n  \"input\": \"{}\",\n  \"params\": \"{:?}\"\n}}\n",
-            self.pipeline.name(),
-            stage.name,
-            self.frames.get(self.current).map_or("", |f| f.name.as_str()).replace('"', "'"),
-            self.params
-        );
+        let json = serde_json::json!({
+            "pipeline": self.pipeline.name(),
+            "stage": stage.name,
+            "input": self.frames.get(self.current).map_or("", |f| f.name.as_str()),
+            "params": self.params.to_json(),
+        });
+        let json = serde_json::to_string_pretty(&json).map_err(|e| e.to_string())? + "\n";
         gpucv::io::write_atomic(&path.with_extension("json"), json.as_bytes())
             .map_err(|e| e.to_string())
     }

@@ -109,6 +109,37 @@ pub struct Params {
     pub flow_max_radius: f32,
 }
 
+impl Params {
+    /// The parameters as a JSON object, one field each (what "Save" writes beside the image).
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "blur_sigma": self.blur_sigma,
+            "median_ksize": self.median_ksize,
+            "bilateral_d": self.bilateral_d,
+            "bilateral_sigma_color": self.bilateral_sigma_color,
+            "bilateral_sigma_space": self.bilateral_sigma_space,
+            "spectrum_gain": self.spectrum_gain,
+            "hybrid_low": self.hybrid_low,
+            "hybrid_high": self.hybrid_high,
+            "pyramid_level": self.pyramid_level,
+            "sobel_gain": self.sobel_gain,
+            "canny_low": self.canny_low,
+            "canny_high": self.canny_high,
+            "canny_l2": self.canny_l2,
+            "match_size": self.match_size,
+            "stereo_disparities": self.stereo_disparities,
+            "stereo_p1": self.stereo_p1,
+            "stereo_p2": self.stereo_p2,
+            "stereo_fb": self.stereo_fb,
+            "tracks_max": self.tracks_max,
+            "flow_levels": self.flow_levels,
+            "flow_win": self.flow_win,
+            "flow_iters": self.flow_iters,
+            "flow_max_radius": self.flow_max_radius,
+        })
+    }
+}
+
 impl Default for Params {
     fn default() -> Self {
         Params {

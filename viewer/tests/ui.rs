@@ -186,11 +186,11 @@ fn the_output_saves_with_its_parameters() {
         .map(|f| f[0].hypot(f[1]))
         .fold(0.0f32, f32::max);
     assert!(max > 0.1 && max < 20.0, "largest flow {max}");
-    let json = std::fs::read_to_string(flo.with_extension("json")).unwrap();
-    assert!(
-        json.contains("Dense flow") && json.contains("flow_win: 15"),
-        "{json}"
-    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(flo.with_extension("json")).unwrap())
+            .unwrap();
+    assert_eq!(json["pipeline"], "Dense flow");
+    assert_eq!(json["params"]["flow_win"], 15);
     // The colour picture as PNG.
     let png = dir.join("flow.png");
     h.state_mut().save(&png).unwrap();
