@@ -26,6 +26,8 @@ pub struct Options {
     pub fps: Option<f32>,
     /// Close after this many frames (for smoke tests under Xvfb).
     pub quit_after: Option<u64>,
+    /// Window size (default 1280x800).
+    pub window: Option<(f32, f32)>,
     /// Frame-rate benchmark: run every pipeline (that the inputs allow) for this many frames,
     /// re-running it on every frame, print frames per second, and close.
     pub bench: Option<u64>,

@@ -1,4 +1,4 @@
-//! `gpucv-viewer [FILES... | FOLDER] [--stereo] [--pipeline NAME] [--fps N] [--frames N] [--bench N]`
+//! `gpucv-viewer [FILES... | FOLDER] [--stereo] [--pipeline NAME] [--fps N] [--frames N] [--bench N] [--window WxH]`
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -6,11 +6,12 @@ use std::process::ExitCode;
 use gpucv_viewer::{Options, Pipeline, ViewerApp};
 
 fn usage() -> &'static str {
-    "usage: gpucv-viewer [FILES... | FOLDER] [--stereo] [--pipeline NAME] [--fps N] [--frames N] [--bench N]\n\
+    "usage: gpucv-viewer [FILES... | FOLDER] [--stereo] [--pipeline NAME] [--fps N] [--frames N] [--bench N] [--window WxH]\n\
      \x20 FILES      one image, a stereo pair (--stereo) or frames of a sequence; none: the built-in samples\n\
      \x20 --pipeline blur, median, bilateral, fft, hybrid, pyramid, sobel, canny, template, stereo, sparse, dense\n\
      \x20 --fps      playback rate of sequences (default 10)\n\
      \x20 --frames   close after this many frames (smoke tests)\n\
+     \x20 --window   window size (default 1280x800)\n\
      \x20 --bench    frame rate of every pipeline over N frames each (re-run every frame), then close"
 }
 
@@ -37,6 +38,15 @@ fn parse(args: &[String]) -> Result<Options, String> {
             "--bench" => {
                 let v = it.next().ok_or("--bench needs a frame count")?;
                 o.bench = Some(v.parse().map_err(|_| format!("bad --bench {v:?}"))?);
+            }
+            "--window" => {
+                let v = it.next().ok_or("--window needs WxH")?;
+                let (w, h) = v
+                    .split_once(['x', 'X'])
+                    .and_then(|(w, h)| Some((w.parse::<f32>().ok()?, h.parse::<f32>().ok()?)))
+                    .filter(|(w, h)| *w >= 320.0 && *h >= 240.0 && *w <= 8192.0 && *h <= 8192.0)
+                    .ok_or_else(|| format!("bad --window {v:?}: WxH, at least 320x240"))?;
+                o.window = Some((w, h));
             }
             "--frames" => {
                 let v = it.next().ok_or("--frames needs a count")?;
@@ -71,7 +81,10 @@ fn main() -> ExitCode {
     let native = eframe::NativeOptions {
         renderer: eframe::Renderer::Wgpu,
         viewport: egui::ViewportBuilder::default()
-            .with_inner_size([1280.0, 800.0])
+            .with_inner_size({
+                let (w, h) = options.window.unwrap_or((1280.0, 800.0));
+                [w, h]
+            })
             .with_title("gpucv viewer")
             .with_drag_and_drop(true),
         wgpu_options: egui_wgpu::WgpuConfiguration {
