@@ -29,52 +29,52 @@ struct Params {
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<storage, read> prev_img: array<f32>;
-@group(0) @binding(2) var<storage, read> next_img: array<f32>;
-@group(0) @binding(3) var<storage, read> grad_x: array<f32>;
-@group(0) @binding(4) var<storage, read> grad_y: array<f32>;
-@group(0) @binding(5) var<storage, read> points: array<vec2<f32>>;
+@group(0) @binding(1) var<storage, read> next_img: array<f32>;
+// The previous frame's level with its Scharr derivatives (divided by 32, the true ones):
+// (Ix, Iy, I, 0) per pixel (dense_grad.wgsl).
+@group(0) @binding(2) var<storage, read> prev: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read> points: array<vec2<f32>>;
 // Per point: the tracked position at the last level done (that level's pixels), the status
 // (1 tracked, 0 lost) and the error (mean |I - J| over the window at level 0).
-@group(0) @binding(6) var<storage, read_write> state: array<vec4<f32>>;
+@group(0) @binding(4) var<storage, read_write> state: array<vec4<f32>>;
 
-fn outside(x: i32, y: i32) -> bool {
-    return x < 0 || y < 0 || x >= i32(params.width) || y >= i32(params.height);
-}
-
-fn at(img_id: u32, x: i32, y: i32) -> f32 {
+fn index_of(x: i32, y: i32) -> u32 {
     let xi = u32(border_index(x, i32(params.width), BORDER_REFLECT101));
     let yi = u32(border_index(y, i32(params.height), BORDER_REFLECT101));
-    let i = yi * params.width + xi;
-    switch img_id {
-        case 0u: {
-            return prev_img[i];
-        }
-        case 1u: {
-            return next_img[i];
-        }
-        // Outside the image the gradient is 0, as OpenCV pads its derivatives (the
-        // window then constrains the point by its pixels inside the frame only).
-        case 2u: {
-            return select(grad_x[i], 0.0, outside(x, y));
-        }
-        default: {
-            return select(grad_y[i], 0.0, outside(x, y));
-        }
-    }
+    return yi * params.width + xi;
 }
 
-// Bilinear sample of image `img_id` at (x, y).
-fn sample(img_id: u32, p: vec2<f32>) -> f32 {
-    let f = floor(p);
-    let t = p - f;
-    let x = i32(f.x);
-    let y = i32(f.y);
-    let a = at(img_id, x, y);
-    let b = at(img_id, x + 1, y);
-    let c = at(img_id, x, y + 1);
-    let d = at(img_id, x + 1, y + 1);
-    return mix(mix(a, b, t.x), mix(c, d, t.x), t.y);
+// (Ix, Iy, I) of the previous frame at pixel (x, y): the image reflect-101 outside the frame,
+// the gradient 0 there, as OpenCV pads its derivatives (the window then constrains the point
+// by its pixels inside the frame only).
+fn prev_at(x: i32, y: i32) -> vec3<f32> {
+    let v = prev[index_of(x, y)];
+    let out = x < 0 || y < 0 || x >= i32(params.width) || y >= i32(params.height);
+    return vec3<f32>(select(v.xy, vec2<f32>(0.0), out), v.z);
+}
+
+// Column x of a bilinear window row: rows y and y + 1 mixed by ty, without border handling
+// where the caller knows both pixels are inside (`inside`).
+fn prev_col(x: i32, y: i32, ty: f32, inside: bool) -> vec3<f32> {
+    if (inside) {
+        let i = u32(y) * params.width + u32(x);
+        return mix(prev[i].xyz, prev[i + params.width].xyz, ty);
+    }
+    return mix(prev_at(x, y), prev_at(x, y + 1), ty);
+}
+
+fn next_col(x: i32, y: i32, ty: f32, inside: bool) -> f32 {
+    if (inside) {
+        let i = u32(y) * params.width + u32(x);
+        return mix(next_img[i], next_img[i + params.width], ty);
+    }
+    return mix(next_img[index_of(x, y)], next_img[index_of(x, y + 1)], ty);
+}
+
+// Whether the (2r + 2)-pixel square from (x0, y0) lies inside the frame.
+fn square_inside(x0: i32, y0: i32, r: i32) -> bool {
+    let n = 2 * r + 1;
+    return x0 >= 0 && y0 >= 0 && x0 + n < i32(params.width) && y0 + n < i32(params.height);
 }
 
 @compute @workgroup_size(64)
@@ -104,17 +104,25 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let area = f32((2 * r + 1) * (2 * r + 1));
+    // Every tap of the window shares the same fractional position in each frame, so the
+    // bilinear weights are fixed and each column of pixels serves two taps.
+    let pf = floor(prev_pt);
+    let pt = prev_pt - pf;
+    let px0 = i32(pf.x) - r;
+    let py0 = i32(pf.y) - r;
+    let p_in = square_inside(px0, py0, r);
     var a11 = 0.0;
     var a12 = 0.0;
     var a22 = 0.0;
-    for (var j = -r; j <= r; j++) {
-        for (var i = -r; i <= r; i++) {
-            let q = prev_pt + vec2<f32>(f32(i), f32(j));
-            let ix = sample(2u, q);
-            let iy = sample(3u, q);
-            a11 += ix * ix;
-            a12 += ix * iy;
-            a22 += iy * iy;
+    for (var j = 0; j <= 2 * r; j++) {
+        var left = prev_col(px0, py0 + j, pt.y, p_in);
+        for (var i = 0; i <= 2 * r; i++) {
+            let right = prev_col(px0 + i + 1, py0 + j, pt.y, p_in);
+            let g = mix(left.xy, right.xy, pt.x);
+            a11 += g.x * g.x;
+            a12 += g.x * g.y;
+            a22 += g.y * g.y;
+            left = right;
         }
     }
     let det = a11 * a22 - a12 * a12;
@@ -136,15 +144,25 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             lost = true;
             break;
         }
+        let jf = floor(next_pt);
+        let jt = next_pt - jf;
+        let jx0 = i32(jf.x) - r;
+        let jy0 = i32(jf.y) - r;
+        let j_in = square_inside(jx0, jy0, r);
         var b1 = 0.0;
         var b2 = 0.0;
-        for (var j = -r; j <= r; j++) {
-            for (var i = -r; i <= r; i++) {
-                let o = vec2<f32>(f32(i), f32(j));
-                let q = prev_pt + o;
-                let diff = sample(1u, next_pt + o) - sample(0u, q);
-                b1 += diff * sample(2u, q);
-                b2 += diff * sample(3u, q);
+        for (var j = 0; j <= 2 * r; j++) {
+            var jl = next_col(jx0, jy0 + j, jt.y, j_in);
+            var pl = prev_col(px0, py0 + j, pt.y, p_in);
+            for (var i = 0; i <= 2 * r; i++) {
+                let jr = next_col(jx0 + i + 1, jy0 + j, jt.y, j_in);
+                let pr = prev_col(px0 + i + 1, py0 + j, pt.y, p_in);
+                let q = mix(pl, pr, pt.x);
+                let diff = mix(jl, jr, jt.x) - q.z;
+                b1 += diff * q.x;
+                b2 += diff * q.y;
+                jl = jr;
+                pl = pr;
             }
         }
         let delta = vec2<f32>(a12 * b2 - a22 * b1, a12 * b1 - a11 * b2) / det;
@@ -164,11 +182,21 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         status = 0.0;
     }
     if (p.last != 0u && status != 0.0) {
+        let jf = floor(next_pt);
+        let jt = next_pt - jf;
+        let jx0 = i32(jf.x) - r;
+        let jy0 = i32(jf.y) - r;
+        let j_in = square_inside(jx0, jy0, r);
         var sum = 0.0;
-        for (var j = -r; j <= r; j++) {
-            for (var i = -r; i <= r; i++) {
-                let o = vec2<f32>(f32(i), f32(j));
-                sum += abs(sample(1u, next_pt + o) - sample(0u, prev_pt + o));
+        for (var j = 0; j <= 2 * r; j++) {
+            var jl = next_col(jx0, jy0 + j, jt.y, j_in);
+            var pl = prev_col(px0, py0 + j, pt.y, p_in);
+            for (var i = 0; i <= 2 * r; i++) {
+                let jr = next_col(jx0 + i + 1, jy0 + j, jt.y, j_in);
+                let pr = prev_col(px0 + i + 1, py0 + j, pt.y, p_in);
+                sum += abs(mix(jl, jr, jt.x) - mix(pl.z, pr.z, pt.x));
+                jl = jr;
+                pl = pr;
             }
         }
         err = sum / area;

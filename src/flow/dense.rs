@@ -222,6 +222,29 @@ impl Recorder<'_> {
         Ok(out)
     }
 
+    /// `img` with its Scharr derivatives divided by 32 (the true ones; reflect-101): (Ix, Iy,
+    /// I, 0) per pixel in one pass, for the trackers.
+    pub(crate) fn scharr_pack(&mut self, img: &GpuImage<Gray>) -> Result<GpuImage<Rgba>> {
+        let (w, h) = (img.width(), img.height());
+        self.input(img, "scharr_pack")?;
+        let pipe = self.gpu.pipeline(Kernel::DenseGrad, &Spec::plain())?;
+        let size = self.uniform(bytemuck::cast_slice(&[w, h, 0, 0]));
+        let grad = self.output::<Rgba>(w, h)?;
+        // dense_grad also writes the tensor's products; the tracker does not read them.
+        let tensor = self.output::<Rgba>(w, h)?;
+        let bind = self.bind_group(
+            &pipe,
+            &[
+                size.buffer().as_entire_buffer_binding(),
+                img.binding(),
+                grad.binding(),
+                tensor.binding(),
+            ],
+        );
+        self.run("scharr_pack", &[(pipe, bind, [w.div_ceil(16), h.div_ceil(16), 1])]);
+        Ok(grad)
+    }
+
     /// The mean of `img` over the `win x win` window around each pixel (reflect-101), by
     /// running sums along rows, then columns.
     fn window_mean(

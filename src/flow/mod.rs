@@ -116,8 +116,7 @@ impl Recorder<'_> {
         let mut dispatches = Vec::new();
         for level in (0..levels as usize).rev() {
             let (a, b) = (&pp[level], &np[level]);
-            let gx = self.scharr(a, 1, 0, 1.0 / 32.0, Border::Reflect101)?;
-            let gy = self.scharr(a, 0, 1, 1.0 / 32.0, Border::Reflect101)?;
+            let packed = self.scharr_pack(a)?;
             let params_words: [u32; 12] = [
                 a.width(),
                 a.height(),
@@ -137,10 +136,8 @@ impl Recorder<'_> {
                 &pipe,
                 &[
                     uniform.buffer().as_entire_buffer_binding(),
-                    a.binding(),
                     b.binding(),
-                    gx.binding(),
-                    gy.binding(),
+                    packed.binding(),
                     points.binding(),
                     state.binding(),
                 ],
