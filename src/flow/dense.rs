@@ -241,7 +241,10 @@ impl Recorder<'_> {
                 tensor.binding(),
             ],
         );
-        self.run("scharr_pack", &[(pipe, bind, [w.div_ceil(16), h.div_ceil(16), 1])]);
+        self.run(
+            "scharr_pack",
+            &[(pipe, bind, [w.div_ceil(16), h.div_ceil(16), 1])],
+        );
         Ok(grad)
     }
 
