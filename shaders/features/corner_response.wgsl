@@ -35,6 +35,14 @@ var<workgroup> tile_xy: array<f32, PS * PS>;
 var<workgroup> tile_yy: array<f32, PS * PS>;
 var<workgroup> group_max: atomic<u32>;
 
+// (i / n, i % n) for the small i of a tile loop, without integer division (which CPU back ends
+// such as lavapipe run one lane at a time): (i + 0.5) / n stays at least 0.5 / n from an
+// integer, far beyond f32's error for tiles this size.
+fn split(i: u32, n: u32) -> vec2<u32> {
+    let q = u32(floor((f32(i) + 0.5) / f32(n)));
+    return vec2<u32>(i - q * n, q);
+}
+
 // Floats in an order-preserving u32 (negative values flipped).
 fn order_key(v: f32) -> u32 {
     let b = bitcast<u32>(v);
@@ -60,16 +68,18 @@ fn main(
         atomicStore(&group_max, 0u);
     }
     for (var i = li; i < is * is; i += 256u) {
-        let x = border_index(px0 - 1 + i32(i % is), w, BORDER_REFLECT101);
-        let y = border_index(py0 - 1 + i32(i / is), h, BORDER_REFLECT101);
+        let q = split(i, is);
+        let x = border_index(px0 - 1 + i32(q.x), w, BORDER_REFLECT101);
+        let y = border_index(py0 - 1 + i32(q.y), h, BORDER_REFLECT101);
         tile_in[i] = src[u32(y) * p.width + u32(x)];
     }
     workgroupBarrier();
     // Products at the image pixels of the region (positions outside the image are read
     // through the border below, never computed).
     for (var i = li; i < ps * ps; i += 256u) {
-        let qx = i % ps;
-        let qy = i / ps;
+        let q = split(i, ps);
+        let qx = q.x;
+        let qy = q.y;
         let c = (qy + 1u) * is + qx + 1u;
         let dx = (tile_in[c - is + 1u] + 2.0 * tile_in[c + 1u] + tile_in[c + is + 1u])
             - (tile_in[c - is - 1u] + 2.0 * tile_in[c - 1u] + tile_in[c + is - 1u]);
