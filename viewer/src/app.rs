@@ -26,6 +26,10 @@ pub struct Options {
     pub fps: Option<f32>,
     /// Close after this many frames (for smoke tests under Xvfb).
     pub quit_after: Option<u64>,
+    /// A stereo calibration (JSON or OpenCV YAML, as `gpucv rectify --calib`): stereo pairs
+    /// are rectified before matching, and depth under the cursor uses its focal length and
+    /// baseline.
+    pub calib: Option<PathBuf>,
     /// Window size (default 1280x800).
     pub window: Option<(f32, f32)>,
     /// Frame-rate benchmark: run every pipeline (that the inputs allow) for this many frames,
@@ -161,6 +165,8 @@ pub struct ViewerApp {
     pub errors: Vec<String>,
     tracker: Option<gpucv::flow::Tracker>,
     tracked_frame: Option<usize>,
+    calib: Option<PathBuf>,
+    rectify: Option<pipelines::Rectify>,
     browser: Option<Browser>,
     save_path: String,
     frames_drawn: u64,
@@ -213,6 +219,8 @@ impl ViewerApp {
             errors: Vec::new(),
             tracker: None,
             tracked_frame: None,
+            calib: options.calib.clone(),
+            rectify: None,
             browser: None,
             save_path: "gpucv-viewer-output.png".into(),
             frames_drawn: 0,
@@ -343,6 +351,40 @@ impl ViewerApp {
         if self.pipeline.needs_two() && self.frames.len() < 2 {
             self.pipeline = Pipeline::Canny;
         }
+        self.load_calibration();
+    }
+
+    /// Reads the stereo calibration for the views' size (a bad file is shown as an error and
+    /// the pairs are matched as they are).
+    fn load_calibration(&mut self) {
+        self.rectify = None;
+        let (Some(path), Some(f)) = (&self.calib, self.frames.first()) else {
+            return;
+        };
+        if self.kind != SourceKind::StereoPair {
+            return;
+        }
+        let size = f.size();
+        let made = gpucv::geometry::StereoRig::read(path, Some(size)).and_then(|rig| {
+            if rig.size != size {
+                return Err(gpucv::Error::SizeMismatch(format!(
+                    "the calibration is for {}x{} images, the views are {}x{}",
+                    rig.size.0, rig.size.1, size.0, size.1
+                )));
+            }
+            Ok(pipelines::Rectify {
+                rect: gpucv::geometry::stereo_rectify(&rig)?,
+                rig,
+            })
+        });
+        match made {
+            Ok(r) => {
+                // Depth from the rectified focal length and baseline: Z = f B / d.
+                self.params.stereo_fb = (r.rect.p2[0][3].abs() as f32).max(1e-6);
+                self.rectify = Some(r);
+            }
+            Err(e) => self.errors.push(format!("calibration: {e}")),
+        }
     }
 
     /// The second view the pipeline takes: the right view, or the next frame.
@@ -373,7 +415,14 @@ impl ViewerApp {
         self.ran = Some(key);
         if rerun {
             let a = &self.frames[self.current];
-            let result = pipelines::run(&gpu, self.pipeline, &self.params, a, self.second());
+            let result = pipelines::run(
+                &gpu,
+                self.pipeline,
+                &self.params,
+                a,
+                self.second(),
+                self.rectify.as_ref(),
+            );
             match result {
                 Ok(out) => {
                     let total: f64 = out.timings.iter().map(|t| t.1).sum();

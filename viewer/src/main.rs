@@ -1,4 +1,4 @@
-//! `gpucv-viewer [FILES... | FOLDER] [--stereo] [--pipeline NAME] [--fps N] [--frames N] [--bench N] [--window WxH]`
+//! `gpucv-viewer [FILES... | FOLDER] [--stereo] [--pipeline NAME] [--fps N] [--frames N] [--bench N] [--window WxH] [--calib FILE]`
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -6,12 +6,13 @@ use std::process::ExitCode;
 use gpucv_viewer::{Options, Pipeline, ViewerApp};
 
 fn usage() -> &'static str {
-    "usage: gpucv-viewer [FILES... | FOLDER] [--stereo] [--pipeline NAME] [--fps N] [--frames N] [--bench N] [--window WxH]\n\
+    "usage: gpucv-viewer [FILES... | FOLDER] [--stereo] [--pipeline NAME] [--fps N] [--frames N] [--bench N] [--window WxH] [--calib FILE]\n\
      \x20 FILES      one image, a stereo pair (--stereo) or frames of a sequence; none: the built-in samples\n\
      \x20 --pipeline blur, median, bilateral, fft, hybrid, pyramid, sobel, canny, template, stereo, sparse, dense\n\
      \x20 --fps      playback rate of sequences (default 10)\n\
      \x20 --frames   close after this many frames (smoke tests)\n\
      \x20 --window   window size (default 1280x800)\n\
+     \x20 --calib    stereo calibration (JSON or OpenCV YAML): rectify pairs, depth from f and B\n\
      \x20 --bench    frame rate of every pipeline over N frames each (re-run every frame), then close"
 }
 
@@ -38,6 +39,14 @@ fn parse(args: &[String]) -> Result<Options, String> {
             "--bench" => {
                 let v = it.next().ok_or("--bench needs a frame count")?;
                 o.bench = Some(v.parse().map_err(|_| format!("bad --bench {v:?}"))?);
+            }
+            "--calib" => {
+                let v = it.next().ok_or("--calib needs a stereo calibration file")?;
+                let p = PathBuf::from(v);
+                if !p.is_file() {
+                    return Err(format!("{v}: no such file"));
+                }
+                o.calib = Some(p);
             }
             "--window" => {
                 let v = it.next().ok_or("--window needs WxH")?;

@@ -250,14 +250,21 @@ fn gray_stage(
     }
 }
 
+/// A stereo calibration for unrectified pairs: the rig and its rectification.
+pub struct Rectify {
+    pub rig: gpucv::geometry::StereoRig,
+    pub rect: gpucv::geometry::Rectification,
+}
+
 /// Runs `pipeline` on `frames` (the current view, and the next one or the right view when it
-/// needs two): one submission.
+/// needs two): one submission. With `rectify`, stereo pairs are rectified first.
 pub fn run(
     gpu: &Gpu,
     pipeline: Pipeline,
     p: &Params,
     a: &Frame,
     b: Option<&Frame>,
+    rectify: Option<&Rectify>,
 ) -> Result<Output> {
     let mut rec = gpu.recorder();
     let border = Border::Reflect101;
@@ -423,7 +430,29 @@ pub fn run(
                 p2: p.stereo_p2,
                 ..Default::default()
             };
-            let disp = rec.stereo_sgm(&a.gray, &b.gray, &params)?;
+            let (left, right) = match rectify {
+                Some(r) => {
+                    let (interp, border) =
+                        (gpucv::geometry::Interp::Bilinear, Border::Constant(0.0));
+                    let l = rec.undistort_rectify(
+                        &a.gray,
+                        &r.rig.left,
+                        &r.rect.view(0, r.rig.size),
+                        interp,
+                        border,
+                    )?;
+                    let rr = rec.undistort_rectify(
+                        &b.gray,
+                        &r.rig.right,
+                        &r.rect.view(1, r.rig.size),
+                        interp,
+                        border,
+                    )?;
+                    (l, rr)
+                }
+                None => (a.gray.clone(), b.gray.clone()),
+            };
+            let disp = rec.stereo_sgm(&left, &right, &params)?;
             let hi = params.num_disparities as f32 - 1.0;
             let colour = rec.colormap_turbo(&disp, 0.0, hi)?;
             stages.push(Stage {
@@ -439,6 +468,22 @@ pub fn run(
                 0.0,
                 Meaning::Disparity { fb: p.stereo_fb },
             ));
+            if rectify.is_some() {
+                stages.push(gray_stage(
+                    "rectified left",
+                    left,
+                    1.0,
+                    0.0,
+                    Meaning::Intensity,
+                ));
+                stages.push(gray_stage(
+                    "rectified right",
+                    right,
+                    1.0,
+                    0.0,
+                    Meaning::Intensity,
+                ));
+            }
         }
         Pipeline::DenseFlow => {
             let b = two()?;

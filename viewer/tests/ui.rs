@@ -197,3 +197,70 @@ fn the_output_saves_with_its_parameters() {
     let img = gpucv::io::read_image(&png).unwrap();
     assert_eq!(img.size(), (w, hh));
 }
+
+#[test]
+fn stereo_pairs_are_rectified_with_a_calibration() {
+    let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data");
+    let dir = std::env::temp_dir().join("gpucv_viewer_calib");
+    std::fs::create_dir_all(&dir).unwrap();
+    let calib = dir.join("rig.json");
+    // A slightly rotated rig for the 370x250 motorcycle pair (f = 300, baseline 1).
+    std::fs::write(
+        &calib,
+        r#"{"left": {"K": [300, 0, 184, 0, 300, 124.5, 0, 0, 1], "dist": [-0.02, 0, 0, 0]},
+            "right": {"K": [300, 0, 184, 0, 300, 124.5, 0, 0, 1]},
+            "R": [[0.99995, -0.01, 0], [0.01, 0.99995, 0], [0, 0, 1]], "T": [-1, 0, 0]}"#,
+    )
+    .unwrap();
+    let files = vec![
+        data.join("motorcycle_left_370.png"),
+        data.join("motorcycle_right_370.png"),
+    ];
+    let mut h = harness(Options {
+        files: files.clone(),
+        stereo: true,
+        calib: Some(calib),
+        pipeline: Some(Pipeline::Stereo),
+        ..Options::default()
+    });
+    h.run_steps(2);
+    let app = h.state();
+    assert!(app.errors.is_empty(), "{:?}", app.errors);
+    let names: Vec<&str> = app
+        .output
+        .as_ref()
+        .unwrap()
+        .stages
+        .iter()
+        .map(|s| s.name)
+        .collect();
+    assert!(names.contains(&"rectified left"), "{names:?}");
+    // Depth uses the rectified f B (f = 300, |T| = 1).
+    assert!(
+        (app.params.stereo_fb - 300.0).abs() < 1.0,
+        "{}",
+        app.params.stereo_fb
+    );
+    // A calibration for another size is refused in the window; the pair is matched as it is.
+    let wrong = dir.join("wrong.json");
+    std::fs::write(
+        &wrong,
+        r#"{"K1": [300, 0, 64, 0, 300, 48, 0, 0, 1], "K2": [300, 0, 64, 0, 300, 48, 0, 0, 1],
+            "R": [1, 0, 0, 0, 1, 0, 0, 0, 1], "T": [-1, 0, 0], "size": [128, 96]}"#,
+    )
+    .unwrap();
+    let mut h = harness(Options {
+        files,
+        stereo: true,
+        calib: Some(wrong),
+        pipeline: Some(Pipeline::Stereo),
+        ..Options::default()
+    });
+    h.run_steps(2);
+    assert!(
+        h.state().errors.iter().any(|e| e.contains("128x96")),
+        "{:?}",
+        h.state().errors
+    );
+    assert!(h.state().output_sum().is_some());
+}
