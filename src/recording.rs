@@ -249,6 +249,58 @@ impl<'g> Recorder<'g> {
         }
     }
 
+    /// One dispatch of an image-to-image kernel that keeps its source and its `size` output
+    /// each in one storage binding (resampling: pyramids, resize, warps), over 16x16
+    /// workgroups of output pixels. Binds the uniform `params`, the source, the output, then
+    /// `extra`.
+    pub(crate) fn whole_image_pass<P: Pixel>(
+        &mut self,
+        pass: WholeImage<'_>,
+        src: &GpuImage<P>,
+        size: (u32, u32),
+        params: &[u32],
+        extra: &[wgpu::BufferBinding<'_>],
+    ) -> Result<GpuImage<P>> {
+        let WholeImage {
+            label,
+            kernel,
+            holds,
+        } = pass;
+        let limit = self.gpu.binding_limit();
+        let bytes = src
+            .byte_len()
+            .max(u64::from(size.0) * u64::from(size.1) * u64::from(P::BYTES));
+        if bytes + 16 > limit {
+            return Err(Error::TooLarge {
+                width: src.width().max(size.0),
+                height: src.height().max(size.1),
+                bytes,
+                limit_name: holds,
+                limit,
+            });
+        }
+        self.input(src, label)?;
+        let dst = self.output::<P>(size.0, size.1)?;
+        let pipeline = self.gpu.pipeline(kernel, &Spec::px(P::KIND))?;
+        let uniform = self.uniform(bytemuck::cast_slice(params));
+        let mut bindings = vec![
+            uniform.buffer().as_entire_buffer_binding(),
+            src.binding(),
+            dst.binding(),
+        ];
+        bindings.extend(extra.iter().cloned());
+        let bind_group = self.bind_group(&pipeline, &bindings);
+        self.run(
+            label,
+            &[(
+                pipeline,
+                bind_group,
+                [size.0.div_ceil(16), size.1.div_ceil(16), 1],
+            )],
+        );
+        Ok(dst)
+    }
+
     /// Bind group of a pipeline's group 0 from buffer bindings numbered 0, 1, 2, ...
     pub(crate) fn bind_group(
         &self,
@@ -452,4 +504,12 @@ impl Submission<'_> {
         }
         Ok(report)
     }
+}
+
+/// The kernel of a [`Recorder::whole_image_pass`], its label, and what must fit in one
+/// binding (named in the error when it does not).
+pub(crate) struct WholeImage<'a> {
+    pub label: &'a str,
+    pub kernel: Kernel,
+    pub holds: &'static str,
 }

@@ -26,8 +26,11 @@ use glam::{DMat3, DVec3};
 use crate::border::Border;
 use crate::error::{Error, Result};
 use crate::image::{Complex, FloatPixel, GpuImage};
-use crate::kernels::{Kernel, Spec};
-use crate::recording::Recorder;
+use crate::kernels::Kernel;
+use crate::recording::{Recorder, WholeImage};
+
+/// What a warp's images must fit in, for the error when they do not.
+const WARP_BINDING: &str = "max_storage_buffer_binding_size (a warp keeps an image in one binding)";
 
 /// Interpolation, as OpenCV's `INTER_*`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -187,7 +190,17 @@ impl Recorder<'_> {
             (sx as f32).to_bits(),
             (sy as f32).to_bits(),
         ];
-        self.geometry_pass("resize", Kernel::Resize, src, (width, height), &words, None)
+        self.whole_image_pass(
+            WholeImage {
+                label: "resize",
+                kernel: Kernel::Resize,
+                holds: WARP_BINDING,
+            },
+            src,
+            (width, height),
+            &words,
+            &[],
+        )
     }
 
     /// `cv2.warpAffine(src, m, (width, height), flags=interp, borderMode=border)`: `m` maps
@@ -333,57 +346,21 @@ impl Recorder<'_> {
         words.extend(cam.map(f));
         words.extend([f(dist.k1), f(dist.k2), f(dist.p1), f(dist.p2)]);
         words.extend([f(dist.k3), 0, 0, 0]);
+        // The warp kernel always binds a map: the source itself when it maps by a matrix.
         let map = match mapping {
-            Mapping::Map(m) => Some(m),
-            _ => None,
+            Mapping::Map(m) => m.binding(),
+            _ => src.binding(),
         };
-        self.geometry_pass("warp", Kernel::Warp, src, (width, height), &words, map)
-    }
-
-    fn geometry_pass<P: FloatPixel>(
-        &mut self,
-        label: &str,
-        kernel: Kernel,
-        src: &GpuImage<P>,
-        size: (u32, u32),
-        words: &[u32],
-        map: Option<&GpuImage<Complex>>,
-    ) -> Result<GpuImage<P>> {
-        let limit = self.gpu.binding_limit();
-        let bytes = src
-            .byte_len()
-            .max(u64::from(size.0) * u64::from(size.1) * u64::from(P::BYTES));
-        if bytes + 16 > limit {
-            return Err(Error::TooLarge {
-                width: src.width().max(size.0),
-                height: src.height().max(size.1),
-                bytes,
-                limit_name:
-                    "max_storage_buffer_binding_size (a warp keeps an image in one binding)",
-                limit,
-            });
-        }
-        self.input(src, label)?;
-        let dst = self.output::<P>(size.0, size.1)?;
-        let pipeline = self.gpu.pipeline(kernel, &Spec::px(P::KIND))?;
-        let uniform = self.uniform(bytemuck::cast_slice(words));
-        let mut bindings = vec![
-            uniform.buffer().as_entire_buffer_binding(),
-            src.binding(),
-            dst.binding(),
-        ];
-        if kernel == Kernel::Warp {
-            bindings.push(map.map_or(src.binding(), |m| m.binding()));
-        }
-        let bind_group = self.bind_group(&pipeline, &bindings);
-        self.run(
-            label,
-            &[(
-                pipeline,
-                bind_group,
-                [size.0.div_ceil(16), size.1.div_ceil(16), 1],
-            )],
-        );
-        Ok(dst)
+        self.whole_image_pass(
+            WholeImage {
+                label: "warp",
+                kernel: Kernel::Warp,
+                holds: WARP_BINDING,
+            },
+            src,
+            (width, height),
+            &words,
+            &[map],
+        )
     }
 }

@@ -9,64 +9,14 @@ mod blend;
 use crate::border::Border;
 use crate::error::{Error, Result};
 use crate::image::{FloatPixel, GpuImage};
-use crate::kernels::{Kernel, Spec};
-use crate::recording::Recorder;
+use crate::kernels::Kernel;
+use crate::recording::{Recorder, WholeImage};
+
+/// What a pyramid level must fit in, for the error when it does not.
+const PYRAMID_BINDING: &str =
+    "max_storage_buffer_binding_size (pyramids keep a level in one binding)";
 
 impl Recorder<'_> {
-    fn resample<P: FloatPixel>(
-        &mut self,
-        label: &str,
-        kernel: Kernel,
-        src: &GpuImage<P>,
-        size: (u32, u32),
-        params: &[u32],
-        base: Option<&GpuImage<P>>,
-    ) -> Result<GpuImage<P>> {
-        let limit = self.gpu.binding_limit();
-        let bytes = src
-            .byte_len()
-            .max(u64::from(size.0) * u64::from(size.1) * u64::from(P::BYTES));
-        if bytes + 16 > limit {
-            return Err(Error::TooLarge {
-                width: src.width().max(size.0),
-                height: src.height().max(size.1),
-                bytes,
-                limit_name:
-                    "max_storage_buffer_binding_size (pyramids keep a level in one binding)",
-                limit,
-            });
-        }
-        self.input(src, label)?;
-        let dst = self.output::<P>(size.0, size.1)?;
-        let pipeline = self.gpu.pipeline(kernel, &Spec::px(P::KIND))?;
-        let uniform = self.uniform(bytemuck::cast_slice(params));
-        let (sb, _) = src.bind_rows(self.gpu, 0, src.height());
-        let (db, _) = dst.bind_rows(self.gpu, 0, dst.height());
-        let mut bindings = vec![uniform.buffer().as_entire_buffer_binding(), sb, db];
-        if kernel == Kernel::PyrUp {
-            // pyr_up always binds a base level: the source itself when there is none.
-            let b = match base {
-                Some(b) => {
-                    b.same_size(&dst, label)?;
-                    self.input(b, label)?;
-                    b.binding()
-                }
-                None => src.binding(),
-            };
-            bindings.push(b);
-        }
-        let bind_group = self.bind_group(&pipeline, &bindings);
-        self.run(
-            label,
-            &[(
-                pipeline,
-                bind_group,
-                [size.0.div_ceil(16), size.1.div_ceil(16), 1],
-            )],
-        );
-        Ok(dst)
-    }
-
     /// `cv2.pyrDown(src, borderType=border)`: blur with the 5x5 binomial kernel, keep every other
     /// pixel; `ceil(w / 2) x ceil(h / 2)`. OpenCV takes reflect-101 (its default), replicate or
     /// reflect; so does gpucv.
@@ -92,7 +42,17 @@ impl Recorder<'_> {
             0,
             0,
         ];
-        self.resample("pyr_down", Kernel::PyrDown, src, size, &params, None)
+        self.whole_image_pass(
+            WholeImage {
+                label: "pyr_down",
+                kernel: Kernel::PyrDown,
+                holds: PYRAMID_BINDING,
+            },
+            src,
+            size,
+            &params,
+            &[],
+        )
     }
 
     /// `cv2.pyrUp(src)`: `2w x 2h`.
@@ -136,7 +96,32 @@ impl Recorder<'_> {
             UpMode::AddTo(b) => (2, Some(b), "collapse_level"),
         };
         let params = [src.width(), src.height(), width, height, code, 0, 0, 0];
-        self.resample(label, Kernel::PyrUp, src, (width, height), &params, base)
+        // pyr_up always binds a base level: the source itself when there is none.
+        let base = match base {
+            Some(b) => {
+                if (b.width(), b.height()) != (width, height) {
+                    return Err(Error::SizeMismatch(format!(
+                        "{label}: the base level is {}x{}, the up-sampled one {width}x{height}",
+                        b.width(),
+                        b.height()
+                    )));
+                }
+                self.input(b, label)?;
+                b
+            }
+            None => src,
+        };
+        self.whole_image_pass(
+            WholeImage {
+                label,
+                kernel: Kernel::PyrUp,
+                holds: PYRAMID_BINDING,
+            },
+            src,
+            (width, height),
+            &params,
+            &[base.binding()],
+        )
     }
 
     /// Levels `0..levels` of the Gaussian pyramid (level 0 is `src`), each the `pyr_down` of the
