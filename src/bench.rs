@@ -132,6 +132,21 @@ pub const FFT_SIZES: [(u32, u32); 7] = [
 /// reference case.
 pub const STEREO_CASES: [(u32, u32, u32, u32); 2] = [(1024, 440, 128, 4), (1920, 1080, 256, 8)];
 
+impl BenchRow {
+    /// A row for a workload that moved `bytes` in `ms` GPU milliseconds (roofline filled in
+    /// once the copy probe is known).
+    fn timed(name: impl Into<String>, ms: f64, bytes: u64) -> BenchRow {
+        BenchRow {
+            name: name.into(),
+            gpu_ms: ms,
+            bytes,
+            gb_per_s: bytes as f64 / (ms * 1e-3) / 1e9,
+            roofline: 0.0,
+            cpu_ms: None,
+        }
+    }
+}
+
 /// Runs the filter workloads on a `width` x `height` image, `iters` timed runs each.
 pub fn run(gpu: &Gpu, width: u32, height: u32, iters: usize) -> Result<BenchResult> {
     run_suite(
@@ -220,14 +235,7 @@ pub fn stereo_rows(
         );
         let bytes = 12 * u64::from(w) * u64::from(h);
         let name = format!("stereo_{w}x{h}_d{d}_p{paths}");
-        let row = |name: String, ms: f64| BenchRow {
-            name,
-            gpu_ms: ms,
-            bytes,
-            gb_per_s: bytes as f64 / (ms * 1e-3) / 1e9,
-            roofline: 0.0,
-            cpu_ms: None,
-        };
+        let row = |name: String, ms: f64| BenchRow::timed(name, ms, bytes);
         rows.push(row(name.clone(), total));
         if report.ops.len() >= per && per >= 3 {
             for (k, stage) in ["census", "sgm", "refine"].iter().enumerate().take(per) {
@@ -332,14 +340,7 @@ pub fn geometry_rows(
     let mut rows = Vec::new();
     for (name, bytes, work) in &workloads {
         let ms = time_workload(gpu, work, iters)?;
-        rows.push(BenchRow {
-            name: name.to_string(),
-            gpu_ms: ms,
-            bytes: *bytes,
-            gb_per_s: *bytes as f64 / (ms * 1e-3) / 1e9,
-            roofline: 0.0,
-            cpu_ms: None,
-        });
+        rows.push(BenchRow::timed(name.to_string(), ms, *bytes));
     }
     Ok(rows)
 }
@@ -427,14 +428,7 @@ pub fn flow_rows(gpu: &Gpu, width: u32, height: u32, iters: usize) -> Result<Vec
         } else {
             time_workload(gpu, work, *runs)?
         };
-        rows.push(BenchRow {
-            name: name.to_string(),
-            gpu_ms: ms,
-            bytes: *bytes,
-            gb_per_s: *bytes as f64 / (ms * 1e-3) / 1e9,
-            roofline: 0.0,
-            cpu_ms: None,
-        });
+        rows.push(BenchRow::timed(name.to_string(), ms, *bytes));
     }
     Ok(rows)
 }
@@ -500,12 +494,8 @@ fn fft_rows(gpu: &Gpu, sizes: &[(u32, u32)], iters: usize) -> Result<Vec<BenchRo
         for (name, bytes, work, cpu_ms) in &cases {
             let ms = time_workload(gpu, work, iters)?;
             rows.push(BenchRow {
-                name: name.clone(),
-                gpu_ms: ms,
-                bytes: *bytes,
-                gb_per_s: *bytes as f64 / (ms * 1e-3) / 1e9,
-                roofline: 0.0,
                 cpu_ms: *cpu_ms,
+                ..BenchRow::timed(name.clone(), ms, *bytes)
             });
         }
     }
@@ -535,14 +525,7 @@ fn conv_crossover(gpu: &Gpu, g: &GpuImage<Gray>, iters: usize) -> Result<Vec<Ben
         ];
         for (name, work) in &cases {
             let ms = time_workload(gpu, work, iters.min(5))?;
-            rows.push(BenchRow {
-                name: name.clone(),
-                gpu_ms: ms,
-                bytes,
-                gb_per_s: bytes as f64 / (ms * 1e-3) / 1e9,
-                roofline: 0.0,
-                cpu_ms: None,
-            });
+            rows.push(BenchRow::timed(name.clone(), ms, bytes));
         }
     }
     Ok(rows)
@@ -719,14 +702,7 @@ pub fn run_suite(
             break;
         }
         let ms = time_workload(gpu, work, iters)?;
-        rows.push(BenchRow {
-            name: name.to_string(),
-            gpu_ms: ms,
-            bytes: *bytes,
-            gb_per_s: *bytes as f64 / (ms * 1e-3) / 1e9,
-            roofline: 0.0,
-            cpu_ms: None,
-        });
+        rows.push(BenchRow::timed(name.to_string(), ms, *bytes));
     }
     drop(workloads);
     if suite == Suite::All || suite == Suite::Fft {
