@@ -85,6 +85,7 @@ kernels! {
 /// Shared WGSL, imported by name with `#import NAME`.
 const SHARED: &[(&str, &str)] = &[
     ("border", include_str!("../shaders/shared/border.wgsl")),
+    ("cubic", include_str!("../shaders/shared/cubic.wgsl")),
     (
         "float_bits",
         include_str!("../shaders/shared/float_bits.wgsl"),

@@ -35,11 +35,9 @@ var<workgroup> tile_xy: array<f32, PS * PS>;
 var<workgroup> tile_yy: array<f32, PS * PS>;
 var<workgroup> group_max: atomic<u32>;
 
-// (i / n, i % n) for the small i of a tile loop, without integer division (which CPU back ends
-// such as lavapipe run one lane at a time): (i + 0.5) / n stays at least 0.5 / n from an
-// integer, far beyond f32's error for tiles this size.
+// (i % n, i / n) of a tile loop, through the shared floor_div (no integer division).
 fn split(i: u32, n: u32) -> vec2<u32> {
-    let q = u32(floor((f32(i) + 0.5) / f32(n)));
+    let q = u32(floor_div(i32(i), i32(n)));
     return vec2<u32>(i - q * n, q);
 }
 

@@ -19,6 +19,9 @@ struct Params {
     _pad2: u32,
 }
 
+#import border
+#import cubic
+
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> src: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read_write> dst: array<vec4<f32>>;
@@ -27,19 +30,6 @@ fn at(x: i32, y: i32) -> Px {
     let xi = clamp(x, 0, i32(params.src_w) - 1);
     let yi = clamp(y, 0, i32(params.src_h) - 1);
     return px_load(u32(yi) * params.src_w + u32(xi));
-}
-
-// floor(a / b) for b > 0 without an integer division (which CPU back ends such as lavapipe
-// run one lane at a time): a float quotient, corrected by one either way; exact while |a| and
-// b stay below 2^24.
-fn floor_div(a: i32, b: i32) -> i32 {
-    var q = i32(floor(f32(a) / f32(b)));
-    if (q * b > a) {
-        q -= 1;
-    } else if ((q + 1) * b <= a) {
-        q += 1;
-    }
-    return q;
 }
 
 // The position (d + 0.5) n / m - 0.5 of output pixel d (of m) on a source axis of n pixels,
@@ -74,14 +64,6 @@ fn linear_axis(d: u32, n: u32, m: u32, area: bool) -> vec2<f32> {
         t = 0.0;
     }
     return vec2<f32>(f32(s), t);
-}
-
-fn cubic_weights(t: f32) -> vec4<f32> {
-    let a = -0.75;
-    let w0 = ((a * (t + 1.0) - 5.0 * a) * (t + 1.0) + 8.0 * a) * (t + 1.0) - 4.0 * a;
-    let w1 = ((a + 2.0) * t - (a + 3.0)) * t * t + 1.0;
-    let w2 = ((a + 2.0) * (1.0 - t) - (a + 3.0)) * (1.0 - t) * (1.0 - t) + 1.0;
-    return vec4<f32>(w0, w1, w2, 1.0 - w0 - w1 - w2);
 }
 
 // The source pixels an output pixel covers along an axis (OpenCV's computeResizeAreaTab):

@@ -39,6 +39,7 @@ struct Params {
 @group(0) @binding(3) var<storage, read> map: array<vec2<f32>>;
 
 #import border
+#import cubic
 
 fn tap(x: i32, y: i32) -> Px {
     let p = params;
@@ -48,14 +49,6 @@ fn tap(x: i32, y: i32) -> Px {
         return px_from_vec4(p.value);
     }
     return px_load(u32(yi) * p.src_w + u32(xi));
-}
-
-fn cubic_weights(t: f32) -> vec4<f32> {
-    let a = -0.75;
-    let w0 = ((a * (t + 1.0) - 5.0 * a) * (t + 1.0) + 8.0 * a) * (t + 1.0) - 4.0 * a;
-    let w1 = ((a + 2.0) * t - (a + 3.0)) * t * t + 1.0;
-    let w2 = ((a + 2.0) * (1.0 - t) - (a + 3.0)) * (1.0 - t) * (1.0 - t) + 1.0;
-    return vec4<f32>(w0, w1, w2, 1.0 - w0 - w1 - w2);
 }
 
 fn sample(s: vec2<f32>) -> Px {

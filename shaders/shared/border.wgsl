@@ -11,13 +11,22 @@ const BORDER_REFLECT: u32 = 2u;
 const BORDER_WRAP: u32 = 3u;
 const BORDER_REFLECT101: u32 = 4u;
 
-// p mod m (m > 0, result in [0, m)) without an integer division: CPU back ends such as
-// lavapipe run integer division one lane at a time, and a lock-step group computes every
-// branch some lane takes. A float quotient, corrected by one either way (exact while |p| < 2^24).
+// floor(a / b) for b > 0 without an integer division: CPU back ends such as lavapipe run
+// integer division one lane at a time, and a lock-step group computes every branch some lane
+// takes. A float quotient, corrected by one either way (exact while |a| and b < 2^24).
+fn floor_div(a: i32, b: i32) -> i32 {
+    var q = i32(floor(f32(a) / f32(b)));
+    if (q * b > a) {
+        q -= 1;
+    } else if ((q + 1) * b <= a) {
+        q += 1;
+    }
+    return q;
+}
+
+// p mod m (m > 0, result in [0, m)), through floor_div.
 fn border_mod(p: i32, m: i32) -> i32 {
-    var r = p - m * i32(floor(f32(p) / f32(m)));
-    r = select(r, r + m, r < 0);
-    return select(r, r - m, r >= m);
+    return p - m * floor_div(p, m);
 }
 
 // Maps a coordinate that may lie outside [0, len) to the source coordinate the border mode
