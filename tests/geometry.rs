@@ -20,6 +20,20 @@ fn matrix<const R: usize>(v: &Value) -> [[f64; 3]; R] {
     std::array::from_fn(|i| std::array::from_fn(|j| v[i][j].as_f64().unwrap()))
 }
 
+/// A camera from a reference's K (rows) and distortion coefficients.
+fn camera_of(k: &Value, dist: &Value) -> Camera {
+    let k: [[f64; 3]; 3] = matrix(k);
+    let d: Vec<f64> = dist
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let mut c = Camera::new(k[0][0], k[1][1], k[0][2], k[1][2]);
+    c.dist = Distortion::from_slice(&d).unwrap();
+    c
+}
+
 /// The source pixel (x, y) through a border mode, as OpenCV (None: the constant value).
 fn tap(img: &[f32], w: usize, h: usize, x: i64, y: i64, border: Border) -> f64 {
     match (border.index(x, w as i64), border.index(y, h as i64)) {
@@ -144,14 +158,8 @@ fn warps_match_an_exact_sampler_and_opencv() {
                 )
             }),
             _ => {
-                let k: [[f64; 3]; 3] = matrix(&geo["camera"]["K"]);
-                let d: Vec<f64> = geo["camera"]["dist"]
-                    .as_array()
-                    .unwrap()
-                    .iter()
-                    .map(|v| v.as_f64().unwrap())
-                    .collect();
-                let dist = Distortion::from_slice(&d).unwrap();
+                let cam = camera_of(&geo["camera"]["K"], &geo["camera"]["dist"]);
+                let (k, dist) = (cam.k, cam.dist);
                 Box::new(move |x, y| {
                     let (nx, ny) = ((x - k[0][2]) / k[0][0], (y - k[1][2]) / k[1][1]);
                     let (u, v) = dist.apply(nx, ny);
@@ -177,15 +185,7 @@ fn warps_match_an_exact_sampler_and_opencv() {
                 rec.remap(&src, &map, interp, border)
             }
             _ => {
-                let k: [[f64; 3]; 3] = matrix(&geo["camera"]["K"]);
-                let d: Vec<f64> = geo["camera"]["dist"]
-                    .as_array()
-                    .unwrap()
-                    .iter()
-                    .map(|v| v.as_f64().unwrap())
-                    .collect();
-                let mut camera = Camera::new(k[0][0], k[1][1], k[0][2], k[1][2]);
-                camera.dist = Distortion::from_slice(&d).unwrap();
+                let camera = camera_of(&geo["camera"]["K"], &geo["camera"]["dist"]);
                 rec.undistort(&src, &camera, interp)
             }
         }
@@ -245,15 +245,8 @@ fn warps_match_an_exact_sampler_and_opencv() {
 fn undistorted_points_match_opencv() {
     let m = manifest();
     let geo = &m["geometry"];
-    let k: [[f64; 3]; 3] = matrix(&geo["camera"]["K"]);
-    let d: Vec<f64> = geo["camera"]["dist"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
-    let mut camera = Camera::new(k[0][0], k[1][1], k[0][2], k[1][2]);
-    camera.dist = Distortion::from_slice(&d).unwrap();
+    let camera = camera_of(&geo["camera"]["K"], &geo["camera"]["dist"]);
+    let k = camera.k;
     let pts = geo["undistort_points"]["points"].as_array().unwrap();
     let want = geo["undistort_points"]["undistorted"].as_array().unwrap();
     for (p, q) in pts.iter().zip(want) {
@@ -415,18 +408,7 @@ fn homographies_from_point_pairs() {
 }
 
 fn rig_from(v: &Value) -> gpucv::geometry::StereoRig {
-    let cam = |k: &Value, d: &Value| {
-        let k: [[f64; 3]; 3] = matrix(k);
-        let mut c = Camera::new(k[0][0], k[1][1], k[0][2], k[1][2]);
-        let d: Vec<f64> = d
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_f64().unwrap())
-            .collect();
-        c.dist = Distortion::from_slice(&d).unwrap();
-        c
-    };
+    let cam = camera_of;
     let t: Vec<f64> = v["T"]
         .as_array()
         .unwrap()
