@@ -1,12 +1,14 @@
-// Dense Lucas-Kanade, per level: the previous frame's Scharr gradient (divided by 32, the
-// true derivative; reflect-101 border) with the pixel itself, and the structure tensor's products per pixel,
-// (Ix^2, Ix Iy, Iy^2, 0), which a box filter then sums over the window.
+// Lucas-Kanade, per level: the previous frame's Scharr gradient (divided by 32, the true
+// derivative; reflect-101 border) with the pixel itself, (Ix, Iy, I, 0), and where `products`
+// is set the structure tensor's products per pixel, (Ix^2, Ix Iy, Iy^2, 0), which dense flow
+// then sums over its window (the sparse tracker needs only the first).
 #import border
 
 struct Params {
     width: u32,
     height: u32,
-    _pad0: u32,
+    // 1: also write `tensor`; 0: leave it (it may be a placeholder binding).
+    products: u32,
     _pad1: u32,
 }
 
@@ -35,5 +37,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         - 3.0 * (at(x - 1, y - 1) + at(x + 1, y - 1)) - 10.0 * at(x, y - 1)) / 32.0;
     let i = gid.y * params.width + gid.x;
     grad[i] = vec4<f32>(ix, iy, at(x, y), 0.0);
-    tensor[i] = vec4<f32>(ix * ix, ix * iy, iy * iy, 0.0);
+    if (params.products != 0u) {
+        tensor[i] = vec4<f32>(ix * ix, ix * iy, iy * iy, 0.0);
+    }
 }

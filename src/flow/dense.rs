@@ -93,7 +93,7 @@ impl Recorder<'_> {
             let (a, b) = (&pp[level], &np[level]);
             let (lw, lh) = (a.width(), a.height());
             let groups = [lw.div_ceil(16), lh.div_ceil(16), 1];
-            let size = self.uniform(bytemuck::cast_slice(&[lw, lh, 0, 0]));
+            let size = self.uniform(bytemuck::cast_slice(&[lw, lh, 1, 0]));
             // The level's starting flow: zero at the top, else the coarser level's doubled.
             let start = self.output::<Rgba>(lw, lh)?;
             match flow.take() {
@@ -228,10 +228,10 @@ impl Recorder<'_> {
         let (w, h) = (img.width(), img.height());
         self.input(img, "scharr_pack")?;
         let pipe = self.gpu.pipeline(Kernel::DenseGrad, &Spec::plain())?;
+        // Without the tensor's products (the tracker sums its own): a placeholder binds there.
         let size = self.uniform(bytemuck::cast_slice(&[w, h, 0, 0]));
         let grad = self.output::<Rgba>(w, h)?;
-        // dense_grad also writes the tensor's products; the tracker does not read them.
-        let tensor = self.output::<Rgba>(w, h)?;
+        let tensor = self.output::<Rgba>(1, 1)?;
         let bind = self.bind_group(
             &pipe,
             &[
