@@ -17,7 +17,7 @@ use crate::filter::Kernel2d;
 use crate::gpu::Gpu;
 use crate::image::{Complex, GpuImage, Gray, Pixel, Rgba, Rgba8};
 use crate::kernels::{Kernel, Spec};
-use crate::recording::Recorder;
+use crate::recording::{DispatchStat, Recorder};
 
 impl Recorder<'_> {
     /// Copies `src` into `dst` with the `vec4` copy kernel: the bandwidth probe of `gpucv bench`.
@@ -69,6 +69,8 @@ pub struct BenchRow {
     pub roofline: f64,
     /// The same workload on the CPU in this run (rustfft, one thread), ms, where measured.
     pub cpu_ms: Option<f64>,
+    /// The dispatches of one run: invocations, variant, loop, bound bytes.
+    pub dispatches: Vec<DispatchStat>,
 }
 
 /// A whole benchmark run.
@@ -103,7 +105,11 @@ type Workload<'a> = Box<dyn Fn(&mut Recorder<'_>) -> Result<()> + 'a>;
 /// Which workloads `gpucv bench` runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Suite {
-    /// Filters and FFTs.
+    /// One representative workload per family, in under a minute on lavapipe (the default
+    /// of `gpucv bench`): [`QUICK_FILTERS`], the 1024x1024 FFTs, the first stereo case and
+    /// the flow workloads, at most 5 timed runs each.
+    Quick,
+    /// Every workload of every suite.
     All,
     /// The image filters at the chosen size.
     Filters,
@@ -116,6 +122,16 @@ pub enum Suite {
     /// Resize, warps, remap and undistortion at the chosen size.
     Geometry,
 }
+
+/// The filter workloads of [`Suite::Quick`].
+pub const QUICK_FILTERS: [&str; 6] = [
+    "copy_vec4 (roofline)",
+    "gaussian_5x5_gray",
+    "median_5x5_gray",
+    "pyramid_4_levels_gray",
+    "canny_50_150_l2_gray",
+    "ncc_64x64_template_gray",
+];
 
 /// Sizes of the FFT benchmark (C2C and R2C at each).
 pub const FFT_SIZES: [(u32, u32); 7] = [
@@ -143,7 +159,13 @@ impl BenchRow {
             gb_per_s: bytes as f64 / (ms * 1e-3) / 1e9,
             roofline: 0.0,
             cpu_ms: None,
+            dispatches: Vec::new(),
         }
+    }
+
+    fn with(mut self, dispatches: Vec<DispatchStat>) -> BenchRow {
+        self.dispatches = dispatches;
+        self
     }
 }
 
@@ -161,25 +183,27 @@ pub fn run(gpu: &Gpu, width: u32, height: u32, iters: usize) -> Result<BenchResu
 }
 
 /// Times one workload: a warm-up, then `iters` runs in one recording; the median over runs
-/// of the GPU time of the operations each run recorded.
-fn time_workload(gpu: &Gpu, work: &Workload<'_>, iters: usize) -> Result<f64> {
+/// of the GPU time of the operations each run recorded, and the warm-up's dispatches.
+fn time_workload(gpu: &Gpu, work: &Workload<'_>, iters: usize) -> Result<(f64, Vec<DispatchStat>)> {
     // Warm-up: compiles the pipelines and fills the pool.
     let mut rec = gpu.recorder();
+    rec.log_dispatches();
     work(&mut rec)?;
-    rec.submit()?;
+    let dispatches = rec.submit()?.dispatches;
     let mut rec = gpu.recorder();
     for _ in 0..iters {
         work(&mut rec)?;
     }
     let report = rec.submit()?;
     let per = (report.ops.len() / iters).max(1);
-    Ok(median(
+    let ms = median(
         report
             .ops
             .chunks(per)
             .map(|c| c.iter().map(|o| o.gpu_ms).sum())
             .collect(),
-    ))
+    );
+    Ok((ms, dispatches))
 }
 
 /// The stereo workloads: census + SGM + refinement on a textured pair shifted by 20 pixels;
@@ -217,15 +241,15 @@ pub fn stereo_rows(
             ..Default::default()
         };
         let mut rec = gpu.recorder();
+        rec.log_dispatches();
         rec.stereo_sgm(&l, &r, &params)?;
-        rec.submit()?;
+        let dispatches = rec.submit()?.dispatches;
         let mut rec = gpu.recorder();
         for _ in 0..runs {
             rec.stereo_sgm(&l, &r, &params)?;
         }
         let report = rec.submit()?;
         let per = (report.ops.len() / runs).max(1);
-        let stage_ms = |k: usize| median(report.ops.chunks(per).map(|c| c[k].gpu_ms).collect());
         let total = median(
             report
                 .ops
@@ -236,12 +260,29 @@ pub fn stereo_rows(
         let bytes = 12 * u64::from(w) * u64::from(h);
         let name = format!("stereo_{w}x{h}_d{d}_p{paths}");
         let row = |name: String, ms: f64| BenchRow::timed(name, ms, bytes);
-        rows.push(row(name.clone(), total));
-        if report.ops.len() >= per && per >= 3 {
-            for (k, stage) in ["census", "sgm", "refine"].iter().enumerate().take(per) {
-                let ms = stage_ms(k);
-                rows.push(row(format!("  {stage} {:.0}%", 100.0 * ms / total), ms));
+        rows.push(row(name.clone(), total).with(dispatches));
+        // Each stage (the bands of a tall image each record their own), summed per run.
+        let mut stages: Vec<&str> = Vec::new();
+        for o in report.ops.iter().take(per) {
+            if !stages.contains(&o.label.as_str()) {
+                stages.push(&o.label);
             }
+        }
+        for stage in stages {
+            let ms = median(
+                report
+                    .ops
+                    .chunks(per)
+                    .map(|c| {
+                        c.iter()
+                            .filter(|o| o.label == stage)
+                            .map(|o| o.gpu_ms)
+                            .sum()
+                    })
+                    .collect(),
+            );
+            let short = stage.trim_start_matches("stereo_");
+            rows.push(row(format!("  {short} {:.0}%", 100.0 * ms / total), ms));
         }
     }
     Ok(rows)
@@ -339,8 +380,8 @@ pub fn geometry_rows(
     ];
     let mut rows = Vec::new();
     for (name, bytes, work) in &workloads {
-        let ms = time_workload(gpu, work, iters)?;
-        rows.push(BenchRow::timed(name.to_string(), ms, *bytes));
+        let (ms, d) = time_workload(gpu, work, iters)?;
+        rows.push(BenchRow::timed(name.to_string(), ms, *bytes).with(d));
     }
     Ok(rows)
 }
@@ -416,19 +457,21 @@ pub fn flow_rows(gpu: &Gpu, width: u32, height: u32, iters: usize) -> Result<Vec
         ),
     ];
     for (name, bytes, work, runs) in &cases {
-        let ms = if *runs == 0 {
+        let (ms, d) = if *runs == 0 {
             // Compile the pipelines on a small frame, then one timed run.
             let small = GpuImage::<Gray>::from_slice(gpu, 64, 64, &[0.0; 4096])?;
             let mut rec = gpu.recorder();
             rec.dense_flow(&small, &small, &crate::flow::DenseParams::default())?;
             rec.submit()?;
             let mut rec = gpu.recorder();
+            rec.log_dispatches();
             work(&mut rec)?;
-            rec.submit()?.total_ms()
+            let report = rec.submit()?;
+            (report.total_ms(), report.dispatches)
         } else {
             time_workload(gpu, work, *runs)?
         };
-        rows.push(BenchRow::timed(name.to_string(), ms, *bytes));
+        rows.push(BenchRow::timed(name.to_string(), ms, *bytes).with(d));
     }
     Ok(rows)
 }
@@ -492,10 +535,10 @@ fn fft_rows(gpu: &Gpu, sizes: &[(u32, u32)], iters: usize) -> Result<Vec<BenchRo
             ),
         ];
         for (name, bytes, work, cpu_ms) in &cases {
-            let ms = time_workload(gpu, work, iters)?;
+            let (ms, d) = time_workload(gpu, work, iters)?;
             rows.push(BenchRow {
                 cpu_ms: *cpu_ms,
-                ..BenchRow::timed(name.clone(), ms, *bytes)
+                ..BenchRow::timed(name.clone(), ms, *bytes).with(d)
             });
         }
     }
@@ -524,8 +567,8 @@ fn conv_crossover(gpu: &Gpu, g: &GpuImage<Gray>, iters: usize) -> Result<Vec<Ben
             ),
         ];
         for (name, work) in &cases {
-            let ms = time_workload(gpu, work, iters.min(5))?;
-            rows.push(BenchRow::timed(name.clone(), ms, bytes));
+            let (ms, d) = time_workload(gpu, work, iters.min(5))?;
+            rows.push(BenchRow::timed(name.clone(), ms, bytes).with(d));
         }
     }
     Ok(rows)
@@ -546,7 +589,12 @@ pub fn run_suite(
             "this adapter has no TIMESTAMP_QUERY; gpucv bench measures with GPU timestamps".into(),
         ));
     }
-    let iters = iters.max(1);
+    let quick = suite == Suite::Quick;
+    let iters = if quick {
+        iters.clamp(1, 5)
+    } else {
+        iters.max(1)
+    };
     let n = u64::from(width) * u64::from(height);
     // A smooth test pattern with texture, so median and bilateral see realistic data.
     let gray: Vec<f32> = (0..n)
@@ -701,10 +749,21 @@ pub fn run_suite(
         {
             break;
         }
-        let ms = time_workload(gpu, work, iters)?;
-        rows.push(BenchRow::timed(name.to_string(), ms, *bytes));
+        if quick && !QUICK_FILTERS.contains(name) {
+            continue;
+        }
+        let (ms, d) = time_workload(gpu, work, iters)?;
+        rows.push(BenchRow::timed(name.to_string(), ms, *bytes).with(d));
     }
     drop(workloads);
+    if quick {
+        rows.extend(fft_rows(gpu, &[(1024, 1024)], iters)?);
+        rows.extend(stereo_rows(
+            gpu,
+            &stereo_cases[..1.min(stereo_cases.len())],
+            1,
+        )?);
+    }
     if suite == Suite::All || suite == Suite::Fft {
         rows.extend(fft_rows(gpu, fft_sizes, iters)?);
         rows.extend(conv_crossover(gpu, &g, iters)?);
@@ -712,7 +771,7 @@ pub fn run_suite(
     if suite == Suite::All || suite == Suite::Stereo {
         rows.extend(stereo_rows(gpu, stereo_cases, iters)?);
     }
-    if suite == Suite::All || suite == Suite::Flow {
+    if suite == Suite::All || suite == Suite::Flow || quick {
         rows.extend(flow_rows(gpu, width, height, iters)?);
     }
     if suite == Suite::All || suite == Suite::Geometry {
@@ -741,7 +800,7 @@ pub fn run_suite(
 }
 
 impl BenchResult {
-    /// The table `gpucv bench` prints.
+    /// The table `gpucv bench` prints, then every workload's dispatches.
     pub fn table(&self) -> String {
         let mut s = format!(
             "adapter: {} ({})\nimage: {}x{}, median of {} runs, GPU timestamps\ncopy roofline: {:.2} GB/s\n\n{:<24} {:>10} {:>10} {:>9} {:>12}\n",
@@ -759,6 +818,56 @@ impl BenchResult {
                 cpu
             ));
         }
+        s.push_str(&self.dispatch_table());
+        s
+    }
+
+    /// Per workload, its dispatches grouped by kernel and variant: how many, the fewest
+    /// invocations one launched, the workgroup size, the longest loop an invocation runs
+    /// (where the operation states it), the bytes bound for reading and writing against the
+    /// workload's compulsory bytes, and `!` where the dispatch is GPU-hostile
+    /// ([`DispatchStat::gpu_hostile`]).
+    pub fn dispatch_table(&self) -> String {
+        let mut s = String::from(
+            "\ndispatches: n, fewest invocations, workgroup, longest loop per invocation, bound MB read/written (x the compulsory bytes); ! GPU-hostile (< 65,536 invocations or a loop > 4,096 that is not inherently sequential)\n",
+        );
+        for r in &self.rows {
+            if r.dispatches.is_empty() {
+                continue;
+            }
+            let bound: u64 = r
+                .dispatches
+                .iter()
+                .map(|d| d.bound_read + d.bound_written)
+                .sum();
+            s.push_str(&format!(
+                "{} (bound {:.1}x the compulsory bytes)\n",
+                r.name.trim(),
+                bound as f64 / r.bytes.max(1) as f64
+            ));
+            for g in group_dispatches(&r.dispatches) {
+                let wg = g.first.workgroup_size;
+                let loop_text = match (g.longest_loop, g.first.sequential) {
+                    (Some(n), Some(_)) => format!("{n} (sequential)"),
+                    (Some(n), None) => n.to_string(),
+                    (None, _) => "-".into(),
+                };
+                s.push_str(&format!(
+                    "  {} {:<26} {:>4} x {:>9} inv  wg {:>3}x{}x{}  loop {:<18} {:>8.1}/{:<8.1} {}\n",
+                    if g.hostile { "!" } else { " " },
+                    g.first.kernel,
+                    g.count,
+                    g.fewest,
+                    wg[0],
+                    wg[1],
+                    wg[2],
+                    loop_text,
+                    g.read as f64 / 1e6,
+                    g.written as f64 / 1e6,
+                    g.first.variant
+                ));
+            }
+        }
         s
     }
 
@@ -774,7 +883,53 @@ impl BenchResult {
             "rows": self.rows.iter().map(|r| serde_json::json!({
                 "name": r.name, "gpu_ms": r.gpu_ms, "bytes": r.bytes,
                 "gb_per_s": r.gb_per_s, "roofline": r.roofline, "cpu_ms": r.cpu_ms,
+                "dispatches": group_dispatches(&r.dispatches).iter().map(|g| serde_json::json!({
+                    "kernel": g.first.kernel, "variant": g.first.variant, "count": g.count,
+                    "fewest_invocations": g.fewest, "workgroup_size": g.first.workgroup_size,
+                    "longest_loop": g.longest_loop, "sequential": g.first.sequential,
+                    "bound_read": g.read, "bound_written": g.written, "gpu_hostile": g.hostile,
+                })).collect::<Vec<_>>(),
             })).collect::<Vec<_>>(),
         })
     }
+}
+
+/// The dispatches of one kernel variant within a workload.
+struct DispatchGroup<'a> {
+    first: &'a DispatchStat,
+    count: usize,
+    fewest: u64,
+    longest_loop: Option<u64>,
+    read: u64,
+    written: u64,
+    hostile: bool,
+}
+
+fn group_dispatches(stats: &[DispatchStat]) -> Vec<DispatchGroup<'_>> {
+    let mut groups: Vec<DispatchGroup<'_>> = Vec::new();
+    for d in stats {
+        match groups
+            .iter_mut()
+            .find(|g| g.first.kernel == d.kernel && g.first.variant == d.variant)
+        {
+            Some(g) => {
+                g.count += 1;
+                g.fewest = g.fewest.min(d.invocations);
+                g.longest_loop = g.longest_loop.max(d.longest_loop);
+                g.read += d.bound_read;
+                g.written += d.bound_written;
+                g.hostile |= d.gpu_hostile();
+            }
+            None => groups.push(DispatchGroup {
+                first: d,
+                count: 1,
+                fewest: d.invocations,
+                longest_loop: d.longest_loop,
+                read: d.bound_read,
+                written: d.bound_written,
+                hostile: d.gpu_hostile(),
+            }),
+        }
+    }
+    groups
 }

@@ -20,6 +20,52 @@ pub struct GpuOptions {
     /// The most complex values one FFT workgroup holds (the adapter's workgroup memory
     /// always limits it). Lower values force the multi-pass FFT plans, for tests.
     pub fft_workgroup_elements: Option<u32>,
+    /// The layout of the hot kernels, instead of the one chosen by the adapter's type (see
+    /// [`KernelShape`]); for tests and benchmarks of every shape on one adapter. A shape the
+    /// device cannot run (subgroups without `Features::SUBGROUP`) falls back to the next one,
+    /// and [`Gpu::shape_note`] says so.
+    pub shape: Option<KernelShape>,
+    /// Split long kernel loops into dispatches of at most this many iterations per loop and
+    /// invocation, as gpucv does on drivers that cut long loops (see [`Gpu::loop_budget`]);
+    /// small values exercise the splitting in tests.
+    pub loop_budget: Option<u32>,
+}
+
+/// How the hot kernels (SGM aggregation first) lay out their work. CPU adapters run few
+/// invocations with long private loops best; GPUs need many invocations, coalesced memory
+/// traffic and cross-lane reductions. Both are kept and chosen by the adapter's type.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum KernelShape {
+    /// For CPU adapters (lavapipe, WARP): one invocation per line or pixel, the whole
+    /// disparity range in private arrays.
+    Cpu,
+    /// For GPUs with subgroup operations: the work of one line spread across the lanes of a
+    /// subgroup, exchanged by shuffles, reduced by butterflies.
+    Subgroup,
+    /// For GPUs without subgroup operations: the same lanes, exchanging through workgroup
+    /// memory and barriers.
+    Workgroup,
+}
+
+impl KernelShape {
+    /// The shape named `cpu`, `subgroup` or `workgroup`.
+    pub fn parse(name: &str) -> Option<KernelShape> {
+        match name.trim().to_ascii_lowercase().as_str() {
+            "cpu" => Some(KernelShape::Cpu),
+            "subgroup" => Some(KernelShape::Subgroup),
+            "workgroup" => Some(KernelShape::Workgroup),
+            _ => None,
+        }
+    }
+
+    /// Lower-case name, as `gpucv info` and the bench print it.
+    pub fn name(self) -> &'static str {
+        match self {
+            KernelShape::Cpu => "cpu",
+            KernelShape::Subgroup => "subgroup",
+            KernelShape::Workgroup => "workgroup",
+        }
+    }
 }
 
 /// A GPU device and queue with gpucv's pipelines and buffer pool.
@@ -29,13 +75,17 @@ pub struct Gpu {
     pub(crate) device: wgpu::Device,
     pub(crate) queue: wgpu::Queue,
     info: Option<wgpu::AdapterInfo>,
-    pipelines: Mutex<HashMap<(Kernel, Spec), Arc<wgpu::ComputePipeline>>>,
+    pipelines: Mutex<HashMap<(Kernel, Spec), Arc<Pipeline>>>,
     pub(crate) pool: Arc<Pool>,
     errors: Arc<Mutex<Vec<String>>>,
     binding_limit: u64,
     timestamps: bool,
     pub(crate) fft_cap: u32,
     pub(crate) fft_plans: Mutex<HashMap<u32, Arc<crate::fft::plan::AxisPlan>>>,
+    shape: KernelShape,
+    shape_note: Option<String>,
+    subgroup_sizes: Option<(u32, u32)>,
+    loop_budget: Option<u32>,
 }
 
 impl std::fmt::Debug for Gpu {
@@ -45,6 +95,48 @@ impl std::fmt::Debug for Gpu {
             .field("binding_limit", &self.binding_limit)
             .field("timestamps", &self.timestamps)
             .finish()
+    }
+}
+
+/// A compiled kernel specialisation, with what `gpucv bench` reports of its dispatches.
+#[derive(Debug)]
+pub(crate) struct Pipeline {
+    raw: wgpu::ComputePipeline,
+    pub kernel: Kernel,
+    pub spec: Spec,
+    /// Invocations per workgroup along x, y, z.
+    pub workgroup_size: [u32; 3],
+    /// Group-0 bindings the kernel writes.
+    pub written: Vec<u32>,
+}
+
+impl std::ops::Deref for Pipeline {
+    type Target = wgpu::ComputePipeline;
+
+    fn deref(&self) -> &wgpu::ComputePipeline {
+        &self.raw
+    }
+}
+
+impl Pipeline {
+    /// The specialisation in words: `LANES=8 WORDS=8 lanes=lanes_subgroup`.
+    pub fn variant(&self) -> String {
+        let mut parts: Vec<String> = Vec::new();
+        match self.spec.px {
+            crate::kernels::PixelKind::None => {}
+            crate::kernels::PixelKind::Gray => parts.push("gray".into()),
+            crate::kernels::PixelKind::Rgba => parts.push("rgba".into()),
+        }
+        for (name, v) in &self.spec.consts {
+            match v {
+                crate::kernels::SpecValue::U32(v) => parts.push(format!("{name}={v}")),
+                crate::kernels::SpecValue::I32(v) => parts.push(format!("{name}={v}")),
+            }
+        }
+        for (_, module) in &self.spec.imports {
+            parts.push((*module).to_string());
+        }
+        parts.join(" ")
     }
 }
 
@@ -62,9 +154,22 @@ impl Gpu {
     /// Opens the best adapter: `WGPU_BACKEND` (e.g. `vulkan`, `metal`, `dx12`) limits the
     /// backends, `WGPU_ADAPTER_NAME` picks an adapter whose name contains it (case-insensitive);
     /// otherwise a discrete GPU is preferred over an integrated one, and a CPU adapter such as
-    /// Mesa lavapipe is the fallback.
+    /// Mesa lavapipe is the fallback. `GPUCV_SHAPE` (`cpu`, `subgroup` or `workgroup`) forces
+    /// the [`KernelShape`].
     pub fn new() -> Result<Gpu> {
-        Gpu::with_options(GpuOptions::default())
+        let shape = match std::env::var("GPUCV_SHAPE") {
+            Ok(s) if !s.is_empty() => Some(KernelShape::parse(&s).ok_or_else(|| {
+                Error::param(
+                    "GPUCV_SHAPE",
+                    format!("GPUCV_SHAPE must be cpu, subgroup or workgroup, got `{s}`"),
+                )
+            })?),
+            _ => None,
+        };
+        Gpu::with_options(GpuOptions {
+            shape,
+            ..GpuOptions::default()
+        })
     }
 
     /// As [`Gpu::new`], with options.
@@ -123,7 +228,8 @@ impl Gpu {
                 }
             },
         };
-        let features = chosen.features() & wgpu::Features::TIMESTAMP_QUERY;
+        let features =
+            chosen.features() & (wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::SUBGROUP);
         let limits = chosen.limits();
         let (device, queue) = pollster::block_on(chosen.request_device(&wgpu::DeviceDescriptor {
             label: Some("gpucv"),
@@ -147,10 +253,22 @@ impl Gpu {
     }
 
     /// Wraps a device and queue that the caller owns (an egui or Bevy app's), so that gpucv
-    /// shares it. gpucv uses the device's limits and, where the device was created with it,
-    /// `TIMESTAMP_QUERY`. The caller's error handler is left as it is.
+    /// shares it. gpucv uses the device's limits and, where the device was created with them,
+    /// `TIMESTAMP_QUERY` and `SUBGROUP`. The caller's error handler is left as it is.
     pub fn from_wgpu(device: wgpu::Device, queue: wgpu::Queue) -> Gpu {
-        Gpu::build(device, queue, None, Arc::default())
+        let info = device.adapter_info();
+        Gpu::build(device, queue, Some(info), Arc::default())
+    }
+
+    /// As [`Gpu::from_wgpu`], with options (a forced [`KernelShape`], say).
+    pub fn from_wgpu_with_options(
+        device: wgpu::Device,
+        queue: wgpu::Queue,
+        options: GpuOptions,
+    ) -> Gpu {
+        let mut gpu = Gpu::from_wgpu(device, queue);
+        gpu.apply(options);
+        gpu
     }
 
     fn build(
@@ -161,7 +279,29 @@ impl Gpu {
     ) -> Gpu {
         let limits = device.limits();
         let timestamps = device.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+        let subgroup_sizes = info
+            .as_ref()
+            .filter(|_| device.features().contains(wgpu::Features::SUBGROUP))
+            .map(|i| (i.subgroup_min_size, i.subgroup_max_size));
+        let loop_budget = info
+            .as_ref()
+            .is_none_or(loops_capped)
+            .then_some(CAPPED_LOOP_BUDGET);
+        let is_cpu = info
+            .as_ref()
+            .is_some_and(|i| i.device_type == wgpu::DeviceType::Cpu);
+        let shape = if is_cpu {
+            KernelShape::Cpu
+        } else if subgroup_sizes.is_some() {
+            KernelShape::Subgroup
+        } else {
+            KernelShape::Workgroup
+        };
         Gpu {
+            shape,
+            shape_note: None,
+            subgroup_sizes,
+            loop_budget,
             pool: Pool::new(device.clone()),
             binding_limit: limits.max_storage_buffer_binding_size,
             device,
@@ -185,6 +325,45 @@ impl Gpu {
         if let Some(n) = options.fft_workgroup_elements {
             self.fft_cap = self.fft_cap.min(n.max(8));
         }
+        if let Some(n) = options.loop_budget {
+            self.loop_budget = Some(n.clamp(1, CAPPED_LOOP_BUDGET));
+        }
+        if let Some(shape) = options.shape {
+            self.shape = shape;
+            if shape == KernelShape::Subgroup && self.subgroup_sizes.is_none() {
+                self.shape = KernelShape::Workgroup;
+                self.shape_note = Some(
+                    "the subgroup shape was asked for, but the device has no subgroup \
+                     operations (Features::SUBGROUP): using the workgroup shape"
+                        .into(),
+                );
+            }
+        }
+    }
+
+    /// The layout of the hot kernels on this context: chosen by the adapter's type (CPU
+    /// adapters [`KernelShape::Cpu`], GPUs with subgroups [`KernelShape::Subgroup`], others
+    /// [`KernelShape::Workgroup`]) or forced by [`GpuOptions::shape`].
+    pub fn shape(&self) -> KernelShape {
+        self.shape
+    }
+
+    /// Why the shape differs from the one asked for, if it does.
+    pub fn shape_note(&self) -> Option<&str> {
+        self.shape_note.as_deref()
+    }
+
+    /// The device's subgroup sizes (smallest, largest) where it has subgroup operations.
+    pub fn subgroup_sizes(&self) -> Option<(u32, u32)> {
+        self.subgroup_sizes
+    }
+
+    /// The most iterations one loop of one invocation runs before gpucv splits the work over
+    /// several dispatches: `Some` where the driver may stop a loop after 65,535 iterations
+    /// (Mesa lavapipe older than 25, or a driver gpucv cannot name), or as
+    /// [`GpuOptions::loop_budget`] sets it; `None` where loops run to their end.
+    pub fn loop_budget(&self) -> Option<u32> {
+        self.loop_budget
     }
 
     /// The device (shared with the caller).
@@ -256,11 +435,7 @@ impl Gpu {
     }
 
     /// The pipeline of a kernel specialisation, compiled on first use and cached.
-    pub(crate) fn pipeline(
-        &self,
-        kernel: Kernel,
-        spec: &Spec,
-    ) -> Result<Arc<wgpu::ComputePipeline>> {
+    pub(crate) fn pipeline(&self, kernel: Kernel, spec: &Spec) -> Result<Arc<Pipeline>> {
         let key = (kernel, spec.clone());
         if let Some(p) = self
             .pipelines
@@ -272,6 +447,7 @@ impl Gpu {
         }
         // Validate on the host first: naga's error names the WGSL file and line.
         let pre = kernels::validate(kernel, spec)?;
+        let (workgroup_size, written) = (pre.workgroup_size, pre.written.clone());
         let label = format!("gpucv.{}", kernel.name());
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = self
@@ -297,7 +473,13 @@ impl Gpu {
                 message: err.to_string(),
             });
         }
-        let pipeline = Arc::new(pipeline);
+        let pipeline = Arc::new(Pipeline {
+            raw: pipeline,
+            kernel,
+            spec: spec.clone(),
+            workgroup_size,
+            written,
+        });
         self.pipelines
             .lock()
             .unwrap_or_else(|e| e.into_inner())
@@ -319,8 +501,41 @@ impl Gpu {
     }
 }
 
+/// Mesa's version in a driver description such as `Mesa 25.0.7-2~bpo12+1 (LLVM 15.0.6)`.
+pub fn mesa_version(driver_info: &str) -> Option<(u32, u32)> {
+    let rest = &driver_info[driver_info.find("Mesa ")? + 5..];
+    let mut parts = rest.split(|c: char| !c.is_ascii_digit());
+    let major = parts.next()?.parse().ok()?;
+    let minor = parts.next().and_then(|m| m.parse().ok()).unwrap_or(0);
+    Some((major, minor))
+}
+
+/// Iterations per loop and invocation where loops are cut at 65,535, with room for the loop's
+/// own bookkeeping.
+const CAPPED_LOOP_BUDGET: u32 = 60_000;
+
+/// Lavapipe before Mesa 25 ends any loop after 65,535 iterations (counted over all the loop's
+/// entries in one invocation); Mesa 25's runs them to the end (`tests/engine.rs` checks both).
+fn loops_capped(info: &wgpu::AdapterInfo) -> bool {
+    let lavapipe = info.name.contains("llvmpipe") || info.driver.contains("llvmpipe");
+    lavapipe && mesa_version(&info.driver_info).is_none_or(|(major, _)| major < 25)
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn mesa_versions_are_read_from_the_driver_description() {
+        assert_eq!(
+            super::mesa_version("Mesa 25.0.7-2~bpo12+1 (LLVM 15.0.6)"),
+            Some((25, 0))
+        );
+        assert_eq!(
+            super::mesa_version("Mesa 22.3.6 (LLVM 15.0.6)"),
+            Some((22, 3))
+        );
+        assert_eq!(super::mesa_version("NVIDIA 550.54"), None);
+    }
+
     #[test]
     fn gpu_is_send_and_sync() {
         fn check<T: Send + Sync>() {}

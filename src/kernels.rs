@@ -66,6 +66,7 @@ kernels! {
     MatchScore => "matching/score",
     StereoCensus => "stereo/census",
     StereoAggregate => "stereo/aggregate",
+    StereoAggregateLanes => "stereo/aggregate_lanes",
     StereoSelect => "stereo/select",
     StereoRefine => "stereo/refine",
     StereoFill => "stereo/fill",
@@ -92,6 +93,14 @@ const SHARED: &[(&str, &str)] = &[
     ),
     ("image", include_str!("../shaders/shared/image.wgsl")),
     ("load_src", include_str!("../shaders/shared/load_src.wgsl")),
+    (
+        "lanes_subgroup",
+        include_str!("../shaders/shared/lanes_subgroup.wgsl"),
+    ),
+    (
+        "lanes_workgroup",
+        include_str!("../shaders/shared/lanes_workgroup.wgsl"),
+    ),
     (
         "union_find",
         include_str!("../shaders/shared/union_find.wgsl"),
@@ -126,13 +135,17 @@ pub enum SpecValue {
     I32(i32),
 }
 
-/// A specialisation of a kernel: its pixel type and injected constants.
+/// A specialisation of a kernel: its pixel type, injected constants, and the shared modules
+/// that its variant imports under a common name.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub struct Spec {
     /// Pixel type.
     pub px: PixelKind,
     /// Constants, in the order they are injected.
     pub consts: Vec<(&'static str, SpecValue)>,
+    /// `#import ALIAS` resolves to the shared module `MODULE` (e.g. `lanes` to
+    /// `lanes_subgroup` or `lanes_workgroup`): one kernel source, several variants.
+    pub imports: Vec<(&'static str, &'static str)>,
 }
 
 impl Spec {
@@ -141,6 +154,7 @@ impl Spec {
         Spec {
             px: PixelKind::None,
             consts: Vec::new(),
+            imports: Vec::new(),
         }
     }
 
@@ -149,12 +163,19 @@ impl Spec {
         Spec {
             px,
             consts: Vec::new(),
+            imports: Vec::new(),
         }
     }
 
     /// Adds a constant.
     pub fn with(mut self, name: &'static str, value: SpecValue) -> Spec {
         self.consts.push((name, value));
+        self
+    }
+
+    /// Resolves `#import alias` to the shared module `module`.
+    pub fn with_import(mut self, alias: &'static str, module: &'static str) -> Spec {
+        self.imports.push((alias, module));
         self
     }
 }
@@ -269,6 +290,18 @@ impl Kernel {
                 .iter()
                 .map(|&d| Spec::plain().with("MAX_D", SpecValue::U32(d)))
                 .collect(),
+            Kernel::StereoAggregateLanes => {
+                use crate::gpu::KernelShape;
+                let mut specs = Vec::new();
+                for shape in [KernelShape::Subgroup, KernelShape::Workgroup] {
+                    for lanes in [4, 8, 16, 32] {
+                        for &d in &crate::stereo::MAX_D_BUCKETS {
+                            specs.push(crate::stereo::lanes_spec(shape, lanes, d));
+                        }
+                    }
+                }
+                specs
+            }
             Kernel::CannyNms => (1..=3)
                 .map(|r| Spec::plain().with("R", SpecValue::I32(r)))
                 .collect(),
@@ -282,6 +315,11 @@ pub struct Preprocessed {
     /// The complete module source.
     pub source: String,
     origins: Vec<(String, usize)>,
+    /// The entry point's workgroup size, once validated.
+    pub workgroup_size: [u32; 3],
+    /// Group-0 bindings that a dispatch writes (read-write storage), by binding number; the
+    /// others are read. Filled in by [`validate`].
+    pub written: Vec<u32>,
 }
 
 impl Preprocessed {
@@ -299,6 +337,8 @@ pub fn preprocess(kernel: Kernel, spec: &Spec) -> Result<Preprocessed> {
     let mut out = Preprocessed {
         source: String::new(),
         origins: Vec::new(),
+        workgroup_size: [1; 3],
+        written: Vec::new(),
     };
     for (name, value) in &spec.consts {
         let line = match value {
@@ -310,29 +350,41 @@ pub fn preprocess(kernel: Kernel, spec: &Spec) -> Result<Preprocessed> {
         out.origins
             .push((format!("<specialisation of {}>", kernel.name()), 1));
     }
-    let mut imported: Vec<&str> = Vec::new();
+    let mut ctx = Context {
+        out: &mut out,
+        imported: Vec::new(),
+        kernel,
+        spec,
+    };
     match spec.px {
         PixelKind::None => {}
-        PixelKind::Gray => include(&mut out, &mut imported, "pixel_gray", kernel)?,
-        PixelKind::Rgba => include(&mut out, &mut imported, "pixel_rgba", kernel)?,
+        PixelKind::Gray => include(&mut ctx, "pixel_gray")?,
+        PixelKind::Rgba => include(&mut ctx, "pixel_rgba")?,
     }
     append(
-        &mut out,
-        &mut imported,
+        &mut ctx,
         &format!("shaders/{}.wgsl", kernel.name()),
         kernel.source(),
-        kernel,
     )?;
     Ok(out)
 }
 
-fn include<'a>(
-    out: &mut Preprocessed,
-    imported: &mut Vec<&'a str>,
-    name: &'a str,
+struct Context<'a, 'o> {
+    out: &'o mut Preprocessed,
+    imported: Vec<&'a str>,
     kernel: Kernel,
-) -> Result<()> {
-    if imported.contains(&name) {
+    spec: &'a Spec,
+}
+
+fn include<'a>(ctx: &mut Context<'a, '_>, name: &'a str) -> Result<()> {
+    let kernel = ctx.kernel;
+    let name = ctx
+        .spec
+        .imports
+        .iter()
+        .find(|(alias, _)| *alias == name)
+        .map_or(name, |&(_, module)| module);
+    if ctx.imported.contains(&name) {
         return Ok(());
     }
     let Some(&(_, text)) = SHARED.iter().find(|(n, _)| *n == name) else {
@@ -342,31 +394,19 @@ fn include<'a>(
             message: format!("unknown import `{name}` (shared modules live in shaders/shared/)"),
         });
     };
-    imported.push(name);
-    append(
-        out,
-        imported,
-        &format!("shaders/shared/{name}.wgsl"),
-        text,
-        kernel,
-    )
+    ctx.imported.push(name);
+    append(ctx, &format!("shaders/shared/{name}.wgsl"), text)
 }
 
-fn append<'a>(
-    out: &mut Preprocessed,
-    imported: &mut Vec<&'a str>,
-    file: &str,
-    text: &'a str,
-    kernel: Kernel,
-) -> Result<()> {
+fn append<'a>(ctx: &mut Context<'a, '_>, file: &str, text: &'a str) -> Result<()> {
     for (i, line) in text.lines().enumerate() {
         if let Some(name) = line.trim().strip_prefix("#import ") {
-            include(out, imported, name.trim(), kernel)?;
+            include(ctx, name.trim())?;
             continue;
         }
-        out.source.push_str(line);
-        out.source.push('\n');
-        out.origins.push((file.to_string(), i + 1));
+        ctx.out.source.push_str(line);
+        ctx.out.source.push('\n');
+        ctx.out.origins.push((file.to_string(), i + 1));
     }
     Ok(())
 }
@@ -388,7 +428,7 @@ pub fn validate(kernel: Kernel, spec: &Spec) -> Result<Preprocessed> {
     })?;
     let mut validator = naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
-        naga::valid::Capabilities::default(),
+        naga::valid::Capabilities::default() | naga::valid::Capabilities::SUBGROUP,
     );
     validator.validate(&module).map_err(|e| {
         let location = e
@@ -401,5 +441,16 @@ pub fn validate(kernel: Kernel, spec: &Spec) -> Result<Preprocessed> {
             message: format!("{}", e.as_inner()),
         }
     })?;
+    let mut pre = pre;
+    if let Some(ep) = module.entry_points.iter().find(|e| e.name == "main") {
+        pre.workgroup_size = ep.workgroup_size;
+    }
+    for (_, var) in module.global_variables.iter() {
+        if let (Some(b), naga::AddressSpace::Storage { access }) = (&var.binding, var.space) {
+            if access.contains(naga::StorageAccess::STORE) {
+                pre.written.push(b.binding);
+            }
+        }
+    }
     Ok(pre)
 }

@@ -18,10 +18,12 @@
 //! writes timestamps at its start and end, and [`Report`] gives each operation's GPU time.
 //! The buffers a recording touches stay alive until it is submitted, then return to the pool.
 
+use std::cell::RefCell;
+use std::collections::HashMap;
 use std::sync::Arc;
 
 use crate::error::{Error, Result};
-use crate::gpu::Gpu;
+use crate::gpu::{Gpu, Pipeline};
 use crate::image::{read_mapped, GpuImage, Pixel};
 use crate::kernels::{Kernel, Spec};
 use crate::pool::Lease;
@@ -37,11 +39,50 @@ pub struct OpTiming {
     pub gpu_ms: f64,
 }
 
+/// How one dispatch used the device, as [`Recorder::log_dispatches`] records it for
+/// `gpucv bench`.
+#[derive(Clone, Debug)]
+pub struct DispatchStat {
+    /// The operation's label, e.g. `stereo_sgm`.
+    pub op: String,
+    /// Index of the operation in the recording (of [`Report::ops`]).
+    pub op_index: usize,
+    /// The kernel, e.g. `stereo/aggregate_lanes`.
+    pub kernel: &'static str,
+    /// Its specialisation, e.g. `LANES=8 WORDS=8 lanes_subgroup`.
+    pub variant: String,
+    /// Invocations per workgroup.
+    pub workgroup_size: [u32; 3],
+    /// Workgroups dispatched.
+    pub workgroups: [u32; 3],
+    /// Invocations launched (workgroups times their size).
+    pub invocations: u64,
+    /// Bytes of the bindings the kernel only reads (the uniform included): what it may read.
+    pub bound_read: u64,
+    /// Bytes of the bindings the kernel writes.
+    pub bound_written: u64,
+    /// The most iterations one invocation's longest loop runs, where the operation states it.
+    pub longest_loop: Option<u64>,
+    /// Why the work is sequential along that loop, where it inherently is.
+    pub sequential: Option<&'static str>,
+}
+
+impl DispatchStat {
+    /// Whether the dispatch cannot keep a GPU busy: fewer than 65,536 invocations, or a loop
+    /// of more than 4,096 iterations that is not inherently sequential.
+    pub fn gpu_hostile(&self) -> bool {
+        self.invocations < 65_536
+            || (self.sequential.is_none() && self.longest_loop.is_some_and(|n| n > 4096))
+    }
+}
+
 /// What a submitted recording measured.
 #[derive(Clone, Debug, Default)]
 pub struct Report {
     /// One entry per operation, in recording order; empty without `TIMESTAMP_QUERY`.
     pub ops: Vec<OpTiming>,
+    /// One entry per dispatch, where [`Recorder::log_dispatches`] asked for them.
+    pub dispatches: Vec<DispatchStat>,
 }
 
 impl Report {
@@ -111,6 +152,17 @@ pub struct Recorder<'g> {
     keep: Vec<Arc<Lease>>,
     query_sets: Vec<wgpu::QuerySet>,
     labels: Vec<String>,
+    log: Option<DispatchLog>,
+}
+
+/// The dispatch statistics of a recording that logs them.
+#[derive(Default)]
+struct DispatchLog {
+    stats: Vec<DispatchStat>,
+    /// Bytes read and written through each bind group made while logging.
+    bound: RefCell<HashMap<wgpu::BindGroup, (u64, u64)>>,
+    /// The loop statement of the next [`Recorder::run_looped`].
+    next_loop: Option<(u64, Option<&'static str>)>,
 }
 
 impl Gpu {
@@ -126,6 +178,7 @@ impl Gpu {
             keep: Vec::new(),
             query_sets: Vec::new(),
             labels: Vec::new(),
+            log: None,
         }
     }
 }
@@ -235,12 +288,66 @@ impl<'g> Recorder<'g> {
             })
     }
 
+    /// Records, for every dispatch from here on, its kernel, variant, invocations, bound
+    /// bytes and stated loop length ([`Report::dispatches`]): what `gpucv bench` reports.
+    pub fn log_dispatches(&mut self) {
+        if self.log.is_none() {
+            self.log = Some(DispatchLog::default());
+        }
+    }
+
+    /// As [`Recorder::run`], stating the iterations of the longest loop an invocation runs
+    /// and, where the work is inherently sequential along it, why.
+    pub(crate) fn run_looped(
+        &mut self,
+        label: &str,
+        dispatches: &[(Arc<Pipeline>, wgpu::BindGroup, [u32; 3])],
+        longest_loop: u64,
+        sequential: Option<&'static str>,
+    ) {
+        if let Some(log) = &mut self.log {
+            log.next_loop = Some((longest_loop, sequential));
+        }
+        self.run(label, dispatches);
+    }
+
     /// Records one operation made of `(pipeline, bind group, workgroups)` dispatches.
     pub(crate) fn run(
         &mut self,
         label: &str,
-        dispatches: &[(Arc<wgpu::ComputePipeline>, wgpu::BindGroup, [u32; 3])],
+        dispatches: &[(Arc<Pipeline>, wgpu::BindGroup, [u32; 3])],
     ) {
+        if let Some(log) = &mut self.log {
+            let op_index = self.labels.len();
+            let stated = log.next_loop.take();
+            for (pipeline, bind_group, groups) in dispatches {
+                let per: u64 = pipeline
+                    .workgroup_size
+                    .iter()
+                    .map(|&n| u64::from(n))
+                    .product();
+                let count: u64 = groups.iter().map(|&n| u64::from(n)).product();
+                let (bound_read, bound_written) = log
+                    .bound
+                    .borrow()
+                    .get(bind_group)
+                    .copied()
+                    .unwrap_or_default();
+                log.stats.push(DispatchStat {
+                    op: label.to_string(),
+                    op_index,
+                    kernel: pipeline.kernel.name(),
+                    variant: pipeline.variant(),
+                    workgroup_size: pipeline.workgroup_size,
+                    workgroups: *groups,
+                    invocations: per * count,
+                    bound_read,
+                    bound_written,
+                    longest_loop: stated.map(|s| s.0),
+                    sequential: stated.and_then(|s| s.1),
+                });
+            }
+        }
         let mut pass = self.begin_pass(label);
         for (pipeline, bind_group, groups) in dispatches {
             pass.set_pipeline(pipeline);
@@ -303,6 +410,27 @@ impl<'g> Recorder<'g> {
 
     /// Bind group of a pipeline's group 0 from buffer bindings numbered 0, 1, 2, ...
     pub(crate) fn bind_group(
+        &self,
+        pipeline: &Pipeline,
+        bindings: &[wgpu::BufferBinding<'_>],
+    ) -> wgpu::BindGroup {
+        let group = self.make_bind_group(pipeline, bindings);
+        if let Some(log) = &self.log {
+            let mut bytes = (0, 0);
+            for (i, b) in bindings.iter().enumerate() {
+                let size = b.size.map_or(b.buffer.size() - b.offset, |s| s.get());
+                if pipeline.written.contains(&(i as u32)) {
+                    bytes.1 += size;
+                } else {
+                    bytes.0 += size;
+                }
+            }
+            log.bound.borrow_mut().insert(group.clone(), bytes);
+        }
+        group
+    }
+
+    fn make_bind_group(
         &self,
         pipeline: &wgpu::ComputePipeline,
         bindings: &[wgpu::BufferBinding<'_>],
@@ -466,6 +594,7 @@ impl<'g> Recorder<'g> {
             labels: std::mem::take(&mut self.labels),
             staging,
             done,
+            dispatches: self.log.take().map(|l| l.stats).unwrap_or_default(),
         }
     }
 }
@@ -476,6 +605,7 @@ pub struct Submission<'g> {
     labels: Vec<String>,
     staging: Option<(Arc<Lease>, u64)>,
     done: Arc<std::sync::atomic::AtomicBool>,
+    dispatches: Vec<DispatchStat>,
 }
 
 impl Submission<'_> {
@@ -487,7 +617,10 @@ impl Submission<'_> {
 
     /// Waits for the work and returns the operations' GPU times.
     pub fn wait(self) -> Result<Report> {
-        let mut report = Report::default();
+        let mut report = Report {
+            dispatches: self.dispatches,
+            ..Report::default()
+        };
         match self.staging {
             Some((staging, bytes)) => {
                 let ticks: Vec<u64> = read_mapped(self.gpu, staging.buffer(), bytes)?;

@@ -341,3 +341,105 @@ fn submit_async_returns_at_once_and_reports_later() {
     let expected = cpu::sep_filter2d(&cpu::median_blur(&host, 5), &k, &k, Border::Reflect101);
     assert_close("async_chain", &download_gray(&c), &expected, 1e-3, None);
 }
+
+/// Mesa 22's lavapipe ends a loop after 65,535 iterations in one invocation, counted over all
+/// the loop's entries; Mesa 25's runs loops to their end. `Gpu::loop_budget` says which
+/// (gpucv splits long loops over dispatches only where it must): one loop of 100,000
+/// iterations and an inner loop entered 10 times for 10,000 each must both count to the end,
+/// unless the context knows its loops are cut.
+#[test]
+fn long_loops_run_to_their_end_unless_the_driver_cuts_them() {
+    let g = gpu();
+    let device = g.device();
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("loop_probe"),
+        source: wgpu::ShaderSource::Wgsl(
+            "@group(0) @binding(0) var<storage, read_write> out: array<u32, 2>;
+             @group(0) @binding(1) var<uniform> n: vec4<u32>;
+             @compute @workgroup_size(1)
+             fn main() {
+                 var a = 0u;
+                 for (var i = 0u; i < n.x; i++) { a += 1u; }
+                 var b = 0u;
+                 for (var j = 0u; j < n.y; j++) {
+                     for (var k = 0u; k < n.z; k++) { b += 1u; }
+                 }
+                 out[0] = a;
+                 out[1] = b;
+             }"
+            .into(),
+        ),
+    });
+    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some("loop_probe"),
+        layout: None,
+        module: &module,
+        entry_point: Some("main"),
+        compilation_options: Default::default(),
+        cache: None,
+    });
+    use wgpu::util::DeviceExt;
+    let out = device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size: 8,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    let n = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: None,
+        contents: bytemuck::cast_slice(&[100_000u32, 10, 10_000, 0]),
+        usage: wgpu::BufferUsages::UNIFORM,
+    });
+    let readback = device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size: 8,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: None,
+        layout: &pipeline.get_bind_group_layout(0),
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: out.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: n.as_entire_binding(),
+            },
+        ],
+    });
+    let mut enc = device.create_command_encoder(&Default::default());
+    {
+        let mut pass = enc.begin_compute_pass(&Default::default());
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &bind, &[]);
+        pass.dispatch_workgroups(1, 1, 1);
+    }
+    enc.copy_buffer_to_buffer(&out, 0, &readback, 0, 8);
+    g.queue().submit([enc.finish()]);
+    readback.slice(..).map_async(wgpu::MapMode::Read, |_| {});
+    device.poll(wgpu::PollType::wait_indefinitely()).unwrap();
+    let view = readback
+        .slice(..)
+        .get_mapped_range()
+        .expect("the readback is mapped");
+    let counts: Vec<u32> = bytemuck::cast_slice(&view).to_vec();
+    let driver = g
+        .adapter_info()
+        .map(|i| format!("{} {}", i.name, i.driver_info))
+        .unwrap_or_default();
+    println!(
+        "{driver}: loops counted {counts:?}, budget {:?}",
+        g.loop_budget()
+    );
+    if g.loop_budget().is_none() {
+        assert_eq!(counts, [100_000, 100_000], "{driver}");
+    } else {
+        // Where loops are cut, they are cut at 65,535 or run to the end (an unknown driver).
+        for c in counts {
+            assert!(c == 65_535 || c == 100_000, "{driver}: {c}");
+        }
+    }
+}

@@ -5,7 +5,7 @@ mod common;
 
 use common::gpu;
 use gpucv::stereo::{Calibration, Census, StereoParams, Subpixel};
-use gpucv::GpuImage;
+use gpucv::{Gpu, GpuImage, GpuOptions, KernelShape};
 
 /// A random-dot stereogram: the right view is random dots; the left view shows each right
 /// pixel shifted by the disparity (a background plane and two raised rectangles). Returns
@@ -55,7 +55,17 @@ fn stereogram(w: usize, h: usize, d_bg: i32) -> (Vec<f32>, Vec<f32>, Vec<i32>, V
 }
 
 fn run(w: usize, h: usize, left: &[f32], right: &[f32], params: &StereoParams) -> Vec<f32> {
-    let g = gpu();
+    run_on(gpu(), w, h, left, right, params)
+}
+
+fn run_on(
+    g: &Gpu,
+    w: usize,
+    h: usize,
+    left: &[f32],
+    right: &[f32],
+    params: &StereoParams,
+) -> Vec<f32> {
     let l = GpuImage::from_slice(g, w as u32, h as u32, left).unwrap();
     let r = GpuImage::from_slice(g, w as u32, h as u32, right).unwrap();
     let mut rec = g.recorder();
@@ -287,4 +297,134 @@ fn long_lines_carry_the_path_to_their_far_end() {
         "flat strip: {carried} of {} at 20",
         flat.len()
     );
+}
+
+/// A context with the given kernel shape (and loop budget), checked to be that shape: on
+/// lavapipe, which has subgroups of 8, every shape runs.
+fn shaped(shape: KernelShape, loop_budget: Option<u32>) -> Gpu {
+    let g = Gpu::with_options(GpuOptions {
+        shape: Some(shape),
+        loop_budget,
+        ..Default::default()
+    })
+    .unwrap();
+    assert_eq!(g.shape(), shape, "{:?}", g.shape_note());
+    g
+}
+
+const SHAPES: [KernelShape; 3] = [
+    KernelShape::Cpu,
+    KernelShape::Subgroup,
+    KernelShape::Workgroup,
+];
+
+/// The integer disparities of every kernel shape equal the CPU twin (census, the path
+/// recurrence over 4 or 8 directions, winner takes all) exactly: odd and even disparity
+/// counts, a minimum disparity, intensity-scaled P2, the symmetric census, and every
+/// disparity bucket the lanes shapes specialise for.
+#[test]
+fn every_kernel_shape_equals_the_cpu_reference() {
+    let exact = StereoParams {
+        subpixel: Subpixel::None,
+        uniqueness: 1.0,
+        lr_check: None,
+        median: false,
+        ..StereoParams::default()
+    };
+    let cases = [
+        (
+            96,
+            64,
+            6,
+            StereoParams {
+                num_disparities: 48,
+                ..exact
+            },
+        ),
+        (
+            80,
+            48,
+            9,
+            StereoParams {
+                num_disparities: 37,
+                min_disparity: 3,
+                paths: 4,
+                p2_gradient: true,
+                census: Census {
+                    width: 5,
+                    height: 5,
+                    symmetric: true,
+                },
+                ..exact
+            },
+        ),
+        (
+            160,
+            40,
+            20,
+            StereoParams {
+                num_disparities: 128,
+                ..exact
+            },
+        ),
+        (
+            300,
+            24,
+            30,
+            StereoParams {
+                num_disparities: 256,
+                p1: 7,
+                p2: 90,
+                ..exact
+            },
+        ),
+    ];
+    let gpus: Vec<Gpu> = SHAPES.iter().map(|&s| shaped(s, None)).collect();
+    for (w, h, d_bg, params) in cases {
+        let (left, right, gt, visible) = stereogram(w, h, d_bg);
+        let want = gpucv::cpu::sgm_disparity(&left, &right, w, h, &params);
+        // The reference itself finds the stereogram.
+        assert!(exact_share(&want, &gt, &visible, 0.0) > 0.9, "{w}x{h}");
+        for (g, shape) in gpus.iter().zip(SHAPES) {
+            let got = run_on(g, w, h, &left, &right, &params);
+            let differ = got.iter().zip(&want).filter(|(a, b)| a != b).count();
+            assert_eq!(
+                differ, 0,
+                "{shape:?} {w}x{h} {} disparities: {differ} pixels differ from the CPU",
+                params.num_disparities
+            );
+        }
+    }
+}
+
+/// Lines split over several dispatches (a small loop budget, as on Mesa 22's lavapipe) give
+/// what one dispatch gives, in every shape, with row bands and the full post-processing.
+#[test]
+fn split_lines_and_bands_give_the_same_disparities_in_every_shape() {
+    let (w, h) = (200usize, 90usize);
+    let (left, right, _, _) = stereogram(w, h, 12);
+    let params = StereoParams {
+        num_disparities: 64,
+        band_bytes: Some(200 * 64 * 2 * 40),
+        ..StereoParams::default()
+    };
+    let whole = run_on(
+        &shaped(KernelShape::Cpu, None),
+        w,
+        h,
+        &left,
+        &right,
+        &params,
+    );
+    for shape in SHAPES {
+        for budget in [None, Some(150)] {
+            let got = run_on(&shaped(shape, budget), w, h, &left, &right, &params);
+            let differ = got
+                .iter()
+                .zip(&whole)
+                .filter(|(a, b)| a.to_bits() != b.to_bits())
+                .count();
+            assert_eq!(differ, 0, "{shape:?}, loop budget {budget:?}");
+        }
+    }
 }

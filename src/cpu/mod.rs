@@ -270,3 +270,136 @@ pub fn canny(img: &[f32], w: usize, h: usize, low: f64, high: f64, l2: bool) -> 
         .map(|&s| if s == 2 { 255.0 } else { 0.0 })
         .collect()
 }
+
+/// Twin of `stereo/census` + `stereo/aggregate` (and `aggregate_lanes`) + the integer choice
+/// of `stereo/select`, over the whole image (one band): the left view's disparity of least
+/// aggregated cost, the smallest such on ties, `+inf` where no right pixel exists. No
+/// uniqueness test, subpixel step, median or left-right check: compare with
+/// `StereoParams { subpixel: None, uniqueness: 1.0, lr_check: None, median: false, .. }`.
+pub fn sgm_disparity(
+    left: &[f32],
+    right: &[f32],
+    width: usize,
+    height: usize,
+    params: &crate::stereo::StereoParams,
+) -> Vec<f32> {
+    let p = params;
+    let (w, h) = (width as i64, height as i64);
+    let census = |img: &[f32]| -> Vec<u64> {
+        let at = |x: i64, y: i64| img[(y.clamp(0, h - 1) * w + x.clamp(0, w - 1)) as usize];
+        let (rx, ry) = (
+            i64::from(p.census.width / 2),
+            i64::from(p.census.height / 2),
+        );
+        let mut out = vec![0u64; width * height];
+        for y in 0..h {
+            for x in 0..w {
+                let mut bits = 0u64;
+                let mut n = 0;
+                'window: for dy in -ry..=ry {
+                    for dx in -rx..=rx {
+                        if dx == 0 && dy == 0 {
+                            if p.census.symmetric {
+                                break 'window;
+                            }
+                            continue;
+                        }
+                        let darker = if p.census.symmetric {
+                            at(x + dx, y + dy) < at(x - dx, y - dy)
+                        } else {
+                            at(x + dx, y + dy) < at(x, y)
+                        };
+                        if darker {
+                            bits |= 1 << n;
+                        }
+                        n += 1;
+                    }
+                }
+                out[(y * w + x) as usize] = bits;
+            }
+        }
+        out
+    };
+    let (cl, cr) = (census(left), census(right));
+    let nd = p.num_disparities as usize;
+    let nd2 = nd.next_multiple_of(2);
+    let invalid = p.census.bits();
+    let cost = |x: i64, y: i64, d: usize| -> u32 {
+        let xr = x - i64::from(p.min_disparity) - d as i64;
+        if d >= nd || xr < 0 || xr >= w {
+            return invalid;
+        }
+        (cl[(y * w + x) as usize] ^ cr[(y * w + xr) as usize]).count_ones()
+    };
+    let directions: [(i64, i64); 8] = [
+        (1, 0),
+        (-1, 0),
+        (0, 1),
+        (0, -1),
+        (1, 1),
+        (-1, 1),
+        (1, -1),
+        (-1, -1),
+    ];
+    let mut sums = vec![0u32; width * height * nd2];
+    for &(dx, dy) in &directions[..p.paths as usize] {
+        // Every line starts on the edge the direction enters through.
+        let mut starts = Vec::new();
+        if dy == 0 {
+            starts.extend((0..h).map(|y| (if dx > 0 { 0 } else { w - 1 }, y)));
+        } else {
+            let y_edge = if dy > 0 { 0 } else { h - 1 };
+            starts.extend((0..w).map(|x| (x, y_edge)));
+            if dx != 0 {
+                let x_edge = if dx > 0 { 0 } else { w - 1 };
+                starts.extend((1..h).map(|j| (x_edge, if dy > 0 { j } else { h - 1 - j })));
+            }
+        }
+        for (mut x, mut y) in starts {
+            let mut prev: Vec<u32> = Vec::new();
+            let mut prev_min = 0u32;
+            let mut last_v = 0.0f32;
+            while x >= 0 && x < w && y >= 0 && y < h {
+                let v = left[(y * w + x) as usize];
+                let mut p2 = p.p2;
+                if p.p2_gradient && !prev.is_empty() {
+                    p2 = p.p1.max(p.p2 / ((v - last_v).abs() as u32).max(1));
+                }
+                let mut cur = vec![0u32; nd2];
+                for (d, c) in cur.iter_mut().enumerate() {
+                    *c = cost(x, y, d);
+                    if !prev.is_empty() {
+                        let before = if d > 0 { prev[d - 1] } else { u32::MAX / 4 };
+                        let after = prev.get(d + 1).copied().unwrap_or(u32::MAX / 4);
+                        let best = prev[d].min(before.min(after) + p.p1).min(prev_min + p2);
+                        *c += best - prev_min;
+                    }
+                }
+                let base = (y * w + x) as usize * nd2;
+                for (s, c) in sums[base..base + nd2].iter_mut().zip(&cur) {
+                    *s += c;
+                }
+                prev_min = cur.iter().copied().min().unwrap_or(0);
+                prev = cur;
+                last_v = v;
+                x += dx;
+                y += dy;
+            }
+        }
+    }
+    let mut out = vec![f32::INFINITY; width * height];
+    for y in 0..height {
+        for x in 0..width {
+            let hi = x as i64 - i64::from(p.min_disparity);
+            let lo = hi - w + 1;
+            let (d_lo, d_hi) = (lo.max(0), hi.min(nd as i64 - 1));
+            if d_hi < d_lo {
+                continue;
+            }
+            let s = &sums[(y * width + x) * nd2..];
+            let best = (d_lo..=d_hi).min_by_key(|&d| s[d as usize]).unwrap_or(d_lo);
+            out[y * width + x] = (i64::from(p.min_disparity) + best) as f32;
+        }
+    }
+    out
+}

@@ -252,7 +252,7 @@ impl Recorder<'_> {
     /// running sums along rows, then columns.
     fn window_mean(
         &mut self,
-        pipe: &std::sync::Arc<wgpu::ComputePipeline>,
+        pipe: &std::sync::Arc<crate::gpu::Pipeline>,
         img: &GpuImage<Rgba>,
         win: u32,
     ) -> Result<GpuImage<Rgba>> {

@@ -12,6 +12,7 @@
 //! already converged. Horizontal paths always run across the whole row.
 
 use crate::error::{Error, Result};
+use crate::gpu::KernelShape;
 use crate::image::{GpuImage, Gray, Rgba8};
 use crate::kernels::{Kernel, Spec, SpecValue};
 use crate::recording::Recorder;
@@ -19,9 +20,28 @@ use crate::recording::Recorder;
 /// Bounds of the per-path disparity arrays of `stereo/aggregate` (a specialisation each).
 pub(crate) const MAX_D_BUCKETS: [u32; 4] = [64, 128, 256, 512];
 
-/// Inner-loop iterations (disparity pairs x pixels) one aggregation invocation may run:
-/// below lavapipe's limit of 65,535 per loop and invocation.
-const LOOP_BUDGET: u32 = 60_000;
+/// Lanes that share one path line in `stereo/aggregate_lanes` on the GPU shapes: 32, or the
+/// device's smallest subgroup where that is smaller (the lanes of a line share a subgroup).
+pub(crate) fn lanes_for(shape: KernelShape, subgroup_min: Option<u32>) -> u32 {
+    match (shape, subgroup_min) {
+        (KernelShape::Subgroup, Some(s)) => s.clamp(4, 32).next_power_of_two().min(32),
+        _ => 32,
+    }
+}
+
+/// The specialisation of `stereo/aggregate_lanes` for a shape, lanes per line and
+/// disparity bucket.
+pub(crate) fn lanes_spec(shape: KernelShape, lanes: u32, bucket: u32) -> Spec {
+    let module = if shape == KernelShape::Subgroup {
+        "lanes_subgroup"
+    } else {
+        "lanes_workgroup"
+    };
+    Spec::plain()
+        .with("LANES", SpecValue::U32(lanes))
+        .with("WORDS", SpecValue::U32(bucket.div_ceil(2 * lanes)))
+        .with_import("lanes", module)
+}
 
 /// The largest number of disparities one run searches.
 pub const MAX_DISPARITIES: u32 = 512;
@@ -241,6 +261,13 @@ impl Calibration {
 }
 
 impl Recorder<'_> {
+    fn sgm_lanes(&self) -> u32 {
+        lanes_for(
+            self.gpu.shape(),
+            self.gpu.subgroup_sizes().map(|(min, _)| min),
+        )
+    }
+
     /// Disparity of the left view (pixels; `+inf` where invalid) from a rectified pair of
     /// grey images of the same size.
     pub fn stereo_sgm(
@@ -363,88 +390,176 @@ impl Recorder<'_> {
                 [w.div_ceil(16), h.div_ceil(16), 1],
             ));
         }
-        self.run("stereo_census", &dispatches);
+        self.run_looped(
+            "stereo_census",
+            &dispatches,
+            u64::from(p.census.width * p.census.height),
+            None,
+        );
 
         let bucket = MAX_D_BUCKETS
             .into_iter()
             .find(|&b| b >= num_d2)
             .unwrap_or(MAX_DISPARITIES);
-        let agg_pipe = self.gpu.pipeline(
-            Kernel::StereoAggregate,
-            &Spec::plain().with("MAX_D", SpecValue::U32(bucket)),
-        )?;
+        let shape = self.gpu.shape();
+        let agg_pipe = match shape {
+            KernelShape::Cpu => self.gpu.pipeline(
+                Kernel::StereoAggregate,
+                &Spec::plain().with("MAX_D", SpecValue::U32(bucket)),
+            )?,
+            _ => {
+                let lanes = self.sgm_lanes();
+                self.gpu.pipeline(
+                    Kernel::StereoAggregateLanes,
+                    &lanes_spec(shape, lanes, bucket),
+                )?
+            }
+        };
         let select_pipe = self.gpu.pipeline(Kernel::StereoSelect, &Spec::plain())?;
         let sums = self.output::<Gray>(w * num_d2 / 2, band_rows)?;
-        // Path state between the dispatches of a line (see shaders/stereo/aggregate.wgsl).
-        let steps = (LOOP_BUDGET / (num_d2 / 2)).max(1);
-        let max_lines = w + band_rows;
-        let state = self.output::<Gray>(num_d2 + 2, max_lines)?;
         let raw_l = self.output::<Gray>(w, h)?;
         let raw_r = self.output::<Gray>(w, h)?;
-        let mut agg = Vec::new();
-        let mut select = Vec::new();
-        for &(y0, rows, core0, core_rows) in &bands {
-            for (i, &(dx, dy)) in DIRECTIONS[..p.paths as usize].iter().enumerate() {
-                let lines = if dy == 0 {
-                    rows
-                } else if dx == 0 {
-                    w
-                } else {
-                    w + rows - 1
-                };
-                let len = if dy == 0 {
-                    w
-                } else if dx == 0 {
-                    rows
-                } else {
-                    w.min(rows)
-                };
-                let params: [u32; 16] = [
-                    w,
-                    h,
-                    y0,
-                    rows,
-                    p.min_disparity as u32,
-                    p.num_disparities,
-                    num_d2,
-                    p.p1,
-                    p.p2,
-                    u32::from(p.p2_gradient),
-                    dx as u32,
-                    dy as u32,
-                    lines,
-                    p.census.bits(),
-                    u32::from(i == 0),
-                    0,
-                ];
-                let mut chunks = Vec::new();
-                let mut step0 = 0;
-                while step0 < len {
-                    let mut words = params.to_vec();
-                    words[15] = step0;
-                    words.extend_from_slice(&[steps, 0, 0, 0, 0, 0, 0, 0]);
-                    let uniform = self.uniform(bytemuck::cast_slice(&words[..20]));
-                    let bind = self.bind_group(
-                        &agg_pipe,
-                        &[
-                            uniform.buffer().as_entire_buffer_binding(),
-                            cl.binding(),
-                            cr.binding(),
-                            left.binding(),
-                            sums.binding(),
-                            state.binding(),
-                        ],
-                    );
-                    chunks.push((agg_pipe.clone(), bind, [lines.div_ceil(64), 1, 1]));
-                    step0 += steps;
-                }
-                agg.push(chunks);
+        let directions = &DIRECTIONS[..p.paths as usize];
+        // Lines and the longest line's pixels of each direction in a band of `rows` rows.
+        let geometry = |rows: u32, (dx, dy): (i32, i32)| {
+            if dy == 0 {
+                (rows, w)
+            } else if dx == 0 {
+                (w, rows)
+            } else {
+                (w + rows - 1, w.min(rows))
             }
-            let sub = match p.subpixel {
-                Subpixel::None => 0u32,
-                Subpixel::Parabola => 1,
-                Subpixel::Equiangular => 2,
-            };
+        };
+        let max_lines = w + band_rows;
+        let lane_words = match shape {
+            KernelShape::Cpu => num_d2 / 2,
+            _ => bucket.div_ceil(2 * self.sgm_lanes()),
+        };
+        // One dispatch runs every line to its end, except where the driver stops long loops
+        // (see shaders/stereo/aggregate.wgsl): then each runs `steps` pixels.
+        let steps = match self.gpu.loop_budget() {
+            Some(budget) => (budget / lane_words).max(1),
+            None => u32::MAX,
+        };
+        // Path state between the dispatches of a line, per direction for the lanes shape.
+        let state_dirs = if shape == KernelShape::Cpu {
+            1
+        } else {
+            p.paths
+        };
+        let state = self.output::<Gray>(num_d2 + 2, max_lines * state_dirs)?;
+        let sub = match p.subpixel {
+            Subpixel::None => 0u32,
+            Subpixel::Parabola => 1,
+            Subpixel::Equiangular => 2,
+        };
+        for &(y0, rows, core0, core_rows) in &bands {
+            let mut agg = Vec::new();
+            let longest = directions
+                .iter()
+                .map(|&d| geometry(rows, d).1)
+                .max()
+                .unwrap_or(1);
+            match shape {
+                KernelShape::Cpu => {
+                    for (i, &(dx, dy)) in directions.iter().enumerate() {
+                        let (lines, len) = geometry(rows, (dx, dy));
+                        let mut step0 = 0;
+                        while step0 < len {
+                            let words: [u32; 20] = [
+                                w,
+                                h,
+                                y0,
+                                rows,
+                                p.min_disparity as u32,
+                                p.num_disparities,
+                                num_d2,
+                                p.p1,
+                                p.p2,
+                                u32::from(p.p2_gradient),
+                                dx as u32,
+                                dy as u32,
+                                lines,
+                                p.census.bits(),
+                                u32::from(i == 0),
+                                step0,
+                                steps.min(len),
+                                0,
+                                0,
+                                0,
+                            ];
+                            let uniform = self.uniform(bytemuck::cast_slice(&words));
+                            let bind = self.bind_group(
+                                &agg_pipe,
+                                &[
+                                    uniform.buffer().as_entire_buffer_binding(),
+                                    cl.binding(),
+                                    cr.binding(),
+                                    left.binding(),
+                                    sums.binding(),
+                                    state.binding(),
+                                ],
+                            );
+                            agg.push((agg_pipe.clone(), bind, [lines.div_ceil(64), 1, 1]));
+                            step0 = step0.saturating_add(steps);
+                        }
+                    }
+                }
+                _ => {
+                    // Every direction in one dispatch, adding into S: S starts at zero.
+                    let bytes = u64::from(w) * u64::from(rows) * u64::from(num_d2 / 2) * 4;
+                    self.encoder().clear_buffer(sums.buffer(), 0, Some(bytes));
+                    let lines_per_group = 64 / self.sgm_lanes();
+                    let mut dirs = [0u32; 32];
+                    let mut most = 0;
+                    for (i, &d) in directions.iter().enumerate() {
+                        let (lines, len) = geometry(rows, d);
+                        dirs[4 * i..4 * i + 4]
+                            .copy_from_slice(&[d.0 as u32, d.1 as u32, lines, len]);
+                        most = most.max(lines);
+                    }
+                    let mut step0 = 0;
+                    while step0 < longest {
+                        let mut words = vec![
+                            w,
+                            h,
+                            y0,
+                            rows,
+                            p.min_disparity as u32,
+                            p.num_disparities,
+                            num_d2,
+                            p.p1,
+                            p.p2,
+                            u32::from(p.p2_gradient),
+                            p.census.bits(),
+                            step0,
+                            steps.min(longest),
+                            max_lines,
+                            0,
+                            0,
+                        ];
+                        words.extend_from_slice(&dirs);
+                        let uniform = self.uniform(bytemuck::cast_slice(&words));
+                        let bind = self.bind_group(
+                            &agg_pipe,
+                            &[
+                                uniform.buffer().as_entire_buffer_binding(),
+                                cl.binding(),
+                                cr.binding(),
+                                left.binding(),
+                                sums.binding(),
+                                state.binding(),
+                            ],
+                        );
+                        agg.push((
+                            agg_pipe.clone(),
+                            bind,
+                            [most.div_ceil(lines_per_group), 1, p.paths],
+                        ));
+                        step0 = step0.saturating_add(steps);
+                    }
+                }
+            }
             let params: [u32; 12] = [
                 w,
                 y0,
@@ -469,22 +584,26 @@ impl Recorder<'_> {
                     raw_r.binding(),
                 ],
             );
-            select.push((
-                select_pipe.clone(),
-                bind,
-                [w.div_ceil(64), core_rows.div_ceil(4), 1],
-            ));
+            // Bands reuse one cost buffer: aggregate and select alternate, in order.
+            let per_dispatch = u64::from(steps.min(longest)) * u64::from(lane_words);
+            self.run_looped(
+                "stereo_aggregate",
+                &agg,
+                per_dispatch,
+                (shape != KernelShape::Cpu)
+                    .then_some("the path recurrence: one step per pixel along each line"),
+            );
+            self.run_looped(
+                "stereo_select",
+                &[(
+                    select_pipe.clone(),
+                    bind,
+                    [w.div_ceil(64), core_rows.div_ceil(4), 1],
+                )],
+                3 * u64::from(p.num_disparities),
+                None,
+            );
         }
-        // Bands reuse one cost buffer: aggregate and select alternate, in order.
-        let mut work = Vec::new();
-        let per_band = p.paths as usize;
-        for (b, s) in select.into_iter().enumerate() {
-            for chunks in &agg[b * per_band..(b + 1) * per_band] {
-                work.extend(chunks.iter().cloned());
-            }
-            work.push(s);
-        }
-        self.run("stereo_sgm", &work);
 
         let out = self.output::<Gray>(w, h)?;
         let refine = self.gpu.pipeline(Kernel::StereoRefine, &Spec::plain())?;

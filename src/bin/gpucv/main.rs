@@ -59,9 +59,10 @@ enum Command {
         /// Timed runs per kernel (the median is reported).
         #[arg(long, default_value_t = 20)]
         iters: usize,
-        /// Which workloads: all, filters (at --size), fft (2D FFTs from 256x256 to 4096x4096),
-        /// stereo or flow (corners, sparse and dense LK at --size).
-        #[arg(long, default_value = "all", value_parser = parse_suite)]
+        /// Which workloads: quick (one per family, under a minute on lavapipe), all, filters
+        /// (at --size), fft (2D FFTs from 256x256 to 4096x4096), stereo, flow (corners,
+        /// sparse and dense LK at --size) or geometry.
+        #[arg(long, default_value = "quick", value_parser = parse_suite)]
         suite: gpucv::bench::Suite,
         /// FFT sizes, comma-separated (default: 256x256 to 4096x4096, 1920x1080, 1000x1000).
         #[arg(long, value_delimiter = ',', value_parser = parse_size)]
@@ -515,6 +516,7 @@ fn parse_border(s: &str) -> std::result::Result<Border, String> {
 
 fn parse_suite(s: &str) -> std::result::Result<gpucv::bench::Suite, String> {
     match s {
+        "quick" => Ok(gpucv::bench::Suite::Quick),
         "all" => Ok(gpucv::bench::Suite::All),
         "filters" => Ok(gpucv::bench::Suite::Filters),
         "fft" => Ok(gpucv::bench::Suite::Fft),
@@ -522,7 +524,7 @@ fn parse_suite(s: &str) -> std::result::Result<gpucv::bench::Suite, String> {
         "flow" => Ok(gpucv::bench::Suite::Flow),
         "geometry" => Ok(gpucv::bench::Suite::Geometry),
         _ => Err(format!(
-            "unknown suite {s:?}: use all, filters, fft, stereo, flow or geometry"
+            "unknown suite {s:?}: use quick, all, filters, fft, stereo, flow or geometry"
         )),
     }
 }
@@ -862,7 +864,27 @@ fn info() -> Result<()> {
         println!("type:     {:?}", i.device_type);
         println!("backend:  {:?}", i.backend);
         println!("driver:   {} {}", i.driver, i.driver_info);
+        if let Some((major, minor)) = gpucv::mesa_version(&i.driver_info) {
+            println!("mesa:     {major}.{minor}");
+        }
         println!("vendor:   0x{:04x}, device 0x{:04x}", i.vendor, i.device);
+    }
+    match gpu.subgroup_sizes() {
+        Some((lo, hi)) => println!("subgroups: {lo} to {hi} lanes"),
+        None => println!("subgroups: none (the workgroup-memory variants run instead)"),
+    }
+    println!(
+        "kernel shape: {} (chosen by the adapter's type; GPUCV_SHAPE=cpu|subgroup|workgroup forces one)",
+        gpu.shape().name()
+    );
+    if let Some(note) = gpu.shape_note() {
+        println!("  note: {note}");
+    }
+    match gpu.loop_budget() {
+        Some(n) => println!(
+            "long loops: split over dispatches at {n} iterations (the driver may cut loops at 65,535)"
+        ),
+        None => println!("long loops: run to their end in one dispatch"),
     }
     let l = gpu.limits();
     println!("limits:");
