@@ -358,8 +358,9 @@ impl Gpu {
         self.subgroup_sizes
     }
 
-    /// The most iterations one loop of one invocation runs before gpucv splits the work over
-    /// several dispatches: `Some` where the driver may stop a loop after 65,535 iterations
+    /// The most loop iterations (all its loops together) one invocation runs before gpucv
+    /// splits the work over several dispatches: `Some` where the driver may stop an
+    /// invocation's loops after 65,535 iterations
     /// (Mesa lavapipe older than 25, or a driver gpucv cannot name), or as
     /// [`GpuOptions::loop_budget`] sets it; `None` where loops run to their end.
     pub fn loop_budget(&self) -> Option<u32> {
@@ -510,12 +511,12 @@ pub fn mesa_version(driver_info: &str) -> Option<(u32, u32)> {
     Some((major, minor))
 }
 
-/// Iterations per loop and invocation where loops are cut at 65,535, with room for the loop's
+/// Loop iterations per invocation where loops are cut at 65,535, with room for the loops'
 /// own bookkeeping.
 const CAPPED_LOOP_BUDGET: u32 = 60_000;
 
-/// Lavapipe before Mesa 25 ends any loop after 65,535 iterations (counted over all the loop's
-/// entries in one invocation); Mesa 25's runs them to the end (`tests/engine.rs` checks both).
+/// Lavapipe before Mesa 25 ends an invocation's loops after about 65,535 iterations, all its
+/// loops counted together; Mesa 25's runs them to the end (`tests/engine.rs` checks both).
 fn loops_capped(info: &wgpu::AdapterInfo) -> bool {
     let lavapipe = info.name.contains("llvmpipe") || info.driver.contains("llvmpipe");
     lavapipe && mesa_version(&info.driver_info).is_none_or(|(major, _)| major < 25)

@@ -342,11 +342,12 @@ fn submit_async_returns_at_once_and_reports_later() {
     assert_close("async_chain", &download_gray(&c), &expected, 1e-3, None);
 }
 
-/// Mesa 22's lavapipe ends a loop after 65,535 iterations in one invocation, counted over all
-/// the loop's entries; Mesa 25's runs loops to their end. `Gpu::loop_budget` says which
-/// (gpucv splits long loops over dispatches only where it must): one loop of 100,000
-/// iterations and an inner loop entered 10 times for 10,000 each must both count to the end,
-/// unless the context knows its loops are cut.
+/// Mesa 22's lavapipe ends an invocation's loops after about 65,535 iterations, every loop of
+/// the invocation counted together; Mesa 25's runs loops to their end. `Gpu::loop_budget` says
+/// which (gpucv splits long loops over dispatches only where it must): one loop of 100,000
+/// iterations, then an inner loop entered 10 times for 10,000 each, must both count to the
+/// end where the context does not split, and on Mesa 22 the first stops at 65,535 and the
+/// second short of its end.
 #[test]
 fn long_loops_run_to_their_end_unless_the_driver_cuts_them() {
     let g = gpu();
@@ -434,12 +435,18 @@ fn long_loops_run_to_their_end_unless_the_driver_cuts_them() {
         "{driver}: loops counted {counts:?}, budget {:?}",
         g.loop_budget()
     );
-    if g.loop_budget().is_none() {
-        assert_eq!(counts, [100_000, 100_000], "{driver}");
-    } else {
-        // Where loops are cut, they are cut at 65,535 or run to the end (an unknown driver).
-        for c in counts {
-            assert!(c == 65_535 || c == 100_000, "{driver}: {c}");
+    let mesa = g
+        .adapter_info()
+        .and_then(|i| gpucv::mesa_version(&i.driver_info));
+    match g.loop_budget() {
+        None => assert_eq!(counts, [100_000, 100_000], "{driver}"),
+        Some(_) if mesa.is_some_and(|(major, _)| major < 25) => {
+            assert!(
+                counts[0] == 65_535 && counts[1] < 100_000,
+                "{driver}: {counts:?}"
+            );
         }
+        // A driver gpucv cannot name: whatever it does, gpucv splits.
+        Some(_) => {}
     }
 }

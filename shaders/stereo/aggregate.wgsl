@@ -8,9 +8,10 @@
 // writes it, the others add. MAX_D (a specialisation constant) bounds the disparities.
 //
 // A dispatch advances every line by at most `steps` pixels from step `step0`, and keeps each
-// line's path costs in `state` for the next dispatch: lavapipe (Mesa 22's gallivm) stops any
-// loop after 65,535 iterations in one invocation, counted over all its entries, so a line of
-// 4K pixels times 128 disparity pairs must not run in one invocation.
+// line's path costs in `state` for the next dispatch: Mesa 22's lavapipe stops an invocation's
+// loops after about 65,535 iterations, all its loops counted together, so a line of 4K pixels
+// times 128 disparity pairs must not run in one invocation there (Mesa 25 runs it to the end,
+// in one dispatch: see `Gpu::loop_budget`).
 
 struct Params {
     width: u32,

@@ -13,7 +13,7 @@
 //
 // As in `aggregate.wgsl`, a dispatch advances every line by at most `steps` pixels from
 // `step0` and keeps each line's path costs in `state` for the next dispatch (Mesa 22's
-// lavapipe stops a loop after 65,535 iterations).
+// lavapipe stops an invocation's loops after 65,535 iterations in all).
 
 const WG: u32 = 64u;
 const LINES: u32 = WG / LANES;

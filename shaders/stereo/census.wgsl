@@ -4,6 +4,11 @@
 // than the pixel at -o for each offset o in the window's first half. Up to 64 bits, packed in
 // two u32 words (bit i of the string is bit i % 32 of word i / 32). Neighbours outside the
 // image repeat the edge pixel.
+//
+// A 16x16 workgroup first stages its tile and the window's halo in workgroup memory (edge
+// pixels repeated), so that each source pixel is read from the image once per tile rather than
+// once per window it falls in. Every window of at most 129 pixels (the symmetric census's
+// largest) fits: the tile is at most 16 x 144 = 2,304 values.
 
 struct Params {
     width: u32,
@@ -20,25 +25,46 @@ struct Params {
 @group(0) @binding(1) var<storage, read> src: array<f32>;
 @group(0) @binding(2) var<storage, read_write> dst: array<vec2<u32>>;
 
-fn at(x: i32, y: i32) -> f32 {
-    let cx = clamp(x, 0, i32(params.width) - 1);
-    let cy = clamp(y, 0, i32(params.height) - 1);
-    return src[u32(cy) * params.width + u32(cx)];
-}
+const TILE: u32 = 16u;
+var<workgroup> tile: array<f32, 2304>;
 
 @compute @workgroup_size(16, 16)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+fn main(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(local_invocation_id) lid: vec3<u32>,
+    @builtin(workgroup_id) wid: vec3<u32>,
+) {
     let p = params;
+    let tw = TILE + 2u * u32(p.rx);
+    let th = TILE + 2u * u32(p.ry);
+    // The tile's top-left source pixel; rows and columns clamp to the image.
+    let ox = i32(wid.x * TILE) - p.rx;
+    let oy = i32(wid.y * TILE) - p.ry;
+    let w1 = i32(p.width) - 1;
+    let h1 = i32(p.height) - 1;
+    // Row by row: each row of the tile is loaded by the 256 invocations in turn.
+    let flat = lid.y * TILE + lid.x;
+    for (var ty = 0u; ty < th; ty++) {
+        let row = u32(clamp(oy + i32(ty), 0, h1)) * p.width;
+        for (var tx = flat; tx < tw; tx += TILE * TILE) {
+            tile[ty * tw + tx] = src[row + u32(clamp(ox + i32(tx), 0, w1))];
+        }
+    }
+    workgroupBarrier();
     if (gid.x >= p.width || gid.y >= p.height) {
         return;
     }
-    let x = i32(gid.x);
-    let y = i32(gid.y);
-    let c = at(x, y);
+    // The centre in tile coordinates.
+    let cx = i32(lid.x) + p.rx;
+    let cy = i32(lid.y) + p.ry;
+    let itw = i32(tw);
+    let c = tile[cy * itw + cx];
     var bits = vec2<u32>(0u, 0u);
     var n = 0u;
     // Offsets in raster order; the centre-symmetric form stops at the centre.
     for (var dy = -p.ry; dy <= p.ry; dy++) {
+        let above = (cy + dy) * itw + cx;
+        let below = (cy - dy) * itw + cx;
         for (var dx = -p.rx; dx <= p.rx; dx++) {
             if (dx == 0 && dy == 0) {
                 if (p.symmetric != 0u) {
@@ -49,9 +75,9 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             }
             var bit = false;
             if (p.symmetric != 0u) {
-                bit = at(x + dx, y + dy) < at(x - dx, y - dy);
+                bit = tile[above + dx] < tile[below - dx];
             } else {
-                bit = at(x + dx, y + dy) < c;
+                bit = tile[above + dx] < c;
             }
             if (bit) {
                 if (n < 32u) {

@@ -431,9 +431,14 @@ impl Recorder<'_> {
             }
         };
         let max_lines = w + band_rows;
+        // Loop iterations per pixel of a line: the disparity pairs (the CPU shape); the
+        // exchange and cost loops over a lane's words and the minimum across lanes.
+        let lanes = self.sgm_lanes();
+        let words = bucket.div_ceil(2 * lanes);
         let lane_words = match shape {
             KernelShape::Cpu => num_d2 / 2,
-            _ => bucket.div_ceil(2 * self.sgm_lanes()),
+            KernelShape::Subgroup => 2 * words + lanes.ilog2() + 1,
+            KernelShape::Workgroup => 2 * words + lanes + 1,
         };
         // One dispatch runs every line to its end, except where the driver stops long loops
         // (see shaders/stereo/aggregate.wgsl): then each runs `steps` pixels.
@@ -585,7 +590,12 @@ impl Recorder<'_> {
                 ],
             );
             // Bands reuse one cost buffer: aggregate and select alternate, in order.
-            let per_dispatch = u64::from(steps.min(longest)) * u64::from(lane_words);
+            let per_dispatch = u64::from(steps.min(longest))
+                * u64::from(if shape == KernelShape::Cpu {
+                    lane_words
+                } else {
+                    words
+                });
             self.run_looped(
                 "stereo_aggregate",
                 &agg,
