@@ -68,6 +68,7 @@ kernels! {
     StereoAggregate => "stereo/aggregate",
     StereoAggregateLanes => "stereo/aggregate_lanes",
     StereoSelect => "stereo/select",
+    StereoSelectLanes => "stereo/select_lanes",
     StereoRefine => "stereo/refine",
     StereoFill => "stereo/fill",
     StereoDepth => "stereo/depth",
@@ -301,6 +302,15 @@ impl Kernel {
                     }
                 }
                 specs
+            }
+            Kernel::StereoSelectLanes => {
+                use crate::gpu::KernelShape;
+                [KernelShape::Subgroup, KernelShape::Workgroup]
+                    .into_iter()
+                    .flat_map(|shape| {
+                        [4, 8, 16, 32].map(|lanes| crate::stereo::select_spec(shape, lanes))
+                    })
+                    .collect()
             }
             Kernel::CannyNms => (1..=3)
                 .map(|r| Spec::plain().with("R", SpecValue::I32(r)))

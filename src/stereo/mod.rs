@@ -43,6 +43,18 @@ pub(crate) fn lanes_spec(shape: KernelShape, lanes: u32, bucket: u32) -> Spec {
         .with_import("lanes", module)
 }
 
+/// The specialisation of `stereo/select_lanes` for a shape and lanes per pixel.
+pub(crate) fn select_spec(shape: KernelShape, lanes: u32) -> Spec {
+    let module = if shape == KernelShape::Subgroup {
+        "lanes_subgroup"
+    } else {
+        "lanes_workgroup"
+    };
+    Spec::plain()
+        .with("LANES", SpecValue::U32(lanes))
+        .with_import("lanes", module)
+}
+
 /// The largest number of disparities one run searches.
 pub const MAX_DISPARITIES: u32 = 512;
 
@@ -415,7 +427,14 @@ impl Recorder<'_> {
                 )?
             }
         };
-        let select_pipe = self.gpu.pipeline(Kernel::StereoSelect, &Spec::plain())?;
+        let select_pipe = match shape {
+            KernelShape::Cpu => self.gpu.pipeline(Kernel::StereoSelect, &Spec::plain())?,
+            _ => {
+                let lanes = self.sgm_lanes();
+                self.gpu
+                    .pipeline(Kernel::StereoSelectLanes, &select_spec(shape, lanes))?
+            }
+        };
         let sums = self.output::<Gray>(w * num_d2 / 2, band_rows)?;
         let raw_l = self.output::<Gray>(w, h)?;
         let raw_r = self.output::<Gray>(w, h)?;
@@ -603,14 +622,20 @@ impl Recorder<'_> {
                 (shape != KernelShape::Cpu)
                     .then_some("the path recurrence: one step per pixel along each line"),
             );
+            let (groups, select_loop) = match shape {
+                KernelShape::Cpu => (
+                    [w.div_ceil(64), core_rows.div_ceil(4), 1],
+                    3 * p.num_disparities,
+                ),
+                _ => (
+                    [w.div_ceil(64 / lanes), core_rows, 1],
+                    3 * p.num_disparities.div_ceil(lanes),
+                ),
+            };
             self.run_looped(
                 "stereo_select",
-                &[(
-                    select_pipe.clone(),
-                    bind,
-                    [w.div_ceil(64), core_rows.div_ceil(4), 1],
-                )],
-                3 * u64::from(p.num_disparities),
+                &[(select_pipe.clone(), bind, groups)],
+                u64::from(select_loop),
                 None,
             );
         }
