@@ -271,6 +271,8 @@ fn bench_prints_the_roofline_table() {
     let json = tmp("bench.json");
     let out = gpucv(&[
         "bench",
+        "--suite",
+        "all",
         "--size",
         "64x48",
         "--iters",
@@ -301,11 +303,80 @@ fn bench_prints_the_roofline_table() {
         "{text}"
     );
     assert!(
-        text.contains("stereo_96x64_d16_p4") && text.contains("sgm"),
+        text.contains("stereo_96x64_d16_p4") && text.contains("aggregate"),
         "{text}"
     );
     assert!(rows.iter().all(|r| r["gpu_ms"].as_f64().unwrap() > 0.0));
+    // Every dispatch of every workload: its kernel, invocations, workgroup and bound bytes.
+    assert!(
+        text.contains("dispatches:") && text.contains("stereo/census"),
+        "{text}"
+    );
+    let stereo = rows
+        .iter()
+        .find(|r| r["name"] == "stereo_96x64_d16_p4")
+        .unwrap();
+    let kernels: Vec<&str> = stereo["dispatches"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| d["kernel"].as_str().unwrap())
+        .collect();
+    assert!(
+        kernels.contains(&"stereo/census")
+            && kernels.iter().any(|k| k.starts_with("stereo/aggregate"))
+    );
+    for r in rows
+        .iter()
+        .filter(|r| !r["name"].as_str().unwrap().starts_with(' '))
+    {
+        for d in r["dispatches"].as_array().unwrap() {
+            let wg: u64 = d["workgroup_size"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_u64().unwrap())
+                .product();
+            assert!(
+                d["fewest_invocations"].as_u64().unwrap() >= wg && wg > 0,
+                "{d}"
+            );
+            assert!(d["bound_written"].as_u64().unwrap() > 0, "{d}");
+        }
+    }
+    // At 64x48 every dispatch is too small for a GPU: the flag says so.
+    assert!(text.contains("  ! "), "{text}");
     fails_with(&gpucv(&["bench", "--size", "0x10"]), "no pixels");
+}
+
+/// The default bench is the quick suite: one workload per family.
+#[test]
+fn bench_by_default_runs_one_workload_per_family() {
+    let out = gpucv(&[
+        "bench",
+        "--size",
+        "64x48",
+        "--iters",
+        "1",
+        "--stereo",
+        "96x64:16:4",
+    ]);
+    ok(&out);
+    let text = String::from_utf8_lossy(&out.stdout);
+    for row in [
+        "gaussian_5x5_gray",
+        "median_5x5_gray",
+        "canny_50_150_l2_gray",
+        "fft_r2c_1024x1024",
+        "stereo_96x64_d16_p4",
+        "lk_sparse_2000pts",
+    ] {
+        assert!(text.contains(row), "{row} missing:\n{text}");
+    }
+    assert!(
+        !text.contains("gaussian_17x17_gray") && !text.contains("fft_r2c_4096x4096"),
+        "{text}"
+    );
 }
 
 fn ok(out: &Output) {
