@@ -314,3 +314,44 @@ fn fft_cols_match_rustfft() {
     let err = rel_l2(&out.download(g).unwrap(), &expected);
     assert!(err <= 2e-6, "columns of 1080: relative L2 error {err:.3e}");
 }
+
+/// The GPU shape of the FFT passes (as many invocations as a stage has butterflies, few
+/// transforms per workgroup, reads across neighbouring transforms) against rustfft on
+/// lavapipe: every plan (one pass, four-step, Bluestein in one and three passes), the real
+/// transforms, and more invocations per pass than the CPU shape launches.
+#[test]
+fn gpu_shaped_passes_match_rustfft() {
+    let wide = Gpu::with_options(GpuOptions {
+        shape: Some(gpucv::KernelShape::Workgroup),
+        ..GpuOptions::default()
+    })
+    .unwrap();
+    for &n in &[1u32, 7, 16, 97, 480, 1000, 1024, 1920, 4093, 6000] {
+        let input = random_complex((n * 3) as usize, u64::from(n) + 11);
+        let out = gpu_rows(&wide, &input, n, 3, Direction::Forward);
+        let mut expected: Vec<C> = input
+            .iter()
+            .map(|v| C::new(f64::from(v[0]), f64::from(v[1])))
+            .collect();
+        ref_rows(&mut expected, n as usize, true);
+        let (_, m) = gpucv::fft::plan_summary(&wide, n).unwrap();
+        let tol = if m == n { 2e-6 } else { 5e-6 };
+        let err = rel_l2(&out, &expected);
+        assert!(err <= tol, "length {n}: relative L2 error {err:.3e}");
+    }
+    for &(w, h) in &[(1024u32, 64u32), (97, 480), (7, 3)] {
+        rfft2_check(&wide, w, h, u64::from(w + 3 * h));
+    }
+    // A 1024-column pass: the CPU shape packs 4 transforms in 64 invocations, the GPU shape
+    // gives each transform 128 (its radix-8 stages have 128 butterflies).
+    let invocations = |g: &Gpu| {
+        let img = GpuImage::<Complex>::from_slice(g, 1024, 64, &random_complex(65536, 3)).unwrap();
+        let mut rec = g.recorder();
+        rec.log_dispatches();
+        rec.fft_rows(&img, Direction::Forward).unwrap();
+        let report = rec.submit().unwrap();
+        report.dispatches.iter().map(|d| d.invocations).sum::<u64>()
+    };
+    assert_eq!(invocations(gpu()), 16 * 64);
+    assert_eq!(invocations(&wide), 64 * 128);
+}

@@ -328,9 +328,9 @@ impl Recorder<'_> {
                 } else {
                     Mode::Complex
                 };
-                // On CPU adapters (lavapipe) reading each transform's elements in turn beats
+                // In the CPU shape (lavapipe) reading each transform's elements in turn beats
                 // reading across neighbouring transforms; GPUs want the latter (coalescing).
-                let flags = if self.gpu.is_cpu() {
+                let flags = if self.gpu.shape() == crate::gpu::KernelShape::Cpu {
                     p.flags & !(F_LO_FAST_IN | F_LO_FAST_OUT)
                 } else {
                     p.flags

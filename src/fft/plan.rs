@@ -29,15 +29,26 @@ pub(crate) struct Shape {
 }
 
 impl Shape {
-    pub fn new(n: u32, cap: u32) -> Option<Shape> {
+    /// The workgroup of a transform of length `n` with `cap` complex values of workgroup
+    /// memory. `wide` is the GPU shape: as many invocations as the widest stage has
+    /// butterflies (up to 256) and as few transforms per workgroup as keep it busy, so that a
+    /// 1024x1024 pass launches 131,072 invocations rather than 16,384. The CPU shape (lavapipe)
+    /// packs the workgroup memory with transforms and runs 64 invocations (fewer fibres to
+    /// switch at each barrier).
+    pub fn new(n: u32, cap: u32, wide: bool) -> Option<Shape> {
         let radices = radices(n)?;
         if radices.len() > MAX_STAGES || n > cap.max(1) {
             return None;
         }
-        let count = (cap / n).clamp(1, 64);
-        // 64 invocations suit lavapipe best (fewer fibres to switch at each barrier) and are
-        // two warps or one wavefront on GPUs.
-        let wg = (count * n).next_power_of_two().clamp(8, 64);
+        let (count, wg) = if wide {
+            let count = (256 / n).clamp(1, (cap / n).max(1));
+            let smallest = radices.iter().copied().min().unwrap_or(1);
+            let butterflies = count * n / smallest;
+            (count, butterflies.next_power_of_two().clamp(32, 256))
+        } else {
+            let count = (cap / n).clamp(1, 64);
+            (count, (count * n).next_power_of_two().clamp(8, 64))
+        };
         Some(Shape {
             n,
             radices,
@@ -110,7 +121,7 @@ fn smooth_at_least(n: u64) -> u64 {
 }
 
 /// The split of a 7-smooth `n` into `m1 * m2`, both fitting `cap`, closest to balanced.
-fn split(n: u32, cap: u32) -> Option<(Shape, Shape)> {
+fn split(n: u32, cap: u32, wide: bool) -> Option<(Shape, Shape)> {
     let mut best: Option<(u32, u32)> = None;
     for m1 in 2..=cap.min(n / 2) {
         if !n.is_multiple_of(m1) || n / m1 > cap {
@@ -123,7 +134,7 @@ fn split(n: u32, cap: u32) -> Option<(Shape, Shape)> {
         }
     }
     let (m1, m2) = best?;
-    Some((Shape::new(m1, cap)?, Shape::new(m2, cap)?))
+    Some((Shape::new(m1, cap, wide)?, Shape::new(m2, cap, wide)?))
 }
 
 /// How an axis transform is carried out.
@@ -165,8 +176,9 @@ impl AxisPlan {
     }
 }
 
-/// The layout gpucv uses for length `n` with `cap` complex values per workgroup.
-pub(crate) fn layout(n: u32, cap: u32) -> Result<(Layout, u32)> {
+/// The layout gpucv uses for length `n` with `cap` complex values per workgroup, in the GPU
+/// shape where `wide` (see [`Shape::new`]).
+pub(crate) fn layout(n: u32, cap: u32, wide: bool) -> Result<(Layout, u32)> {
     if n == 0 {
         return Err(Error::param(
             "FFT length",
@@ -174,10 +186,10 @@ pub(crate) fn layout(n: u32, cap: u32) -> Result<(Layout, u32)> {
         ));
     }
     if radices(n).is_some() {
-        if let Some(s) = Shape::new(n, cap) {
+        if let Some(s) = Shape::new(n, cap, wide) {
             return Ok((Layout::Single(s), n));
         }
-        if let Some((a, b)) = split(n, cap) {
+        if let Some((a, b)) = split(n, cap, wide) {
             return Ok((Layout::FourStep(a, b), n));
         }
     }
@@ -192,10 +204,10 @@ pub(crate) fn layout(n: u32, cap: u32) -> Result<(Layout, u32)> {
         )
     };
     let m = u32::try_from(m).map_err(|_| too_long())?;
-    if let Some(s) = Shape::new(m, cap) {
+    if let Some(s) = Shape::new(m, cap, wide) {
         return Ok((Layout::Bluestein(s), m));
     }
-    let (a, b) = split(m, cap).ok_or_else(too_long)?;
+    let (a, b) = split(m, cap, wide).ok_or_else(too_long)?;
     Ok((Layout::BluesteinFourStep(a, b), m))
 }
 
@@ -210,7 +222,8 @@ fn roots(n: u32) -> Vec<[f32; 2]> {
 }
 
 fn build(gpu: &Gpu, n: u32) -> Result<AxisPlan> {
-    let (layout, m) = layout(n, gpu.fft_cap)?;
+    let wide = gpu.shape() != crate::gpu::KernelShape::Cpu;
+    let (layout, m) = layout(n, gpu.fft_cap, wide)?;
     let mut table: Vec<[f32; 2]> = Vec::new();
     let mut tw = [0u32; 2];
     let (mut big, mut chirp, mut bhat) = (0u32, 0u32, 0u32);
@@ -316,8 +329,8 @@ pub(crate) fn validation_specs() -> Vec<Spec> {
     let sizes = (1..=64).chain([
         97, 125, 243, 343, 480, 1000, 1024, 1080, 1920, 2048, 2187, 4096, 4093,
     ]);
-    for n in sizes {
-        if let Ok((layout, _)) = layout(n, 4096) {
+    for (n, wide) in sizes.flat_map(|n| [(n, false), (n, true)]) {
+        if let Ok((layout, _)) = layout(n, 4096, wide) {
             let shapes = match &layout {
                 Layout::Single(s) | Layout::Bluestein(s) => vec![s.clone()],
                 Layout::FourStep(a, b) | Layout::BluesteinFourStep(a, b) => {
@@ -379,7 +392,7 @@ mod tests {
     #[test]
     fn positions_are_a_permutation() {
         for n in [1, 2, 8, 12, 1000, 2187] {
-            let s = Shape::new(n, 4096).unwrap();
+            let s = Shape::new(n, 4096, false).unwrap();
             let mut seen = vec![false; n as usize];
             for k in 0..n {
                 seen[s.position(k) as usize] = true;
@@ -390,8 +403,8 @@ mod tests {
 
     #[test]
     fn every_length_to_8192_has_a_layout() {
-        for n in 1..=8192 {
-            let (l, m) = layout(n, 4096).unwrap();
+        for (n, wide) in (1..=8192).flat_map(|n| [(n, false), (n, true)]) {
+            let (l, m) = layout(n, 4096, wide).unwrap();
             assert!(m >= n);
             if let Layout::Bluestein(_) | Layout::BluesteinFourStep(..) = l {
                 assert!(m >= 2 * n - 1);
