@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # One prepared run on a machine with a GPU and no network, over a copy of this tree with the
 # .kit/ that scripts/device-kit.sh built here: prints `gpucv info`, runs the correctness tests
-# on the GPU adapter, then `gpucv bench --suite all --json` and the stereo bench in every
-# kernel shape. Everything lands under $OUT (./device-out where OUT is unset), in at most six
+# on the GPU adapter, then `gpucv bench --suite all --json` (suite by suite) and the stereo
+# and FFT benches in every kernel shape. Everything lands under $OUT (./device-out where OUT is unset), in at most six
 # files: summary.txt, info.txt, tests.txt, bench.txt, bench.json, shapes.txt. It finishes in
 # under 6 minutes (each step has its own time limit) and exits 1 if a test failed.
 set -uo pipefail
@@ -68,14 +68,40 @@ passed=$(grep -Eo '[0-9]+ passed' "$out/tests.txt" | awk '{s += $1} END {print s
 fails=$(grep -Eo '[0-9]+ failed' "$out/tests.txt" | awk '{s += $1} END {print s + 0}')
 say "tests: $passed passed, $fails failed"
 
-# The whole bench, then stereo in each kernel shape (the same adapter, the same run).
-timeout 150 target/release/gpucv bench --suite all --iters 20 --json "$out/bench.json" >"$out/bench.txt" 2>&1 ||
-    say "bench: exit $? (see bench.txt)"
+# The whole bench (`--suite all`), one suite at a time so that a slow one cannot take the
+# others' results with it; bench.json holds each suite's JSON in a list. Then stereo and the
+# FFT in each kernel shape (the same adapter, the same run).
+: >"$out/bench.txt"
+tmp=$(mktemp -d)
+parts=()
+for suite in filters fft stereo flow geometry; do
+    echo "=== --suite $suite" >>"$out/bench.txt"
+    if timeout 60 target/release/gpucv bench --suite "$suite" --iters 20 --json "$tmp/$suite.json" \
+        >>"$out/bench.txt" 2>&1; then
+        parts+=("$tmp/$suite.json")
+    else
+        say "bench --suite $suite: exit $? (see bench.txt)"
+    fi
+done
+{
+    echo "["
+    first=1
+    for f in "${parts[@]}"; do
+        [ $first -eq 1 ] || echo ","
+        cat "$f"
+        first=0
+    done
+    echo "]"
+} >"$out/bench.json"
+rm -rf "$tmp"
 : >"$out/shapes.txt"
 for shape in subgroup workgroup cpu; do
     echo "=== GPUCV_SHAPE=$shape" >>"$out/shapes.txt"
-    GPUCV_SHAPE=$shape timeout 40 target/release/gpucv bench --suite stereo --iters 5 \
+    GPUCV_SHAPE=$shape timeout 30 target/release/gpucv bench --suite stereo --iters 5 \
         --stereo 1024x440:128:4,1024x440:128:8 >>"$out/shapes.txt" 2>&1 ||
+        echo "(exit $?)" >>"$out/shapes.txt"
+    GPUCV_SHAPE=$shape timeout 20 target/release/gpucv bench --suite fft --iters 10 \
+        --fft-sizes 1024x1024,1920x1080 >>"$out/shapes.txt" 2>&1 ||
         echo "(exit $?)" >>"$out/shapes.txt"
 done
 say "elapsed: $(($(date +%s) - start)) s"

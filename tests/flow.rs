@@ -489,7 +489,17 @@ fn dense_epe(
 }
 
 fn dense(a: &[f32], b: &[f32], w: usize, h: usize, p: &gpucv::flow::DenseParams) -> Vec<[f32; 4]> {
-    let g = gpu();
+    dense_on(gpu(), a, b, w, h, p)
+}
+
+fn dense_on(
+    g: &gpucv::Gpu,
+    a: &[f32],
+    b: &[f32],
+    w: usize,
+    h: usize,
+    p: &gpucv::flow::DenseParams,
+) -> Vec<[f32; 4]> {
     let ga = GpuImage::<gpucv::Gray>::from_slice(g, w as u32, h as u32, a).unwrap();
     let gb = GpuImage::<gpucv::Gray>::from_slice(g, w as u32, h as u32, b).unwrap();
     let mut rec = g.recorder();
@@ -547,6 +557,86 @@ fn dense_lk_follows_known_motions() {
         );
         assert!(all <= bound, "{name}: mean EPE {all} > {bound}");
     }
+}
+
+/// The largest difference of two flows over the pixels both call confident (the smaller
+/// eigenvalue of the window's tensor at least 1): in flat windows the damped solve turns f32
+/// rounding into visible differences.
+fn largest_difference(a: &[[f32; 4]], b: &[[f32; 4]]) -> f32 {
+    a.iter()
+        .zip(b)
+        .filter(|(p, q)| p[2] >= 1.0 && q[2] >= 1.0)
+        .map(|(p, q)| (p[0] - q[0]).abs().max((p[1] - q[1]).abs()))
+        .fold(0.0f32, f32::max)
+}
+
+/// The GPU shape of dense LK's running sums (segments of 16 pixels per invocation instead of a
+/// line each) follows the same motions as the CPU shape: the same flow to f32 rounding where
+/// the windows have texture (the sums restart at other places), the same accuracy, and 16x the
+/// invocations or more.
+#[test]
+fn dense_lk_gpu_shape_agrees_with_the_cpu_shape() {
+    let wide = gpucv::Gpu::with_options(gpucv::GpuOptions {
+        shape: Some(gpucv::KernelShape::Workgroup),
+        ..Default::default()
+    })
+    .unwrap();
+    let motions: [(&str, Box<Motion>); 2] = [
+        ("translation (2.35, -1.6)", Box::new(|_, _| (2.35, -1.6))),
+        (
+            "smooth non-rigid field",
+            Box::new(|x, y| {
+                let tau = std::f64::consts::TAU;
+                (1.5 * (tau * y / 128.0).sin(), (tau * x / 160.0).cos())
+            }),
+        ),
+    ];
+    let one_step = gpucv::flow::DenseParams {
+        max_level: 0,
+        iters: 1,
+        ..Default::default()
+    };
+    let params = gpucv::flow::DenseParams::default();
+    for (name, motion) in motions {
+        let (a, b, w, h) = moved(&motion);
+        let narrow = dense(&a, &b, w, h, &one_step);
+        let shaped = dense_on(&wide, &a, &b, w, h, &one_step);
+        let worst = largest_difference(&narrow, &shaped);
+        println!("{name}: one step, largest difference {worst:.2e} px");
+        assert!(
+            worst <= 1e-3,
+            "{name}: one step, the shapes differ by {worst} px"
+        );
+        let (a, b, w, h) = moved(&motion);
+        let narrow = dense(&a, &b, w, h, &params);
+        let shaped = dense_on(&wide, &a, &b, w, h, &params);
+        let worst = largest_difference(&narrow, &shaped);
+        let (e_narrow, _, _) = dense_epe(&narrow, w, h, &*motion, 16, 1.0);
+        let (e_wide, _, _) = dense_epe(&shaped, w, h, &*motion, 16, 1.0);
+        println!("{name}: EPE {e_narrow:.4} / {e_wide:.4} px, largest difference {worst:.2e} px");
+        assert!(worst <= 1e-3, "{name}: the shapes differ by {worst} px");
+        assert!(
+            (e_narrow - e_wide).abs() <= 1e-3,
+            "{name}: {e_narrow} vs {e_wide}"
+        );
+    }
+    let invocations = |g: &gpucv::Gpu| {
+        let img = GpuImage::<gpucv::Gray>::from_slice(g, 320, 240, &vec![1.0; 320 * 240]).unwrap();
+        let mut rec = g.recorder();
+        rec.log_dispatches();
+        rec.dense_flow(&img, &img, &params).unwrap();
+        let report = rec.submit().unwrap();
+        report
+            .dispatches
+            .iter()
+            .filter(|d| d.kernel == "flow/dense_rows")
+            .map(|d| d.invocations)
+            .max()
+            .unwrap()
+    };
+    // The finest level's rows: 240 lines (in 64-invocation workgroups), then 240 x 20 segments.
+    assert_eq!(invocations(gpu()), 256);
+    assert_eq!(invocations(&wide), 240 * 20);
 }
 
 #[test]

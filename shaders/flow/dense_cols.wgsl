@@ -1,5 +1,6 @@
 // Dense Lucas-Kanade, one iteration, second half: the window means of dense_rows' row means
-// (a running sum down each column, as dense_rows along rows), then each pixel's solve,
+// (a running sum down each column or a segment of it, as dense_rows along rows), then each
+// pixel's solve,
 // F' = (G + lambda I)^-1 (S + lambda F), with G the window's mean structure tensor and S the
 // window's mean term. The damping lambda keeps flat windows and edges (the aperture problem)
 // near their flow. A pixel whose flow wanders farther than the window's radius from the
@@ -12,6 +13,11 @@ struct Params {
     height: u32,
     r: i32,
     lambda: f32,
+    // Rows per invocation, segments per column, and invocations per row of the dispatch grid.
+    seg: u32,
+    segments: u32,
+    grid_x: u32,
+    _pad: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -47,25 +53,30 @@ fn solve(i: u32, s: vec2<f32>) {
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let x = gid.x;
-    if (x >= params.width) {
+    // Neighbouring columns are neighbouring invocations (coalesced); a column's segments
+    // follow each other `width` invocations apart.
+    let t = gid.y * params.grid_x + gid.x;
+    if (t >= params.width * params.segments) {
         return;
     }
+    let part = t / params.width;
+    let x = t - part * params.width;
+    let y0 = i32(part * params.seg);
     let r = params.r;
     let n = 2 * r + 1;
     let inv = 1.0 / f32(n);
-    let h = i32(params.height);
+    let h = min(i32(params.height), y0 + i32(params.seg));
     var ring: array<vec2<f32>, 64>;
     var sum = vec2<f32>(0.0);
     for (var k = -r; k <= r; k++) {
-        let v = row_mean(x, k);
+        let v = row_mean(x, y0 + k);
         ring[k + r] = v;
         sum += v;
     }
-    solve(x, sum * inv);
+    solve(u32(y0) * params.width + x, sum * inv);
     var slot = n - 1;
     var restart = RESTART;
-    for (var y = 1; y < h; y++) {
+    for (var y = y0 + 1; y < h; y++) {
         slot = select(slot + 1, 0, slot + 1 == n);
         let v = row_mean(x, y + r);
         sum += v - ring[slot];

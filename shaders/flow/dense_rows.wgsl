@@ -4,9 +4,10 @@
 // own Lucas-Kanade step from F(x), every pixel's mismatch linearised about its own flow:
 // J(y + F(x)) ~ J(y + F(y)) + g(y) . (F(x) - F(y)). That keeps the window's least-squares
 // solve (not each pixel's) as the fixed point, at one sample of J per pixel and iteration
-// instead of a window's. One invocation walks a row with a running sum over the last 2r + 1
-// terms (kept in a ring; the sum is taken afresh from the ring every 64 pixels so that f32
-// rounding does not build up), writing the row means; dense_cols finishes the window.
+// instead of a window's. One invocation walks a segment of `seg` pixels of a row (the whole
+// row in the CPU shape; 16 pixels on GPUs, for enough invocations) with a running sum over the
+// last 2r + 1 terms (kept in a ring; the sum is taken afresh from the ring every 64 pixels so
+// that f32 rounding does not build up), writing the row means; dense_cols finishes the window.
 #import border
 
 struct Params {
@@ -14,6 +15,11 @@ struct Params {
     height: u32,
     r: i32,
     _pad: u32,
+    // Pixels per invocation, segments per row, and invocations per row of the dispatch grid.
+    seg: u32,
+    segments: u32,
+    grid_x: u32,
+    _pad1: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -49,26 +55,30 @@ fn term(xv: i32, y: i32) -> vec2<f32> {
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let y = i32(gid.x);
-    if (gid.x >= params.height) {
+    // Segments of one row are consecutive invocations (one division per invocation).
+    let t = gid.y * params.grid_x + gid.x;
+    if (t >= params.height * params.segments) {
         return;
     }
+    let yu = t / params.segments;
+    let y = i32(yu);
+    let x0 = i32((t - yu * params.segments) * params.seg);
     let r = params.r;
     let n = 2 * r + 1;
     let inv = 1.0 / f32(n);
-    let w = i32(params.width);
+    let w = min(i32(params.width), x0 + i32(params.seg));
     var ring: array<vec2<f32>, 64>;
     var sum = vec2<f32>(0.0);
     for (var k = -r; k <= r; k++) {
-        let v = term(k, y);
+        let v = term(x0 + k, y);
         ring[k + r] = v;
         sum += v;
     }
     let row = u32(y) * params.width;
-    rows[row] = sum * inv;
+    rows[row + u32(x0)] = sum * inv;
     var slot = n - 1;
     var restart = RESTART;
-    for (var x = 1; x < w; x++) {
+    for (var x = x0 + 1; x < w; x++) {
         // The slot of position x + r, which held x - r - 1.
         // (x + 2r) mod n, kept by a counter: integer division runs one lane at a time on CPUs.
         slot = select(slot + 1, 0, slot + 1 == n);

@@ -138,12 +138,27 @@ impl Recorder<'_> {
                 start.buffer().size(),
             );
             let rows = self.output::<Complex>(lw, lh)?;
-            let rows_u = self.uniform(bytemuck::cast_slice(&[lw, lh, win / 2, 0]));
+            let rows_grid = self.line_grid(lh, lw);
+            let cols_grid = self.line_grid(lw, lh);
+            let rows_u = self.uniform(bytemuck::cast_slice(&[
+                lw,
+                lh,
+                win / 2,
+                0,
+                rows_grid.seg,
+                rows_grid.segments,
+                rows_grid.grid_x,
+                0,
+            ]));
             let cols_u = self.uniform(bytemuck::cast_slice(&[
                 lw,
                 lh,
                 win / 2,
                 params.min_eig.to_bits(),
+                cols_grid.seg,
+                cols_grid.segments,
+                cols_grid.grid_x,
+                0,
             ]));
             let rows_bind = self.bind_group(
                 &rows_pipe,
@@ -166,21 +181,17 @@ impl Recorder<'_> {
                 ],
             );
             for _ in 0..params.iters {
-                self.run(
+                self.run_looped(
                     "dense_rows",
-                    &[(
-                        rows_pipe.clone(),
-                        rows_bind.clone(),
-                        [lh.div_ceil(64), 1, 1],
-                    )],
+                    &[(rows_pipe.clone(), rows_bind.clone(), rows_grid.groups)],
+                    u64::from(rows_grid.seg + win),
+                    None,
                 );
-                self.run(
+                self.run_looped(
                     "dense_cols",
-                    &[(
-                        cols_pipe.clone(),
-                        cols_bind.clone(),
-                        [lw.div_ceil(64), 1, 1],
-                    )],
+                    &[(cols_pipe.clone(), cols_bind.clone(), cols_grid.groups)],
+                    u64::from(cols_grid.seg + win),
+                    None,
                 );
             }
             flow = Some(if params.smooth && level > 0 {
@@ -259,8 +270,18 @@ impl Recorder<'_> {
         let (w, h) = (img.width(), img.height());
         let rows = self.output::<Rgba>(w, h)?;
         let out = self.output::<Rgba>(w, h)?;
-        for (vertical, src, dst, lines) in [(0u32, img, &rows, h), (1, &rows, &out, w)] {
-            let u = self.uniform(bytemuck::cast_slice(&[w, h, win / 2, vertical]));
+        for (vertical, src, dst, lines, len) in [(0u32, img, &rows, h, w), (1, &rows, &out, w, h)] {
+            let grid = self.line_grid(lines, len);
+            let u = self.uniform(bytemuck::cast_slice(&[
+                w,
+                h,
+                win / 2,
+                vertical,
+                grid.seg,
+                grid.segments,
+                grid.grid_x,
+                0,
+            ]));
             let bind = self.bind_group(
                 pipe,
                 &[
@@ -269,11 +290,42 @@ impl Recorder<'_> {
                     dst.binding(),
                 ],
             );
-            self.run(
+            self.run_looped(
                 "dense_box",
-                &[(pipe.clone(), bind, [lines.div_ceil(64), 1, 1])],
+                &[(pipe.clone(), bind, grid.groups)],
+                u64::from(grid.seg + win),
+                None,
             );
         }
         Ok(out)
     }
+
+    /// How the running-sum kernels (`dense_rows`, `dense_cols`, `dense_box`) cut `lines`
+    /// lines of `len` pixels into invocations: one per line in the CPU shape (a long serial
+    /// walk suits lavapipe), segments of 16 pixels on GPUs (`lines x len / 16` invocations,
+    /// each walking 16 pixels after taking its window afresh).
+    fn line_grid(&self, lines: u32, len: u32) -> LineGrid {
+        let seg = if self.gpu.shape() == crate::gpu::KernelShape::Cpu {
+            len
+        } else {
+            16
+        };
+        let segments = len.div_ceil(seg);
+        let groups = (lines * segments).div_ceil(64);
+        let gx = groups.clamp(1, 65535);
+        LineGrid {
+            seg,
+            segments,
+            grid_x: gx * 64,
+            groups: [gx, groups.div_ceil(gx), 1],
+        }
+    }
+}
+
+/// See [`Recorder::line_grid`].
+struct LineGrid {
+    seg: u32,
+    segments: u32,
+    grid_x: u32,
+    groups: [u32; 3],
 }
