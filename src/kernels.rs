@@ -76,6 +76,7 @@ kernels! {
     CornerResponse => "features/corner_response",
     CornerCandidates => "features/corner_candidates",
     LkSparse => "flow/lk_sparse",
+    LkSparseGroup => "flow/lk_sparse_group",
     DenseGrad => "flow/dense_grad",
     DenseRows => "flow/dense_rows",
     DenseBox => "flow/dense_box",
@@ -94,6 +95,10 @@ const SHARED: &[(&str, &str)] = &[
     ),
     ("image", include_str!("../shaders/shared/image.wgsl")),
     ("load_src", include_str!("../shaders/shared/load_src.wgsl")),
+    (
+        "lk_common",
+        include_str!("../shaders/shared/lk_common.wgsl"),
+    ),
     (
         "lanes_subgroup",
         include_str!("../shaders/shared/lanes_subgroup.wgsl"),
@@ -241,6 +246,7 @@ impl Kernel {
             | Kernel::CornerResponse
             | Kernel::CornerCandidates
             | Kernel::LkSparse
+            | Kernel::LkSparseGroup
             | Kernel::DenseGrad
             | Kernel::DenseRows
             | Kernel::DenseBox

@@ -251,8 +251,7 @@ fn lost_points_and_bad_input() {
 
 /// Sparse LK against cv2.calcOpticalFlowPyrLK (OpenCV's defaults) on a real frame pair, from
 /// the same 500 cv2.goodFeaturesToTrack corners: returns (both tracked, within 0.1 px).
-fn agreement_with_opencv(pair: &str) -> (usize, usize) {
-    let g = gpu();
+fn agreement_with_opencv(g: &gpucv::Gpu, pair: &str) -> (usize, usize) {
     let manifest: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(common::data("opencv/manifest.json")).unwrap(),
     )
@@ -274,8 +273,11 @@ fn agreement_with_opencv(pair: &str) -> (usize, usize) {
         .collect();
     let a = load(&format!("{pair}1.png"));
     let b = load(&format!("{pair}2.png"));
-    let ga = common::upload_gray(&a);
-    let gb = common::upload_gray(&b);
+    let upload = |img: &gpucv::cpu::CpuImage| {
+        GpuImage::<gpucv::Gray>::from_slice(g, img.width as u32, img.height as u32, &img.data)
+            .unwrap()
+    };
+    let (ga, gb) = (upload(&a), upload(&b));
     let ours = g
         .track_points(&ga, &gb, &pts, &LkParams::default())
         .unwrap();
@@ -308,12 +310,85 @@ fn sparse_lk_agrees_with_opencv_on_real_frames() {
     // The issue asks for 0.1 px on >= 95 % of the points both track. Measured: RubberWhale
     // 500 of 500, basketball 410 of 410 (OpenCV sums in 14-bit fixed point, gpucv in f32).
     for pair in ["rubberwhale", "basketball"] {
-        let (both, close) = agreement_with_opencv(pair);
+        let (both, close) = agreement_with_opencv(gpu(), pair);
         assert!(
             close * 100 >= both * 95,
             "{pair}: {close} of {both} within 0.1 px of OpenCV"
         );
     }
+}
+
+/// The GPU shape of the sparse tracker (a workgroup of 64 per point, the window's sums by
+/// tree reductions) agrees with OpenCV as the CPU shape does, and with the CPU shape itself to
+/// f32 rounding (the sums are added in another order), launching 64 invocations per point.
+#[test]
+fn sparse_lk_gpu_shape_agrees_with_opencv_and_the_cpu_shape() {
+    let wide = gpucv::Gpu::with_options(gpucv::GpuOptions {
+        shape: Some(gpucv::KernelShape::Subgroup),
+        ..Default::default()
+    })
+    .unwrap();
+    for pair in ["rubberwhale", "basketball"] {
+        let (both, close) = agreement_with_opencv(&wide, pair);
+        assert!(
+            close * 100 >= both * 95,
+            "{pair}: {close} of {both} within 0.1 px of OpenCV"
+        );
+    }
+    let a = common::upload_gray(&load("basketball1.png"));
+    let b = common::upload_gray(&load("basketball2.png"));
+    let corners = gpu()
+        .good_features_to_track(&a, &GoodFeatures::default())
+        .unwrap();
+    let pts: Vec<[f32; 2]> = corners.iter().map(|c| [c.x, c.y]).collect();
+    let narrow = gpu()
+        .track_points(&a, &b, &pts, &LkParams::default())
+        .unwrap();
+    let (wa, wb) = (
+        GpuImage::<gpucv::Gray>::from_slice(
+            &wide,
+            a.width(),
+            a.height(),
+            &a.download(gpu()).unwrap(),
+        )
+        .unwrap(),
+        GpuImage::<gpucv::Gray>::from_slice(
+            &wide,
+            b.width(),
+            b.height(),
+            &b.download(gpu()).unwrap(),
+        )
+        .unwrap(),
+    );
+    let shaped = wide
+        .track_points(&wa, &wb, &pts, &LkParams::default())
+        .unwrap();
+    let same = narrow
+        .iter()
+        .zip(&shaped)
+        .filter(|(p, q)| p.found == q.found && (!p.found || (p.x - q.x).hypot(p.y - q.y) <= 1e-3))
+        .count();
+    println!(
+        "basketball: {same} of {} points the same in both shapes",
+        pts.len()
+    );
+    assert!(same * 100 >= pts.len() * 99, "{same} of {}", pts.len());
+    let points = GpuImage::<gpucv::Complex>::from_slice(&wide, pts.len() as u32, 1, &pts).unwrap();
+    let mut rec = wide.recorder();
+    rec.log_dispatches();
+    rec.lk_track(&wa, &wb, &points, &LkParams::default())
+        .unwrap();
+    let report = rec.submit().unwrap();
+    let lk: Vec<u64> = report
+        .dispatches
+        .iter()
+        .filter(|d| d.kernel == "flow/lk_sparse_group")
+        .map(|d| d.invocations)
+        .collect();
+    assert!(
+        !lk.is_empty() && lk.iter().all(|&n| n == 64 * pts.len() as u64),
+        "{lk:?}"
+    );
 }
 
 #[test]

@@ -112,7 +112,19 @@ impl Recorder<'_> {
         let state = self.output::<Rgba>(n, 1)?;
         let pp = self.gaussian_pyramid(prev, levels, Border::Reflect101)?;
         let np = self.gaussian_pyramid(next, levels, Border::Reflect101)?;
-        let pipe = self.gpu.pipeline(Kernel::LkSparse, &Spec::plain())?;
+        // One invocation per point in the CPU shape; one workgroup of 64 per point on GPUs.
+        let grouped = self.gpu.shape() != crate::gpu::KernelShape::Cpu;
+        let kernel = if grouped {
+            Kernel::LkSparseGroup
+        } else {
+            Kernel::LkSparse
+        };
+        let pipe = self.gpu.pipeline(kernel, &Spec::plain())?;
+        let groups = if grouped {
+            [n.clamp(1, 65535), n.div_ceil(65535), 1]
+        } else {
+            [n.div_ceil(64), 1, 1]
+        };
         let mut dispatches = Vec::new();
         for level in (0..levels as usize).rev() {
             let (a, b) = (&pp[level], &np[level]);
@@ -142,9 +154,17 @@ impl Recorder<'_> {
                     state.binding(),
                 ],
             );
-            dispatches.push((pipe.clone(), bind, [n.div_ceil(64), 1, 1]));
+            dispatches.push((pipe.clone(), bind, groups));
         }
-        self.run("lk_sparse", &dispatches);
+        // The window's taps, each iteration (the iterations of a point are sequential).
+        let taps = u64::from(win * win);
+        let per_lane = if grouped { taps.div_ceil(64) } else { taps };
+        self.run_looped(
+            "lk_sparse",
+            &dispatches,
+            per_lane * u64::from(params.max_iters + 2),
+            None,
+        );
         Ok(state)
     }
 }
