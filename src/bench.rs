@@ -829,7 +829,7 @@ impl BenchResult {
     /// ([`DispatchStat::gpu_hostile`]).
     pub fn dispatch_table(&self) -> String {
         let mut s = String::from(
-            "\ndispatches: n, fewest invocations, workgroup, longest loop per invocation, bound MB read/written (x the compulsory bytes); ! GPU-hostile (< 65,536 invocations or a loop > 4,096 that is not inherently sequential)\n",
+            "\ndispatches: n, fewest invocations, workgroup, longest loop per invocation, bound MB read/written (x the compulsory bytes); ! GPU-hostile (< 65,536 invocations for more work than that, or a loop > 4,096 that is not inherently sequential)\n",
         );
         for r in &self.rows {
             if r.dispatches.is_empty() {

@@ -344,8 +344,18 @@ fn bench_prints_the_roofline_table() {
             assert!(d["bound_written"].as_u64().unwrap() > 0, "{d}");
         }
     }
-    // At 64x48 every dispatch is too small for a GPU: the flag says so.
-    assert!(text.contains("  ! "), "{text}");
+    // In the CPU shape (lavapipe) the aggregation's one invocation per path line is flagged;
+    // the census's one per pixel never is.
+    let line_of = |kernel: &str| {
+        text.lines()
+            .find(|l| l.contains(kernel))
+            .unwrap_or_default()
+            .to_string()
+    };
+    if !text.contains("stereo/aggregate_lanes") {
+        assert!(line_of("stereo/aggregate ").starts_with("  ! "), "{text}");
+    }
+    assert!(line_of("stereo/census ").starts_with("    "), "{text}");
     fails_with(&gpucv(&["bench", "--size", "0x10"]), "no pixels");
 }
 

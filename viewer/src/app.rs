@@ -485,6 +485,11 @@ impl ViewerApp {
     /// displayed values v (0..255 after its mapping) with position weights w_i (read back; for
     /// tests). Not a plain sum, so that changes which keep the mean (a blur, a hybrid image's
     /// sigma) still show.
+    /// The engine's context, once the window has a device.
+    pub fn gpu(&self) -> Option<&Gpu> {
+        self.gpu.as_deref()
+    }
+
     pub fn output_sum(&self) -> Option<f64> {
         let gpu = self.gpu.as_ref()?;
         let stage = self.output.as_ref()?.stages.get(self.stage)?;

@@ -148,10 +148,21 @@ fn the_window_matches_its_snapshot() {
     // Timings differ from run to run: hidden for the picture.
     h.state_mut().show_timings = false;
     h.run_steps(3);
-    // Lavapipe renders the same on every run; the tolerance allows anti-aliasing noise on
-    // other adapters (egui_kittest's default per-pixel threshold, 200 pixels).
+    // Lavapipe renders the same on every run, but Mesa 22 and Mesa 25 sample the scaled output
+    // a texel apart along some columns (about 450 pixels): one snapshot each, chosen by the
+    // driver. The tolerance allows anti-aliasing noise on other adapters (egui_kittest's
+    // default per-pixel threshold, 200 pixels).
+    let mesa = h
+        .state()
+        .gpu()
+        .and_then(|g| g.adapter_info())
+        .and_then(|i| gpucv::mesa_version(&i.driver_info));
+    let name = match mesa {
+        Some((major, _)) if major < 25 => "canny_camera_mesa22",
+        _ => "canny_camera",
+    };
     h.snapshot_options(
-        "canny_camera",
+        name,
         &egui_kittest::SnapshotOptions::new().max_failed_pixels(200),
     );
 }
