@@ -69,11 +69,11 @@ pub struct DispatchStat {
 
 impl DispatchStat {
     /// Whether the dispatch cannot keep a GPU busy: fewer than 65,536 invocations for more
-    /// work than that (more than 16 bytes written per invocation: a small pyramid level with
+    /// work than that (more than 32 bytes written per invocation: a small pyramid level with
     /// an invocation per pixel is as parallel as its work), or a loop of more than 4,096
     /// iterations that is not inherently sequential.
     pub fn gpu_hostile(&self) -> bool {
-        let few = self.invocations < 65_536 && self.invocations < self.bound_written / 16;
+        let few = self.invocations < 65_536 && self.invocations < self.bound_written / 32;
         few || (self.sequential.is_none() && self.longest_loop.is_some_and(|n| n > 4096))
     }
 }

@@ -645,10 +645,10 @@ fn largest_difference(a: &[[f32; 4]], b: &[[f32; 4]]) -> f32 {
         .fold(0.0f32, f32::max)
 }
 
-/// The GPU shape of dense LK's running sums (segments of 16 pixels per invocation instead of a
-/// line each) follows the same motions as the CPU shape: the same flow to f32 rounding where
-/// the windows have texture (the sums restart at other places), the same accuracy, and 16x the
-/// invocations or more.
+/// The GPU shape of dense LK's running sums (segments of at most 16 pixels per invocation
+/// instead of a line each) follows the same motions as the CPU shape: the same flow to f32
+/// rounding where the windows have texture (the sums restart at other places), the same
+/// accuracy, and an invocation per pixel on this small frame.
 #[test]
 fn dense_lk_gpu_shape_agrees_with_the_cpu_shape() {
     let wide = gpucv::Gpu::with_options(gpucv::GpuOptions {
@@ -709,9 +709,10 @@ fn dense_lk_gpu_shape_agrees_with_the_cpu_shape() {
             .max()
             .unwrap()
     };
-    // The finest level's rows: 240 lines (in 64-invocation workgroups), then 240 x 20 segments.
+    // The finest level's rows: 240 lines (in 64-invocation workgroups); on the GPU shape,
+    // segments short enough for 65,536 invocations: here one pixel each.
     assert_eq!(invocations(gpu()), 256);
-    assert_eq!(invocations(&wide), 240 * 20);
+    assert_eq!(invocations(&wide), 240 * 320);
 }
 
 #[test]

@@ -302,13 +302,14 @@ impl Recorder<'_> {
 
     /// How the running-sum kernels (`dense_rows`, `dense_cols`, `dense_box`) cut `lines`
     /// lines of `len` pixels into invocations: one per line in the CPU shape (a long serial
-    /// walk suits lavapipe), segments of 16 pixels on GPUs (`lines x len / 16` invocations,
-    /// each walking 16 pixels after taking its window afresh).
+    /// walk suits lavapipe); on GPUs segments of up to 16 pixels, short enough that a level
+    /// launches at least 65,536 invocations where it has that many pixels (each invocation
+    /// takes its window afresh, then walks its segment).
     fn line_grid(&self, lines: u32, len: u32) -> LineGrid {
         let seg = if self.gpu.shape() == crate::gpu::KernelShape::Cpu {
             len
         } else {
-            16
+            ((u64::from(lines) * u64::from(len)) / 65_536).clamp(1, 16) as u32
         };
         let segments = len.div_ceil(seg);
         let groups = (lines * segments).div_ceil(64);
