@@ -107,6 +107,11 @@ const SHARED: &[(&str, &str)] = &[
         "lanes_workgroup",
         include_str!("../shaders/shared/lanes_workgroup.wgsl"),
     ),
+    ("sgm_path", include_str!("../shaders/shared/sgm_path.wgsl")),
+    (
+        "sgm_choice",
+        include_str!("../shaders/shared/sgm_choice.wgsl"),
+    ),
     (
         "union_find",
         include_str!("../shaders/shared/union_find.wgsl"),

@@ -82,7 +82,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
     }
     let det = a11 * a22 - a12 * a12;
-    let min_eig = (a22 + a11 - sqrt((a11 - a22) * (a11 - a22) + 4.0 * a12 * a12)) / (2.0 * area);
+    let min_eig = min_eigenvalue(a11, a12, a22, area);
     if (min_eig < p.min_eig || det < 1.1920929e-7) {
         // Too flat or an edge (the aperture problem): keep the guess; lost if at level 0.
         state[k] = vec4<f32>(st.xy, select(st.z, 0.0, p.last != 0u), st.w);
@@ -119,13 +119,13 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                 pl = pr;
             }
         }
-        let delta = vec2<f32>(a12 * b2 - a22 * b1, a12 * b1 - a11 * b2) / det;
+        let delta = lk_delta(a11, a12, a22, det, vec2<f32>(b1, b2));
         next_pt += delta;
-        if (dot(delta, delta) <= p.eps * p.eps) {
-            break;
-        }
-        if (it > 0u && abs(delta.x + prev_delta.x) < 0.01 && abs(delta.y + prev_delta.y) < 0.01) {
+        let stop = lk_stop(delta, prev_delta, it);
+        if (stop == 2u) {
             next_pt -= delta * 0.5;
+        }
+        if (stop != 0u) {
             break;
         }
         prev_delta = delta;

@@ -44,6 +44,15 @@ fn next_sample(x: i32, y: i32, t: vec2<f32>) -> f32 {
     return mix(left, right, t.x);
 }
 
+// Column and row of the window tap after adding to the column (taps go 64 apart), without
+// dividing (at most 64 / n subtractions carry the column over).
+fn next_tap(col: ptr<function, i32>, row: ptr<function, i32>, n: i32) {
+    while (*col >= n) {
+        *col -= n;
+        *row += 1;
+    }
+}
+
 @compute @workgroup_size(64)
 fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) lane: u32) {
     let p = params;
@@ -93,10 +102,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
     var q: array<vec3<f32>, MAX_TAPS>;
     var col = i32(lane);
     var row = 0;
-    while (col >= n) {
-        col -= n;
-        row += 1;
-    }
+    next_tap(&col, &row, n);
     let first_col = col;
     let first_row = row;
     var g = vec4<f32>(0.0);
@@ -107,17 +113,14 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
         g += vec4<f32>(v.x * v.x, v.x * v.y, v.y * v.y, 0.0);
         mine += 1u;
         col += i32(WG);
-        while (col >= n) {
-            col -= n;
-            row += 1;
-        }
+        next_tap(&col, &row, n);
     }
     let gm = reduce(lane, g);
     let a11 = gm.x;
     let a12 = gm.y;
     let a22 = gm.z;
     let det = a11 * a22 - a12 * a12;
-    let min_eig = (a22 + a11 - sqrt((a11 - a22) * (a11 - a22) + 4.0 * a12 * a12)) / (2.0 * area);
+    let min_eig = min_eigenvalue(a11, a12, a22, area);
     if (min_eig < p.min_eig || det < 1.1920929e-7) {
         // Too flat or an edge (the aperture problem): keep the guess; lost if at level 0.
         if (lane == 0u) {
@@ -144,19 +147,16 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
             let diff = next_sample(jx0 + col, jy0 + row, jt) - q[m].z;
             b += vec4<f32>(diff * q[m].x, diff * q[m].y, 0.0, 0.0);
             col += i32(WG);
-            while (col >= n) {
-                col -= n;
-                row += 1;
-            }
+            next_tap(&col, &row, n);
         }
         let bs = reduce(lane, b);
-        let delta = vec2<f32>(a12 * bs.y - a22 * bs.x, a12 * bs.x - a11 * bs.y) / det;
+        let delta = lk_delta(a11, a12, a22, det, bs.xy);
         next_pt += delta;
-        if (dot(delta, delta) <= p.eps * p.eps) {
-            break;
-        }
-        if (it > 0u && abs(delta.x + prev_delta.x) < 0.01 && abs(delta.y + prev_delta.y) < 0.01) {
+        let stop = lk_stop(delta, prev_delta, it);
+        if (stop == 2u) {
             next_pt -= delta * 0.5;
+        }
+        if (stop != 0u) {
             break;
         }
         prev_delta = delta;
@@ -177,10 +177,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
         for (var m = 0u; m < mine; m++) {
             e.x += abs(next_sample(jx0 + col, jy0 + row, jt) - q[m].z);
             col += i32(WG);
-            while (col >= n) {
-                col -= n;
-                row += 1;
-            }
+            next_tap(&col, &row, n);
         }
         err = reduce(lane, e).x / area;
     }

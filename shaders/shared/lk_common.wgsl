@@ -55,3 +55,25 @@ fn outside_padding(pt: vec2<f32>, r: i32) -> bool {
     let h = f32(params.height);
     return pt.x < -f32(r + 1) || pt.y < -f32(r + 1) || pt.x >= w + f32(r) || pt.y >= h + f32(r);
 }
+
+// The smaller eigenvalue of the window's gradient matrix [a11 a12; a12 a22], per window pixel.
+fn min_eigenvalue(a11: f32, a12: f32, a22: f32, area: f32) -> f32 {
+    return (a22 + a11 - sqrt((a11 - a22) * (a11 - a22) + 4.0 * a12 * a12)) / (2.0 * area);
+}
+
+// The Newton step G^-1 b of the window's gradient matrix G (determinant det) and mismatch b.
+fn lk_delta(a11: f32, a12: f32, a22: f32, det: f32, b: vec2<f32>) -> vec2<f32> {
+    return vec2<f32>(a12 * b.y - a22 * b.x, a12 * b.x - a11 * b.y) / det;
+}
+
+// After Newton step `delta` of iteration `it`: 0 to go on, 1 to stop (the step is below eps),
+// 2 to stop and take half of the step back (it undid the last one), as OpenCV does.
+fn lk_stop(delta: vec2<f32>, prev_delta: vec2<f32>, it: u32) -> u32 {
+    if (dot(delta, delta) <= params.eps * params.eps) {
+        return 1u;
+    }
+    if (it > 0u && abs(delta.x + prev_delta.x) < 0.01 && abs(delta.y + prev_delta.y) < 0.01) {
+        return 2u;
+    }
+    return 0u;
+}

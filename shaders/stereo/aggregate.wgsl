@@ -52,15 +52,7 @@ struct Params {
 
 const BIG: u32 = 0x3fffffffu;
 
-fn cost(x: i32, cl: vec2<u32>, d: u32, row: u32) -> u32 {
-    let xr = x - params.d_min - i32(d);
-    if (xr < 0 || xr >= i32(params.width) || d >= params.num_d) {
-        return params.invalid_cost;
-    }
-    let cr = census_r[row + u32(xr)];
-    let h = cl ^ cr;
-    return countOneBits(h.x) + countOneBits(h.y);
-}
+#import sgm_path
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -72,20 +64,9 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let w = i32(p.width);
     let y_first = i32(p.y0);
     let y_last = i32(p.y0 + p.rows) - 1;
-    // The line's first pixel: on the edge the direction enters through.
-    var x = 0;
-    var y = 0;
-    if (p.dir_y == 0) {
-        x = select(w - 1, 0, p.dir_x > 0);
-        y = y_first + i32(line);
-    } else if (line < p.width) {
-        x = i32(line);
-        y = select(y_last, y_first, p.dir_y > 0);
-    } else {
-        let j = i32(line - p.width) + 1;
-        x = select(w - 1, 0, p.dir_x > 0);
-        y = select(y_last - j, y_first + j, p.dir_y > 0);
-    }
+    let start = line_start(line, vec2<i32>(p.dir_x, p.dir_y), y_first, y_last);
+    var x = start.x;
+    var y = start.y;
     var prev: array<u32, MAX_D>;
     var prev_min = 0u;
     var first_pixel = true;

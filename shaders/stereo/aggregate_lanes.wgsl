@@ -21,6 +21,7 @@ const LANE_SLOTS: u32 = WG;
 const BIG: u32 = 0x3fffffffu;
 
 #import lanes
+#import sgm_path
 
 struct Params {
     width: u32,
@@ -61,15 +62,6 @@ var<private> prev_hi: array<u32, WORDS>;
 var<private> from_before: array<u32, WORDS>;
 var<private> from_after: array<u32, WORDS>;
 
-fn cost(x: i32, cl: vec2<u32>, d: u32, row: u32) -> u32 {
-    let xr = x - params.d_min - i32(d);
-    if (xr < 0 || xr >= i32(params.width) || d >= params.num_d) {
-        return params.invalid_cost;
-    }
-    let h = cl ^ census_r[row + u32(xr)];
-    return countOneBits(h.x) + countOneBits(h.y);
-}
-
 @compute @workgroup_size(64)
 fn main(ids: LaneIds, @builtin(workgroup_id) wg: vec3<u32>) {
     let p = params;
@@ -87,20 +79,9 @@ fn main(ids: LaneIds, @builtin(workgroup_id) wg: vec3<u32>) {
     let w = i32(p.width);
     let y_first = i32(p.y0);
     let y_last = i32(p.y0 + p.rows) - 1;
-    // The line's first pixel, on the edge the direction enters through.
-    var x0 = 0;
-    var y0 = 0;
-    if (dir.y == 0) {
-        x0 = select(w - 1, 0, dir.x > 0);
-        y0 = y_first + i32(line);
-    } else if (line < p.width) {
-        x0 = i32(line);
-        y0 = select(y_last, y_first, dir.y > 0);
-    } else {
-        let j = i32(line - p.width) + 1;
-        x0 = select(w - 1, 0, dir.x > 0);
-        y0 = select(y_last - j, y_first + j, dir.y > 0);
-    }
+    let start = line_start(line, dir.xy, y_first, y_last);
+    let x0 = start.x;
+    let y0 = start.y;
     let pairs = p.num_d2 / 2u;
     let slot_base = (wg.z * p.max_lines + line) * (p.num_d2 + 2u);
     let resume = p.step0 > 0u && live;

@@ -11,34 +11,7 @@ const LANE_SLOTS: u32 = WG;
 const NONE: u32 = 0xffffffffu;
 
 #import lanes
-#import float_bits
-
-struct Params {
-    width: u32,
-    // First row of the band (S's row 0), first core row, core rows.
-    y0: u32,
-    core_y0: u32,
-    core_rows: u32,
-    d_min: i32,
-    num_d: u32,
-    num_d2: u32,
-    // 0 none, 1 parabola, 2 equiangular.
-    subpixel: u32,
-    uniqueness: f32,
-    _pad0: u32,
-    _pad1: u32,
-    _pad2: u32,
-}
-
-@group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<storage, read> sums: array<u32>;
-@group(0) @binding(2) var<storage, read_write> disp_l: array<f32>;
-@group(0) @binding(3) var<storage, read_write> disp_r: array<f32>;
-
-fn s_at(x: u32, row: u32, d: u32) -> u32 {
-    let word = sums[(row * params.width + x) * (params.num_d2 / 2u) + d / 2u];
-    return select(word & 0xffffu, word >> 16u, (d & 1u) == 1u);
-}
+#import sgm_choice
 
 @compute @workgroup_size(64)
 fn main(ids: LaneIds, @builtin(workgroup_id) wg: vec3<u32>) {
@@ -51,11 +24,9 @@ fn main(ids: LaneIds, @builtin(workgroup_id) wg: vec3<u32>) {
     let y = p.core_y0 + wg.y;
     let row = y - p.y0;
     let pairs = p.num_d2 / 2u;
-    // Disparities with an existing right pixel: 0 <= x - d_min - d < width.
-    let hi = i32(x) - p.d_min;
-    let lo = i32(x) - p.d_min - i32(p.width) + 1;
-    let d_lo = u32(max(lo, 0));
-    let d_hi = min(hi, i32(p.num_d) - 1);
+    let range = disparity_range(x);
+    let d_lo = u32(range.x);
+    let d_hi = range.y;
     let any = live && d_hi >= i32(d_lo);
     let word0 = (row * p.width + x) * pairs;
     var best_local = NONE;
@@ -108,19 +79,8 @@ fn main(ids: LaneIds, @builtin(workgroup_id) wg: vec3<u32>) {
             var frac = 0.0;
             if (p.subpixel != 0u && best_d > d_lo && best_d < u32(d_hi)) {
                 let a = f32(s_at(x, row, best_d - 1u));
-                let b = f32(best_s);
                 let c = f32(s_at(x, row, best_d + 1u));
-                if (p.subpixel == 1u) {
-                    let den = a - 2.0 * b + c;
-                    if (den > 0.0) {
-                        frac = (a - c) / (2.0 * den);
-                    }
-                } else {
-                    let den = 2.0 * (max(a, c) - b);
-                    if (den > 0.0) {
-                        frac = (a - c) / den;
-                    }
-                }
+                frac = subpixel_offset(a, f32(best_s), c);
             }
             result = f32(p.d_min + i32(best_d)) + frac;
         }

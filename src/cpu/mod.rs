@@ -331,18 +331,9 @@ pub fn sgm_disparity(
         }
         (cl[(y * w + x) as usize] ^ cr[(y * w + xr) as usize]).count_ones()
     };
-    let directions: [(i64, i64); 8] = [
-        (1, 0),
-        (-1, 0),
-        (0, 1),
-        (0, -1),
-        (1, 1),
-        (-1, 1),
-        (1, -1),
-        (-1, -1),
-    ];
     let mut sums = vec![0u32; width * height * nd2];
-    for &(dx, dy) in &directions[..p.paths as usize] {
+    for &(dx, dy) in &crate::stereo::DIRECTIONS[..p.paths as usize] {
+        let (dx, dy) = (i64::from(dx), i64::from(dy));
         // Every line starts on the edge the direction enters through.
         let mut starts = Vec::new();
         if dy == 0 {

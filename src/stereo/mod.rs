@@ -188,7 +188,7 @@ impl Default for StereoParams {
 }
 
 /// The 8 path directions; the first 4 are the horizontal and vertical ones.
-const DIRECTIONS: [(i32, i32); 8] = [
+pub(crate) const DIRECTIONS: [(i32, i32); 8] = [
     (1, 0),
     (-1, 0),
     (0, 1),
@@ -477,6 +477,21 @@ impl Recorder<'_> {
             Subpixel::Parabola => 1,
             Subpixel::Equiangular => 2,
         };
+        // Both shapes bind the same buffers; only the parameters differ.
+        let agg_bind = |rec: &mut Self, words: &[u32]| {
+            let uniform = rec.uniform(bytemuck::cast_slice(words));
+            rec.bind_group(
+                &agg_pipe,
+                &[
+                    uniform.buffer().as_entire_buffer_binding(),
+                    cl.binding(),
+                    cr.binding(),
+                    left.binding(),
+                    sums.binding(),
+                    state.binding(),
+                ],
+            )
+        };
         for &(y0, rows, core0, core_rows) in &bands {
             let mut agg = Vec::new();
             let longest = directions
@@ -512,18 +527,7 @@ impl Recorder<'_> {
                                 0,
                                 0,
                             ];
-                            let uniform = self.uniform(bytemuck::cast_slice(&words));
-                            let bind = self.bind_group(
-                                &agg_pipe,
-                                &[
-                                    uniform.buffer().as_entire_buffer_binding(),
-                                    cl.binding(),
-                                    cr.binding(),
-                                    left.binding(),
-                                    sums.binding(),
-                                    state.binding(),
-                                ],
-                            );
+                            let bind = agg_bind(self, &words);
                             agg.push((agg_pipe.clone(), bind, [lines.div_ceil(64), 1, 1]));
                             step0 = step0.saturating_add(steps);
                         }
@@ -563,18 +567,7 @@ impl Recorder<'_> {
                             0,
                         ];
                         words.extend_from_slice(&dirs);
-                        let uniform = self.uniform(bytemuck::cast_slice(&words));
-                        let bind = self.bind_group(
-                            &agg_pipe,
-                            &[
-                                uniform.buffer().as_entire_buffer_binding(),
-                                cl.binding(),
-                                cr.binding(),
-                                left.binding(),
-                                sums.binding(),
-                                state.binding(),
-                            ],
-                        );
+                        let bind = agg_bind(self, &words);
                         agg.push((
                             agg_pipe.clone(),
                             bind,

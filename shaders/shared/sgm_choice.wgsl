@@ -1,0 +1,58 @@
+// What the two choices of SGM share (`stereo/select`, one invocation per pixel, and
+// `stereo/select_lanes`, the disparities of a pixel across lanes): the parameters, the
+// bindings, the lookup of S and the subpixel step.
+#import float_bits
+
+struct Params {
+    width: u32,
+    // First row of the band (S's row 0), first core row, core rows.
+    y0: u32,
+    core_y0: u32,
+    core_rows: u32,
+    d_min: i32,
+    num_d: u32,
+    num_d2: u32,
+    // 0 none, 1 parabola, 2 equiangular.
+    subpixel: u32,
+    uniqueness: f32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read> sums: array<u32>;
+@group(0) @binding(2) var<storage, read_write> disp_l: array<f32>;
+@group(0) @binding(3) var<storage, read_write> disp_r: array<f32>;
+
+fn s_at(x: u32, row: u32, d: u32) -> u32 {
+    let word = sums[(row * params.width + x) * (params.num_d2 / 2u) + d / 2u];
+    return select(word & 0xffffu, word >> 16u, (d & 1u) == 1u);
+}
+
+// The subpixel offset of the best disparity from the costs a, b, c at best - 1, best and
+// best + 1: the parabola's vertex (subpixel 1) or the crossing of two lines of equal and
+// opposite slope (2).
+fn subpixel_offset(a: f32, b: f32, c: f32) -> f32 {
+    var frac = 0.0;
+    if (params.subpixel == 1u) {
+        let den = a - 2.0 * b + c;
+        if (den > 0.0) {
+            frac = (a - c) / (2.0 * den);
+        }
+    } else {
+        let den = 2.0 * (max(a, c) - b);
+        if (den > 0.0) {
+            frac = (a - c) / den;
+        }
+    }
+    return frac;
+}
+
+// The disparities of left pixel x whose right pixel exists (0 <= x - d_min - d < width):
+// [first, last], empty where last < first.
+fn disparity_range(x: u32) -> vec2<i32> {
+    let hi = i32(x) - params.d_min;
+    let lo = i32(x) - params.d_min - i32(params.width) + 1;
+    return vec2<i32>(max(lo, 0), min(hi, i32(params.num_d) - 1));
+}
