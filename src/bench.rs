@@ -88,6 +88,9 @@ pub struct BenchResult {
     pub iters: usize,
     /// Copy kernel bandwidth, GB/s (read + write).
     pub copy_gb_per_s: f64,
+    /// The kernel shape the context ran ([`crate::KernelShape::name`]), and why it differs
+    /// from the one asked for, if it does.
+    pub shape: String,
     /// The workloads.
     pub rows: Vec<BenchRow>,
 }
@@ -788,6 +791,10 @@ pub fn run_suite(
         ),
         None => (gpu.adapter_name(), "caller's device".into()),
     };
+    let shape = match gpu.shape_note() {
+        Some(note) => format!("{} ({note})", gpu.shape().name()),
+        None => gpu.shape().name().to_string(),
+    };
     Ok(BenchResult {
         adapter,
         backend,
@@ -795,6 +802,7 @@ pub fn run_suite(
         height,
         iters,
         copy_gb_per_s: copy,
+        shape,
         rows,
     })
 }
@@ -803,8 +811,8 @@ impl BenchResult {
     /// The table `gpucv bench` prints, then every workload's dispatches.
     pub fn table(&self) -> String {
         let mut s = format!(
-            "adapter: {} ({})\nimage: {}x{}, median of {} runs, GPU timestamps\ncopy roofline: {:.2} GB/s\n\n{:<24} {:>10} {:>10} {:>9} {:>12}\n",
-            self.adapter, self.backend, self.width, self.height, self.iters, self.copy_gb_per_s,
+            "adapter: {} ({})\nkernel shape: {}\nimage: {}x{}, median of {} runs, GPU timestamps\ncopy roofline: {:.2} GB/s\n\n{:<24} {:>10} {:>10} {:>9} {:>12}\n",
+            self.adapter, self.backend, self.shape, self.width, self.height, self.iters, self.copy_gb_per_s,
             "kernel", "GPU ms", "GB/s", "roofline", "rustfft ms"
         );
         for r in &self.rows {
@@ -880,6 +888,7 @@ impl BenchResult {
             "height": self.height,
             "iters": self.iters,
             "copy_gb_per_s": self.copy_gb_per_s,
+            "shape": self.shape,
             "rows": self.rows.iter().map(|r| serde_json::json!({
                 "name": r.name, "gpu_ms": r.gpu_ms, "bytes": r.bytes,
                 "gb_per_s": r.gb_per_s, "roofline": r.roofline, "cpu_ms": r.cpu_ms,

@@ -161,7 +161,7 @@ impl Gpu {
             Ok(s) if !s.is_empty() => Some(KernelShape::parse(&s).ok_or_else(|| {
                 Error::param(
                     "GPUCV_SHAPE",
-                    format!("GPUCV_SHAPE must be cpu, subgroup or workgroup, got `{s}`"),
+                    format!("it must be cpu, subgroup or workgroup, got `{s}`"),
                 )
             })?),
             _ => None,

@@ -1433,3 +1433,22 @@ fn stereo_rectifies_first_with_a_calibration() {
         both.len()
     );
 }
+
+/// `GPUCV_SHAPE` forces the kernel shape, and `gpucv info` says which runs; a bad value is one
+/// line and a failure.
+#[test]
+fn the_kernel_shape_follows_gpucv_shape() {
+    let with_shape = |shape: &str| {
+        Command::new(env!("CARGO_BIN_EXE_gpucv"))
+            .arg("info")
+            .env("GPUCV_SHAPE", shape)
+            .output()
+            .unwrap()
+    };
+    let out = with_shape("workgroup");
+    ok(&out);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("kernel shape: workgroup"), "{text}");
+    assert!(text.contains("mesa:") || !text.contains("Mesa"), "{text}");
+    fails_with(&with_shape("bogus"), "GPUCV_SHAPE");
+}
