@@ -428,3 +428,44 @@ fn split_lines_and_bands_give_the_same_disparities_in_every_shape() {
         }
     }
 }
+
+/// A device made without `Features::SUBGROUP` (an embedding app's, say) cannot run the subgroup
+/// shape: asking for it gives the workgroup shape, says why, and the disparities are still the
+/// CPU twin's.
+#[test]
+fn a_device_without_subgroups_falls_back_to_the_workgroup_shape() {
+    let instance =
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    let adapter =
+        pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default()))
+            .unwrap();
+    let (device, queue) =
+        pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor::default())).unwrap();
+    let g = Gpu::from_wgpu_with_options(
+        device,
+        queue,
+        GpuOptions {
+            shape: Some(KernelShape::Subgroup),
+            ..Default::default()
+        },
+    );
+    assert_eq!(g.subgroup_sizes(), None);
+    assert_eq!(g.shape(), KernelShape::Workgroup);
+    assert!(
+        g.shape_note().is_some_and(|n| n.contains("subgroup")),
+        "{:?}",
+        g.shape_note()
+    );
+    let (w, h) = (64usize, 40usize);
+    let (left, right, _, _) = stereogram(w, h, 5);
+    let params = StereoParams {
+        num_disparities: 24,
+        subpixel: Subpixel::None,
+        uniqueness: 1.0,
+        lr_check: None,
+        median: false,
+        ..StereoParams::default()
+    };
+    let want = gpucv::cpu::sgm_disparity(&left, &right, w, h, &params);
+    assert_eq!(run_on(&g, w, h, &left, &right, &params), want);
+}
