@@ -25,19 +25,19 @@ pub struct GpuOptions {
     /// device cannot run (subgroups without `Features::SUBGROUP`) falls back to the next one,
     /// and [`Gpu::shape_note`] says so.
     pub shape: Option<KernelShape>,
-    /// Split long kernel loops into dispatches of at most this many iterations per loop and
-    /// invocation, as gpucv does on drivers that cut long loops (see [`Gpu::loop_budget`]);
-    /// small values exercise the splitting in tests.
+    /// Split long kernel loops into dispatches of at most this many loop iterations per
+    /// invocation (all its loops together), as gpucv does on drivers that cut long loops (see
+    /// [`Gpu::loop_budget`]); small values exercise the splitting in tests.
     pub loop_budget: Option<u32>,
 }
 
-/// How the hot kernels (SGM aggregation first) lay out their work. CPU adapters run few
-/// invocations with long private loops best; GPUs need many invocations, coalesced memory
-/// traffic and cross-lane reductions. Both are kept and chosen by the adapter's type.
+/// How the hot kernels lay out their work. CPU adapters run few invocations with long private
+/// loops best; GPUs need many invocations, coalesced memory traffic and cross-lane reductions.
+/// Where the two differ a family keeps both, chosen by the adapter's type.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum KernelShape {
-    /// For CPU adapters (lavapipe, WARP): one invocation per line or pixel, the whole
-    /// disparity range in private arrays.
+    /// For CPU adapters (lavapipe, WARP): one invocation per line, point or pixel, with long
+    /// loops over private arrays.
     Cpu,
     /// For GPUs with subgroup operations: the work of one line spread across the lanes of a
     /// subgroup, exchanged by shuffles, reduced by butterflies.
@@ -119,7 +119,7 @@ impl std::ops::Deref for Pipeline {
 }
 
 impl Pipeline {
-    /// The specialisation in words: `LANES=8 WORDS=8 lanes=lanes_subgroup`.
+    /// The specialisation in words, e.g. `LANES=8 WORDS=8 lanes_subgroup`.
     pub fn variant(&self) -> String {
         let mut parts: Vec<String> = Vec::new();
         match self.spec.px {
