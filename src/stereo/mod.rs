@@ -29,21 +29,8 @@ pub(crate) fn lanes_for(shape: KernelShape, subgroup_min: Option<u32>) -> u32 {
     }
 }
 
-/// The specialisation of `stereo/aggregate_lanes` for a shape, lanes per line and
-/// disparity bucket.
-pub(crate) fn lanes_spec(shape: KernelShape, lanes: u32, bucket: u32) -> Spec {
-    let module = if shape == KernelShape::Subgroup {
-        "lanes_subgroup"
-    } else {
-        "lanes_workgroup"
-    };
-    Spec::plain()
-        .with("LANES", SpecValue::U32(lanes))
-        .with("WORDS", SpecValue::U32(bucket.div_ceil(2 * lanes)))
-        .with_import("lanes", module)
-}
-
-/// The specialisation of `stereo/select_lanes` for a shape and lanes per pixel.
+/// The specialisation of `stereo/select_lanes` for a shape and lanes per pixel: `#import
+/// lanes` is the subgroup or the workgroup-memory exchange.
 pub(crate) fn select_spec(shape: KernelShape, lanes: u32) -> Spec {
     let module = if shape == KernelShape::Subgroup {
         "lanes_subgroup"
@@ -53,6 +40,12 @@ pub(crate) fn select_spec(shape: KernelShape, lanes: u32) -> Spec {
     Spec::plain()
         .with("LANES", SpecValue::U32(lanes))
         .with_import("lanes", module)
+}
+
+/// The specialisation of `stereo/aggregate_lanes` for a shape, lanes per line and
+/// disparity bucket: that of the choice, with the words each lane holds.
+pub(crate) fn lanes_spec(shape: KernelShape, lanes: u32, bucket: u32) -> Spec {
+    select_spec(shape, lanes).with("WORDS", SpecValue::U32(bucket.div_ceil(2 * lanes)))
 }
 
 /// The largest number of disparities one run searches.
