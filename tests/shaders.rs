@@ -76,3 +76,33 @@ fn a_shader_error_names_file_and_line() {
         .to_string();
     assert!(err.contains("shaders/filter/median.wgsl:"), "{err}");
 }
+
+#[test]
+fn a_variant_import_resolves_to_its_module() {
+    // stereo/aggregate_lanes imports `lanes`: the subgroup variant gets shuffles, the
+    // workgroup variant workgroup memory, from the same kernel source.
+    let subgroup = Spec::plain()
+        .with("LANES", gpucv::kernels::SpecValue::U32(8))
+        .with("WORDS", gpucv::kernels::SpecValue::U32(8))
+        .with_import("lanes", "lanes_subgroup");
+    let workgroup = Spec::plain()
+        .with("LANES", gpucv::kernels::SpecValue::U32(8))
+        .with("WORDS", gpucv::kernels::SpecValue::U32(8))
+        .with_import("lanes", "lanes_workgroup");
+    let a = validate(Kernel::StereoAggregateLanes, &subgroup)
+        .unwrap()
+        .source;
+    let b = validate(Kernel::StereoAggregateLanes, &workgroup)
+        .unwrap()
+        .source;
+    assert!(a.contains("subgroupShuffle") && !a.contains("var<workgroup> lane_exchange"));
+    assert!(b.contains("var<workgroup> lane_exchange") && !b.contains("subgroupShuffle"));
+    // An alias to a module that does not exist is an error naming it.
+    let err = preprocess(
+        Kernel::StereoAggregateLanes,
+        &Spec::plain().with_import("lanes", "lanes_nowhere"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("lanes_nowhere"), "{err}");
+}
