@@ -109,8 +109,8 @@ type Workload<'a> = Box<dyn Fn(&mut Recorder<'_>) -> Result<()> + 'a>;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Suite {
     /// One representative workload per family, in under a minute on lavapipe (the default
-    /// of `gpucv bench`): [`QUICK_FILTERS`], the 1024x1024 FFTs, the first stereo case and
-    /// the flow workloads, at most 5 timed runs each.
+    /// of `gpucv bench`): [`QUICK_FILTERS`], the 1024x1024 FFTs, the first stereo case, the
+    /// flow workloads and the affine warp, at most 5 timed runs each.
     Quick,
     /// Every workload of every suite.
     All,
@@ -779,6 +779,13 @@ pub fn run_suite(
     }
     if suite == Suite::All || suite == Suite::Geometry {
         rows.extend(geometry_rows(gpu, &g, &c, iters)?);
+    } else if quick {
+        // Geometry's representative: the affine warp.
+        let all = geometry_rows(gpu, &g, &c, iters)?;
+        rows.extend(
+            all.into_iter()
+                .filter(|r| r.name.starts_with("warp_affine")),
+        );
     }
     let copy = rows[0].gb_per_s;
     for r in &mut rows {

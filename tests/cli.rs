@@ -380,6 +380,7 @@ fn bench_by_default_runs_one_workload_per_family() {
         "fft_r2c_1024x1024",
         "stereo_96x64_d16_p4",
         "lk_sparse_2000pts",
+        "warp_affine_linear_gray",
     ] {
         assert!(text.contains(row), "{row} missing:\n{text}");
     }
