@@ -159,13 +159,7 @@ fn one_context_serves_several_threads() {
 #[test]
 fn runs_on_the_callers_own_device() {
     // An embedding app (egui, Bevy) creates its device itself and hands it over.
-    let instance =
-        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-    let adapter =
-        pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default()))
-            .unwrap();
-    let (device, queue) =
-        pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor::default())).unwrap();
+    let (device, queue) = common::own_device();
     let g = Gpu::from_wgpu(device, queue);
     assert!(
         !g.has_timestamps(),

@@ -434,13 +434,7 @@ fn split_lines_and_bands_give_the_same_disparities_in_every_shape() {
 /// CPU twin's.
 #[test]
 fn a_device_without_subgroups_falls_back_to_the_workgroup_shape() {
-    let instance =
-        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-    let adapter =
-        pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default()))
-            .unwrap();
-    let (device, queue) =
-        pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor::default())).unwrap();
+    let (device, queue) = common::own_device();
     let g = Gpu::from_wgpu_with_options(
         device,
         queue,
