@@ -407,26 +407,23 @@ impl Recorder<'_> {
             .find(|&b| b >= num_d2)
             .unwrap_or(MAX_DISPARITIES);
         let shape = self.gpu.shape();
+        // Lanes per path line (and per pixel of the choice) in the GPU shapes.
+        let lanes = self.sgm_lanes();
         let agg_pipe = match shape {
             KernelShape::Cpu => self.gpu.pipeline(
                 Kernel::StereoAggregate,
                 &Spec::plain().with("MAX_D", SpecValue::U32(bucket)),
             )?,
-            _ => {
-                let lanes = self.sgm_lanes();
-                self.gpu.pipeline(
-                    Kernel::StereoAggregateLanes,
-                    &lanes_spec(shape, lanes, bucket),
-                )?
-            }
+            _ => self.gpu.pipeline(
+                Kernel::StereoAggregateLanes,
+                &lanes_spec(shape, lanes, bucket),
+            )?,
         };
         let select_pipe = match shape {
             KernelShape::Cpu => self.gpu.pipeline(Kernel::StereoSelect, &Spec::plain())?,
-            _ => {
-                let lanes = self.sgm_lanes();
-                self.gpu
-                    .pipeline(Kernel::StereoSelectLanes, &select_spec(shape, lanes))?
-            }
+            _ => self
+                .gpu
+                .pipeline(Kernel::StereoSelectLanes, &select_spec(shape, lanes))?,
         };
         let sums = self.output::<Gray>(w * num_d2 / 2, band_rows)?;
         let raw_l = self.output::<Gray>(w, h)?;
@@ -445,7 +442,6 @@ impl Recorder<'_> {
         let max_lines = w + band_rows;
         // Loop iterations per pixel of a line: the disparity pairs (the CPU shape); the
         // exchange and cost loops over a lane's words and the minimum across lanes.
-        let lanes = self.sgm_lanes();
         let words = bucket.div_ceil(2 * lanes);
         let lane_words = match shape {
             KernelShape::Cpu => num_d2 / 2,
@@ -530,7 +526,7 @@ impl Recorder<'_> {
                     // Every direction in one dispatch, adding into S: S starts at zero.
                     let bytes = u64::from(w) * u64::from(rows) * u64::from(num_d2 / 2) * 4;
                     self.encoder().clear_buffer(sums.buffer(), 0, Some(bytes));
-                    let lines_per_group = 64 / self.sgm_lanes();
+                    let lines_per_group = 64 / lanes;
                     let mut dirs = [0u32; 32];
                     let mut most = 0;
                     for (i, &d) in directions.iter().enumerate() {
