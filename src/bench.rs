@@ -294,12 +294,14 @@ pub fn stereo_rows(
 /// The geometry workloads on the bench pattern (`g` grey, `c` RGBA): resize to half (area,
 /// bilinear on RGBA) and to double (bilinear, from half size), an affine and a perspective
 /// warp (bilinear, same size), a remap with a wavy map and an undistortion. The same in
-/// `benches/opencv_compare.py --suite geometry`.
+/// `benches/opencv_compare.py --suite geometry`. `only` keeps the workloads whose name starts
+/// with it.
 pub fn geometry_rows(
     gpu: &Gpu,
     g: &GpuImage<Gray>,
     c: &GpuImage<Rgba>,
     iters: usize,
+    only: Option<&str>,
 ) -> Result<Vec<BenchRow>> {
     use crate::geometry::{Camera, Distortion, Interp};
     let (w, h) = (g.width(), g.height());
@@ -383,6 +385,9 @@ pub fn geometry_rows(
     ];
     let mut rows = Vec::new();
     for (name, bytes, work) in &workloads {
+        if only.is_some_and(|o| !name.starts_with(o)) {
+            continue;
+        }
         let (ms, d) = time_workload(gpu, work, iters)?;
         rows.push(BenchRow::timed(name.to_string(), ms, *bytes).with(d));
     }
@@ -778,14 +783,10 @@ pub fn run_suite(
         rows.extend(flow_rows(gpu, width, height, iters)?);
     }
     if suite == Suite::All || suite == Suite::Geometry {
-        rows.extend(geometry_rows(gpu, &g, &c, iters)?);
+        rows.extend(geometry_rows(gpu, &g, &c, iters, None)?);
     } else if quick {
         // Geometry's representative: the affine warp.
-        let all = geometry_rows(gpu, &g, &c, iters)?;
-        rows.extend(
-            all.into_iter()
-                .filter(|r| r.name.starts_with("warp_affine")),
-        );
+        rows.extend(geometry_rows(gpu, &g, &c, iters, Some("warp_affine"))?);
     }
     let copy = rows[0].gb_per_s;
     for r in &mut rows {
