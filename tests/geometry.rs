@@ -102,21 +102,86 @@ fn border_of(name: &str) -> Border {
     }
 }
 
-/// The largest change between neighbouring source pixels: a bilinear or bicubic sample moves
-/// by at most about that much per pixel of position.
-fn lipschitz(img: &[f32], w: usize) -> f64 {
-    let mut m = 0.0f64;
-    for (i, v) in img.iter().enumerate() {
-        if (i + 1) % w != 0 {
-            m = m.max(f64::from((img[i + 1] - v).abs()));
+/// The unit roundoff of f32.
+const U: f64 = f32::EPSILON as f64 / 2.0;
+
+/// Bounds on how fast the interpolant at (sx, sy) changes per pixel of position along x and
+/// along y, from the taps around it (with the border): a position error (dx, dy) moves the
+/// sample by at most gx dx + gy dy.
+///
+/// Bilinear: within a cell the slope along x is a blend of the two rows' tap differences,
+/// so at most the largest adjacent difference; the window holds the neighbouring cells too,
+/// for positions that cross a cell edge. Bicubic (Keys, a = -0.75): d/dt sum w_i(t) v_i =
+/// sum w_i'(t) (v_i - c) for any c, since the weights sum to 1; max_t sum |w_i'| = 3, so a row
+/// moves by at most 1.5 times its range, and the other axis' weights add at most
+/// max_t sum |w_j| = 1.375: 2.0625 times the largest row (column) range of the taps, the window
+/// again one tap wider on each side for a crossing.
+fn slope_bound(
+    img: &[f32],
+    (w, h): (usize, usize),
+    (sx, sy): (f64, f64),
+    interp: Interp,
+    b: Border,
+) -> (f64, f64) {
+    let (x0, y0) = (sx.floor() as i64, sy.floor() as i64);
+    let (lo, hi) = match interp {
+        Interp::Bicubic => (-2, 3),
+        _ => (-1, 2),
+    };
+    let t = |i: i64, j: i64| tap(img, w, h, x0 + i, y0 + j, b);
+    let (mut gx, mut gy) = (0.0f64, 0.0f64);
+    match interp {
+        Interp::Bicubic => {
+            for k in lo..=hi {
+                let (mut rmin, mut rmax, mut cmin, mut cmax) =
+                    (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+                for i in lo..=hi {
+                    rmin = rmin.min(t(i, k));
+                    rmax = rmax.max(t(i, k));
+                    cmin = cmin.min(t(k, i));
+                    cmax = cmax.max(t(k, i));
+                }
+                gx = gx.max(rmax - rmin);
+                gy = gy.max(cmax - cmin);
+            }
+            (2.0625 * gx, 2.0625 * gy)
         }
-        if i + w < img.len() {
-            m = m.max(f64::from((img[i + w] - v).abs()));
+        _ => {
+            for j in lo..=hi {
+                for i in lo..hi {
+                    gx = gx.max((t(i + 1, j) - t(i, j)).abs());
+                    gy = gy.max((t(j, i + 1) - t(j, i)).abs());
+                }
+            }
+            (gx, gy)
         }
     }
-    m
 }
 
+/// Rounding error of the f32 interpolation itself (weights, products, sums; the positions'
+/// error is separate), on one side, for taps up to 255: bilinear rounds each of its three
+/// blends (two products and a sum, the weight 1 - t once more) at most 4 u relative of a
+/// value at most 255: 12 u 255; bicubic rounds each Keys weight (a cubic in Horner form, 6
+/// operations: 6 u of |w| <= 1.375), 16 products and 15 sums of partial sums bounded by
+/// 1.375^2 255: (6 + 6 + 32) u 1.375^2 255.
+fn arithmetic_bound(interp: Interp) -> f64 {
+    match interp {
+        Interp::Bicubic => 44.0 * U * 1.375 * 1.375 * 255.0,
+        _ => 12.0 * U * 255.0,
+    }
+}
+
+/// Every warp against an f64 sampler and against OpenCV, pixel by pixel, within a bound
+/// derived for that pixel. On float32 input OpenCV 5.1 warps in float (no INTER_BITS = 5
+/// rounding of the position: rounded to 1/32 pixel these references would differ from the
+/// f64 sampler by up to 3.5 grey levels, they differ by less than 0.004), so both sides are
+/// the same interpolant taken at the f64 position rounded through a few f32 operations: the
+/// difference is at most the slope of the interpolant there times the two position errors,
+/// plus each side's rounding of the interpolation. That bound is below the CLI test's 0.01 on
+/// nearly every pixel (mean 4e-4 bilinear); only next to the strongest edges, where slopes
+/// near 255 per pixel meet positions far from the origin, does the worst case (every rounding
+/// adding up) reach 0.015 bilinear and 0.039 bicubic, so a flat 0.01 would not be derived.
+/// cv2.undistort alone goes through fixed-point maps (1/32 pixel).
 #[test]
 fn warps_match_an_exact_sampler_and_opencv() {
     let g = gpu();
@@ -129,7 +194,6 @@ fn warps_match_an_exact_sampler_and_opencv() {
     let hom: [[f64; 3]; 3] = matrix(&geo["homography"]);
     let inv_aff = gpucv::geometry::invert_affine(&aff).unwrap();
     let inv_hom = gpucv::geometry::invert_homography(&hom).unwrap();
-    let lip = lipschitz(&cam.data, w);
     for entry in geo["warps"].as_array().unwrap() {
         let kind = entry["kind"].as_str().unwrap();
         let interp = Interp::parse(entry["interp"].as_str().unwrap()).unwrap();
@@ -197,47 +261,111 @@ fn warps_match_an_exact_sampler_and_opencv() {
         } else {
             border
         };
+        // Bounds on the f32 position error of each side per axis, in pixels (see below).
+        let cam_k = camera_of(&geo["camera"]["K"], &geo["camera"]["dist"]).k;
+        let position_error = |x: f64, y: f64, (sx, sy): (f64, f64)| -> ((f64, f64), (f64, f64)) {
+            let dot = |r: &[f64; 3]| r[0].abs() * x + r[1].abs() * y + r[2].abs();
+            match kind {
+                // A row of the matrix rounded to f32 (u per entry) and a dot product of three
+                // terms (gamma_3 = 3 u of the sum of |terms|, with or without fused adds): 4 u
+                // of sum |m_j d_j|. OpenCV's float warp (warpAffine's 32F kernels: M in f32,
+                // M[1] y + M[2] per row, then fma(M[0], x, that)) rounds as often.
+                "affine" => {
+                    let e = (4.0 * U * dot(&inv_aff[0]), 4.0 * U * dot(&inv_aff[1]));
+                    (e, e)
+                }
+                // X and W as above, then X / W: (eX + |s| eW) / |W|, and the division (OpenCV:
+                // a reciprocal and a product) 2 u |s|.
+                "perspective" => {
+                    let w = (inv_hom[2][0] * x + inv_hom[2][1] * y + inv_hom[2][2]).abs();
+                    let ew = 4.0 * U * dot(&inv_hom[2]);
+                    let e = (
+                        (4.0 * U * dot(&inv_hom[0]) + sx.abs() * ew) / w + 2.0 * U * sx.abs(),
+                        (4.0 * U * dot(&inv_hom[1]) + sy.abs() * ew) / w + 2.0 * U * sy.abs(),
+                    );
+                    (e, e)
+                }
+                // gpucv reads the test's f32 map, the position the exact sampler takes; numpy
+                // made OpenCV's map in float32 by the same five operations (the division, sin
+                // within an ulp, the product, the sum), each within u of its value, and so did
+                // this test: two maps within 2 u (|s| + 3 (|y| / 9 + 2) + 3) of each other.
+                "remap" => (
+                    (0.0, 0.0),
+                    (
+                        2.0 * U * (sx.abs() + 3.0 * (y / 9.0 + 2.0) + 3.0),
+                        2.0 * U * (sy.abs() + 2.0 * (x / 13.0 + 2.0) + 2.0),
+                    ),
+                ),
+                // The camera mapping: a matrix row (4 u), a division (u), the distortion
+                // polynomial (about 20 operations on normalised values below 1) and fx u + cx:
+                // within 32 u of fx + |sx - cx| + cx. OpenCV: fixed-point maps (below).
+                _ => {
+                    let e = (
+                        32.0 * U * (cam_k[0][0] + (sx - cam_k[0][2]).abs() + cam_k[0][2]),
+                        32.0 * U * (cam_k[1][1] + (sy - cam_k[1][2]).abs() + cam_k[1][2]),
+                    );
+                    (e, (1.0 / 64.0, 1.0 / 64.0))
+                }
+            }
+        };
         let (mut worst_exact, mut sum_cv, mut worst_cv) = (0.0f64, 0.0f64, 0.0f64);
+        let (mut worst_ratio_exact, mut worst_ratio_cv) = (0.0f64, 0.0f64);
         for y in 0..oh {
             for x in 0..ow {
                 let (sx, sy) = position(x as f64, y as f64);
                 let exact = sample(&cam.data, w, h, sx, sy, interp, border);
                 let ours = f64::from(got[y * ow + x]);
-                // Nearest at a position within f32 rounding of a half pixel may round either way.
-                let tie = interp == Interp::Nearest
-                    && ((sx + 0.5).fract().abs() < 1e-3 || (sy + 0.5).fract().abs() < 1e-3);
-                if !tie {
-                    worst_exact = worst_exact.max((ours - exact).abs());
-                }
-                let d = (ours - f64::from(expected.data[y * ow + x])).abs();
+                let theirs = f64::from(expected.data[y * ow + x]);
+                let d = (ours - theirs).abs();
                 sum_cv += d;
                 worst_cv = worst_cv.max(d);
+                let ((gex, gey), (cex, cey)) = position_error(x as f64, y as f64, (sx, sy));
+                if interp == Interp::Nearest {
+                    // Nearest rounds the position: a side may pick another pixel than the
+                    // exact one only where its position error reaches a half pixel's edge.
+                    let near_edge = |s: f64, e: f64| ((s + 0.5) - (s + 0.5).round()).abs() <= e;
+                    if !(near_edge(sx, gex) || near_edge(sy, gey)) {
+                        assert_eq!(ours, exact, "{name} at ({x}, {y})");
+                    }
+                    if d > 0.0 {
+                        assert!(
+                            near_edge(sx, gex + cex) || near_edge(sy, gey + cey),
+                            "{name} at ({x}, {y}): {ours} vs OpenCV {theirs}, source ({sx}, {sy}) not at a half pixel"
+                        );
+                    }
+                    continue;
+                }
+                // Each side is the exact interpolant at its own rounded position, rounded
+                // again by its arithmetic: |side - exact| <= gx ex + gy ey + arithmetic, and
+                // gpucv against OpenCV by the sum of both sides' bounds. The f32 output of
+                // each rounds once more (u of 255).
+                let (gx, gy) = slope_bound(&cam.data, (w, h), (sx, sy), interp, border);
+                let arith = arithmetic_bound(interp) + U * 255.0;
+                let bound_exact = gx * gex + gy * gey + arith;
+                let e = (ours - exact).abs();
+                worst_exact = worst_exact.max(e);
+                worst_ratio_exact = worst_ratio_exact.max(e / bound_exact);
+                assert!(
+                    e <= bound_exact,
+                    "{name} at ({x}, {y}): {e} from the exact sampler > {bound_exact}"
+                );
+                // cv2.undistort's maps are fixed point (INTER_BITS = 5): positions rounded to
+                // 1/32 pixel, at most 1/64 per axis off (its cex, cey); over that distance the
+                // interpolant may cross into the next cell, whose slope the window holds.
+                let bound_cv = gx * (gex + cex) + gy * (gey + cey) + 2.0 * arith;
+                worst_ratio_cv = worst_ratio_cv.max(d / bound_cv);
+                assert!(
+                    d <= bound_cv,
+                    "{name} at ({x}, {y}): {d} from OpenCV > {bound_cv} (source ({sx}, {sy}))"
+                );
             }
         }
         let mean_cv = sum_cv / (ow * oh) as f64;
-        println!("{name}: max |gpucv - exact| {worst_exact:.2e}; against OpenCV mean {mean_cv:.4}, max {worst_cv:.3}");
-        // f32 positions (affine and homography rows rounded to f32) against f64 ones.
-        assert!(
-            worst_exact <= 0.05,
-            "{name}: {worst_exact} from the exact sampler"
+        println!(
+            "{name}: max |gpucv - exact| {worst_exact:.2e} ({:.0} % of its bound); against OpenCV mean {mean_cv:.4}, max {worst_cv:.3} ({:.0} % of its bound)",
+            100.0 * worst_ratio_exact,
+            100.0 * worst_ratio_cv
         );
-        // OpenCV may round positions to 1/32 pixel (cv2.undistort's fixed-point maps do; its
-        // float warps here agree within 0.004): at most 1/64 per axis, so a bilinear or
-        // bicubic sample differs by at most 2 * lip / 64 (bicubic's lobes: 1.25 times that);
-        // nearest differs only where the rounding crosses a half pixel.
-        if interp != Interp::Nearest {
-            assert!(
-                worst_cv <= 1.25 * 2.0 * lip / 64.0 + 1e-3,
-                "{name}: {worst_cv} from OpenCV"
-            );
-            assert!(mean_cv <= 0.25, "{name}: mean {mean_cv} from OpenCV");
-        } else {
-            let differ = (0..ow * oh).filter(|&i| got[i] != expected.data[i]).count();
-            assert!(
-                differ * 100 <= ow * oh,
-                "{name}: {differ} nearest pixels differ"
-            );
-        }
     }
 }
 
