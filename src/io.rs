@@ -1,5 +1,12 @@
-//! Image files: PNG, JPEG and TIFF through the `image` crate, PFM (float) by hand, and
-//! writes that never leave a half-written file (a temporary file renamed into place).
+//! Image files: PNG, JPEG, TIFF, PNM (PGM/PPM/PBM/PAM), BMP and WebP through the `image`
+//! crate, PFM (float) by hand, and writes that never leave a half-written file (a temporary
+//! file renamed into place).
+//!
+//! Every input is read to gpucv's 0..255 float scale at its own precision: 8-bit files give
+//! integers, 16-bit PNG, TIFF and PNM give `v * 255 / 65535` (no rounding to 8 bits), PFM and
+//! float TIFF keep their values. [`Depth`] says which a file held, so that colour to grey can
+//! follow OpenCV on 8-bit input bit for bit ([`HostImage::to_gray`]). Outputs are 8-bit
+//! (PNG, JPEG, TIFF, PNM, BMP, WebP lossless) or float PFM.
 //!
 //! PFM: header `Pf` (grey) or `PF` (RGB), then `W H`, then the scale (negative means
 //! little-endian), then rows from the bottom up.
@@ -7,7 +14,19 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use crate::color::Luma;
 use crate::error::{Error, Result};
+
+/// The sample precision of a decoded file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Depth {
+    /// 8 bits a sample (and 1-bit PBM): the values are integers 0..=255.
+    U8,
+    /// 16 bits a sample, scaled to 0..255 without rounding.
+    U16,
+    /// Float samples (PFM, 32-bit TIFF), as stored.
+    F32,
+}
 
 /// A decoded image on the host, on gpucv's 0..255 float scale.
 #[derive(Clone, Debug, PartialEq)]
@@ -41,6 +60,38 @@ impl HostImage {
             }
         }
     }
+
+    /// The grey image of this one, as `cv2.cvtColor(..., COLOR_RGB2GRAY)` gives on the file's
+    /// own samples: fixed-point and rounded to integers for 8-bit colour ([`Luma::gray8`]), in f32
+    /// otherwise. A grey image is returned as it is.
+    pub fn to_gray(&self, depth: Depth, luma: Luma) -> HostImage {
+        match self {
+            HostImage::Gray { .. } => self.clone(),
+            HostImage::Rgba {
+                width,
+                height,
+                data,
+            } => HostImage::Gray {
+                width: *width,
+                height: *height,
+                data: data
+                    .iter()
+                    .map(|p| match depth {
+                        Depth::U8 => f32::from(luma.gray8(p[0] as u8, p[1] as u8, p[2] as u8)),
+                        _ => luma.gray_f32(p[0], p[1], p[2]),
+                    })
+                    .collect(),
+            },
+        }
+    }
+
+    /// The grey plane's values, or the colour's grey by [`HostImage::to_gray`].
+    pub fn gray_values(&self, depth: Depth, luma: Luma) -> Vec<f32> {
+        match self.to_gray(depth, luma) {
+            HostImage::Gray { data, .. } => data,
+            HostImage::Rgba { .. } => unreachable!("to_gray returns grey"),
+        }
+    }
 }
 
 fn is_pfm(path: &Path) -> bool {
@@ -49,24 +100,72 @@ fn is_pfm(path: &Path) -> bool {
         .is_some_and(|e| e.eq_ignore_ascii_case("pfm"))
 }
 
-/// Reads PNG, JPEG, TIFF (by content) or PFM.
+/// Reads PNG, JPEG, TIFF, PNM, BMP, WebP (by content) or PFM.
 pub fn read_image(path: &Path) -> Result<HostImage> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, format!("cannot read: {e}")))?;
-    if bytes.starts_with(b"Pf") || bytes.starts_with(b"PF") {
-        return read_pfm(&bytes).map_err(|m| Error::io(path, format!("not a valid PFM file: {m}")));
-    }
-    decode(&bytes).map_err(|m| Error::io(path, m))
+    read_image_with_depth(path).map(|(img, _)| img)
 }
 
-/// Decodes PNG, JPEG or TIFF bytes.
+/// Reads an image and says how precise its samples were.
+pub fn read_image_with_depth(path: &Path) -> Result<(HostImage, Depth)> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, format!("cannot read: {e}")))?;
+    decode_with_depth(&bytes).map_err(|m| Error::io(path, m))
+}
+
+/// Reads an image as grey: a colour file is converted as `cv2.cvtColor(COLOR_RGB2GRAY)` on
+/// its own samples (see [`HostImage::to_gray`]).
+pub fn read_gray(path: &Path, luma: Luma) -> Result<HostImage> {
+    let (img, depth) = read_image_with_depth(path)?;
+    Ok(img.to_gray(depth, luma))
+}
+
+/// Decodes PNG, JPEG, TIFF, PNM, BMP, WebP or PFM bytes.
 pub fn decode(bytes: &[u8]) -> std::result::Result<HostImage, String> {
-    let img = image::load_from_memory(bytes)
-        .map_err(|e| format!("cannot decode as PNG, JPEG, TIFF or PFM: {e}"))?;
+    decode_with_depth(bytes).map(|(img, _)| img)
+}
+
+/// The most pixels gpucv decodes (128 Mpx, e.g. 16384 x 8192); the decoder's allocation is capped
+/// at 1 GiB, so that a header claiming more is refused before memory is taken.
+const MAX_PIXELS: u64 = 1 << 27;
+
+/// Decodes bytes of any supported format, with the depth of their samples.
+pub fn decode_with_depth(bytes: &[u8]) -> std::result::Result<(HostImage, Depth), String> {
+    if bytes.starts_with(b"Pf") || bytes.starts_with(b"PF") {
+        return read_pfm(bytes)
+            .map(|img| (img, Depth::F32))
+            .map_err(|m| format!("not a valid PFM file: {m}"));
+    }
+    let what = "cannot decode as PNG, JPEG, TIFF, PNM, BMP, WebP or PFM";
+    let reader = image::ImageReader::new(std::io::Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|e| format!("{what}: {e}"))?;
+    if reader.format().is_none() {
+        return Err(format!("{what}: the format is not recognised"));
+    }
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(1 << 16);
+    limits.max_image_height = Some(1 << 16);
+    limits.max_alloc = Some(1 << 30);
+    let mut reader = reader;
+    reader.limits(limits);
+    let img = reader.decode().map_err(|e| format!("{what}: {e}"))?;
     let (width, height) = (img.width(), img.height());
     if width == 0 || height == 0 {
         return Err("the image is empty (0 pixels)".into());
     }
-    Ok(match img.color() {
+    if u64::from(width) * u64::from(height) > MAX_PIXELS {
+        return Err(format!(
+            "the image is {width}x{height}, more than gpucv takes ({MAX_PIXELS} pixels)"
+        ));
+    }
+    let depth = match img.color() {
+        image::ColorType::L8
+        | image::ColorType::La8
+        | image::ColorType::Rgb8
+        | image::ColorType::Rgba8 => Depth::U8,
+        image::ColorType::Rgb32F | image::ColorType::Rgba32F => Depth::F32,
+        _ => Depth::U16,
+    };
+    let host = match img.color() {
         image::ColorType::L8 | image::ColorType::La8 => HostImage::Gray {
             width,
             height,
@@ -87,7 +186,7 @@ pub fn decode(bytes: &[u8]) -> std::result::Result<HostImage, String> {
                 .map(|v| v * 255.0)
                 .collect(),
         },
-        _ => HostImage::Rgba {
+        _ if depth == Depth::U8 => HostImage::Rgba {
             width,
             height,
             data: img
@@ -96,7 +195,18 @@ pub fn decode(bytes: &[u8]) -> std::result::Result<HostImage, String> {
                 .map(|p| p.0.map(f32::from))
                 .collect(),
         },
-    })
+        // 16-bit and float colour keep their precision.
+        _ => HostImage::Rgba {
+            width,
+            height,
+            data: img
+                .to_rgba32f()
+                .pixels()
+                .map(|p| p.0.map(|v| v * 255.0))
+                .collect(),
+        },
+    };
+    Ok((host, depth))
 }
 
 fn read_pfm(bytes: &[u8]) -> std::result::Result<HostImage, String> {
@@ -191,26 +301,111 @@ fn to_u8(v: f32) -> u8 {
     v.round_ties_even().clamp(0.0, 255.0) as u8
 }
 
-fn encoded_bytes(path: &Path, img: &HostImage) -> Result<Vec<u8>> {
+fn to_u16(v: f32) -> u16 {
+    // 0..255 back to 0..65535, rounded half to even and saturated.
+    (v * (65535.0 / 255.0))
+        .round_ties_even()
+        .clamp(0.0, 65535.0) as u16
+}
+
+/// The output formats gpucv writes besides PFM, by extension.
+const OUTPUTS: &str = ".png, .jpg, .tif, .pgm, .ppm, .pnm, .pam, .bmp, .webp or .pfm";
+
+/// Checks that gpucv can write `path`'s format, before any work is done.
+pub fn check_output_format(path: &Path) -> Result<()> {
+    if is_pfm(path) {
+        return Ok(());
+    }
+    output_format(path).map(drop)
+}
+
+fn output_format(path: &Path) -> Result<image::ImageFormat> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    if ext == "pbm" {
+        return Err(Error::io(
+            path,
+            format!("gpucv reads 1-bit PBM but does not write it: use {OUTPUTS}"),
+        ));
+    }
     let format = image::ImageFormat::from_path(path)
-        .map_err(|_| Error::io(path, "unknown output format: use .png, .jpg, .tif or .pfm"))?;
+        .map_err(|_| Error::io(path, format!("unknown output format: use {OUTPUTS}")))?;
     if !matches!(
         format,
-        image::ImageFormat::Png | image::ImageFormat::Jpeg | image::ImageFormat::Tiff
+        image::ImageFormat::Png
+            | image::ImageFormat::Jpeg
+            | image::ImageFormat::Tiff
+            | image::ImageFormat::Pnm
+            | image::ImageFormat::Bmp
+            | image::ImageFormat::WebP
     ) {
         return Err(Error::io(
             path,
-            "unsupported output format: use .png, .jpg, .tif or .pfm",
+            format!("unsupported output format: use {OUTPUTS}"),
         ));
     }
+    Ok(format)
+}
+
+fn encoded_bytes(path: &Path, img: &HostImage, depth: Depth) -> Result<Vec<u8>> {
+    use image::codecs::pnm::{PnmEncoder, PnmSubtype, SampleEncoding};
+    let format = output_format(path)?;
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    // A .pgm holds grey (colour is converted as cv2.cvtColor); a .ppm holds RGB.
+    let converted;
+    let img = match img {
+        HostImage::Rgba { .. } if ext == "pgm" => {
+            converted = img.to_gray(Depth::F32, Luma::Rec601);
+            &converted
+        }
+        HostImage::Gray {
+            width,
+            height,
+            data,
+        } if ext == "ppm" => {
+            converted = HostImage::Rgba {
+                width: *width,
+                height: *height,
+                data: data.iter().map(|&v| [v, v, v, 255.0]).collect(),
+            };
+            &converted
+        }
+        _ => img,
+    };
+    // 16 bits where the format holds them and the caller asks; 8 bits otherwise.
+    let wide = depth != Depth::U8
+        && matches!(
+            format,
+            image::ImageFormat::Png | image::ImageFormat::Tiff | image::ImageFormat::Pnm
+        );
+    let internal = || Error::io(path, "internal: size mismatch");
     let dynamic = match img {
+        HostImage::Gray {
+            width,
+            height,
+            data,
+        } if wide => image::DynamicImage::ImageLuma16(
+            image::ImageBuffer::from_raw(
+                *width,
+                *height,
+                data.iter().map(|&v| to_u16(v)).collect(),
+            )
+            .ok_or_else(internal)?,
+        ),
         HostImage::Gray {
             width,
             height,
             data,
         } => image::DynamicImage::ImageLuma8(
             image::GrayImage::from_raw(*width, *height, data.iter().map(|&v| to_u8(v)).collect())
-                .ok_or_else(|| Error::io(path, "internal: size mismatch"))?,
+                .ok_or_else(internal)?,
         ),
         HostImage::Rgba {
             width,
@@ -218,8 +413,9 @@ fn encoded_bytes(path: &Path, img: &HostImage) -> Result<Vec<u8>> {
             data,
         } => {
             let opaque = data.iter().all(|p| to_u8(p[3]) == 255);
-            if opaque || format == image::ImageFormat::Jpeg {
-                image::DynamicImage::ImageRgb8(
+            let rgb = opaque || matches!(format, image::ImageFormat::Jpeg) || ext == "ppm";
+            match (rgb, wide) {
+                (true, false) => image::DynamicImage::ImageRgb8(
                     image::RgbImage::from_raw(
                         *width,
                         *height,
@@ -227,34 +423,101 @@ fn encoded_bytes(path: &Path, img: &HostImage) -> Result<Vec<u8>> {
                             .flat_map(|p| [to_u8(p[0]), to_u8(p[1]), to_u8(p[2])])
                             .collect(),
                     )
-                    .ok_or_else(|| Error::io(path, "internal: size mismatch"))?,
-                )
-            } else {
-                image::DynamicImage::ImageRgba8(
+                    .ok_or_else(internal)?,
+                ),
+                (false, false) => image::DynamicImage::ImageRgba8(
                     image::RgbaImage::from_raw(
                         *width,
                         *height,
                         data.iter().flat_map(|p| p.map(to_u8)).collect(),
                     )
-                    .ok_or_else(|| Error::io(path, "internal: size mismatch"))?,
-                )
+                    .ok_or_else(internal)?,
+                ),
+                (true, true) => image::DynamicImage::ImageRgb16(
+                    image::ImageBuffer::from_raw(
+                        *width,
+                        *height,
+                        data.iter()
+                            .flat_map(|p| [to_u16(p[0]), to_u16(p[1]), to_u16(p[2])])
+                            .collect(),
+                    )
+                    .ok_or_else(internal)?,
+                ),
+                (false, true) => image::DynamicImage::ImageRgba16(
+                    image::ImageBuffer::from_raw(
+                        *width,
+                        *height,
+                        data.iter().flat_map(|p| p.map(to_u16)).collect(),
+                    )
+                    .ok_or_else(internal)?,
+                ),
             }
         }
     };
+    if wide && format == image::ImageFormat::Pnm {
+        return Ok(pnm16_bytes(&dynamic, ext == "pam"));
+    }
     let mut cursor = std::io::Cursor::new(Vec::new());
-    dynamic
-        .write_to(&mut cursor, format)
-        .map_err(|e| Error::io(path, format!("cannot encode: {e}")))?;
+    let encoded = match (format, ext.as_str()) {
+        // Binary P5 / P6 where the extension names them; P7 (PAM) for colour with alpha.
+        (image::ImageFormat::Pnm, "pgm") => dynamic.write_with_encoder(
+            PnmEncoder::new(&mut cursor).with_subtype(PnmSubtype::Graymap(SampleEncoding::Binary)),
+        ),
+        (image::ImageFormat::Pnm, "ppm") => dynamic.write_with_encoder(
+            PnmEncoder::new(&mut cursor).with_subtype(PnmSubtype::Pixmap(SampleEncoding::Binary)),
+        ),
+        (image::ImageFormat::Pnm, "pam") => dynamic.write_with_encoder(
+            PnmEncoder::new(&mut cursor).with_subtype(PnmSubtype::ArbitraryMap),
+        ),
+        _ => dynamic.write_to(&mut cursor, format),
+    };
+    encoded.map_err(|e| Error::io(path, format!("cannot encode: {e}")))?;
     Ok(cursor.into_inner())
 }
 
-/// Writes float PFM when `path` ends in `.pfm`, otherwise 8-bit PNG, JPEG or TIFF (by
-/// extension, values rounded and saturated to 0..255). The file appears complete or not at all.
+/// 16-bit binary PNM (the `image` crate writes 8-bit only): P5 for grey, P6 for RGB, P7 for
+/// `.pam` (with alpha where the image has it), samples big-endian with maxval 65535.
+fn pnm16_bytes(img: &image::DynamicImage, pam: bool) -> Vec<u8> {
+    let (w, h) = (img.width(), img.height());
+    let (samples, channels): (Vec<u16>, u32) = match img {
+        image::DynamicImage::ImageLuma16(b) => (b.as_raw().clone(), 1),
+        image::DynamicImage::ImageRgba16(b) if pam => (b.as_raw().clone(), 4),
+        other => (other.to_rgb16().into_raw(), 3),
+    };
+    let mut out = if pam {
+        let tupl = match channels {
+            1 => "GRAYSCALE",
+            3 => "RGB",
+            _ => "RGB_ALPHA",
+        };
+        format!(
+            "P7\nWIDTH {w}\nHEIGHT {h}\nDEPTH {channels}\nMAXVAL 65535\nTUPLTYPE {tupl}\nENDHDR\n"
+        )
+    } else {
+        format!("P{}\n{w} {h}\n65535\n", if channels == 1 { 5 } else { 6 })
+    }
+    .into_bytes();
+    for v in samples {
+        out.extend_from_slice(&v.to_be_bytes());
+    }
+    out
+}
+
+/// Writes float PFM when `path` ends in `.pfm`, otherwise 8-bit PNG, JPEG, TIFF, PNM, BMP or
+/// (lossless) WebP by extension, values rounded half to even and saturated to 0..255. The file
+/// appears complete or not at all.
 pub fn write_image(path: &Path, img: &HostImage) -> Result<()> {
+    write_image_as(path, img, Depth::U8)
+}
+
+/// As [`write_image`], at the given sample depth where the format holds it: `Depth::U16`
+/// writes 16-bit PNG, TIFF and PNM (`v * 65535 / 255`, rounded and saturated), as `cv2.imwrite`
+/// does for a uint16 array; JPEG, BMP and WebP stay 8-bit. PFM is always float.
+pub fn write_image_as(path: &Path, img: &HostImage, depth: Depth) -> Result<()> {
     let bytes = if is_pfm(path) {
         pfm_bytes(img)
     } else {
-        encoded_bytes(path, img)?
+        encoded_bytes(path, img, depth)?
     };
     write_atomic(path, &bytes)
 }

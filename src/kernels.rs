@@ -41,6 +41,7 @@ kernels! {
     UnpackRgba8 => "color/unpack_rgba8",
     PackRgba8 => "color/pack_rgba8",
     RgbaToGray => "color/rgba_to_gray",
+    Rgba8ToGray => "color/rgba8_to_gray",
     Filter2d => "filter/filter2d",
     Separable => "filter/separable",
     Median => "filter/median",
@@ -230,6 +231,7 @@ impl Kernel {
             | Kernel::UnpackRgba8
             | Kernel::PackRgba8
             | Kernel::RgbaToGray
+            | Kernel::Rgba8ToGray
             | Kernel::FftPad
             | Kernel::FftSpectrumMul
             | Kernel::FftSpectrumMask

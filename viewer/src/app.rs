@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use egui::{Color32, Rect, Sense, Vec2};
-use gpucv::io::HostImage;
-use gpucv::{Gpu, GpuImage, Gray, Rgba};
+use gpucv::io::{Depth, HostImage};
+use gpucv::{Gpu, GpuImage, Gray, Luma, Rgba};
 
 use crate::pipelines::{self, Frame, Meaning, Output, Params, Pipeline, StageImage, Values};
 use crate::present::{Presenter, Shown, ViewTexture};
@@ -253,8 +253,8 @@ impl ViewerApp {
         let (name, kind, pngs) = SAMPLES[k.min(SAMPLES.len() - 1)];
         let mut hosts = Vec::new();
         for (i, bytes) in pngs.iter().enumerate() {
-            match gpucv::io::decode(bytes) {
-                Ok(h) => hosts.push((format!("{name} {}", i + 1), h)),
+            match gpucv::io::decode_with_depth(bytes) {
+                Ok((h, depth)) => hosts.push((format!("{name} {}", i + 1), h, depth)),
                 Err(e) => self.errors.push(format!("sample {name}: {e}")),
             }
         }
@@ -278,7 +278,7 @@ impl ViewerApp {
                 inside.sort();
                 if inside.is_empty() {
                     self.errors.push(format!(
-                        "{}: no PNG, JPEG, TIFF or PFM images in the folder",
+                        "{}: no PNG, JPEG, TIFF, PNM, BMP, WebP or PFM images in the folder",
                         p.display()
                     ));
                 }
@@ -292,13 +292,14 @@ impl ViewerApp {
         }
         let mut hosts = Vec::new();
         for f in &files {
-            match gpucv::io::read_image(f) {
-                Ok(h) => hosts.push((
+            match gpucv::io::read_image_with_depth(f) {
+                Ok((h, depth)) => hosts.push((
                     f.file_name().map_or_else(
                         || f.display().to_string(),
                         |n| n.to_string_lossy().into_owned(),
                     ),
                     h,
+                    depth,
                 )),
                 Err(e) => {
                     self.errors.push(e.to_string());
@@ -307,7 +308,7 @@ impl ViewerApp {
             }
         }
         let size = hosts[0].1.size();
-        if let Some((n, h)) = hosts.iter().find(|(_, h)| h.size() != size) {
+        if let Some((n, h, _)) = hosts.iter().find(|(_, h, _)| h.size() != size) {
             self.errors.push(format!(
                 "{n} is {}x{}, the first image {}x{}: the views must have one size",
                 h.size().0,
@@ -325,11 +326,11 @@ impl ViewerApp {
         self.set_frames(hosts, kind);
     }
 
-    fn set_frames(&mut self, hosts: Vec<(String, HostImage)>, kind: SourceKind) {
+    fn set_frames(&mut self, hosts: Vec<(String, HostImage, Depth)>, kind: SourceKind) {
         let Some(gpu) = &self.gpu else { return };
         let mut frames = Vec::new();
-        for (name, h) in hosts {
-            match upload(gpu, name, &h) {
+        for (name, h, depth) in hosts {
+            match upload(gpu, name, &h, depth) {
                 Ok(f) => frames.push(f),
                 Err(e) => {
                     self.errors.push(e.to_string());
@@ -1038,24 +1039,34 @@ fn push(h: &mut VecDeque<f64>, v: f64) {
 fn is_image(p: &Path) -> bool {
     p.extension().is_some_and(|e| {
         let e = e.to_string_lossy().to_ascii_lowercase();
-        matches!(e.as_str(), "png" | "jpg" | "jpeg" | "tif" | "tiff" | "pfm")
+        matches!(
+            e.as_str(),
+            "png"
+                | "jpg"
+                | "jpeg"
+                | "tif"
+                | "tiff"
+                | "pfm"
+                | "pgm"
+                | "ppm"
+                | "pnm"
+                | "pbm"
+                | "pam"
+                | "bmp"
+                | "webp"
+        )
     })
 }
 
-fn upload(gpu: &Gpu, name: String, h: &HostImage) -> gpucv::Result<Frame> {
+fn upload(gpu: &Gpu, name: String, h: &HostImage, depth: Depth) -> gpucv::Result<Frame> {
     let (w, hh) = h.size();
     let rgba: Vec<[f32; 4]> = match h {
         HostImage::Gray { data, .. } => data.iter().map(|&v| [v, v, v, 255.0]).collect(),
         HostImage::Rgba { data, .. } => data.clone(),
     };
     let rgba = GpuImage::<Rgba>::from_slice(gpu, w, hh, &rgba)?;
-    let gray_host: Vec<f32> = match h {
-        HostImage::Gray { data, .. } => data.clone(),
-        HostImage::Rgba { data, .. } => data
-            .iter()
-            .map(|p| 0.299 * p[0] + 0.587 * p[1] + 0.114 * p[2])
-            .collect(),
-    };
+    // As cv2.cvtColor(COLOR_RGB2GRAY): OpenCV's fixed-point integers for 8-bit files.
+    let gray_host = h.gray_values(depth, Luma::Rec601);
     let gray = GpuImage::<Gray>::from_slice(gpu, w, hh, &gray_host)?;
     Ok(Frame {
         name,

@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use gpucv::io::Depth;
 use gpucv::{Border, Error, Gpu, GpuImage, Gray, Result};
 
 use crate::frequency::{is_pfm, Planes};
@@ -86,6 +87,7 @@ pub fn pyramid(
             height: first.height(),
             planes,
             alpha: None,
+            depth: Depth::U8,
         }
         .write(&dir.join(format!("level{level}.{ext}")))?;
     }
@@ -150,6 +152,7 @@ pub fn blend(
             .map(|o| o.download(&gpu))
             .collect::<Result<_>>()?,
         alpha: None,
+        depth: Depth::U8,
     }
     .write(output)
 }
@@ -169,6 +172,7 @@ pub fn canny(input: &Path, output: &Path, params: &gpucv::edges::Canny) -> Resul
         height: img.height,
         planes: vec![edges.download(&gpu)?],
         alpha: None,
+        depth: Depth::U8,
     }
     .write(output)
 }
@@ -269,6 +273,7 @@ pub fn match_template(
         height: oh,
         planes: vec![data],
         alpha: None,
+        depth: Depth::U8,
     }
     .write(output)?;
     for k in kept {

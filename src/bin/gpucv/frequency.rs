@@ -5,8 +5,8 @@
 use std::path::Path;
 
 use gpucv::fft::SpectrumView;
-use gpucv::io::{self, HostImage};
-use gpucv::{Border, Error, Gpu, GpuImage, Gray, Kernel2d, Recorder, Result};
+use gpucv::io::{self, Depth, HostImage};
+use gpucv::{Border, Error, Gpu, GpuImage, Gray, Kernel2d, Luma, Recorder, Result};
 
 /// An image as separate float planes.
 pub struct Planes {
@@ -14,11 +14,14 @@ pub struct Planes {
     pub height: u32,
     pub planes: Vec<Vec<f32>>,
     pub alpha: Option<Vec<f32>>,
+    /// The precision the samples came with; outputs are written at it where the format can.
+    pub depth: Depth,
 }
 
 impl Planes {
     pub fn read(path: &Path) -> Result<Planes> {
-        Ok(match io::read_image(path)? {
+        let (img, depth) = io::read_image_with_depth(path)?;
+        Ok(match img {
             HostImage::Gray {
                 width,
                 height,
@@ -28,6 +31,7 @@ impl Planes {
                 height,
                 planes: vec![data],
                 alpha: None,
+                depth,
             },
             HostImage::Rgba {
                 width,
@@ -40,18 +44,23 @@ impl Planes {
                     .map(|c| data.iter().map(|p| p[c]).collect())
                     .collect(),
                 alpha: Some(data.iter().map(|p| p[3]).collect()),
+                depth,
             },
         })
     }
 
-    /// Rec. 601 luma of a colour image (as cv2.cvtColor), the plane itself of a grey one.
+    /// Rec. 601 grey of a colour image, as cv2.cvtColor(COLOR_RGB2GRAY) on the file's own
+    /// samples (OpenCV's fixed-point integers for 8-bit files); the plane itself of a grey one.
     pub fn luma(&self) -> Vec<f32> {
         match self.planes.as_slice() {
             [r, g, b] => r
                 .iter()
                 .zip(g)
                 .zip(b)
-                .map(|((r, g), b)| 0.299 * r + 0.587 * g + 0.114 * b)
+                .map(|((&r, &g), &b)| match self.depth {
+                    Depth::U8 => f32::from(Luma::Rec601.gray8(r as u8, g as u8, b as u8)),
+                    _ => Luma::Rec601.gray_f32(r, g, b),
+                })
                 .collect(),
             p => p[0].clone(),
         }
@@ -95,7 +104,7 @@ impl Planes {
             },
             _ => unreachable!("one or three planes"),
         };
-        io::write_image(path, &img)
+        io::write_image_as(path, &img, self.depth)
     }
 }
 
@@ -162,6 +171,7 @@ pub fn spectrum(input: &Path, output: &Path, phase: Option<&Path>) -> Result<()>
             height: h,
             planes: vec![data],
             alpha: None,
+            depth: Depth::U8,
         }
         .write(path)
     };
@@ -241,6 +251,7 @@ fn two_images(
         height: ia.height,
         planes,
         alpha: None,
+        depth: Depth::U8,
     }
     .write(output)
 }

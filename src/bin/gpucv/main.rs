@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
-use gpucv::io::{self, HostImage};
+use gpucv::io::{self, Depth, HostImage};
 use gpucv::{
     Border, Error, FloatPixel, Gpu, GpuImage, Gray, Kernel2d, Luma, Recorder, Result, Rgba, Rgba8,
 };
@@ -28,7 +28,7 @@ struct Cli {
 
 #[derive(Args)]
 struct Io {
-    /// Input image (PNG, JPEG, TIFF or PFM).
+    /// Input image (PNG, JPEG, TIFF, PNM, BMP, WebP or PFM).
     input: PathBuf,
     /// Output image: float PFM when it ends in .pfm, else 8-bit PNG/JPEG/TIFF.
     #[arg(short, long)]
@@ -610,19 +610,7 @@ fn resolve_output(p: &Path) -> Option<PathBuf> {
 
 /// Refuses an output that is the input, or a format gpucv cannot write, before any work.
 fn check_output(input: &Path, output: &Path) -> Result<()> {
-    let ext = output
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    if !matches!(
-        ext.as_deref(),
-        Some("png" | "jpg" | "jpeg" | "tif" | "tiff" | "pfm")
-    ) {
-        return Err(Error::Io {
-            path: output.into(),
-            message: "unknown output format: use .png, .jpg, .tif or .pfm".into(),
-        });
-    }
+    io::check_output_format(output)?;
     check_output_any(input, output)
 }
 
@@ -760,6 +748,15 @@ impl Op {
         }
     }
 
+    /// The luma weights, for an operation that works on the grey levels of a colour image.
+    fn gray_input(&self) -> Option<Luma> {
+        match self {
+            Op::Gray { luma } => Some(*luma),
+            Op::Magnitude { .. } => Some(Luma::Rec601),
+            _ => None,
+        }
+    }
+
     fn record(&self, rec: &mut Recorder<'_>, img: Img) -> Result<Img> {
         Ok(match (self, img) {
             (Op::Gray { .. }, Img::Gray(g)) => Img::Gray(g),
@@ -798,7 +795,7 @@ fn is_pfm(p: &Path) -> bool {
 /// Reads the input, records the filter (one submission), writes the output atomically.
 fn run_filter(args: &Io, op: &Op) -> Result<()> {
     check_output(&args.input, &args.output)?;
-    let host = io::read_image(&args.input)?;
+    let (host, depth) = io::read_image_with_depth(&args.input)?;
     let gpu = Gpu::new()?;
     let mut rec = gpu.recorder();
     let input = match &host {
@@ -807,15 +804,19 @@ fn run_filter(args: &Io, op: &Op) -> Result<()> {
             height,
             data,
         } => Img::Gray(GpuImage::<Gray>::from_slice(&gpu, *width, *height, data)?),
-        // 8-bit colour travels packed (4 bytes a pixel) and is unpacked on the GPU.
+        // 8-bit colour travels packed (4 bytes a pixel); it is unpacked on the GPU, or turned
+        // to grey there with OpenCV's fixed-point weights when the operation takes grey.
         HostImage::Rgba {
             width,
             height,
             data,
-        } if !is_pfm(&args.input) => {
+        } if depth == Depth::U8 => {
             let px: Vec<[u8; 4]> = data.iter().map(|p| p.map(|v| v as u8)).collect();
             let packed = GpuImage::<Rgba8>::from_slice(&gpu, *width, *height, &px)?;
-            Img::Rgba(rec.unpack_rgba8(&packed)?)
+            match op.gray_input() {
+                Some(luma) => Img::Gray(rec.to_gray8(&packed, luma)?),
+                None => Img::Rgba(rec.unpack_rgba8(&packed)?),
+            }
         }
         HostImage::Rgba {
             width,
@@ -832,7 +833,8 @@ fn run_filter(args: &Io, op: &Op) -> Result<()> {
                 data: g.download(&gpu)?,
             }
         }
-        Img::Rgba(c) if is_pfm(&args.output) => {
+        // Float and 16-bit outputs download the floats; 8-bit ones are packed on the GPU.
+        Img::Rgba(c) if is_pfm(&args.output) || depth != Depth::U8 => {
             rec.submit()?;
             HostImage::Rgba {
                 width: c.width(),
@@ -854,7 +856,7 @@ fn run_filter(args: &Io, op: &Op) -> Result<()> {
             }
         }
     };
-    io::write_image(&args.output, &result)
+    io::write_image_as(&args.output, &result, depth)
 }
 
 fn info() -> Result<()> {
