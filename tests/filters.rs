@@ -7,6 +7,7 @@ use common::*;
 use gpucv::cpu::{self, CpuImage};
 use gpucv::filter::gaussian_kernel;
 use gpucv::{Border, GpuImage, Gray, Kernel2d, Luma, Rgba8};
+use serde_json::Value;
 
 const BORDERS: [Border; 5] = [
     Border::Constant(17.0),
@@ -19,9 +20,112 @@ const BORDERS: [Border; 5] = [
 /// Sizes that exercise partial tiles, images narrower than the kernel, and 1x1.
 const SIZES: [(usize, usize); 5] = [(1, 1), (3, 7), (33, 17), (70, 41), (5, 130)];
 
+fn manifest() -> Value {
+    serde_json::from_str(&std::fs::read_to_string(data("opencv/manifest.json")).unwrap()).unwrap()
+}
+
+/// cv2.getGaussianKernel(ksize, sigma) (float64, from tests/data/make_opencv_refs.py), as
+/// the f32 taps a float filter takes.
+fn opencv_gaussian_taps(ksize: u32, sigma: f64) -> Vec<f32> {
+    let m = manifest();
+    let entry = m["gaussian_taps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["ksize"] == ksize && e["sigma"].as_f64() == Some(sigma))
+        .unwrap_or_else(|| panic!("no cv2.getGaussianKernel({ksize}, {sigma}) in the manifest"));
+    entry["taps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap() as f32)
+        .collect()
+}
+
+#[test]
+fn gaussian_taps_are_opencvs() {
+    // gaussian_kernel rounds its f64 taps to f32 once: within u of each of OpenCV's f64 taps
+    // (plus the two f64 computations' own rounding, a few 2^-53 of a tap below 1).
+    let m = manifest();
+    let cases = m["gaussian_taps"].as_array().unwrap();
+    assert!(cases.len() >= 5);
+    for e in cases {
+        let (n, sigma) = (
+            e["ksize"].as_u64().unwrap() as u32,
+            e["sigma"].as_f64().unwrap(),
+        );
+        let ours = gaussian_kernel(n, sigma);
+        let cv: Vec<f64> = e["taps"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        assert_eq!(ours.len(), cv.len(), "ksize {n}");
+        for (a, b) in ours.iter().zip(&cv) {
+            assert!(
+                (f64::from(*a) - b).abs() <= U * b + 8.0 * f64::EPSILON,
+                "getGaussianKernel({n}, {sigma}): {a} vs {b}"
+            );
+        }
+    }
+}
+
 fn random_kernel(w: u32, h: u32, seed: u64) -> Kernel2d {
     let r = random(w as usize, h as usize, 1, seed);
     Kernel2d::new(w, h, r.data.iter().map(|v| v / 255.0 - 0.5).collect()).unwrap()
+}
+
+/// The unit roundoff of f32.
+const U: f64 = f32::EPSILON as f64 / 2.0;
+
+/// `cv2.filter2D` in f64 (the independent reference), with a bound on the f32 error of the
+/// GPU's sum at each pixel. The kernel adds its taps one at a time, kernel rows top to bottom,
+/// each left to right (shaders/filter/filter2d.wgsl): each step rounds the product (u |k x|,
+/// none where it is fused) and the partial sum (u |S_m|), so the error is at most
+/// u (sum_m |S_m| + sum_m |k_m x_m|) to first order (Higham's running error bound); the
+/// taps and the pixels are the same f32 values on both sides. For random taps the partial
+/// sums grow like sqrt(m), so this is far below the order-free n u sum |k x| (3.5 grey levels
+/// for 31x31 taps of |k| <= 0.5 on 0..255).
+fn filter2d_f64(img: &CpuImage, k: &Kernel2d, b: Border) -> (Vec<f64>, Vec<f64>) {
+    let (kw, kh) = (k.width() as i64, k.height() as i64);
+    let (rx, ry) = (kw / 2, kh / 2);
+    let mut out = Vec::with_capacity(img.data.len());
+    let mut bound = Vec::with_capacity(img.data.len());
+    for y in 0..img.height as i64 {
+        for x in 0..img.width as i64 {
+            for c in 0..img.channels {
+                let (mut s, mut running) = (0.0f64, 0.0f64);
+                for j in 0..kh {
+                    for i in 0..kw {
+                        let w = f64::from(k.weights()[(j * kw + i) as usize]);
+                        let t = w * f64::from(img.at(x + i - rx, y + j - ry, c, b));
+                        s += t;
+                        running += s.abs() + t.abs();
+                    }
+                }
+                out.push(s);
+                // (1 + 1e-3): the second-order terms, for n u < 1e-4.
+                bound.push(U * running * 1.001);
+            }
+        }
+    }
+    (out, bound)
+}
+
+/// Asserts |actual - expected| <= bound at every value (per-pixel bounds).
+fn assert_within(name: &str, actual: &[f32], expected: &[f64], bound: &[f64]) {
+    assert_eq!(actual.len(), expected.len(), "{name}: size");
+    for i in 0..actual.len() {
+        let d = (f64::from(actual[i]) - expected[i]).abs();
+        assert!(
+            d <= bound[i],
+            "{name}: value {i}: {} vs {} (|diff| {d} > bound {})",
+            actual[i],
+            expected[i],
+            bound[i]
+        );
+    }
 }
 
 #[test]
@@ -36,18 +140,94 @@ fn filter2d_matches_cpu_for_every_border_and_size() {
                 let mut rec = g.recorder();
                 let out = rec.filter2d(&gi, &k, b).unwrap();
                 rec.submit().unwrap();
-                // f32 on the GPU against f64 on the CPU; sums of up to 961 taps of |w| <= 0.5.
-                let tol = 1e-5 * 255.0 * (kw * kh) as f32;
-                assert_close(
+                let (want, bound) = filter2d_f64(&img, &k, b);
+                assert_within(
                     &format!("filter2d_{w}x{h}_k{kw}x{kh}_{b:?}"),
-                    &download_gray(&out),
-                    &cpu::filter2d(&img, &k, b),
-                    tol,
-                    None,
+                    &download_gray(&out).data,
+                    &want,
+                    &bound,
                 );
             }
         }
     }
+}
+
+/// cv2.filter2D with 15x15 and 31x31 random kernels on a crop of the cameraman
+/// (tests/data/make_opencv_refs.py). OpenCV 5.1's result is the f64 correlation rounded once
+/// to f32 (checked here: within u |y| of the f64 reference, plus the f64 sum's own
+/// n 2^-53 sum |k x|); gpucv is within its running error bound of the f64 reference; so the
+/// two are within the sum of both.
+#[test]
+fn large_filter2d_kernels_match_opencv() {
+    let g = gpu();
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(data("opencv/manifest.json")).unwrap())
+            .unwrap();
+    let full = load("camera_128x96.png");
+    let mut checked = 0;
+    for entry in manifest["outputs"].as_array().unwrap() {
+        if entry["checked_in"] != "tests/filters.rs" {
+            continue;
+        }
+        assert_eq!(entry["op"], "filter2d");
+        let (cw, ch) = (
+            entry["crop"][0].as_u64().unwrap() as usize,
+            entry["crop"][1].as_u64().unwrap() as usize,
+        );
+        let crop = CpuImage::new(
+            cw,
+            ch,
+            1,
+            (0..ch)
+                .flat_map(|y| full.data[y * full.width..y * full.width + cw].to_vec())
+                .collect(),
+        );
+        let rows = entry["kernel"].as_str().unwrap();
+        let rows = manifest["kernels"][rows].as_array().unwrap();
+        let n = rows.len() as u32;
+        let taps: Vec<f32> = rows
+            .iter()
+            .flat_map(|r| {
+                r.as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|v| v.as_f64().unwrap() as f32)
+            })
+            .collect();
+        let k = Kernel2d::new(n, n, taps).unwrap();
+        let b = Border::parse(entry["border"].as_str().unwrap()).unwrap();
+        let mut rec = g.recorder();
+        let out = rec.filter2d(&upload_gray(&crop), &k, b).unwrap();
+        rec.submit().unwrap();
+        let name = entry["file"].as_str().unwrap().trim_end_matches(".pfm");
+        let cv = opencv(name);
+        let (want, bound) = filter2d_f64(&crop, &k, b);
+        // sum |k x| <= the running sum; the f64 reference's error is 2^-53 n times that.
+        let f64_err: Vec<f64> = bound
+            .iter()
+            .map(|r| r / U * f64::EPSILON * f64::from(n * n))
+            .collect();
+        let cv_bound: Vec<f64> = want
+            .iter()
+            .zip(&f64_err)
+            .map(|(y, e)| U * y.abs() + e)
+            .collect();
+        assert_within(&format!("{name} (OpenCV)"), &cv.data, &want, &cv_bound);
+        let ours = download_gray(&out).data;
+        let gpu_bound: Vec<f64> = bound.iter().zip(&f64_err).map(|(b, e)| b + e).collect();
+        assert_within(&format!("{name} (gpucv)"), &ours, &want, &gpu_bound);
+        let both: Vec<f64> = gpu_bound
+            .iter()
+            .zip(&cv_bound)
+            .map(|(a, b)| a + b)
+            .collect();
+        let cv64: Vec<f64> = cv.data.iter().map(|&v| f64::from(v)).collect();
+        assert_within(&format!("{name} (gpucv vs OpenCV)"), &ours, &cv64, &both);
+        let worst = both.iter().fold(0.0f64, |m, &v| m.max(v));
+        println!("{name}: gpucv within {worst:.2e} of OpenCV at worst (bound)");
+        checked += 1;
+    }
+    assert_eq!(checked, 2, "the 15x15 and 31x31 references");
 }
 
 #[test]
@@ -86,7 +266,7 @@ fn gaussian_and_box_match_imageproc_with_replicated_border() {
             .unwrap();
     let gi = upload_gray(&img);
     for (k, sigma) in [(5u32, 1.0f32), (9, 2.0), (31, 3.5)] {
-        let taps = gaussian_kernel(k, f64::from(sigma));
+        let taps = opencv_gaussian_taps(k, f64::from(sigma));
         let reference = imageproc::filter::separable_filter_equal(&luma, &taps);
         let mut rec = g.recorder();
         let out = rec.gaussian_blur(&gi, k, sigma, Border::Replicate).unwrap();
@@ -224,18 +404,13 @@ fn colour_filters_work_per_channel() {
     let img = load("astronaut_128x96.png");
     let gi = upload_rgba(&img);
     let k = random_kernel(7, 5, 3);
-    let taps = gaussian_kernel(9, 2.0);
+    let taps = opencv_gaussian_taps(9, 2.0);
     let mut rec = g.recorder();
     let a = rec.filter2d(&gi, &k, Border::Reflect101).unwrap();
     let b = rec.gaussian_blur(&gi, 9, 2.0, Border::Wrap).unwrap();
     rec.submit().unwrap();
-    assert_close(
-        "rgba_filter2d",
-        &download_rgba(&a),
-        &cpu::filter2d(&img, &k, Border::Reflect101),
-        1e-5 * 255.0 * 35.0,
-        None,
-    );
+    let (want, bound) = filter2d_f64(&img, &k, Border::Reflect101);
+    assert_within("rgba_filter2d", &download_rgba(&a).data, &want, &bound);
     assert_close(
         "rgba_gauss",
         &download_rgba(&b),

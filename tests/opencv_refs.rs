@@ -199,8 +199,9 @@ fn every_opencv_reference_matches() {
         ("coins", load("coins_128x96.png")),
         ("astronaut", load("astronaut_128x96.png")),
     ];
-    let mut checked = 0;
-    for entry in manifest["outputs"].as_array().unwrap() {
+    let outputs = manifest["outputs"].as_array().unwrap();
+    let (mut checked, mut elsewhere) = (0usize, 0usize);
+    for entry in outputs {
         let file = entry["file"].as_str().unwrap();
         // These take two inputs or a template, or need relative tolerances, and have tests of
         // their own: pyramid blending in tests/pyramid.rs, Canny in tests/edges.rs,
@@ -209,6 +210,21 @@ fn every_opencv_reference_matches() {
             entry["op"].as_str().unwrap(),
             "pyramid_blend" | "canny" | "match_template" | "corner_min_eigen" | "corner_harris"
         ) {
+            elsewhere += 1;
+            continue;
+        }
+        // References made for one test file (with tolerances derived there): that file must
+        // exist and pick its references from the manifest by its own name.
+        if let Some(test) = entry.get("checked_in").and_then(Value::as_str) {
+            let source = std::fs::read_to_string(
+                std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(test),
+            )
+            .unwrap_or_else(|e| panic!("{file}: {test}: {e}"));
+            assert!(
+                source.contains(&format!("\"{test}\"")),
+                "{file}: {test} does not select its references"
+            );
+            elsewhere += 1;
             continue;
         }
         let name = file.trim_end_matches(".pfm");
@@ -224,7 +240,36 @@ fn every_opencv_reference_matches() {
         assert_close(name, &actual, &expected, tolerance(op, entry), Some(3));
         checked += 1;
     }
-    assert!(checked >= 93, "only {checked} references checked");
+    // Every reference in the manifest is checked here or by its own test, and every file in
+    // tests/data/opencv is one the manifest lists (no stale or unlisted reference).
+    assert_eq!(checked + elsewhere, outputs.len());
+    assert!(checked > 0 && elsewhere > 0);
+    let geo = &manifest["geometry"];
+    let mut listed: std::collections::BTreeSet<String> = outputs
+        .iter()
+        .chain(geo["warps"].as_array().unwrap())
+        .map(|e| e["file"].as_str().unwrap().to_string())
+        .collect();
+    listed.extend(
+        geo["rigs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter_map(|r| r.get("left_image").and_then(Value::as_str))
+            .map(str::to_string),
+    );
+    listed.insert(manifest["flo_7x5"]["file"].as_str().unwrap().to_string());
+    listed.insert("manifest.json".to_string());
+    let on_disk: std::collections::BTreeSet<String> = std::fs::read_dir(data("opencv"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert_eq!(
+        on_disk.symmetric_difference(&listed).collect::<Vec<_>>(),
+        Vec::<&String>::new(),
+        "files in tests/data/opencv and the manifest differ"
+    );
+    println!("{checked} references checked here, {elsewhere} in their own tests");
 }
 
 /// The acceptance check, spelled out: Gaussian 5x5 sigma 1 on a real photograph

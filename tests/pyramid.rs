@@ -1,4 +1,5 @@
-//! Gaussian pyramids on the GPU (pyrDown / pyrUp themselves are checked against OpenCV in
+//! Gaussian and Laplacian pyramids on the GPU, level by level against the same construction
+//! with cv2.pyrDown / cv2.pyrUp (pyrDown / pyrUp themselves are checked against OpenCV in
 //! tests/opencv_refs.rs).
 
 mod common;
@@ -57,12 +58,13 @@ fn laplacian_pyramid_matches_opencv_and_collapses_to_the_input() {
     rec.submit().unwrap();
     let sizes: Vec<(u32, u32)> = lap.iter().map(|l| (l.width(), l.height())).collect();
     assert_eq!(sizes, [(128, 96), (64, 48), (32, 24), (16, 12), (8, 6)]);
-    // Level 0 is img - cv2.pyrUp(cv2.pyrDown(img)).
+    // Level 0 is img - cv2.pyrUp(cv2.pyrDown(img)): exact on both sides for 8-bit input
+    // (dyadic sums that fit 24 bits; see laplacian_levels_match_opencvs_construction).
     assert_close(
         "laplacian level 0",
         &download_gray(&lap[0]),
         &opencv("camera_laplevel0"),
-        1e-4,
+        0.0,
         None,
     );
     // Collapsing returns the f32 input (0..255 here) within 1e-5.
@@ -128,4 +130,86 @@ fn pyramid_blend_matches_the_opencv_construction() {
         .pyramid_blend(&a, &small, &mask, 4, Border::Reflect101)
         .unwrap_err();
     assert!(e.to_string().contains("128x96"), "{e}");
+}
+
+/// The unit roundoff of f32.
+const U: f32 = f32::EPSILON / 2.0;
+
+/// Every level of Laplacian pyramids against the same construction with cv2.pyrDown and
+/// cv2.pyrUp (tests/data/make_opencv_refs.py): a colour crop of odd size with the replicate
+/// border, a grey one with reflect-101. A pyrUp that returned zeros, or the wrong border,
+/// would still collapse to the input; it cannot match these.
+///
+/// Tolerances, per side (gpucv and OpenCV both work in f32 with the dyadic binomial taps,
+/// 1 4 6 4 1 over 16 down and 1 6 1 or 4 4 over 8 up): level 0 holds integers; a pyrDown of
+/// multiples of 2^-8k gives multiples of 2^-8(k+1), exact while they fit 24 bits at values up
+/// to 255, that is Gaussian levels 1 and 2 (16 and 24 bits), and pyrUp of level 1 (22 bits):
+/// so Laplacian level 0 is exact on both sides. Beyond, any summation order of positive
+/// weights summing to 1 on values up to 255 errs by at most n u 255 (n the terms: 25 down, 9
+/// up) on top of its input's error, and the subtraction rounds once (u 255): level 1 is
+/// 10 u 255 off (pyrUp of exact level 2, then the difference), level 2 35 u 255 (level 3 is
+/// 25 u 255 off, its pyrUp 9 more, the difference 1), the top level 3 25 u 255. Both sides:
+/// twice that.
+#[test]
+fn laplacian_levels_match_opencvs_construction() {
+    let g = gpu();
+    let manifest: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(common::data("opencv/manifest.json")).unwrap(),
+    )
+    .unwrap();
+    let refs: Vec<&serde_json::Value> = manifest["outputs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| e["checked_in"] == "tests/pyramid.rs")
+        .collect();
+    let per_side = [0.0, 10.0 * U * 255.0, 35.0 * U * 255.0, 25.0 * U * 255.0];
+    let mut checked = 0;
+    for first in refs.iter().filter(|e| e["level"] == 0) {
+        let levels = first["levels"].as_u64().unwrap() as usize;
+        assert_eq!(levels, 4, "the tolerances above are for four levels");
+        let (cw, ch) = (
+            first["crop"][0].as_u64().unwrap() as usize,
+            first["crop"][1].as_u64().unwrap() as usize,
+        );
+        let input = first["input"].as_str().unwrap();
+        let full = load(&format!("{input}_128x96.png"));
+        let c = full.channels;
+        let crop = gpucv::cpu::CpuImage::new(
+            cw,
+            ch,
+            c,
+            (0..ch)
+                .flat_map(|y| full.data[y * full.width * c..(y * full.width + cw) * c].to_vec())
+                .collect(),
+        );
+        let border = Border::parse(first["border"].as_str().unwrap()).unwrap();
+        let mut rec = g.recorder();
+        let got: Vec<gpucv::cpu::CpuImage> = if c == 1 {
+            let lap = rec
+                .laplacian_pyramid(&upload_gray(&crop), levels as u32, border)
+                .unwrap();
+            rec.submit().unwrap();
+            lap.iter().map(download_gray).collect()
+        } else {
+            let lap = rec
+                .laplacian_pyramid(&common::upload_rgba(&crop), levels as u32, border)
+                .unwrap();
+            rec.submit().unwrap();
+            lap.iter().map(common::download_rgba).collect()
+        };
+        for e in refs.iter().filter(|e| {
+            e["input"] == first["input"]
+                && e["crop"] == first["crop"]
+                && e["border"] == first["border"]
+        }) {
+            let level = e["level"].as_u64().unwrap() as usize;
+            let name = e["file"].as_str().unwrap().trim_end_matches(".pfm");
+            let want = opencv(name);
+            // Colour references hold R, G, B.
+            assert_close(name, &got[level], &want, 2.0 * per_side[level], Some(3));
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 8, "two pyramids of four levels");
 }

@@ -239,6 +239,34 @@ def main():
     field = np.stack([xs - 3.5 + 0.25 * ys, 0.5 * ys - 1.0], axis=-1).astype(np.float32)
     cv2.writeOpticalFlow(os.path.join(OUT, "field_7x5.flo"), field)
     manifest["flo_7x5"] = {"file": "field_7x5.flo", "u": "x - 3.5 + 0.25 y", "v": "0.5 y - 1"}
+    # Tests of issue 15, section 6 (small crops; each entry names the test that checks it).
+    # cv2.getGaussianKernel's taps (float64) for the Gaussians the Rust tests build.
+    manifest["gaussian_taps"] = [{"ksize": n, "sigma": s, "taps": cv2.getGaussianKernel(n, s, ktype=cv2.CV_64F).reshape(-1).tolist()}
+                                 for n, s in ((3, 0.0), (5, 1.0), (9, 2.0), (13, 1.5), (31, 3.5))]
+    cam_f = camera.astype(np.float32)
+    crop64 = np.ascontiguousarray(cam_f[:48, :64])
+    # filter2D with large kernels (15x15, 31x31) on a 64x48 crop.
+    rng_large = np.random.default_rng(1531)
+    for n in (15, 31):
+        kname = f"k{n}"
+        manifest["kernels"][kname] = rng_large.uniform(-1, 1, (n, n)).astype(np.float32).tolist()
+        emit(f"camera_filter2d_{kname}_crop64x48", cv2.filter2D(crop64, -1, np.array(manifest["kernels"][kname], np.float32)),
+             "filter2d", input="camera", crop=[64, 48], kernel=kname, border="reflect101", checked_in="tests/filters.rs")
+    # Laplacian of Gaussian, cv2.Laplacian(cv2.GaussianBlur(x, (0, 0), 1.5), CV_32F), on the crop.
+    emit("camera_log_s1.5_crop64x48", cv2.Laplacian(cv2.GaussianBlur(crop64, (0, 0), 1.5), cv2.CV_32F), "log", input="camera",
+         crop=[64, 48], sigma=1.5, border="reflect101", checked_in="tests/derivative.rs")
+    # Laplacian pyramids built with cv2.pyrDown / cv2.pyrUp: every level of an odd-sized colour
+    # crop with the replicate border, and of an odd-sized grey crop with reflect-101.
+    astro_rgb = cv2.cvtColor(astro_small, cv2.COLOR_BGR2RGB).astype(np.float32)
+    for iname, img, (cw, ch), bname, n in (("astronaut", astro_rgb, (75, 53), "replicate", 4),
+                                           ("camera", cam_f, (63, 47), "reflect101", 4)):
+        g = [np.ascontiguousarray(img[:ch, :cw])]
+        for _ in range(n - 1):
+            g.append(cv2.pyrDown(g[-1], borderType=borders[bname]))
+        levels = [g[i] - cv2.pyrUp(g[i + 1], dstsize=(g[i].shape[1], g[i].shape[0])) for i in range(n - 1)] + [g[-1]]
+        for i, lvl in enumerate(levels):
+            emit(f"{iname}_{cw}x{ch}_{bname}_lap{n}_level{i}", lvl, "laplacian_pyramid", input=iname, crop=[cw, ch],
+                 levels=n, level=i, border=bname, checked_in="tests/pyramid.rs")
     manifest["opencv_version"] = cv2.__version__
     with open(os.path.join(OUT, "manifest.json"), "w") as fh:
         json.dump(manifest, fh, indent=1)
