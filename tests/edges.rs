@@ -6,7 +6,9 @@ mod common;
 use common::{download_gray, gpu, load, upload_gray};
 use gpucv::edges::Canny;
 
-/// (pixels that differ, F-score of the edge pixels) of two 0/255 maps.
+/// (pixels that differ, F-score of the edge pixels) of two 0/255 maps. The F-score of maps
+/// with no edge pixel in common is 0, and so is that of two empty maps: an empty result must
+/// not pass as a perfect one.
 fn agreement(a: &[f32], b: &[f32]) -> (usize, f64) {
     let (mut tp, mut fp, mut fn_) = (0usize, 0usize, 0usize);
     for (&x, &y) in a.iter().zip(b) {
@@ -18,11 +20,24 @@ fn agreement(a: &[f32], b: &[f32]) -> (usize, f64) {
         }
     }
     let f = if tp == 0 {
-        1.0
+        0.0
     } else {
         2.0 * tp as f64 / (2 * tp + fp + fn_) as f64
     };
     (fp + fn_, f)
+}
+
+#[test]
+fn the_f_score_of_empty_or_disjoint_maps_is_zero() {
+    let empty = [0.0f32; 16];
+    let mut one = [0.0f32; 16];
+    one[5] = 255.0;
+    let mut other = [0.0f32; 16];
+    other[6] = 255.0;
+    assert_eq!(agreement(&empty, &empty), (0, 0.0));
+    assert_eq!(agreement(&empty, &one), (1, 0.0));
+    assert_eq!(agreement(&one, &other), (2, 0.0));
+    assert_eq!(agreement(&one, &one), (0, 1.0));
 }
 
 #[test]
@@ -64,6 +79,11 @@ fn canny_equals_opencv_on_real_photographs() {
                 if l2 { "l2" } else { "l1" }
             ));
             let ours = download_gray(out);
+            // Every reference has edges (about a thousand or more): the F-score means something.
+            assert!(
+                cv.data.iter().filter(|&&v| v > 127.0).count() >= 100,
+                "{name} ({lo},{hi}) k{ap}: OpenCV found (almost) no edges"
+            );
             let (wrong, f) = agreement(&ours.data, &cv.data);
             let share = wrong as f64 / ours.data.len() as f64;
             report.push(format!(
