@@ -121,3 +121,16 @@ impl Recorder<'_> {
         Ok(dst)
     }
 }
+
+/// Every specialisation of the colour kernels that gpucv may compile, for naga validation.
+pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
+    [
+        Kernel::UnpackRgba8,
+        Kernel::PackRgba8,
+        Kernel::RgbaToGray,
+        Kernel::Rgba8ToGray,
+    ]
+    .into_iter()
+    .map(|k| (k, Spec::plain()))
+    .collect()
+}

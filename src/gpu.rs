@@ -1,6 +1,7 @@
 //! The GPU context: adapter choice, device with the adapter's real limits, the pipeline cache
 //! and the buffer pool. One `Gpu` serves any number of recordings, from any thread.
 
+use std::any::{Any, TypeId};
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
@@ -17,9 +18,10 @@ pub struct GpuOptions {
     pub max_binding_bytes: Option<u64>,
     /// Do not record GPU timestamps even where the adapter supports them.
     pub disable_timestamps: bool,
-    /// The most complex values one FFT workgroup holds (the adapter's workgroup memory
-    /// always limits it). Lower values force the multi-pass FFT plans, for tests.
-    pub fft_workgroup_elements: Option<u32>,
+    /// The most workgroup memory, in bytes, that kernels which size their tiles by it may
+    /// plan for (the adapter's limit always applies; see [`Gpu::workgroup_storage`]). Lower
+    /// values force the multi-pass FFT plans, for tests.
+    pub max_workgroup_storage: Option<u32>,
     /// The layout of the hot kernels, instead of the one chosen by the adapter's type (see
     /// [`KernelShape`]); for tests and benchmarks of every shape on one adapter. A shape the
     /// device cannot run (subgroups without `Features::SUBGROUP`) falls back to the next one,
@@ -80,8 +82,8 @@ pub struct Gpu {
     errors: Arc<Mutex<Vec<String>>>,
     binding_limit: u64,
     timestamps: bool,
-    pub(crate) fft_cap: u32,
-    pub(crate) fft_plans: Mutex<HashMap<u32, Arc<crate::fft::plan::AxisPlan>>>,
+    workgroup_storage: u32,
+    caches: Mutex<HashMap<TypeId, Arc<dyn Any + Send + Sync>>>,
     shape: KernelShape,
     shape_note: Option<String>,
     subgroup_sizes: Option<(u32, u32)>,
@@ -310,8 +312,8 @@ impl Gpu {
             pipelines: Mutex::default(),
             errors,
             timestamps,
-            fft_cap: (limits.max_compute_workgroup_storage_size / 8).clamp(1, 8192),
-            fft_plans: Mutex::default(),
+            workgroup_storage: limits.max_compute_workgroup_storage_size,
+            caches: Mutex::default(),
         }
     }
 
@@ -322,8 +324,8 @@ impl Gpu {
         if options.disable_timestamps {
             self.timestamps = false;
         }
-        if let Some(n) = options.fft_workgroup_elements {
-            self.fft_cap = self.fft_cap.min(n.max(8));
+        if let Some(n) = options.max_workgroup_storage {
+            self.workgroup_storage = self.workgroup_storage.min(n.max(64));
         }
         if let Some(n) = options.loop_budget {
             self.loop_budget = Some(n.clamp(1, CAPPED_LOOP_BUDGET));
@@ -398,6 +400,26 @@ impl Gpu {
     /// Largest storage binding gpucv uses, in bytes; larger images are processed in bands.
     pub fn binding_limit(&self) -> u64 {
         self.binding_limit
+    }
+
+    /// Workgroup memory, in bytes, that kernels sizing their tiles by it may plan for: the
+    /// adapter's limit, or less where [`GpuOptions::max_workgroup_storage`] says so.
+    pub fn workgroup_storage(&self) -> u32 {
+        self.workgroup_storage
+    }
+
+    /// A per-context cache of type `T`, made by `T::default()` on first use and shared by every
+    /// later caller on this context. A family keeps what it builds once per device here (the
+    /// FFT its plans, for example) without the core knowing the type: one value per type, so a
+    /// family uses a type of its own.
+    pub fn cache<T: Default + Send + Sync + 'static>(&self) -> Arc<T> {
+        let mut caches = self.caches.lock().unwrap_or_else(|e| e.into_inner());
+        let entry = caches
+            .entry(TypeId::of::<T>())
+            .or_insert_with(|| Arc::new(T::default()));
+        Arc::clone(entry)
+            .downcast::<T>()
+            .unwrap_or_else(|_| unreachable!("the cache is keyed by the value's own type"))
     }
 
     /// Whether the adapter is a CPU implementation (lavapipe, WARP), which some kernels

@@ -2,7 +2,7 @@
 //!
 //! * [`Gray`]: one `f32` per pixel.
 //! * [`Rgba`]: four `f32` per pixel (R, G, B, A); the filters work on it channel by channel.
-//! * [`Complex`]: two `f32` per value (real, imaginary): spectra of [`crate::fft`].
+//! * [`Complex`]: two `f32` per value (real, imaginary): spectra, as the FFT family makes them.
 //! * [`Rgba8`]: four bytes packed in one `u32` (R in the low byte), the compact form of 8-bit
 //!   colour photos; [`crate::Recorder::unpack_rgba8`] and [`crate::Recorder::pack_rgba8`]
 //!   convert to and from [`Rgba`].

@@ -48,3 +48,25 @@ pub use gpu::{mesa_version, Gpu, GpuOptions, KernelShape};
 pub use image::{Complex, FloatPixel, GpuImage, Gray, Pixel, Rgba, Rgba8};
 pub use pool::PoolStats;
 pub use recording::{DispatchStat, OpTiming, Recorder, Report, Submission};
+
+/// Every (kernel, specialisation) pair gpucv may compile, gathered from the families that own
+/// the kernels (each declares its own), so that the tests validate all of them with naga.
+pub fn kernel_specs() -> Vec<(kernels::Kernel, kernels::Spec)> {
+    let mut specs = vec![(kernels::Kernel::CopyVec4, kernels::Spec::plain())];
+    for family in [
+        color::kernel_specs,
+        filter::kernel_specs,
+        fft::kernel_specs,
+        derivative::kernel_specs,
+        pyramid::kernel_specs,
+        geometry::kernel_specs,
+        edges::kernel_specs,
+        matching::kernel_specs,
+        stereo::kernel_specs,
+        features::kernel_specs,
+        flow::kernel_specs,
+    ] {
+        specs.extend(family());
+    }
+    specs
+}

@@ -26,10 +26,7 @@ fn tmp(name: &str) -> PathBuf {
 fn fails_with(out: &Output, needle: &str) {
     assert!(!out.status.success(), "expected failure");
     let stderr = String::from_utf8_lossy(&out.stderr);
-    let lines: Vec<&str> = stderr
-        .lines()
-        .filter(|l| !l.trim().is_empty() && !l.contains("XDG_RUNTIME_DIR"))
-        .collect();
+    let lines: Vec<&str> = stderr.lines().filter(|l| !l.trim().is_empty()).collect();
     assert_eq!(lines.len(), 1, "one line on stderr, got: {stderr}");
     assert!(
         lines[0].contains(needle),
@@ -243,8 +240,19 @@ fn adapter_choice_follows_the_environment() {
 
 #[test]
 fn info_and_demo_run() {
-    let out = gpucv(&["info"]);
+    // Quiet where no session set XDG_RUNTIME_DIR: nothing on stderr from the drivers.
+    let out = Command::new(env!("CARGO_BIN_EXE_gpucv"))
+        .arg("info")
+        .env_remove("XDG_RUNTIME_DIR")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
     assert!(out.status.success());
+    assert_eq!(
+        String::from_utf8_lossy(&out.stderr),
+        "",
+        "gpucv info is quiet"
+    );
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("max_storage_buffer_binding_size"), "{text}");
     let dir = tmp("demo");

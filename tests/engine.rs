@@ -444,3 +444,29 @@ fn long_loops_run_to_their_end_unless_the_driver_cuts_them() {
         Some(_) => {}
     }
 }
+
+#[test]
+fn the_context_cache_keeps_one_value_per_type() {
+    #[derive(Default)]
+    struct Counter(std::sync::atomic::AtomicU32);
+    #[derive(Default)]
+    struct Other(std::sync::Mutex<Vec<u32>>);
+    let gpu = gpu();
+    let a = gpu.cache::<Counter>();
+    a.0.fetch_add(3, std::sync::atomic::Ordering::SeqCst);
+    let b = gpu.cache::<Counter>();
+    assert!(Arc::ptr_eq(&a, &b), "one value per type and context");
+    assert_eq!(b.0.load(std::sync::atomic::Ordering::SeqCst), 3);
+    gpu.cache::<Other>().0.lock().unwrap().push(7);
+    assert_eq!(*gpu.cache::<Other>().0.lock().unwrap(), vec![7]);
+    // Another context has its own.
+    let (device, queue) = own_device();
+    let other = Gpu::from_wgpu(device, queue);
+    assert_eq!(
+        other
+            .cache::<Counter>()
+            .0
+            .load(std::sync::atomic::Ordering::SeqCst),
+        0
+    );
+}

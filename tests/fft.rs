@@ -128,7 +128,7 @@ fn rows_match_rustfft_at_every_listed_length() {
 #[test]
 fn multi_pass_plans_match_rustfft() {
     let g = Gpu::with_options(GpuOptions {
-        fft_workgroup_elements: Some(64),
+        max_workgroup_storage: Some(64 * 8),
         ..GpuOptions::default()
     })
     .unwrap();
@@ -271,7 +271,7 @@ fn rfft2_matches_rustfft_and_inverts() {
 #[test]
 fn rfft2_multi_pass_plans() {
     let g = Gpu::with_options(GpuOptions {
-        fft_workgroup_elements: Some(64),
+        max_workgroup_storage: Some(64 * 8),
         ..GpuOptions::default()
     })
     .unwrap();

@@ -5,27 +5,28 @@ use gpucv::kernels::{preprocess, validate, Kernel, PixelKind, Spec};
 
 #[test]
 fn every_kernel_specialisation_validates() {
-    let mut failures = Vec::new();
-    let mut count = 0;
+    // The families declare their kernels' specialisations (gpucv::kernel_specs); every kernel
+    // of the registry must be declared by one, so none escapes validation.
+    let specs = gpucv::kernel_specs();
     for &k in Kernel::ALL {
-        let specs = k.specs();
-        assert!(!specs.is_empty(), "{} declares no specialisation", k.name());
-        for spec in specs {
-            count += 1;
-            if let Err(e) = validate(k, &spec) {
-                failures.push(format!("{e}"));
-            }
+        assert!(
+            specs.iter().any(|(s, _)| *s == k),
+            "{} declares no specialisation",
+            k.name()
+        );
+    }
+    let mut failures = Vec::new();
+    for (k, spec) in &specs {
+        if let Err(e) = validate(*k, spec) {
+            failures.push(format!("{e}"));
         }
     }
     assert!(
         failures.is_empty(),
-        "{} of {count} failed:\n{}",
+        "{} of {} failed:\n{}",
         failures.len(),
+        specs.len(),
         failures.join("\n")
-    );
-    assert!(
-        count >= 20,
-        "expected every specialisation to be listed, saw {count}"
     );
 }
 
@@ -61,7 +62,11 @@ fn every_shader_file_is_registered() {
 #[test]
 fn shared_code_is_imported_once() {
     // filter2d imports load_src, which imports image, which imports border: each appears once.
-    let spec = Kernel::Filter2d.specs().remove(0);
+    let spec = gpucv::kernel_specs()
+        .into_iter()
+        .find(|(k, _)| *k == Kernel::Filter2d)
+        .unwrap()
+        .1;
     let src = preprocess(Kernel::Filter2d, &spec).unwrap().source;
     assert_eq!(src.matches("fn border_index(").count(), 1);
     assert_eq!(src.matches("struct ImageParams").count(), 1);
@@ -105,4 +110,31 @@ fn a_variant_import_resolves_to_its_module() {
     .unwrap_err()
     .to_string();
     assert!(err.contains("lanes_nowhere"), "{err}");
+}
+
+#[test]
+fn the_core_imports_no_family() {
+    // Layers point one way: the core modules use each other and nothing built on them.
+    let core = ["gpu", "kernels", "image", "recording", "pool", "error"];
+    let src = concat!(env!("CARGO_MANIFEST_DIR"), "/src");
+    let mut modules: Vec<String> = Vec::new();
+    for e in std::fs::read_dir(src).unwrap() {
+        let p = e.unwrap().path();
+        let name = p.file_stem().unwrap().to_string_lossy().into_owned();
+        if name != "lib" && name != "bin" {
+            modules.push(name);
+        }
+    }
+    assert!(modules.iter().any(|m| m == "stereo"), "{modules:?}");
+    for c in core {
+        let text = std::fs::read_to_string(format!("{src}/{c}.rs")).unwrap();
+        for m in modules.iter().filter(|m| !core.contains(&m.as_str())) {
+            for pattern in [format!("crate::{m}"), format!("super::{m}")] {
+                assert!(
+                    !text.contains(&pattern),
+                    "src/{c}.rs refers to `{pattern}`: the core must not depend on a family"
+                );
+            }
+        }
+    }
 }

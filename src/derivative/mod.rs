@@ -307,6 +307,14 @@ fn gaussian_derivative_taps(n: u32, sigma: f64, order: u32) -> Vec<f32> {
     taps.into_iter().map(|v| v as f32).collect()
 }
 
+/// Every specialisation of the derivative kernels that gpucv may compile, for naga validation.
+pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
+    [Kernel::GradientPolar]
+        .into_iter()
+        .map(|k| (k, Spec::plain()))
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -176,3 +176,14 @@ impl Recorder<'_> {
         Ok(dst)
     }
 }
+
+/// Every specialisation of the Canny kernels that gpucv may compile, for naga validation.
+pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
+    let mut specs: Vec<(Kernel, Spec)> = (1..=3)
+        .map(|r| (Kernel::CannyNms, Spec::plain().with("R", SpecValue::I32(r))))
+        .collect();
+    specs.extend(
+        [Kernel::CannyLink, Kernel::CannyMark, Kernel::CannyOutput].map(|k| (k, Spec::plain())),
+    );
+    specs
+}

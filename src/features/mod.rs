@@ -235,3 +235,11 @@ fn select_corners(cand: &mut [Corner], width: u32, params: &GoodFeatures) -> Vec
     }
     out
 }
+
+/// Every specialisation of the corner kernels that gpucv may compile, for naga validation.
+pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
+    [Kernel::CornerResponse, Kernel::CornerCandidates]
+        .into_iter()
+        .map(|k| (k, Spec::plain()))
+        .collect()
+}

@@ -233,3 +233,23 @@ pub fn plan_summary(gpu: &crate::Gpu, n: u32) -> Result<(usize, u32)> {
     let p = gpu.fft_plan(n)?;
     Ok((p.passes(), p.m))
 }
+
+/// Every specialisation of the FFT kernels that gpucv may compile, for naga validation.
+pub(crate) fn kernel_specs() -> Vec<(crate::kernels::Kernel, crate::kernels::Spec)> {
+    use crate::kernels::{Kernel, Spec};
+    let mut specs: Vec<(Kernel, Spec)> = plan::validation_specs()
+        .into_iter()
+        .map(|s| (Kernel::FftAxisPass, s))
+        .collect();
+    specs.extend(
+        [
+            Kernel::FftPad,
+            Kernel::FftSpectrumMul,
+            Kernel::FftSpectrumMask,
+            Kernel::FftSpectrumView,
+            Kernel::FftPhaseSwap,
+        ]
+        .map(|k| (k, Spec::plain())),
+    );
+    specs
+}

@@ -8,7 +8,8 @@
 //! * Any other length runs Bluestein's algorithm with an inner length M >= 2N - 1 that is
 //!   7-smooth: one pass when M fits workgroup memory, otherwise three.
 
-use std::sync::Arc;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
 
 use crate::error::{Error, Result};
 use crate::gpu::Gpu;
@@ -223,7 +224,7 @@ fn roots(n: u32) -> Vec<[f32; 2]> {
 
 fn build(gpu: &Gpu, n: u32) -> Result<AxisPlan> {
     let wide = gpu.shape() != crate::gpu::KernelShape::Cpu;
-    let (layout, m) = layout(n, gpu.fft_cap, wide)?;
+    let (layout, m) = layout(n, workgroup_cap(gpu), wide)?;
     let mut table: Vec<[f32; 2]> = Vec::new();
     let mut tw = [0u32; 2];
     let (mut big, mut chirp, mut bhat) = (0u32, 0u32, 0u32);
@@ -306,19 +307,26 @@ fn build(gpu: &Gpu, n: u32) -> Result<AxisPlan> {
     })
 }
 
+/// The FFT's per-context cache (in [`Gpu::cache`]): one plan per transform length.
+#[derive(Default)]
+struct Plans(Mutex<HashMap<u32, Arc<AxisPlan>>>);
+
+/// The most complex values one FFT workgroup holds: what the workgroup memory the context
+/// allows (8 bytes a value) holds, at most 8,192.
+fn workgroup_cap(gpu: &Gpu) -> u32 {
+    (gpu.workgroup_storage() / 8).clamp(8, 8192)
+}
+
 impl Gpu {
     /// The plan for transforms of length `n`, made once per context.
     pub(crate) fn fft_plan(&self, n: u32) -> Result<Arc<AxisPlan>> {
-        if let Some(p) = self.fft_plans.lock().unwrap().get(&n) {
+        let plans = self.cache::<Plans>();
+        if let Some(p) = plans.0.lock().unwrap().get(&n) {
             return Ok(p.clone());
         }
         let plan = Arc::new(build(self, n)?);
-        self.fft_plans
-            .lock()
-            .unwrap()
-            .entry(n)
-            .or_insert(plan.clone());
-        Ok(plan)
+        let kept = plans.0.lock().unwrap().entry(n).or_insert(plan).clone();
+        Ok(kept)
     }
 }
 

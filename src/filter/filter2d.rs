@@ -1,10 +1,11 @@
 //! General 2D correlation (`shaders/filter/filter2d.wgsl`), as `cv2.filter2D`:
 //! `dst(x, y) = sum_{i,j} k(i, j) src(x + i - kw/2, y + j - kh/2)`.
 
+use super::{filter2d_tile, radius_bucket};
 use crate::border::Border;
 use crate::error::{Error, Result};
 use crate::image::{FloatPixel, GpuImage};
-use crate::kernels::{filter2d_tile, radius_bucket, Kernel, Spec, SpecValue};
+use crate::kernels::{Kernel, Spec, SpecValue};
 use crate::recording::{ImageOp, Recorder};
 
 /// A 2D filter kernel: odd width and height (up to 31 for the spatial [`Recorder::filter2d`],

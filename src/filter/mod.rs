@@ -17,6 +17,7 @@ pub use filter2d::Kernel2d;
 pub use gaussian::{gaussian_kernel, gaussian_ksize};
 
 use crate::error::{Error, Result};
+use crate::kernels::{Kernel, PixelKind, Spec, SpecValue};
 
 /// Largest kernel side, in taps.
 pub const MAX_KERNEL: u32 = 31;
@@ -29,4 +30,71 @@ pub(crate) fn check_ksize(name: &'static str, k: u32) -> Result<()> {
         ));
     }
     Ok(())
+}
+
+/// Radius buckets of the tiled filters: a kernel of radius r runs the smallest bucket >= r.
+pub(crate) const RADIUS_BUCKETS: [u32; 3] = [3, 7, 15];
+
+pub(crate) fn radius_bucket(r: u32) -> u32 {
+    RADIUS_BUCKETS
+        .into_iter()
+        .find(|&b| b >= r)
+        .unwrap_or(RADIUS_BUCKETS[2])
+}
+
+/// Output tile of `filter/filter2d` for a pixel type and radius bucket: (invocations across,
+/// each owning four columns; output rows), so that the staged tile fits 32 KiB.
+pub(crate) fn filter2d_tile(px: PixelKind, max_r: u32) -> (u32, u32) {
+    match (px, max_r) {
+        (PixelKind::Rgba, r) if r > 7 => (4, 8),
+        (PixelKind::Rgba, _) => (8, 8),
+        _ => (8, 16),
+    }
+}
+
+/// Output tile of `filter/separable` for a pixel type: (invocations across, each owning four
+/// columns; output rows). The row pass of the tile and its halo fits 32 KiB.
+pub(crate) fn separable_tile(px: PixelKind) -> (u32, u32) {
+    if px == PixelKind::Rgba {
+        (8, 16)
+    } else {
+        (16, 32)
+    }
+}
+
+/// Every specialisation of the filter kernels that gpucv may compile, for naga validation.
+pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
+    let float_px = [PixelKind::Gray, PixelKind::Rgba];
+    let mut specs = Vec::new();
+    for px in float_px {
+        for r in RADIUS_BUCKETS {
+            let (groups_x, tile_h) = filter2d_tile(px, r);
+            specs.push((
+                Kernel::Filter2d,
+                Spec::px(px)
+                    .with("MAX_R", SpecValue::U32(r))
+                    .with("GROUPS_X", SpecValue::U32(groups_x))
+                    .with("TILE_H", SpecValue::U32(tile_h)),
+            ));
+            let (groups_x, tile_h) = separable_tile(px);
+            for rx in 0..=RADIUS_BUCKETS[2] as i32 {
+                specs.push((
+                    Kernel::Separable,
+                    Spec::px(px)
+                        .with("MAX_R", SpecValue::U32(r))
+                        .with("TILE_H", SpecValue::U32(tile_h))
+                        .with("GROUPS_X", SpecValue::U32(groups_x))
+                        .with("RX", SpecValue::I32(rx)),
+                ));
+            }
+        }
+        for r in [1, 2] {
+            specs.push((
+                Kernel::Median,
+                Spec::px(px).with("MEDIAN_R", SpecValue::I32(r)),
+            ));
+        }
+        specs.push((Kernel::Bilateral, Spec::px(px)));
+    }
+    specs
 }

@@ -1,10 +1,11 @@
 //! Separable correlation (`shaders/filter/separable.wgsl`), as `cv2.sepFilter2D`: the row
 //! kernel `kx` then the column kernel `ky`, fused in one pass through workgroup memory.
 
+use super::{radius_bucket, separable_tile};
 use crate::border::Border;
 use crate::error::{Error, Result};
 use crate::image::{FloatPixel, GpuImage};
-use crate::kernels::{radius_bucket, separable_tile, Kernel, Spec, SpecValue};
+use crate::kernels::{Kernel, Spec, SpecValue};
 use crate::recording::{ImageOp, Recorder};
 
 use super::check_ksize;

@@ -216,3 +216,20 @@ impl Gpu {
         Ok(out)
     }
 }
+
+/// Every specialisation of the optical flow kernels that gpucv may compile, for naga validation.
+pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
+    [
+        Kernel::LkSparse,
+        Kernel::LkSparseGroup,
+        Kernel::DenseGrad,
+        Kernel::DenseRows,
+        Kernel::DenseBox,
+        Kernel::DenseCols,
+        Kernel::DenseUpsample,
+        Kernel::FlowColor,
+    ]
+    .into_iter()
+    .map(|k| (k, Spec::plain()))
+    .collect()
+}

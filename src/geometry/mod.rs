@@ -26,7 +26,7 @@ use glam::{DMat3, DVec3};
 use crate::border::Border;
 use crate::error::{Error, Result};
 use crate::image::{Complex, FloatPixel, GpuImage};
-use crate::kernels::Kernel;
+use crate::kernels::{Kernel, PixelKind, Spec};
 use crate::recording::{Recorder, WholeImage};
 
 /// What a warp's images must fit in, for the error when they do not.
@@ -363,4 +363,15 @@ impl Recorder<'_> {
             &[map],
         )
     }
+}
+
+/// Every specialisation of the geometry kernels that gpucv may compile, for naga validation.
+pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
+    let mut specs = Vec::new();
+    for k in [Kernel::Resize, Kernel::Warp] {
+        for px in [PixelKind::Gray, PixelKind::Rgba] {
+            specs.push((k, Spec::px(px)));
+        }
+    }
+    specs
 }

@@ -393,3 +393,15 @@ pub fn suppress(
     }
     out
 }
+
+/// Every specialisation of the template matching kernels that gpucv may compile, for naga validation.
+pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
+    [
+        Kernel::MatchCorrelate,
+        Kernel::MatchRowSums,
+        Kernel::MatchScore,
+    ]
+    .into_iter()
+    .map(|k| (k, Spec::plain()))
+    .collect()
+}

@@ -9,7 +9,7 @@ mod blend;
 use crate::border::Border;
 use crate::error::{Error, Result};
 use crate::image::{FloatPixel, GpuImage};
-use crate::kernels::Kernel;
+use crate::kernels::{Kernel, PixelKind, Spec};
 use crate::recording::{Recorder, WholeImage};
 
 /// What a pyramid level must fit in, for the error when it does not.
@@ -207,4 +207,15 @@ pub fn max_levels(w: u32, h: u32) -> u32 {
         n += 1;
     }
     n
+}
+
+/// Every specialisation of the pyramid kernels that gpucv may compile, for naga validation.
+pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
+    let mut specs = Vec::new();
+    for k in [Kernel::PyrDown, Kernel::PyrUp, Kernel::Mix] {
+        for px in [PixelKind::Gray, PixelKind::Rgba] {
+            specs.push((k, Spec::px(px)));
+        }
+    }
+    specs
 }

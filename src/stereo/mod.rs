@@ -717,3 +717,33 @@ impl Recorder<'_> {
         Ok(dst)
     }
 }
+
+/// Every specialisation of the stereo kernels that gpucv may compile, for naga validation:
+/// each disparity bucket, and the lanes variants in both GPU shapes at every lane count.
+pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
+    let mut specs: Vec<(Kernel, Spec)> = [
+        Kernel::StereoCensus,
+        Kernel::StereoSelect,
+        Kernel::StereoRefine,
+        Kernel::StereoFill,
+        Kernel::StereoDepth,
+        Kernel::StereoColormap,
+    ]
+    .map(|k| (k, Spec::plain()))
+    .into();
+    for d in MAX_D_BUCKETS {
+        specs.push((
+            Kernel::StereoAggregate,
+            Spec::plain().with("MAX_D", SpecValue::U32(d)),
+        ));
+    }
+    for shape in [KernelShape::Subgroup, KernelShape::Workgroup] {
+        for lanes in [4, 8, 16, 32] {
+            for d in MAX_D_BUCKETS {
+                specs.push((Kernel::StereoAggregateLanes, lanes_spec(shape, lanes, d)));
+            }
+            specs.push((Kernel::StereoSelectLanes, select_spec(shape, lanes)));
+        }
+    }
+    specs
+}
