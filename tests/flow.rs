@@ -622,6 +622,7 @@ fn dense_lk_follows_known_motions() {
             0.3,
         ),
     ];
+    let mut lambda = None;
     for (name, motion, bound) in cases {
         let (a, b, w, h) = moved(&motion);
         let f = dense(&a, &b, w, h, &gpucv::flow::DenseParams::default());
@@ -631,7 +632,91 @@ fn dense_lk_follows_known_motions() {
             100.0 * share
         );
         assert!(all <= bound, "{name}: mean EPE {all} > {bound}");
+        // The confidence is the first frame's window tensor's smaller eigenvalue (the same
+        // frame in every case), against an f64 computation of it.
+        let (want, tol) = lambda.get_or_insert_with(|| smaller_eigenvalue(&a, w, h, 15));
+        for (i, p) in f.iter().enumerate() {
+            let d = (f64::from(p[2]) - want[i]).abs();
+            assert!(
+                d <= *tol,
+                "{name}: confidence at ({}, {}) {} vs {} (> {tol})",
+                i % w,
+                i / w,
+                p[2],
+                want[i]
+            );
+        }
+        // Textured windows solve well: the confident pixels' mean error is at most the
+        // frame's (which the flat sky, held near the coarse flow, raises), on a real share.
+        assert!(
+            confident <= all && share >= 0.25,
+            "{name}: confident {confident} vs all {all} on {share}"
+        );
     }
+}
+
+/// The smaller eigenvalue of the mean structure tensor over a `win x win` window (reflect-101)
+/// of the Scharr gradient / 32 (reflect-101) of `img`, in f64, and a bound on the f32 error of
+/// computing it as dense LK does. The window sums run along lines of up to 256 pixels (rows,
+/// then columns), each step adding one product and removing one: two roundings of a sum at
+/// most win M, M = max (Ix^2 + Iy^2); 2 (256 + win) u win M per line, then divided by win (u
+/// M more): (2 (256 + win) + 1) u M per mean, twice (rows, columns). A 2x2 symmetric matrix's
+/// eigenvalues move by at most its perturbation's Frobenius norm, 2 e for entries off by e;
+/// the closed form (a + c) / 2 - sqrt(((a - c) / 2)^2 + b^2) rounds by at most 16 u M more.
+/// The gradient itself: six terms of at most 10 255 / 32, 6 u 255 off, so a product errs by
+/// 2 |I'| 6 u 255 + u M with |I'| <= 16 255 / 32.
+fn smaller_eigenvalue(img: &[f32], w: usize, h: usize, win: usize) -> (Vec<f64>, f64) {
+    let b = gpucv::Border::Reflect101;
+    let at = |x: i64, y: i64| -> f64 {
+        let xi = b.index(x, w as i64).unwrap() as usize;
+        let yi = b.index(y, h as i64).unwrap() as usize;
+        f64::from(img[yi * w + xi])
+    };
+    let mut prod = vec![[0.0f64; 3]; w * h];
+    let mut m = 0.0f64;
+    for y in 0..h as i64 {
+        for x in 0..w as i64 {
+            let gx = (3.0 * (at(x + 1, y - 1) - at(x - 1, y - 1))
+                + 10.0 * (at(x + 1, y) - at(x - 1, y))
+                + 3.0 * (at(x + 1, y + 1) - at(x - 1, y + 1)))
+                / 32.0;
+            let gy = (3.0 * (at(x - 1, y + 1) - at(x - 1, y - 1))
+                + 10.0 * (at(x, y + 1) - at(x, y - 1))
+                + 3.0 * (at(x + 1, y + 1) - at(x + 1, y - 1)))
+                / 32.0;
+            prod[y as usize * w + x as usize] = [gx * gx, gx * gy, gy * gy];
+            m = m.max(gx * gx + gy * gy);
+        }
+    }
+    let r = (win / 2) as i64;
+    let idx = |v: i64, n: usize| b.index(v, n as i64).unwrap() as usize;
+    let mut rows = vec![[0.0f64; 3]; w * h];
+    for y in 0..h {
+        for x in 0..w as i64 {
+            let mut s = [0.0; 3];
+            for i in -r..=r {
+                let p = prod[y * w + idx(x + i, w)];
+                (0..3).for_each(|c| s[c] += p[c] / win as f64);
+            }
+            rows[y * w + x as usize] = s;
+        }
+    }
+    let mut out = vec![0.0; w * h];
+    for y in 0..h as i64 {
+        for x in 0..w {
+            let mut s = [0.0; 3];
+            for j in -r..=r {
+                let p = rows[idx(y + j, h) * w + x];
+                (0..3).for_each(|c| s[c] += p[c] / win as f64);
+            }
+            let (a, bb, c) = (s[0], s[1], s[2]);
+            out[y as usize * w + x] = (a + c) / 2.0 - (((a - c) / 2.0).powi(2) + bb * bb).sqrt();
+        }
+    }
+    let u = f64::from(f32::EPSILON) / 2.0;
+    let per_mean = (2.0 * (256.0 + win as f64) + 1.0) * u * m;
+    let grad = 2.0 * (16.0 * 255.0 / 32.0) * 6.0 * u * 255.0 + u * m;
+    (out, 2.0 * (2.0 * per_mean + grad) + 16.0 * u * m)
 }
 
 /// The largest difference of two flows over the pixels both call confident (the smaller
@@ -766,11 +851,79 @@ fn tracks_follow_a_sequence_and_are_topped_up() {
     );
     // Ids are unique; the overlay draws on the frame.
     let mut ids: Vec<u64> = tracker.tracks.iter().map(|t| t.id).collect();
+    ids.sort_unstable();
     ids.dedup();
     assert_eq!(ids.len(), tracker.tracks.len());
+    let (frame, trail) = (frames - 1, 3);
     let mut canvas = vec![[0u8, 0, 0, 255]; 256 * 256];
-    gpucv::flow::draw_tracks(&mut canvas, 256, 256, &tracker.tracks, frames - 1, 10);
-    assert!(canvas.iter().filter(|p| p[..3] != [0, 0, 0]).count() > 500);
+    gpucv::flow::draw_tracks(&mut canvas, 256, 256, &tracker.tracks, frame, trail);
+    // What is drawn lies on the tracks alive at the frame: each line joins two of a track's
+    // last `trail` + 1 positions rounded to pixels (0.5 per axis) by steps truncated to whole
+    // pixels (under 1 more), each dot is the current rounded position and its 8 neighbours:
+    // every drawn pixel within 1.5 per axis, 1.5 sqrt 2 in all, of a segment of a track.
+    let segments: Vec<([f64; 2], [f64; 2])> = tracker
+        .tracks
+        .iter()
+        .filter_map(|t| {
+            let end = t.points.iter().position(|p| p.0 == frame)?;
+            let pts = &t.points[end.saturating_sub(trail)..=end];
+            let xy = |p: &(usize, f32, f32)| [f64::from(p.1), f64::from(p.2)];
+            Some(
+                pts.windows(2)
+                    .map(|q| (xy(&q[0]), xy(&q[1])))
+                    .chain(std::iter::once((
+                        xy(&pts[pts.len() - 1]),
+                        xy(&pts[pts.len() - 1]),
+                    )))
+                    .collect::<Vec<_>>(),
+            )
+        })
+        .flatten()
+        .collect();
+    let distance = |p: [f64; 2], (a, b): ([f64; 2], [f64; 2])| {
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let len2 = dx * dx + dy * dy;
+        let t = if len2 > 0.0 {
+            (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
+    };
+    let mut drawn = 0;
+    for (i, px) in canvas.iter().enumerate() {
+        if px[..3] == [0, 0, 0] {
+            continue;
+        }
+        drawn += 1;
+        let p = [(i % 256) as f64, (i / 256) as f64];
+        let near = segments
+            .iter()
+            .map(|&s| distance(p, s))
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            near <= 1.5 * std::f64::consts::SQRT_2 + 1e-9,
+            "pixel ({}, {}) drawn {near:.2} px from every track",
+            p[0],
+            p[1]
+        );
+    }
+    // And every track alive at the frame is drawn: its dot at least.
+    for t in tracker.active() {
+        let &(f, x, y) = t.points.last().unwrap();
+        assert_eq!(f, frame);
+        let (x, y) = (x.round() as i64, y.round() as i64);
+        // A position that rounds off the canvas has only its clipped dot drawn.
+        if (0..256).contains(&x) && (0..256).contains(&y) {
+            assert_ne!(
+                canvas[(y * 256 + x) as usize][..3],
+                [0, 0, 0],
+                "track {} not drawn",
+                t.id
+            );
+        }
+    }
+    assert!(drawn > 0);
 }
 
 #[test]

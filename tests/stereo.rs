@@ -158,22 +158,153 @@ fn a_minimum_disparity_and_row_bands_give_the_same_result() {
     assert!(differ * 100 <= whole.len(), "bands change {differ} pixels");
 }
 
+/// The documented rule, on the host: along each row, an invalid (+inf) run takes the smaller
+/// of the valid disparities bounding it left and right, the one there is at the row's ends;
+/// a row without a valid pixel stays invalid.
+fn fill_rows(d: &[f32], w: usize) -> Vec<f32> {
+    let mut out = d.to_vec();
+    for row in out.chunks_mut(w) {
+        let mut x = 0;
+        while x < w {
+            if row[x] != f32::INFINITY {
+                x += 1;
+                continue;
+            }
+            let end = (x..w).find(|&e| row[e] != f32::INFINITY).unwrap_or(w);
+            let left = if x > 0 { row[x - 1] } else { f32::INFINITY };
+            let right = if end < w { row[end] } else { f32::INFINITY };
+            row[x..end].fill(left.min(right));
+            x = end;
+        }
+    }
+    out
+}
+
 #[test]
-fn hole_filling_leaves_no_invalid_pixel() {
+fn hole_filling_takes_the_farther_bounding_disparity() {
     let (w, h) = (128usize, 64usize);
     let (left, right, _, _) = stereogram(w, h, 6);
-    let d = run(
+    let params = StereoParams {
+        num_disparities: 24,
+        ..StereoParams::default()
+    };
+    let holes = run(w, h, &left, &right, &params);
+    let invalid = holes.iter().filter(|v| v.is_infinite()).count();
+    // The left-right check leaves the occlusions and the left edge invalid.
+    assert!(invalid > 100, "only {invalid} invalid pixels to fill");
+    let filled = run(
         w,
         h,
         &left,
         &right,
         &StereoParams {
-            num_disparities: 24,
             fill_holes: true,
-            ..StereoParams::default()
+            ..params
         },
     );
-    assert!(d.iter().all(|v| v.is_finite()), "holes left after filling");
+    let want = fill_rows(&holes, w);
+    let differ = (0..w * h)
+        .filter(|&i| filled[i].to_bits() != want[i].to_bits())
+        .count();
+    assert_eq!(differ, 0, "{differ} pixels differ from the rule");
+    // Every row has a valid pixel here, so nothing is left invalid.
+    assert!(
+        filled.iter().all(|v| v.is_finite()),
+        "holes left after filling"
+    );
+}
+
+/// A smooth random texture (bicubic through random values on a 3-pixel grid) and the same
+/// shifted by `shift` pixels to the right: left(x) = texture(x - shift).
+fn shifted_texture(w: usize, h: usize, shift: f64) -> (Vec<f32>, Vec<f32>) {
+    let (gw, gh) = (w / 3 + 4, h / 3 + 4);
+    let grid = common::random(gw, gh, 1, 77).data;
+    let k = |t: f64| -> [f64; 4] {
+        let t2 = t * t;
+        let t3 = t2 * t;
+        [
+            (-t3 + 2.0 * t2 - t) / 2.0,
+            (3.0 * t3 - 5.0 * t2 + 2.0) / 2.0,
+            (-3.0 * t3 + 4.0 * t2 + t) / 2.0,
+            (t3 - t2) / 2.0,
+        ]
+    };
+    let tex = |x: f64, y: f64| -> f32 {
+        let (gx, gy) = (x / 3.0 + 1.0, y / 3.0 + 1.0);
+        let (fx, fy) = (gx.floor(), gy.floor());
+        let (kx, ky) = (k(gx - fx), k(gy - fy));
+        let mut acc = 0.0;
+        for (j, wy) in ky.iter().enumerate() {
+            for (i, wx) in kx.iter().enumerate() {
+                let xi = (fx as usize + i).saturating_sub(1).min(gw - 1);
+                let yi = (fy as usize + j).saturating_sub(1).min(gh - 1);
+                acc += wx * wy * f64::from(grid[yi * gw + xi]);
+            }
+        }
+        acc as f32
+    };
+    let right = (0..w * h)
+        .map(|i| tex((i % w) as f64, (i / w) as f64))
+        .collect();
+    let left = (0..w * h)
+        .map(|i| tex((i % w) as f64 - shift, (i / w) as f64))
+        .collect();
+    (left, right)
+}
+
+/// Sub-pixel refinement on a texture shifted by 6.25 pixels: the integer choice is 6, and the
+/// fits must move towards the truth without passing it. With costs c-, c0, c+ at d - 1, d,
+/// d + 1 and the true minimum at d + s (0 < s <= 1/2), the parabola's vertex is at
+/// d + (c- - c+) / (2 (c- - 2 c0 + c+)) and the equiangular crossing at
+/// d + (c- - c+) / (2 (max(c-, c+) - c0)). For a V, c = a |t - s|, the crossing is exact and the
+/// vertex at d + s / (2 (1 - s)) (6.167 here); SGM's aggregated cost is more peaked than a V
+/// (the P1 penalty raises both neighbours of the best disparity), c = g(|t - s|) with g concave
+/// increasing, which moves both below that, keeping c- > c+: both fits lie in (d, d + s],
+/// the parabola below the crossing (its denominator, c- - 2 c0 + c+, is the larger). Slack:
+/// 1/128 pixel for the texture's own resampling (a Catmull-Rom curve through a 3-pixel grid
+/// is not exactly shift-invariant) and the median over finitely many pixels.
+#[test]
+fn subpixel_fits_find_a_quarter_pixel_shift() {
+    let (w, h) = (160usize, 48usize);
+    let (left, right) = shifted_texture(w, h, 6.25);
+    let median = |sub: Subpixel| -> (f64, Vec<f32>) {
+        let d = run(
+            w,
+            h,
+            &left,
+            &right,
+            &StereoParams {
+                num_disparities: 16,
+                subpixel: sub,
+                ..StereoParams::default()
+            },
+        );
+        // Away from the left edge (no match there) and the census window's border rows.
+        let mut inner: Vec<f64> = (0..w * h)
+            .filter(|i| i % w >= 24 && i % w < w - 8 && i / w >= 8 && i / w < h - 8)
+            .map(|i| f64::from(d[i]))
+            .collect();
+        assert!(
+            inner.iter().all(|v| v.is_finite()),
+            "{sub:?}: invalid pixels"
+        );
+        inner.sort_by(f64::total_cmp);
+        (inner[inner.len() / 2], d)
+    };
+    let (int_median, _) = median(Subpixel::None);
+    assert_eq!(int_median, 6.0);
+    let (parabola, _) = median(Subpixel::Parabola);
+    let (equiangular, _) = median(Subpixel::Equiangular);
+    println!("shift 6.25: parabola median {parabola:.4}, equiangular {equiangular:.4}");
+    let slack = 1.0 / 128.0;
+    assert!(
+        parabola > 6.0 + slack && parabola <= 6.25 + slack,
+        "parabola: {parabola}"
+    );
+    assert!(
+        equiangular >= parabola && equiangular <= 6.25 + slack,
+        "equiangular: {equiangular} (parabola {parabola})"
+    );
 }
 
 #[test]
