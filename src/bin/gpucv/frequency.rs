@@ -2,109 +2,105 @@
 //! kernels too large for the spatial filter). They work on float planes: grey images have
 //! one, colour images three (R, G, B, each filtered alone; alpha is carried over).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
+use clap::Args;
 use gpucv::fft::SpectrumView;
-use gpucv::io::{self, Depth, HostImage};
-use gpucv::{Border, Error, Gpu, GpuImage, Gray, Kernel2d, Luma, Recorder, Result};
+use gpucv::io::Depth;
+use gpucv::{Border, Error, Gpu, GpuImage, Gray, Kernel2d, Recorder, Result};
 
-/// An image as separate float planes.
-pub struct Planes {
-    pub width: u32,
-    pub height: u32,
-    pub planes: Vec<Vec<f32>>,
-    pub alpha: Option<Vec<f32>>,
-    /// The precision the samples came with; outputs are written at it where the format can.
-    pub depth: Depth,
+use crate::args::Io;
+use crate::files::{check_output, is_pfm, read_kernel, Planes};
+
+#[derive(Args)]
+pub struct FftArgs {
+    /// Input image (colour is converted to grey with Rec. 601 weights).
+    input: PathBuf,
+    /// Output spectrum.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Also write the centred phase (radians in PFM; -pi..pi stretched to 0..255 in PNG).
+    #[arg(long)]
+    phase: Option<PathBuf>,
 }
 
-impl Planes {
-    pub fn read(path: &Path) -> Result<Planes> {
-        let (img, depth) = io::read_image_with_depth(path)?;
-        Ok(match img {
-            HostImage::Gray {
-                width,
-                height,
-                data,
-            } => Planes {
-                width,
-                height,
-                planes: vec![data],
-                alpha: None,
-                depth,
-            },
-            HostImage::Rgba {
-                width,
-                height,
-                data,
-            } => Planes {
-                width,
-                height,
-                planes: (0..3)
-                    .map(|c| data.iter().map(|p| p[c]).collect())
-                    .collect(),
-                alpha: Some(data.iter().map(|p| p[3]).collect()),
-                depth,
-            },
-        })
+impl FftArgs {
+    pub fn run(self) -> Result<()> {
+        spectrum(&self.input, &self.output, self.phase.as_deref())
     }
+}
 
-    /// Rec. 601 grey of a colour image, as cv2.cvtColor(COLOR_RGB2GRAY) on the file's own
-    /// samples (OpenCV's fixed-point integers for 8-bit files); the plane itself of a grey one.
-    pub fn luma(&self) -> Vec<f32> {
-        match self.planes.as_slice() {
-            [r, g, b] => r
-                .iter()
-                .zip(g)
-                .zip(b)
-                .map(|((&r, &g), &b)| match self.depth {
-                    Depth::U8 => f32::from(Luma::Rec601.gray8(r as u8, g as u8, b as u8)),
-                    _ => Luma::Rec601.gray_f32(r, g, b),
+#[derive(Args)]
+pub struct FftconvArgs {
+    #[command(flatten)]
+    io: Io,
+    /// Kernel file: one row per line, numbers separated by spaces or commas.
+    #[arg(long, conflicts_with = "sigma")]
+    kernel: Option<PathBuf>,
+    /// Gaussian standard deviation in pixels (kernel side round(8 sigma + 1) | 1).
+    #[arg(long, allow_negative_numbers = true)]
+    sigma: Option<f64>,
+}
+
+impl FftconvArgs {
+    pub fn run(self) -> Result<()> {
+        let kernel = match (&self.kernel, self.sigma) {
+            (Some(path), None) => read_kernel(path)?,
+            (None, Some(s)) => gaussian_2d(s)?,
+            _ => {
+                return Err(Error::InvalidParameter {
+                    name: "kernel",
+                    message: "give --kernel FILE or --sigma S".into(),
                 })
-                .collect(),
-            p => p[0].clone(),
-        }
-    }
-
-    /// Three planes, repeating a grey one, for mixing with a colour image.
-    pub fn as_colour(&self) -> Vec<Vec<f32>> {
-        if self.planes.len() == 3 {
-            self.planes.clone()
-        } else {
-            vec![self.planes[0].clone(); 3]
-        }
-    }
-
-    pub fn same_size(&self, other: &Planes, what: &str) -> Result<()> {
-        if (self.width, self.height) != (other.width, other.height) {
-            return Err(Error::SizeMismatch(format!(
-                "{what} needs two images of the same size, got {}x{} and {}x{}",
-                self.width, self.height, other.width, other.height
-            )));
-        }
-        Ok(())
-    }
-
-    pub fn write(&self, path: &Path) -> Result<()> {
-        let img = match self.planes.as_slice() {
-            [g] => HostImage::Gray {
-                width: self.width,
-                height: self.height,
-                data: g.clone(),
-            },
-            [r, g, b] => HostImage::Rgba {
-                width: self.width,
-                height: self.height,
-                data: (0..r.len())
-                    .map(|i| {
-                        let a = self.alpha.as_ref().map_or(255.0, |a| a[i]);
-                        [r[i], g[i], b[i], a]
-                    })
-                    .collect(),
-            },
-            _ => unreachable!("one or three planes"),
+            }
         };
-        io::write_image_as(path, &img, self.depth)
+        convolve(&self.io.input, &self.io.output, &kernel, self.io.border)
+    }
+}
+
+#[derive(Args)]
+pub struct HybridArgs {
+    /// Image seen from afar (low frequencies).
+    a: PathBuf,
+    /// Image seen up close (high frequencies).
+    b: PathBuf,
+    /// Output image.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Gaussian low-pass of A, in pixels.
+    #[arg(long, default_value_t = 6.0, allow_negative_numbers = true)]
+    low_sigma: f64,
+    /// Gaussian high-pass of B (B minus its blur), in pixels.
+    #[arg(long, default_value_t = 3.0, allow_negative_numbers = true)]
+    high_sigma: f64,
+}
+
+impl HybridArgs {
+    pub fn run(self) -> Result<()> {
+        hybrid(
+            &self.a,
+            &self.b,
+            &self.output,
+            self.low_sigma,
+            self.high_sigma,
+        )
+    }
+}
+
+#[derive(Args)]
+pub struct SwapPhaseArgs {
+    /// Image giving the phase (the result looks like it).
+    a: PathBuf,
+    /// Image giving the magnitude.
+    b: PathBuf,
+    /// Output image.
+    #[arg(short, long)]
+    output: PathBuf,
+}
+
+impl SwapPhaseArgs {
+    pub fn run(self) -> Result<()> {
+        swap_phase(&self.a, &self.b, &self.output)
     }
 }
 
@@ -137,15 +133,11 @@ fn normalised(v: &[f32], lo: Option<f32>, hi: Option<f32>) -> Vec<f32> {
     v.iter().map(|x| (x - lo) * scale).collect()
 }
 
-pub fn is_pfm(p: &Path) -> bool {
-    p.extension().is_some_and(|e| e.eq_ignore_ascii_case("pfm"))
-}
-
 /// `gpucv fft`: the centred log(1 + |F|) spectrum, and optionally the phase.
-pub fn spectrum(input: &Path, output: &Path, phase: Option<&Path>) -> Result<()> {
-    super::check_output(input, output)?;
+fn spectrum(input: &Path, output: &Path, phase: Option<&Path>) -> Result<()> {
+    check_output(input, output)?;
     if let Some(p) = phase {
-        super::check_output(input, p)?;
+        check_output(input, p)?;
     }
     let img = Planes::read(input)?;
     let (w, h) = (img.width, img.height);
@@ -185,7 +177,7 @@ pub fn spectrum(input: &Path, output: &Path, phase: Option<&Path>) -> Result<()>
 
 /// `gpucv fftconv` and large-kernel `gpucv conv`: correlation through the FFT.
 pub fn convolve(input: &Path, output: &Path, kernel: &Kernel2d, border: Border) -> Result<()> {
-    super::check_output(input, output)?;
+    check_output(input, output)?;
     let img = Planes::read(input)?;
     let gpu = Gpu::new()?;
     let planes = per_plane(
@@ -199,7 +191,7 @@ pub fn convolve(input: &Path, output: &Path, kernel: &Kernel2d, border: Border) 
 }
 
 /// The Gaussian kernel of `sigma` (size round(8 sigma + 1) | 1, as OpenCV) as a 2D kernel.
-pub fn gaussian_2d(sigma: f64) -> Result<Kernel2d> {
+fn gaussian_2d(sigma: f64) -> Result<Kernel2d> {
     if !(sigma.is_finite() && sigma > 0.0) {
         return Err(Error::InvalidParameter {
             name: "--sigma",
@@ -233,8 +225,8 @@ fn two_images(
     what: &str,
     f: impl Fn(&mut Recorder<'_>, &GpuImage<Gray>, &GpuImage<Gray>) -> Result<GpuImage<Gray>>,
 ) -> Result<()> {
-    super::check_output(a, output)?;
-    super::check_output(b, output)?;
+    check_output(a, output)?;
+    check_output(b, output)?;
     let (ia, ib) = (Planes::read(a)?, Planes::read(b)?);
     ia.same_size(&ib, what)?;
     let (pa, pb) = if ia.planes.len() == ib.planes.len() {
@@ -257,7 +249,7 @@ fn two_images(
 }
 
 /// `gpucv hybrid`: low-passed A plus high-passed B.
-pub fn hybrid(a: &Path, b: &Path, output: &Path, low: f64, high: f64) -> Result<()> {
+fn hybrid(a: &Path, b: &Path, output: &Path, low: f64, high: f64) -> Result<()> {
     for (name, s) in [("--low-sigma", low), ("--high-sigma", high)] {
         if !(s.is_finite() && s > 0.0) {
             return Err(Error::InvalidParameter {
@@ -272,7 +264,7 @@ pub fn hybrid(a: &Path, b: &Path, output: &Path, low: f64, high: f64) -> Result<
 }
 
 /// `gpucv swap-phase`: the phase of A with the magnitude of B.
-pub fn swap_phase(a: &Path, b: &Path, output: &Path) -> Result<()> {
+fn swap_phase(a: &Path, b: &Path, output: &Path) -> Result<()> {
     two_images(a, b, output, "a phase swap", |rec, x, y| {
         rec.swap_phase(x, y)
     })

@@ -1,14 +1,154 @@
-//! `gpucv resize`, `warp`, `undistort` (through `run_filter`) and `gpucv rectify`.
+//! The geometric commands: `resize`, `warp` and `undistort` (per-pixel filters, through
+//! `run_filter`) and `rectify` (both views of a calibrated stereo pair, with the matrices).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
+use clap::Args;
 use gpucv::geometry::{stereo_rectify, Interp, StereoRig};
 use gpucv::io::{self, HostImage};
 use gpucv::{Border, Error, Gpu, GpuImage, Gray, Result};
 
-use crate::frequency::Planes;
+use crate::args::{parse_size, Io};
+use crate::files::{check_output_any, Planes};
+use crate::filters::{run_filter, Op};
 
-pub fn parse_interp(s: &str) -> std::result::Result<Interp, String> {
+#[derive(Args)]
+pub struct ResizeArgs {
+    #[command(flatten)]
+    io: Io,
+    /// Output size.
+    #[arg(long, value_parser = parse_size, conflicts_with = "scale", required_unless_present = "scale")]
+    size: Option<(u32, u32)>,
+    /// Scale factor for both axes (output = round(input * S)).
+    #[arg(long, allow_negative_numbers = true)]
+    scale: Option<f64>,
+    /// Interpolation.
+    #[arg(long, default_value = "linear", value_parser = parse_interp)]
+    interp: Interp,
+}
+
+impl ResizeArgs {
+    pub fn run(self) -> Result<()> {
+        run_filter(
+            &self.io,
+            &Op::Resize {
+                size: self
+                    .size
+                    .map_or_else(|| Size::Scale(self.scale.unwrap_or(1.0)), Size::Pixels),
+                interp: self.interp,
+            },
+        )
+    }
+}
+
+#[derive(Args)]
+pub struct WarpArgs {
+    #[command(flatten)]
+    io: Io,
+    /// 2x3 affine matrix, row-major: a,b,c,d,e,f.
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        conflicts_with = "homography",
+        required_unless_present = "homography"
+    )]
+    affine: Option<String>,
+    /// 3x3 homography, row-major: h1,...,h9.
+    #[arg(long, allow_hyphen_values = true)]
+    homography: Option<String>,
+    /// Output size (default: the input's).
+    #[arg(long, value_parser = parse_size)]
+    size: Option<(u32, u32)>,
+    /// The matrix maps output pixels to input pixels (WARP_INVERSE_MAP).
+    #[arg(long)]
+    inverse: bool,
+    /// Interpolation (nearest, linear, cubic).
+    #[arg(long, default_value = "linear", value_parser = parse_interp)]
+    interp: Interp,
+}
+
+impl WarpArgs {
+    pub fn run(self) -> Result<()> {
+        let matrix = warp_matrix(self.affine.as_deref(), self.homography.as_deref())?;
+        run_filter(
+            &self.io,
+            &Op::Warp {
+                matrix,
+                size: self.size,
+                inverse: self.inverse,
+                interp: self.interp,
+                border: self.io.border,
+            },
+        )
+    }
+}
+
+#[derive(Args)]
+pub struct UndistortArgs {
+    /// Input image.
+    input: PathBuf,
+    /// Output image.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Camera file (see the README: K, distortion k1,k2,p1,p2[,k3]).
+    #[arg(long)]
+    camera: PathBuf,
+    /// Interpolation (nearest, linear, cubic).
+    #[arg(long, default_value = "linear", value_parser = parse_interp)]
+    interp: Interp,
+}
+
+impl UndistortArgs {
+    pub fn run(self) -> Result<()> {
+        let camera = gpucv::geometry::Camera::read(&self.camera)?;
+        run_filter(
+            &Io {
+                input: self.input,
+                output: self.output,
+                border: Border::Constant(0.0),
+            },
+            &Op::Undistort {
+                camera,
+                interp: self.interp,
+            },
+        )
+    }
+}
+
+#[derive(Args)]
+pub struct RectifyArgs {
+    /// Left view.
+    left: PathBuf,
+    /// Right view (same size).
+    right: PathBuf,
+    /// Stereo calibration file (JSON or OpenCV YAML: K1, D1, K2, D2, R, T).
+    #[arg(long)]
+    calib: PathBuf,
+    /// Output folder.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Image format of the rectified views: png or pfm.
+    #[arg(long, default_value = "png")]
+    format: String,
+    /// Interpolation (nearest, linear, cubic).
+    #[arg(long, default_value = "linear", value_parser = parse_interp)]
+    interp: Interp,
+}
+
+impl RectifyArgs {
+    pub fn run(self) -> Result<()> {
+        rectify(
+            &self.left,
+            &self.right,
+            &self.calib,
+            &self.output,
+            &self.format,
+            self.interp,
+        )
+    }
+}
+
+fn parse_interp(s: &str) -> std::result::Result<Interp, String> {
     Interp::parse(s)
         .ok_or_else(|| format!("unknown interpolation {s:?}: use nearest, linear, cubic or area"))
 }
@@ -67,7 +207,7 @@ fn numbers(s: &str, n: usize, what: &'static str) -> Result<Vec<f64>> {
     Ok(v)
 }
 
-pub fn warp_matrix(affine: Option<&str>, homography: Option<&str>) -> Result<Matrix> {
+fn warp_matrix(affine: Option<&str>, homography: Option<&str>) -> Result<Matrix> {
     match (affine, homography) {
         (Some(a), _) => {
             let v = numbers(a, 6, "affine")?;
@@ -89,7 +229,7 @@ pub fn warp_matrix(affine: Option<&str>, homography: Option<&str>) -> Result<Mat
 }
 
 /// `gpucv rectify`: both views rectified in one submission, written with the matrices.
-pub fn rectify(
+fn rectify(
     left: &Path,
     right: &Path,
     calib: &Path,
@@ -122,7 +262,7 @@ pub fn rectify(
     if dir.is_dir() {
         for out in &outs {
             for input in [left, right, calib] {
-                crate::check_output_any(input, out)?;
+                check_output_any(input, out)?;
             }
         }
     }

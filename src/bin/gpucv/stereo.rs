@@ -1,15 +1,124 @@
 //! `gpucv stereo`: disparity (and optionally depth and a colour map) from a rectified pair, or
 //! from an unrectified one with its stereo calibration (`--rectify`).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
+use clap::Args;
 use gpucv::io::{self, HostImage};
 use gpucv::stereo::{Calibration, Census, StereoParams, Subpixel};
 use gpucv::{Error, Gpu, GpuImage, Gray, Result};
 
-use crate::frequency::Planes;
+use crate::args::parse_size;
+use crate::files::{check_output, check_output_any, Planes};
 
-pub fn parse_subpixel(s: &str) -> std::result::Result<Subpixel, String> {
+#[derive(Args)]
+pub struct StereoArgs {
+    /// Left view.
+    left: PathBuf,
+    /// Right view (same size).
+    right: PathBuf,
+    /// Disparity output (.pfm keeps the values; 8-bit formats saturate, invalid = 0).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Smallest disparity searched.
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
+    min_disp: i32,
+    /// Number of disparities searched (up to 512).
+    #[arg(long, default_value_t = 128)]
+    max_disp: u32,
+    /// Census window, WxH with odd sides (at most 64 bits).
+    #[arg(long, default_value = "9x7", value_parser = parse_size)]
+    census: (u32, u32),
+    /// Centre-symmetric census (half the bits: windows up to 129 pixels).
+    #[arg(long)]
+    symmetric: bool,
+    /// Aggregation paths: 4 or 8.
+    #[arg(long, default_value_t = 8)]
+    paths: u32,
+    /// Penalty of a disparity step of one.
+    #[arg(long, default_value_t = 10)]
+    p1: u32,
+    /// Penalty of larger steps.
+    #[arg(long, default_value_t = 120)]
+    p2: u32,
+    /// Divide P2 by the intensity step along each path.
+    #[arg(long)]
+    p2_gradient: bool,
+    /// Subpixel refinement: equiangular (default), parabola or none.
+    #[arg(long, default_value = "equiangular", num_args = 0..=1,
+          default_missing_value = "equiangular", value_parser = parse_subpixel)]
+    subpixel: gpucv::stereo::Subpixel,
+    /// Left-right check tolerance in pixels (on by default).
+    #[arg(long, default_value_t = 1.0, num_args = 0..=1, default_missing_value = "1")]
+    lr_check: f32,
+    /// Turn the left-right check off.
+    #[arg(long)]
+    no_lr_check: bool,
+    /// Uniqueness ratio: best cost <= ratio x the best one more than a disparity away.
+    #[arg(long, default_value_t = 0.95)]
+    uniqueness: f32,
+    /// No 3x3 median.
+    #[arg(long)]
+    no_median: bool,
+    /// Fill invalid pixels from their row's farther neighbour (a dense map).
+    #[arg(long)]
+    fill: bool,
+    /// Also write the disparity through the turbo colour map (invalid black).
+    #[arg(long)]
+    color: Option<PathBuf>,
+    /// Middlebury calib.txt (cam0 focal length, baseline, doffs) for --depth.
+    #[arg(long)]
+    calib: Option<PathBuf>,
+    /// Also write depth f B / (d + doffs) in the baseline's unit (PFM; invalid = +inf).
+    #[arg(long)]
+    depth: Option<PathBuf>,
+    /// The views are not rectified: rectify them first with this stereo calibration
+    /// (JSON or OpenCV YAML: K1, D1, K2, D2, R, T; see `gpucv rectify`).
+    #[arg(long)]
+    rectify: Option<PathBuf>,
+}
+
+impl StereoArgs {
+    pub fn run(self) -> Result<()> {
+        stereo(
+            &self.left,
+            &self.right,
+            &self.output,
+            &self.params(),
+            &Outputs {
+                color: self.color.as_deref(),
+                calib: self.calib.as_deref(),
+                depth: self.depth.as_deref(),
+                rectify: self.rectify.as_deref(),
+            },
+        )
+    }
+
+    /// The parameters from the command line's values.
+    fn params(&self) -> StereoParams {
+        StereoParams {
+            min_disparity: self.min_disp,
+            num_disparities: self.max_disp,
+            census: Census {
+                width: self.census.0,
+                height: self.census.1,
+                symmetric: self.symmetric,
+            },
+            paths: self.paths,
+            p1: self.p1,
+            p2: self.p2,
+            p2_gradient: self.p2_gradient,
+            subpixel: self.subpixel,
+            uniqueness: self.uniqueness,
+            lr_check: (!self.no_lr_check).then_some(self.lr_check),
+            median: !self.no_median,
+            fill_holes: self.fill,
+            band_bytes: None,
+        }
+    }
+}
+
+fn parse_subpixel(s: &str) -> std::result::Result<Subpixel, String> {
     match s.to_ascii_lowercase().as_str() {
         "none" | "off" => Ok(Subpixel::None),
         "parabola" => Ok(Subpixel::Parabola),
@@ -21,15 +130,15 @@ pub fn parse_subpixel(s: &str) -> std::result::Result<Subpixel, String> {
 }
 
 /// What the command writes besides the disparity.
-pub struct Outputs<'a> {
-    pub color: Option<&'a Path>,
-    pub calib: Option<&'a Path>,
-    pub depth: Option<&'a Path>,
+struct Outputs<'a> {
+    color: Option<&'a Path>,
+    calib: Option<&'a Path>,
+    depth: Option<&'a Path>,
     /// A stereo calibration: rectify the views before matching.
-    pub rectify: Option<&'a Path>,
+    rectify: Option<&'a Path>,
 }
 
-pub fn stereo(
+fn stereo(
     left: &Path,
     right: &Path,
     output: &Path,
@@ -37,10 +146,10 @@ pub fn stereo(
     outs: &Outputs<'_>,
 ) -> Result<()> {
     for out in [Some(output), outs.color, outs.depth].into_iter().flatten() {
-        crate::check_output(left, out)?;
-        crate::check_output(right, out)?;
+        check_output(left, out)?;
+        check_output(right, out)?;
         for c in [outs.rectify, outs.calib].into_iter().flatten() {
-            crate::check_output_any(c, out)?;
+            check_output_any(c, out)?;
         }
     }
     let calib = match (outs.calib, outs.depth) {
@@ -121,42 +230,4 @@ pub fn stereo(
         io::write_image(path, &gray(z.download(&gpu)?))?;
     }
     Ok(())
-}
-
-/// The parameters from the command line's values.
-#[allow(clippy::too_many_arguments)]
-pub fn params(
-    min_disp: i32,
-    max_disp: u32,
-    census: (u32, u32),
-    symmetric: bool,
-    paths: u32,
-    p1: u32,
-    p2: u32,
-    p2_gradient: bool,
-    subpixel: Subpixel,
-    uniqueness: f32,
-    lr_check: Option<f32>,
-    median: bool,
-    fill: bool,
-) -> StereoParams {
-    StereoParams {
-        min_disparity: min_disp,
-        num_disparities: max_disp,
-        census: Census {
-            width: census.0,
-            height: census.1,
-            symmetric,
-        },
-        paths,
-        p1,
-        p2,
-        p2_gradient,
-        subpixel,
-        uniqueness,
-        lr_check,
-        median,
-        fill_holes: fill,
-        band_bytes: None,
-    }
 }

@@ -1,0 +1,269 @@
+//! Optical flow on the command line: `flow` (dense pyramidal Lucas-Kanade between two frames,
+//! as a Middlebury .flo) and `track` (sparse corner tracks over a sequence, as CSV).
+
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use gpucv::{Error, Gpu, GpuImage, Gray, Result};
+
+use crate::files::{check_output, check_output_any, Planes};
+
+#[derive(Args)]
+pub struct FlowArgs {
+    /// First frame.
+    a: PathBuf,
+    /// Second frame (same size).
+    b: PathBuf,
+    /// Output .flo (u right, v down, pixels).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Pyramid levels above the frame.
+    #[arg(long, default_value_t = 3)]
+    levels: u32,
+    /// Odd window side.
+    #[arg(long, default_value_t = 15)]
+    win: u32,
+    /// Iterations per level.
+    #[arg(long, default_value_t = 10)]
+    iters: u32,
+    /// Also write the Middlebury colour coding of the flow.
+    #[arg(long)]
+    color: Option<PathBuf>,
+}
+
+impl FlowArgs {
+    pub fn run(self) -> Result<()> {
+        flow(
+            &self.a,
+            &self.b,
+            &self.output,
+            &gpucv::flow::DenseParams {
+                max_level: self.levels,
+                win_size: self.win,
+                iters: self.iters,
+                ..Default::default()
+            },
+            self.color.as_deref(),
+        )
+    }
+}
+
+#[derive(Args)]
+pub struct TrackArgs {
+    /// The frames, in order (same size).
+    #[arg(required = true, num_args = 2..)]
+    frames: Vec<PathBuf>,
+    /// CSV of the tracks.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Tracks at most.
+    #[arg(long, default_value_t = 500)]
+    max: usize,
+    /// Also draw the tracks on every frame, into this folder (frame0000.png ...).
+    #[arg(long)]
+    overlay: Option<PathBuf>,
+    /// Follow these points of the first frame (CSV, x,y first on each line, as `gpucv
+    /// corners` writes) instead of detected corners; none are added.
+    #[arg(long)]
+    points: Option<PathBuf>,
+    /// Forward-backward check, pixels (0: off).
+    #[arg(long, default_value_t = 1.0)]
+    fb: f32,
+}
+
+impl TrackArgs {
+    pub fn run(self) -> Result<()> {
+        let fb = self.fb;
+        track(
+            &self.frames,
+            &self.output,
+            &gpucv::flow::TrackerParams {
+                max_tracks: self.max,
+                lk: gpucv::flow::LkParams {
+                    forward_backward: (fb != 0.0).then_some(fb),
+                    ..Default::default()
+                },
+                top_up: self.points.is_none(),
+                ..Default::default()
+            },
+            self.overlay.as_deref(),
+            self.points.as_deref(),
+        )
+    }
+}
+
+/// `gpucv flow`: dense Lucas-Kanade flow from A to B as a Middlebury .flo (and optionally
+/// its colour coding).
+fn flow(
+    a: &Path,
+    b: &Path,
+    output: &Path,
+    params: &gpucv::flow::DenseParams,
+    color: Option<&Path>,
+) -> Result<()> {
+    for input in [a, b] {
+        check_output_any(input, output)?;
+        if let Some(c) = color {
+            check_output(input, c)?;
+        }
+    }
+    let (ia, ib) = (Planes::read(a)?, Planes::read(b)?);
+    ia.same_size(&ib, "flow")?;
+    let gpu = Gpu::new()?;
+    let ga = GpuImage::<Gray>::from_slice(&gpu, ia.width, ia.height, &ia.luma())?;
+    let gb = GpuImage::<Gray>::from_slice(&gpu, ib.width, ib.height, &ib.luma())?;
+    let mut rec = gpu.recorder();
+    let f = rec.dense_flow(&ga, &gb, params)?;
+    rec.submit()?;
+    let field: Vec<[f32; 2]> = f.download(&gpu)?.iter().map(|p| [p[0], p[1]]).collect();
+    gpucv::flow::write_flo(output, ia.width, ia.height, &field)?;
+    if let Some(c) = color {
+        let px = gpucv::flow::flow_to_color(&field, None);
+        gpucv::io::write_image(
+            c,
+            &gpucv::io::HostImage::Rgba {
+                width: ia.width,
+                height: ia.height,
+                data: px.iter().map(|p| p.map(f32::from)).collect(),
+            },
+        )?;
+    }
+    Ok(())
+}
+
+/// `gpucv track`: corners tracked over the frames in order; `track,frame,x,y` lines (CSV with
+/// a header), and with `overlay` each frame with the live tracks drawn, as
+/// DIR/frame0000.png ...
+fn track(
+    frames: &[PathBuf],
+    output: &Path,
+    params: &gpucv::flow::TrackerParams,
+    overlay: Option<&Path>,
+    points: Option<&Path>,
+) -> Result<()> {
+    if params
+        .lk
+        .forward_backward
+        .is_some_and(|l| !(l.is_finite() && l > 0.0))
+    {
+        return Err(Error::InvalidParameter {
+            name: "fb",
+            message: "the forward-backward limit must be a positive number of pixels (0: off)"
+                .into(),
+        });
+    }
+    if frames.len() < 2 {
+        return Err(Error::InvalidParameter {
+            name: "frames",
+            message: "give at least two frames".into(),
+        });
+    }
+    for f in frames.iter().map(|f| f.as_path()).chain(points) {
+        check_output_any(f, output)?;
+    }
+    if let Some(dir) = overlay {
+        if dir.exists() && !dir.is_dir() {
+            return Err(Error::Io {
+                path: dir.into(),
+                message: "the overlay output is a file, not a folder".into(),
+            });
+        }
+    }
+    let seeds = points.map(read_points).transpose()?;
+    let gpu = Gpu::new()?;
+    let mut tracker = gpucv::flow::Tracker::new(*params);
+    if let Some(s) = &seeds {
+        tracker.seed(s);
+    }
+    let mut size = None;
+    let mut greys = Vec::new();
+    for f in frames {
+        let img = Planes::read(f)?;
+        match size {
+            None => size = Some((img.width, img.height)),
+            Some(s) if s != (img.width, img.height) => {
+                return Err(Error::SizeMismatch(format!(
+                    "track needs frames of one size: {} is {}x{}, the first {}x{}",
+                    f.display(),
+                    img.width,
+                    img.height,
+                    s.0,
+                    s.1
+                )))
+            }
+            _ => {}
+        }
+        let luma = img.luma();
+        let g = GpuImage::<Gray>::from_slice(&gpu, img.width, img.height, &luma)?;
+        tracker.step(&gpu, g)?;
+        if overlay.is_some() {
+            greys.push(luma);
+        }
+    }
+    let mut text = String::from("track,frame,x,y\n");
+    for t in &tracker.tracks {
+        for &(frame, x, y) in &t.points {
+            text.push_str(&format!("{},{frame},{x},{y}\n", t.id));
+        }
+    }
+    gpucv::io::write_atomic(output, text.as_bytes())?;
+    if let (Some(dir), Some((w, h))) = (overlay, size) {
+        std::fs::create_dir_all(dir).map_err(|e| Error::Io {
+            path: dir.into(),
+            message: format!("cannot create the folder: {e}"),
+        })?;
+        for (k, luma) in greys.iter().enumerate() {
+            let mut rgba: Vec<[u8; 4]> = luma
+                .iter()
+                .map(|&v| {
+                    let g = v.clamp(0.0, 255.0) as u8;
+                    [g, g, g, 255]
+                })
+                .collect();
+            gpucv::flow::draw_tracks(&mut rgba, w, h, &tracker.tracks, k, 10);
+            gpucv::io::write_image(
+                &dir.join(format!("frame{k:04}.png")),
+                &gpucv::io::HostImage::Rgba {
+                    width: w,
+                    height: h,
+                    data: rgba.iter().map(|p| p.map(f32::from)).collect(),
+                },
+            )?;
+        }
+    }
+    Ok(())
+}
+
+/// Points from a CSV file: x and y first on each line (more columns ignored); a first line
+/// that does not parse is taken as a header.
+fn read_points(path: &Path) -> Result<Vec<[f32; 2]>> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+        path: path.into(),
+        message: format!("cannot read the points: {e}"),
+    })?;
+    let mut out = Vec::new();
+    for (k, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() {
+            continue;
+        }
+        let mut cols = line.split(',').map(|c| c.trim().parse::<f32>());
+        match (cols.next(), cols.next()) {
+            (Some(Ok(x)), Some(Ok(y))) if x.is_finite() && y.is_finite() => out.push([x, y]),
+            _ if k == 0 => {}
+            _ => {
+                return Err(Error::Io {
+                    path: path.into(),
+                    message: format!("line {}: expected x,y, got {line:?}", k + 1),
+                })
+            }
+        }
+    }
+    if out.is_empty() {
+        return Err(Error::Io {
+            path: path.into(),
+            message: "no points in the file".into(),
+        });
+    }
+    Ok(out)
+}
