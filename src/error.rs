@@ -39,6 +39,15 @@ pub enum Error {
     /// The GPU reported an error while running recorded work.
     #[error("GPU error: {0}")]
     Gpu(String),
+    /// The GPU device is gone (destroyed, reset by the driver after a hang, or unplugged):
+    /// nothing more runs on it. Make a new [`crate::Gpu`] to go on.
+    #[error("the GPU device was lost ({0}); nothing more can run on it: open a new device (Gpu::new) to go on")]
+    DeviceLost(String),
+    /// The GPU (or the driver's host memory) could not hold an allocation.
+    #[error(
+        "the GPU ran out of memory: {0}; use smaller images, fewer at once, or free other GPU work"
+    )]
+    OutOfMemory(String),
     /// A parameter is out of range.
     #[error("invalid {name}: {message}")]
     InvalidParameter {

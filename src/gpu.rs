@@ -79,7 +79,8 @@ pub struct Gpu {
     info: Option<wgpu::AdapterInfo>,
     pipelines: Mutex<HashMap<(Kernel, Spec), Arc<Pipeline>>>,
     pub(crate) pool: Arc<Pool>,
-    errors: Arc<Mutex<Vec<String>>>,
+    errors: Arc<Mutex<Vec<Error>>>,
+    lost: Arc<Mutex<Option<String>>>,
     binding_limit: u64,
     timestamps: bool,
     workgroup_storage: u32,
@@ -242,14 +243,24 @@ impl Gpu {
             trace: wgpu::Trace::Off,
         }))
         .map_err(|e| Error::Device(e.to_string()))?;
-        let errors: Arc<Mutex<Vec<String>>> = Arc::default();
+        let errors: Arc<Mutex<Vec<Error>>> = Arc::default();
         let sink = errors.clone();
         device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
             sink.lock()
                 .unwrap_or_else(|p| p.into_inner())
-                .push(e.to_string());
+                .push(typed(e));
         }));
-        let mut gpu = Gpu::build(device, queue, Some(chosen.get_info()), errors);
+        let lost: Arc<Mutex<Option<String>>> = Arc::default();
+        let mark = lost.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            let why = match reason {
+                wgpu::DeviceLostReason::Destroyed => "the device was destroyed".to_string(),
+                _ if message.is_empty() => "the driver reported the loss".to_string(),
+                _ => message,
+            };
+            *mark.lock().unwrap_or_else(|p| p.into_inner()) = Some(why);
+        });
+        let mut gpu = Gpu::build(device, queue, Some(chosen.get_info()), errors, lost);
         gpu.apply(options);
         Ok(gpu)
     }
@@ -259,7 +270,7 @@ impl Gpu {
     /// `TIMESTAMP_QUERY` and `SUBGROUP`. The caller's error handler is left as it is.
     pub fn from_wgpu(device: wgpu::Device, queue: wgpu::Queue) -> Gpu {
         let info = device.adapter_info();
-        Gpu::build(device, queue, Some(info), Arc::default())
+        Gpu::build(device, queue, Some(info), Arc::default(), Arc::default())
     }
 
     /// As [`Gpu::from_wgpu`], with options (a forced [`KernelShape`], say).
@@ -277,7 +288,8 @@ impl Gpu {
         device: wgpu::Device,
         queue: wgpu::Queue,
         info: Option<wgpu::AdapterInfo>,
-        errors: Arc<Mutex<Vec<String>>>,
+        errors: Arc<Mutex<Vec<Error>>>,
+        lost: Arc<Mutex<Option<String>>>,
     ) -> Gpu {
         let limits = device.limits();
         let timestamps = device.features().contains(wgpu::Features::TIMESTAMP_QUERY);
@@ -311,6 +323,7 @@ impl Gpu {
             info,
             pipelines: Mutex::default(),
             errors,
+            lost,
             timestamps,
             workgroup_storage: limits.max_compute_workgroup_storage_size,
             caches: Mutex::default(),
@@ -510,17 +523,40 @@ impl Gpu {
         Ok(pipeline)
     }
 
-    /// Waits for all submitted work; returns the first GPU error reported since the last call.
+    /// Waits for all submitted work; returns the first GPU error reported since the last call
+    /// ([`Error::DeviceLost`] before any other once the device is gone).
     pub(crate) fn wait(&self) -> Result<()> {
-        self.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| Error::Gpu(e.to_string()))?;
+        self.check_alive()?;
+        let polled = self.device.poll(wgpu::PollType::wait_indefinitely());
+        self.check_alive()?;
+        polled.map_err(|e| Error::Gpu(e.to_string()))?;
         let mut errs = self.errors.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some(first) = errs.first().cloned() {
+        if !errs.is_empty() {
+            let first = errs.remove(0);
             errs.clear();
-            return Err(Error::Gpu(first));
+            return Err(first);
         }
         Ok(())
+    }
+
+    /// [`Error::DeviceLost`] once the device is lost (destroyed, reset by the driver, or
+    /// removed); `Ok` before. Known for devices gpucv opened: on the caller's device
+    /// ([`Gpu::from_wgpu`]) the device-lost callback stays the caller's.
+    pub fn check_alive(&self) -> Result<()> {
+        // wgpu calls the device-lost callback from a poll.
+        let _ = self.device.poll(wgpu::PollType::Poll);
+        match &*self.lost.lock().unwrap_or_else(|e| e.into_inner()) {
+            Some(why) => Err(Error::DeviceLost(why.clone())),
+            None => Ok(()),
+        }
+    }
+}
+
+/// The typed error of a wgpu error the device reported.
+fn typed(e: wgpu::Error) -> Error {
+    match e {
+        wgpu::Error::OutOfMemory { .. } => Error::OutOfMemory(e.to_string()),
+        other => Error::Gpu(other.to_string()),
     }
 }
 
@@ -546,6 +582,21 @@ fn loops_capped(info: &wgpu::AdapterInfo) -> bool {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn device_errors_are_typed() {
+        // wgpu's out-of-memory error (which lavapipe cannot be made to raise safely: under a
+        // memory limit it crashes inside the driver) becomes Error::OutOfMemory.
+        let oom = wgpu::Error::OutOfMemory {
+            source: Box::new(std::io::Error::other("vkAllocateMemory failed")),
+        };
+        assert!(matches!(super::typed(oom), crate::Error::OutOfMemory(_)));
+        let validation = wgpu::Error::Validation {
+            source: Box::new(std::io::Error::other("bad binding")),
+            description: "bad binding".into(),
+        };
+        assert!(matches!(super::typed(validation), crate::Error::Gpu(_)));
+    }
+
     #[test]
     fn mesa_versions_are_read_from_the_driver_description() {
         assert_eq!(

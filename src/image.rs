@@ -182,6 +182,7 @@ impl<P: Pixel> GpuImage<P> {
         stride: usize,
         data: &[P::Host],
     ) -> Result<Self> {
+        gpu.check_alive()?;
         let img = Self::new(gpu, width, height)?;
         let w = width as usize;
         if stride < w {
