@@ -83,6 +83,7 @@ pub struct Gpu {
     lost: Arc<Mutex<Option<String>>>,
     binding_limit: u64,
     timestamps: bool,
+    timestamp_note: Option<&'static str>,
     workgroup_storage: u32,
     caches: Mutex<HashMap<TypeId, Arc<dyn Any + Send + Sync>>>,
     shape: KernelShape,
@@ -270,7 +271,13 @@ impl Gpu {
     /// `TIMESTAMP_QUERY` and `SUBGROUP`. The caller's error handler is left as it is.
     pub fn from_wgpu(device: wgpu::Device, queue: wgpu::Queue) -> Gpu {
         let info = device.adapter_info();
-        Gpu::build(device, queue, Some(info), Arc::default(), Arc::default())
+        let old = old_lavapipe(&info);
+        let mut gpu = Gpu::build(device, queue, Some(info), Arc::default(), Arc::default());
+        if gpu.timestamps && old {
+            gpu.timestamps = false;
+            gpu.timestamp_note = Some(OLD_LAVAPIPE_TIMESTAMPS);
+        }
+        gpu
     }
 
     /// As [`Gpu::from_wgpu`], with options (a forced [`KernelShape`], say).
@@ -299,7 +306,7 @@ impl Gpu {
             .map(|i| (i.subgroup_min_size, i.subgroup_max_size));
         let loop_budget = info
             .as_ref()
-            .is_none_or(loops_capped)
+            .is_none_or(old_lavapipe)
             .then_some(CAPPED_LOOP_BUDGET);
         let is_cpu = info
             .as_ref()
@@ -325,6 +332,7 @@ impl Gpu {
             errors,
             lost,
             timestamps,
+            timestamp_note: None,
             workgroup_storage: limits.max_compute_workgroup_storage_size,
             caches: Mutex::default(),
         }
@@ -448,6 +456,11 @@ impl Gpu {
         self.timestamps
     }
 
+    /// Why GPU timestamps are off although the device has them, where gpucv turned them off.
+    pub fn timestamp_note(&self) -> Option<&'static str> {
+        self.timestamp_note
+    }
+
     /// What the buffer pool holds.
     pub fn pool_stats(&self) -> PoolStats {
         self.pool.stats()
@@ -552,6 +565,13 @@ impl Gpu {
     }
 }
 
+/// Lavapipe before Mesa 25 takes timestamps in its rasteriser: once the device has drawn
+/// anything, a compute pass's timestamps are written after its work and read near zero.
+/// Devices gpucv opens never draw; on the caller's device (which may) they are turned off.
+const OLD_LAVAPIPE_TIMESTAMPS: &str = "GPU timestamps are off: lavapipe before Mesa 25 writes \
+     them in its rasteriser, so on a device that also draws they miss the compute work (Mesa 25, \
+     which scripts/setup.sh installs, times it right)";
+
 /// The typed error of a wgpu error the device reported.
 fn typed(e: wgpu::Error) -> Error {
     match e {
@@ -575,7 +595,9 @@ const CAPPED_LOOP_BUDGET: u32 = 60_000;
 
 /// Lavapipe before Mesa 25 ends an invocation's loops after about 65,535 iterations, all its
 /// loops counted together; Mesa 25's runs them to the end (`tests/engine.rs` checks both).
-fn loops_capped(info: &wgpu::AdapterInfo) -> bool {
+/// Lavapipe older than Mesa 25 (or whose version gpucv cannot read): it ends long loops
+/// early, and its compute timestamps go through the rasteriser (see [`Gpu::timestamp_note`]).
+fn old_lavapipe(info: &wgpu::AdapterInfo) -> bool {
     let lavapipe = info.name.contains("llvmpipe") || info.driver.contains("llvmpipe");
     lavapipe && mesa_version(&info.driver_info).is_none_or(|(major, _)| major < 25)
 }

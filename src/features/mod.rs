@@ -9,7 +9,7 @@ use crate::error::{Error, Result};
 use crate::gpu::Gpu;
 use crate::image::{GpuImage, Gray};
 use crate::kernels::{Kernel, Spec};
-use crate::recording::Recorder;
+use crate::recording::{OpTiming, Recorder};
 
 /// The corner measure of [`Recorder::corner_response`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -143,6 +143,16 @@ impl Gpu {
         img: &GpuImage<Gray>,
         params: &GoodFeatures,
     ) -> Result<Vec<Corner>> {
+        self.good_features_timed(img, params, &mut Vec::new())
+    }
+
+    /// As [`Gpu::good_features_to_track`], adding the GPU time of its operations to `timings`.
+    pub(crate) fn good_features_timed(
+        &self,
+        img: &GpuImage<Gray>,
+        params: &GoodFeatures,
+        timings: &mut Vec<OpTiming>,
+    ) -> Result<Vec<Corner>> {
         if !(params.quality_level > 0.0 && params.quality_level < 1.0) {
             return Err(Error::param(
                 "quality level",
@@ -190,7 +200,7 @@ impl Gpu {
                 "corner_candidates",
                 &[(pipe, bind, [w.div_ceil(16), h.div_ceil(16), 1])],
             );
-            rec.submit()?;
+            timings.extend(rec.submit()?.ops);
             let words: Vec<u32> = list.download(self)?.into_iter().map(f32::to_bits).collect();
             let found = words[0];
             if found > capacity {

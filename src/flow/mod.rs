@@ -15,7 +15,7 @@ use crate::error::{Error, Result};
 use crate::gpu::Gpu;
 use crate::image::{Complex, GpuImage, Gray, Rgba};
 use crate::kernels::{Kernel, Spec};
-use crate::recording::Recorder;
+use crate::recording::{OpTiming, Recorder};
 
 /// Parameters of [`Gpu::track_points`], with OpenCV's defaults.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -181,17 +181,29 @@ impl Gpu {
         points: &[[f32; 2]],
         params: &LkParams,
     ) -> Result<Vec<Tracked>> {
+        self.track_points_timed(prev, next, points, params, &mut Vec::new())
+    }
+
+    /// As [`Gpu::track_points`], adding the GPU time of its operations to `timings`.
+    pub(crate) fn track_points_timed(
+        &self,
+        prev: &GpuImage<Gray>,
+        next: &GpuImage<Gray>,
+        points: &[[f32; 2]],
+        params: &LkParams,
+        timings: &mut Vec<OpTiming>,
+    ) -> Result<Vec<Tracked>> {
         prev.same_size(next, "optical flow (the two frames)")?;
         if points.is_empty() {
             return Ok(Vec::new());
         }
-        let run =
+        let mut run =
             |a: &GpuImage<Gray>, b: &GpuImage<Gray>, pts: &[[f32; 2]]| -> Result<Vec<Tracked>> {
                 let n = pts.len() as u32;
                 let img = GpuImage::<Complex>::from_slice(self, n, 1, pts)?;
                 let mut rec = self.recorder();
                 let state = rec.lk_track(a, b, &img, params)?;
-                rec.submit()?;
+                timings.extend(rec.submit()?.ops);
                 Ok(state
                     .download(self)?
                     .into_iter()

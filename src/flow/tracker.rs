@@ -6,6 +6,7 @@ use crate::error::Result;
 use crate::features::GoodFeatures;
 use crate::gpu::Gpu;
 use crate::image::{GpuImage, Gray};
+use crate::recording::OpTiming;
 
 use super::LkParams;
 
@@ -54,6 +55,7 @@ pub struct Tracker {
     frame: usize,
     next_id: u64,
     active: Vec<usize>,
+    timings: Vec<OpTiming>,
     /// Every track so far, alive or lost.
     pub tracks: Vec<Track>,
 }
@@ -67,6 +69,7 @@ impl Tracker {
             frame: 0,
             next_id: 0,
             active: Vec::new(),
+            timings: Vec::new(),
             tracks: Vec::new(),
         }
     }
@@ -98,9 +101,16 @@ impl Tracker {
         }
     }
 
+    /// The GPU time of each operation of the last [`Tracker::step`] (the LK solves and the
+    /// corner search), empty where the device has no timestamps.
+    pub fn last_timings(&self) -> &[OpTiming] {
+        &self.timings
+    }
+
     /// Adds the next frame: carries the live tracks into it, drops the lost ones, and starts
     /// new tracks at corners away from the others, up to `max_tracks`.
     pub fn step(&mut self, gpu: &Gpu, frame: GpuImage<Gray>) -> Result<()> {
+        self.timings.clear();
         if let Some(prev) = &self.prev {
             let pts: Vec<[f32; 2]> = self
                 .active
@@ -110,7 +120,8 @@ impl Tracker {
                     [p.1, p.2]
                 })
                 .collect();
-            let moved = gpu.track_points(prev, &frame, &pts, &self.params.lk)?;
+            let moved =
+                gpu.track_points_timed(prev, &frame, &pts, &self.params.lk, &mut self.timings)?;
             let (w, h) = (frame.width() as f32, frame.height() as f32);
             let mut alive = Vec::with_capacity(self.active.len());
             for (&i, t) in self.active.iter().zip(&moved) {
@@ -122,12 +133,13 @@ impl Tracker {
             self.active = alive;
         }
         if self.params.top_up && self.active.len() < self.params.max_tracks {
-            let found = gpu.good_features_to_track(
+            let found = gpu.good_features_timed(
                 &frame,
                 &GoodFeatures {
                     max_corners: 0,
                     ..self.params.features
                 },
+                &mut self.timings,
             )?;
             let d2 = self.params.features.min_distance * self.params.features.min_distance;
             let mut taken: Vec<(f32, f32)> = self

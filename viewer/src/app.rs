@@ -426,8 +426,6 @@ impl ViewerApp {
             );
             match result {
                 Ok(out) => {
-                    let total: f64 = out.timings.iter().map(|t| t.1).sum();
-                    push(&mut self.gpu_history, total);
                     if self.stage >= out.stages.len() {
                         self.stage = 0;
                     }
@@ -439,7 +437,19 @@ impl ViewerApp {
                 }
             }
             if self.pipeline == Pipeline::Tracks {
+                // The tracker's LK and corner search are the pipeline's GPU work: its own
+                // submissions, timed and added to the frame's.
+                let start = Instant::now();
                 self.track(&gpu);
+                let wall = start.elapsed().as_secs_f64() * 1e3;
+                if let (Some(out), Some(t)) = (&mut self.output, &self.tracker) {
+                    out.wall_ms += wall;
+                    out.timings
+                        .extend(t.last_timings().iter().map(|o| (o.label.clone(), o.gpu_ms)));
+                }
+            }
+            if let Some(out) = &self.output {
+                push(&mut self.gpu_history, out.shown_ms().0);
             }
         }
         self.present();
@@ -774,11 +784,14 @@ impl ViewerApp {
 
     fn timings(&self, ui: &mut egui::Ui) {
         if let Some(out) = &self.output {
-            let total: f64 = out.timings.iter().map(|t| t.1).sum();
+            let (total, kind) = out.shown_ms();
             ui.label(format!(
-                "GPU {total:.1} ms, frame {:.1} ms",
+                "{kind} {total:.1} ms, frame {:.1} ms",
                 self.frame_history.back().copied().unwrap_or(0.0)
             ));
+            if let Some(note) = self.gpu.as_ref().and_then(|g| g.timestamp_note()) {
+                ui.label(note);
+            }
             let mut by_op: Vec<(String, f64)> = Vec::new();
             for (l, ms) in &out.timings {
                 match by_op.iter_mut().find(|(n, _)| n == l) {
@@ -996,7 +1009,7 @@ impl ViewerApp {
             b.start = Instant::now();
             b.gpu_ms = 0.0;
         } else if let Some(out) = &self.output {
-            b.gpu_ms += out.timings.iter().map(|t| t.1).sum::<f64>();
+            b.gpu_ms += out.shown_ms().0;
         }
         b.count += 1;
         if b.count > b.frames {
@@ -1012,7 +1025,9 @@ impl ViewerApp {
                     "gpucv-viewer frame rate at {w}x{h} ({} frames per pipeline)",
                     b.frames - 1
                 );
-                println!("{:<20} {:>8} {:>12}", "pipeline", "fps", "GPU ms/run");
+                let timed = self.gpu.as_ref().is_some_and(|g| g.has_timestamps());
+                let head = if timed { "GPU ms/run" } else { "wall ms/run" };
+                println!("{:<20} {:>8} {:>12}", "pipeline", "fps", head);
                 for (p, fps, ms) in &b.rows {
                     println!("{:<20} {:>8.1} {:>12.1}", p.name(), fps, ms);
                 }

@@ -231,8 +231,24 @@ pub enum Values {
 /// A pipeline's result.
 pub struct Output {
     pub stages: Vec<Stage>,
-    /// GPU time per operation (label, ms), in recording order.
+    /// GPU time per operation (label, ms), in recording order; empty where the device has
+    /// no timestamps ([`gpucv::Gpu::has_timestamps`]).
     pub timings: Vec<(String, f64)>,
+    /// Wall-clock milliseconds from the start of the recording to the results on the GPU
+    /// (recording, pipeline compilation on first use, submission and the work itself).
+    pub wall_ms: f64,
+}
+
+impl Output {
+    /// The time the viewer shows: the GPU time of the operations, or the wall-clock time of
+    /// the run where there are no timestamps; and which of the two it is.
+    pub fn shown_ms(&self) -> (f64, &'static str) {
+        if self.timings.is_empty() {
+            (self.wall_ms, "wall")
+        } else {
+            (self.timings.iter().map(|t| t.1).sum(), "GPU")
+        }
+    }
 }
 
 fn gray_stage(
@@ -266,6 +282,7 @@ pub fn run(
     b: Option<&Frame>,
     rectify: Option<&Rectify>,
 ) -> Result<Output> {
+    let start = std::time::Instant::now();
     let mut rec = gpu.recorder();
     let border = Border::Reflect101;
     let mut stages = Vec::new();
@@ -529,6 +546,7 @@ pub fn run(
             .into_iter()
             .map(|o| (o.label, o.gpu_ms))
             .collect(),
+        wall_ms: start.elapsed().as_secs_f64() * 1e3,
     })
 }
 

@@ -275,3 +275,57 @@ fn stereo_pairs_are_rectified_with_a_calibration() {
     );
     assert!(h.state().output_sum().is_some());
 }
+
+#[test]
+fn the_timings_are_the_pipelines_own_work() {
+    // At 640x480 on a device that also draws (the viewer's), every pipeline's time must be
+    // its work: more than zero, within the run's wall-clock time (the GPU work is part of the
+    // run), and, where it is GPU time, at least a fifth of a warm run's wall time. On lavapipe
+    // the GPU is these CPU cores, so a warm run (pipelines compiled) is its GPU work plus a
+    // recording that takes well under a millisecond; a timer that misses the work (Mesa 22's
+    // rasteriser timestamps read ~0.1 ms for a 26 ms blur) or the tracker's LK (0.0) fails.
+    let frame = |n: u32| {
+        std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/data"))
+            .join(format!("basketball{n}.png"))
+    };
+    let mut h = harness(Options {
+        files: vec![frame(1), frame(2)],
+        ..Options::default()
+    });
+    h.run_steps(2);
+    for p in [Pipeline::Blur, Pipeline::Canny, Pipeline::Tracks] {
+        h.get_by_label(p.name()).click();
+        h.run_steps(2);
+        // Run it again, warm, by changing the frame.
+        let next = 1 - h.state().current;
+        h.state_mut().current = next;
+        h.state_mut().playing = false;
+        h.run_steps(2);
+        let app = h.state();
+        assert!(app.errors.is_empty(), "{}: {:?}", p.name(), app.errors);
+        let out = app.output.as_ref().expect("an output");
+        let (shown, kind) = out.shown_ms();
+        assert!(shown > 0.0, "{}: {kind} time {shown} ms", p.name());
+        assert!(
+            shown <= out.wall_ms,
+            "{}: {kind} {shown} ms is more than the run's wall time {} ms",
+            p.name(),
+            out.wall_ms
+        );
+        if kind == "GPU" {
+            assert!(
+                shown >= out.wall_ms / 5.0,
+                "{}: GPU {shown} ms for a run of {} ms: the timestamps miss the work",
+                p.name(),
+                out.wall_ms
+            );
+        }
+        if p == Pipeline::Tracks && kind == "GPU" {
+            assert!(
+                out.timings.iter().any(|(l, _)| l.starts_with("lk")),
+                "the tracker's LK is timed: {:?}",
+                out.timings
+            );
+        }
+    }
+}
