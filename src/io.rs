@@ -123,9 +123,10 @@ pub fn decode(bytes: &[u8]) -> std::result::Result<HostImage, String> {
     decode_with_depth(bytes).map(|(img, _)| img)
 }
 
-/// The most pixels gpucv decodes (128 Mpx, e.g. 16384 x 8192); the decoder's allocation is capped
-/// at 1 GiB, so that a header claiming more is refused before memory is taken.
-const MAX_PIXELS: u64 = 1 << 27;
+/// The most pixels gpucv decodes (64 Mpx, e.g. 8192 x 8192: 1 GiB as four f32 channels). The
+/// header's size is checked before decoding and the decoder's allocations are capped at 1 GiB,
+/// so that a file claiming more is refused before memory is taken.
+pub const MAX_PIXELS: u64 = 1 << 26;
 
 /// Decodes bytes of any supported format, with the depth of their samples.
 pub fn decode_with_depth(bytes: &[u8]) -> std::result::Result<(HostImage, Depth), String> {
@@ -147,8 +148,9 @@ pub fn decode_with_depth(bytes: &[u8]) -> std::result::Result<(HostImage, Depth)
     limits.max_alloc = Some(1 << 30);
     let mut reader = reader;
     reader.limits(limits);
-    let img = reader.decode().map_err(|e| format!("{what}: {e}"))?;
-    let (width, height) = (img.width(), img.height());
+    // The header's size is checked before any pixel is decoded (or memory taken for them).
+    let decoder = reader.into_decoder().map_err(|e| format!("{what}: {e}"))?;
+    let (width, height) = image::ImageDecoder::dimensions(&decoder);
     if width == 0 || height == 0 {
         return Err("the image is empty (0 pixels)".into());
     }
@@ -157,6 +159,7 @@ pub fn decode_with_depth(bytes: &[u8]) -> std::result::Result<(HostImage, Depth)
             "the image is {width}x{height}, more than gpucv takes ({MAX_PIXELS} pixels)"
         ));
     }
+    let img = image::DynamicImage::from_decoder(decoder).map_err(|e| format!("{what}: {e}"))?;
     let depth = match img.color() {
         image::ColorType::L8
         | image::ColorType::La8
@@ -233,9 +236,17 @@ fn read_pfm(bytes: &[u8]) -> std::result::Result<HostImage, String> {
     if width == 0 || height == 0 {
         return Err("zero-sized image".into());
     }
+    if u64::from(width) * u64::from(height) > MAX_PIXELS {
+        return Err(format!(
+            "the image is {width}x{height}, more than gpucv takes ({MAX_PIXELS} pixels)"
+        ));
+    }
     let channels = if bytes[1] == b'F' { 3 } else { 1 };
     let n = width as usize * height as usize * channels;
-    let body = bytes.get(pos..pos + n * 4).ok_or("truncated pixel data")?;
+    let body = bytes
+        .get(pos..)
+        .and_then(|rest| rest.get(..n * 4))
+        .ok_or("truncated pixel data")?;
     let little = scale < 0.0;
     let mut vals: Vec<f32> = body
         .chunks_exact(4)
@@ -568,5 +579,18 @@ mod tests {
             3.25
         );
         assert_eq!(read_pfm(&bytes).unwrap(), img);
+    }
+}
+
+#[cfg(test)]
+mod overflow_tests {
+    #[test]
+    fn pfm_headers_claiming_huge_sizes_are_errors() {
+        for header in [
+            "PF\n4294967295 4294967295\n-1\n",
+            "Pf\n4294967295 4294967295\n1\n",
+        ] {
+            assert!(super::read_pfm(header.as_bytes()).is_err(), "{header:?}");
+        }
     }
 }

@@ -32,7 +32,7 @@ impl Kernel2d {
                 ));
             }
         }
-        if weights.len() != (width * height) as usize {
+        if weights.len() != width as usize * height as usize {
             return Err(Error::param(
                 "kernel",
                 format!(
@@ -50,6 +50,34 @@ impl Kernel2d {
             height,
             weights,
         })
+    }
+
+    /// A kernel as text: rows separated by `row_sep` (a newline in files, ';' inline),
+    /// numbers by commas or spaces; blank rows and rows starting with '#' are skipped.
+    pub fn parse(text: &str, row_sep: char) -> Result<Kernel2d> {
+        let rows: Vec<Vec<f32>> = text
+            .split(row_sep)
+            .map(str::trim)
+            .filter(|r| !r.is_empty() && !r.starts_with('#'))
+            .map(|r| {
+                r.split(|c: char| c == ',' || c.is_whitespace())
+                    .filter(|t| !t.is_empty())
+                    .map(|t| {
+                        t.parse::<f32>()
+                            .map_err(|_| Error::param("kernel", format!("{t:?} is not a number")))
+                    })
+                    .collect::<Result<Vec<f32>>>()
+            })
+            .collect::<Result<_>>()?;
+        let w = rows.first().map_or(0, Vec::len);
+        if rows.iter().any(|r| r.len() != w) {
+            return Err(Error::param(
+                "kernel",
+                "every row needs the same number of weights",
+            ));
+        }
+        let side = |n: usize| u32::try_from(n).unwrap_or(u32::MAX);
+        Kernel2d::new(side(w), side(rows.len()), rows.concat())
     }
 
     /// Width in taps.

@@ -13,25 +13,29 @@ const MAGIC: f32 = 202021.25;
 /// Reads a `.flo` file: (width, height, (u, v) per pixel).
 pub fn read_flo(path: &Path) -> Result<(u32, u32, Vec<[f32; 2]>)> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, format!("cannot read: {e}")))?;
-    let bad = |m: &str| Error::io(path, format!("not a Middlebury .flo file: {m}"));
+    parse_flo(&bytes).map_err(|m| Error::io(path, format!("not a Middlebury .flo file: {m}")))
+}
+
+/// Decodes the bytes of a `.flo` file, or says what is wrong with them.
+pub fn parse_flo(bytes: &[u8]) -> std::result::Result<(u32, u32, Vec<[f32; 2]>), String> {
     if bytes.len() < 12 {
-        return Err(bad("shorter than its 12-byte header"));
+        return Err("shorter than its 12-byte header".into());
     }
     let word = |i: usize| <[u8; 4]>::try_from(&bytes[4 * i..4 * i + 4]).unwrap();
     if f32::from_le_bytes(word(0)) != MAGIC {
-        return Err(bad("the magic number is not 202021.25 (\"PIEH\")"));
+        return Err("the magic number is not 202021.25 (\"PIEH\")".into());
     }
     let (w, h) = (i32::from_le_bytes(word(1)), i32::from_le_bytes(word(2)));
     if w <= 0 || h <= 0 || w > 1 << 16 || h > 1 << 16 {
-        return Err(bad(&format!("implausible size {w}x{h}")));
+        return Err(format!("implausible size {w}x{h}"));
     }
     let n = w as usize * h as usize;
     if bytes.len() != 12 + 8 * n {
-        return Err(bad(&format!(
+        return Err(format!(
             "a {w}x{h} field needs {} bytes, the file has {}",
             12 + 8 * n,
             bytes.len()
-        )));
+        ));
     }
     let flow = (0..n)
         .map(|i| {

@@ -2,7 +2,7 @@
 //! the forward-backward check), lost tracks dropped, new corners added where there are no
 //! tracks, every track's history kept; and the track overlay drawn on a frame.
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::features::GoodFeatures;
 use crate::gpu::Gpu;
 use crate::image::{GpuImage, Gray};
@@ -228,4 +228,31 @@ fn hsv(h: f32) -> [u8; 4] {
         _ => (1.0, 0.0, x),
     };
     [(r * 255.0) as u8, (g * 255.0) as u8, (b * 255.0) as u8, 255]
+}
+
+/// Points from CSV text: x and y first on each line (more columns ignored); a first line that
+/// does not parse is taken as a header. Every point must be finite, and there must be one.
+pub fn parse_points(text: &str) -> Result<Vec<[f32; 2]>> {
+    let mut out = Vec::new();
+    for (k, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() {
+            continue;
+        }
+        let mut cols = line.split(',').map(|c| c.trim().parse::<f32>());
+        match (cols.next(), cols.next()) {
+            (Some(Ok(x)), Some(Ok(y))) if x.is_finite() && y.is_finite() => out.push([x, y]),
+            _ if k == 0 => {}
+            _ => {
+                return Err(Error::param(
+                    "points",
+                    format!("line {}: expected x,y, got {line:?}", k + 1),
+                ))
+            }
+        }
+    }
+    if out.is_empty() {
+        return Err(Error::param("points", "no points in the file"));
+    }
+    Ok(out)
 }

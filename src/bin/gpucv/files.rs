@@ -141,34 +141,9 @@ pub fn check_output_any(input: &Path, output: &Path) -> Result<()> {
     }
 }
 
-/// A kernel as text: rows separated by `row_sep` (a newline in files, ';' inline), numbers by
-/// commas or spaces; blank rows and rows starting with '#' are skipped.
+/// A kernel as text (see [`Kernel2d::parse`]).
 pub fn parse_kernel(text: &str, row_sep: char) -> Result<Kernel2d> {
-    let rows: Vec<Vec<f32>> = text
-        .split(row_sep)
-        .map(str::trim)
-        .filter(|r| !r.is_empty() && !r.starts_with('#'))
-        .map(|r| {
-            r.split(|c: char| c == ',' || c.is_whitespace())
-                .filter(|t| !t.is_empty())
-                .map(|t| {
-                    t.parse::<f32>().map_err(|_| Error::InvalidParameter {
-                        name: "kernel",
-                        message: format!("{t:?} is not a number"),
-                    })
-                })
-                .collect::<Result<Vec<f32>>>()
-        })
-        .collect::<Result<_>>()?;
-    let h = rows.len() as u32;
-    let w = rows.first().map_or(0, |r| r.len()) as u32;
-    if rows.iter().any(|r| r.len() as u32 != w) {
-        return Err(Error::InvalidParameter {
-            name: "kernel",
-            message: "every row needs the same number of weights".into(),
-        });
-    }
-    Kernel2d::new(w, h, rows.concat())
+    Kernel2d::parse(text, row_sep)
 }
 
 /// A kernel file: one row per line.

@@ -241,29 +241,11 @@ fn read_points(path: &Path) -> Result<Vec<[f32; 2]>> {
         path: path.into(),
         message: format!("cannot read the points: {e}"),
     })?;
-    let mut out = Vec::new();
-    for (k, line) in text.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty() {
-            continue;
-        }
-        let mut cols = line.split(',').map(|c| c.trim().parse::<f32>());
-        match (cols.next(), cols.next()) {
-            (Some(Ok(x)), Some(Ok(y))) if x.is_finite() && y.is_finite() => out.push([x, y]),
-            _ if k == 0 => {}
-            _ => {
-                return Err(Error::Io {
-                    path: path.into(),
-                    message: format!("line {}: expected x,y, got {line:?}", k + 1),
-                })
-            }
-        }
-    }
-    if out.is_empty() {
-        return Err(Error::Io {
-            path: path.into(),
-            message: "no points in the file".into(),
-        });
-    }
-    Ok(out)
+    gpucv::flow::parse_points(&text).map_err(|e| Error::Io {
+        path: path.into(),
+        message: match e {
+            Error::InvalidParameter { message, .. } => message,
+            other => other.to_string(),
+        },
+    })
 }
