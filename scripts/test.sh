@@ -6,6 +6,10 @@ scripts/setup.sh
 cargo test --locked --workspace --all-targets "$@"
 # The viewer's real window, under Xvfb, for a few frames on built-in samples: fails if it
 # cannot start, shows an error or no output.
+# The viewer binary `cargo test` just built (with the workspace's features): building it again
+# with `cargo run -p gpucv-viewer` would resolve other features and compile it a second time.
+cargo build --locked --workspace --all-targets -q
+viewer="${CARGO_TARGET_DIR:-target}/debug/gpucv-viewer"
 for args in "--pipeline canny" "tests/data/rubberwhale1.png tests/data/rubberwhale2.png --pipeline dense"; do
-    xvfb-run -a -s '-screen 0 1280x800x24' cargo run -q --locked -p gpucv-viewer -- $args --frames 10
+    xvfb-run -a -s '-screen 0 1280x800x24' "$viewer" $args --frames 10
 done
