@@ -594,7 +594,7 @@ pub fn mesa_version(driver_info: &str) -> Option<(u32, u32)> {
 const CAPPED_LOOP_BUDGET: u32 = 60_000;
 
 /// Lavapipe before Mesa 25 ends an invocation's loops after about 65,535 iterations, all its
-/// loops counted together; Mesa 25's runs them to the end (`tests/engine.rs` checks both).
+/// loops counted together; Mesa 25's runs them to the end (`tests/suite/engine.rs` checks both).
 /// Lavapipe older than Mesa 25 (or whose version gpucv cannot read): it ends long loops
 /// early, and its compute timestamps go through the rasteriser (see [`Gpu::timestamp_note`]).
 fn old_lavapipe(info: &wgpu::AdapterInfo) -> bool {

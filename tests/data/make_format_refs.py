@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Write small images in every format gpucv reads, with OpenCV's encoders, from formulas the
-Rust tests recompute (tests/formats.rs), so that the decoders are checked value for value.
+Rust tests recompute (tests/suite/formats.rs), so that the decoders are checked value for value.
 
     python3 tests/data/make_format_refs.py
 

@@ -251,10 +251,10 @@ def main():
         kname = f"k{n}"
         manifest["kernels"][kname] = rng_large.uniform(-1, 1, (n, n)).astype(np.float32).tolist()
         emit(f"camera_filter2d_{kname}_crop64x48", cv2.filter2D(crop64, -1, np.array(manifest["kernels"][kname], np.float32)),
-             "filter2d", input="camera", crop=[64, 48], kernel=kname, border="reflect101", checked_in="tests/filters.rs")
+             "filter2d", input="camera", crop=[64, 48], kernel=kname, border="reflect101", checked_in="tests/suite/filters.rs")
     # Laplacian of Gaussian, cv2.Laplacian(cv2.GaussianBlur(x, (0, 0), 1.5), CV_32F), on the crop.
     emit("camera_log_s1.5_crop64x48", cv2.Laplacian(cv2.GaussianBlur(crop64, (0, 0), 1.5), cv2.CV_32F), "log", input="camera",
-         crop=[64, 48], sigma=1.5, border="reflect101", checked_in="tests/derivative.rs")
+         crop=[64, 48], sigma=1.5, border="reflect101", checked_in="tests/suite/derivative.rs")
     # Laplacian pyramids built with cv2.pyrDown / cv2.pyrUp: every level of an odd-sized colour
     # crop with the replicate border, and of an odd-sized grey crop with reflect-101.
     astro_rgb = cv2.cvtColor(astro_small, cv2.COLOR_BGR2RGB).astype(np.float32)
@@ -266,7 +266,7 @@ def main():
         levels = [g[i] - cv2.pyrUp(g[i + 1], dstsize=(g[i].shape[1], g[i].shape[0])) for i in range(n - 1)] + [g[-1]]
         for i, lvl in enumerate(levels):
             emit(f"{iname}_{cw}x{ch}_{bname}_lap{n}_level{i}", lvl, "laplacian_pyramid", input=iname, crop=[cw, ch],
-                 levels=n, level=i, border=bname, checked_in="tests/pyramid.rs")
+                 levels=n, level=i, border=bname, checked_in="tests/suite/pyramid.rs")
     manifest["opencv_version"] = cv2.__version__
     with open(os.path.join(OUT, "manifest.json"), "w") as fh:
         json.dump(manifest, fh, indent=1)

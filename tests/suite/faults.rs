@@ -1,13 +1,11 @@
 //! Faults: a lost device gives typed errors and never a hang; many threads sharing one `Gpu`
 //! get the single-threaded results, with the buffer pool flat after the first round.
 
-mod common;
-
 use std::sync::mpsc;
 use std::sync::{Barrier, Mutex};
 use std::time::Duration;
 
-use common::*;
+use crate::common::*;
 use gpucv::flow::DenseParams;
 use gpucv::stereo::{Census, StereoParams};
 use gpucv::{Border, Error, Gpu, GpuImage, Gray};
@@ -102,7 +100,9 @@ fn four_threads_sharing_one_gpu_get_the_single_threaded_results() {
     const THREADS: usize = 4;
     const KINDS: usize = 4;
     const ROUNDS: usize = 125; // 4 threads x 125 rounds x 4 kinds = 2,000 pipelines
-    let gpu = gpu();
+                               // A context of its own: the pool's counts are this test's alone.
+    let own = Gpu::new().unwrap();
+    let gpu = &own;
     // A textured pair: the right view is the left shifted by 3 pixels.
     let left = random(48 + 3, 32, 1, 11);
     let crop = |dx: usize| -> Vec<f32> {

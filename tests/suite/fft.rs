@@ -2,9 +2,7 @@
 //!
 //! The error measure is the relative L2 error ||gpu - ref|| / ||ref|| over the whole output.
 
-mod common;
-
-use common::{gpu, load, random};
+use crate::common::{gpu, load, random};
 use gpucv::{Complex, Direction, Gpu, GpuImage, GpuOptions, Gray};
 use rustfft::num_complex::Complex64;
 use rustfft::FftPlanner;

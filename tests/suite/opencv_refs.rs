@@ -1,9 +1,7 @@
 //! GPU kernels against OpenCV 5.1's output on real images (tests/data/opencv, made once by
 //! tests/data/make_opencv_refs.py; no Python at test time). Values are on the 0..255 scale.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use gpucv::cpu::CpuImage;
 use gpucv::{Border, Kernel2d, Luma};
 use serde_json::Value;
@@ -204,8 +202,8 @@ fn every_opencv_reference_matches() {
     for entry in outputs {
         let file = entry["file"].as_str().unwrap();
         // These take two inputs or a template, or need relative tolerances, and have tests of
-        // their own: pyramid blending in tests/pyramid.rs, Canny in tests/edges.rs,
-        // matchTemplate in tests/matching.rs, corner responses in tests/features.rs.
+        // their own: pyramid blending in tests/suite/pyramid.rs, Canny in tests/suite/edges.rs,
+        // matchTemplate in tests/suite/matching.rs, corner responses in tests/suite/features.rs.
         if matches!(
             entry["op"].as_str().unwrap(),
             "pyramid_blend" | "canny" | "match_template" | "corner_min_eigen" | "corner_harris"

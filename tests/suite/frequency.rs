@@ -1,9 +1,7 @@
 //! Frequency-domain filtering on the GPU against independent references: the spatial
 //! `filter2d` (GPU and CPU), and spectra computed with rustfft in f64 on the CPU.
 
-mod common;
-
-use common::{download_gray, gpu, load, random, upload_gray};
+use crate::common::{download_gray, gpu, load, random, upload_gray};
 use gpucv::cpu::{self, CpuImage};
 use gpucv::fft::{Pass, SpectrumView};
 use gpucv::{Border, Error, Kernel2d};

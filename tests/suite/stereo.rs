@@ -1,9 +1,7 @@
 //! Census + SGM stereo on random-dot stereograms with known disparity, and the stereo
 //! utilities (bands, calibration, depth, colour map).
 
-mod common;
-
-use common::gpu;
+use crate::common::gpu;
 use gpucv::stereo::{Calibration, Census, StereoParams, Subpixel};
 use gpucv::{Gpu, GpuImage, GpuOptions, KernelShape};
 
@@ -11,7 +9,7 @@ use gpucv::{Gpu, GpuImage, GpuOptions, KernelShape};
 /// pixel shifted by the disparity (a background plane and two raised rectangles). Returns
 /// (left, right, disparity, non-occluded mask).
 fn stereogram(w: usize, h: usize, d_bg: i32) -> (Vec<f32>, Vec<f32>, Vec<i32>, Vec<bool>) {
-    let right = common::random(w, h, 1, 42).data;
+    let right = crate::common::random(w, h, 1, 42).data;
     let mut disp = vec![d_bg; w * h];
     for y in 0..h {
         for x in 0..w {
@@ -45,7 +43,7 @@ fn stereogram(w: usize, h: usize, d_bg: i32) -> (Vec<f32>, Vec<f32>, Vec<i32>, V
         }
     }
     // What the left camera sees and the right one does not is new texture, not a copy.
-    let fresh = common::random(w, h, 1, 43).data;
+    let fresh = crate::common::random(w, h, 1, 43).data;
     for i in 0..w * h {
         if !visible[i] {
             left[i] = fresh[i];
@@ -218,7 +216,7 @@ fn hole_filling_takes_the_farther_bounding_disparity() {
 /// shifted by `shift` pixels to the right: left(x) = texture(x - shift).
 fn shifted_texture(w: usize, h: usize, shift: f64) -> (Vec<f32>, Vec<f32>) {
     let (gw, gh) = (w / 3 + 4, h / 3 + 4);
-    let grid = common::random(gw, gh, 1, 77).data;
+    let grid = crate::common::random(gw, gh, 1, 77).data;
     let k = |t: f64| -> [f64; 4] {
         let t2 = t * t;
         let t3 = t2 * t;
@@ -565,7 +563,7 @@ fn split_lines_and_bands_give_the_same_disparities_in_every_shape() {
 /// CPU twin's.
 #[test]
 fn a_device_without_subgroups_falls_back_to_the_workgroup_shape() {
-    let (device, queue) = common::own_device();
+    let (device, queue) = crate::common::own_device();
     let g = Gpu::from_wgpu_with_options(
         device,
         queue,

@@ -1,9 +1,7 @@
 //! Corner responses against cv2.cornerMinEigenVal / cv2.cornerHarris (float input) and
 //! goodFeaturesToTrack against cv2.goodFeaturesToTrack (8-bit input), OpenCV 5.1.
 
-mod common;
-
-use common::{data, download_gray, gpu, load, opencv, upload_gray};
+use crate::common::{data, download_gray, gpu, load, opencv, upload_gray};
 use gpucv::features::{GoodFeatures, Response};
 
 #[test]

@@ -2,11 +2,9 @@
 //! pipelines compiled once, several threads on one context, the caller's own device, very
 //! large and very small images, and typed errors for bad parameters.
 
-mod common;
-
 use std::sync::Arc;
 
-use common::*;
+use crate::common::*;
 use gpucv::cpu;
 use gpucv::{Border, Error, Gpu, GpuImage, GpuOptions, Gray, Kernel2d, Rgba8};
 
@@ -159,7 +157,7 @@ fn one_context_serves_several_threads() {
 #[test]
 fn runs_on_the_callers_own_device() {
     // An embedding app (egui, Bevy) creates its device itself and hands it over.
-    let (device, queue) = common::own_device();
+    let (device, queue) = crate::common::own_device();
     let g = Gpu::from_wgpu(device, queue);
     assert!(
         !g.has_timestamps(),

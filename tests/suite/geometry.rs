@@ -1,9 +1,7 @@
 //! Geometric transforms: warps against an exact CPU sampler and against OpenCV, the camera
 //! model on a synthetic rig, and homographies from point pairs.
 
-mod common;
-
-use common::{gpu, load, opencv, upload_gray};
+use crate::common::{gpu, load, opencv, upload_gray};
 use gpucv::geometry::{
     apply_homography, find_homography, find_homography_ransac, Camera, Distortion, Interp, Ransac,
     View,
@@ -12,8 +10,10 @@ use gpucv::{Border, GpuImage};
 use serde_json::Value;
 
 fn manifest() -> Value {
-    serde_json::from_str(&std::fs::read_to_string(common::data("opencv/manifest.json")).unwrap())
-        .unwrap()
+    serde_json::from_str(
+        &std::fs::read_to_string(crate::common::data("opencv/manifest.json")).unwrap(),
+    )
+    .unwrap()
 }
 
 fn matrix<const R: usize>(v: &Value) -> [[f64; 3]; R] {

@@ -1,9 +1,7 @@
 //! Canny edges against cv2.Canny (OpenCV 5.1, tests/data/make_opencv_refs.py) on real
 //! photographs, and the hysteresis against an independent CPU flood fill.
 
-mod common;
-
-use common::{download_gray, gpu, load, upload_gray};
+use crate::common::{download_gray, gpu, load, upload_gray};
 use gpucv::edges::Canny;
 
 /// (pixels that differ, F-score of the edge pixels) of two 0/255 maps. The F-score of maps

@@ -1,10 +1,8 @@
 //! Gaussian and Laplacian pyramids on the GPU, level by level against the same construction
 //! with cv2.pyrDown / cv2.pyrUp (pyrDown / pyrUp themselves are checked against OpenCV in
-//! tests/opencv_refs.rs).
+//! tests/suite/opencv_refs.rs).
 
-mod common;
-
-use common::{assert_close, download_gray, gpu, load, opencv, upload_gray};
+use crate::common::{assert_close, download_gray, gpu, load, opencv, upload_gray};
 use gpucv::pyramid::max_levels;
 use gpucv::Border;
 
@@ -76,9 +74,9 @@ fn colour_laplacian_pyramid_of_an_odd_size_collapses_exactly() {
     let g = gpu();
     // Values in [0, 1]: within 1e-5 is then within ~100 f32 steps; at 0..255 one rounding
     // (1.5e-5 at 200) already exceeds it, and the collapse is within one rounding.
-    let mut cpu = common::random(37, 23, 4, 11);
+    let mut cpu = crate::common::random(37, 23, 4, 11);
     cpu.data.iter_mut().for_each(|v| *v /= 255.0);
-    let img = common::upload_rgba(&cpu);
+    let img = crate::common::upload_rgba(&cpu);
     let mut rec = g.recorder();
     let lap = rec.laplacian_pyramid(&img, 4, Border::Replicate).unwrap();
     let back = rec.collapse_laplacian(&lap).unwrap();
@@ -86,7 +84,7 @@ fn colour_laplacian_pyramid_of_an_odd_size_collapses_exactly() {
     assert_eq!((lap[1].width(), lap[1].height()), (19, 12));
     assert_close(
         "collapse rgba",
-        &common::download_rgba(&back),
+        &crate::common::download_rgba(&back),
         &cpu,
         1e-5,
         None,
@@ -124,7 +122,7 @@ fn pyramid_blend_matches_the_opencv_construction() {
         assert!((px.data[y * 128 + 122] - cb.data[y * 128 + 122]).abs() < 1.0);
     }
     // Sizes must agree.
-    let small = upload_gray(&common::random(64, 96, 1, 3));
+    let small = upload_gray(&crate::common::random(64, 96, 1, 3));
     let mut rec = g.recorder();
     let e = rec
         .pyramid_blend(&a, &small, &mask, 4, Border::Reflect101)
@@ -154,14 +152,14 @@ const U: f32 = f32::EPSILON / 2.0;
 fn laplacian_levels_match_opencvs_construction() {
     let g = gpu();
     let manifest: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(common::data("opencv/manifest.json")).unwrap(),
+        &std::fs::read_to_string(crate::common::data("opencv/manifest.json")).unwrap(),
     )
     .unwrap();
     let refs: Vec<&serde_json::Value> = manifest["outputs"]
         .as_array()
         .unwrap()
         .iter()
-        .filter(|e| e["checked_in"] == "tests/pyramid.rs")
+        .filter(|e| e["checked_in"] == "tests/suite/pyramid.rs")
         .collect();
     let per_side = [0.0, 10.0 * U * 255.0, 35.0 * U * 255.0, 25.0 * U * 255.0];
     let mut checked = 0;
@@ -193,10 +191,10 @@ fn laplacian_levels_match_opencvs_construction() {
             lap.iter().map(download_gray).collect()
         } else {
             let lap = rec
-                .laplacian_pyramid(&common::upload_rgba(&crop), levels as u32, border)
+                .laplacian_pyramid(&crate::common::upload_rgba(&crop), levels as u32, border)
                 .unwrap();
             rec.submit().unwrap();
-            lap.iter().map(common::download_rgba).collect()
+            lap.iter().map(crate::common::download_rgba).collect()
         };
         for e in refs.iter().filter(|e| {
             e["input"] == first["input"]

@@ -1,9 +1,7 @@
 //! Sparse pyramidal Lucas-Kanade on real images moved by a known motion, and against
 //! cv2.calcOpticalFlowPyrLK on a real frame pair.
 
-mod common;
-
-use common::{gpu, load};
+use crate::common::{gpu, load};
 use gpucv::features::GoodFeatures;
 use gpucv::flow::LkParams;
 use gpucv::GpuImage;
@@ -253,7 +251,7 @@ fn lost_points_and_bad_input() {
 /// the same 500 cv2.goodFeaturesToTrack corners: returns (both tracked, within 0.1 px).
 fn agreement_with_opencv(g: &gpucv::Gpu, pair: &str) -> (usize, usize) {
     let manifest: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(common::data("opencv/manifest.json")).unwrap(),
+        &std::fs::read_to_string(crate::common::data("opencv/manifest.json")).unwrap(),
     )
     .unwrap();
     let r = &manifest[format!("lk_{pair}")];
@@ -335,8 +333,8 @@ fn sparse_lk_gpu_shape_agrees_with_opencv_and_the_cpu_shape() {
             "{pair}: {close} of {both} within 0.1 px of OpenCV"
         );
     }
-    let a = common::upload_gray(&load("basketball1.png"));
-    let b = common::upload_gray(&load("basketball2.png"));
+    let a = crate::common::upload_gray(&load("basketball1.png"));
+    let b = crate::common::upload_gray(&load("basketball2.png"));
     let corners = gpu()
         .good_features_to_track(&a, &GoodFeatures::default())
         .unwrap();
@@ -394,8 +392,8 @@ fn sparse_lk_gpu_shape_agrees_with_opencv_and_the_cpu_shape() {
 #[test]
 fn forward_backward_check_drops_points_that_do_not_track_back() {
     let g = gpu();
-    let a = common::upload_gray(&load("basketball1.png"));
-    let b = common::upload_gray(&load("basketball2.png"));
+    let a = crate::common::upload_gray(&load("basketball1.png"));
+    let b = crate::common::upload_gray(&load("basketball2.png"));
     let corners = g
         .good_features_to_track(
             &a,
@@ -477,7 +475,7 @@ fn ten_thousand_points_in_one_submission() {
 
 #[test]
 fn flo_files_read_and_write_as_opencv_does() {
-    let path = common::data("opencv/field_7x5.flo");
+    let path = crate::common::data("opencv/field_7x5.flo");
     let (w, h, flow) = gpucv::flow::read_flo(&path).unwrap();
     assert_eq!((w, h), (7, 5));
     for y in 0..5 {

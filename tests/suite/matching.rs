@@ -1,9 +1,7 @@
 //! Template matching against cv2.matchTemplate (OpenCV's CPU path, float32) and an f64 CPU
 //! reference of the same formulas, through both the direct and the FFT cross term.
 
-mod common;
-
-use common::{download_gray, gpu, load, opencv, upload_gray};
+use crate::common::{download_gray, gpu, load, opencv, upload_gray};
 use gpucv::matching::{best_matches, MatchMethod, Template};
 use gpucv::GpuImage;
 
@@ -153,7 +151,7 @@ fn flat_windows_and_flat_templates_follow_opencv_rules() {
     let g = gpu();
     // Texture with a constant patch (77) and a zero patch; templates: textured, constant.
     let (w, h) = (90usize, 70usize);
-    let mut img = common::random(w, h, 1, 5).data;
+    let mut img = crate::common::random(w, h, 1, 5).data;
     for y in 10..40 {
         for x in 10..40 {
             img[y * w + x] = 77.0;
@@ -281,7 +279,7 @@ fn best_matches_suppresses_neighbours_and_bad_input_is_an_error() {
     let m = best_matches(&s, 20, 10, 1, 1, MatchMethod::SqDiff);
     assert_eq!(m[0].score, 0.0);
     let g = gpu();
-    let img = upload_gray(&common::random(20, 10, 1, 1));
+    let img = upload_gray(&crate::common::random(20, 10, 1, 1));
     let templ = Template::from_slice(g, 21, 5, &vec![1.0; 105]).unwrap();
     let mut rec = g.recorder();
     let e = rec

@@ -1,12 +1,10 @@
 //! The `gpucv` binary as a user runs it: outputs in every format, and one clear line on
 //! stderr with a non-zero exit for bad input, with nothing half-written or overwritten.
 
-mod common;
-
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use common::*;
+use crate::common::*;
 use gpucv::io::{read_image, HostImage};
 
 fn gpucv(args: &[&str]) -> Output {
@@ -1271,7 +1269,7 @@ fn resize_warp_and_undistort_commands_match_opencv() {
         .map(|(a, b)| (a - b).abs())
         .sum::<f32>()
         / got.len() as f32;
-    // OpenCV's fixed-point maps round positions to 1/32 px (tests/geometry.rs bounds it).
+    // OpenCV's fixed-point maps round positions to 1/32 px (tests/suite/geometry.rs bounds it).
     assert!(mean <= 0.25 && max_diff(&got, &want) <= 8.0, "mean {mean}");
     // Bad input: a singular matrix, a camera file without K, a negative scale.
     fails_with(

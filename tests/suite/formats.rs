@@ -3,12 +3,10 @@
 //! grey equal to `cv2.cvtColor(COLOR_BGR2GRAY)` bit for bit on real photographs, in the host
 //! conversion, on the GPU and from the command line.
 
-mod common;
-
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use common::*;
+use crate::common::*;
 use gpucv::io::{self, Depth, HostImage};
 use gpucv::{GpuImage, Luma, Rgba8};
 
@@ -201,6 +199,7 @@ fn colour_to_grey_equals_opencv_bit_for_bit() {
 }
 
 #[test]
+#[cfg(feature = "cli")]
 fn the_command_line_converts_colour_files_as_opencv() {
     let bin = env!("CARGO_BIN_EXE_gpucv");
     for name in ["chelsea", "boundary"] {
@@ -247,6 +246,7 @@ fn the_command_line_converts_colour_files_as_opencv() {
 }
 
 #[test]
+#[cfg(feature = "cli")]
 fn sixteen_bit_input_keeps_its_precision_through_a_filter() {
     // A 16-bit grey file through `gpucv box` (a 1x1 box is the identity) comes out 16-bit with
     // the same samples, as cv2.boxFilter on a uint16 array.

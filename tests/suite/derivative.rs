@@ -1,10 +1,8 @@
 //! Gradient magnitude and orientation, derivative of Gaussian and Laplacian of Gaussian on the
 //! GPU, against f64 references and exact identities (cv2.Sobel / Scharr / Laplacian are
-//! checked in tests/opencv_refs.rs), on inputs that vary along both axes.
+//! checked in tests/suite/opencv_refs.rs), on inputs that vary along both axes.
 
-mod common;
-
-use common::{download_gray, gpu, opencv, upload_gray};
+use crate::common::{download_gray, gpu, opencv, upload_gray};
 use gpucv::cpu::CpuImage;
 use gpucv::derivative::{Norm, SCHARR};
 use gpucv::{Border, Error};
@@ -141,8 +139,10 @@ fn bad_derivative_parameters_are_typed_errors() {
 const U: f64 = f32::EPSILON as f64 / 2.0;
 
 fn manifest() -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(common::data("opencv/manifest.json")).unwrap())
-        .unwrap()
+    serde_json::from_str(
+        &std::fs::read_to_string(crate::common::data("opencv/manifest.json")).unwrap(),
+    )
+    .unwrap()
 }
 
 /// cv2.getGaussianKernel(13, 1.5) (float64, from the manifest): the smoothing taps of every
@@ -229,7 +229,7 @@ fn separable_f64(img: &CpuImage, kx: &[f64], ky: &[f64]) -> (Vec<f64>, Vec<f64>)
 
 /// The 64x48 top-left crop of the cameraman (the LoG reference's input).
 fn crop64() -> CpuImage {
-    let full = common::load("camera_128x96.png");
+    let full = crate::common::load("camera_128x96.png");
     let data = (0..48)
         .flat_map(|y| full.data[y * 128..y * 128 + 64].to_vec())
         .collect();
@@ -388,7 +388,7 @@ fn derivatives_of_a_real_image_along_y_match_references() {
         .as_array()
         .unwrap()
         .iter()
-        .find(|e| e["checked_in"] == "tests/derivative.rs" && e["op"] == "log")
+        .find(|e| e["checked_in"] == "tests/suite/derivative.rs" && e["op"] == "log")
         .unwrap();
     assert_eq!(cv_entry["sigma"], 1.5);
     let cv = opencv(cv_entry["file"].as_str().unwrap().trim_end_matches(".pfm"));

@@ -1,9 +1,7 @@
 //! GPU kernels against their CPU twins (gpucv::cpu) and imageproc, on random and real
 //! images, every border mode, odd sizes from 1x1 up, grey and colour.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use gpucv::cpu::{self, CpuImage};
 use gpucv::filter::gaussian_kernel;
 use gpucv::{Border, GpuImage, Gray, Kernel2d, Luma, Rgba8};
@@ -166,7 +164,7 @@ fn large_filter2d_kernels_match_opencv() {
     let full = load("camera_128x96.png");
     let mut checked = 0;
     for entry in manifest["outputs"].as_array().unwrap() {
-        if entry["checked_in"] != "tests/filters.rs" {
+        if entry["checked_in"] != "tests/suite/filters.rs" {
             continue;
         }
         assert_eq!(entry["op"], "filter2d");
