@@ -6,6 +6,7 @@ use std::process::{Command, Output};
 
 use crate::common::*;
 use gpucv::io::{read_image, HostImage};
+use gpucv::{Border, GpuImage, Gray};
 
 fn gpucv(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_gpucv"))
@@ -86,16 +87,49 @@ fn blur_writes_pfm_matching_opencv_and_png() {
 
 #[test]
 fn every_filter_command_runs() {
-    let input = data("coins_128x96.png");
-    let i = input.to_str().unwrap();
-    let cases: Vec<(&str, Vec<&str>)> = vec![
+    // Each command's output (PFM: no rounding) against the CPU twin of what its options ask
+    // for, so that an option the front end drops or misreads fails. The file formats are
+    // tested on their own (tests/suite/formats.rs) and by filters_write_every_format below.
+    let coins = data("coins_128x96.png");
+    let astro = data("astronaut_128x96.png");
+    let (i, a) = (coins.to_str().unwrap(), astro.to_str().unwrap());
+    let src = load("coins_128x96.png");
+    let third = [1.0f32 / 3.0; 3];
+    let fifth = [1.0f32 / 5.0; 5];
+    let taps = gpucv::filter::gaussian_kernel(17, 2.0); // sigma 2: ksize round(8 sigma + 1) | 1
+    let sharpen = gpucv::Kernel2d::new(3, 3, vec![0., -1., 0., -1., 5., -1., 0., -1., 0.]).unwrap();
+    let HostImage::Rgba { data: rgba, .. } = read_image(&astro).unwrap() else {
+        panic!("a colour photograph")
+    };
+    let rec709: Vec<f32> = rgba
+        .iter()
+        .map(|p| f32::from(gpucv::Luma::Rec709.gray8(p[0] as u8, p[1] as u8, p[2] as u8)))
+        .collect();
+    // Tolerances: integer taps on integer data are exact in f32; a normalised box or Gaussian
+    // of n taps sums n products below 255 in each pass, within n * 255 * 2^-24 per pass, well
+    // under 1e-3; the bilateral filter's exp() and f32 weighted mean, a relative 1e-5 of 255
+    // (3e-3, as tests/suite/filters.rs holds it).
+    let cases: Vec<(&str, Vec<&str>, gpucv::cpu::CpuImage, f32)> = vec![
         (
-            "conv.png",
+            "conv",
             vec!["conv", i, "--weights", "0,-1,0;-1,5,-1;0,-1,0"],
+            gpucv::cpu::filter2d(&src, &sharpen, Border::Reflect101),
+            0.0,
         ),
-        ("box.tif", vec!["box", i, "--ksize", "5", "--height", "3"]),
         (
-            "bilateral.jpg",
+            "box_5x3",
+            vec!["box", i, "--ksize", "5", "--height", "3"],
+            gpucv::cpu::sep_filter2d(&src, &fifth, &third, Border::Reflect101),
+            1e-3,
+        ),
+        (
+            "box_sum",
+            vec!["box", i, "--ksize", "3", "--sum"],
+            gpucv::cpu::sep_filter2d(&src, &[1.0; 3], &[1.0; 3], Border::Reflect101),
+            0.0,
+        ),
+        (
+            "bilateral",
             vec![
                 "bilateral",
                 i,
@@ -106,38 +140,73 @@ fn every_filter_command_runs() {
                 "--sigma-space",
                 "2",
             ],
+            gpucv::cpu::bilateral_filter(&src, 2, 20.0, 2.0, Border::Reflect101),
+            3e-3,
         ),
         (
-            "gray.png",
-            vec![
-                "gray",
-                data("astronaut_128x96.png")
-                    .to_str()
-                    .unwrap()
-                    .to_owned()
-                    .leak(),
-                "--rec709",
-            ],
+            "gray709",
+            vec!["gray", a, "--rec709"],
+            gpucv::cpu::CpuImage::new(128, 96, 1, rec709),
+            0.0,
         ),
         (
-            "blur_wrap.png",
+            "blur_wrap",
             vec!["blur", i, "--sigma", "2", "--border", "wrap"],
+            gpucv::cpu::sep_filter2d(&src, &taps, &taps, Border::Wrap),
+            1e-3,
         ),
     ];
-    for (name, mut args) in cases {
-        let out_path = tmp(name);
+    for (name, mut args, expected, tol) in cases {
+        let out_path = tmp(&format!("{name}.pfm"));
         let o = out_path.to_str().unwrap().to_owned();
         args.push("-o");
         args.push(o.leak());
-        let out = gpucv(&args);
-        assert!(
-            out.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let img = read_image(&out_path).unwrap();
-        assert_eq!(img.size(), (128, 96), "{name}");
+        ok(&gpucv(&args));
+        let got = load_path(&out_path);
+        assert_close(name, &got, &expected, tol, None);
     }
+}
+
+#[test]
+fn filters_write_every_format() {
+    // The same box filter as PFM and as 8-bit TIFF and JPEG: the TIFF is the PFM rounded half
+    // to even (as saturate_cast), the JPEG within its compression error of it.
+    let coins = data("coins_128x96.png");
+    let i = coins.to_str().unwrap();
+    let mut outs = Vec::new();
+    for ext in ["pfm", "tif", "jpg"] {
+        let p = tmp(&format!("box_formats.{ext}"));
+        ok(&gpucv(&[
+            "box",
+            i,
+            "--ksize",
+            "5",
+            "-o",
+            p.to_str().unwrap(),
+        ]));
+        outs.push(load_path(&p));
+    }
+    let rounded: Vec<f32> = outs[0]
+        .data
+        .iter()
+        .map(|v| v.round_ties_even().clamp(0.0, 255.0))
+        .collect();
+    // A value within f32 rounding of a half level may round either way: 1 level there.
+    for (k, (t, r)) in outs[1].data.iter().zip(&rounded).enumerate() {
+        let near_half = (outs[0].data[k].fract() - 0.5).abs() < 1e-3;
+        assert!(
+            t == r || (near_half && (t - r).abs() <= 1.0),
+            "tif pixel {k}: {t} vs {r}"
+        );
+    }
+    let mean_err = outs[2]
+        .data
+        .iter()
+        .zip(&rounded)
+        .map(|(j, r)| (j - r).abs())
+        .sum::<f32>()
+        / rounded.len() as f32;
+    assert!(mean_err < 3.0, "jpeg mean error {mean_err} levels");
 }
 
 #[test]
@@ -498,10 +567,41 @@ fn fft_commands_write_spectra_and_filtered_images() {
         .fold(0.0, f32::max);
     assert!(err <= 1e-5, "35x3 conv vs CPU: relative {err}");
 
-    for cmd in ["hybrid", "swap-phase"] {
-        let out = tmp(&format!("{cmd}.png"));
-        ok(&gpucv(&[cmd, c, a, "-o", out.to_str().unwrap()]));
-        assert_eq!(read_image(&out).unwrap().size(), (128, 96), "{cmd}");
+    // hybrid and swap-phase forward to the library's hybrid_image and swap_phase (tested
+    // against rustfft in tests/suite/frequency.rs): a grey A with a colour B gives each of B's
+    // channels with A, and the command's PFM equals the library's result on the same planes,
+    // bit for bit, with the sigmas given.
+    let gpu = crate::common::gpu();
+    let grey = upload_gray(&load("camera_128x96.png"));
+    let colour = load("astronaut_128x96.png");
+    for (cmd, extra) in [
+        ("hybrid", vec!["--low-sigma", "5", "--high-sigma", "2.5"]),
+        ("swap-phase", vec![]),
+    ] {
+        let out = tmp(&format!("{cmd}.pfm"));
+        let mut args = vec![cmd, c, a, "-o", out.to_str().unwrap()];
+        args.extend(extra);
+        ok(&gpucv(&args));
+        let got = load_path(&out);
+        assert_eq!(got.channels, 4, "{cmd}: a colour result");
+        for ch in 0..3 {
+            let plane: Vec<f32> = colour.data.iter().skip(ch).step_by(4).copied().collect();
+            let b = GpuImage::<Gray>::from_slice(gpu, 128, 96, &plane).unwrap();
+            let mut rec = gpu.recorder();
+            let lib = match cmd {
+                "hybrid" => rec.hybrid_image(&grey, &b, 5.0, 2.5).unwrap(),
+                _ => rec.swap_phase(&grey, &b).unwrap(),
+            };
+            rec.submit().unwrap();
+            let want = lib.download(gpu).unwrap();
+            let have: Vec<f32> = got.data.iter().skip(ch).step_by(4).copied().collect();
+            assert!(
+                have.iter()
+                    .zip(&want)
+                    .all(|(x, y)| x.to_bits() == y.to_bits()),
+                "{cmd} channel {ch}: the command differs from the library"
+            );
+        }
     }
 }
 
@@ -1121,7 +1221,7 @@ fn track_command_writes_tracks_and_overlays() {
             "-o",
             csv.to_str().unwrap(),
         ]),
-        "",
+        "2 values required",
     );
 }
 

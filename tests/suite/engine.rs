@@ -169,7 +169,7 @@ fn runs_on_the_callers_own_device() {
     let out = rec.gaussian_blur(&gi, 3, 0.0, Border::Reflect101).unwrap();
     let report = rec.submit().unwrap();
     assert!(report.ops.is_empty());
-    let taps = gpucv::filter::gaussian_kernel(3, 0.0);
+    let taps = opencv_gaussian_taps(3, 0.0); // cv2.getGaussianKernel
     let got = gpucv::cpu::CpuImage::new(50, 20, 1, out.download(&g).unwrap());
     assert_close(
         "from_wgpu",
@@ -327,7 +327,7 @@ fn submit_async_returns_at_once_and_reports_later() {
             .collect::<Vec<_>>(),
         ["gaussian_blur", "median_blur"]
     );
-    let taps = gpucv::filter::gaussian_kernel(9, 2.0);
+    let taps = opencv_gaussian_taps(9, 2.0); // cv2.getGaussianKernel
     let host = cpu::sep_filter2d(&random(96, 64, 1, 21), &taps, &taps, Border::Reflect101);
     let k = [1.0f32 / 3.0; 3];
     let expected = cpu::sep_filter2d(&cpu::median_blur(&host, 5), &k, &k, Border::Reflect101);

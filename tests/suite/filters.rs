@@ -22,24 +22,6 @@ fn manifest() -> Value {
     serde_json::from_str(&std::fs::read_to_string(data("opencv/manifest.json")).unwrap()).unwrap()
 }
 
-/// cv2.getGaussianKernel(ksize, sigma) (float64, from tests/data/make_opencv_refs.py), as
-/// the f32 taps a float filter takes.
-fn opencv_gaussian_taps(ksize: u32, sigma: f64) -> Vec<f32> {
-    let m = manifest();
-    let entry = m["gaussian_taps"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|e| e["ksize"] == ksize && e["sigma"].as_f64() == Some(sigma))
-        .unwrap_or_else(|| panic!("no cv2.getGaussianKernel({ksize}, {sigma}) in the manifest"));
-    entry["taps"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap() as f32)
-        .collect()
-}
-
 #[test]
 fn gaussian_taps_are_opencvs() {
     // gaussian_kernel rounds its f64 taps to f32 once: within u of each of OpenCV's f64 taps

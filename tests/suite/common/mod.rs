@@ -55,6 +55,11 @@ fn to_cpu(img: HostImage) -> CpuImage {
     }
 }
 
+/// Any image file as a CPU image (an output a test wrote, say).
+pub fn load_path(path: &Path) -> CpuImage {
+    to_cpu(read_image(path).unwrap())
+}
+
 /// A test image as a CPU image (grey: 1 channel; colour: 4 channels with alpha).
 pub fn load(name: &str) -> CpuImage {
     to_cpu(read_image(&data(name)).unwrap())
@@ -175,4 +180,24 @@ pub fn assert_close(
             worst.0, worst.1, worst.2, worst.3
         );
     }
+}
+
+/// cv2.getGaussianKernel(ksize, sigma) (float64, from tests/data/make_opencv_refs.py), as
+/// the f32 taps a float filter takes.
+pub fn opencv_gaussian_taps(ksize: u32, sigma: f64) -> Vec<f32> {
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(data("opencv/manifest.json")).unwrap())
+            .unwrap();
+    let entry = m["gaussian_taps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["ksize"] == ksize && e["sigma"].as_f64() == Some(sigma))
+        .unwrap_or_else(|| panic!("no cv2.getGaussianKernel({ksize}, {sigma}) in the manifest"));
+    entry["taps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap() as f32)
+        .collect()
 }
