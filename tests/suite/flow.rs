@@ -122,9 +122,9 @@ fn sparse_lk_recovers_subpixel_translations_and_rotations() {
     // Translations: the 0.05 px. The other fields move a 21x21 window's pixels by up
     // to a few tenths of a pixel from its centre's motion, which a translational window cannot
     // follow; their bounds are cv2.calcOpticalFlowPyrLK's own results on the same motions of
-    // the same image (OpenCV's cubic resampling, 8-bit): median errors 0.1009, 0.1023 and
-    // 0.1471 px; for the affine and non-rigid fields 96.0 % and 79.2 % of points within
-    // 0.3 px (the rotation's share is held at 90 %, measured here).
+    // the same image and corners (OpenCV's cubic resampling, 8-bit; tests/data/lk_motion_refs.py
+    // prints them): median errors 0.1009, 0.1023 and 0.1471 px, and 91, 97 and 80 of its 101
+    // points (90.1 %, 96.0 %, 79.2 %) within 0.3 px. gpucv must do at least as well.
     let rotation = |deg: f64| {
         move |x: f64, y: f64| {
             let (c, s) = (deg.to_radians().cos(), deg.to_radians().sin());
@@ -151,7 +151,7 @@ fn sparse_lk_recovers_subpixel_translations_and_rotations() {
             "rotation 1.5 deg about the centre",
             Box::new(rotation(1.5)),
             0.3,
-            0.9,
+            0.9009,
             0.101,
         ),
         (

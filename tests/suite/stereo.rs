@@ -418,14 +418,28 @@ fn long_lines_carry_the_path_to_their_far_end() {
         "textured: {good} of {}",
         textured.len()
     );
+    // The CPU twin runs each path line to its end in one pass: the integer disparities must be
+    // the same everywhere, the flat strip included. Its strip takes the background's 20 from
+    // the left-to-right path alone (the vertical paths see flat columns), so the comparison is
+    // not vacuous: a path cut off before the strip leaves none of it at 20.
+    let params = StereoParams {
+        num_disparities: 256,
+        paths: 4,
+        subpixel: Subpixel::None,
+        uniqueness: 1.0,
+        lr_check: None,
+        median: false,
+        ..StereoParams::default()
+    };
+    let want = gpucv::cpu::sgm_disparity(&left, &right, w, h, &params);
     let flat: Vec<usize> = (0..w * h).filter(|i| i % w >= 620).collect();
-    let carried = flat.iter().filter(|&&i| d[i] == 20.0).count();
-    // Carried, most of the strip takes it (80 % here); cut off, none does.
+    let carried = flat.iter().filter(|&&i| want[i] == 20.0).count();
     assert!(
-        carried * 4 >= flat.len() * 3,
-        "flat strip: {carried} of {} at 20",
-        flat.len()
+        carried > 0,
+        "the reference's strip takes the background's disparity"
     );
+    let differ = (0..w * h).filter(|&i| d[i] != want[i]).count();
+    assert_eq!(differ, 0, "{differ} pixels differ from the CPU twin");
 }
 
 /// A context with the given kernel shape (and loop budget), checked to be that shape: on
