@@ -106,8 +106,13 @@ if [ $want_backports -eq 1 ] && enable_backports; then
         installed "$pkg" || missing+=("$pkg")
     done
 fi
+# The Python package's tests run in a virtual environment: Debian's own python3 needs
+# python3-venv for that (a python3 from pyenv or python.org has it).
+if command -v dpkg-query >/dev/null 2>&1 && ! python3 -c "import ensurepip, venv" >/dev/null 2>&1; then
+    missing+=(python3-venv)
+fi
 if [ ${#missing[@]} -gt 0 ]; then
-    echo "Installing ${missing[*]} (Vulkan loader, Mesa lavapipe, Xvfb) ..."
+    echo "Installing ${missing[*]} (Vulkan loader, Mesa lavapipe, Xvfb, Python venv) ..."
     apt-get update -qq
     apt-get install -y -qq "${missing[@]}" >/dev/null
 fi

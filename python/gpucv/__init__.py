@@ -1,0 +1,61 @@
+"""gpucv: GPU compute-shader computer vision with OpenCV's names and semantics.
+
+The functions take and return numpy arrays (uint8 or float32; HxW or HxWxC with C = 1, 3 or 4,
+three channels being BGR as cv2 reads them) and run on the best adapter there is: a Vulkan,
+Metal or DX12 GPU, or lavapipe (software Vulkan) where there is none. Each is named and
+behaves as its cv2 counterpart; where it differs its docstring says so. uint8 results are
+rounded half to even and saturated, as OpenCV's saturate_cast.
+
+    import cv2, gpucv
+    img = cv2.imread("photo.png")
+    blurred = gpucv.GaussianBlur(img, (0, 0), 2.0)
+    edges = gpucv.Canny(gpucv.cvtColor(img, gpucv.COLOR_BGR2GRAY), 50, 150)
+
+gpucv.Gpu() opens a context of its own and reports the adapter (`Gpu().info()`); its images
+stay on the GPU, and a recording chains operations into one submission:
+
+    gpu = gpucv.Gpu()
+    img = gpu.upload(grey)
+    with gpu.record() as r:
+        edges = r.Canny(r.GaussianBlur(img, (5, 5), 1.2), 50, 150)
+    print(r.timings)            # [(operation, GPU ms), ...]
+    out = edges.download()
+"""
+
+from ._gpucv import (  # noqa: F401
+    Canny,
+    GaussianBlur,
+    Gpu,
+    Image,
+    Laplacian,
+    Recording,
+    Scharr,
+    Sobel,
+    __version__,
+    bilateralFilter,
+    blur,
+    boxFilter,
+    cvtColor,
+    filter2D,
+    medianBlur,
+    pyrDown,
+    pyrUp,
+    resize,
+)
+
+# OpenCV's constants, with the same values, for code that passes them to either library.
+BORDER_CONSTANT = 0
+BORDER_REPLICATE = 1
+BORDER_REFLECT = 2
+BORDER_WRAP = 3
+BORDER_REFLECT_101 = 4
+BORDER_DEFAULT = 4
+COLOR_BGR2GRAY = 6
+COLOR_RGB2GRAY = 7
+COLOR_BGRA2GRAY = 10
+COLOR_RGBA2GRAY = 11
+CV_32F = 5
+INTER_NEAREST = 0
+INTER_LINEAR = 1
+INTER_CUBIC = 2
+INTER_AREA = 3

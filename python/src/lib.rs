@@ -1,0 +1,1035 @@
+//! `gpucv` for Python: numpy arrays in and out, OpenCV's function names and semantics, on the
+//! same Rust library as the command line and the viewer (this crate converts and forwards).
+//!
+//! Arrays: uint8 or float32, `HxW` or `HxWxC` with C = 1, 3 or 4; three channels are BGR, as
+//! cv2 reads them (the filters work per channel, so the order only matters for `cvtColor`).
+//! A result has the input's dtype unless the cv2 function says otherwise (`Sobel` with
+//! `CV_32F`, `Canny`'s uint8 edges); uint8 results are rounded half to even and saturated, as
+//! OpenCV's `saturate_cast`. The GIL is released while the GPU works.
+
+use std::sync::{Arc, OnceLock};
+
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyMemoryError, PyOSError, PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use gpucv::{Border, GpuImage, Gray, Luma, Recorder, Rgba, Rgba8};
+
+/// A gpucv error as the Python exception a user expects, with the same one-line message.
+fn py_err(e: gpucv::Error) -> PyErr {
+    use gpucv::Error as E;
+    let msg = e.to_string();
+    match e {
+        E::InvalidParameter { .. }
+        | E::InvalidSize { .. }
+        | E::SizeMismatch(_)
+        | E::DataLength { .. } => PyValueError::new_err(msg),
+        E::TooLarge { .. } | E::OutOfMemory(_) => PyMemoryError::new_err(msg),
+        E::Io { .. } => PyOSError::new_err(msg),
+        _ => PyRuntimeError::new_err(msg),
+    }
+}
+
+/// The context module-level functions use: opened on first use, shared by every thread.
+fn default_gpu() -> PyResult<Arc<gpucv::Gpu>> {
+    static GPU: OnceLock<Arc<gpucv::Gpu>> = OnceLock::new();
+    if let Some(g) = GPU.get() {
+        return Ok(g.clone());
+    }
+    let g = Arc::new(gpucv::Gpu::new().map_err(py_err)?);
+    Ok(GPU.get_or_init(|| g).clone())
+}
+
+/// Host pixels taken from a numpy array: the layout and the samples, as floats.
+struct HostPixels {
+    width: u32,
+    height: u32,
+    /// 1, 3 (BGR) or 4.
+    channels: usize,
+    /// The array was uint8.
+    eight_bit: bool,
+    /// Row-major samples, `channels` per pixel.
+    data: Vec<f32>,
+}
+
+fn dims(shape: &[usize]) -> PyResult<(u32, u32, usize)> {
+    let (h, w, c) = match *shape {
+        [h, w] => (h, w, 1),
+        [h, w, c] if matches!(c, 1 | 3 | 4) => (h, w, c),
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "gpucv takes HxW or HxWxC arrays with C = 1, 3 or 4, got shape {shape:?}"
+            )))
+        }
+    };
+    let side = |n: usize| {
+        u32::try_from(n).map_err(|_| PyValueError::new_err(format!("an image side of {n}")))
+    };
+    Ok((side(w)?, side(h)?, c))
+}
+
+/// Reads an array (any layout; a non-contiguous one is gathered in logical order).
+fn host_pixels(arr: &Bound<'_, PyAny>) -> PyResult<HostPixels> {
+    if let Ok(a) = arr.extract::<PyReadonlyArrayDyn<'_, u8>>() {
+        let (width, height, channels) = dims(a.shape())?;
+        let data = match a.as_slice() {
+            Ok(s) => s.iter().map(|&v| f32::from(v)).collect(),
+            Err(_) => a.as_array().iter().map(|&v| f32::from(v)).collect(),
+        };
+        return Ok(HostPixels {
+            width,
+            height,
+            channels,
+            eight_bit: true,
+            data,
+        });
+    }
+    if let Ok(a) = arr.extract::<PyReadonlyArrayDyn<'_, f32>>() {
+        let (width, height, channels) = dims(a.shape())?;
+        let data = match a.as_slice() {
+            Ok(s) => s.to_vec(),
+            Err(_) => a.as_array().iter().copied().collect(),
+        };
+        return Ok(HostPixels {
+            width,
+            height,
+            channels,
+            eight_bit: false,
+            data,
+        });
+    }
+    let what = arr
+        .getattr("dtype")
+        .map(|d| d.to_string())
+        .unwrap_or_else(|_| arr.get_type().to_string());
+    Err(PyTypeError::new_err(format!(
+        "gpucv takes numpy arrays of uint8 or float32, got {what}: convert with arr.astype(np.float32)"
+    )))
+}
+
+/// An image on the GPU: grey, or colour in four channels (three-channel input keeps its
+/// order, BGR, in the first three, with alpha 255).
+#[derive(Clone)]
+enum Planes {
+    Gray(GpuImage<Gray>),
+    Rgba(GpuImage<Rgba>),
+}
+
+/// One operation, ready to record on planes: what a module function runs in a submission of
+/// its own and what a recording chains.
+type Op = Box<dyn FnOnce(&mut Recorder<'_>, Planes) -> gpucv::Result<Planes> + Send>;
+
+/// What a result is, for the download: its channels and dtype.
+#[derive(Clone, Copy)]
+struct Layout {
+    channels: usize,
+    eight_bit: bool,
+}
+
+fn upload(gpu: &gpucv::Gpu, rec: &mut Recorder<'_>, px: &HostPixels) -> gpucv::Result<Planes> {
+    let (w, h) = (px.width, px.height);
+    Ok(match px.channels {
+        1 => Planes::Gray(GpuImage::<Gray>::from_slice(gpu, w, h, &px.data)?),
+        c if px.eight_bit => {
+            // 8-bit colour travels packed, 4 bytes a pixel, and is unpacked on the GPU.
+            let packed: Vec<[u8; 4]> = px
+                .data
+                .chunks_exact(c)
+                .map(|p| {
+                    [
+                        p[0] as u8,
+                        p[1] as u8,
+                        p[2] as u8,
+                        if c == 4 { p[3] as u8 } else { 255 },
+                    ]
+                })
+                .collect();
+            let img = GpuImage::<Rgba8>::from_slice(gpu, w, h, &packed)?;
+            Planes::Rgba(rec.unpack_rgba8(&img)?)
+        }
+        c => {
+            let rgba: Vec<[f32; 4]> = px
+                .data
+                .chunks_exact(c)
+                .map(|p| [p[0], p[1], p[2], if c == 4 { p[3] } else { 255.0 }])
+                .collect();
+            Planes::Rgba(GpuImage::<Rgba>::from_slice(gpu, w, h, &rgba)?)
+        }
+    })
+}
+
+/// The samples of a result, in its layout (uint8 results rounded and saturated).
+enum Samples {
+    U8(Vec<u8>),
+    F32(Vec<f32>),
+}
+
+fn download(gpu: &gpucv::Gpu, img: &Planes, layout: Layout) -> gpucv::Result<(u32, u32, Samples)> {
+    let (w, h, flat): (u32, u32, Vec<f32>) = match img {
+        Planes::Gray(g) => (g.width(), g.height(), g.download(gpu)?),
+        Planes::Rgba(c) => {
+            let px = c.download(gpu)?;
+            let keep = layout.channels.max(1);
+            let flat = if keep == 1 {
+                px.iter().map(|p| p[0]).collect()
+            } else {
+                px.iter().flat_map(|p| p[..keep].to_vec()).collect()
+            };
+            (c.width(), c.height(), flat)
+        }
+    };
+    let samples = if layout.eight_bit {
+        Samples::U8(
+            flat.iter()
+                .map(|v| v.round_ties_even().clamp(0.0, 255.0) as u8)
+                .collect(),
+        )
+    } else {
+        Samples::F32(flat)
+    };
+    Ok((w, h, samples))
+}
+
+fn to_numpy<'py>(
+    py: Python<'py>,
+    (w, h, samples): (u32, u32, Samples),
+    channels: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    let shape: Vec<usize> = if channels == 1 {
+        vec![h as usize, w as usize]
+    } else {
+        vec![h as usize, w as usize, channels]
+    };
+    Ok(match samples {
+        Samples::U8(v) => PyArray1::from_vec(py, v).reshape(shape)?.into_any(),
+        Samples::F32(v) => PyArray1::from_vec(py, v).reshape(shape)?.into_any(),
+    })
+}
+
+/// Runs `op` on one array in one submission, with the GIL released: upload, record, submit,
+/// download. `out` gives the result's dtype from the input's (`None`: the input's).
+fn apply<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    out_eight_bit: Option<bool>,
+    op: impl FnOnce(&mut Recorder<'_>, Planes) -> gpucv::Result<Planes> + Send,
+) -> PyResult<Bound<'py, PyAny>> {
+    // (Op, a boxed closure, is one of these.)
+    let px = host_pixels(src)?;
+    let gpu = default_gpu()?;
+    let channels = px.channels;
+    let layout = Layout {
+        channels,
+        eight_bit: out_eight_bit.unwrap_or(px.eight_bit),
+    };
+    let result = py
+        .detach(|| -> gpucv::Result<_> {
+            let mut rec = gpu.recorder();
+            let img = upload(&gpu, &mut rec, &px)?;
+            let out = op(&mut rec, img)?;
+            rec.submit()?;
+            let channels = match &out {
+                Planes::Gray(_) => 1,
+                Planes::Rgba(_) => layout.channels,
+            };
+            Ok((
+                download(&gpu, &out, Layout { channels, ..layout })?,
+                channels,
+            ))
+        })
+        .map_err(py_err)?;
+    to_numpy(py, result.0, result.1)
+}
+
+/// Applies a per-channel filter to grey or colour planes alike.
+macro_rules! per_plane {
+    ($img:expr, |$g:ident| $body:expr) => {
+        match $img {
+            Planes::Gray($g) => Planes::Gray($body),
+            Planes::Rgba($g) => Planes::Rgba($body),
+        }
+    };
+}
+
+/// OpenCV's border codes (`cv2.BORDER_*`).
+fn border(code: i32) -> PyResult<Border> {
+    Ok(match code {
+        0 => Border::Constant(0.0),
+        1 => Border::Replicate,
+        2 => Border::Reflect,
+        3 => Border::Wrap,
+        4 => Border::Reflect101,
+        _ => return Err(PyValueError::new_err(format!(
+            "borderType {code} is not one gpucv has: BORDER_CONSTANT (0), BORDER_REPLICATE (1), \
+                 BORDER_REFLECT (2), BORDER_WRAP (3) or BORDER_REFLECT_101 (4)"
+        ))),
+    })
+}
+
+fn square(ksize: (i64, i64), what: &str) -> PyResult<u32> {
+    if ksize.0 != ksize.1 {
+        return Err(PyValueError::new_err(format!(
+            "{what}: gpucv takes square kernels, got ksize {ksize:?}"
+        )));
+    }
+    u32::try_from(ksize.0).map_err(|_| PyValueError::new_err(format!("{what}: ksize {ksize:?}")))
+}
+
+fn gaussian_op(ksize: (i64, i64), sigma_x: f64, sigma_y: f64, border_type: i32) -> PyResult<Op> {
+    if sigma_y != 0.0 && sigma_y != sigma_x {
+        return Err(PyValueError::new_err(
+            "GaussianBlur: gpucv blurs with one sigma for both axes (sigmaY 0 or sigmaX)",
+        ));
+    }
+    let k = square(ksize, "GaussianBlur")?;
+    let b = border(border_type)?;
+    let sigma = sigma_x as f32;
+    Ok(Box::new(move |rec, img| {
+        Ok(per_plane!(img, |g| rec.gaussian_blur(&g, k, sigma, b)?))
+    }))
+}
+
+/// cv2.GaussianBlur(src, ksize, sigmaX, sigmaY=0, borderType=BORDER_REFLECT_101): a square
+/// kernel (ksize (0, 0) derives it from sigma as OpenCV does); sigmaY must be 0 or sigmaX.
+#[pyfunction]
+#[pyo3(name = "GaussianBlur", signature = (src, ksize, sigmaX, dst=None, sigmaY=0.0, borderType=4))]
+#[allow(non_snake_case)]
+fn gaussian_blur<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    ksize: (i64, i64),
+    sigmaX: f64,
+    dst: Option<&Bound<'py, PyAny>>,
+    sigmaY: f64,
+    borderType: i32,
+) -> PyResult<Bound<'py, PyAny>> {
+    let _ = dst;
+    apply(
+        py,
+        src,
+        None,
+        gaussian_op(ksize, sigmaX, sigmaY, borderType)?,
+    )
+}
+
+/// cv2.boxFilter(src, ddepth, ksize, normalize=True, borderType): ddepth -1 (the input's).
+#[pyfunction]
+#[pyo3(name = "boxFilter", signature = (src, ddepth, ksize, dst=None, anchor=(-1, -1), normalize=true, borderType=4))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+fn box_filter<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    ddepth: i32,
+    ksize: (i64, i64),
+    dst: Option<&Bound<'py, PyAny>>,
+    anchor: (i64, i64),
+    normalize: bool,
+    borderType: i32,
+) -> PyResult<Bound<'py, PyAny>> {
+    let _ = dst;
+    if anchor != (-1, -1) {
+        return Err(PyValueError::new_err(
+            "boxFilter: gpucv takes the centre anchor (-1, -1)",
+        ));
+    }
+    let out = match ddepth {
+        -1 => None,
+        5 => Some(false),
+        _ => {
+            return Err(PyValueError::new_err(
+                "boxFilter: ddepth must be -1 (the input's) or CV_32F (5)",
+            ))
+        }
+    };
+    let (kw, kh) = (
+        u32::try_from(ksize.0).map_err(|_| PyValueError::new_err("boxFilter: ksize"))?,
+        u32::try_from(ksize.1).map_err(|_| PyValueError::new_err("boxFilter: ksize"))?,
+    );
+    let b = border(borderType)?;
+    apply(py, src, out, move |rec, img| {
+        Ok(per_plane!(img, |g| rec.box_filter(&g, kw, kh, normalize, b)?))
+    })
+}
+
+/// cv2.blur(src, ksize, borderType): the normalised box filter.
+#[pyfunction]
+#[pyo3(signature = (src, ksize, dst=None, anchor=(-1, -1), borderType=4))]
+#[allow(non_snake_case)]
+fn blur<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    ksize: (i64, i64),
+    dst: Option<&Bound<'py, PyAny>>,
+    anchor: (i64, i64),
+    borderType: i32,
+) -> PyResult<Bound<'py, PyAny>> {
+    box_filter(py, src, -1, ksize, dst, anchor, true, borderType)
+}
+
+/// cv2.filter2D(src, ddepth, kernel, borderType): correlation (not flipped), centre anchor.
+#[pyfunction]
+#[pyo3(name = "filter2D", signature = (src, ddepth, kernel, dst=None, anchor=(-1, -1), delta=0.0, borderType=4))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+fn filter_2d<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    ddepth: i32,
+    kernel: &Bound<'py, PyAny>,
+    dst: Option<&Bound<'py, PyAny>>,
+    anchor: (i64, i64),
+    delta: f64,
+    borderType: i32,
+) -> PyResult<Bound<'py, PyAny>> {
+    let _ = dst;
+    if anchor != (-1, -1) || delta != 0.0 {
+        return Err(PyValueError::new_err(
+            "filter2D: gpucv takes the centre anchor and delta 0",
+        ));
+    }
+    let out = match ddepth {
+        -1 => None,
+        5 => Some(false),
+        _ => {
+            return Err(PyValueError::new_err(
+                "filter2D: ddepth must be -1 (the input's) or CV_32F (5)",
+            ))
+        }
+    };
+    let k = host_pixels(kernel)?;
+    if k.channels != 1 {
+        return Err(PyValueError::new_err("filter2D: the kernel is a 2D array"));
+    }
+    let k = gpucv::Kernel2d::new(k.width, k.height, k.data).map_err(py_err)?;
+    let b = border(borderType)?;
+    apply(py, src, out, move |rec, img| {
+        Ok(per_plane!(img, |g| rec.filter2d(&g, &k, b)?))
+    })
+}
+
+fn median_op(ksize: u32) -> Op {
+    Box::new(move |rec, img| Ok(per_plane!(img, |g| rec.median_blur(&g, ksize)?)))
+}
+
+/// cv2.medianBlur(src, ksize): 3 or 5.
+#[pyfunction]
+#[pyo3(name = "medianBlur", signature = (src, ksize, dst=None))]
+fn median_blur<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    ksize: u32,
+    dst: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let _ = dst;
+    apply(py, src, None, median_op(ksize))
+}
+
+/// cv2.bilateralFilter(src, d, sigmaColor, sigmaSpace, borderType).
+#[pyfunction]
+#[pyo3(name = "bilateralFilter", signature = (src, d, sigmaColor, sigmaSpace, dst=None, borderType=4))]
+#[allow(non_snake_case)]
+fn bilateral_filter<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    d: i32,
+    sigmaColor: f64,
+    sigmaSpace: f64,
+    dst: Option<&Bound<'py, PyAny>>,
+    borderType: i32,
+) -> PyResult<Bound<'py, PyAny>> {
+    let _ = dst;
+    let b = border(borderType)?;
+    let (sc, ss) = (sigmaColor as f32, sigmaSpace as f32);
+    apply(py, src, None, move |rec, img| {
+        Ok(per_plane!(img, |g| rec.bilateral_filter(&g, d, sc, ss, b)?))
+    })
+}
+
+/// cv2.cvtColor(src, code) to grey: COLOR_BGR2GRAY (6), COLOR_RGB2GRAY (7), COLOR_BGRA2GRAY
+/// (10), COLOR_RGBA2GRAY (11). uint8 input gives OpenCV's fixed-point integers bit for bit.
+#[pyfunction]
+#[pyo3(name = "cvtColor", signature = (src, code, dst=None))]
+#[allow(non_snake_case)]
+fn cvt_color<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    code: i32,
+    dst: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let _ = dst;
+    let bgr = match code {
+        6 | 10 => true,
+        7 | 11 => false,
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "cvtColor: gpucv converts to grey only (COLOR_BGR2GRAY, COLOR_RGB2GRAY, \
+                 COLOR_BGRA2GRAY, COLOR_RGBA2GRAY), got code {code}"
+            )))
+        }
+    };
+    let mut px = host_pixels(src)?;
+    if px.channels == 1 {
+        return Err(PyValueError::new_err(
+            "cvtColor: the input has one channel already",
+        ));
+    }
+    if bgr {
+        // gpucv's weights take R first.
+        let c = px.channels;
+        for p in px.data.chunks_exact_mut(c) {
+            p.swap(0, 2);
+        }
+    }
+    let gpu = default_gpu()?;
+    let eight_bit = px.eight_bit;
+    let result = py
+        .detach(|| -> gpucv::Result<_> {
+            let mut rec = gpu.recorder();
+            let grey = if eight_bit {
+                let c = px.channels;
+                let packed: Vec<[u8; 4]> = px
+                    .data
+                    .chunks_exact(c)
+                    .map(|p| [p[0] as u8, p[1] as u8, p[2] as u8, 255])
+                    .collect();
+                let img = GpuImage::<Rgba8>::from_slice(&gpu, px.width, px.height, &packed)?;
+                rec.to_gray8(&img, Luma::Rec601)?
+            } else {
+                let Planes::Rgba(c) = upload(&gpu, &mut rec, &px)? else {
+                    unreachable!("colour input")
+                };
+                rec.to_gray(&c, Luma::Rec601)?
+            };
+            rec.submit()?;
+            download(
+                &gpu,
+                &Planes::Gray(grey),
+                Layout {
+                    channels: 1,
+                    eight_bit,
+                },
+            )
+        })
+        .map_err(py_err)?;
+    to_numpy(py, result, 1)
+}
+
+/// The output dtype of a derivative: CV_32F (5) gives float32; -1 the input's.
+fn derivative_depth(ddepth: i32, what: &str) -> PyResult<Option<bool>> {
+    match ddepth {
+        5 => Ok(Some(false)),
+        -1 => Ok(None),
+        _ => Err(PyValueError::new_err(format!(
+            "{what}: ddepth must be CV_32F (5) or -1 (gpucv computes in float32)"
+        ))),
+    }
+}
+
+/// cv2.Sobel(src, ddepth, dx, dy, ksize=3, scale=1, delta=0, borderType): ksize 1, 3, 5, 7 or
+/// -1 (Scharr); ddepth CV_32F.
+#[pyfunction]
+#[pyo3(name = "Sobel", signature = (src, ddepth, dx, dy, dst=None, ksize=3, scale=1.0, delta=0.0, borderType=4))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+fn sobel<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    ddepth: i32,
+    dx: u32,
+    dy: u32,
+    dst: Option<&Bound<'py, PyAny>>,
+    ksize: i32,
+    scale: f64,
+    delta: f64,
+    borderType: i32,
+) -> PyResult<Bound<'py, PyAny>> {
+    let _ = dst;
+    let out = derivative_depth(ddepth, "Sobel")?;
+    apply(
+        py,
+        src,
+        out,
+        sobel_op(dx, dy, ksize, scale, delta, borderType)?,
+    )
+}
+
+fn sobel_op(
+    dx: u32,
+    dy: u32,
+    ksize: i32,
+    scale: f64,
+    delta: f64,
+    border_type: i32,
+) -> PyResult<Op> {
+    if delta != 0.0 {
+        return Err(PyValueError::new_err("Sobel: gpucv takes delta 0"));
+    }
+    let b = border(border_type)?;
+    let s = scale as f32;
+    Ok(Box::new(move |rec, img| {
+        Ok(per_plane!(img, |g| rec.sobel(&g, dx, dy, ksize, s, b)?))
+    }))
+}
+
+/// cv2.Scharr(src, ddepth, dx, dy, scale=1, delta=0, borderType).
+#[pyfunction]
+#[pyo3(name = "Scharr", signature = (src, ddepth, dx, dy, dst=None, scale=1.0, delta=0.0, borderType=4))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+fn scharr<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    ddepth: i32,
+    dx: u32,
+    dy: u32,
+    dst: Option<&Bound<'py, PyAny>>,
+    scale: f64,
+    delta: f64,
+    borderType: i32,
+) -> PyResult<Bound<'py, PyAny>> {
+    sobel(py, src, ddepth, dx, dy, dst, -1, scale, delta, borderType)
+}
+
+/// cv2.Laplacian(src, ddepth, ksize=1, scale=1, delta=0, borderType).
+#[pyfunction]
+#[pyo3(name = "Laplacian", signature = (src, ddepth, dst=None, ksize=1, scale=1.0, delta=0.0, borderType=4))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+fn laplacian<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    ddepth: i32,
+    dst: Option<&Bound<'py, PyAny>>,
+    ksize: u32,
+    scale: f64,
+    delta: f64,
+    borderType: i32,
+) -> PyResult<Bound<'py, PyAny>> {
+    let _ = dst;
+    if delta != 0.0 {
+        return Err(PyValueError::new_err("Laplacian: gpucv takes delta 0"));
+    }
+    let out = derivative_depth(ddepth, "Laplacian")?;
+    let b = border(borderType)?;
+    let s = scale as f32;
+    apply(py, src, out, move |rec, img| {
+        Ok(per_plane!(img, |g| rec.laplacian(&g, ksize, s, b)?))
+    })
+}
+
+/// cv2.Canny(image, threshold1, threshold2, apertureSize=3, L2gradient=False): a grey image,
+/// 0/255 uint8 edges (thresholds on the 0..255 scale of the input).
+#[pyfunction]
+#[pyo3(name = "Canny", signature = (image, threshold1, threshold2, edges=None, apertureSize=3, L2gradient=false))]
+#[allow(non_snake_case)]
+fn canny<'py>(
+    py: Python<'py>,
+    image: &Bound<'py, PyAny>,
+    threshold1: f64,
+    threshold2: f64,
+    edges: Option<&Bound<'py, PyAny>>,
+    apertureSize: u32,
+    L2gradient: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let _ = edges;
+    apply(
+        py,
+        image,
+        Some(true),
+        canny_op(threshold1, threshold2, apertureSize, L2gradient),
+    )
+}
+
+fn canny_op(low: f64, high: f64, aperture: u32, l2: bool) -> Op {
+    let params = gpucv::edges::Canny::new(low, high)
+        .aperture(aperture)
+        .l2(l2);
+    Box::new(move |rec, img| match img {
+        Planes::Gray(g) => Ok(Planes::Gray(rec.canny(&g, &params)?)),
+        Planes::Rgba(_) => Err(gpucv::Error::InvalidParameter {
+            name: "image",
+            message: "Canny takes a grey image (convert with cvtColor first)".into(),
+        }),
+    })
+}
+
+/// cv2.pyrDown(src, borderType): half size, rounded up.
+#[pyfunction]
+#[pyo3(name = "pyrDown", signature = (src, dst=None, dstsize=None, borderType=4))]
+#[allow(non_snake_case)]
+fn pyr_down<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    dst: Option<&Bound<'py, PyAny>>,
+    dstsize: Option<(u32, u32)>,
+    borderType: i32,
+) -> PyResult<Bound<'py, PyAny>> {
+    let _ = dst;
+    if dstsize.is_some() {
+        return Err(PyValueError::new_err(
+            "pyrDown: gpucv gives the default size ((w+1)/2, (h+1)/2)",
+        ));
+    }
+    apply(py, src, None, pyr_down_op(borderType)?)
+}
+
+fn pyr_down_op(border_type: i32) -> PyResult<Op> {
+    let b = border(border_type)?;
+    Ok(Box::new(move |rec, img| {
+        Ok(per_plane!(img, |g| rec.pyr_down(&g, b)?))
+    }))
+}
+
+/// cv2.pyrUp(src, dstsize=None): twice the size, or `dstsize` (each side 2n or 2n - 1).
+#[pyfunction]
+#[pyo3(name = "pyrUp", signature = (src, dst=None, dstsize=None))]
+fn pyr_up<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    dst: Option<&Bound<'py, PyAny>>,
+    dstsize: Option<(u32, u32)>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let _ = dst;
+    apply(py, src, None, move |rec, img| {
+        Ok(per_plane!(img, |g| match dstsize {
+            Some((w, h)) => rec.pyr_up_to(&g, w, h)?,
+            None => rec.pyr_up(&g)?,
+        }))
+    })
+}
+
+/// cv2.resize(src, dsize, fx=0, fy=0, interpolation=INTER_LINEAR): INTER_NEAREST (0),
+/// INTER_LINEAR (1), INTER_CUBIC (2), INTER_AREA (3).
+#[pyfunction]
+#[pyo3(signature = (src, dsize, dst=None, fx=0.0, fy=0.0, interpolation=1))]
+fn resize<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    dsize: Option<(u32, u32)>,
+    dst: Option<&Bound<'py, PyAny>>,
+    fx: f64,
+    fy: f64,
+    interpolation: i32,
+) -> PyResult<Bound<'py, PyAny>> {
+    let _ = dst;
+    use gpucv::geometry::Interp;
+    let interp = match interpolation {
+        0 => Interp::Nearest,
+        1 => Interp::Bilinear,
+        2 => Interp::Bicubic,
+        3 => Interp::Area,
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "resize: interpolation {interpolation} is not INTER_NEAREST, INTER_LINEAR, \
+                 INTER_CUBIC or INTER_AREA"
+            )))
+        }
+    };
+    let shape: Vec<usize> = src.getattr("shape")?.extract()?;
+    let (w, h) = match (dsize, shape.as_slice()) {
+        (Some((w, h)), _) if w > 0 && h > 0 => (w, h),
+        (_, [h, w, ..]) if fx > 0.0 && fy > 0.0 => (
+            (*w as f64 * fx).round() as u32,
+            (*h as f64 * fy).round() as u32,
+        ),
+        _ => {
+            return Err(PyValueError::new_err(
+                "resize: give dsize (w, h), or dsize None with fx and fy above 0",
+            ))
+        }
+    };
+    apply(py, src, None, move |rec, img| {
+        Ok(per_plane!(img, |g| rec.resize(&g, w, h, interp)?))
+    })
+}
+
+/// A GPU context: the adapter, its limits and the kernel shape; `gpucv.Gpu()` opens the
+/// best adapter (a GPU, else lavapipe) as `gpucv::Gpu::new` does.
+#[pyclass(frozen, name = "Gpu")]
+struct PyGpu {
+    inner: Arc<gpucv::Gpu>,
+}
+
+#[pymethods]
+impl PyGpu {
+    #[new]
+    fn new(py: Python<'_>) -> PyResult<Self> {
+        let inner = py.detach(gpucv::Gpu::new).map_err(py_err)?;
+        Ok(PyGpu {
+            inner: Arc::new(inner),
+        })
+    }
+
+    /// The adapter's name.
+    #[getter]
+    fn adapter(&self) -> String {
+        self.inner.adapter_name()
+    }
+
+    /// The adapter and device: name, driver, backend, kernel shape, timestamps, limits.
+    fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("adapter", self.inner.adapter_name())?;
+        if let Some(i) = self.inner.adapter_info() {
+            d.set_item("driver", format!("{} {}", i.driver, i.driver_info))?;
+            d.set_item("backend", format!("{:?}", i.backend))?;
+            d.set_item("device_type", format!("{:?}", i.device_type))?;
+        }
+        d.set_item("shape", self.inner.shape().name())?;
+        d.set_item("timestamps", self.inner.has_timestamps())?;
+        let l = self.inner.limits();
+        d.set_item("max_buffer_size", l.max_buffer_size)?;
+        d.set_item(
+            "max_storage_buffer_binding_size",
+            l.max_storage_buffer_binding_size,
+        )?;
+        d.set_item(
+            "max_compute_workgroup_storage_size",
+            l.max_compute_workgroup_storage_size,
+        )?;
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("gpucv.Gpu({:?})", self.inner.adapter_name())
+    }
+
+    /// Uploads a numpy array (uint8 or float32, HxW or HxWxC) to an Image on this GPU.
+    fn upload(&self, py: Python<'_>, array: &Bound<'_, PyAny>) -> PyResult<PyImage> {
+        let px = host_pixels(array)?;
+        let gpu = self.inner.clone();
+        let layout = Layout {
+            channels: px.channels,
+            eight_bit: px.eight_bit,
+        };
+        let planes = py
+            .detach(|| -> gpucv::Result<Planes> {
+                let mut rec = gpu.recorder();
+                let planes = upload(&gpu, &mut rec, &px)?;
+                rec.submit()?;
+                Ok(planes)
+            })
+            .map_err(py_err)?;
+        Ok(PyImage {
+            gpu: self.inner.clone(),
+            planes,
+            layout,
+        })
+    }
+
+    /// A recording on this GPU: `with gpu.record() as r:` chains operations into one
+    /// submission.
+    fn record(&self) -> PyRecording {
+        let gpu = self.inner.clone();
+        // SAFETY: the recorder borrows the context behind `gpu`, an Arc the recording keeps
+        // alive as its own field; the recorder is declared before it and so dropped first,
+        // and it never leaves the recording.
+        let rec: Recorder<'static> =
+            unsafe { std::mem::transmute::<Recorder<'_>, Recorder<'static>>(gpu.recorder()) };
+        PyRecording {
+            rec: std::sync::Mutex::new(Some(rec)),
+            gpu,
+            timings: Vec::new(),
+        }
+    }
+}
+
+/// An image held on the GPU (`Gpu.upload`); `download()` gives the numpy array back.
+#[pyclass(frozen, name = "Image")]
+struct PyImage {
+    gpu: Arc<gpucv::Gpu>,
+    planes: Planes,
+    layout: Layout,
+}
+
+#[pymethods]
+impl PyImage {
+    /// (height, width) or (height, width, channels), as numpy.
+    #[getter]
+    fn shape(&self) -> Vec<usize> {
+        let (w, h) = match &self.planes {
+            Planes::Gray(g) => (g.width(), g.height()),
+            Planes::Rgba(c) => (c.width(), c.height()),
+        };
+        let mut shape = vec![h as usize, w as usize];
+        if !matches!(self.planes, Planes::Gray(_)) {
+            shape.push(self.layout.channels);
+        }
+        shape
+    }
+
+    /// The pixels as a numpy array (uint8 where the upload was uint8, else float32).
+    fn download<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let channels = match self.planes {
+            Planes::Gray(_) => 1,
+            Planes::Rgba(_) => self.layout.channels,
+        };
+        let (gpu, planes, layout) = (&self.gpu, &self.planes, self.layout);
+        let samples = py
+            .detach(|| download(gpu, planes, Layout { channels, ..layout }))
+            .map_err(py_err)?;
+        to_numpy(py, samples, channels)
+    }
+}
+
+/// A recording: operations on `Image`s chained into one GPU submission, made by
+/// `Gpu.record()` and used as `with gpu.record() as r: ...`. Each method records at once and
+/// returns the result's `Image`; the work runs when the block ends (or at `submit()`), and
+/// `timings` then holds each operation's GPU time (label, ms).
+#[pyclass(name = "Recording")]
+struct PyRecording {
+    // Declared before `gpu`: dropped first, so the recorder never outlives the context it
+    // borrows.
+    rec: std::sync::Mutex<Option<Recorder<'static>>>,
+    gpu: Arc<gpucv::Gpu>,
+    #[pyo3(get)]
+    timings: Vec<(String, f64)>,
+}
+
+impl PyRecording {
+    fn chain(&mut self, img: &PyImage, eight_bit: Option<bool>, op: Op) -> PyResult<PyImage> {
+        if !Arc::ptr_eq(&img.gpu, &self.gpu) {
+            return Err(PyValueError::new_err(
+                "the image belongs to another gpucv.Gpu: upload it to this one",
+            ));
+        }
+        let mut guard = self.rec.lock().unwrap_or_else(|e| e.into_inner());
+        let rec = guard
+            .as_mut()
+            .ok_or_else(|| PyRuntimeError::new_err("the recording was submitted already"))?;
+        let out = op(rec, img.planes.clone()).map_err(py_err)?;
+        let channels = match out {
+            Planes::Gray(_) => 1,
+            Planes::Rgba(_) => img.layout.channels,
+        };
+        Ok(PyImage {
+            gpu: self.gpu.clone(),
+            planes: out,
+            layout: Layout {
+                channels,
+                eight_bit: eight_bit.unwrap_or(img.layout.eight_bit),
+            },
+        })
+    }
+}
+
+#[pymethods]
+impl PyRecording {
+    fn __enter__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
+        slf
+    }
+
+    #[pyo3(signature = (exc_type=None, _exc=None, _tb=None))]
+    fn __exit__(
+        &mut self,
+        py: Python<'_>,
+        exc_type: Option<&Bound<'_, PyAny>>,
+        _exc: Option<&Bound<'_, PyAny>>,
+        _tb: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<bool> {
+        let pending = self.rec.lock().unwrap_or_else(|e| e.into_inner()).is_some();
+        if exc_type.is_none() && pending {
+            self.submit(py)?;
+        }
+        Ok(false)
+    }
+
+    /// Submits the recorded work once and waits; returns the operations' GPU times.
+    fn submit(&mut self, py: Python<'_>) -> PyResult<Vec<(String, f64)>> {
+        let rec = self
+            .rec
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .take()
+            .ok_or_else(|| PyRuntimeError::new_err("the recording was submitted already"))?;
+        let report = py.detach(move || rec.submit()).map_err(py_err)?;
+        self.timings = report
+            .ops
+            .into_iter()
+            .map(|o| (o.label, o.gpu_ms))
+            .collect();
+        Ok(self.timings.clone())
+    }
+
+    /// As cv2.GaussianBlur, on an Image.
+    #[pyo3(name = "GaussianBlur", signature = (src, ksize, sigmaX, sigmaY=0.0, borderType=4))]
+    #[allow(non_snake_case)]
+    fn gaussian_blur(
+        &mut self,
+        src: &PyImage,
+        ksize: (i64, i64),
+        sigmaX: f64,
+        sigmaY: f64,
+        borderType: i32,
+    ) -> PyResult<PyImage> {
+        let op = gaussian_op(ksize, sigmaX, sigmaY, borderType)?;
+        self.chain(src, None, op)
+    }
+
+    /// As cv2.medianBlur, on an Image.
+    #[pyo3(name = "medianBlur")]
+    fn median_blur(&mut self, src: &PyImage, ksize: u32) -> PyResult<PyImage> {
+        self.chain(src, None, median_op(ksize))
+    }
+
+    /// As cv2.Sobel with ddepth CV_32F, on an Image (the result is float32).
+    #[pyo3(name = "Sobel", signature = (src, dx, dy, ksize=3, scale=1.0, delta=0.0, borderType=4))]
+    #[allow(non_snake_case, clippy::too_many_arguments)]
+    fn sobel(
+        &mut self,
+        src: &PyImage,
+        dx: u32,
+        dy: u32,
+        ksize: i32,
+        scale: f64,
+        delta: f64,
+        borderType: i32,
+    ) -> PyResult<PyImage> {
+        let op = sobel_op(dx, dy, ksize, scale, delta, borderType)?;
+        self.chain(src, Some(false), op)
+    }
+
+    /// As cv2.Canny, on a grey Image (the result is uint8 0/255).
+    #[pyo3(name = "Canny", signature = (image, threshold1, threshold2, apertureSize=3, L2gradient=false))]
+    #[allow(non_snake_case)]
+    fn canny(
+        &mut self,
+        image: &PyImage,
+        threshold1: f64,
+        threshold2: f64,
+        apertureSize: u32,
+        L2gradient: bool,
+    ) -> PyResult<PyImage> {
+        let op = canny_op(threshold1, threshold2, apertureSize, L2gradient);
+        self.chain(image, Some(true), op)
+    }
+
+    /// As cv2.pyrDown, on an Image.
+    #[pyo3(name = "pyrDown", signature = (src, borderType=4))]
+    #[allow(non_snake_case)]
+    fn pyr_down(&mut self, src: &PyImage, borderType: i32) -> PyResult<PyImage> {
+        let op = pyr_down_op(borderType)?;
+        self.chain(src, None, op)
+    }
+}
+
+/// gpucv's Python module (the package `gpucv` re-exports it).
+#[pymodule]
+fn _gpucv(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<PyGpu>()?;
+    m.add_class::<PyImage>()?;
+    m.add_class::<PyRecording>()?;
+    m.add_function(wrap_pyfunction!(gaussian_blur, m)?)?;
+    m.add_function(wrap_pyfunction!(box_filter, m)?)?;
+    m.add_function(wrap_pyfunction!(blur, m)?)?;
+    m.add_function(wrap_pyfunction!(filter_2d, m)?)?;
+    m.add_function(wrap_pyfunction!(median_blur, m)?)?;
+    m.add_function(wrap_pyfunction!(bilateral_filter, m)?)?;
+    m.add_function(wrap_pyfunction!(cvt_color, m)?)?;
+    m.add_function(wrap_pyfunction!(sobel, m)?)?;
+    m.add_function(wrap_pyfunction!(scharr, m)?)?;
+    m.add_function(wrap_pyfunction!(laplacian, m)?)?;
+    m.add_function(wrap_pyfunction!(canny, m)?)?;
+    m.add_function(wrap_pyfunction!(pyr_down, m)?)?;
+    m.add_function(wrap_pyfunction!(pyr_up, m)?)?;
+    m.add_function(wrap_pyfunction!(resize, m)?)?;
+    Ok(())
+}

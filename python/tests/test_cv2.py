@@ -1,0 +1,179 @@
+"""gpucv's Python functions against cv2 on the same real images (tests/data), with the
+tolerances of the Rust tests (tests/suite/opencv_refs.rs): float32 inputs compare with cv2's
+float path; uint8 results, which cv2 computes in fixed point, within one level."""
+
+import os
+import threading
+
+import cv2
+import numpy as np
+import pytest
+
+import gpucv
+
+DATA = os.path.join(os.path.dirname(__file__), "..", "..", "tests", "data")
+
+
+def image(name, flags=cv2.IMREAD_GRAYSCALE):
+    img = cv2.imread(os.path.join(DATA, name), flags)
+    assert img is not None, name
+    return img
+
+
+CAMERA = image("camera_128x96.png")
+COINS = image("coins_128x96.png")
+ASTRO = image("astronaut_128x96.png", cv2.IMREAD_COLOR)  # BGR, as cv2 reads it
+
+
+def close(got, want, tol, what):
+    assert got.shape == want.shape, f"{what}: shape {got.shape} != {want.shape}"
+    assert got.dtype == want.dtype, f"{what}: dtype {got.dtype} != {want.dtype}"
+    err = np.max(np.abs(got.astype(np.float64) - want.astype(np.float64)))
+    assert err <= tol, f"{what}: max difference {err} > {tol}"
+
+
+@pytest.mark.parametrize("src", [CAMERA.astype(np.float32), ASTRO.astype(np.float32)], ids=["grey", "bgr"])
+def test_filters_match_opencv_in_float(src):
+    close(gpucv.GaussianBlur(src, (5, 5), 1.0), cv2.GaussianBlur(src, (5, 5), 1.0), 1e-4, "GaussianBlur")
+    close(gpucv.GaussianBlur(src, (0, 0), 2.0), cv2.GaussianBlur(src, (0, 0), 2.0), 1e-4, "GaussianBlur auto")
+    for b in (cv2.BORDER_REPLICATE, cv2.BORDER_CONSTANT, cv2.BORDER_REFLECT):
+        close(gpucv.GaussianBlur(src, (9, 9), 3.0, borderType=b), cv2.GaussianBlur(src, (9, 9), 3.0, borderType=b),
+              1e-4, f"GaussianBlur border {b}")
+    close(gpucv.blur(src, (5, 5)), cv2.blur(src, (5, 5)), 1e-4, "blur")
+    close(gpucv.boxFilter(src, -1, (3, 7), normalize=False), cv2.boxFilter(src, -1, (3, 7), normalize=False),
+          1e-3, "boxFilter sum")
+    k = np.random.default_rng(7).uniform(-1, 1, (7, 7)).astype(np.float32)
+    close(gpucv.filter2D(src, -1, k), cv2.filter2D(src, -1, k), 1e-3, "filter2D")
+    close(gpucv.medianBlur(src, 5), cv2.medianBlur(src, 5), 0.0, "medianBlur")
+    close(gpucv.bilateralFilter(src, 5, 30.0, 3.0), cv2.bilateralFilter(src, 5, 30.0, 3.0), 2e-3, "bilateralFilter")
+    close(gpucv.pyrDown(src), cv2.pyrDown(src), 1e-5, "pyrDown")
+    close(gpucv.pyrUp(src), cv2.pyrUp(src), 1e-5, "pyrUp")
+    for interp in (cv2.INTER_LINEAR, cv2.INTER_AREA, cv2.INTER_NEAREST):
+        close(gpucv.resize(src, (200, 150), interpolation=interp), cv2.resize(src, (200, 150), interpolation=interp),
+              1e-4, f"resize {interp}")
+
+
+def test_derivatives_match_opencv():
+    src = CAMERA.astype(np.float32)
+    for dx, dy, ks in ((1, 0, 3), (0, 1, 3), (1, 1, 3), (2, 0, 5), (0, 2, 7), (1, 0, 1)):
+        close(gpucv.Sobel(src, cv2.CV_32F, dx, dy, ksize=ks), cv2.Sobel(src, cv2.CV_32F, dx, dy, ksize=ks), 1e-5,
+              f"Sobel {dx}{dy} k{ks}")
+    close(gpucv.Scharr(src, cv2.CV_32F, 0, 1), cv2.Scharr(src, cv2.CV_32F, 0, 1), 1e-5, "Scharr")
+    close(gpucv.Laplacian(src, cv2.CV_32F, ksize=3), cv2.Laplacian(src, cv2.CV_32F, ksize=3), 1e-5, "Laplacian")
+    # uint8 input, float32 output (ddepth CV_32F), as cv2.
+    close(gpucv.Sobel(CAMERA, cv2.CV_32F, 1, 0), cv2.Sobel(CAMERA, cv2.CV_32F, 1, 0), 1e-5, "Sobel uint8")
+
+
+def test_uint8_in_uint8_out_within_a_level():
+    for src in (CAMERA, ASTRO):
+        close(gpucv.GaussianBlur(src, (5, 5), 1.0), cv2.GaussianBlur(src, (5, 5), 1.0), 1, "GaussianBlur uint8")
+        close(gpucv.blur(src, (3, 3)), cv2.blur(src, (3, 3)), 1, "blur uint8")
+        close(gpucv.medianBlur(src, 3), cv2.medianBlur(src, 3), 0, "medianBlur uint8")
+        close(gpucv.pyrDown(src), cv2.pyrDown(src), 1, "pyrDown uint8")
+
+
+def test_grey_conversion_and_canny_are_bit_exact():
+    close(gpucv.cvtColor(ASTRO, gpucv.COLOR_BGR2GRAY), cv2.cvtColor(ASTRO, cv2.COLOR_BGR2GRAY), 0, "cvtColor")
+    rgb = np.ascontiguousarray(ASTRO[:, :, ::-1])
+    close(gpucv.cvtColor(rgb, gpucv.COLOR_RGB2GRAY), cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY), 0, "cvtColor RGB")
+    f = ASTRO.astype(np.float32)
+    close(gpucv.cvtColor(f, gpucv.COLOR_BGR2GRAY), cv2.cvtColor(f, cv2.COLOR_BGR2GRAY), 1e-4, "cvtColor float")
+    for img in (CAMERA, COINS, gpucv.cvtColor(ASTRO, gpucv.COLOR_BGR2GRAY)):
+        for lo, hi, ap, l2 in ((50, 150, 3, False), (100, 200, 3, True), (500, 1500, 5, False)):
+            close(gpucv.Canny(img, lo, hi, apertureSize=ap, L2gradient=l2),
+                  cv2.Canny(img, lo, hi, apertureSize=ap, L2gradient=l2), 0, f"Canny {lo} {hi} {ap} {l2}")
+
+
+def test_non_contiguous_arrays_are_read_in_logical_order():
+    view = CAMERA[::2, 1::3]
+    assert not view.flags["C_CONTIGUOUS"]
+    close(gpucv.GaussianBlur(view, (3, 3), 0.8), cv2.GaussianBlur(np.ascontiguousarray(view), (3, 3), 0.8), 1,
+          "a strided view")
+
+
+def test_bad_arrays_raise_clear_errors():
+    with pytest.raises(TypeError, match="uint8 or float32"):
+        gpucv.GaussianBlur(CAMERA.astype(np.float64), (3, 3), 1.0)
+    with pytest.raises(TypeError, match="uint8 or float32"):
+        gpucv.GaussianBlur([[1, 2], [3, 4]], (3, 3), 1.0)
+    with pytest.raises(ValueError, match="C = 1, 3 or 4"):
+        gpucv.GaussianBlur(np.zeros((8, 8, 2), np.uint8), (3, 3), 1.0)
+    with pytest.raises(ValueError, match="odd"):
+        gpucv.GaussianBlur(CAMERA, (4, 4), 1.0)
+    with pytest.raises(ValueError, match="square"):
+        gpucv.GaussianBlur(CAMERA, (3, 5), 1.0)
+    with pytest.raises(ValueError, match="3 and 5"):
+        gpucv.medianBlur(CAMERA, 7)
+    with pytest.raises(ValueError, match="grey"):
+        gpucv.Canny(ASTRO, 50, 150)
+    with pytest.raises(ValueError, match="borderType"):
+        gpucv.GaussianBlur(CAMERA, (3, 3), 1.0, borderType=16)
+    with pytest.raises(ValueError, match="at least one pixel"):
+        gpucv.GaussianBlur(np.zeros((0, 5), np.float32), (3, 3), 1.0)
+
+
+def test_two_threads_share_the_context():
+    want = cv2.GaussianBlur(CAMERA.astype(np.float32), (7, 7), 1.5)
+    results, errors = [], []
+
+    def work():
+        try:
+            for _ in range(10):
+                results.append(gpucv.GaussianBlur(CAMERA.astype(np.float32), (7, 7), 1.5))
+        except Exception as e:  # noqa: BLE001 - reported below
+            errors.append(e)
+
+    threads = [threading.Thread(target=work) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors, errors
+    assert len(results) == 20
+    for r in results:
+        close(r, want, 1e-4, "threaded GaussianBlur")
+
+
+def test_a_context_reports_its_adapter():
+    g = gpucv.Gpu()
+    info = g.info()
+    assert info["adapter"] == g.adapter and info["max_buffer_size"] > 0
+    assert info["shape"] in ("cpu", "subgroup", "workgroup")
+    assert "Canny" in (gpucv.Canny.__doc__ or "")
+
+
+def test_a_recording_chains_operations_into_one_submission():
+    gpu = gpucv.Gpu()
+    f = CAMERA.astype(np.float32)
+    img = gpu.upload(f)
+    assert img.shape == [96, 128]
+    close(img.download(), f, 0, "upload and download")
+    with gpu.record() as r:
+        a = r.GaussianBlur(img, (5, 5), 1.0)
+        b = r.medianBlur(a, 5)
+        c = r.pyrDown(b)
+        d = r.Sobel(c, 1, 0)
+        e = r.GaussianBlur(d, (3, 3), 0.8)
+    # Five operations in one submission give what five calls give, bit for bit.
+    step = gpucv.GaussianBlur(f, (5, 5), 1.0)
+    step = gpucv.medianBlur(step, 5)
+    step = gpucv.pyrDown(step)
+    step = gpucv.Sobel(step, gpucv.CV_32F, 1, 0)
+    step = gpucv.GaussianBlur(step, (3, 3), 0.8)
+    close(e.download(), step, 0, "recorded chain")
+    labels = [label for label, _ in r.timings]
+    if gpu.info()["timestamps"]:
+        assert labels[:2] == ["gaussian_blur", "median_blur"], labels
+        assert all(ms >= 0 for _, ms in r.timings)
+    with pytest.raises(RuntimeError, match="submitted"):
+        r.medianBlur(img, 3)
+    # A grey uint8 chain ends in Canny's uint8 edges, as the module function gives them.
+    g8 = gpu.upload(CAMERA)
+    with gpu.record() as r:
+        edges = r.Canny(r.GaussianBlur(g8, (3, 3), 0.8), 50, 150)
+    want = gpucv.Canny(gpucv.GaussianBlur(CAMERA.astype(np.float32), (3, 3), 0.8), 50, 150)
+    close(edges.download(), want, 0, "recorded Canny")
+    other = gpucv.Gpu()
+    with pytest.raises(ValueError, match="another gpucv.Gpu"):
+        with other.record() as r:
+            r.medianBlur(img, 3)
