@@ -22,26 +22,8 @@ stay on the GPU, and a recording chains operations into one submission:
     out = edges.download()
 """
 
-from ._gpucv import (  # noqa: F401
-    Canny,
-    GaussianBlur,
-    Gpu,
-    Image,
-    Laplacian,
-    Recording,
-    Scharr,
-    Sobel,
-    __version__,
-    bilateralFilter,
-    blur,
-    boxFilter,
-    cvtColor,
-    filter2D,
-    medianBlur,
-    pyrDown,
-    pyrUp,
-    resize,
-)
+from ._gpucv import *  # noqa: F401,F403 - the functions and classes, named as in cv2
+from ._gpucv import __version__  # noqa: F401
 
 # OpenCV's constants, with the same values, for code that passes them to either library.
 BORDER_CONSTANT = 0

@@ -260,10 +260,12 @@ fn border(code: i32) -> PyResult<Border> {
         2 => Border::Reflect,
         3 => Border::Wrap,
         4 => Border::Reflect101,
-        _ => return Err(PyValueError::new_err(format!(
+        _ => {
+            return Err(PyValueError::new_err(format!(
             "borderType {code} is not one gpucv has: BORDER_CONSTANT (0), BORDER_REPLICATE (1), \
                  BORDER_REFLECT (2), BORDER_WRAP (3) or BORDER_REFLECT_101 (4)"
-        ))),
+        )))
+        }
     })
 }
 
@@ -740,6 +742,315 @@ fn resize<'py>(
     })
 }
 
+fn interp_of(flags: i32, what: &str) -> PyResult<gpucv::geometry::Interp> {
+    use gpucv::geometry::Interp;
+    Ok(match flags & 7 {
+        0 => Interp::Nearest,
+        1 => Interp::Bilinear,
+        2 => Interp::Bicubic,
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "{what}: interpolation {} is not INTER_NEAREST, INTER_LINEAR or INTER_CUBIC",
+                flags & 7
+            )))
+        }
+    })
+}
+
+fn border_with_value(mode: i32, value: f64) -> PyResult<Border> {
+    Ok(match border(mode)? {
+        Border::Constant(_) => Border::Constant(value as f32),
+        b => b,
+    })
+}
+
+/// cv2.warpAffine(src, M, dsize, flags=INTER_LINEAR, borderMode=BORDER_CONSTANT,
+/// borderValue=0): M (2x3) maps source to output, or output to source with
+/// WARP_INVERSE_MAP (16) in flags. borderValue is one number for every channel.
+#[pyfunction]
+#[pyo3(name = "warpAffine", signature = (src, M, dsize, dst=None, flags=1, borderMode=0, borderValue=0.0))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+fn warp_affine<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    M: [[f64; 3]; 2],
+    dsize: (u32, u32),
+    dst: Option<&Bound<'py, PyAny>>,
+    flags: i32,
+    borderMode: i32,
+    borderValue: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let _ = dst;
+    let interp = interp_of(flags, "warpAffine")?;
+    let b = border_with_value(borderMode, borderValue)?;
+    let inverse = flags & 16 != 0;
+    apply(py, src, None, move |rec, img| {
+        Ok(per_plane!(img, |g| rec
+            .warp_affine(&g, &M, dsize, interp, b, inverse)?))
+    })
+}
+
+/// cv2.warpPerspective(src, M, dsize, flags=INTER_LINEAR, borderMode=BORDER_CONSTANT,
+/// borderValue=0): M (3x3) maps source to output, or output to source with
+/// WARP_INVERSE_MAP (16).
+#[pyfunction]
+#[pyo3(name = "warpPerspective", signature = (src, M, dsize, dst=None, flags=1, borderMode=0, borderValue=0.0))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+fn warp_perspective<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    M: [[f64; 3]; 3],
+    dsize: (u32, u32),
+    dst: Option<&Bound<'py, PyAny>>,
+    flags: i32,
+    borderMode: i32,
+    borderValue: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let _ = dst;
+    let interp = interp_of(flags, "warpPerspective")?;
+    let b = border_with_value(borderMode, borderValue)?;
+    let inverse = flags & 16 != 0;
+    apply(py, src, None, move |rec, img| {
+        Ok(per_plane!(img, |g| rec
+            .warp_perspective(&g, &M, dsize, interp, b, inverse)?))
+    })
+}
+
+/// A grey image on the default context (for the functions that take grey only).
+fn grey_input(px: HostPixels, what: &str) -> PyResult<HostPixels> {
+    if px.channels != 1 {
+        return Err(PyValueError::new_err(format!(
+            "{what} takes a grey image (convert with cvtColor first)"
+        )));
+    }
+    Ok(px)
+}
+
+/// cv2.matchTemplate(image, templ, method): TM_SQDIFF (0), TM_CCORR_NORMED (3) or
+/// TM_CCOEFF_NORMED (5), on grey images; a float32 (H-h+1) x (W-w+1) map.
+#[pyfunction]
+#[pyo3(name = "matchTemplate", signature = (image, templ, method, result=None, mask=None))]
+fn match_template<'py>(
+    py: Python<'py>,
+    image: &Bound<'py, PyAny>,
+    templ: &Bound<'py, PyAny>,
+    method: i32,
+    result: Option<&Bound<'py, PyAny>>,
+    mask: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use gpucv::matching::{MatchMethod, Template};
+    let _ = result;
+    if mask.is_some() {
+        return Err(PyValueError::new_err("matchTemplate: gpucv takes no mask"));
+    }
+    let m = match method {
+        0 => MatchMethod::SqDiff,
+        3 => MatchMethod::CcorrNormed,
+        5 => MatchMethod::CcoeffNormed,
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "matchTemplate: method {method} is not TM_SQDIFF (0), TM_CCORR_NORMED (3) or \
+                 TM_CCOEFF_NORMED (5)"
+            )))
+        }
+    };
+    let t = grey_input(host_pixels(templ)?, "matchTemplate (the template)")?;
+    let _ = grey_input(host_pixels(image)?, "matchTemplate")?;
+    let gpu = default_gpu()?;
+    apply(py, image, Some(false), move |rec, img| {
+        let templ = Template::from_slice(&gpu, t.width, t.height, &t.data)?;
+        match img {
+            Planes::Gray(g) => Ok(Planes::Gray(rec.match_template(&g, &templ, m)?)),
+            Planes::Rgba(_) => unreachable!("checked grey"),
+        }
+    })
+}
+
+fn corners_array<'py>(py: Python<'py>, pts: &[[f32; 2]]) -> PyResult<Bound<'py, PyAny>> {
+    let flat: Vec<f32> = pts.iter().flatten().copied().collect();
+    Ok(PyArray1::from_vec(py, flat)
+        .reshape(vec![pts.len(), 1, 2])?
+        .into_any())
+}
+
+/// Points given as cv2 gives them: an N x 1 x 2 (or N x 2) float32 array.
+fn points_of(arr: &Bound<'_, PyAny>) -> PyResult<Vec<[f32; 2]>> {
+    let a = arr.extract::<PyReadonlyArrayDyn<'_, f32>>().map_err(|_| {
+        PyTypeError::new_err(
+            "points are a float32 array of N x 1 x 2 (or N x 2), as cv2 gives them",
+        )
+    })?;
+    let shape = a.shape().to_vec();
+    let ok = matches!(shape.as_slice(), [_, 2] | [_, 1, 2]);
+    if !ok {
+        return Err(PyValueError::new_err(format!(
+            "points are N x 1 x 2 (or N x 2), got shape {shape:?}"
+        )));
+    }
+    let flat: Vec<f32> = a.as_array().iter().copied().collect();
+    Ok(flat.chunks_exact(2).map(|p| [p[0], p[1]]).collect())
+}
+
+/// cv2.goodFeaturesToTrack(image, maxCorners, qualityLevel, minDistance, blockSize=3,
+/// useHarrisDetector=False, k=0.04): the corners as an N x 1 x 2 float32 array, strongest
+/// first (maxCorners 0: all).
+#[pyfunction]
+#[pyo3(name = "goodFeaturesToTrack", signature = (image, maxCorners, qualityLevel, minDistance, corners=None, mask=None, blockSize=3, useHarrisDetector=false, k=0.04))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+fn good_features_to_track<'py>(
+    py: Python<'py>,
+    image: &Bound<'py, PyAny>,
+    maxCorners: i64,
+    qualityLevel: f64,
+    minDistance: f64,
+    corners: Option<&Bound<'py, PyAny>>,
+    mask: Option<&Bound<'py, PyAny>>,
+    blockSize: u32,
+    useHarrisDetector: bool,
+    k: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    use gpucv::features::{GoodFeatures, Response};
+    let _ = corners;
+    if mask.is_some() {
+        return Err(PyValueError::new_err(
+            "goodFeaturesToTrack: gpucv takes no mask",
+        ));
+    }
+    let px = grey_input(host_pixels(image)?, "goodFeaturesToTrack")?;
+    let params = GoodFeatures {
+        max_corners: usize::try_from(maxCorners.max(0)).unwrap_or(0),
+        quality_level: qualityLevel as f32,
+        min_distance: minDistance as f32,
+        block_size: blockSize,
+        response: if useHarrisDetector {
+            Response::Harris { k: k as f32 }
+        } else {
+            Response::MinEigen
+        },
+    };
+    let gpu = default_gpu()?;
+    let found = py
+        .detach(|| -> gpucv::Result<Vec<[f32; 2]>> {
+            let img = GpuImage::<Gray>::from_slice(&gpu, px.width, px.height, &px.data)?;
+            let c = gpu.good_features_to_track(&img, &params)?;
+            Ok(c.into_iter().map(|c| [c.x, c.y]).collect())
+        })
+        .map_err(py_err)?;
+    corners_array(py, &found)
+}
+
+/// cv2.calcOpticalFlowPyrLK(prevImg, nextImg, prevPts, nextPts, winSize=(21, 21),
+/// maxLevel=3): (nextPts N x 1 x 2 float32, status N x 1 uint8, err N x 1 float32), err
+/// being OpenCV's default (the windows' mean absolute difference). Grey images.
+#[pyfunction]
+#[pyo3(name = "calcOpticalFlowPyrLK", signature = (prevImg, nextImg, prevPts, nextPts=None, status=None, err=None, winSize=(21, 21), maxLevel=3))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+fn calc_optical_flow_pyr_lk<'py>(
+    py: Python<'py>,
+    prevImg: &Bound<'py, PyAny>,
+    nextImg: &Bound<'py, PyAny>,
+    prevPts: &Bound<'py, PyAny>,
+    nextPts: Option<&Bound<'py, PyAny>>,
+    status: Option<&Bound<'py, PyAny>>,
+    err: Option<&Bound<'py, PyAny>>,
+    winSize: (u32, u32),
+    maxLevel: u32,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let _ = (nextPts, status, err);
+    if winSize.0 != winSize.1 {
+        return Err(PyValueError::new_err(format!(
+            "calcOpticalFlowPyrLK: gpucv takes square windows, got {winSize:?}"
+        )));
+    }
+    let a = grey_input(host_pixels(prevImg)?, "calcOpticalFlowPyrLK")?;
+    let b = grey_input(host_pixels(nextImg)?, "calcOpticalFlowPyrLK")?;
+    let pts = points_of(prevPts)?;
+    let params = gpucv::flow::LkParams {
+        win_size: winSize.0,
+        max_level: maxLevel,
+        ..Default::default()
+    };
+    let gpu = default_gpu()?;
+    let out = py
+        .detach(|| -> gpucv::Result<Vec<gpucv::flow::Tracked>> {
+            let ga = GpuImage::<Gray>::from_slice(&gpu, a.width, a.height, &a.data)?;
+            let gb = GpuImage::<Gray>::from_slice(&gpu, b.width, b.height, &b.data)?;
+            gpu.track_points(&ga, &gb, &pts, &params)
+        })
+        .map_err(py_err)?;
+    let next: Vec<[f32; 2]> = out.iter().map(|t| [t.x, t.y]).collect();
+    let st: Vec<u8> = out.iter().map(|t| u8::from(t.found)).collect();
+    let er: Vec<f32> = out.iter().map(|t| t.error).collect();
+    let n = out.len();
+    Ok((
+        corners_array(py, &next)?,
+        PyArray1::from_vec(py, st).reshape(vec![n, 1])?.into_any(),
+        PyArray1::from_vec(py, er).reshape(vec![n, 1])?.into_any(),
+    ))
+}
+
+/// Semi-global matching on census costs (`gpucv::stereo`): `StereoSGM(minDisparity=0,
+/// numDisparities=128, P1=10, P2=120, paths=8, censusSize=(9, 7), uniqueness=0.95,
+/// lrCheck=1.0)` and `compute(left, right)`, as `cv2.StereoSGBM` is used. Unlike
+/// StereoSGBM's int16 disparities times 16, `compute` gives float32 pixels (sub-pixel), and
+/// +inf where no disparity is valid.
+#[pyclass(frozen, name = "StereoSGM")]
+struct PyStereo {
+    params: gpucv::stereo::StereoParams,
+}
+
+#[pymethods]
+impl PyStereo {
+    #[new]
+    #[pyo3(signature = (minDisparity=0, numDisparities=128, P1=10, P2=120, paths=8, censusSize=(9, 7), uniqueness=0.95, lrCheck=Some(1.0)))]
+    #[allow(non_snake_case, clippy::too_many_arguments)]
+    fn new(
+        minDisparity: i32,
+        numDisparities: u32,
+        P1: u32,
+        P2: u32,
+        paths: u32,
+        censusSize: (u32, u32),
+        uniqueness: f32,
+        lrCheck: Option<f32>,
+    ) -> Self {
+        PyStereo {
+            params: gpucv::stereo::StereoParams {
+                min_disparity: minDisparity,
+                num_disparities: numDisparities,
+                census: gpucv::stereo::Census::new(censusSize.0, censusSize.1),
+                paths,
+                p1: P1,
+                p2: P2,
+                uniqueness,
+                lr_check: lrCheck,
+                ..Default::default()
+            },
+        }
+    }
+
+    /// The left view's disparity (float32 pixels, +inf where invalid) from a rectified pair
+    /// of grey images of one size.
+    fn compute<'py>(
+        &self,
+        py: Python<'py>,
+        left: &Bound<'py, PyAny>,
+        right: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let r = grey_input(host_pixels(right)?, "StereoSGM.compute (the right view)")?;
+        let _ = grey_input(host_pixels(left)?, "StereoSGM.compute")?;
+        let gpu = default_gpu()?;
+        let params = self.params.clone();
+        apply(py, left, Some(false), move |rec, img| {
+            let gr = GpuImage::<Gray>::from_slice(&gpu, r.width, r.height, &r.data)?;
+            match img {
+                Planes::Gray(g) => Ok(Planes::Gray(rec.stereo_sgm(&g, &gr, &params)?)),
+                Planes::Rgba(_) => unreachable!("checked grey"),
+            }
+        })
+    }
+}
+
 /// A GPU context: the adapter, its limits and the kernel shape; `gpucv.Gpu()` opens the
 /// best adapter (a GPU, else lavapipe) as `gpucv::Gpu::new` does.
 #[pyclass(frozen, name = "Gpu")]
@@ -1031,5 +1342,11 @@ fn _gpucv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(pyr_down, m)?)?;
     m.add_function(wrap_pyfunction!(pyr_up, m)?)?;
     m.add_function(wrap_pyfunction!(resize, m)?)?;
+    m.add_function(wrap_pyfunction!(warp_affine, m)?)?;
+    m.add_function(wrap_pyfunction!(warp_perspective, m)?)?;
+    m.add_function(wrap_pyfunction!(match_template, m)?)?;
+    m.add_function(wrap_pyfunction!(good_features_to_track, m)?)?;
+    m.add_function(wrap_pyfunction!(calc_optical_flow_pyr_lk, m)?)?;
+    m.add_class::<PyStereo>()?;
     Ok(())
 }

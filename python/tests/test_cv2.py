@@ -177,3 +177,63 @@ def test_a_recording_chains_operations_into_one_submission():
     with pytest.raises(ValueError, match="another gpucv.Gpu"):
         with other.record() as r:
             r.medianBlur(img, 3)
+
+
+def test_geometry_matches_opencv():
+    src = ASTRO.astype(np.float32)
+    m = np.array([[0.9, 0.1, 5.0], [-0.08, 1.05, -3.0]])
+    h = np.array([[1.0, 0.05, 2.0], [0.02, 0.95, 1.0], [1e-4, 2e-4, 1.0]])
+    # f32 positions on both sides: within the Rust tests' per-pixel bound at the strongest
+    # edges (tests/suite/geometry.rs: up to 0.015 bilinear, 0.039 bicubic on this scale).
+    for flags, tol in ((cv2.INTER_LINEAR, 0.015), (cv2.INTER_CUBIC, 0.04)):
+        close(gpucv.warpAffine(src, m, (120, 90), flags=flags), cv2.warpAffine(src, m, (120, 90), flags=flags),
+              tol, f"warpAffine {flags}")
+        close(gpucv.warpPerspective(src, h, (120, 90), flags=flags),
+              cv2.warpPerspective(src, h, (120, 90), flags=flags), tol, f"warpPerspective {flags}")
+    inv = cv2.WARP_INVERSE_MAP | cv2.INTER_LINEAR
+    close(gpucv.warpAffine(src, m, (120, 90), flags=inv, borderMode=cv2.BORDER_REPLICATE),
+          cv2.warpAffine(src, m, (120, 90), flags=inv, borderMode=cv2.BORDER_REPLICATE), 0.015, "inverse map")
+
+
+def test_matching_and_corners_match_opencv():
+    img = CAMERA.astype(np.float32)
+    templ = np.ascontiguousarray(img[30:54, 40:64])
+    for method, tol in ((cv2.TM_CCOEFF_NORMED, 1e-3), (cv2.TM_CCORR_NORMED, 1e-3)):
+        close(gpucv.matchTemplate(img, templ, method), cv2.matchTemplate(img, templ, method), tol, f"method {method}")
+    got, want = gpucv.matchTemplate(img, templ, cv2.TM_SQDIFF), cv2.matchTemplate(img, templ, cv2.TM_SQDIFF)
+    close(got / want.max(), want / want.max(), 1e-4, "TM_SQDIFF (relative)")
+    assert np.unravel_index(np.argmin(got), got.shape) == (30, 40)
+    # Corners: at least 97 % of OpenCV's found at the same pixel, as tests/suite/features.rs.
+    cam = image("camera_256.png")
+    ours = gpucv.goodFeaturesToTrack(cam, 200, 0.01, 10)
+    cv = cv2.goodFeaturesToTrack(cam, 200, 0.01, 10)
+    assert ours.shape[1:] == (1, 2) and ours.dtype == np.float32
+    theirs = {tuple(p) for p in cv.reshape(-1, 2).astype(int)}
+    same = sum(tuple(p) in theirs for p in ours.reshape(-1, 2).astype(int))
+    assert same * 100 >= len(theirs) * 97, f"{same} of {len(theirs)}"
+
+
+def test_sparse_flow_matches_opencv_on_real_frames():
+    a, b = image("rubberwhale1.png"), image("rubberwhale2.png")
+    pts = cv2.goodFeaturesToTrack(a, 300, 0.01, 7)
+    ours, st, err = gpucv.calcOpticalFlowPyrLK(a, b, pts, None)
+    cv, cst, _ = cv2.calcOpticalFlowPyrLK(a, b, pts, None)
+    assert ours.shape == cv.shape and st.shape == cst.shape and st.dtype == np.uint8 and err.shape == st.shape
+    both = (st.ravel() == 1) & (cst.ravel() == 1)
+    d = np.hypot(*(ours - cv).reshape(-1, 2)[both].T)
+    # As tests/suite/flow.rs: 0.1 px on at least 95 % of the points both track.
+    assert np.mean(d <= 0.1) >= 0.95, np.mean(d <= 0.1)
+
+
+def test_stereo_finds_a_random_dot_stereogram():
+    # Julesz: a texture and itself shifted by 9 px; every visible pixel has disparity 9.
+    rng = np.random.default_rng(3)
+    tex = rng.integers(0, 256, (60, 140)).astype(np.uint8)
+    tex = cv2.GaussianBlur(tex, (3, 3), 0.7)
+    left, right = np.ascontiguousarray(tex[:, 0:120]), np.ascontiguousarray(tex[:, 9:129])
+    d = gpucv.StereoSGM(numDisparities=32, paths=8).compute(left, right)
+    assert d.dtype == np.float32 and d.shape == left.shape
+    visible = d[:, 32:]  # past the search range from the left edge
+    assert np.mean(np.abs(visible - 9.0) <= 0.25) >= 0.99, np.mean(np.abs(visible - 9.0) <= 0.25)
+    with pytest.raises(ValueError, match="image sizes differ"):
+        gpucv.StereoSGM().compute(left, np.ascontiguousarray(right[:, :100]))
