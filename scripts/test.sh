@@ -18,6 +18,6 @@ done
 # to share this build's compiled crates (a user's `pip install` builds release).
 venv="${CARGO_TARGET_DIR:-target}/pyenv"
 [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
-"$venv/bin/python" -m pip install -q --disable-pip-version-check numpy opencv-python-headless pytest
+"$venv/bin/python" -m pip install -q --disable-pip-version-check numpy opencv-python-headless pytest "ray[data]"
 MATURIN_PEP517_ARGS="--profile dev" "$venv/bin/python" -m pip install -q --disable-pip-version-check ./python
 "$venv/bin/python" -m pytest -q python/tests

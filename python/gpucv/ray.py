@@ -1,0 +1,118 @@
+"""gpucv pipelines over many files on a Ray cluster, through Ray Data (an existing engine;
+gpucv schedules nothing itself).
+
+Each pipeline is a Ray Data ``map_batches`` callable class: Ray starts a pool of actors, each
+opens one gpucv context when it starts (the first call makes the module's default context)
+and keeps it for every batch it is given. ``num_gpus`` passes through to Ray, so on a cluster
+with GPUs each actor is placed on one; without (here, lavapipe) the actors are CPU processes.
+
+    import ray, gpucv.ray
+    ray.init()                                  # or ray.init(address="ray://head:10001")
+    rows = gpucv.ray.stereo("pairs/", "out/", actors=4, num_gpus=1)
+
+Pairs are ``NAME_left.EXT`` with ``NAME_right.EXT`` (or ``NAME/im0.png`` with
+``NAME/im1.png``, as Middlebury ships them); the result of each is ``out/NAME.pfm``, float
+disparity in pixels (+inf where invalid).
+"""
+
+import glob
+import os
+
+import numpy as np
+
+import gpucv
+
+_EXTS = (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".pgm", ".ppm", ".pnm", ".bmp", ".webp", ".pfm")
+
+
+def stereo_pairs(folder):
+    """The stereo pairs of a folder, sorted by name: dicts with ``name``, ``left``, ``right``."""
+    pairs = []
+    for left in sorted(glob.glob(os.path.join(folder, "*_left.*"))):
+        stem, ext = os.path.splitext(left)
+        right = stem[: -len("_left")] + "_right" + ext
+        if ext.lower() in _EXTS and os.path.exists(right):
+            pairs.append({"name": os.path.basename(stem[: -len("_left")]), "left": left, "right": right})
+    for im0 in sorted(glob.glob(os.path.join(folder, "*", "im0.png"))):
+        im1 = os.path.join(os.path.dirname(im0), "im1.png")
+        if os.path.exists(im1):
+            pairs.append({"name": os.path.basename(os.path.dirname(im0)), "left": im0, "right": im1})
+    if not pairs:
+        raise ValueError(f"{folder}: no stereo pairs (NAME_left.png with NAME_right.png, or NAME/im0.png with im1.png)")
+    return pairs
+
+
+class Stereo:
+    """Disparity of each pair of a batch, written as ``OUT_DIR/NAME.pfm``; returns the
+    names, output paths and each map's share of valid pixels."""
+
+    def __init__(self, out_dir, **params):
+        os.makedirs(out_dir, exist_ok=True)
+        self.out_dir = out_dir
+        self.sgm = gpucv.StereoSGM(**params)
+
+    def __call__(self, batch):
+        names, outputs, valid = [], [], []
+        for name, left, right in zip(batch["name"], batch["left"], batch["right"]):
+            d = self.sgm.compute(gpucv.imread(str(left), 0), gpucv.imread(str(right), 0))
+            path = os.path.join(self.out_dir, f"{name}.pfm")
+            gpucv.imwrite(path, d)
+            names.append(name)
+            outputs.append(path)
+            valid.append(float(np.isfinite(d).mean()))
+        return {"name": np.array(names), "output": np.array(outputs), "valid": np.array(valid)}
+
+
+class Filter:
+    """One gpucv function (by its cv2 name) on each image of a batch, written as
+    ``OUT_DIR/NAME.EXT``: ``Filter(out_dir, "GaussianBlur", (0, 0), 2.0)``."""
+
+    def __init__(self, out_dir, function, *args, ext=".png", **kwargs):
+        os.makedirs(out_dir, exist_ok=True)
+        self.out_dir, self.ext = out_dir, ext
+        self.fn = getattr(gpucv, function)
+        self.args, self.kwargs = args, kwargs
+
+    def __call__(self, batch):
+        outputs = []
+        for path in batch["path"]:
+            out = self.fn(gpucv.imread(str(path)), *self.args, **self.kwargs)
+            name = os.path.splitext(os.path.basename(str(path)))[0]
+            dest = os.path.join(self.out_dir, name + self.ext)
+            gpucv.imwrite(dest, out)
+            outputs.append(dest)
+        return {"path": batch["path"], "output": np.array(outputs)}
+
+
+def stereo(pairs_dir, out_dir, actors=1, num_gpus=0, batch_size=1, **params):
+    """Disparity for every pair in ``pairs_dir`` on the Ray cluster ``ray.init`` connected to:
+    ``actors`` actors, each with ``num_gpus`` GPUs (0: a CPU actor, on lavapipe). ``params``
+    go to ``gpucv.StereoSGM``. Returns one row per pair."""
+    import ray
+
+    ds = ray.data.from_items(stereo_pairs(pairs_dir))
+    out = ds.map_batches(
+        Stereo,
+        fn_constructor_kwargs=dict(out_dir=out_dir, **params),
+        batch_size=batch_size,
+        concurrency=actors,
+        num_gpus=num_gpus,
+    )
+    return sorted(out.take_all(), key=lambda r: r["name"])
+
+
+def filter_folder(in_dir, out_dir, function, *args, actors=1, num_gpus=0, batch_size=4, **kwargs):
+    """One gpucv function over every image of a folder, on the Ray cluster."""
+    import ray
+
+    paths = sorted(p for p in glob.glob(os.path.join(in_dir, "*")) if p.lower().endswith(_EXTS))
+    ds = ray.data.from_items([{"path": p} for p in paths])
+    out = ds.map_batches(
+        Filter,
+        fn_constructor_args=(out_dir, function, *args),
+        fn_constructor_kwargs=kwargs,
+        batch_size=batch_size,
+        concurrency=actors,
+        num_gpus=num_gpus,
+    )
+    return out.take_all()

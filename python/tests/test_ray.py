@@ -1,0 +1,45 @@
+"""The stereo pipeline on a local Ray cluster: every output equals the single-process one."""
+
+import time
+
+import numpy as np
+import ray
+
+import gpucv
+import gpucv.ray
+
+
+def stereogram(seed, shift):
+    rng = np.random.default_rng(seed)
+    tex = rng.integers(0, 256, (48, 120 + shift)).astype(np.uint8)
+    return np.ascontiguousarray(tex[:, :120]), np.ascontiguousarray(tex[:, shift:shift + 120])
+
+
+def test_ray_stereo_equals_the_single_process_result(tmp_path):
+    pairs = tmp_path / "pairs"
+    pairs.mkdir()
+    for k in range(12):
+        left, right = stereogram(k, 4 + k)
+        gpucv.imwrite(str(pairs / f"p{k:02d}_left.png"), left)
+        gpucv.imwrite(str(pairs / f"p{k:02d}_right.png"), right)
+    params = dict(numDisparities=32, paths=4)
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        rates = {}
+        for actors in (1, 2):
+            out = tmp_path / f"out{actors}"
+            start = time.perf_counter()
+            rows = gpucv.ray.stereo(str(pairs), str(out), actors=actors, **params)
+            rates[actors] = len(rows) / (time.perf_counter() - start)
+            assert [r["name"] for r in rows] == [f"p{k:02d}" for k in range(12)]
+            for k, r in enumerate(rows):
+                want = gpucv.StereoSGM(**params).compute(
+                    gpucv.imread(str(pairs / f"p{k:02d}_left.png"), 0),
+                    gpucv.imread(str(pairs / f"p{k:02d}_right.png"), 0),
+                )
+                got = gpucv.imread(r["output"], -1)
+                assert got.dtype == np.float32 and got.shape == want.shape
+                assert np.array_equal(got, want), f"{r['name']} differs from the single-process result"
+        print(f"pairs/s with 1 actor: {rates[1]:.2f}, with 2: {rates[2]:.2f}")
+    finally:
+        ray.shutdown()
