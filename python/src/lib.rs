@@ -1040,7 +1040,7 @@ impl PyStereo {
         let r = grey_input(host_pixels(right)?, "StereoSGM.compute (the right view)")?;
         let _ = grey_input(host_pixels(left)?, "StereoSGM.compute")?;
         let gpu = default_gpu()?;
-        let params = self.params.clone();
+        let params = self.params;
         apply(py, left, Some(false), move |rec, img| {
             let gr = GpuImage::<Gray>::from_slice(&gpu, r.width, r.height, &r.data)?;
             match img {
