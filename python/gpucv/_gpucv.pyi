@@ -1,0 +1,85 @@
+# Type stubs of gpucv's compiled module (python/src/lib.rs). Arrays are numpy arrays of uint8
+# or float32, HxW or HxWxC with C = 1, 3 (BGR) or 4.
+from typing import Any, Optional, Sequence, Tuple
+
+import numpy as np
+import numpy.typing as npt
+
+Array = npt.NDArray[Any]
+
+__version__: str
+
+def GaussianBlur(src: Array, ksize: Tuple[int, int], sigmaX: float, dst: Optional[Array] = ..., sigmaY: float = ..., borderType: int = ...) -> Array:
+    """cv2.GaussianBlur with a square kernel (sigmaY 0 or sigmaX)."""
+def boxFilter(src: Array, ddepth: int, ksize: Tuple[int, int], dst: Optional[Array] = ..., anchor: Tuple[int, int] = ..., normalize: bool = ..., borderType: int = ...) -> Array:
+    """cv2.boxFilter (ddepth -1 or CV_32F, centre anchor)."""
+def blur(src: Array, ksize: Tuple[int, int], dst: Optional[Array] = ..., anchor: Tuple[int, int] = ..., borderType: int = ...) -> Array:
+    """cv2.blur."""
+def filter2D(src: Array, ddepth: int, kernel: Array, dst: Optional[Array] = ..., anchor: Tuple[int, int] = ..., delta: float = ..., borderType: int = ...) -> Array:
+    """cv2.filter2D (correlation, centre anchor, delta 0)."""
+def medianBlur(src: Array, ksize: int, dst: Optional[Array] = ...) -> Array:
+    """cv2.medianBlur, ksize 3 or 5."""
+def bilateralFilter(src: Array, d: int, sigmaColor: float, sigmaSpace: float, dst: Optional[Array] = ..., borderType: int = ...) -> Array:
+    """cv2.bilateralFilter."""
+def cvtColor(src: Array, code: int, dst: Optional[Array] = ...) -> Array:
+    """cv2.cvtColor to grey (COLOR_BGR2GRAY, COLOR_RGB2GRAY, COLOR_BGRA2GRAY, COLOR_RGBA2GRAY)."""
+def Sobel(src: Array, ddepth: int, dx: int, dy: int, dst: Optional[Array] = ..., ksize: int = ..., scale: float = ..., delta: float = ..., borderType: int = ...) -> Array:
+    """cv2.Sobel (ddepth CV_32F; ksize 1, 3, 5, 7 or -1 for Scharr)."""
+def Scharr(src: Array, ddepth: int, dx: int, dy: int, dst: Optional[Array] = ..., scale: float = ..., delta: float = ..., borderType: int = ...) -> Array:
+    """cv2.Scharr."""
+def Laplacian(src: Array, ddepth: int, dst: Optional[Array] = ..., ksize: int = ..., scale: float = ..., delta: float = ..., borderType: int = ...) -> Array:
+    """cv2.Laplacian."""
+def Canny(image: Array, threshold1: float, threshold2: float, edges: Optional[Array] = ..., apertureSize: int = ..., L2gradient: bool = ...) -> Array:
+    """cv2.Canny on a grey image: uint8 0/255 edges."""
+def pyrDown(src: Array, dst: Optional[Array] = ..., dstsize: Optional[Tuple[int, int]] = ..., borderType: int = ...) -> Array:
+    """cv2.pyrDown (the default size)."""
+def pyrUp(src: Array, dst: Optional[Array] = ..., dstsize: Optional[Tuple[int, int]] = ...) -> Array:
+    """cv2.pyrUp."""
+def resize(src: Array, dsize: Optional[Tuple[int, int]], dst: Optional[Array] = ..., fx: float = ..., fy: float = ..., interpolation: int = ...) -> Array:
+    """cv2.resize (INTER_NEAREST, INTER_LINEAR, INTER_CUBIC, INTER_AREA)."""
+def warpAffine(src: Array, M: Sequence[Sequence[float]], dsize: Tuple[int, int], dst: Optional[Array] = ..., flags: int = ..., borderMode: int = ..., borderValue: float = ...) -> Array:
+    """cv2.warpAffine (WARP_INVERSE_MAP in flags; one border value for every channel)."""
+def warpPerspective(src: Array, M: Sequence[Sequence[float]], dsize: Tuple[int, int], dst: Optional[Array] = ..., flags: int = ..., borderMode: int = ..., borderValue: float = ...) -> Array:
+    """cv2.warpPerspective."""
+def matchTemplate(image: Array, templ: Array, method: int, result: Optional[Array] = ..., mask: None = ...) -> Array:
+    """cv2.matchTemplate (TM_SQDIFF, TM_CCORR_NORMED, TM_CCOEFF_NORMED) on grey images."""
+def goodFeaturesToTrack(image: Array, maxCorners: int, qualityLevel: float, minDistance: float, corners: Optional[Array] = ..., mask: None = ..., blockSize: int = ..., useHarrisDetector: bool = ..., k: float = ...) -> npt.NDArray[np.float32]:
+    """cv2.goodFeaturesToTrack: N x 1 x 2 float32 corners."""
+def calcOpticalFlowPyrLK(prevImg: Array, nextImg: Array, prevPts: npt.NDArray[np.float32], nextPts: Optional[Array] = ..., status: Optional[Array] = ..., err: Optional[Array] = ..., winSize: Tuple[int, int] = ..., maxLevel: int = ...) -> Tuple[npt.NDArray[np.float32], npt.NDArray[np.uint8], npt.NDArray[np.float32]]:
+    """cv2.calcOpticalFlowPyrLK: (nextPts, status, err)."""
+def imread(filename: str, flags: int = ...) -> Array:
+    """cv2.imread through gpucv's readers; raises OSError instead of returning None."""
+def imwrite(filename: str, img: Array) -> bool:
+    """cv2.imwrite, atomically; raises OSError on failure."""
+
+class StereoSGM:
+    """Semi-global matching on census costs; compute() gives float32 pixels, +inf invalid."""
+    def __init__(self, minDisparity: int = ..., numDisparities: int = ..., P1: int = ..., P2: int = ..., paths: int = ..., censusSize: Tuple[int, int] = ..., uniqueness: float = ..., lrCheck: Optional[float] = ...) -> None: ...
+    def compute(self, left: Array, right: Array) -> npt.NDArray[np.float32]: ...
+
+class Image:
+    """An image held on the GPU."""
+    @property
+    def shape(self) -> list[int]: ...
+    def download(self) -> Array: ...
+
+class Recording:
+    """Operations chained into one submission; `timings` after it ran."""
+    timings: list[Tuple[str, float]]
+    def __enter__(self) -> "Recording": ...
+    def __exit__(self, exc_type: Any = ..., _exc: Any = ..., _tb: Any = ...) -> bool: ...
+    def submit(self) -> list[Tuple[str, float]]: ...
+    def GaussianBlur(self, src: Image, ksize: Tuple[int, int], sigmaX: float, sigmaY: float = ..., borderType: int = ...) -> Image: ...
+    def medianBlur(self, src: Image, ksize: int) -> Image: ...
+    def Sobel(self, src: Image, dx: int, dy: int, ksize: int = ..., scale: float = ..., delta: float = ..., borderType: int = ...) -> Image: ...
+    def Canny(self, image: Image, threshold1: float, threshold2: float, apertureSize: int = ..., L2gradient: bool = ...) -> Image: ...
+    def pyrDown(self, src: Image, borderType: int = ...) -> Image: ...
+
+class Gpu:
+    """A GPU context (the best adapter, else lavapipe)."""
+    def __init__(self) -> None: ...
+    @property
+    def adapter(self) -> str: ...
+    def info(self) -> dict[str, Any]: ...
+    def upload(self, array: Array) -> Image: ...
+    def record(self) -> Recording: ...
