@@ -83,3 +83,16 @@ class Gpu:
     def info(self) -> dict[str, Any]: ...
     def upload(self, array: Array) -> Image: ...
     def record(self) -> Recording: ...
+
+def sepFilter2D(src: Array, ddepth: int, kernelX: Array, kernelY: Array, dst: Optional[Array] = ..., anchor: Tuple[int, int] = ..., delta: float = ..., borderType: int = ...) -> Array:
+    """cv2.sepFilter2D (1D kernels of odd length up to 31)."""
+def buildPyramid(src: Array, maxlevel: int, dst: Optional[Array] = ..., borderType: int = ...) -> list[Array]:
+    """cv2.buildPyramid: [src, pyrDown(src), ...], in one submission."""
+def cornerMinEigenVal(src: Array, blockSize: int, dst: Optional[Array] = ..., ksize: int = ...) -> npt.NDArray[np.float32]:
+    """cv2.cornerMinEigenVal (ksize 3)."""
+def cornerHarris(src: Array, blockSize: int, ksize: int, k: float, dst: Optional[Array] = ...) -> npt.NDArray[np.float32]:
+    """cv2.cornerHarris (ksize 3)."""
+def fft2(a: Array) -> npt.NDArray[np.complex64]:
+    """numpy.fft.fft2 of a real grey image."""
+def rfft2(a: Array) -> npt.NDArray[np.complex64]:
+    """numpy.fft.rfft2 of a real grey image."""

@@ -1120,6 +1120,197 @@ fn imwrite(py: Python<'_>, filename: std::path::PathBuf, img: &Bound<'_, PyAny>)
     Ok(true)
 }
 
+/// cv2.sepFilter2D(src, ddepth, kernelX, kernelY, borderType): kernelX along rows, kernelY
+/// along columns (odd lengths up to 31), centre anchor, delta 0.
+#[pyfunction]
+#[pyo3(name = "sepFilter2D", signature = (src, ddepth, kernelX, kernelY, dst=None, anchor=(-1, -1), delta=0.0, borderType=4))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+fn sep_filter_2d<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    ddepth: i32,
+    kernelX: &Bound<'py, PyAny>,
+    kernelY: &Bound<'py, PyAny>,
+    dst: Option<&Bound<'py, PyAny>>,
+    anchor: (i64, i64),
+    delta: f64,
+    borderType: i32,
+) -> PyResult<Bound<'py, PyAny>> {
+    let _ = dst;
+    if anchor != (-1, -1) || delta != 0.0 {
+        return Err(PyValueError::new_err(
+            "sepFilter2D: gpucv takes the centre anchor and delta 0",
+        ));
+    }
+    let out = derivative_depth(ddepth, "sepFilter2D")?;
+    // Kernels as cv2 takes them: 1D, a row or a column, float32 or float64.
+    let taps = |k: &Bound<'py, PyAny>| -> PyResult<Vec<f32>> {
+        let (shape, v): (Vec<usize>, Vec<f32>) =
+            if let Ok(a) = k.extract::<PyReadonlyArrayDyn<'_, f32>>() {
+                (a.shape().to_vec(), a.as_array().iter().copied().collect())
+            } else if let Ok(a) = k.extract::<PyReadonlyArrayDyn<'_, f64>>() {
+                (
+                    a.shape().to_vec(),
+                    a.as_array().iter().map(|&x| x as f32).collect(),
+                )
+            } else {
+                return Err(PyTypeError::new_err(
+                    "sepFilter2D: kernels are float32 or float64 arrays",
+                ));
+            };
+        if shape.iter().filter(|&&n| n > 1).count() > 1 {
+            return Err(PyValueError::new_err(format!(
+                "sepFilter2D: each kernel is 1D (or a row or a column), got shape {shape:?}"
+            )));
+        }
+        Ok(v)
+    };
+    let (kx, ky) = (taps(kernelX)?, taps(kernelY)?);
+    let b = border(borderType)?;
+    apply(py, src, out, move |rec, img| {
+        Ok(per_plane!(img, |g| rec.sep_filter2d(&g, &kx, &ky, b)?))
+    })
+}
+
+/// cv2.buildPyramid(src, maxlevel, borderType): [src, pyrDown(src), ...], maxlevel + 1
+/// images, in one submission.
+#[pyfunction]
+#[pyo3(name = "buildPyramid", signature = (src, maxlevel, dst=None, borderType=4))]
+#[allow(non_snake_case)]
+fn build_pyramid<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    maxlevel: u32,
+    dst: Option<&Bound<'py, PyAny>>,
+    borderType: i32,
+) -> PyResult<Vec<Bound<'py, PyAny>>> {
+    let _ = dst;
+    let b = border(borderType)?;
+    let px = host_pixels(src)?;
+    let gpu = default_gpu()?;
+    let layout = Layout {
+        channels: px.channels,
+        eight_bit: px.eight_bit,
+    };
+    let levels = py
+        .detach(|| -> gpucv::Result<Vec<_>> {
+            let mut rec = gpu.recorder();
+            let mut level = upload(&gpu, &mut rec, &px)?;
+            let mut all = vec![level.clone()];
+            for _ in 0..maxlevel {
+                level = per_plane!(level, |g| rec.pyr_down(&g, b)?);
+                all.push(level.clone());
+            }
+            rec.submit()?;
+            all.iter().map(|l| download(&gpu, l, layout)).collect()
+        })
+        .map_err(py_err)?;
+    levels
+        .into_iter()
+        .map(|l| to_numpy(py, l, layout.channels))
+        .collect()
+}
+
+/// cv2.cornerMinEigenVal(src, blockSize, ksize=3) and, with `harris_k`, cv2.cornerHarris: a
+/// grey image's float32 response (Sobel aperture 3, reflect-101 borders).
+fn corner_response<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    block: u32,
+    ksize: u32,
+    harris_k: Option<f32>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use gpucv::features::Response;
+    if ksize != 3 {
+        return Err(PyValueError::new_err(
+            "corner responses: gpucv takes ksize 3",
+        ));
+    }
+    let _ = grey_input(host_pixels(src)?, "a corner response")?;
+    let response = match harris_k {
+        Some(k) => Response::Harris { k },
+        None => Response::MinEigen,
+    };
+    apply(py, src, Some(false), move |rec, img| match img {
+        Planes::Gray(g) => Ok(Planes::Gray(rec.corner_response(&g, block, response)?)),
+        Planes::Rgba(_) => unreachable!("checked grey"),
+    })
+}
+
+/// cv2.cornerMinEigenVal(src, blockSize, ksize=3): the structure tensor's smaller eigenvalue.
+#[pyfunction]
+#[pyo3(name = "cornerMinEigenVal", signature = (src, blockSize, dst=None, ksize=3))]
+#[allow(non_snake_case)]
+fn corner_min_eigen_val<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    blockSize: u32,
+    dst: Option<&Bound<'py, PyAny>>,
+    ksize: u32,
+) -> PyResult<Bound<'py, PyAny>> {
+    let _ = dst;
+    corner_response(py, src, blockSize, ksize, None)
+}
+
+/// cv2.cornerHarris(src, blockSize, ksize, k): det - k trace^2 of the structure tensor.
+#[pyfunction]
+#[pyo3(name = "cornerHarris", signature = (src, blockSize, ksize, k, dst=None))]
+#[allow(non_snake_case)]
+fn corner_harris<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    blockSize: u32,
+    ksize: u32,
+    k: f64,
+    dst: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let _ = dst;
+    corner_response(py, src, blockSize, ksize, Some(k as f32))
+}
+
+/// A real grey image's 2D transform as a complex64 array: the full spectrum (`half` false,
+/// numpy.fft.fft2) or the half one (numpy.fft.rfft2).
+fn real_fft<'py>(
+    py: Python<'py>,
+    a: &Bound<'py, PyAny>,
+    half: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let px = grey_input(host_pixels(a)?, "the FFT")?;
+    let gpu = default_gpu()?;
+    let (w, h, spectrum) = py
+        .detach(|| -> gpucv::Result<_> {
+            let img = GpuImage::<Gray>::from_slice(&gpu, px.width, px.height, &px.data)?;
+            let mut rec = gpu.recorder();
+            let f = if half {
+                rec.rfft2(&img)?
+            } else {
+                rec.fft2_real(&img)?
+            };
+            rec.submit()?;
+            Ok((f.width(), f.height(), f.download(&gpu)?))
+        })
+        .map_err(py_err)?;
+    let values: Vec<numpy::Complex32> = spectrum
+        .into_iter()
+        .map(|[re, im]| numpy::Complex32::new(re, im))
+        .collect();
+    Ok(PyArray1::from_vec(py, values)
+        .reshape(vec![h as usize, w as usize])?
+        .into_any())
+}
+
+/// numpy.fft.fft2 of a real grey image (uint8 or float32), in complex64.
+#[pyfunction]
+fn fft2<'py>(py: Python<'py>, a: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    real_fft(py, a, false)
+}
+
+/// numpy.fft.rfft2 of a real grey image: height x (width / 2 + 1) complex64 frequencies.
+#[pyfunction]
+fn rfft2<'py>(py: Python<'py>, a: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    real_fft(py, a, true)
+}
+
 /// A GPU context: the adapter, its limits and the kernel shape; `gpucv.Gpu()` opens the
 /// best adapter (a GPU, else lavapipe) as `gpucv::Gpu::new` does.
 #[pyclass(frozen, name = "Gpu")]
@@ -1418,6 +1609,12 @@ fn _gpucv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(calc_optical_flow_pyr_lk, m)?)?;
     m.add_class::<PyStereo>()?;
     m.add_function(wrap_pyfunction!(imread, m)?)?;
+    m.add_function(wrap_pyfunction!(sep_filter_2d, m)?)?;
+    m.add_function(wrap_pyfunction!(build_pyramid, m)?)?;
+    m.add_function(wrap_pyfunction!(corner_min_eigen_val, m)?)?;
+    m.add_function(wrap_pyfunction!(corner_harris, m)?)?;
+    m.add_function(wrap_pyfunction!(fft2, m)?)?;
+    m.add_function(wrap_pyfunction!(rfft2, m)?)?;
     m.add_function(wrap_pyfunction!(imwrite, m)?)?;
     Ok(())
 }

@@ -237,3 +237,29 @@ def test_stereo_finds_a_random_dot_stereogram():
     assert np.mean(np.abs(visible - 9.0) <= 0.25) >= 0.99, np.mean(np.abs(visible - 9.0) <= 0.25)
     with pytest.raises(ValueError, match="image sizes differ"):
         gpucv.StereoSGM().compute(left, np.ascontiguousarray(right[:, :100]))
+
+
+def test_separable_pyramids_corners_and_spectra_match_references():
+    src = COINS.astype(np.float32)
+    rng = np.random.default_rng(2)
+    kx, ky = rng.uniform(-1, 1, 5).astype(np.float32), rng.uniform(-1, 1, 3).astype(np.float32)
+    close(gpucv.sepFilter2D(src, -1, kx, ky), cv2.sepFilter2D(src, -1, kx, ky), 2e-4, "sepFilter2D")
+    theirs = [src]
+    for _ in range(3):  # cv2's Python module has no buildPyramid: its definition, by pyrDown
+        theirs.append(cv2.pyrDown(theirs[-1]))
+    ours = gpucv.buildPyramid(src, 3)
+    assert len(ours) == len(theirs) == 4
+    # Level 1 sums integers exactly (1e-5, as the Rust tests); above it the inputs are no
+    # longer integers, and 25 f32 products of values below 255 round within 25 * 2^-24 * 255.
+    for k, (a, b) in enumerate(zip(ours, theirs)):
+        close(a, b, 1e-5 if k < 2 else 4e-4, f"buildPyramid level {k}")
+    # Corner responses: relative to the largest, as tests/suite/features.rs holds them.
+    for got, want in ((gpucv.cornerMinEigenVal(src, 3), cv2.cornerMinEigenVal(src, 3)),
+                      (gpucv.cornerHarris(src, 3, 3, 0.04), cv2.cornerHarris(src, 3, 3, 0.04))):
+        scale = np.abs(want).max()
+        close(got / scale, want / scale, 1e-4, "corner response")
+    # Spectra against numpy in float64: relative to the largest magnitude.
+    for got, want in ((gpucv.fft2(src), np.fft.fft2(src.astype(np.float64))),
+                      (gpucv.rfft2(src), np.fft.rfft2(src.astype(np.float64)))):
+        assert got.dtype == np.complex64 and got.shape == want.shape
+        assert np.abs(got - want).max() / np.abs(want).max() < 1e-6
