@@ -41,5 +41,15 @@ def test_ray_stereo_equals_the_single_process_result(tmp_path):
                 assert got.dtype == np.float32 and got.shape == want.shape
                 assert np.array_equal(got, want), f"{r['name']} differs from the single-process result"
         print(f"pairs/s with 1 actor: {rates[1]:.2f}, with 2: {rates[2]:.2f}")
+        # A filter over a folder: each output is the function's result, written as PNG.
+        imgs = tmp_path / "imgs"
+        imgs.mkdir()
+        for k in range(3):
+            gpucv.imwrite(str(imgs / f"i{k}.png"), stereogram(10 + k, 3)[0])
+        rows = gpucv.ray.filter_folder(str(imgs), str(tmp_path / "blurred"), "GaussianBlur", (5, 5), 1.2)
+        assert len(rows) == 3
+        for r in rows:
+            want = gpucv.GaussianBlur(gpucv.imread(str(r["path"]), 0), (5, 5), 1.2)
+            assert np.array_equal(gpucv.imread(str(r["output"]), 0), want), r["output"]
     finally:
         ray.shutdown()
