@@ -96,3 +96,7 @@ def fft2(a: Array) -> npt.NDArray[np.complex64]:
     """numpy.fft.fft2 of a real grey image."""
 def rfft2(a: Array) -> npt.NDArray[np.complex64]:
     """numpy.fft.rfft2 of a real grey image."""
+def findHomography(srcPoints: Array, dstPoints: Array, method: int = ..., ransacReprojThreshold: float = ..., mask: None = ..., maxIters: int = ..., confidence: float = ...) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.uint8]]:
+    """cv2.findHomography (all points, or RANSAC = 8): (H, inlier mask)."""
+def denseOpticalFlow(prev: Array, next: Array, levels: int = ..., winSize: int = ..., iters: int = ...) -> Tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]]:
+    """gpucv's dense pyramidal LK: (H x W x 2 flow, H x W confidence)."""

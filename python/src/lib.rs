@@ -1311,6 +1311,126 @@ fn rfft2<'py>(py: Python<'py>, a: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyA
     real_fft(py, a, true)
 }
 
+/// Point pairs as cv2 takes them: N x 2 or N x 1 x 2, float32 or float64.
+fn point_pairs(arr: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<[f64; 2]>> {
+    let (shape, v): (Vec<usize>, Vec<f64>) =
+        if let Ok(a) = arr.extract::<PyReadonlyArrayDyn<'_, f64>>() {
+            (a.shape().to_vec(), a.as_array().iter().copied().collect())
+        } else if let Ok(a) = arr.extract::<PyReadonlyArrayDyn<'_, f32>>() {
+            (
+                a.shape().to_vec(),
+                a.as_array().iter().map(|&x| f64::from(x)).collect(),
+            )
+        } else {
+            return Err(PyTypeError::new_err(format!(
+                "{what}: points are a float32 or float64 array of N x 2 (or N x 1 x 2)"
+            )));
+        };
+    if !matches!(shape.as_slice(), [_, 2] | [_, 1, 2]) {
+        return Err(PyValueError::new_err(format!(
+            "{what}: points are N x 2 (or N x 1 x 2), got shape {shape:?}"
+        )));
+    }
+    Ok(v.chunks_exact(2).map(|p| [p[0], p[1]]).collect())
+}
+
+/// cv2.findHomography(srcPoints, dstPoints, method=0, ransacReprojThreshold=3): the 3x3
+/// float64 homography (normalised DLT; method RANSAC (8) samples with a fixed seed) and the
+/// N x 1 uint8 inlier mask.
+#[pyfunction]
+#[pyo3(name = "findHomography", signature = (srcPoints, dstPoints, method=0, ransacReprojThreshold=3.0, mask=None, maxIters=2000, confidence=0.995))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+fn find_homography<'py>(
+    py: Python<'py>,
+    srcPoints: &Bound<'py, PyAny>,
+    dstPoints: &Bound<'py, PyAny>,
+    method: i32,
+    ransacReprojThreshold: f64,
+    mask: Option<&Bound<'py, PyAny>>,
+    maxIters: u32,
+    confidence: f64,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let _ = mask;
+    let (src, dst) = (
+        point_pairs(srcPoints, "findHomography")?,
+        point_pairs(dstPoints, "findHomography")?,
+    );
+    let (h, inliers) = match method {
+        0 => (
+            gpucv::geometry::find_homography(&src, &dst).map_err(py_err)?,
+            vec![true; src.len()],
+        ),
+        8 => gpucv::geometry::find_homography_ransac(
+            &src,
+            &dst,
+            &gpucv::geometry::Ransac {
+                threshold: ransacReprojThreshold,
+                max_iters: maxIters,
+                confidence,
+                ..Default::default()
+            },
+        )
+        .map_err(py_err)?,
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "findHomography: method {method} is not 0 (all points) or RANSAC (8)"
+            )))
+        }
+    };
+    let flat: Vec<f64> = h.iter().flatten().copied().collect();
+    let m: Vec<u8> = inliers.iter().map(|&b| u8::from(b)).collect();
+    let n = m.len();
+    Ok((
+        PyArray1::from_vec(py, flat).reshape(vec![3, 3])?.into_any(),
+        PyArray1::from_vec(py, m).reshape(vec![n, 1])?.into_any(),
+    ))
+}
+
+/// gpucv's dense pyramidal Lucas-Kanade: the flow from `prev` to `next` (grey, one size) as
+/// an H x W x 2 float32 array (u, v), with `next(x + u, y + v) ~ prev(x, y)`, and the
+/// per-pixel confidence (H x W float32). There is no cv2 function of this name; cv2's dense
+/// flows are Farneback and DIS.
+#[pyfunction]
+#[pyo3(name = "denseOpticalFlow", signature = (prev, next, levels=3, winSize=15, iters=10))]
+#[allow(non_snake_case)]
+fn dense_optical_flow<'py>(
+    py: Python<'py>,
+    prev: &Bound<'py, PyAny>,
+    next: &Bound<'py, PyAny>,
+    levels: u32,
+    winSize: u32,
+    iters: u32,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let a = grey_input(host_pixels(prev)?, "denseOpticalFlow")?;
+    let b = grey_input(host_pixels(next)?, "denseOpticalFlow")?;
+    let params = gpucv::flow::DenseParams {
+        max_level: levels,
+        win_size: winSize,
+        iters,
+        ..Default::default()
+    };
+    let gpu = default_gpu()?;
+    let (w, h, field) = py
+        .detach(|| -> gpucv::Result<_> {
+            let ga = GpuImage::<Gray>::from_slice(&gpu, a.width, a.height, &a.data)?;
+            let gb = GpuImage::<Gray>::from_slice(&gpu, b.width, b.height, &b.data)?;
+            let mut rec = gpu.recorder();
+            let f = rec.dense_flow(&ga, &gb, &params)?;
+            rec.submit()?;
+            Ok((f.width(), f.height(), f.download(&gpu)?))
+        })
+        .map_err(py_err)?;
+    let (w, h) = (w as usize, h as usize);
+    let uv: Vec<f32> = field.iter().flat_map(|p| [p[0], p[1]]).collect();
+    let conf: Vec<f32> = field.iter().map(|p| p[2]).collect();
+    Ok((
+        PyArray1::from_vec(py, uv)
+            .reshape(vec![h, w, 2])?
+            .into_any(),
+        PyArray1::from_vec(py, conf).reshape(vec![h, w])?.into_any(),
+    ))
+}
+
 /// A GPU context: the adapter, its limits and the kernel shape; `gpucv.Gpu()` opens the
 /// best adapter (a GPU, else lavapipe) as `gpucv::Gpu::new` does.
 #[pyclass(frozen, name = "Gpu")]
@@ -1615,6 +1735,8 @@ fn _gpucv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(corner_harris, m)?)?;
     m.add_function(wrap_pyfunction!(fft2, m)?)?;
     m.add_function(wrap_pyfunction!(rfft2, m)?)?;
+    m.add_function(wrap_pyfunction!(find_homography, m)?)?;
+    m.add_function(wrap_pyfunction!(dense_optical_flow, m)?)?;
     m.add_function(wrap_pyfunction!(imwrite, m)?)?;
     Ok(())
 }

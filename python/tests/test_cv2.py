@@ -263,3 +263,36 @@ def test_separable_pyramids_corners_and_spectra_match_references():
                       (gpucv.rfft2(src), np.fft.rfft2(src.astype(np.float64)))):
         assert got.dtype == np.complex64 and got.shape == want.shape
         assert np.abs(got - want).max() / np.abs(want).max() < 1e-6
+
+
+def test_homographies_match_opencv():
+    rng = np.random.default_rng(5)
+    h = np.array([[1.1, 0.05, 12.0], [-0.03, 0.95, -7.0], [2e-4, -1e-4, 1.0]])
+    src = rng.uniform(0, 300, (40, 2))
+    p = np.c_[src, np.ones(40)] @ h.T
+    dst = p[:, :2] / p[:, 2:]
+    got, mask = gpucv.findHomography(src, dst)
+    want, _ = cv2.findHomography(src, dst)
+    assert got.shape == (3, 3) and mask.shape == (40, 1) and mask.all()
+    # Exact correspondences: gpucv's normalised DLT in f64 recovers h to rounding (1e-9 with a
+    # wide margin); cv2's own result is 1.1e-5 from h here (its refinement stops there), so
+    # the two agree within 1e-4.
+    assert np.abs(got / got[2, 2] - h).max() < 1e-9
+    assert np.abs(got / got[2, 2] - want / want[2, 2]).max() < 1e-4
+    # A third of the pairs moved far: RANSAC finds the others and only them.
+    bad = dst.copy()
+    bad[::3] += rng.uniform(30, 60, bad[::3].shape)
+    got, mask = gpucv.findHomography(src, bad, 8, 2.0)
+    assert (mask.ravel() == 1).tolist() == [i % 3 != 0 for i in range(40)]
+    assert np.abs(got / got[2, 2] - h).max() < 1e-6
+
+
+def test_dense_flow_recovers_a_translation():
+    base = cv2.GaussianBlur(image("camera_256.png").astype(np.float32), (0, 0), 1.5)
+    prev = np.ascontiguousarray(base[20:180, 20:220])
+    nxt = np.ascontiguousarray(base[19:179, 18:218])  # next(x + 2, y + 1) = prev(x, y)
+    flow, conf = gpucv.denseOpticalFlow(prev, nxt)
+    assert flow.shape == (160, 200, 2) and conf.shape == (160, 200) and flow.dtype == np.float32
+    inner = flow[16:-16, 16:-16].reshape(-1, 2)
+    # As tests/suite/flow.rs holds a whole-pixel translation: the median within 0.05 px.
+    assert np.abs(np.median(inner, axis=0) - [2.0, 1.0]).max() < 0.05, np.median(inner, axis=0)
