@@ -216,7 +216,16 @@ fn apply<'py>(
     op: impl FnOnce(&mut Recorder<'_>, Planes) -> gpucv::Result<Planes> + Send,
 ) -> PyResult<Bound<'py, PyAny>> {
     // (Op, a boxed closure, is one of these.)
-    let px = host_pixels(src)?;
+    apply_pixels(py, host_pixels(src)?, out_eight_bit, op)
+}
+
+/// As [`apply`], on pixels already read (and checked) from the array.
+fn apply_pixels<'py>(
+    py: Python<'py>,
+    px: HostPixels,
+    out_eight_bit: Option<bool>,
+    op: impl FnOnce(&mut Recorder<'_>, Planes) -> gpucv::Result<Planes> + Send,
+) -> PyResult<Bound<'py, PyAny>> {
     let gpu = default_gpu()?;
     let channels = px.channels;
     let layout = Layout {
@@ -855,9 +864,9 @@ fn match_template<'py>(
         }
     };
     let t = grey_input(host_pixels(templ)?, "matchTemplate (the template)")?;
-    let _ = grey_input(host_pixels(image)?, "matchTemplate")?;
+    let px = grey_input(host_pixels(image)?, "matchTemplate")?;
     let gpu = default_gpu()?;
-    apply(py, image, Some(false), move |rec, img| {
+    apply_pixels(py, px, Some(false), move |rec, img| {
         let templ = Template::from_slice(&gpu, t.width, t.height, &t.data)?;
         match img {
             Planes::Gray(g) => Ok(Planes::Gray(rec.match_template(&g, &templ, m)?)),
@@ -1038,10 +1047,10 @@ impl PyStereo {
         right: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let r = grey_input(host_pixels(right)?, "StereoSGM.compute (the right view)")?;
-        let _ = grey_input(host_pixels(left)?, "StereoSGM.compute")?;
+        let l = grey_input(host_pixels(left)?, "StereoSGM.compute")?;
         let gpu = default_gpu()?;
         let params = self.params;
-        apply(py, left, Some(false), move |rec, img| {
+        apply_pixels(py, l, Some(false), move |rec, img| {
             let gr = GpuImage::<Gray>::from_slice(&gpu, r.width, r.height, &r.data)?;
             match img {
                 Planes::Gray(g) => Ok(Planes::Gray(rec.stereo_sgm(&g, &gr, &params)?)),
@@ -1226,12 +1235,12 @@ fn corner_response<'py>(
             "corner responses: gpucv takes ksize 3",
         ));
     }
-    let _ = grey_input(host_pixels(src)?, "a corner response")?;
+    let px = grey_input(host_pixels(src)?, "a corner response")?;
     let response = match harris_k {
         Some(k) => Response::Harris { k },
         None => Response::MinEigen,
     };
-    apply(py, src, Some(false), move |rec, img| match img {
+    apply_pixels(py, px, Some(false), move |rec, img| match img {
         Planes::Gray(g) => Ok(Planes::Gray(rec.corner_response(&g, block, response)?)),
         Planes::Rgba(_) => unreachable!("checked grey"),
     })
