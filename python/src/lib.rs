@@ -131,21 +131,9 @@ fn upload(gpu: &gpucv::Gpu, rec: &mut Recorder<'_>, px: &HostPixels) -> gpucv::R
     let (w, h) = (px.width, px.height);
     Ok(match px.channels {
         1 => Planes::Gray(GpuImage::<Gray>::from_slice(gpu, w, h, &px.data)?),
-        c if px.eight_bit => {
+        _ if px.eight_bit => {
             // 8-bit colour travels packed, 4 bytes a pixel, and is unpacked on the GPU.
-            let packed: Vec<[u8; 4]> = px
-                .data
-                .chunks_exact(c)
-                .map(|p| {
-                    [
-                        p[0] as u8,
-                        p[1] as u8,
-                        p[2] as u8,
-                        if c == 4 { p[3] as u8 } else { 255 },
-                    ]
-                })
-                .collect();
-            let img = GpuImage::<Rgba8>::from_slice(gpu, w, h, &packed)?;
+            let img = GpuImage::<Rgba8>::from_slice(gpu, w, h, &packed8(px))?;
             Planes::Rgba(rec.unpack_rgba8(&img)?)
         }
         c => {
@@ -157,6 +145,22 @@ fn upload(gpu: &gpucv::Gpu, rec: &mut Recorder<'_>, px: &HostPixels) -> gpucv::R
             Planes::Rgba(GpuImage::<Rgba>::from_slice(gpu, w, h, &rgba)?)
         }
     })
+}
+
+/// 8-bit colour pixels packed four bytes a pixel (alpha 255 for three channels).
+fn packed8(px: &HostPixels) -> Vec<[u8; 4]> {
+    let c = px.channels;
+    px.data
+        .chunks_exact(c)
+        .map(|p| {
+            [
+                p[0] as u8,
+                p[1] as u8,
+                p[2] as u8,
+                if c == 4 { p[3] as u8 } else { 255 },
+            ]
+        })
+        .collect()
 }
 
 /// The samples of a result, in its layout (uint8 results rounded and saturated).
@@ -497,13 +501,7 @@ fn cvt_color<'py>(
         .detach(|| -> gpucv::Result<_> {
             let mut rec = gpu.recorder();
             let grey = if eight_bit {
-                let c = px.channels;
-                let packed: Vec<[u8; 4]> = px
-                    .data
-                    .chunks_exact(c)
-                    .map(|p| [p[0] as u8, p[1] as u8, p[2] as u8, 255])
-                    .collect();
-                let img = GpuImage::<Rgba8>::from_slice(&gpu, px.width, px.height, &packed)?;
+                let img = GpuImage::<Rgba8>::from_slice(&gpu, px.width, px.height, &packed8(&px))?;
                 rec.to_gray8(&img, Luma::Rec601)?
             } else {
                 let Planes::Rgba(c) = upload(&gpu, &mut rec, &px)? else {
