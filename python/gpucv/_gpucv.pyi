@@ -100,3 +100,27 @@ def findHomography(srcPoints: Array, dstPoints: Array, method: int = ..., ransac
     """cv2.findHomography (all points, or RANSAC = 8): (H, inlier mask)."""
 def denseOpticalFlow(prev: Array, next: Array, levels: int = ..., winSize: int = ..., iters: int = ...) -> Tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]]:
     """gpucv's dense pyramidal LK: (H x W x 2 flow, H x W confidence)."""
+def dft(src: npt.NDArray[np.float32], dst: Optional[Array] = ..., flags: int = ..., nonzeroRows: int = ...) -> npt.NDArray[np.float32]:
+    """cv2.dft: real H x W or complex H x W x 2 float32; DFT_COMPLEX_OUTPUT, CCS otherwise."""
+def idft(src: npt.NDArray[np.float32], dst: Optional[Array] = ..., flags: int = ..., nonzeroRows: int = ...) -> npt.NDArray[np.float32]:
+    """cv2.idft (unscaled unless DFT_SCALE)."""
+def hybridImage(low: Array, high: Array, lowSigma: float = ..., highSigma: float = ...) -> npt.NDArray[np.float32]:
+    """gpucv's hybrid image of two grey images of one size."""
+def logSpectrum(src: Array) -> npt.NDArray[np.float32]:
+    """gpucv's centred log(1 + |fft2|) of a grey image."""
+def phaseSpectrum(src: Array) -> npt.NDArray[np.float32]:
+    """gpucv's centred phase of fft2 of a grey image, radians."""
+def remap(src: Array, map1: npt.NDArray[np.float32], map2: Optional[npt.NDArray[np.float32]], interpolation: int, dst: Optional[Array] = ..., borderMode: int = ..., borderValue: float = ...) -> Array:
+    """cv2.remap with float32 maps (two H x W, or one H x W x 2)."""
+def undistort(src: Array, cameraMatrix: Array, distCoeffs: Optional[Array], dst: Optional[Array] = ..., newCameraMatrix: Optional[Array] = ...) -> Array:
+    """cv2.undistort (bilinear, black outside)."""
+def undistortRectify(src: Array, cameraMatrix: Array, distCoeffs: Optional[Array], R: Optional[Array], newCameraMatrix: Array, size: Tuple[int, int], interpolation: int = ...) -> Array:
+    """cv2.initUndistortRectifyMap + cv2.remap in one GPU step."""
+def stereoRectify(cameraMatrix1: Array, distCoeffs1: Optional[Array], cameraMatrix2: Array, distCoeffs2: Optional[Array], imageSize: Tuple[int, int], R: Array, T: Array, R1: Optional[Array] = ..., R2: Optional[Array] = ..., P1: Optional[Array] = ..., P2: Optional[Array] = ..., Q: Optional[Array] = ..., flags: int = ..., alpha: float = ..., newImageSize: Tuple[int, int] = ...) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], None, None]:
+    """cv2.stereoRectify with its defaults: (R1, R2, P1, P2, Q, None, None)."""
+def pyramidBlend(a: Array, b: Array, mask: Array, levels: int = ..., borderType: int = ...) -> Array:
+    """gpucv's Laplacian-pyramid blend of a and b under a grey mask (weight of a)."""
+def disparityToDepth(disparity: Array, focal: float, baseline: float, doffs: float = ...) -> npt.NDArray[np.float32]:
+    """gpucv's Z = focal * baseline / (d + doffs), +inf where invalid."""
+def flowToColor(flow: npt.NDArray[np.float32], maxRadius: Optional[float] = ...) -> npt.NDArray[np.uint8]:
+    """gpucv's Middlebury colour coding of a flow field: H x W x 3 uint8 BGR."""

@@ -343,3 +343,129 @@ pub(crate) fn derivative_depth(ddepth: i32, what: &str) -> PyResult<Option<bool>
         ))),
     }
 }
+
+/// Any array-like of numbers (a numpy array of any dtype, a list) as float64 values and the
+/// shape numpy gives it.
+pub(crate) fn floats(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<usize>, Vec<f64>)> {
+    let np = obj.py().import("numpy")?;
+    let arr = np
+        .call_method1("asarray", (obj, "float64"))
+        .map_err(|_| PyTypeError::new_err(format!("{what}: expected an array of numbers")))?;
+    let a: PyReadonlyArrayDyn<'_, f64> = arr.extract()?;
+    Ok((a.shape().to_vec(), a.as_array().iter().copied().collect()))
+}
+
+/// An R x C matrix from an array-like of that shape.
+pub(crate) fn matrix<const R: usize, const C: usize>(
+    obj: &Bound<'_, PyAny>,
+    what: &str,
+) -> PyResult<[[f64; C]; R]> {
+    let (shape, v) = floats(obj, what)?;
+    if shape != [R, C] {
+        return Err(PyValueError::new_err(format!(
+            "{what}: expected a {R}x{C} matrix, got shape {shape:?}"
+        )));
+    }
+    let mut m = [[0.0; C]; R];
+    for (i, row) in m.iter_mut().enumerate() {
+        row.copy_from_slice(&v[i * C..(i + 1) * C]);
+    }
+    Ok(m)
+}
+
+/// A matrix as a float64 numpy array.
+pub(crate) fn matrix_array<'py, const C: usize>(
+    py: Python<'py>,
+    rows: &[[f64; C]],
+) -> PyResult<Bound<'py, PyAny>> {
+    let flat: Vec<f64> = rows.iter().flatten().copied().collect();
+    Ok(PyArray1::from_vec(py, flat)
+        .reshape(vec![rows.len(), C])?
+        .into_any())
+}
+
+/// A camera from cv2's cameraMatrix (3x3) and distCoeffs (None, or 4 or 5 numbers in any
+/// shape: k1, k2, p1, p2[, k3]).
+pub(crate) fn camera_of(
+    k: &Bound<'_, PyAny>,
+    dist: Option<&Bound<'_, PyAny>>,
+    what: &str,
+) -> PyResult<gpucv::geometry::Camera> {
+    let k = matrix::<3, 3>(k, &format!("{what} (the camera matrix)"))?;
+    let mut cam = gpucv::geometry::Camera::new(k[0][0], k[1][1], k[0][2], k[1][2]);
+    cam.k = k;
+    if let Some(d) = dist.filter(|d| !d.is_none()) {
+        let (_, v) = floats(d, what)?;
+        cam.dist = gpucv::geometry::Distortion::from_slice(&v).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "{what}: distCoeffs are 4 or 5 numbers (k1, k2, p1, p2[, k3]), got {}",
+                v.len()
+            ))
+        })?;
+    }
+    Ok(cam)
+}
+
+/// A two-channel float32 array (H x W x 2: flow, maps, complex values) as pairs.
+pub(crate) fn two_channel(
+    arr: &Bound<'_, PyAny>,
+    what: &str,
+) -> PyResult<(u32, u32, Vec<[f32; 2]>)> {
+    let a: PyReadonlyArrayDyn<'_, f32> = arr
+        .extract()
+        .map_err(|_| PyTypeError::new_err(format!("{what}: expected a float32 H x W x 2 array")))?;
+    let [h, w, 2] = *a.shape() else {
+        return Err(PyValueError::new_err(format!(
+            "{what}: expected an H x W x 2 array, got shape {:?}",
+            a.shape()
+        )));
+    };
+    let v: Vec<f32> = match a.as_slice() {
+        Ok(s) => s.to_vec(),
+        Err(_) => a.as_array().iter().copied().collect(),
+    };
+    let (w, h) = (side_of(w)?, side_of(h)?);
+    Ok((w, h, v.chunks_exact(2).map(|p| [p[0], p[1]]).collect()))
+}
+
+fn side_of(n: usize) -> PyResult<u32> {
+    u32::try_from(n).map_err(|_| PyValueError::new_err(format!("an image side of {n}")))
+}
+
+/// Pairs as an H x W x 2 float32 array.
+pub(crate) fn pairs_array<'py>(
+    py: Python<'py>,
+    w: u32,
+    h: u32,
+    pairs: &[[f32; 2]],
+) -> PyResult<Bound<'py, PyAny>> {
+    let flat: Vec<f32> = pairs.iter().flatten().copied().collect();
+    Ok(PyArray1::from_vec(py, flat)
+        .reshape(vec![h as usize, w as usize, 2])?
+        .into_any())
+}
+
+/// Grey samples as an H x W float32 array.
+pub(crate) fn gray_array<'py>(
+    py: Python<'py>,
+    w: u32,
+    h: u32,
+    v: Vec<f32>,
+) -> PyResult<Bound<'py, PyAny>> {
+    Ok(PyArray1::from_vec(py, v)
+        .reshape(vec![h as usize, w as usize])?
+        .into_any())
+}
+
+/// 8-bit RGBA pixels as a cv2 BGR uint8 array (alpha dropped).
+pub(crate) fn bgr8_array<'py>(
+    py: Python<'py>,
+    w: u32,
+    h: u32,
+    px: &[[u8; 4]],
+) -> PyResult<Bound<'py, PyAny>> {
+    let flat: Vec<u8> = px.iter().flat_map(|p| [p[2], p[1], p[0]]).collect();
+    Ok(PyArray1::from_vec(py, flat)
+        .reshape(vec![h as usize, w as usize, 3])?
+        .into_any())
+}

@@ -96,3 +96,35 @@ pub(crate) fn dense_optical_flow<'py>(
         PyArray1::from_vec(py, conf).reshape(vec![h, w])?.into_any(),
     ))
 }
+
+/// gpucv's Middlebury colour coding of a flow field (H x W x 2 float32, as denseOpticalFlow
+/// or cv2's dense flows give it): hue by direction, saturation by length relative to
+/// `maxRadius` (None: the 99th percentile of the lengths), longer vectors dimmed, non-finite
+/// ones black; an H x W x 3 uint8 BGR image, computed on the GPU.
+#[pyfunction]
+#[pyo3(name = "flowToColor", signature = (flow, maxRadius=None))]
+#[allow(non_snake_case)]
+pub(crate) fn flow_to_color<'py>(
+    py: Python<'py>,
+    flow: &Bound<'py, PyAny>,
+    maxRadius: Option<f32>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (w, h, field) = two_channel(flow, "flowToColor")?;
+    let radius = maxRadius.unwrap_or_else(|| gpucv::flow::color_radius(&field));
+    let gpu = default_gpu()?;
+    let px = py
+        .detach(|| -> gpucv::Result<_> {
+            let rgba: Vec<[f32; 4]> = field.iter().map(|f| [f[0], f[1], 0.0, 0.0]).collect();
+            let img = GpuImage::<Rgba>::from_slice(&gpu, w, h, &rgba)?;
+            let mut rec = gpu.recorder();
+            let c = rec.flow_color(&img, radius)?;
+            rec.submit()?;
+            c.download(&gpu)
+        })
+        .map_err(py_err)?;
+    let px8: Vec<[u8; 4]> = px
+        .iter()
+        .map(|p| p.map(|v| v.round_ties_even().clamp(0.0, 255.0) as u8))
+        .collect();
+    bgr8_array(py, w, h, &px8)
+}

@@ -173,3 +173,208 @@ pub(crate) fn find_homography<'py>(
         PyArray1::from_vec(py, m).reshape(vec![n, 1])?.into_any(),
     ))
 }
+
+/// cv2.remap(src, map1, map2, interpolation, borderMode=BORDER_CONSTANT, borderValue=0):
+/// output pixel (x, y) reads the source at (map1[y, x], map2[y, x]) (two H x W float32
+/// maps), or at map1[y, x] (one H x W x 2 float32 map, map2 None). The output has the
+/// maps' size. Fixed-point maps (CV_16SC2 from convertMaps) are not taken.
+#[pyfunction]
+#[pyo3(signature = (src, map1, map2, interpolation, dst=None, borderMode=0, borderValue=0.0))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+pub(crate) fn remap<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    map1: &Bound<'py, PyAny>,
+    map2: Option<&Bound<'py, PyAny>>,
+    interpolation: i32,
+    dst: Option<&Bound<'py, PyAny>>,
+    borderMode: i32,
+    borderValue: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let _ = dst;
+    let interp = interp_of(interpolation, "remap")?;
+    let b = border_with_value(borderMode, borderValue)?;
+    let (mw, mh, map) = match map2.filter(|m| !m.is_none()) {
+        None => two_channel(map1, "remap (map1)")?,
+        Some(m2) => {
+            let x = host_pixels(map1)?;
+            let y = host_pixels(m2)?;
+            if x.eight_bit || y.eight_bit || x.channels != 1 || y.channels != 1 {
+                return Err(PyTypeError::new_err(
+                    "remap: map1 and map2 are H x W float32 arrays (or map1 H x W x 2 and map2 None)",
+                ));
+            }
+            if (x.width, x.height) != (y.width, y.height) {
+                return Err(PyValueError::new_err(format!(
+                    "remap: map1 is {}x{} and map2 {}x{}",
+                    x.width, x.height, y.width, y.height
+                )));
+            }
+            let pairs = x.data.iter().zip(&y.data).map(|(&a, &b)| [a, b]).collect();
+            (x.width, x.height, pairs)
+        }
+    };
+    let gpu = default_gpu()?;
+    apply(py, src, None, move |rec, img| {
+        let m = GpuImage::<gpucv::image::Complex>::from_slice(&gpu, mw, mh, &map)?;
+        Ok(per_plane!(img, |g| rec.remap(&g, &m, interp, b)?))
+    })
+}
+
+/// cv2.undistort(src, cameraMatrix, distCoeffs, newCameraMatrix=None): the image the same
+/// camera (or `newCameraMatrix`) would see without lens distortion, bilinear, black outside.
+#[pyfunction]
+#[pyo3(signature = (src, cameraMatrix, distCoeffs, dst=None, newCameraMatrix=None))]
+#[allow(non_snake_case)]
+pub(crate) fn undistort<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    cameraMatrix: &Bound<'py, PyAny>,
+    distCoeffs: Option<&Bound<'py, PyAny>>,
+    dst: Option<&Bound<'py, PyAny>>,
+    newCameraMatrix: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let _ = dst;
+    let cam = camera_of(cameraMatrix, distCoeffs, "undistort")?;
+    let k = match newCameraMatrix.filter(|m| !m.is_none()) {
+        Some(m) => matrix::<3, 3>(m, "undistort (newCameraMatrix)")?,
+        None => cam.k,
+    };
+    let shape: Vec<usize> = src.getattr("shape")?.extract()?;
+    let [h, w, ..] = shape[..] else {
+        return Err(PyValueError::new_err("undistort: expected an image array"));
+    };
+    let view = gpucv::geometry::View {
+        r: IDENTITY,
+        k,
+        size: (w as u32, h as u32),
+    };
+    undistort_view(py, src, cam, view, gpucv::geometry::Interp::Bilinear)
+}
+
+const IDENTITY: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+
+fn undistort_view<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    cam: gpucv::geometry::Camera,
+    view: gpucv::geometry::View,
+    interp: gpucv::geometry::Interp,
+) -> PyResult<Bound<'py, PyAny>> {
+    apply(py, src, None, move |rec, img| {
+        Ok(per_plane!(img, |g| rec.undistort_rectify(
+            &g,
+            &cam,
+            &view,
+            interp,
+            Border::Constant(0.0)
+        )?))
+    })
+}
+
+/// cv2.initUndistortRectifyMap(cameraMatrix, distCoeffs, R, newCameraMatrix, size, CV_32FC1)
+/// followed by cv2.remap(src, map1, map2, interpolation, BORDER_CONSTANT), in one step on
+/// the GPU (the map is computed per pixel, never stored): R (3x3) rotates into the new view,
+/// newCameraMatrix is its 3x3 (or stereoRectify's 3x4 P) intrinsics, size its (w, h).
+#[pyfunction]
+#[pyo3(name = "undistortRectify", signature = (src, cameraMatrix, distCoeffs, R, newCameraMatrix, size, interpolation=1))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+pub(crate) fn undistort_rectify<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    cameraMatrix: &Bound<'py, PyAny>,
+    distCoeffs: Option<&Bound<'py, PyAny>>,
+    R: Option<&Bound<'py, PyAny>>,
+    newCameraMatrix: &Bound<'py, PyAny>,
+    size: (u32, u32),
+    interpolation: i32,
+) -> PyResult<Bound<'py, PyAny>> {
+    let what = "undistortRectify";
+    let cam = camera_of(cameraMatrix, distCoeffs, what)?;
+    let r = match R.filter(|m| !m.is_none()) {
+        Some(m) => matrix::<3, 3>(m, "undistortRectify (R)")?,
+        None => IDENTITY,
+    };
+    let (shape, v) = floats(newCameraMatrix, what)?;
+    let k = match shape[..] {
+        [3, 3] | [3, 4] => {
+            let c = shape[1];
+            let mut k = [[0.0; 3]; 3];
+            for (i, row) in k.iter_mut().enumerate() {
+                row.copy_from_slice(&v[i * c..i * c + 3]);
+            }
+            k
+        }
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "{what}: newCameraMatrix is 3x3 or 3x4, got shape {shape:?}"
+            )))
+        }
+    };
+    let interp = interp_of(interpolation, what)?;
+    undistort_view(py, src, cam, gpucv::geometry::View { r, k, size }, interp)
+}
+
+/// cv2.stereoRectify(cameraMatrix1, distCoeffs1, cameraMatrix2, distCoeffs2, imageSize, R,
+/// T, flags=CALIB_ZERO_DISPARITY, alpha=-1): (R1, R2, P1, P2, Q, None, None) as float64
+/// arrays. Only cv2's defaults are taken (flags CALIB_ZERO_DISPARITY, alpha -1, the same
+/// new size); the valid-pixel rectangles are not computed (None).
+#[pyfunction]
+#[pyo3(name = "stereoRectify", signature = (cameraMatrix1, distCoeffs1, cameraMatrix2, distCoeffs2, imageSize, R, T, R1=None, R2=None, P1=None, P2=None, Q=None, flags=1024, alpha=-1.0, newImageSize=(0, 0)))]
+#[allow(non_snake_case, clippy::too_many_arguments, clippy::type_complexity)]
+pub(crate) fn stereo_rectify<'py>(
+    py: Python<'py>,
+    cameraMatrix1: &Bound<'py, PyAny>,
+    distCoeffs1: Option<&Bound<'py, PyAny>>,
+    cameraMatrix2: &Bound<'py, PyAny>,
+    distCoeffs2: Option<&Bound<'py, PyAny>>,
+    imageSize: (u32, u32),
+    R: &Bound<'py, PyAny>,
+    T: &Bound<'py, PyAny>,
+    R1: Option<&Bound<'py, PyAny>>,
+    R2: Option<&Bound<'py, PyAny>>,
+    P1: Option<&Bound<'py, PyAny>>,
+    P2: Option<&Bound<'py, PyAny>>,
+    Q: Option<&Bound<'py, PyAny>>,
+    flags: i32,
+    alpha: f64,
+    newImageSize: (u32, u32),
+) -> PyResult<(
+    Bound<'py, PyAny>,
+    Bound<'py, PyAny>,
+    Bound<'py, PyAny>,
+    Bound<'py, PyAny>,
+    Bound<'py, PyAny>,
+    Option<Bound<'py, PyAny>>,
+    Option<Bound<'py, PyAny>>,
+)> {
+    let _ = (R1, R2, P1, P2, Q);
+    let what = "stereoRectify";
+    if flags != 1024 || alpha != -1.0 || !(newImageSize == (0, 0) || newImageSize == imageSize) {
+        return Err(PyValueError::new_err(format!(
+            "{what}: gpucv takes cv2's defaults only (flags CALIB_ZERO_DISPARITY, alpha -1, \
+             newImageSize (0, 0))"
+        )));
+    }
+    let (_, t) = floats(T, what)?;
+    let t: [f64; 3] = t.try_into().map_err(|t: Vec<f64>| {
+        PyValueError::new_err(format!("{what}: T is 3 numbers, got {}", t.len()))
+    })?;
+    let rig = gpucv::geometry::StereoRig {
+        left: camera_of(cameraMatrix1, distCoeffs1, what)?,
+        right: camera_of(cameraMatrix2, distCoeffs2, what)?,
+        r: matrix::<3, 3>(R, "stereoRectify (R)")?,
+        t,
+        size: imageSize,
+    };
+    let rect = gpucv::geometry::stereo_rectify(&rig).map_err(py_err)?;
+    Ok((
+        matrix_array(py, &rect.r1)?,
+        matrix_array(py, &rect.r2)?,
+        matrix_array(py, &rect.p1)?,
+        matrix_array(py, &rect.p2)?,
+        matrix_array(py, &rect.q)?,
+        None,
+        None,
+    ))
+}

@@ -88,5 +88,17 @@ fn _gpucv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(find_homography, m)?)?;
     m.add_function(wrap_pyfunction!(dense_optical_flow, m)?)?;
     m.add_function(wrap_pyfunction!(imwrite, m)?)?;
+    m.add_function(wrap_pyfunction!(dft, m)?)?;
+    m.add_function(wrap_pyfunction!(idft, m)?)?;
+    m.add_function(wrap_pyfunction!(hybrid_image, m)?)?;
+    m.add_function(wrap_pyfunction!(log_spectrum, m)?)?;
+    m.add_function(wrap_pyfunction!(phase_spectrum, m)?)?;
+    m.add_function(wrap_pyfunction!(remap, m)?)?;
+    m.add_function(wrap_pyfunction!(undistort, m)?)?;
+    m.add_function(wrap_pyfunction!(undistort_rectify, m)?)?;
+    m.add_function(wrap_pyfunction!(stereo_rectify, m)?)?;
+    m.add_function(wrap_pyfunction!(pyramid_blend, m)?)?;
+    m.add_function(wrap_pyfunction!(disparity_to_depth, m)?)?;
+    m.add_function(wrap_pyfunction!(flow_to_color, m)?)?;
     Ok(())
 }

@@ -85,3 +85,60 @@ pub(crate) fn build_pyramid<'py>(
         .map(|l| to_numpy(py, l, layout.channels))
         .collect()
 }
+
+/// gpucv's pyramid blending (Burt and Adelson): `a` and `b` (one size and layout) joined
+/// under `mask` (grey, the weight of `a`: float32 in [0, 1], or uint8 0..255), each band of
+/// their Laplacian pyramids mixed by the mask's Gaussian pyramid at that band's scale, in one
+/// submission. A hard mask gives a seamless join. No cv2 counterpart.
+#[pyfunction]
+#[pyo3(name = "pyramidBlend", signature = (a, b, mask, levels=5, borderType=4))]
+#[allow(non_snake_case)]
+pub(crate) fn pyramid_blend<'py>(
+    py: Python<'py>,
+    a: &Bound<'py, PyAny>,
+    b: &Bound<'py, PyAny>,
+    mask: &Bound<'py, PyAny>,
+    levels: u32,
+    borderType: i32,
+) -> PyResult<Bound<'py, PyAny>> {
+    let what = "pyramidBlend";
+    let pa = host_pixels(a)?;
+    let pb = host_pixels(b)?;
+    if (pa.width, pa.height, pa.channels, pa.eight_bit)
+        != (pb.width, pb.height, pb.channels, pb.eight_bit)
+    {
+        return Err(PyValueError::new_err(format!(
+            "{what}: a and b must have one shape and dtype"
+        )));
+    }
+    let mut m = grey_input(host_pixels(mask)?, "pyramidBlend (the mask)")?;
+    if m.eight_bit {
+        m.data.iter_mut().for_each(|v| *v /= 255.0);
+    }
+    let bo = border(borderType)?;
+    let layout = Layout {
+        channels: pa.channels,
+        eight_bit: pa.eight_bit,
+    };
+    let gpu = default_gpu()?;
+    let out = py
+        .detach(|| -> gpucv::Result<_> {
+            let mut rec = gpu.recorder();
+            let ia = upload(&gpu, &mut rec, &pa)?;
+            let ib = upload(&gpu, &mut rec, &pb)?;
+            let gm = GpuImage::<Gray>::from_slice(&gpu, m.width, m.height, &m.data)?;
+            let out = match (ia, ib) {
+                (Planes::Gray(x), Planes::Gray(y)) => {
+                    Planes::Gray(rec.pyramid_blend(&x, &y, &gm, levels, bo)?)
+                }
+                (Planes::Rgba(x), Planes::Rgba(y)) => {
+                    Planes::Rgba(rec.pyramid_blend(&x, &y, &gm, levels, bo)?)
+                }
+                _ => unreachable!("one layout, checked"),
+            };
+            rec.submit()?;
+            download(&gpu, &out, layout)
+        })
+        .map_err(py_err)?;
+    to_numpy(py, out, layout.channels)
+}

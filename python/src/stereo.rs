@@ -63,3 +63,28 @@ impl PyStereo {
         })
     }
 }
+
+/// gpucv's depth from disparity, `Z = focal * baseline / (d + doffs)` per pixel (float32, in
+/// the baseline's unit; +inf where the disparity is invalid or `d + doffs <= 0`), as
+/// cv2.reprojectImageTo3D's Z for a rectified pair. doffs is the principal points' x
+/// difference (Middlebury's calib.txt).
+#[pyfunction]
+#[pyo3(name = "disparityToDepth", signature = (disparity, focal, baseline, doffs=0.0))]
+pub(crate) fn disparity_to_depth<'py>(
+    py: Python<'py>,
+    disparity: &Bound<'py, PyAny>,
+    focal: f64,
+    baseline: f64,
+    doffs: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let d = grey_input(host_pixels(disparity)?, "disparityToDepth")?;
+    let calib = gpucv::stereo::Calibration {
+        focal,
+        baseline,
+        doffs,
+    };
+    apply_pixels(py, d, Some(false), move |rec, img| match img {
+        Planes::Gray(g) => Ok(Planes::Gray(rec.disparity_to_depth(&g, &calib)?)),
+        Planes::Rgba(_) => unreachable!("checked grey"),
+    })
+}

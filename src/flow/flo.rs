@@ -96,24 +96,29 @@ fn wheel() -> Vec<[f32; 3]> {
     out
 }
 
+/// The colour scale [`flow_to_color`] takes when given none: the 99th percentile of the
+/// finite vectors' lengths (1 when there are none), so that a few outliers do not wash the
+/// picture out.
+pub fn color_radius(flow: &[[f32; 2]]) -> f32 {
+    let mut r: Vec<f32> = flow
+        .iter()
+        .filter(|f| f[0].is_finite() && f[1].is_finite())
+        .map(|f| f[0].hypot(f[1]))
+        .collect();
+    if r.is_empty() {
+        return 1.0;
+    }
+    let k = (r.len() - 1) * 99 / 100;
+    *r.select_nth_unstable_by(k, f32::total_cmp).1
+}
+
 /// Colours a flow field with the Middlebury coding: hue by direction, saturation by length
 /// relative to `max_radius` (default: the 99th percentile of the finite vectors' lengths, so
 /// that a few outliers do not wash the picture out); longer vectors are dimmed, non-finite
 /// ones black. RGBA8, alpha 255.
 pub fn flow_to_color(flow: &[[f32; 2]], max_radius: Option<f32>) -> Vec<[u8; 4]> {
     let finite = |f: &[f32; 2]| f[0].is_finite() && f[1].is_finite();
-    let max = max_radius.unwrap_or_else(|| {
-        let mut r: Vec<f32> = flow
-            .iter()
-            .filter(|f| finite(f))
-            .map(|f| f[0].hypot(f[1]))
-            .collect();
-        if r.is_empty() {
-            return 1.0;
-        }
-        let k = (r.len() - 1) * 99 / 100;
-        *r.select_nth_unstable_by(k, f32::total_cmp).1
-    });
+    let max = max_radius.unwrap_or_else(|| color_radius(flow));
     let max = if max > 0.0 { max } else { 1.0 };
     let colours = wheel();
     let n = colours.len();

@@ -7,7 +7,7 @@ mod flo;
 mod tracker;
 
 pub use dense::DenseParams;
-pub use flo::{flow_to_color, parse_flo, read_flo, write_flo};
+pub use flo::{color_radius, flow_to_color, parse_flo, read_flo, write_flo};
 pub use tracker::{draw_tracks, parse_points, Track, Tracker, TrackerParams};
 
 use crate::border::Border;
