@@ -93,6 +93,10 @@ pub(crate) fn idft<'py>(
     transform(py, src, flags | DFT_INVERSE, nonzeroRows, "idft")
 }
 
+/// A transform of a complex image, recorded.
+type ComplexJob<'a> =
+    dyn Fn(&mut Recorder<'_>, &GpuImage<Complex>) -> gpucv::Result<GpuImage<Complex>> + Sync + 'a;
+
 /// What dft's input holds.
 enum Input {
     Real(HostPixels),
@@ -160,19 +164,17 @@ fn transform<'py>(
         Direction::Forward
     };
     let gpu = default_gpu()?;
-    let run = |values: Vec<[f32; 2]>,
-               job: &(dyn Fn(&mut Recorder<'_>, &GpuImage<Complex>) -> gpucv::Result<GpuImage<Complex>>
-                     + Sync)|
-     -> PyResult<(u32, u32, Vec<[f32; 2]>)> {
-        py.detach(|| -> gpucv::Result<_> {
-            let img = GpuImage::<Complex>::from_slice(&gpu, w, h, &values)?;
-            let mut rec = gpu.recorder();
-            let out = job(&mut rec, &img)?;
-            rec.submit()?;
-            Ok((out.width(), out.height(), out.download(&gpu)?))
-        })
-        .map_err(py_err)
-    };
+    let run =
+        |values: Vec<[f32; 2]>, job: &ComplexJob<'_>| -> PyResult<(u32, u32, Vec<[f32; 2]>)> {
+            py.detach(|| -> gpucv::Result<_> {
+                let img = GpuImage::<Complex>::from_slice(&gpu, w, h, &values)?;
+                let mut rec = gpu.recorder();
+                let out = job(&mut rec, &img)?;
+                rec.submit()?;
+                Ok((out.width(), out.height(), out.download(&gpu)?))
+            })
+            .map_err(py_err)
+        };
     let scaled = |v: Vec<[f32; 2]>| -> Vec<[f32; 2]> {
         if factor == 1.0 {
             v
@@ -235,11 +237,8 @@ fn transform<'py>(
             // A CCS-packed spectrum to a real image.
             let (wu, hu) = (w as usize, h as usize);
             let out: Vec<f32> = if rows {
-                let full: Vec<[f32; 2]> = px
-                    .data
-                    .chunks_exact(wu)
-                    .flat_map(|row| ccs_row_unpack(row))
-                    .collect();
+                let full: Vec<[f32; 2]> =
+                    px.data.chunks_exact(wu).flat_map(ccs_row_unpack).collect();
                 let (_, _, out) = run(full, &|rec, img| rec.fft_rows(img, Direction::Inverse))?;
                 out.iter().map(|p| p[0]).collect()
             } else {
@@ -272,7 +271,7 @@ fn ccs_row(full: &[[f32; 2]], w: usize) -> Vec<f32> {
         out[2 * k - 1] = full[k][0];
         out[2 * k] = full[k][1];
     }
-    if w % 2 == 0 && w > 1 {
+    if w.is_multiple_of(2) && w > 1 {
         out[w - 1] = full[w / 2][0];
     }
     out
@@ -287,7 +286,7 @@ fn ccs_row_unpack(row: &[f32]) -> Vec<[f32; 2]> {
         full[k] = [row[2 * k - 1], row[2 * k]];
         full[w - k] = [row[2 * k - 1], -row[2 * k]];
     }
-    if w % 2 == 0 && w > 1 {
+    if w.is_multiple_of(2) && w > 1 {
         full[w / 2] = [row[w - 1], 0.0];
     }
     full
@@ -307,7 +306,7 @@ fn ccs_pack(half: &[[f32; 2]], w: usize, h: usize) -> Vec<f32> {
         }
     }
     let mut specials = vec![(0, 0)];
-    if w % 2 == 0 && w > 1 {
+    if w.is_multiple_of(2) && w > 1 {
         specials.push((w / 2, w - 1));
     }
     for (k, c) in specials {
@@ -329,7 +328,7 @@ fn ccs_unpack(ccs: &[f32], w: usize, h: usize) -> Vec<[f32; 2]> {
         }
     }
     let mut specials = vec![(0, 0)];
-    if w % 2 == 0 && w > 1 {
+    if w.is_multiple_of(2) && w > 1 {
         specials.push((w / 2, w - 1));
     }
     for (k, c) in specials {
