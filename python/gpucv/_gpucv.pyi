@@ -124,3 +124,7 @@ def disparityToDepth(disparity: Array, focal: float, baseline: float, doffs: flo
     """gpucv's Z = focal * baseline / (d + doffs), +inf where invalid."""
 def flowToColor(flow: npt.NDArray[np.float32], maxRadius: Optional[float] = ...) -> npt.NDArray[np.uint8]:
     """gpucv's Middlebury colour coding of a flow field: H x W x 3 uint8 BGR."""
+def readOpticalFlow(path: str) -> npt.NDArray[np.float32]:
+    """cv2.readOpticalFlow: a Middlebury .flo file as H x W x 2 float32."""
+def writeOpticalFlow(path: str, flow: npt.NDArray[np.float32]) -> bool:
+    """cv2.writeOpticalFlow, atomically; raises OSError on failure."""

@@ -13,6 +13,10 @@ with GPUs each actor is placed on one; without (here, lavapipe) the actors are C
 Pairs are ``NAME_left.EXT`` with ``NAME_right.EXT`` (or ``NAME/im0.png`` with
 ``NAME/im1.png``, as Middlebury ships them); the result of each is ``out/NAME.pfm``, float
 disparity in pixels (+inf where invalid).
+
+``flow(frames_dir, out_dir)`` computes the dense flow between consecutive frames of a folder
+(sorted by name) as ``out/FRAME.flo`` (Middlebury .flo, cv2.readOpticalFlow reads it) and,
+with ``colour=True``, ``out/FRAME.png``; ``filter_folder`` runs one function over a folder.
 """
 
 import glob
@@ -82,6 +86,57 @@ class Filter:
             gpucv.imwrite(dest, out)
             outputs.append(dest)
         return {"path": batch["path"], "output": np.array(outputs)}
+
+
+def frame_pairs(folder):
+    """Consecutive frames of a folder, sorted by name: dicts with ``name`` (the first
+    frame's), ``prev`` and ``next``."""
+    frames = sorted(p for p in glob.glob(os.path.join(folder, "*")) if p.lower().endswith(_EXTS))
+    if len(frames) < 2:
+        raise ValueError(f"{folder}: flow needs at least two frames, found {len(frames)}")
+    return [
+        {"name": os.path.splitext(os.path.basename(a))[0], "prev": a, "next": b}
+        for a, b in zip(frames, frames[1:])
+    ]
+
+
+class Flow:
+    """Dense flow (gpucv.denseOpticalFlow) of each frame pair of a batch, written as
+    ``OUT_DIR/NAME.flo`` (and its colour coding as ``OUT_DIR/NAME.png`` with ``colour``);
+    returns the names, output paths and each field's mean length in pixels."""
+
+    def __init__(self, out_dir, colour=False, **params):
+        os.makedirs(out_dir, exist_ok=True)
+        self.out_dir, self.colour, self.params = out_dir, colour, params
+
+    def __call__(self, batch):
+        names, outputs, mean = [], [], []
+        for name, a, b in zip(batch["name"], batch["prev"], batch["next"]):
+            f, _ = gpucv.denseOpticalFlow(gpucv.imread(str(a), 0), gpucv.imread(str(b), 0), **self.params)
+            path = os.path.join(self.out_dir, f"{name}.flo")
+            gpucv.writeOpticalFlow(path, f)
+            if self.colour:
+                gpucv.imwrite(os.path.join(self.out_dir, f"{name}.png"), gpucv.flowToColor(f))
+            names.append(name)
+            outputs.append(path)
+            mean.append(float(np.mean(np.hypot(f[..., 0], f[..., 1]))))
+        return {"name": np.array(names), "output": np.array(outputs), "mean": np.array(mean)}
+
+
+def flow(frames_dir, out_dir, actors=1, num_gpus=0, batch_size=1, colour=False, **params):
+    """Dense flow between consecutive frames of ``frames_dir`` on the Ray cluster; ``params``
+    go to ``gpucv.denseOpticalFlow``. Returns one row per frame pair, sorted by name."""
+    import ray
+
+    ds = ray.data.from_items(frame_pairs(frames_dir))
+    out = ds.map_batches(
+        Flow,
+        fn_constructor_kwargs=dict(out_dir=out_dir, colour=colour, **params),
+        batch_size=batch_size,
+        concurrency=actors,
+        num_gpus=num_gpus,
+    )
+    return sorted(out.take_all(), key=lambda r: r["name"])
 
 
 def stereo(pairs_dir, out_dir, actors=1, num_gpus=0, batch_size=1, **params):

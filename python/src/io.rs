@@ -74,3 +74,32 @@ pub(crate) fn imwrite(
         .map_err(py_err)?;
     Ok(true)
 }
+
+/// cv2.readOpticalFlow(path): a Middlebury .flo file as an H x W x 2 float32 array. Raises
+/// OSError when the file cannot be read or is not a .flo file.
+#[pyfunction]
+#[pyo3(name = "readOpticalFlow")]
+pub(crate) fn read_optical_flow<'py>(
+    py: Python<'py>,
+    path: std::path::PathBuf,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (w, h, flow) = py
+        .detach(|| gpucv::flow::read_flo(&path))
+        .map_err(py_err)?;
+    pairs_array(py, w, h, &flow)
+}
+
+/// cv2.writeOpticalFlow(path, flow): an H x W x 2 float32 flow field as a Middlebury .flo
+/// file, written to a temporary file and renamed. Raises OSError on failure; returns True.
+#[pyfunction]
+#[pyo3(name = "writeOpticalFlow")]
+pub(crate) fn write_optical_flow(
+    py: Python<'_>,
+    path: std::path::PathBuf,
+    flow: &Bound<'_, PyAny>,
+) -> PyResult<bool> {
+    let (w, h, field) = two_channel(flow, "writeOpticalFlow")?;
+    py.detach(|| gpucv::flow::write_flo(&path, w, h, &field))
+        .map_err(py_err)?;
+    Ok(true)
+}

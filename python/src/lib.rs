@@ -100,5 +100,7 @@ fn _gpucv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(pyramid_blend, m)?)?;
     m.add_function(wrap_pyfunction!(disparity_to_depth, m)?)?;
     m.add_function(wrap_pyfunction!(flow_to_color, m)?)?;
+    m.add_function(wrap_pyfunction!(read_optical_flow, m)?)?;
+    m.add_function(wrap_pyfunction!(write_optical_flow, m)?)?;
     Ok(())
 }

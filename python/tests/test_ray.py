@@ -51,5 +51,20 @@ def test_ray_stereo_equals_the_single_process_result(tmp_path):
         for r in rows:
             want = gpucv.GaussianBlur(gpucv.imread(str(r["path"]), 0), (5, 5), 1.2)
             assert np.array_equal(gpucv.imread(str(r["output"]), 0), want), r["output"]
+        # Dense flow over a folder of frames: each .flo is the single-process field.
+        frames = tmp_path / "frames"
+        frames.mkdir()
+        tex = np.random.default_rng(21).integers(0, 256, (64, 100)).astype(np.float32)
+        tex = gpucv.GaussianBlur(tex, (0, 0), 1.5)
+        for k in range(4):
+            gpucv.imwrite(str(frames / f"f{k}.png"), np.ascontiguousarray(tex[:, 2 * k:2 * k + 80]))
+        rows = gpucv.ray.flow(str(frames), str(tmp_path / "flow"), actors=2, colour=True, levels=2)
+        assert [r["name"] for r in rows] == ["f0", "f1", "f2"]
+        for k, r in enumerate(rows):
+            want, _ = gpucv.denseOpticalFlow(gpucv.imread(str(frames / f"f{k}.png"), 0),
+                                             gpucv.imread(str(frames / f"f{k + 1}.png"), 0), levels=2)
+            got = gpucv.readOpticalFlow(r["output"])
+            assert np.array_equal(got, want), f"{r['name']} differs from the single-process flow"
+            assert np.array_equal(gpucv.imread(str(tmp_path / "flow" / f"f{k}.png")), gpucv.flowToColor(want))
     finally:
         ray.shutdown()
