@@ -1,14 +1,20 @@
 #!/usr/bin/env python3
-"""What a Python call costs beyond its GPU work: the median wall time of a module function
-(numpy in, conversion, upload, compute, download, numpy out) against the GPU time of the same
-operation recorded on an uploaded image, at 640x480 and 1080p.
+"""What a Python call costs beyond its GPU work and beyond the same round trip in Rust: the
+median wall time of a module function (numpy in, conversion, upload, compute, download, numpy
+out), the GPU time of the same operation recorded on an uploaded image, and the median wall
+time of the same round trip made by a Rust caller (`examples/roundtrip.rs`: u8 to float,
+upload, record, submit, download, round to u8), at 640x480 and 1080p.
 
-    python3 benches/python_overhead.py [--iters 20]
+    cargo build --release --example roundtrip
+    python3 benches/python_overhead.py [--iters 20] [--rust target/release/examples/roundtrip]
 
-"host ms" is call - GPU: the conversion, the transfers and the submission, which a Rust caller
-doing the same round trip also pays in part; a recording's operations cost GPU time only.
+"host ms" is call - GPU: the conversion, the transfers and the submission. "binding" is
+(call - Rust) / Rust: what the Python layer adds to the round trip (the issue's target is at
+most 10%); a recording's operations cost GPU time only.
 """
 import argparse
+import os
+import subprocess
 import time
 
 import numpy as np
@@ -29,10 +35,21 @@ def median_ms(fn, iters):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--iters", type=int, default=20)
+    root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
+    ap.add_argument("--rust", default=os.path.join(root, "target", "release", "examples", "roundtrip"),
+                    help="the roundtrip example's binary (cargo build --release --example roundtrip)")
     args = ap.parse_args()
+    rust = {}
+    if os.path.exists(args.rust):
+        out = subprocess.run([args.rust, str(args.iters)], check=True, capture_output=True, text=True).stdout
+        for line in out.splitlines():
+            name, ms = line.split("\t")
+            rust[name] = float(ms)
+    else:
+        print(f"({args.rust} is not built: no Rust column)")
     gpu = gpucv.Gpu()
     print(f"adapter: {gpu.adapter}")
-    print(f"{'workload':<28} {'call ms':>9} {'GPU ms':>8} {'host ms':>9} {'host':>7}")
+    print(f"{'workload':<28} {'call ms':>9} {'GPU ms':>8} {'host ms':>9} {'host':>7} {'Rust ms':>9} {'binding':>8}")
     rng = np.random.default_rng(1)
     for w, h in ((640, 480), (1920, 1080)):
         grey = rng.integers(0, 256, (h, w)).astype(np.uint8)
@@ -49,7 +66,10 @@ def main():
                     rec(r, x)
                 gpu_ms.append(sum(ms for _, ms in r.timings))
             g = float(np.median(gpu_ms[1:]))
-            print(f"{name + f' {w}x{h}':<28} {call_ms:9.2f} {g:8.2f} {call_ms - g:9.2f} {100 * (call_ms - g) / call_ms:6.1f}%")
+            label = f"{name} {w}x{h}"
+            r_ms = rust.get(label)
+            tail = f" {r_ms:9.2f} {100 * (call_ms - r_ms) / r_ms:7.1f}%" if r_ms else ""
+            print(f"{label:<28} {call_ms:9.2f} {g:8.2f} {call_ms - g:9.2f} {100 * (call_ms - g) / call_ms:6.1f}%{tail}")
 
 if __name__ == "__main__":
     main()

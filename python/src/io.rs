@@ -83,9 +83,7 @@ pub(crate) fn read_optical_flow<'py>(
     py: Python<'py>,
     path: std::path::PathBuf,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let (w, h, flow) = py
-        .detach(|| gpucv::flow::read_flo(&path))
-        .map_err(py_err)?;
+    let (w, h, flow) = py.detach(|| gpucv::flow::read_flo(&path)).map_err(py_err)?;
     pairs_array(py, w, h, &flow)
 }
 
