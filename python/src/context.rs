@@ -272,4 +272,77 @@ impl PyRecording {
         let op = pyr_down_op(borderType)?;
         self.chain(src, None, op)
     }
+    /// As cv2.bilateralFilter, on an Image.
+    #[pyo3(name = "bilateralFilter", signature = (src, d, sigmaColor, sigmaSpace, borderType=4))]
+    #[allow(non_snake_case)]
+    fn bilateral_filter(
+        &mut self,
+        src: &PyImage,
+        d: i32,
+        sigmaColor: f64,
+        sigmaSpace: f64,
+        borderType: i32,
+    ) -> PyResult<PyImage> {
+        let b = border(borderType)?;
+        let (sc, ss) = (sigmaColor as f32, sigmaSpace as f32);
+        self.chain(
+            src,
+            None,
+            Box::new(move |rec, img| {
+                Ok(per_plane!(img, |g| rec.bilateral_filter(&g, d, sc, ss, b)?))
+            }),
+        )
+    }
+
+    /// As cv2.pyrUp (twice the size), on an Image.
+    #[pyo3(name = "pyrUp")]
+    fn pyr_up(&mut self, src: &PyImage) -> PyResult<PyImage> {
+        self.chain(
+            src,
+            None,
+            Box::new(|rec, img| Ok(per_plane!(img, |g| rec.pyr_up(&g)?))),
+        )
+    }
+
+    /// As cv2.resize(src, dsize, interpolation), on an Image (dsize is (w, h)).
+    #[pyo3(signature = (src, dsize, interpolation=1))]
+    fn resize(
+        &mut self,
+        src: &PyImage,
+        dsize: (u32, u32),
+        interpolation: i32,
+    ) -> PyResult<PyImage> {
+        let interp = resize_interp(interpolation)?;
+        let (w, h) = dsize;
+        self.chain(
+            src,
+            None,
+            Box::new(move |rec, img| Ok(per_plane!(img, |g| rec.resize(&g, w, h, interp)?))),
+        )
+    }
+
+    /// As cv2.warpAffine, on an Image.
+    #[pyo3(name = "warpAffine", signature = (src, M, dsize, flags=1, borderMode=0, borderValue=0.0))]
+    #[allow(non_snake_case, clippy::too_many_arguments)]
+    fn warp_affine(
+        &mut self,
+        src: &PyImage,
+        M: [[f64; 3]; 2],
+        dsize: (u32, u32),
+        flags: i32,
+        borderMode: i32,
+        borderValue: f64,
+    ) -> PyResult<PyImage> {
+        let interp = interp_of(flags, "warpAffine")?;
+        let b = border_with_value(borderMode, borderValue)?;
+        let inverse = flags & 16 != 0;
+        self.chain(
+            src,
+            None,
+            Box::new(move |rec, img| {
+                Ok(per_plane!(img, |g| rec
+                    .warp_affine(&g, &M, dsize, interp, b, inverse)?))
+            }),
+        )
+    }
 }

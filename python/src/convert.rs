@@ -276,6 +276,23 @@ pub(crate) fn square(ksize: (i64, i64), what: &str) -> PyResult<u32> {
     u32::try_from(ksize.0).map_err(|_| PyValueError::new_err(format!("{what}: ksize {ksize:?}")))
 }
 
+/// cv2.resize's interpolation codes.
+pub(crate) fn resize_interp(interpolation: i32) -> PyResult<gpucv::geometry::Interp> {
+    use gpucv::geometry::Interp;
+    Ok(match interpolation {
+        0 => Interp::Nearest,
+        1 => Interp::Bilinear,
+        2 => Interp::Bicubic,
+        3 => Interp::Area,
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "resize: interpolation {interpolation} is not INTER_NEAREST, INTER_LINEAR, \
+                 INTER_CUBIC or INTER_AREA"
+            )))
+        }
+    })
+}
+
 pub(crate) fn interp_of(flags: i32, what: &str) -> PyResult<gpucv::geometry::Interp> {
     use gpucv::geometry::Interp;
     Ok(match flags & 7 {

@@ -16,19 +16,7 @@ pub(crate) fn resize<'py>(
     interpolation: i32,
 ) -> PyResult<Bound<'py, PyAny>> {
     let _ = dst;
-    use gpucv::geometry::Interp;
-    let interp = match interpolation {
-        0 => Interp::Nearest,
-        1 => Interp::Bilinear,
-        2 => Interp::Bicubic,
-        3 => Interp::Area,
-        _ => {
-            return Err(PyValueError::new_err(format!(
-                "resize: interpolation {interpolation} is not INTER_NEAREST, INTER_LINEAR, \
-                 INTER_CUBIC or INTER_AREA"
-            )))
-        }
-    };
+    let interp = resize_interp(interpolation)?;
     let shape: Vec<usize> = src.getattr("shape")?.extract()?;
     let (w, h) = match (dsize, shape.as_slice()) {
         (Some((w, h)), _) if w > 0 && h > 0 => (w, h),

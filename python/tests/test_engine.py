@@ -276,7 +276,11 @@ def test_every_function_has_a_docstring_and_a_matching_stub():
     import ast
     stub = ast.parse(open(os.path.join(HERE, "..", "gpucv", "_gpucv.pyi")).read())
     stubs = {}
+    methods = {}
     for node in stub.body:
+        if isinstance(node, ast.ClassDef):
+            methods[node.name] = {f.name: [a.arg for a in f.args.args] for f in node.body
+                                  if isinstance(f, ast.FunctionDef) and not f.name.startswith("_")}
         if isinstance(node, ast.FunctionDef):
             stubs[node.name] = [a.arg for a in node.args.args]
         elif isinstance(node, ast.ClassDef):
@@ -291,3 +295,28 @@ def test_every_function_has_a_docstring_and_a_matching_stub():
             params = list(inspect.signature(obj).parameters)
             assert params == stubs[name], f"{name}: stub {stubs[name]} != {params}"
     assert set(stubs) <= set(public) | {"Array"}, "stubs of functions that do not exist"
+    # Classes: every public method stubbed with its parameters (self first).
+    for cls, stubbed in methods.items():
+        obj = getattr(_gpucv, cls)
+        for name in (n for n in dir(obj) if not n.startswith("_")):
+            member = getattr(obj, name)
+            if not callable(member):
+                continue
+            assert name in stubbed, f"{cls}.{name} has no stub"
+            assert (member.__doc__ or "").strip(), f"{cls}.{name} has no docstring"
+            params = list(inspect.signature(member).parameters)
+            assert params == stubbed[name], f"{cls}.{name}: stub {stubbed[name]} != {params}"
+
+
+def test_recorded_geometry_and_bilateral_equal_the_calls():
+    gpu = gpucv.Gpu()
+    src = ASTRO.astype(np.float32)
+    m = np.array([[0.9, 0.1, 3.0], [-0.1, 0.95, 2.0]])
+    x = gpu.upload(src)
+    with gpu.record() as r:
+        out = r.warpAffine(r.resize(r.pyrUp(r.bilateralFilter(x, 5, 30.0, 3.0)), (150, 110)), m, (140, 100))
+    assert [name for name, _ in r.timings][:1] and all(ms >= 0 for _, ms in r.timings)
+    step = gpucv.bilateralFilter(src, 5, 30.0, 3.0)
+    step = gpucv.warpAffine(gpucv.resize(gpucv.pyrUp(step), (150, 110)), m, (140, 100))
+    # One implementation either way: the same kernels on the same inputs, bit for bit.
+    assert max_err(out.download(), step) == 0.0
