@@ -29,15 +29,16 @@ pub(crate) fn default_gpu() -> PyResult<Arc<gpucv::Gpu>> {
 }
 
 /// Host pixels taken from a numpy array: the layout and the samples, as floats.
-pub(crate) struct HostPixels {
+pub(crate) struct HostPixels<'a> {
     pub(crate) width: u32,
     pub(crate) height: u32,
     /// 1, 3 (BGR) or 4.
     pub(crate) channels: usize,
     /// The array was uint8.
     pub(crate) eight_bit: bool,
-    /// Row-major samples, `channels` per pixel.
-    pub(crate) data: Vec<f32>,
+    /// Row-major samples, `channels` per pixel: a contiguous float32 array's own memory,
+    /// else converted.
+    pub(crate) data: Cow<'a, [f32]>,
 }
 
 pub(crate) fn dims(shape: &[usize]) -> PyResult<(u32, u32, usize)> {
@@ -57,7 +58,7 @@ pub(crate) fn dims(shape: &[usize]) -> PyResult<(u32, u32, usize)> {
 }
 
 /// Reads an array (any layout; a non-contiguous one is gathered in logical order).
-pub(crate) fn host_pixels(arr: &Bound<'_, PyAny>) -> PyResult<HostPixels> {
+pub(crate) fn host_pixels<'a>(arr: &'a Bound<'_, PyAny>) -> PyResult<HostPixels<'a>> {
     if let Ok(a) = arr.extract::<PyReadonlyArrayDyn<'_, u8>>() {
         let (width, height, channels) = dims(a.shape())?;
         let data = match a.as_slice() {
@@ -69,14 +70,22 @@ pub(crate) fn host_pixels(arr: &Bound<'_, PyAny>) -> PyResult<HostPixels> {
             height,
             channels,
             eight_bit: true,
-            data,
+            data: Cow::Owned(data),
         });
     }
-    if let Ok(a) = arr.extract::<PyReadonlyArrayDyn<'_, f32>>() {
+    if let Ok(a) = arr.cast::<numpy::PyArrayDyn<f32>>() {
         let (width, height, channels) = dims(a.shape())?;
-        let data = match a.as_slice() {
-            Ok(s) => s.to_vec(),
-            Err(_) => a.as_array().iter().copied().collect(),
+        // A contiguous float32 array is uploaded from its own memory, not copied first.
+        // SAFETY: the slice lives as long as `arr`, which keeps the array alive; nothing in
+        // this crate writes to an input array, and a readonly borrow is taken (and released)
+        // first so that an array Rust code holds mutably is refused.
+        drop(
+            a.try_readonly()
+                .map_err(|e| PyValueError::new_err(e.to_string()))?,
+        );
+        let data = match unsafe { a.as_slice() } {
+            Ok(s) => Cow::Borrowed(s),
+            Err(_) => Cow::Owned(a.readonly().as_array().iter().copied().collect()),
         };
         return Ok(HostPixels {
             width,
@@ -117,7 +126,7 @@ pub(crate) struct Layout {
 pub(crate) fn upload(
     gpu: &gpucv::Gpu,
     rec: &mut Recorder<'_>,
-    px: &HostPixels,
+    px: &HostPixels<'_>,
 ) -> gpucv::Result<Planes> {
     let (w, h) = (px.width, px.height);
     Ok(match px.channels {
@@ -139,7 +148,7 @@ pub(crate) fn upload(
 }
 
 /// 8-bit colour pixels packed four bytes a pixel (alpha 255 for three channels).
-pub(crate) fn packed8(px: &HostPixels) -> Vec<[u8; 4]> {
+pub(crate) fn packed8(px: &HostPixels<'_>) -> Vec<[u8; 4]> {
     let c = px.channels;
     px.data
         .chunks_exact(c)
@@ -221,7 +230,7 @@ pub(crate) fn apply<'py>(
 /// As [`apply`], on pixels already read (and checked) from the array.
 pub(crate) fn apply_pixels<'py>(
     py: Python<'py>,
-    px: HostPixels,
+    px: HostPixels<'_>,
     out_eight_bit: Option<bool>,
     op: impl FnOnce(&mut Recorder<'_>, Planes) -> gpucv::Result<Planes> + Send,
 ) -> PyResult<Bound<'py, PyAny>> {
@@ -316,7 +325,7 @@ pub(crate) fn border_with_value(mode: i32, value: f64) -> PyResult<Border> {
 }
 
 /// A grey image on the default context (for the functions that take grey only).
-pub(crate) fn grey_input(px: HostPixels, what: &str) -> PyResult<HostPixels> {
+pub(crate) fn grey_input<'a>(px: HostPixels<'a>, what: &str) -> PyResult<HostPixels<'a>> {
     if px.channels != 1 {
         return Err(PyValueError::new_err(format!(
             "{what} takes a grey image (convert with cvtColor first)"

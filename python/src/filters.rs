@@ -132,7 +132,7 @@ pub(crate) fn filter_2d<'py>(
     if k.channels != 1 {
         return Err(PyValueError::new_err("filter2D: the kernel is a 2D array"));
     }
-    let k = gpucv::Kernel2d::new(k.width, k.height, k.data).map_err(py_err)?;
+    let k = gpucv::Kernel2d::new(k.width, k.height, k.data.into_owned()).map_err(py_err)?;
     let b = border(borderType)?;
     apply(py, src, out, move |rec, img| {
         Ok(per_plane!(img, |g| rec.filter2d(&g, &k, b)?))
@@ -208,7 +208,7 @@ pub(crate) fn cvt_color<'py>(
     if bgr {
         // gpucv's weights take R first.
         let c = px.channels;
-        for p in px.data.chunks_exact_mut(c) {
+        for p in px.data.to_mut().chunks_exact_mut(c) {
             p.swap(0, 2);
         }
     }

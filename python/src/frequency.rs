@@ -98,8 +98,8 @@ type ComplexJob<'a> =
     dyn Fn(&mut Recorder<'_>, &GpuImage<Complex>) -> gpucv::Result<GpuImage<Complex>> + Sync + 'a;
 
 /// What dft's input holds.
-enum Input {
-    Real(HostPixels),
+enum Input<'a> {
+    Real(HostPixels<'a>),
     Complex(u32, u32, Vec<[f32; 2]>),
 }
 
@@ -343,7 +343,7 @@ fn ccs_unpack(ccs: &[f32], w: usize, h: usize) -> Vec<[f32; 2]> {
 /// Runs a two-image or one-image grey recording and downloads its grey result.
 fn grey_job<'py>(
     py: Python<'py>,
-    inputs: Vec<HostPixels>,
+    inputs: Vec<HostPixels<'_>>,
     job: impl FnOnce(&mut Recorder<'_>, &[GpuImage<Gray>]) -> gpucv::Result<GpuImage<Gray>> + Send,
 ) -> PyResult<Bound<'py, PyAny>> {
     let gpu = default_gpu()?;

@@ -198,7 +198,12 @@ pub(crate) fn remap<'py>(
                     x.width, x.height, y.width, y.height
                 )));
             }
-            let pairs = x.data.iter().zip(&y.data).map(|(&a, &b)| [a, b]).collect();
+            let pairs = x
+                .data
+                .iter()
+                .zip(y.data.iter())
+                .map(|(&a, &b)| [a, b])
+                .collect();
             (x.width, x.height, pairs)
         }
     };

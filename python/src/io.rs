@@ -58,7 +58,7 @@ pub(crate) fn imwrite(
         1 => HostImage::Gray {
             width: px.width,
             height: px.height,
-            data: px.data,
+            data: px.data.into_owned(),
         },
         c => HostImage::Rgba {
             width: px.width,

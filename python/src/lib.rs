@@ -9,6 +9,7 @@
 
 /// What every module imports: the array and Python types, the library's, and the conversions.
 mod prelude {
+    pub(crate) use std::borrow::Cow;
     pub(crate) use std::sync::{Arc, Mutex, OnceLock};
 
     pub(crate) use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};

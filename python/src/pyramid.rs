@@ -113,7 +113,7 @@ pub(crate) fn pyramid_blend<'py>(
     }
     let mut m = grey_input(host_pixels(mask)?, "pyramidBlend (the mask)")?;
     if m.eight_bit {
-        m.data.iter_mut().for_each(|v| *v /= 255.0);
+        m.data.to_mut().iter_mut().for_each(|v| *v /= 255.0);
     }
     let bo = border(borderType)?;
     let layout = Layout {
