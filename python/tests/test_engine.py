@@ -291,6 +291,9 @@ def test_every_function_has_a_docstring_and_a_matching_stub():
         obj = getattr(_gpucv, name)
         assert name in stubs, f"{name} has no stub"
         assert (obj.__doc__ or "").strip(), f"{name} has no docstring"
+        if not isinstance(obj, type):
+            # help(gpucv.X) names the cv2 (or numpy) call it matches, or says there is none.
+            assert "cv2" in obj.__doc__ or "numpy" in obj.__doc__, f"{name}: no counterpart named"
         if callable(obj) and stubs[name] is not None:
             params = list(inspect.signature(obj).parameters)
             assert params == stubs[name], f"{name}: stub {stubs[name]} != {params}"
