@@ -2,7 +2,7 @@
 //! that chain operations into one submission.
 
 use crate::prelude::*;
-use crate::{derivatives::*, filters::*, pyramid::*};
+use crate::{derivatives::*, filters::*, geometry::*, pyramid::*};
 
 /// A GPU context: the adapter, its limits and the kernel shape; `gpucv.Gpu()` opens the
 /// best adapter (a GPU, else lavapipe) as `gpucv::Gpu::new` does.
@@ -283,25 +283,14 @@ impl PyRecording {
         sigmaSpace: f64,
         borderType: i32,
     ) -> PyResult<PyImage> {
-        let b = border(borderType)?;
-        let (sc, ss) = (sigmaColor as f32, sigmaSpace as f32);
-        self.chain(
-            src,
-            None,
-            Box::new(move |rec, img| {
-                Ok(per_plane!(img, |g| rec.bilateral_filter(&g, d, sc, ss, b)?))
-            }),
-        )
+        let op = bilateral_op(d, sigmaColor, sigmaSpace, borderType)?;
+        self.chain(src, None, op)
     }
 
     /// As cv2.pyrUp (twice the size), on an Image.
     #[pyo3(name = "pyrUp")]
     fn pyr_up(&mut self, src: &PyImage) -> PyResult<PyImage> {
-        self.chain(
-            src,
-            None,
-            Box::new(|rec, img| Ok(per_plane!(img, |g| rec.pyr_up(&g)?))),
-        )
+        self.chain(src, None, pyr_up_op(None))
     }
 
     /// As cv2.resize(src, dsize, interpolation), on an Image (dsize is (w, h)).
@@ -312,13 +301,8 @@ impl PyRecording {
         dsize: (u32, u32),
         interpolation: i32,
     ) -> PyResult<PyImage> {
-        let interp = resize_interp(interpolation)?;
-        let (w, h) = dsize;
-        self.chain(
-            src,
-            None,
-            Box::new(move |rec, img| Ok(per_plane!(img, |g| rec.resize(&g, w, h, interp)?))),
-        )
+        let op = resize_op(dsize, resize_interp(interpolation)?);
+        self.chain(src, None, op)
     }
 
     /// As cv2.warpAffine, on an Image.
@@ -333,16 +317,7 @@ impl PyRecording {
         borderMode: i32,
         borderValue: f64,
     ) -> PyResult<PyImage> {
-        let interp = interp_of(flags, "warpAffine")?;
-        let b = border_with_value(borderMode, borderValue)?;
-        let inverse = flags & 16 != 0;
-        self.chain(
-            src,
-            None,
-            Box::new(move |rec, img| {
-                Ok(per_plane!(img, |g| rec
-                    .warp_affine(&g, &M, dsize, interp, b, inverse)?))
-            }),
-        )
+        let op = warp_affine_op(M, dsize, flags, borderMode, borderValue)?;
+        self.chain(src, None, op)
     }
 }

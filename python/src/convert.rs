@@ -51,10 +51,7 @@ pub(crate) fn dims(shape: &[usize]) -> PyResult<(u32, u32, usize)> {
             )))
         }
     };
-    let side = |n: usize| {
-        u32::try_from(n).map_err(|_| PyValueError::new_err(format!("an image side of {n}")))
-    };
-    Ok((side(w)?, side(h)?, c))
+    Ok((side_of(w)?, side_of(h)?, c))
 }
 
 /// Reads an array (any layout; a non-contiguous one is gathered in logical order).

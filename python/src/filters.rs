@@ -170,11 +170,26 @@ pub(crate) fn bilateral_filter<'py>(
     borderType: i32,
 ) -> PyResult<Bound<'py, PyAny>> {
     let _ = dst;
-    let b = border(borderType)?;
-    let (sc, ss) = (sigmaColor as f32, sigmaSpace as f32);
-    apply(py, src, None, move |rec, img| {
+    apply(
+        py,
+        src,
+        None,
+        bilateral_op(d, sigmaColor, sigmaSpace, borderType)?,
+    )
+}
+
+/// cv2.bilateralFilter's operation, as a module function and a recording run it.
+pub(crate) fn bilateral_op(
+    d: i32,
+    sigma_color: f64,
+    sigma_space: f64,
+    border_type: i32,
+) -> PyResult<Op> {
+    let b = border(border_type)?;
+    let (sc, ss) = (sigma_color as f32, sigma_space as f32);
+    Ok(Box::new(move |rec, img| {
         Ok(per_plane!(img, |g| rec.bilateral_filter(&g, d, sc, ss, b)?))
-    })
+    }))
 }
 
 /// cv2.cvtColor(src, code) to grey: COLOR_BGR2GRAY (6), COLOR_RGB2GRAY (7), COLOR_BGRA2GRAY

@@ -86,15 +86,9 @@ pub(crate) fn dense_optical_flow<'py>(
             Ok((f.width(), f.height(), f.download(&gpu)?))
         })
         .map_err(py_err)?;
-    let (w, h) = (w as usize, h as usize);
-    let uv: Vec<f32> = field.iter().flat_map(|p| [p[0], p[1]]).collect();
+    let uv: Vec<[f32; 2]> = field.iter().map(|p| [p[0], p[1]]).collect();
     let conf: Vec<f32> = field.iter().map(|p| p[2]).collect();
-    Ok((
-        PyArray1::from_vec(py, uv)
-            .reshape(vec![h, w, 2])?
-            .into_any(),
-        PyArray1::from_vec(py, conf).reshape(vec![h, w])?.into_any(),
-    ))
+    Ok((pairs_array(py, w, h, &uv)?, gray_array(py, w, h, conf)?))
 }
 
 /// gpucv's Middlebury colour coding of a flow field (H x W x 2 float32, as denseOpticalFlow

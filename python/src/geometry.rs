@@ -30,9 +30,29 @@ pub(crate) fn resize<'py>(
             ))
         }
     };
-    apply(py, src, None, move |rec, img| {
-        Ok(per_plane!(img, |g| rec.resize(&g, w, h, interp)?))
-    })
+    apply(py, src, None, resize_op((w, h), interp))
+}
+
+/// cv2.resize to `(w, h)`, as a module function and a recording run it.
+pub(crate) fn resize_op((w, h): (u32, u32), interp: gpucv::geometry::Interp) -> Op {
+    Box::new(move |rec, img| Ok(per_plane!(img, |g| rec.resize(&g, w, h, interp)?)))
+}
+
+/// cv2.warpAffine's operation from its arguments, as a module function and a recording run it.
+pub(crate) fn warp_affine_op(
+    m: [[f64; 3]; 2],
+    dsize: (u32, u32),
+    flags: i32,
+    border_mode: i32,
+    border_value: f64,
+) -> PyResult<Op> {
+    let interp = interp_of(flags, "warpAffine")?;
+    let b = border_with_value(border_mode, border_value)?;
+    let inverse = flags & 16 != 0;
+    Ok(Box::new(move |rec, img| {
+        Ok(per_plane!(img, |g| rec
+            .warp_affine(&g, &m, dsize, interp, b, inverse)?))
+    }))
 }
 
 /// cv2.warpAffine(src, M, dsize, flags=INTER_LINEAR, borderMode=BORDER_CONSTANT,
@@ -52,13 +72,8 @@ pub(crate) fn warp_affine<'py>(
     borderValue: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
     let _ = dst;
-    let interp = interp_of(flags, "warpAffine")?;
-    let b = border_with_value(borderMode, borderValue)?;
-    let inverse = flags & 16 != 0;
-    apply(py, src, None, move |rec, img| {
-        Ok(per_plane!(img, |g| rec
-            .warp_affine(&g, &M, dsize, interp, b, inverse)?))
-    })
+    let op = warp_affine_op(M, dsize, flags, borderMode, borderValue)?;
+    apply(py, src, None, op)
 }
 
 /// cv2.warpPerspective(src, M, dsize, flags=INTER_LINEAR, borderMode=BORDER_CONSTANT,
@@ -153,11 +168,10 @@ pub(crate) fn find_homography<'py>(
             )))
         }
     };
-    let flat: Vec<f64> = h.iter().flatten().copied().collect();
     let m: Vec<u8> = inliers.iter().map(|&b| u8::from(b)).collect();
     let n = m.len();
     Ok((
-        PyArray1::from_vec(py, flat).reshape(vec![3, 3])?.into_any(),
+        matrix_array(py, &h)?,
         PyArray1::from_vec(py, m).reshape(vec![n, 1])?.into_any(),
     ))
 }

@@ -39,7 +39,13 @@ pub(crate) fn pyr_up<'py>(
     dstsize: Option<(u32, u32)>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let _ = dst;
-    apply(py, src, None, move |rec, img| {
+    apply(py, src, None, pyr_up_op(dstsize))
+}
+
+/// cv2.pyrUp's operation (twice the size, or `dstsize`), as a module function and a recording
+/// run it.
+pub(crate) fn pyr_up_op(dstsize: Option<(u32, u32)>) -> Op {
+    Box::new(move |rec, img| {
         Ok(per_plane!(img, |g| match dstsize {
             Some((w, h)) => rec.pyr_up_to(&g, w, h)?,
             None => rec.pyr_up(&g)?,
