@@ -6,6 +6,7 @@
 
 use crate::border::Border;
 use crate::error::{Error, Result};
+use crate::gpu::KernelShape;
 use crate::image::{GpuImage, Gray};
 use crate::kernels::{Kernel, Spec, SpecValue};
 use crate::recording::Recorder;
@@ -132,19 +133,47 @@ impl Recorder<'_> {
             });
         }
         self.input(src, "canny")?;
-        // Scratch: per-pixel state and union-find parent (u32 each), then the output.
-        let state = self.output::<Gray>(w, h)?;
-        let parent = self.output::<Gray>(w, h)?;
+        // Scratch: a state byte per pixel, four to a word (`words` a row), and the union-find
+        // parent of each pixel id (y * 4 words + x); then the output.
+        let words = w.div_ceil(4);
+        let state = self.output::<Gray>(words, h)?;
+        let parent = self.output::<Gray>(4 * words, h)?;
         let dst = self.output::<Gray>(w, h)?;
         let r = (params.aperture / 2) as i32;
+        // Rows of pixels an invocation of canny_nms owns: more on a CPU adapter, where the
+        // rows of the window read twice cost most; fewer on GPUs, for more invocations.
+        let block_rows = nms_block_rows(self.gpu.shape());
         let nms = self.gpu.pipeline(
             Kernel::CannyNms,
-            &Spec::plain().with("R", SpecValue::I32(r)),
+            &Spec::plain()
+                .with("R", SpecValue::I32(r))
+                .with("BH", SpecValue::U32(block_rows)),
         )?;
-        let nms_params: [u32; 8] = [w, h, low as u32, high as u32, u32::from(params.l2), 0, 0, 0];
+        let nms_params: [u32; 8] = [
+            w,
+            h,
+            low as u32,
+            high as u32,
+            u32::from(params.l2),
+            words,
+            0,
+            0,
+        ];
         let nms_uniform = self.uniform(bytemuck::cast_slice(&nms_params));
-        let size_uniform = self.uniform(bytemuck::cast_slice(&[w, h, 0, 0]));
-        let groups = [w.div_ceil(16), h.div_ceil(16), 1];
+        let size_uniform = self.uniform(bytemuck::cast_slice(&[
+            w,
+            h,
+            words,
+            4 * words,
+            block_rows,
+            0,
+            0,
+            0,
+        ]));
+        // canny_nms: a 16 x 4 workgroup of invocations that own 4 x BH pixels each; the
+        // hysteresis passes: 64 invocations along a row, one state word each.
+        let nms_groups = [words.div_ceil(16), h.div_ceil(4 * block_rows), 1];
+        let groups = [words.div_ceil(64), h, 1];
         let nms_bind = self.bind_group(
             &nms,
             &[
@@ -154,7 +183,7 @@ impl Recorder<'_> {
                 parent.binding(),
             ],
         );
-        let mut dispatches = vec![(nms, nms_bind, groups)];
+        let mut dispatches = vec![(nms, nms_bind, nms_groups)];
         for (kernel, with_dst) in [
             (Kernel::CannyLink, false),
             (Kernel::CannyMark, false),
@@ -177,10 +206,28 @@ impl Recorder<'_> {
     }
 }
 
+/// Rows of pixels a `canny_nms` invocation owns (four columns each), by kernel shape.
+fn nms_block_rows(shape: KernelShape) -> u32 {
+    match shape {
+        KernelShape::Cpu => 8,
+        KernelShape::Subgroup | KernelShape::Workgroup => 2,
+    }
+}
+
 /// Every specialisation of the Canny kernels that gpucv may compile, for naga validation.
 pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
+    let shapes = [KernelShape::Cpu, KernelShape::Subgroup];
     let mut specs: Vec<(Kernel, Spec)> = (1..=3)
-        .map(|r| (Kernel::CannyNms, Spec::plain().with("R", SpecValue::I32(r))))
+        .flat_map(|r| {
+            shapes.map(|shape| {
+                (
+                    Kernel::CannyNms,
+                    Spec::plain()
+                        .with("R", SpecValue::I32(r))
+                        .with("BH", SpecValue::U32(nms_block_rows(shape))),
+                )
+            })
+        })
         .collect();
     specs.extend(
         [Kernel::CannyLink, Kernel::CannyMark, Kernel::CannyOutput].map(|k| (k, Spec::plain())),

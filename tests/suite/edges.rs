@@ -3,6 +3,7 @@
 
 use crate::common::{download_gray, gpu, load, upload_gray};
 use gpucv::edges::Canny;
+use gpucv::{Gpu, GpuImage, GpuOptions, Gray, KernelShape};
 
 /// (pixels that differ, F-score of the edge pixels) of two 0/255 maps. The F-score of maps
 /// with no edge pixel in common is 0, and so is that of two empty maps: an empty result must
@@ -143,6 +144,66 @@ fn hysteresis_follows_long_weak_chains_and_drops_isolated_ones() {
     assert!(out[75 * w + 50] == 0.0 && out[74 * w + 50] == 0.0);
     let kept = out.iter().filter(|&&v| v > 0.0).count();
     assert!(kept > 300, "only {kept} edge pixels");
+}
+
+/// Every width modulo 4 (state words that end inside a row), heights that end inside a block,
+/// low thresholds that make long chains across the blocks of the first pass, and both block
+/// heights (the CPU shape's 8 rows and the GPU shapes' 2): the same output as the CPU twin.
+#[test]
+fn canny_matches_the_cpu_twin_at_every_width_and_block_shape() {
+    let img = load("camera_256.png");
+    let gpus = [
+        (
+            KernelShape::Cpu,
+            Gpu::with_options(GpuOptions {
+                shape: Some(KernelShape::Cpu),
+                ..Default::default()
+            })
+            .unwrap(),
+        ),
+        (
+            KernelShape::Workgroup,
+            Gpu::with_options(GpuOptions {
+                shape: Some(KernelShape::Workgroup),
+                ..Default::default()
+            })
+            .unwrap(),
+        ),
+    ];
+    for (shape, g) in &gpus {
+        assert_eq!(g.shape(), *shape);
+        for (w, h) in [
+            (253usize, 61usize),
+            (254, 97),
+            (255, 130),
+            (256, 33),
+            (7, 5),
+            (1, 9),
+        ] {
+            let crop: Vec<f32> = (0..h)
+                .flat_map(|y| (0..w).map(move |x| (x, y)))
+                .map(|(x, y)| img.data[(y + 3) * img.width + x])
+                .collect();
+            let gimg = GpuImage::<Gray>::from_slice(g, w as u32, h as u32, &crop).unwrap();
+            for (lo, hi, l2) in [
+                (20.0, 20.0, false),
+                (20.0, 60.0, false),
+                (50.0, 150.0, true),
+                (10.0, 400.0, false),
+            ] {
+                let mut rec = g.recorder();
+                let out = rec.canny(&gimg, &Canny::new(lo, hi).l2(l2)).unwrap();
+                rec.submit().unwrap();
+                let out = out.download(g).unwrap();
+                let expected = gpucv::cpu::canny(&crop, w, h, lo, hi, l2);
+                let (wrong, _) = agreement(&out, &expected);
+                assert_eq!(
+                    wrong, 0,
+                    "{shape:?} {w}x{h} ({lo},{hi}) l2={l2}: pixels differ from the CPU twin"
+                );
+            }
+        }
+    }
 }
 
 #[test]
