@@ -20,8 +20,8 @@
 // columns and one more each side), and suppresses the middle one of the last three gradient
 // rows. The windows are indexed by constants only, so they stay in registers. Adjacent
 // invocations own adjacent blocks of a row, so their reads are coalesced (three vec4s a row
-// where rows are 16-byte aligned). BH is 8 on CPU adapters (fewer rows read twice) and 2 on
-// GPUs (259,200 invocations at 1080p).
+// where rows are 16-byte aligned). BH is 16 on CPU adapters (fewer rows read twice, fewer
+// links left to canny_link) and 2 on GPUs (259,200 invocations at 1080p).
 
 struct Params {
     width: u32,

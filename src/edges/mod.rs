@@ -209,7 +209,7 @@ impl Recorder<'_> {
 /// Rows of pixels a `canny_nms` invocation owns (four columns each), by kernel shape.
 fn nms_block_rows(shape: KernelShape) -> u32 {
     match shape {
-        KernelShape::Cpu => 8,
+        KernelShape::Cpu => 16,
         KernelShape::Subgroup | KernelShape::Workgroup => 2,
     }
 }
