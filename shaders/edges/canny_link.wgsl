@@ -30,10 +30,6 @@ struct Params {
 @group(0) @binding(1) var<storage, read> state: array<u32>;
 @group(0) @binding(2) var<storage, read_write> parent: array<atomic<u32>>;
 
-fn state_byte(word: u32, q: u32) -> u32 {
-    return (word >> (8u * q)) & 0xffu;
-}
-
 @compute @workgroup_size(64, 1)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let p = params;
@@ -46,56 +42,57 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (cur == 0u) {
         return;
     }
-    // The row here from one pixel before the word, and the row above from one pixel before
-    // to one pixel after, as state bytes; outside the image they are 0.
-    var here = array<u32, 5>(0u, 0u, 0u, 0u, 0u);
-    var above = array<u32, 6>(0u, 0u, 0u, 0u, 0u, 0u);
+    // The state bytes of each pixel's earlier neighbours, as words laid out as `cur` (byte
+    // q for pixel q): left, up-left, up and up-right. Outside the image they are 0. Words
+    // and shifts rather than arrays: the loop below holds the unions' loops, so it is not
+    // unrolled, and an array indexed by q would live in memory.
+    var left = cur << 8u;
     if (k > 0u) {
-        here[0] = state_byte(state[y * p.words + k - 1u], 3u);
+        left |= state[y * p.words + k - 1u] >> 24u;
     }
-    for (var q = 0u; q < 4u; q++) {
-        here[q + 1u] = state_byte(cur, q);
-    }
+    var up = 0u;
+    var up_left = 0u;
+    var up_right = 0u;
     if (y > 0u) {
         let row = (y - 1u) * p.words;
+        up = state[row + k];
+        up_left = up << 8u;
         if (k > 0u) {
-            above[0] = state_byte(state[row + k - 1u], 3u);
+            up_left |= state[row + k - 1u] >> 24u;
         }
-        let mid = state[row + k];
-        for (var q = 0u; q < 4u; q++) {
-            above[q + 1u] = state_byte(mid, q);
-        }
+        up_right = up >> 8u;
         if (k + 1u < p.words) {
-            above[5] = state_byte(state[row + k + 1u], 0u);
+            up_right |= state[row + k + 1u] << 24u;
         }
     }
     let id0 = y * p.stride + 4u * k;
     // Whether the links to the row above and to the left stay inside canny_nms's block.
     let inner_row = y % p.block_rows != 0u;
     for (var q = 0u; q < 4u; q++) {
-        if (here[q + 1u] == 0u) {
+        let shift = 8u * q;
+        if (((cur >> shift) & 0xffu) == 0u) {
             continue;
         }
         let i = id0 + q;
-        let up = i - p.stride;
-        if (above[q + 1u] != 0u) {
+        let above = i - p.stride;
+        if (((up >> shift) & 0xffu) != 0u) {
             if (!inner_row) {
-                uf_union(i, up);
+                uf_union(i, above);
             }
             continue;
         }
         let made = inner_row && q > 0u;
-        if (here[q] != 0u) {
+        if (((left >> shift) & 0xffu) != 0u) {
             if (!made) {
                 uf_union(i, i - 1u);
             }
-        } else if (above[q] != 0u) {
+        } else if (((up_left >> shift) & 0xffu) != 0u) {
             if (!made) {
-                uf_union(i, up - 1u);
+                uf_union(i, above - 1u);
             }
         }
-        if (above[q + 2u] != 0u) {
-            uf_union(i, up + 1u);
+        if (((up_right >> shift) & 0xffu) != 0u) {
+            uf_union(i, above + 1u);
         }
     }
 }

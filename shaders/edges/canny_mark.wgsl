@@ -39,8 +39,11 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         let i = gid.y * p.stride + 4u * k + q;
         let root = uf_find(i);
         atomicStore(&parent[i], root);
-        if (s == 2u) {
-            atomicOr(&state[root >> 2u], 4u << (8u * (root & 3u)));
+        // Marked once: in a large set most strong pixels find the mark already there, and a
+        // read is cheaper than contending for the root's word.
+        let bit = 4u << (8u * (root & 3u));
+        if (s == 2u && (atomicLoad(&state[root >> 2u]) & bit) == 0u) {
+            atomicOr(&state[root >> 2u], bit);
         }
     }
 }

@@ -85,6 +85,13 @@ fn diff_tap(i: u32) -> f32 {
     return select(m, -m, t < 0);
 }
 
+// The integer value of a float that holds one (|v| < 2^22), without a conversion
+// instruction: CPU back ends such as lavapipe convert with saturation one lane at a time.
+// Adding 1.5 * 2^23 puts the integer in the low mantissa bits.
+fn exact_int(v: f32) -> i32 {
+    return bitcast<i32>(v + 12582912.0) - 0x4b400000;
+}
+
 @compute @workgroup_size(16, 4)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let p = params;
@@ -205,8 +212,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                 sx = round(sx * (1.0 / 16.0));
                 sy = round(sy * (1.0 / 16.0));
             }
-            let ix = i32(sx);
-            let iy = i32(sy);
+            let ix = exact_int(sx);
+            let iy = exact_int(sy);
             var m = abs(ix) + abs(iy);
             if (p.l2 != 0u) {
                 m = ix * ix + iy * iy;
