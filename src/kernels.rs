@@ -44,6 +44,7 @@ kernels! {
     Rgba8ToGray => "color/rgba8_to_gray",
     Filter2d => "filter/filter2d",
     Separable => "filter/separable",
+    SeparableStream => "filter/separable_stream",
     Median => "filter/median",
     Bilateral => "filter/bilateral",
     FftAxisPass => "fft/axis_pass",

@@ -88,6 +88,12 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
                 ));
             }
         }
+        // The stream kernel is specialised by both radii: each radius once on each side.
+        for r in 0..=RADIUS_BUCKETS[2] {
+            for (rx, ry) in [(r, r), (r, RADIUS_BUCKETS[2] - r)] {
+                specs.push((Kernel::SeparableStream, separable::stream_spec(px, rx, ry)));
+            }
+        }
         for r in [1, 2] {
             specs.push((
                 Kernel::Median,

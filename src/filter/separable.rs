@@ -4,8 +4,10 @@
 use super::{radius_bucket, separable_tile};
 use crate::border::Border;
 use crate::error::{Error, Result};
+use crate::gpu::KernelShape;
 use crate::image::{FloatPixel, GpuImage};
-use crate::kernels::{Kernel, Spec, SpecValue};
+use crate::kernels::{Kernel, PixelKind, Spec, SpecValue};
+
 use crate::recording::{ImageOp, Recorder};
 
 use super::check_ksize;
@@ -38,22 +40,36 @@ impl Recorder<'_> {
         }
         let dst = self.output::<P>(src.width(), src.height())?;
         let (rx, ry) = (kx.len() as u32 / 2, ky.len() as u32 / 2);
-        let max_r = radius_bucket(ry);
-        let (groups_x, tile_h) = separable_tile(P::KIND);
         let mut w = kx.to_vec();
         w.extend_from_slice(ky);
         let weights = self.storage_data(bytemuck::cast_slice(&w));
         let extra: [u32; 4] = [rx, ry, kx.len() as u32, 0];
-        self.image_op(
-            ImageOp {
-                label,
-                kernel: Kernel::Separable,
-                spec: Spec::px(P::KIND)
+        // The CPU shape streams rows through registers; GPUs stage a tile in workgroup memory.
+        let (kernel, spec, tile) = if self.gpu.shape() == KernelShape::Cpu {
+            (
+                Kernel::SeparableStream,
+                stream_spec(P::KIND, rx, ry),
+                (64, 4 * STREAM_ROWS),
+            )
+        } else {
+            let max_r = radius_bucket(ry);
+            let (groups_x, tile_h) = separable_tile(P::KIND);
+            (
+                Kernel::Separable,
+                Spec::px(P::KIND)
                     .with("MAX_R", SpecValue::U32(max_r))
                     .with("TILE_H", SpecValue::U32(tile_h))
                     .with("GROUPS_X", SpecValue::U32(groups_x))
                     .with("RX", SpecValue::I32(rx as i32)),
-                tile: (4 * groups_x, tile_h),
+                (4 * groups_x, tile_h),
+            )
+        };
+        self.image_op(
+            ImageOp {
+                label,
+                kernel,
+                spec,
+                tile,
                 halo: ry,
                 reach: rx.max(ry),
                 border: border.code(),
@@ -66,4 +82,15 @@ impl Recorder<'_> {
         )?;
         Ok(dst)
     }
+}
+
+/// Output rows a `filter/separable_stream` invocation owns (four columns each).
+pub(crate) const STREAM_ROWS: u32 = 32;
+
+/// The specialisation of `filter/separable_stream` for a pixel type and the two radii.
+pub(crate) fn stream_spec(px: PixelKind, rx: u32, ry: u32) -> Spec {
+    Spec::px(px)
+        .with("RX", SpecValue::I32(rx as i32))
+        .with("RY", SpecValue::I32(ry as i32))
+        .with("BH", SpecValue::U32(STREAM_ROWS))
 }

@@ -4,7 +4,7 @@
 use crate::common::*;
 use gpucv::cpu::{self, CpuImage};
 use gpucv::filter::gaussian_kernel;
-use gpucv::{Border, GpuImage, Gray, Kernel2d, Luma, Rgba8};
+use gpucv::{Border, Gpu, GpuImage, GpuOptions, Gray, Kernel2d, KernelShape, Luma, Rgba, Rgba8};
 use serde_json::Value;
 
 const BORDERS: [Border; 5] = [
@@ -210,29 +210,63 @@ fn large_filter2d_kernels_match_opencv() {
     assert_eq!(checked, 2, "the 15x15 and 31x31 references");
 }
 
+/// Both shapes of the separable filter (rows streamed through registers on CPU adapters, a
+/// tile in workgroup memory on GPUs), grey and colour, every border, sizes with partial
+/// tiles and rows of whole vec4s (64 wide).
 #[test]
 fn separable_matches_cpu_for_every_border_and_size() {
-    let g = gpu();
-    for (i, &(w, h)) in SIZES.iter().enumerate() {
-        let img = random(w, h, 1, 10 + i as u64);
-        let gi = upload_gray(&img);
-        for (nx, ny) in [(3, 3), (1, 9), (15, 5), (31, 31), (7, 17)] {
-            let kx = random_kernel(nx, 1, nx as u64).weights().to_vec();
-            let ky = random_kernel(1, ny, 50 + ny as u64).weights().to_vec();
-            for b in BORDERS {
-                let mut rec = g.recorder();
-                let out = rec.sep_filter2d(&gi, &kx, &ky, b).unwrap();
-                rec.submit().unwrap();
-                let tol = 1e-5 * 255.0 * (nx + ny) as f32;
-                assert_close(
-                    &format!("sep_{w}x{h}_k{nx}x{ny}_{b:?}"),
-                    &download_gray(&out),
-                    &cpu::sep_filter2d(&img, &kx, &ky, b),
-                    tol,
-                    None,
-                );
+    for shape in [KernelShape::Cpu, KernelShape::Workgroup] {
+        let g = Gpu::with_options(GpuOptions {
+            shape: Some(shape),
+            ..Default::default()
+        })
+        .unwrap();
+        assert_eq!(g.shape(), shape);
+        for (i, &(w, h)) in SIZES.iter().chain(&[(64, 75)]).enumerate() {
+            let img = random(w, h, 1, 10 + i as u64);
+            let gi = GpuImage::<Gray>::from_slice(&g, w as u32, h as u32, &img.data).unwrap();
+            for (nx, ny) in [(3, 3), (1, 9), (15, 5), (31, 31), (7, 17)] {
+                let kx = random_kernel(nx, 1, nx as u64).weights().to_vec();
+                let ky = random_kernel(1, ny, 50 + ny as u64).weights().to_vec();
+                for b in BORDERS {
+                    let mut rec = g.recorder();
+                    let out = rec.sep_filter2d(&gi, &kx, &ky, b).unwrap();
+                    rec.submit().unwrap();
+                    let tol = 1e-5 * 255.0 * (nx + ny) as f32;
+                    let out = out.download(&g).unwrap();
+                    assert_close(
+                        &format!("sep_{shape:?}_{w}x{h}_k{nx}x{ny}_{b:?}"),
+                        &CpuImage::new(w, h, 1, out),
+                        &cpu::sep_filter2d(&img, &kx, &ky, b),
+                        tol,
+                        None,
+                    );
+                }
             }
         }
+        // Colour: each channel as the grey filter of that channel.
+        let (w, h) = (37, 29);
+        let img = random(w, h, 4, 77);
+        let gi = GpuImage::<Rgba>::from_slice(
+            &g,
+            w as u32,
+            h as u32,
+            bytemuck::cast_slice::<f32, [f32; 4]>(&img.data),
+        )
+        .unwrap();
+        let kx = random_kernel(5, 1, 5).weights().to_vec();
+        let ky = random_kernel(1, 7, 57).weights().to_vec();
+        let mut rec = g.recorder();
+        let out = rec.sep_filter2d(&gi, &kx, &ky, Border::Reflect101).unwrap();
+        rec.submit().unwrap();
+        let out: Vec<f32> = out.download(&g).unwrap().into_iter().flatten().collect();
+        assert_close(
+            &format!("sep_{shape:?}_rgba"),
+            &CpuImage::new(w, h, 4, out),
+            &cpu::sep_filter2d(&img, &kx, &ky, Border::Reflect101),
+            1e-5 * 255.0 * 12.0,
+            None,
+        );
     }
 }
 

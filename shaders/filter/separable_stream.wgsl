@@ -1,0 +1,104 @@
+// Separable correlation for CPU adapters: dst = ky^T * (src * kx), as cv2.sepFilter2D, the
+// same sums in the same order as filter/separable (the GPU shape), without workgroup memory.
+//
+// An invocation owns four adjacent columns (a Px4) and BH rows of output and streams its
+// source rows down once: each row is filtered horizontally (kx + 3 pixels read once, all four
+// outputs from them) into a window of the last 2 RY + 1 rows, and each output row is the
+// column filter over that window. The window is indexed by constants only, so it stays in
+// registers, and no barrier is needed: on lavapipe, where a barrier switches between the
+// workgroup's fibres and workgroup memory is read lane by lane, this is the faster shape.
+// Rows of the source are read (BH + 2 RY) / BH times instead of once per tap.
+// Specialisation: RX and RY (the radii, so that the loops unroll) and BH.
+#import load_src
+
+// vec4s each side of a four-pixel group that the row window reaches, and the vec4s read.
+const QR: i32 = (RX + 3) / 4;
+const QUADS: i32 = 2 * QR + 1;
+const KY: u32 = 2u * u32(RY) + 1u;
+const KX: i32 = 2 * RX + 1;
+
+struct Params {
+    img: ImageParams,
+    rx: i32,
+    ry: i32,
+    // Index of ky's first tap in `weights` (kx starts at 0).
+    ky_offset: u32,
+    _pad0: u32,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read> src: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read_write> dst: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read> weights: array<f32>;
+
+@compute @workgroup_size(16, 4)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let img = params.img;
+    let cx = 4 * i32(gid.x);
+    let y0 = i32(img.dst_row0 + gid.y * BH);
+    let end = img.dst_row0 + img.rows;
+    if (u32(cx) >= img.width || u32(y0) >= end) {
+        return;
+    }
+    var wx: array<f32, KX>;
+    var wy: array<f32, KY>;
+    for (var k = 0; k < KX; k++) {
+        wx[k] = weights[k];
+    }
+    for (var k = 0u; k < KY; k++) {
+        wy[k] = weights[params.ky_offset + k];
+    }
+    let y1 = min(y0 + i32(BH), i32(end)) + RY;
+    let inside = rect_inside(cx - RX, y0 - RY, cx + 4 + RX, y1);
+    // Grey rows that start on 16-byte boundaries are read four pixels at a time: the window
+    // cx - rx .. cx + 3 + rx lies in the QUADS vec4s from cx - 4 QR on.
+    let quad_rows = PX_CHANNELS == 1u && (img.flags & FLAG_QUAD_ROWS) != 0u
+        && rect_inside(cx - 4 * QR, y0 - RY, cx + 4 + 4 * QR, y1);
+    var ring: array<Px4, KY>;
+    for (var r = 0u; r < BH + 2u * u32(RY); r++) {
+        let y = y0 - RY + i32(r);
+        if (y >= y1) {
+            break;
+        }
+        var win: array<Px, 2 * RX + 4>;
+        if (quad_rows) {
+            let q0 = src_index(img, cx - 4 * QR, y) >> 2u;
+            var quads: array<vec4<f32>, QUADS>;
+            for (var i = 0u; i < u32(QUADS); i++) {
+                quads[i] = src[q0 + i];
+            }
+            for (var t = 0; t < KX + 3; t++) {
+                let c = u32(t + 4 * QR - RX);
+                win[t] = quad_px(quads[c >> 2u], c & 3u);
+            }
+        } else if (inside) {
+            for (var t = 0; t < KX + 3; t++) {
+                win[t] = load_inside(cx - RX + t, y);
+            }
+        } else {
+            let yi = border_map(y, img.height, img);
+            for (var t = 0; t < KX + 3; t++) {
+                win[t] = load_row(cx - RX + t, yi);
+            }
+        }
+        var acc = Px4();
+        for (var k = 0; k < KX; k++) {
+            let w = wx[k];
+            acc += Px4(w * win[k], w * win[k + 1], w * win[k + 2], w * win[k + 3]);
+        }
+        for (var j = 0u; j + 1u < KY; j++) {
+            ring[j] = ring[j + 1u];
+        }
+        ring[KY - 1u] = acc;
+        if (r + 1u < KY) {
+            continue;
+        }
+        var out = Px4();
+        for (var k = 0u; k < KY; k++) {
+            out += wy[k] * ring[k];
+        }
+        if (u32(cx) < img.width) {
+            store4(u32(cx), u32(y - RY), out);
+        }
+    }
+}
