@@ -22,6 +22,7 @@
 // invocations own adjacent blocks of a row, so their reads are coalesced (three vec4s a row
 // where rows are 16-byte aligned). BH is 16 on CPU adapters (fewer rows read twice, fewer
 // links left to canny_link) and 2 on GPUs (259,200 invocations at 1080p).
+#import border
 
 struct Params {
     width: u32,
@@ -83,13 +84,6 @@ fn diff_tap(i: u32) -> f32 {
         m = select(select(select(0.0, 5.0, d == 1), 4.0, d == 2), 1.0, d == 3);
     }
     return select(m, -m, t < 0);
-}
-
-// The integer value of a float that holds one (|v| < 2^22), without a conversion
-// instruction: CPU back ends such as lavapipe convert with saturation one lane at a time.
-// Adding 1.5 * 2^23 puts the integer in the low mantissa bits.
-fn exact_int(v: f32) -> i32 {
-    return bitcast<i32>(v + 12582912.0) - 0x4b400000;
 }
 
 @compute @workgroup_size(16, 4)

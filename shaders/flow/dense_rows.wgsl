@@ -43,11 +43,13 @@ fn term(xv: i32, y: i32) -> vec2<f32> {
     let i = u32(y) * params.width + u32(x);
     let f = flow[i].xy;
     let g = grad[i];
-    let p = vec2<f32>(f32(x), f32(y)) + f;
+    // Clamped far outside (any such position reads the reflected image the same way up to
+    // rounding of its fraction), so that the floors convert exactly by exact_int.
+    let p = clamp(vec2<f32>(f32(x), f32(y)) + f, vec2<f32>(-2097152.0), vec2<f32>(2097152.0));
     let q = floor(p);
     let t = p - q;
-    let qx = i32(q.x);
-    let qy = i32(q.y);
+    let qx = exact_int(q.x);
+    let qy = exact_int(q.y);
     let j = mix(mix(at(qx, qy), at(qx + 1, qy), t.x), mix(at(qx, qy + 1), at(qx + 1, qy + 1), t.x), t.y);
     let s = dot(g.xy, f) - (j - g.z);
     return g.xy * s;

@@ -23,11 +23,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (gid.x >= params.dst_w || gid.y >= params.dst_h) {
         return;
     }
-    let p = vec2<f32>(f32(gid.x), f32(gid.y)) * 0.5;
-    let q = floor(p);
-    let t = p - q;
-    let x = i32(q.x);
-    let y = i32(q.y);
+    // x / 2 = floor(x / 2) + t, in integers (no float-to-int conversion).
+    let t = vec2<f32>(f32(gid.x & 1u), f32(gid.y & 1u)) * 0.5;
+    let x = i32(gid.x >> 1u);
+    let y = i32(gid.y >> 1u);
     let f = mix(mix(at(x, y), at(x + 1, y), t.x), mix(at(x, y + 1), at(x + 1, y + 1), t.x), t.y);
     dst[gid.y * params.dst_w + gid.x] = vec4<f32>(2.0 * f, 0.0, 0.0);
 }

@@ -52,7 +52,7 @@ fn linear_axis(d: u32, n: u32, m: u32, area: bool) -> vec2<f32> {
         t = select(f32(num - floor_div(num, i32(n)) * i32(n)) / f32(n), 0.0, num <= 0);
     } else {
         let c = centre_pos(d, n, m);
-        s = i32(c.x);
+        s = exact_int(c.x);
         t = c.y;
     }
     if (s < 0) {
@@ -113,8 +113,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             let area = p.mode == 4u;
             let ax = linear_axis(gid.x, p.src_w, p.dst_w, area);
             let ay = linear_axis(gid.y, p.src_h, p.dst_h, area);
-            let x = i32(ax.x);
-            let y = i32(ay.x);
+            let x = exact_int(ax.x);
+            let y = exact_int(ay.x);
             let top = at(x, y) * (1.0 - ax.y) + at(x + 1, y) * ax.y;
             let bottom = at(x, y + 1) * (1.0 - ax.y) + at(x + 1, y + 1) * ax.y;
             px_store(o, top * (1.0 - ay.y) + bottom * ay.y);
@@ -122,8 +122,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         case 2u: {
             let cx = centre_pos(gid.x, p.src_w, p.dst_w);
             let cy = centre_pos(gid.y, p.src_h, p.dst_h);
-            let x = i32(cx.x);
-            let y = i32(cy.x);
+            let x = exact_int(cx.x);
+            let y = exact_int(cy.x);
             let wx = cubic_weights(cx.y);
             let wy = cubic_weights(cy.y);
             var acc = Px(0.0);

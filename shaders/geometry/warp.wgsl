@@ -55,12 +55,13 @@ fn sample(s: vec2<f32>) -> Px {
     let p = params;
     if (p.interp == 0u) {
         let q = floor(s + vec2<f32>(0.5));
-        return tap(i32(q.x), i32(q.y));
+        return tap(exact_int(q.x), exact_int(q.y));
     }
     let q = floor(s);
     let t = s - q;
-    let x = i32(q.x);
-    let y = i32(q.y);
+    // |s| < far (below), so the floors convert exactly.
+    let x = exact_int(q.x);
+    let y = exact_int(q.y);
     if (p.interp == 1u) {
         let top = tap(x, y) * (1.0 - t.x) + tap(x + 1, y) * t.x;
         let bottom = tap(x, y + 1) * (1.0 - t.x) + tap(x + 1, y + 1) * t.x;

@@ -11,11 +11,19 @@ const BORDER_REFLECT: u32 = 2u;
 const BORDER_WRAP: u32 = 3u;
 const BORDER_REFLECT101: u32 = 4u;
 
+// The integer a float holds (an integer-valued v, |v| < 2^22), without a conversion
+// instruction: CPU back ends such as lavapipe convert float to int with saturation one lane
+// at a time. Adding 1.5 * 2^23 puts the integer in the low mantissa bits.
+fn exact_int(v: f32) -> i32 {
+    return bitcast<i32>(v + 12582912.0) - 0x4b400000;
+}
+
 // floor(a / b) for b > 0 without an integer division: CPU back ends such as lavapipe run
 // integer division one lane at a time, and a lock-step group computes every branch some lane
-// takes. A float quotient, corrected by one either way (exact while |a| and b < 2^24).
+// takes. A float quotient, corrected by one either way (exact while |a| and b < 2^24 and the
+// quotient is below 2^22).
 fn floor_div(a: i32, b: i32) -> i32 {
-    var q = i32(floor(f32(a) / f32(b)));
+    var q = exact_int(floor(f32(a) / f32(b)));
     if (q * b > a) {
         q -= 1;
     } else if ((q + 1) * b <= a) {
