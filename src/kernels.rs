@@ -65,6 +65,7 @@ kernels! {
     CannyOutput => "edges/canny_output",
     MatchCorrelate => "matching/correlate",
     MatchRowSums => "matching/row_sums",
+    MatchColBlocks => "matching/col_blocks",
     MatchScore => "matching/score",
     StereoCensus => "stereo/census",
     StereoAggregate => "stereo/aggregate",

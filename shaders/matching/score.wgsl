@@ -1,6 +1,7 @@
-// Template matching, last step: the window sums from `row_sums` (segments re-shifted to the
-// window's first pixel C: a segment shifted by c_j contributes r1 + w d and r2 + 2 d r1 + w d^2
-// with d = c_j - C), the cross term cc, and the score of the method with OpenCV's rules
+// Template matching, last step: the window sums from `row_sums` and `col_blocks` (segments
+// and blocks re-shifted to the window's first pixel C: a segment shifted by c_j contributes
+// r1 + w d and r2 + 2 d r1 + w d^2 with d = c_j - C, a block of n pixels likewise with n for
+// w), the cross term cc, and the score of the method with OpenCV's rules
 // (cv2.matchTemplate, templmatch.cpp):
 //   0 TM_SQDIFF        max(sum I^2 - 2 cc + sum T^2, 0)
 //   1 TM_CCORR_NORMED  cc / (sqrt(sum I^2) |T|)
@@ -33,6 +34,10 @@ struct Params {
 @group(0) @binding(2) var<storage, read> rows: array<vec2<f32>>;
 @group(0) @binding(3) var<storage, read> cc: array<f32>;
 @group(0) @binding(4) var<storage, read_write> dst: array<f32>;
+// Eight rows of segments at a time (col_blocks): (sum, sum of squares, shift, rows).
+@group(0) @binding(5) var<storage, read> blocks: array<vec4<f32>>;
+
+const BLOCK: u32 = 8u;
 
 const FLT_EPSILON: f32 = 1.1920929e-7;
 
@@ -47,8 +52,26 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let big_c = img[gid.y * p.img_w + gid.x];
     var s1 = 0.0;
     var s2 = 0.0;
-    for (var j = 0u; j < p.t_h; j++) {
-        let y = gid.y + j;
+    // Rows gid.y .. gid.y + t_h - 1: the segments before the first whole block of 8 rows and
+    // after the last one singly, the blocks between as a whole (see col_blocks).
+    let y_end = gid.y + p.t_h;
+    let first_block = (gid.y + BLOCK - 1u) / BLOCK;
+    let end_block = max(y_end / BLOCK, first_block);
+    let head_end = min(first_block * BLOCK, y_end);
+    for (var y = gid.y; y < head_end; y++) {
+        let d = img[y * p.img_w + gid.x] - big_c;
+        let r = rows[y * p.out_w + gid.x];
+        s1 += r.x + tw * d;
+        s2 += r.y + 2.0 * d * r.x + tw * d * d;
+    }
+    let block_n = tw * f32(BLOCK);
+    for (var k = first_block; k < end_block; k++) {
+        let b = blocks[k * p.out_w + gid.x];
+        let d = b.z - big_c;
+        s1 += b.x + block_n * d;
+        s2 += b.y + 2.0 * d * b.x + block_n * d * d;
+    }
+    for (var y = max(end_block * BLOCK, head_end); y < y_end; y++) {
         let d = img[y * p.img_w + gid.x] - big_c;
         let r = rows[y * p.out_w + gid.x];
         s1 += r.x + tw * d;

@@ -9,7 +9,7 @@ use crate::border::Border;
 use crate::error::{Error, Result};
 use crate::fft::fast_length;
 use crate::gpu::Gpu;
-use crate::image::{Complex, GpuImage, Gray};
+use crate::image::{Complex, GpuImage, Gray, Rgba};
 use crate::kernels::{Kernel, Spec};
 use crate::recording::Recorder;
 
@@ -188,6 +188,19 @@ impl Recorder<'_> {
             ],
         );
         let row_groups = [ow.div_ceil(64), h.div_ceil(4), 1];
+        // The segments eight rows at a time: (sum, sum of squares, shift, rows) as an RGBA
+        // image of ow x ceil(h / 8).
+        let blocks = self.output::<Rgba>(ow, h.div_ceil(8))?;
+        let col_blocks = self.gpu.pipeline(Kernel::MatchColBlocks, &Spec::plain())?;
+        let blocks_bind = self.bind_group(
+            &col_blocks,
+            &[
+                uniform.buffer().as_entire_buffer_binding(),
+                img.binding(),
+                rows.binding(),
+                blocks.binding(),
+            ],
+        );
         let dst = self.output::<Gray>(ow, oh)?;
         let t_norm = match method {
             MatchMethod::SqDiff => templ.sum2,
@@ -219,12 +232,18 @@ impl Recorder<'_> {
                 rows.binding(),
                 cc.binding(),
                 dst.binding(),
+                blocks.binding(),
             ],
         );
         self.run(
             "match_score",
             &[
                 (pipeline, bind, row_groups),
+                (
+                    col_blocks,
+                    blocks_bind,
+                    [ow.div_ceil(64), h.div_ceil(8).div_ceil(4), 1],
+                ),
                 (score, score_bind, [ow.div_ceil(64), oh.div_ceil(4), 1]),
             ],
         );
@@ -399,6 +418,7 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
     [
         Kernel::MatchCorrelate,
         Kernel::MatchRowSums,
+        Kernel::MatchColBlocks,
         Kernel::MatchScore,
     ]
     .into_iter()
