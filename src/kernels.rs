@@ -64,6 +64,7 @@ kernels! {
     CannyMark => "edges/canny_mark",
     CannyOutput => "edges/canny_output",
     MatchCorrelate => "matching/correlate",
+    MatchRowBlocks => "matching/row_blocks",
     MatchRowSums => "matching/row_sums",
     MatchColBlocks => "matching/col_blocks",
     MatchScore => "matching/score",

@@ -176,15 +176,30 @@ impl Recorder<'_> {
             let prod = self.spectrum_mul(&fi, &ft, true)?;
             (self.irfft2(&prod, fw)?, fw)
         };
+        // Each row in blocks of eight pixels, (sum, sum of squares, shift, pixels) as an RGBA
+        // image of ceil(w / 8) x h; then the row segments of the template's width from them.
+        let bw = w.div_ceil(8);
+        let row_blocks = self.output::<Rgba>(bw, h)?;
+        let row_blocks_pipeline = self.gpu.pipeline(Kernel::MatchRowBlocks, &Spec::plain())?;
+        let row_blocks_uniform = self.uniform(bytemuck::cast_slice(&[w, h, bw, 0]));
+        let row_blocks_bind = self.bind_group(
+            &row_blocks_pipeline,
+            &[
+                row_blocks_uniform.buffer().as_entire_buffer_binding(),
+                img.binding(),
+                row_blocks.binding(),
+            ],
+        );
         let rows = self.output::<Complex>(ow, h)?;
         let pipeline = self.gpu.pipeline(Kernel::MatchRowSums, &Spec::plain())?;
-        let uniform = self.uniform(bytemuck::cast_slice(&[w, h, ow, tw]));
+        let uniform = self.uniform(bytemuck::cast_slice(&[w, h, ow, tw, bw, 0, 0, 0]));
         let bind = self.bind_group(
             &pipeline,
             &[
                 uniform.buffer().as_entire_buffer_binding(),
                 img.binding(),
                 rows.binding(),
+                row_blocks.binding(),
             ],
         );
         let row_groups = [ow.div_ceil(64), h.div_ceil(4), 1];
@@ -238,6 +253,11 @@ impl Recorder<'_> {
         self.run(
             "match_score",
             &[
+                (
+                    row_blocks_pipeline,
+                    row_blocks_bind,
+                    [bw.div_ceil(64), h.div_ceil(4), 1],
+                ),
                 (pipeline, bind, row_groups),
                 (
                     col_blocks,
@@ -417,6 +437,7 @@ pub fn suppress(
 pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
     [
         Kernel::MatchCorrelate,
+        Kernel::MatchRowBlocks,
         Kernel::MatchRowSums,
         Kernel::MatchColBlocks,
         Kernel::MatchScore,
