@@ -268,7 +268,13 @@ impl<P: Pixel> GpuImage<P> {
         wgpu::BufferBinding {
             buffer: self.buffer(),
             offset: 0,
-            size: std::num::NonZeroU64::new(self.byte_len().next_multiple_of(4)),
+            // Whole vec4s, as kernels bind grey images as arrays of vec4 (a 1x1 grey image
+            // is 4 bytes; the buffer behind it holds at least 16).
+            size: std::num::NonZeroU64::new(
+                self.byte_len()
+                    .next_multiple_of(16)
+                    .min(self.buffer().size()),
+            ),
         }
     }
 

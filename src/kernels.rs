@@ -55,6 +55,7 @@ kernels! {
     FftPhaseSwap => "fft/phase_swap",
     GradientPolar => "gradient/polar",
     PyrDown => "pyramid/pyr_down",
+    PyrDownStream => "pyramid/pyr_down_stream",
     PyrUp => "pyramid/pyr_up",
     Resize => "geometry/resize",
     Warp => "geometry/warp",

@@ -374,6 +374,7 @@ impl<'g> Recorder<'g> {
             label,
             kernel,
             holds,
+            block,
         } = pass;
         let limit = self.gpu.binding_limit();
         let bytes = src
@@ -404,7 +405,11 @@ impl<'g> Recorder<'g> {
             &[(
                 pipeline,
                 bind_group,
-                [size.0.div_ceil(16), size.1.div_ceil(16), 1],
+                [
+                    size.0.div_ceil(16 * block.0),
+                    size.1.div_ceil(16 * block.1),
+                    1,
+                ],
             )],
         );
         Ok(dst)
@@ -647,4 +652,6 @@ pub(crate) struct WholeImage<'a> {
     pub label: &'a str,
     pub kernel: Kernel,
     pub holds: &'static str,
+    /// Output pixels each invocation of the 16 x 16 workgroup owns (across, down).
+    pub block: (u32, u32),
 }

@@ -8,11 +8,16 @@ mod blend;
 
 use crate::border::Border;
 use crate::error::{Error, Result};
+use crate::gpu::KernelShape;
 use crate::image::{FloatPixel, GpuImage};
 use crate::kernels::{Kernel, PixelKind, Spec};
 use crate::recording::{Recorder, WholeImage};
 
 /// What a pyramid level must fit in, for the error when it does not.
+/// Output rows a `pyramid/pyr_down_stream` invocation owns (four columns each).
+/// (The shader's BH.)
+const STREAM_ROWS: u32 = 8;
+
 const PYRAMID_BINDING: &str =
     "max_storage_buffer_binding_size (pyramids keep a level in one binding)";
 
@@ -43,10 +48,22 @@ impl Recorder<'_> {
             0,
         ];
         self.whole_image_pass(
-            WholeImage {
-                label: "pyr_down",
-                kernel: Kernel::PyrDown,
-                holds: PYRAMID_BINDING,
+            // CPU adapters stream 4 x STREAM_ROWS outputs an invocation through registers;
+            // GPUs take one output an invocation.
+            if self.gpu.shape() == KernelShape::Cpu {
+                WholeImage {
+                    label: "pyr_down",
+                    kernel: Kernel::PyrDownStream,
+                    holds: PYRAMID_BINDING,
+                    block: (4, STREAM_ROWS),
+                }
+            } else {
+                WholeImage {
+                    label: "pyr_down",
+                    kernel: Kernel::PyrDown,
+                    holds: PYRAMID_BINDING,
+                    block: (1, 1),
+                }
             },
             src,
             size,
@@ -116,6 +133,7 @@ impl Recorder<'_> {
                 label,
                 kernel: Kernel::PyrUp,
                 holds: PYRAMID_BINDING,
+                block: (1, 1),
             },
             src,
             (width, height),
@@ -212,7 +230,12 @@ pub fn max_levels(w: u32, h: u32) -> u32 {
 /// Every specialisation of the pyramid kernels that gpucv may compile, for naga validation.
 pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
     let mut specs = Vec::new();
-    for k in [Kernel::PyrDown, Kernel::PyrUp, Kernel::Mix] {
+    for k in [
+        Kernel::PyrDown,
+        Kernel::PyrDownStream,
+        Kernel::PyrUp,
+        Kernel::Mix,
+    ] {
         for px in [PixelKind::Gray, PixelKind::Rgba] {
             specs.push((k, Spec::px(px)));
         }

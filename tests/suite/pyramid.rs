@@ -211,3 +211,80 @@ fn laplacian_levels_match_opencvs_construction() {
     }
     assert_eq!(checked, 8, "two pyramids of four levels");
 }
+
+/// Both shapes of pyrDown (four outputs of eight rows an invocation, streamed through
+/// registers, on CPU adapters; one output an invocation on GPUs) against the definition,
+/// dst(x, y) = sum k(i) k(j) src(2x + i - 2, 2y + j - 2) / 256 with k = (1 4 6 4 1), summed in
+/// f64: grey and colour, odd and even sizes, every border pyrDown takes.
+#[test]
+fn pyr_down_of_both_shapes_is_the_binomial_definition() {
+    use gpucv::cpu::CpuImage;
+    use gpucv::{Gpu, GpuImage, GpuOptions, Gray, KernelShape, Rgba};
+    let k = [1.0f64, 4.0, 6.0, 4.0, 1.0];
+    let reference = |img: &CpuImage, b: Border| -> Vec<f32> {
+        let (w, h) = (img.width.div_ceil(2), img.height.div_ceil(2));
+        let mut out = Vec::with_capacity(w * h * img.channels);
+        for y in 0..h {
+            for x in 0..w {
+                for c in 0..img.channels {
+                    let mut acc = 0.0f64;
+                    for (j, kj) in k.iter().enumerate() {
+                        for (i, ki) in k.iter().enumerate() {
+                            let (sx, sy) =
+                                (2 * x as i64 + i as i64 - 2, 2 * y as i64 + j as i64 - 2);
+                            acc += ki * kj * f64::from(img.at(sx, sy, c, b));
+                        }
+                    }
+                    out.push((acc / 256.0) as f32);
+                }
+            }
+        }
+        out
+    };
+    for shape in [KernelShape::Cpu, KernelShape::Workgroup] {
+        let g = Gpu::with_options(GpuOptions {
+            shape: Some(shape),
+            ..Default::default()
+        })
+        .unwrap();
+        assert_eq!(g.shape(), shape);
+        for (i, &(w, h)) in [(1usize, 1usize), (5, 3), (37, 29), (64, 40), (70, 41)]
+            .iter()
+            .enumerate()
+        {
+            for b in [Border::Reflect101, Border::Replicate, Border::Reflect] {
+                let grey = crate::common::random(w, h, 1, 40 + i as u64);
+                let gi = GpuImage::<Gray>::from_slice(&g, w as u32, h as u32, &grey.data).unwrap();
+                let colour = crate::common::random(w, h, 4, 60 + i as u64);
+                let ci = GpuImage::<Rgba>::from_slice(
+                    &g,
+                    w as u32,
+                    h as u32,
+                    bytemuck::cast_slice::<f32, [f32; 4]>(&colour.data),
+                )
+                .unwrap();
+                let mut rec = g.recorder();
+                let go = rec.pyr_down(&gi, b).unwrap();
+                let co = rec.pyr_down(&ci, b).unwrap();
+                rec.submit().unwrap();
+                let (ow, oh) = (w.div_ceil(2), h.div_ceil(2));
+                let name = format!("pyr_down {shape:?} {w}x{h} {b:?}");
+                assert_close(
+                    &format!("{name} grey"),
+                    &CpuImage::new(ow, oh, 1, go.download(&g).unwrap()),
+                    &CpuImage::new(ow, oh, 1, reference(&grey, b)),
+                    1e-4,
+                    None,
+                );
+                let colour_out: Vec<f32> = co.download(&g).unwrap().into_iter().flatten().collect();
+                assert_close(
+                    &format!("{name} colour"),
+                    &CpuImage::new(ow, oh, 4, colour_out),
+                    &CpuImage::new(ow, oh, 4, reference(&colour, b)),
+                    1e-4,
+                    None,
+                );
+            }
+        }
+    }
+}
