@@ -101,6 +101,10 @@ const SHARED: &[(&str, &str)] = &[
     ("image", include_str!("../shaders/shared/image.wgsl")),
     ("load_src", include_str!("../shaders/shared/load_src.wgsl")),
     (
+        "row_filter",
+        include_str!("../shaders/shared/row_filter.wgsl"),
+    ),
+    (
         "lk_common",
         include_str!("../shaders/shared/lk_common.wgsl"),
     ),

@@ -9,14 +9,11 @@
 // Specialisation: RX (the row kernel's radius, so that the row loops unroll), TILE_H (output
 // rows per workgroup), MAX_R (largest column radius the tile holds), GROUPS_X (invocations
 // across; TILE_W = 4 GROUPS_X).
-#import load_src
+#import row_filter
 
 const TILE_W: u32 = 4u * GROUPS_X;
 const GROUP_H: u32 = 8u;
 const ROWS: u32 = TILE_H + 2u * MAX_R;
-// vec4s each side of a four-pixel group that the row window reaches, and the vec4s read.
-const QR: i32 = (RX + 3) / 4;
-const QUADS: i32 = 2 * QR + 1;
 
 struct Params {
     img: ImageParams,
@@ -59,35 +56,8 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_id) lid:
     // cx - rx .. cx + 3 + rx lies in the QUADS vec4s from cx - 4 QR on.
     let quad_rows = PX_CHANNELS == 1u && (img.flags & FLAG_QUAD_ROWS) != 0u
         && rect_inside(x0 - 4 * QR, y0 - ry, x0 + i32(TILE_W) + 4 * QR, y0 + i32(rows) - ry);
-    var win: array<Px, 2 * RX + 4>;
-    var quads: array<vec4<f32>, QUADS>;
     for (var r = lid.y; r < rows; r += GROUP_H) {
-        let y = y0 - ry + i32(r);
-        // The kw + 3 source pixels that the four outputs of this row need, each read once.
-        if (quad_rows) {
-            let q0 = src_index(img, cx - 4 * QR, y) >> 2u;
-            for (var i = 0u; i < u32(QUADS); i++) {
-                quads[i] = src[q0 + i];
-            }
-            for (var t = 0; t < kw + 3; t++) {
-                let c = u32(t + 4 * QR - RX);
-                win[t] = quad_px(quads[c >> 2u], c & 3u);
-            }
-        } else if (inside) {
-            for (var t = 0; t < kw + 3; t++) {
-                win[t] = load_inside(cx - rx + t, y);
-            }
-        } else {
-            let yi = border_map(y, img.height, img);
-            for (var t = 0; t < kw + 3; t++) {
-                win[t] = load_row(cx - rx + t, yi);
-            }
-        }
-        var acc = Px4();
-        for (var k = 0; k < kw; k++) {
-            let w = wx[k];
-            acc += Px4(w * win[k], w * win[k + 1], w * win[k + 2], w * win[k + 3]);
-        }
+        let acc = row_filter(cx, y0 - ry + i32(r), quad_rows, inside, wx);
         rowpass[r * GROUPS_X + lid.x] = acc;
     }
     workgroupBarrier();

@@ -9,11 +9,8 @@
 // workgroup's fibres and workgroup memory is read lane by lane, this is the faster shape.
 // Rows of the source are read (BH + 2 RY) / BH times instead of once per tap.
 // Specialisation: RX and RY (the radii, so that the loops unroll) and BH.
-#import load_src
+#import row_filter
 
-// vec4s each side of a four-pixel group that the row window reaches, and the vec4s read.
-const QR: i32 = (RX + 3) / 4;
-const QUADS: i32 = 2 * QR + 1;
 const KY: u32 = 2u * u32(RY) + 1u;
 const KX: i32 = 2 * RX + 1;
 
@@ -60,32 +57,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         if (y >= y1) {
             break;
         }
-        var win: array<Px, 2 * RX + 4>;
-        if (quad_rows) {
-            let q0 = src_index(img, cx - 4 * QR, y) >> 2u;
-            var quads: array<vec4<f32>, QUADS>;
-            for (var i = 0u; i < u32(QUADS); i++) {
-                quads[i] = src[q0 + i];
-            }
-            for (var t = 0; t < KX + 3; t++) {
-                let c = u32(t + 4 * QR - RX);
-                win[t] = quad_px(quads[c >> 2u], c & 3u);
-            }
-        } else if (inside) {
-            for (var t = 0; t < KX + 3; t++) {
-                win[t] = load_inside(cx - RX + t, y);
-            }
-        } else {
-            let yi = border_map(y, img.height, img);
-            for (var t = 0; t < KX + 3; t++) {
-                win[t] = load_row(cx - RX + t, yi);
-            }
-        }
-        var acc = Px4();
-        for (var k = 0; k < KX; k++) {
-            let w = wx[k];
-            acc += Px4(w * win[k], w * win[k + 1], w * win[k + 2], w * win[k + 3]);
-        }
+        let acc = row_filter(cx, y, quad_rows, inside, wx);
         for (var j = 0u; j + 1u < KY; j++) {
             ring[j] = ring[j + 1u];
         }

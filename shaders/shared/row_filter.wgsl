@@ -1,0 +1,43 @@
+// The row pass of the separable filters (filter/separable and filter/separable_stream): the
+// four outputs at columns cx .. cx + 3 of source row y filtered by the 2 RX + 1 taps wx, the
+// kx + 3 source pixels they need each read once. `quad_rows`: the row starts on a 16-byte
+// boundary and the window's vec4s lie inside the image (grey only), read four pixels at a
+// time; `inside`: the window lies inside the image; otherwise through the border mode.
+// The importing kernel defines RX and declares `src` and the `params.img` header.
+#import load_src
+
+// vec4s each side of a four-pixel group that the row window reaches, and the vec4s read.
+const QR: i32 = (RX + 3) / 4;
+const QUADS: i32 = 2 * QR + 1;
+
+fn row_filter(cx: i32, y: i32, quad_rows: bool, inside: bool, wx: array<f32, 2 * RX + 1>) -> Px4 {
+    let img = params.img;
+    var win: array<Px, 2 * RX + 4>;
+    if (quad_rows) {
+        // The window cx - RX .. cx + 3 + RX lies in the QUADS vec4s from cx - 4 QR on.
+        let q0 = src_index(img, cx - 4 * QR, y) >> 2u;
+        var quads: array<vec4<f32>, QUADS>;
+        for (var i = 0u; i < u32(QUADS); i++) {
+            quads[i] = src[q0 + i];
+        }
+        for (var t = 0; t < 2 * RX + 4; t++) {
+            let c = u32(t + 4 * QR - RX);
+            win[t] = quad_px(quads[c >> 2u], c & 3u);
+        }
+    } else if (inside) {
+        for (var t = 0; t < 2 * RX + 4; t++) {
+            win[t] = load_inside(cx - RX + t, y);
+        }
+    } else {
+        let yi = border_map(y, img.height, img);
+        for (var t = 0; t < 2 * RX + 4; t++) {
+            win[t] = load_row(cx - RX + t, yi);
+        }
+    }
+    var acc = Px4();
+    for (var k = 0; k < 2 * RX + 1; k++) {
+        let w = wx[k];
+        acc += Px4(w * win[k], w * win[k + 1], w * win[k + 2], w * win[k + 3]);
+    }
+    return acc;
+}
