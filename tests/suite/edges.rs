@@ -3,7 +3,7 @@
 
 use crate::common::{download_gray, gpu, load, upload_gray};
 use gpucv::edges::Canny;
-use gpucv::{Gpu, GpuImage, GpuOptions, Gray, KernelShape};
+use gpucv::{GpuImage, Gray, KernelShape};
 
 /// (pixels that differ, F-score of the edge pixels) of two 0/255 maps. The F-score of maps
 /// with no edge pixel in common is 0, and so is that of two empty maps: an empty result must
@@ -148,30 +148,12 @@ fn hysteresis_follows_long_weak_chains_and_drops_isolated_ones() {
 
 /// Every width modulo 4 (state words that end inside a row), heights that end inside a block,
 /// low thresholds that make long chains across the blocks of the first pass, and both block
-/// heights (the CPU shape's 8 rows and the GPU shapes' 2): the same output as the CPU twin.
+/// heights (the CPU shape's 16 rows and the GPU shapes' 2): the same output as the CPU twin.
 #[test]
 fn canny_matches_the_cpu_twin_at_every_width_and_block_shape() {
     let img = load("camera_256.png");
-    let gpus = [
-        (
-            KernelShape::Cpu,
-            Gpu::with_options(GpuOptions {
-                shape: Some(KernelShape::Cpu),
-                ..Default::default()
-            })
-            .unwrap(),
-        ),
-        (
-            KernelShape::Workgroup,
-            Gpu::with_options(GpuOptions {
-                shape: Some(KernelShape::Workgroup),
-                ..Default::default()
-            })
-            .unwrap(),
-        ),
-    ];
-    for (shape, g) in &gpus {
-        assert_eq!(g.shape(), *shape);
+    for shape in [KernelShape::Cpu, KernelShape::Workgroup] {
+        let g = &crate::common::gpu_of_shape(shape);
         for (w, h) in [
             (253usize, 61usize),
             (254, 97),

@@ -4,7 +4,7 @@
 use crate::common::*;
 use gpucv::cpu::{self, CpuImage};
 use gpucv::filter::gaussian_kernel;
-use gpucv::{Border, Gpu, GpuImage, GpuOptions, Gray, Kernel2d, KernelShape, Luma, Rgba, Rgba8};
+use gpucv::{Border, GpuImage, Gray, Kernel2d, KernelShape, Luma, Rgba, Rgba8};
 use serde_json::Value;
 
 const BORDERS: [Border; 5] = [
@@ -216,12 +216,7 @@ fn large_filter2d_kernels_match_opencv() {
 #[test]
 fn separable_matches_cpu_for_every_border_and_size() {
     for shape in [KernelShape::Cpu, KernelShape::Workgroup] {
-        let g = Gpu::with_options(GpuOptions {
-            shape: Some(shape),
-            ..Default::default()
-        })
-        .unwrap();
-        assert_eq!(g.shape(), shape);
+        let g = crate::common::gpu_of_shape(shape);
         for (i, &(w, h)) in SIZES.iter().chain(&[(64, 75)]).enumerate() {
             let img = random(w, h, 1, 10 + i as u64);
             let gi = GpuImage::<Gray>::from_slice(&g, w as u32, h as u32, &img.data).unwrap();

@@ -219,7 +219,7 @@ fn laplacian_levels_match_opencvs_construction() {
 #[test]
 fn pyr_down_of_both_shapes_is_the_binomial_definition() {
     use gpucv::cpu::CpuImage;
-    use gpucv::{Gpu, GpuImage, GpuOptions, Gray, KernelShape, Rgba};
+    use gpucv::{GpuImage, Gray, KernelShape, Rgba};
     let k = [1.0f64, 4.0, 6.0, 4.0, 1.0];
     let reference = |img: &CpuImage, b: Border| -> Vec<f32> {
         let (w, h) = (img.width.div_ceil(2), img.height.div_ceil(2));
@@ -242,12 +242,7 @@ fn pyr_down_of_both_shapes_is_the_binomial_definition() {
         out
     };
     for shape in [KernelShape::Cpu, KernelShape::Workgroup] {
-        let g = Gpu::with_options(GpuOptions {
-            shape: Some(shape),
-            ..Default::default()
-        })
-        .unwrap();
-        assert_eq!(g.shape(), shape);
+        let g = crate::common::gpu_of_shape(shape);
         for (i, &(w, h)) in [(1usize, 1usize), (5, 3), (37, 29), (64, 40), (70, 41)]
             .iter()
             .enumerate()

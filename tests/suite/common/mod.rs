@@ -18,6 +18,18 @@ pub fn gpu() -> &'static Gpu {
     })
 }
 
+/// A context of the given kernel shape, checked to be that shape (on lavapipe, which has
+/// subgroups, every shape runs): for the tests that run both shapes of a kernel.
+pub fn gpu_of_shape(shape: gpucv::KernelShape) -> Gpu {
+    let g = Gpu::with_options(gpucv::GpuOptions {
+        shape: Some(shape),
+        ..Default::default()
+    })
+    .unwrap();
+    assert_eq!(g.shape(), shape, "{:?}", g.shape_note());
+    g
+}
+
 /// A device and queue made as an embedding app makes its own: the default adapter, no
 /// features, default limits.
 pub fn own_device() -> (wgpu::Device, wgpu::Queue) {
