@@ -46,6 +46,7 @@ kernels! {
     Separable => "filter/separable",
     SeparableStream => "filter/separable_stream",
     Median => "filter/median",
+    MedianStream => "filter/median_stream",
     Bilateral => "filter/bilateral",
     FftAxisPass => "fft/axis_pass",
     FftPad => "fft/pad",
@@ -100,6 +101,10 @@ const SHARED: &[(&str, &str)] = &[
     ),
     ("image", include_str!("../shaders/shared/image.wgsl")),
     ("load_src", include_str!("../shaders/shared/load_src.wgsl")),
+    (
+        "median_network",
+        include_str!("../shaders/shared/median_network.wgsl"),
+    ),
     (
         "row_filter",
         include_str!("../shaders/shared/row_filter.wgsl"),

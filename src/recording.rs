@@ -483,7 +483,13 @@ impl<'g> Recorder<'g> {
             h
         } else {
             let usable = max_rows.saturating_sub(2 * op.halo);
-            let rows = usable - usable % op.tile.1;
+            // A whole number of workgroup tiles where they fit (the tall tiles of the CPU
+            // shapes may not: every kernel takes a partial tile, as at the image's end).
+            let rows = if usable >= op.tile.1 {
+                usable - usable % op.tile.1
+            } else {
+                usable
+            };
             if rows == 0 || (op.border == 3 && op.halo > 0) {
                 return Err(Error::TooLarge {
                     width: w,

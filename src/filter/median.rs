@@ -1,10 +1,15 @@
-//! Median filter (`shaders/filter/median.wgsl`), as `cv2.medianBlur`.
+//! Median filter (`shaders/filter/median.wgsl`, and `median_stream.wgsl` on CPU adapters), as
+//! `cv2.medianBlur`.
 
 use crate::border::Border;
 use crate::error::{Error, Result};
+use crate::gpu::KernelShape;
 use crate::image::{FloatPixel, GpuImage};
 use crate::kernels::{Kernel, Spec, SpecValue};
 use crate::recording::{ImageOp, Recorder};
+
+/// Output rows a `filter/median_stream` invocation owns (four columns each): the shader's BH.
+const MEDIAN_STREAM_ROWS: u32 = 16;
 
 impl Recorder<'_> {
     /// Median over a `ksize` x `ksize` window (3 or 5), per channel, with the replicated
@@ -22,12 +27,19 @@ impl Recorder<'_> {
         }
         let dst = self.output::<P>(src.width(), src.height())?;
         let r = ksize / 2;
+        // CPU adapters stream 4 x MEDIAN_STREAM_ROWS outputs an invocation through registers;
+        // GPUs stage a 16 x 16 tile in workgroup memory.
+        let (kernel, tile) = if self.gpu.shape() == KernelShape::Cpu {
+            (Kernel::MedianStream, (64, 4 * MEDIAN_STREAM_ROWS))
+        } else {
+            (Kernel::Median, (16, 16))
+        };
         self.image_op(
             ImageOp {
                 label: "median_blur",
-                kernel: Kernel::Median,
+                kernel,
                 spec: Spec::px(P::KIND).with("MEDIAN_R", SpecValue::I32(r as i32)),
-                tile: (16, 16),
+                tile,
                 halo: r,
                 reach: r,
                 border: Border::Replicate.code(),

@@ -95,10 +95,9 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
             }
         }
         for r in [1, 2] {
-            specs.push((
-                Kernel::Median,
-                Spec::px(px).with("MEDIAN_R", SpecValue::I32(r)),
-            ));
+            for kernel in [Kernel::Median, Kernel::MedianStream] {
+                specs.push((kernel, Spec::px(px).with("MEDIAN_R", SpecValue::I32(r))));
+            }
         }
         specs.push((Kernel::Bilateral, Spec::px(px)));
     }

@@ -324,45 +324,66 @@ fn gaussian_and_box_match_imageproc_with_replicated_border() {
 
 #[test]
 fn median_matches_imageproc_and_cpu_exactly() {
-    let g = gpu();
-    let real = load("camera_128x96.png");
-    let gray8 =
-        image::GrayImage::from_raw(128, 96, real.data.iter().map(|&v| v as u8).collect()).unwrap();
-    let gi = upload_gray(&real);
-    for k in [3u32, 5] {
-        let mut rec = g.recorder();
-        let out = rec.median_blur(&gi, k).unwrap();
-        rec.submit().unwrap();
-        let reference = imageproc::filter::median_filter(&gray8, k / 2, k / 2);
-        let expected = CpuImage::new(
-            128,
-            96,
-            1,
-            reference.into_raw().into_iter().map(f32::from).collect(),
-        );
-        // The median of integers is one of them: exact.
-        assert_close(
-            &format!("imageproc_median{k}"),
-            &download_gray(&out),
-            &expected,
-            0.0,
-            None,
-        );
-    }
-    for (i, &(w, h)) in SIZES.iter().enumerate() {
-        let img = random(w, h, 4, 30 + i as u64);
-        let gi = upload_rgba(&img);
+    // Both shapes: rows streamed through registers (CPU adapters), a tile in workgroup memory.
+    for shape in [KernelShape::Cpu, KernelShape::Workgroup] {
+        let g = &crate::common::gpu_of_shape(shape);
+        let real = load("camera_128x96.png");
+        let gray8 =
+            image::GrayImage::from_raw(128, 96, real.data.iter().map(|&v| v as u8).collect())
+                .unwrap();
+        let gi = GpuImage::<Gray>::from_slice(g, 128, 96, &real.data).unwrap();
         for k in [3u32, 5] {
             let mut rec = g.recorder();
             let out = rec.median_blur(&gi, k).unwrap();
             rec.submit().unwrap();
+            let reference = imageproc::filter::median_filter(&gray8, k / 2, k / 2);
+            let expected = CpuImage::new(
+                128,
+                96,
+                1,
+                reference.into_raw().into_iter().map(f32::from).collect(),
+            );
+            // The median of integers is one of them: exact.
             assert_close(
-                &format!("median_rgba_{w}x{h}_{k}"),
-                &download_rgba(&out),
-                &cpu::median_blur(&img, k as usize),
+                &format!("imageproc_median{k} {shape:?}"),
+                &CpuImage::new(128, 96, 1, out.download(g).unwrap()),
+                &expected,
                 0.0,
                 None,
             );
+        }
+        for (i, &(w, h)) in SIZES.iter().enumerate() {
+            let img = random(w, h, 4, 30 + i as u64);
+            let grey = random(w, h, 1, 50 + i as u64);
+            let ci = GpuImage::<Rgba>::from_slice(
+                g,
+                w as u32,
+                h as u32,
+                bytemuck::cast_slice::<f32, [f32; 4]>(&img.data),
+            )
+            .unwrap();
+            let gi = GpuImage::<Gray>::from_slice(g, w as u32, h as u32, &grey.data).unwrap();
+            for k in [3u32, 5] {
+                let mut rec = g.recorder();
+                let out = rec.median_blur(&ci, k).unwrap();
+                let grey_out = rec.median_blur(&gi, k).unwrap();
+                rec.submit().unwrap();
+                let out: Vec<f32> = out.download(g).unwrap().into_iter().flatten().collect();
+                assert_close(
+                    &format!("median_rgba_{w}x{h}_{k} {shape:?}"),
+                    &CpuImage::new(w, h, 4, out),
+                    &cpu::median_blur(&img, k as usize),
+                    0.0,
+                    None,
+                );
+                assert_close(
+                    &format!("median_grey_{w}x{h}_{k} {shape:?}"),
+                    &CpuImage::new(w, h, 1, grey_out.download(g).unwrap()),
+                    &cpu::median_blur(&grey, k as usize),
+                    0.0,
+                    None,
+                );
+            }
         }
     }
 }

@@ -75,11 +75,15 @@ fn shared_code_is_imported_once() {
 
 #[test]
 fn a_shader_error_names_file_and_line() {
-    // Validate a spec that leaves MEDIAN_R undefined: the error must point into median.wgsl.
+    // Validate a spec that leaves MEDIAN_R undefined: its first use is in the shared module
+    // that median.wgsl imports, and the error must name that file and line.
     let err = validate(Kernel::Median, &Spec::px(PixelKind::Gray))
         .unwrap_err()
         .to_string();
-    assert!(err.contains("shaders/filter/median.wgsl:"), "{err}");
+    assert!(
+        err.contains("shaders/shared/median_network.wgsl:7"),
+        "{err}"
+    );
 }
 
 #[test]
