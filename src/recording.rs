@@ -25,7 +25,7 @@ use std::sync::Arc;
 use crate::error::{Error, Result};
 use crate::gpu::{Gpu, Pipeline};
 use crate::image::{read_mapped, GpuImage, Pixel};
-use crate::kernels::{Kernel, Spec};
+use crate::kernels::{Kernel, PixelKind, Spec, SpecValue};
 use crate::pool::Lease;
 
 const QUERIES_PER_SET: u32 = 256;
@@ -391,7 +391,9 @@ impl<'g> Recorder<'g> {
         }
         self.input(src, label)?;
         let dst = self.output::<P>(size.0, size.1)?;
-        let pipeline = self.gpu.pipeline(kernel, &Spec::px(P::KIND))?;
+        let pipeline = self
+            .gpu
+            .pipeline(kernel, &whole_image_spec(P::KIND, block))?;
         let uniform = self.uniform(bytemuck::cast_slice(params));
         let mut bindings = vec![
             uniform.buffer().as_entire_buffer_binding(),
@@ -654,10 +656,21 @@ impl Submission<'_> {
 
 /// The kernel of a [`Recorder::whole_image_pass`], its label, and what must fit in one
 /// binding (named in the error when it does not).
+/// The specialisation of a [`WholeImage`] pass's kernel: the pixel type, and `BH` where an
+/// invocation owns more than one row.
+pub(crate) fn whole_image_spec(px: PixelKind, block: (u32, u32)) -> Spec {
+    if block.1 > 1 {
+        Spec::px(px).with("BH", SpecValue::U32(block.1))
+    } else {
+        Spec::px(px)
+    }
+}
+
 pub(crate) struct WholeImage<'a> {
     pub label: &'a str,
     pub kernel: Kernel,
     pub holds: &'static str,
-    /// Output pixels each invocation of the 16 x 16 workgroup owns (across, down).
+    /// Output pixels each invocation of the 16 x 16 workgroup owns (across, down); a kernel
+    /// that owns more than one row is specialised with that number as `BH`.
     pub block: (u32, u32),
 }

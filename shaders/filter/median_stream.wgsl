@@ -5,12 +5,10 @@
 // (indexed by constants only); each output row runs the network four times. On lavapipe, where
 // a barrier switches between the workgroup's fibres and workgroup memory is read lane by lane,
 // this reads each source pixel (BH + 2R) / BH times instead of 25 times from the tile.
-// Specialisation: MEDIAN_R (1 for 3x3, 2 for 5x5).
+// Specialisation: MEDIAN_R (1 for 3x3, 2 for 5x5) and BH.
 #import load_src
 #import median_network
 
-// Output rows per invocation: MEDIAN_STREAM_ROWS in src/filter/median.rs.
-const BH: u32 = 16u;
 const WIN_W: u32 = 4u + 2u * u32(MEDIAN_R);
 
 struct Params {

@@ -5,10 +5,8 @@
 // columns into a window of the last five (indexed by constants, so kept in registers), and
 // every second row completes an output row. Each source pixel is read about once, against
 // 25 times by the one-output-per-invocation kernel that GPUs run.
+// Specialisation: BH (the rows of the pass's block, see WholeImage::block).
 #import border
-
-// Output rows per invocation: STREAM_ROWS in src/pyramid/mod.rs.
-const BH: u32 = 8u;
 
 struct Params {
     src_w: u32,

@@ -5,11 +5,21 @@ use crate::border::Border;
 use crate::error::{Error, Result};
 use crate::gpu::KernelShape;
 use crate::image::{FloatPixel, GpuImage};
-use crate::kernels::{Kernel, Spec, SpecValue};
+use crate::kernels::{Kernel, PixelKind, Spec, SpecValue};
 use crate::recording::{ImageOp, Recorder};
 
-/// Output rows a `filter/median_stream` invocation owns (four columns each): the shader's BH.
+/// Output rows a `filter/median_stream` invocation owns (four columns each).
 const MEDIAN_STREAM_ROWS: u32 = 16;
+
+/// The specialisation of a median kernel (`Median` or `MedianStream`) for a radius.
+pub(crate) fn median_spec(kernel: Kernel, px: PixelKind, r: i32) -> Spec {
+    let spec = Spec::px(px).with("MEDIAN_R", SpecValue::I32(r));
+    if kernel == Kernel::MedianStream {
+        spec.with("BH", SpecValue::U32(MEDIAN_STREAM_ROWS))
+    } else {
+        spec
+    }
+}
 
 impl Recorder<'_> {
     /// Median over a `ksize` x `ksize` window (3 or 5), per channel, with the replicated
@@ -34,11 +44,12 @@ impl Recorder<'_> {
         } else {
             (Kernel::Median, (16, 16))
         };
+        let spec = median_spec(kernel, P::KIND, r as i32);
         self.image_op(
             ImageOp {
                 label: "median_blur",
                 kernel,
-                spec: Spec::px(P::KIND).with("MEDIAN_R", SpecValue::I32(r as i32)),
+                spec,
                 tile,
                 halo: r,
                 reach: r,

@@ -96,7 +96,7 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
         }
         for r in [1, 2] {
             for kernel in [Kernel::Median, Kernel::MedianStream] {
-                specs.push((kernel, Spec::px(px).with("MEDIAN_R", SpecValue::I32(r))));
+                specs.push((kernel, median::median_spec(kernel, px, r)));
             }
         }
         specs.push((Kernel::Bilateral, Spec::px(px)));

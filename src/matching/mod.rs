@@ -207,6 +207,7 @@ impl Recorder<'_> {
         // image of ow x ceil(h / 8).
         let blocks = self.output::<Rgba>(ow, h.div_ceil(8))?;
         let col_blocks = self.gpu.pipeline(Kernel::MatchColBlocks, &Spec::plain())?;
+        // col_blocks reads the first four words of row_sums' parameters (w, h, ow, tw).
         let blocks_bind = self.bind_group(
             &col_blocks,
             &[

@@ -11,11 +11,10 @@ use crate::error::{Error, Result};
 use crate::gpu::KernelShape;
 use crate::image::{FloatPixel, GpuImage};
 use crate::kernels::{Kernel, PixelKind, Spec};
-use crate::recording::{Recorder, WholeImage};
+use crate::recording::{whole_image_spec, Recorder, WholeImage};
 
 /// What a pyramid level must fit in, for the error when it does not.
 /// Output rows a `pyramid/pyr_down_stream` invocation owns (four columns each).
-/// (The shader's BH.)
 const STREAM_ROWS: u32 = 8;
 
 const PYRAMID_BINDING: &str =
@@ -230,15 +229,14 @@ pub fn max_levels(w: u32, h: u32) -> u32 {
 /// Every specialisation of the pyramid kernels that gpucv may compile, for naga validation.
 pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
     let mut specs = Vec::new();
-    for k in [
-        Kernel::PyrDown,
-        Kernel::PyrDownStream,
-        Kernel::PyrUp,
-        Kernel::Mix,
-    ] {
-        for px in [PixelKind::Gray, PixelKind::Rgba] {
+    for px in [PixelKind::Gray, PixelKind::Rgba] {
+        for k in [Kernel::PyrDown, Kernel::PyrUp, Kernel::Mix] {
             specs.push((k, Spec::px(px)));
         }
+        specs.push((
+            Kernel::PyrDownStream,
+            whole_image_spec(px, (4, STREAM_ROWS)),
+        ));
     }
     specs
 }
