@@ -1,5 +1,6 @@
 //! The kernel registry: every WGSL compute kernel of gpucv, its source, its specialisations,
-//! and the preprocessor that resolves `#import` lines against `shaders/shared/`.
+//! and the preprocessor that resolves `#import` lines against `shaders/shared/` and repeats
+//! `#unroll` blocks with literal indices.
 //!
 //! A kernel is specialised by text injected before its source: the pixel type (`Px`, from
 //! `shared/pixel_*.wgsl`) and typed constants such as a tile size. Each (kernel, specialisation)
@@ -71,6 +72,7 @@ kernels! {
     MatchColBlocks => "matching/col_blocks",
     MatchScore => "matching/score",
     StereoCensus => "stereo/census",
+    StereoCosts => "stereo/costs",
     StereoAggregate => "stereo/aggregate",
     StereoAggregateLanes => "stereo/aggregate_lanes",
     StereoSelect => "stereo/select",
@@ -295,16 +297,255 @@ fn include<'a>(ctx: &mut Context<'a, '_>, name: &'a str) -> Result<()> {
 }
 
 fn append<'a>(ctx: &mut Context<'a, '_>, file: &str, text: &'a str) -> Result<()> {
-    for (i, line) in text.lines().enumerate() {
-        if let Some(name) = line.trim().strip_prefix("#import ") {
+    let lines: Vec<&'a str> = text.lines().collect();
+    let mut i = 0;
+    while i < lines.len() {
+        let line = lines[i];
+        let trimmed = line.trim();
+        if let Some(name) = trimmed.strip_prefix("#import ") {
             include(ctx, name.trim())?;
-            continue;
+        } else if trimmed.starts_with("#unroll ") {
+            let end = unroll_end(ctx, file, &lines, i)?;
+            let body: Vec<(usize, String)> = (i + 1..end)
+                .map(|j| (j + 1, lines[j].to_string()))
+                .collect();
+            unroll(ctx, file, i + 1, trimmed, &body, &mut Vec::new())?;
+            i = end;
+        } else if trimmed == "#end_unroll" {
+            return Err(shader_error(
+                ctx,
+                file,
+                i + 1,
+                "`#end_unroll` without `#unroll`",
+            ));
+        } else {
+            ctx.out.source.push_str(line);
+            ctx.out.source.push('\n');
+            ctx.out.origins.push((file.to_string(), i + 1));
         }
-        ctx.out.source.push_str(line);
-        ctx.out.source.push('\n');
-        ctx.out.origins.push((file.to_string(), i + 1));
+        i += 1;
     }
     Ok(())
+}
+
+fn shader_error(ctx: &Context<'_, '_>, file: &str, line: usize, message: &str) -> Error {
+    Error::Shader {
+        kernel: ctx.kernel.name().into(),
+        location: format!("{file}:{line}"),
+        message: message.into(),
+    }
+}
+
+/// The index of the `#end_unroll` that closes the `#unroll` at `start` (nesting counted).
+fn unroll_end<L: AsRef<str>>(
+    ctx: &Context<'_, '_>,
+    file: &str,
+    lines: &[L],
+    start: usize,
+) -> Result<usize> {
+    let mut depth = 0usize;
+    for (j, line) in lines.iter().enumerate().skip(start) {
+        let t = line.as_ref().trim();
+        if t.starts_with("#unroll ") {
+            depth += 1;
+        } else if t == "#end_unroll" {
+            depth -= 1;
+            if depth == 0 {
+                return Ok(j);
+            }
+        }
+    }
+    Err(shader_error(
+        ctx,
+        file,
+        start + 1,
+        "`#unroll` without `#end_unroll`",
+    ))
+}
+
+/// `#unroll NAME COUNT`: the lines up to the matching `#end_unroll`, once for each NAME in
+/// 0..COUNT, with every `{expression}` over the unrolled names (and the specialisation's
+/// constants) replaced by its value. COUNT is such an expression too (braces optional).
+/// Nested unrolls see the names of the enclosing ones. Indices that are literals let a
+/// driver keep a private array in registers, where a loop it does not unroll would index it
+/// dynamically (lavapipe then spills it and reads it one lane at a time).
+fn unroll(
+    ctx: &mut Context<'_, '_>,
+    file: &str,
+    line: usize,
+    directive: &str,
+    body: &[(usize, String)],
+    vars: &mut Vec<(String, i64)>,
+) -> Result<()> {
+    let rest = directive["#unroll ".len()..].trim();
+    let Some((name, count)) = rest.split_once(char::is_whitespace) else {
+        return Err(shader_error(
+            ctx,
+            file,
+            line,
+            "`#unroll NAME COUNT` needs a name and a count",
+        ));
+    };
+    let count = count.trim().trim_start_matches('{').trim_end_matches('}');
+    let count = eval(ctx, count, vars).ok_or_else(|| {
+        shader_error(
+            ctx,
+            file,
+            line,
+            &format!("the count `{count}` of `#unroll` is not a constant expression"),
+        )
+    })?;
+    for value in 0..count.max(0) {
+        vars.push((name.to_string(), value));
+        let mut k = 0;
+        while k < body.len() {
+            let (origin, text) = &body[k];
+            let trimmed = text.trim();
+            if trimmed.starts_with("#unroll ") {
+                let end = unroll_end(ctx, file, &body.iter().map(|b| &b.1).collect::<Vec<_>>(), k)?;
+                unroll(ctx, file, *origin, trimmed, &body[k + 1..end], vars)?;
+                k = end + 1;
+                continue;
+            }
+            if trimmed.starts_with("#import ") {
+                return Err(shader_error(
+                    ctx,
+                    file,
+                    *origin,
+                    "`#import` inside `#unroll`",
+                ));
+            }
+            ctx.out.source.push_str(&substitute(ctx, text, vars));
+            ctx.out.source.push('\n');
+            ctx.out.origins.push((file.to_string(), *origin));
+            k += 1;
+        }
+        vars.pop();
+    }
+    Ok(())
+}
+
+/// Replaces each `{expression}` of `text` that [`eval`] accepts by its value; other braces
+/// (WGSL blocks) stay as they are.
+fn substitute(ctx: &Context<'_, '_>, text: &str, vars: &[(String, i64)]) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(open) = rest.find('{') {
+        out.push_str(&rest[..open]);
+        let after = &rest[open + 1..];
+        match after.find(['{', '}']) {
+            Some(close) if after.as_bytes()[close] == b'}' => {
+                if let Some(v) = eval(ctx, &after[..close], vars) {
+                    out.push_str(&v.to_string());
+                    rest = &after[close + 1..];
+                    continue;
+                }
+                out.push('{');
+                rest = after;
+            }
+            _ => {
+                out.push('{');
+                rest = after;
+            }
+        }
+    }
+    out.push_str(rest);
+    out
+}
+
+/// An integer expression of `+ - * / %` (usual precedence, parentheses) over literals, the
+/// unrolled names and the specialisation's constants; `None` when it is anything else.
+fn eval(ctx: &Context<'_, '_>, expr: &str, vars: &[(String, i64)]) -> Option<i64> {
+    let mut tokens = Vec::new();
+    let mut chars = expr.char_indices().peekable();
+    while let Some(&(i, c)) = chars.peek() {
+        if c.is_whitespace() {
+            chars.next();
+        } else if c.is_ascii_alphanumeric() || c == '_' {
+            let mut j = i;
+            while let Some(&(k, c)) = chars.peek() {
+                if c.is_ascii_alphanumeric() || c == '_' {
+                    j = k + c.len_utf8();
+                    chars.next();
+                } else {
+                    break;
+                }
+            }
+            tokens.push(&expr[i..j]);
+        } else if "+-*/%()".contains(c) {
+            tokens.push(&expr[i..i + 1]);
+            chars.next();
+        } else {
+            return None;
+        }
+    }
+    let value = |t: &str| -> Option<i64> {
+        if let Ok(v) = t.parse::<i64>() {
+            return Some(v);
+        }
+        if let Some(&(_, v)) = vars.iter().rev().find(|(n, _)| n == t) {
+            return Some(v);
+        }
+        ctx.spec
+            .consts
+            .iter()
+            .find(|(n, _)| *n == t)
+            .map(|(_, v)| match v {
+                SpecValue::U32(v) => i64::from(*v),
+                SpecValue::I32(v) => i64::from(*v),
+            })
+    };
+    fn sum(t: &[&str], pos: &mut usize, value: &dyn Fn(&str) -> Option<i64>) -> Option<i64> {
+        let mut acc = product(t, pos, value)?;
+        while let Some(&op) = t.get(*pos) {
+            if op != "+" && op != "-" {
+                break;
+            }
+            *pos += 1;
+            let rhs = product(t, pos, value)?;
+            acc = if op == "+" {
+                acc.checked_add(rhs)?
+            } else {
+                acc.checked_sub(rhs)?
+            };
+        }
+        Some(acc)
+    }
+    fn product(t: &[&str], pos: &mut usize, value: &dyn Fn(&str) -> Option<i64>) -> Option<i64> {
+        let mut acc = atom(t, pos, value)?;
+        while let Some(&op) = t.get(*pos) {
+            if op != "*" && op != "/" && op != "%" {
+                break;
+            }
+            *pos += 1;
+            let rhs = atom(t, pos, value)?;
+            acc = match op {
+                "*" => acc.checked_mul(rhs)?,
+                "/" => acc.checked_div(rhs)?,
+                _ => acc.checked_rem(rhs)?,
+            };
+        }
+        Some(acc)
+    }
+    fn atom(t: &[&str], pos: &mut usize, value: &dyn Fn(&str) -> Option<i64>) -> Option<i64> {
+        let tok = *t.get(*pos)?;
+        *pos += 1;
+        match tok {
+            "(" => {
+                let v = sum(t, pos, value)?;
+                (t.get(*pos) == Some(&")")).then(|| *pos += 1)?;
+                Some(v)
+            }
+            "-" => atom(t, pos, value)?.checked_neg(),
+            _ => value(tok),
+        }
+    }
+    if tokens.is_empty() {
+        return None;
+    }
+    let mut pos = 0;
+    let v = sum(&tokens, &mut pos, &value)?;
+    (pos == tokens.len()).then_some(v)
 }
 
 /// Parses and validates a kernel specialisation with naga; errors name the file and line.

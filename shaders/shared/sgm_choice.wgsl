@@ -1,6 +1,6 @@
-// What the two choices of SGM share (`stereo/select`, one invocation per pixel, and
-// `stereo/select_lanes`, the disparities of a pixel across lanes): the parameters, the
-// bindings, the lookup of S and the subpixel step.
+// What the two choices of SGM share (`stereo/select`, one invocation per row, and
+// `stereo/select_lanes`, the disparities of a pixel across lanes): the parameters, the output
+// bindings and the subpixel step. Each declares S (binding 1) as it reads it, and `s_at`.
 #import float_bits
 
 struct Params {
@@ -11,6 +11,7 @@ struct Params {
     core_rows: u32,
     d_min: i32,
     num_d: u32,
+    // Disparities per pixel in S's layout (S holds them as u16 pairs).
     num_d2: u32,
     // 0 none, 1 parabola, 2 equiangular.
     subpixel: u32,
@@ -21,14 +22,8 @@ struct Params {
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<storage, read> sums: array<u32>;
 @group(0) @binding(2) var<storage, read_write> disp_l: array<f32>;
 @group(0) @binding(3) var<storage, read_write> disp_r: array<f32>;
-
-fn s_at(x: u32, row: u32, d: u32) -> u32 {
-    let word = sums[(row * params.width + x) * (params.num_d2 / 2u) + d / 2u];
-    return select(word & 0xffffu, word >> 16u, (d & 1u) == 1u);
-}
 
 // The subpixel offset of the best disparity from the costs a, b, c at best - 1, best and
 // best + 1: the parabola's vertex (subpixel 1) or the crossing of two lines of equal and

@@ -1,17 +1,24 @@
-// Semi-global matching, one path direction: every invocation walks one line of the band in
-// direction (dir_x, dir_y), carrying the path cost of each disparity (Hirschmueller 2008):
+// Semi-global matching, one path direction, the CPU shape: every invocation walks one line of
+// the band in direction (dir_x, dir_y), carrying the path cost of each disparity
+// (Hirschmueller 2008):
 //   L(p, d) = C(p, d) + min(L(p-r, d), L(p-r, d +- 1) + P1, min_k L(p-r, k) + P2) - min_k L(p-r, k)
-// with C the Hamming distance between the left census at p and the right census at
-// x - d_min - d (the number of census bits where that pixel does not exist). P2 is optionally
+// with C read from `stereo/costs` (a byte per disparity, 16 per vec4). P2 is optionally
 // divided by the intensity step |I(p) - I(p-r)| (not below P1). The sum over directions,
-// S(p, d), is kept as u16 pairs (disparities 2k and 2k+1 in one u32): the first direction
-// writes it, the others add. MAX_D (a specialisation constant) bounds the disparities.
+// S(p, d), is kept as u16 pairs (disparities 2k and 2k+1 in one u32, 8 disparities per vec4):
+// the first direction writes it, the others add. A sum stays below 2^16 (8 paths of at most
+// C + P2 <= 64 + 4000), so adding the packed words adds both halves.
+//
+// MAX_D, the disparities of the layout (the searched ones rounded up to 16), is a
+// specialisation, and every loop over disparities is unrolled (`#unroll`): the path costs live
+// in registers. A loop the driver does not unroll would index them dynamically, which
+// lavapipe runs one lane at a time from the stack. Disparities from num_d on carry BIG, which
+// no minimum picks. `prev` holds disparity d at index d + 1 between two BIG sentinels, so that
+// d - 1 and d + 1 are literals too.
 //
 // A dispatch advances every line by at most `steps` pixels from step `step0`, and keeps each
-// line's path costs in `state` for the next dispatch: Mesa 22's lavapipe stops an invocation's
-// loops after about 65,535 iterations, all its loops counted together, so a line of 4K pixels
-// times 128 disparity pairs must not run in one invocation there (Mesa 25 runs it to the end,
-// in one dispatch: see `Gpu::loop_budget`).
+// line's path costs in `state` for the next dispatch: Mesa 22's lavapipe stops an
+// invocation's loops after about 65,535 iterations (see `Gpu::loop_budget`); here that is one
+// iteration per pixel.
 
 struct Params {
     width: u32,
@@ -20,7 +27,7 @@ struct Params {
     y0: u32,
     rows: u32,
     d_min: i32,
-    // Disparities searched, and that rounded up to even (S's layout).
+    // Disparities searched, and the layout's disparities per pixel (MAX_D).
     num_d: u32,
     num_d2: u32,
     p1: u32,
@@ -29,7 +36,6 @@ struct Params {
     dir_x: i32,
     dir_y: i32,
     lines: u32,
-    // Cost where the right pixel does not exist.
     invalid_cost: u32,
     // 1: the first direction (write S rather than add to it).
     first: u32,
@@ -42,19 +48,21 @@ struct Params {
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<storage, read> census_l: array<vec2<u32>>;
-@group(0) @binding(2) var<storage, read> census_r: array<vec2<u32>>;
-@group(0) @binding(3) var<storage, read> img_l: array<f32>;
-@group(0) @binding(4) var<storage, read_write> sums: array<u32>;
-// Per line: the path costs of its last pixel (num_d2 values), then its minimum and that
+@group(0) @binding(1) var<storage, read> costs: array<vec4<u32>>;
+@group(0) @binding(2) var<storage, read> img_l: array<f32>;
+@group(0) @binding(3) var<storage, read_write> sums: array<vec4<u32>>;
+// Per line: the path costs of its last pixel (MAX_D values), then its minimum and that
 // pixel's intensity (as bits).
-@group(0) @binding(5) var<storage, read_write> state: array<u32>;
+@group(0) @binding(4) var<storage, read_write> state: array<u32>;
 
 const BIG: u32 = 0x3fffffffu;
+// vec4s of costs and of S per pixel.
+const CG: u32 = MAX_D / 16u;
+const SG: u32 = MAX_D / 8u;
 
 #import sgm_path
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(16)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let p = params;
     let line = gid.x;
@@ -67,81 +75,89 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let start = line_start(line, vec2<i32>(p.dir_x, p.dir_y), y_first, y_last);
     var x = start.x;
     var y = start.y;
-    var prev: array<u32, MAX_D>;
+    // At the first pixel every path cost is 0, which makes L = C whatever P2 is.
+    var prev: array<u32, MAX_D + 2>;
+    var cur: array<u32, MAX_D + 2>;
+    prev[0] = BIG;
+    prev[MAX_D + 1u] = BIG;
     var prev_min = 0u;
-    var first_pixel = true;
     var last_v = 0.0;
-    let slot = line * (p.num_d2 + 2u);
+    var first_pixel = true;
+    let slot = line * (MAX_D + 2u);
     if (p.step0 > 0u) {
         x += i32(p.step0) * p.dir_x;
         y += i32(p.step0) * p.dir_y;
         if (x < 0 || x >= w || y < y_first || y > y_last) {
             return;
         }
-        for (var d = 0u; d < p.num_d2; d++) {
-            prev[d] = state[slot + d];
-        }
-        prev_min = state[slot + p.num_d2];
-        last_v = bitcast<f32>(state[slot + p.num_d2 + 1u]);
+#unroll d MAX_D
+        prev[{d + 1}] = state[slot + {d}u];
+#end_unroll
+        prev_min = state[slot + MAX_D];
+        last_v = bitcast<f32>(state[slot + MAX_D + 1u]);
         first_pixel = false;
     }
+    cur[0] = BIG;
+    cur[MAX_D + 1u] = BIG;
     var taken = 0u;
     loop {
         if (taken == p.steps || x < 0 || x >= w || y < y_first || y > y_last) {
             break;
         }
         taken += 1u;
-        let row = u32(y) * p.width;
-        let pix = row + u32(x);
-        let cl = census_l[pix];
-        let v = img_l[pix];
+        let v = img_l[u32(y) * p.width + u32(x)];
         var p2 = p.p2;
         if (p.p2_gradient != 0u && !first_pixel) {
             let step = u32(abs(v - last_v));
             p2 = max(p.p1, p.p2 / max(step, 1u));
         }
-        let base = (u32(y - y_first) * p.width + u32(x)) * (p.num_d2 / 2u);
+        let jump = prev_min + p2;
+        let band_pixel = u32(y - y_first) * p.width + u32(x);
         var new_min = BIG;
-        var left_old = BIG;
-        for (var k = 0u; k < p.num_d2 / 2u; k++) {
-            var l = vec2<u32>(0u, 0u);
-            for (var e = 0u; e < 2u; e++) {
-                let d = 2u * k + e;
-                let c = cost(x, cl, d, row);
-                var value = c;
-                if (!first_pixel) {
-                    let cur_old = prev[d];
-                    var right_old = BIG;
-                    if (d + 1u < p.num_d2) {
-                        right_old = prev[d + 1u];
-                    }
-                    let best = min(min(cur_old, min(left_old, right_old) + p.p1), prev_min + p2);
-                    value = c + best - prev_min;
-                    left_old = cur_old;
-                }
-                prev[d] = value;
-                new_min = min(new_min, value);
-                l[e] = value;
+#unroll g MAX_D / 16
+        {
+            let c = costs[band_pixel * CG + {g}u];
+#unroll e 16
+            {
+                let near = min(prev[{16 * g + e}], prev[{16 * g + e + 2}]) + p.p1;
+                let best = min(min(prev[{16 * g + e + 1}], near), jump);
+                let value = ((c[{e / 4}] >> {e % 4 * 8}u) & 0xffu) + best - prev_min;
+                cur[{16 * g + e + 1}] = select(BIG, value, {16 * g + e}u < p.num_d);
+                new_min = min(new_min, cur[{16 * g + e + 1}]);
             }
-            let idx = base + k;
+#end_unroll
+        }
+#end_unroll
+#unroll q MAX_D / 8
+        {
+            let packed = vec4<u32>(
+                (cur[{8 * q + 1}] & 0xffffu) | (cur[{8 * q + 2}] << 16u),
+                (cur[{8 * q + 3}] & 0xffffu) | (cur[{8 * q + 4}] << 16u),
+                (cur[{8 * q + 5}] & 0xffffu) | (cur[{8 * q + 6}] << 16u),
+                (cur[{8 * q + 7}] & 0xffffu) | (cur[{8 * q + 8}] << 16u),
+            );
+            let at = band_pixel * SG + {q}u;
             if (p.first != 0u) {
-                sums[idx] = l.x | (l.y << 16u);
+                sums[at] = packed;
             } else {
-                let s = sums[idx];
-                sums[idx] = ((s & 0xffffu) + l.x) | (((s >> 16u) + l.y) << 16u);
+                sums[at] = sums[at] + packed;
             }
         }
+#end_unroll
+#unroll d MAX_D
+        prev[{d + 1}] = cur[{d + 1}];
+#end_unroll
         prev_min = new_min;
-        first_pixel = false;
         last_v = v;
+        first_pixel = false;
         x += p.dir_x;
         y += p.dir_y;
     }
     if (!first_pixel) {
-        for (var d = 0u; d < p.num_d2; d++) {
-            state[slot + d] = prev[d];
-        }
-        state[slot + p.num_d2] = prev_min;
-        state[slot + p.num_d2 + 1u] = bitcast<u32>(last_v);
+#unroll d MAX_D
+        state[slot + {d}u] = prev[{d + 1}];
+#end_unroll
+        state[slot + MAX_D] = prev_min;
+        state[slot + MAX_D + 1u] = bitcast<u32>(last_v);
     }
 }

@@ -54,6 +54,17 @@ struct Params {
 @group(0) @binding(4) var<storage, read_write> sums: array<atomic<u32>>;
 @group(0) @binding(5) var<storage, read_write> state: array<u32>;
 
+// The Hamming distance between the left census `cl` at x and the right census at
+// x - d_min - d, or `invalid_cost` where that pixel does not exist or d is not searched.
+fn cost(x: i32, cl: vec2<u32>, d: u32, row: u32) -> u32 {
+    let xr = x - params.d_min - i32(d);
+    if (xr < 0 || xr >= i32(params.width) || d >= params.num_d) {
+        return params.invalid_cost;
+    }
+    let h = cl ^ census_r[row + u32(xr)];
+    return countOneBits(h.x) + countOneBits(h.y);
+}
+
 // This lane's path costs at the previous pixel: disparities 2k (lo) and 2k + 1 (hi) of its
 // pairs k = lane + r LANES; BIG beyond the searched pairs.
 var<private> prev_lo: array<u32, WORDS>;

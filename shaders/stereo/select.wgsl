@@ -1,66 +1,99 @@
-// Semi-global matching, the choice: for each pixel of the band's core rows, the disparity of
-// least aggregated cost S (winner takes all), refined to subpixel (parabola or equiangular
-// line through the neighbours' costs), refused when not unique (best > uniqueness x the best
-// cost more than one disparity away) or when its right pixel does not exist; +inf marks it
-// invalid. Also the right view's integer disparity, min over d of S(xr + d_min + d, d), for
-// the left-right check (-1: none).
+// Semi-global matching, the choice, the CPU shape: for each pixel of the band's core rows, the
+// disparity of least aggregated cost S (winner takes all), refined to subpixel (parabola or
+// equiangular line through the neighbours' costs), refused when not unique (best >
+// uniqueness x the best cost more than one disparity away) or when its right pixel does not
+// exist; +inf marks it invalid. Also the right view's integer disparity, min over d of
+// S(xr + d_min + d, d), for the left-right check (-1: none).
+//
+// An invocation walks one row from left to right. It reads each pixel's S once, as vec4s (8
+// disparities each), into registers (MAX_D, a multiple of 16, is a specialisation and every
+// loop over disparities is unrolled: see `stereo/aggregate`), and scans them with keys
+// S << 10 | d, whose minimum is the least cost and, among equal costs, the least disparity, as
+// a serial scan finds. The right view's minima come from the same reads: right[k] holds the
+// best key so far of right pixel x - d_min - k, which left pixel x reaches at disparity k;
+// each step shifts them one place, and right pixel x - d_min - (MAX_D - 1) is then complete.
 
 #import sgm_choice
 
-@compute @workgroup_size(64, 4)
+@group(0) @binding(1) var<storage, read> sums: array<vec4<u32>>;
+
+const NONE: u32 = 0xffffffffu;
+// vec4s of S per pixel.
+const SG: u32 = MAX_D / 8u;
+
+fn s_at(x: u32, row: u32, d: u32) -> u32 {
+    let word = sums[(row * params.width + x) * SG + d / 8u][(d / 2u) % 4u];
+    return select(word & 0xffffu, word >> 16u, (d & 1u) == 1u);
+}
+
+@compute @workgroup_size(16)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let p = params;
-    if (gid.x >= p.width || gid.y >= p.core_rows) {
+    if (gid.x >= p.core_rows) {
         return;
     }
-    let x = gid.x;
-    let y = p.core_y0 + gid.y;
+    let y = p.core_y0 + gid.x;
     let row = y - p.y0;
-    let out = y * p.width + x;
-    let range = disparity_range(x);
-    let d_lo = u32(range.x);
-    let d_hi = range.y;
-    var result = f32_inf();
-    if (d_hi >= i32(d_lo)) {
-        var best = 0xffffffffu;
-        var best_d = d_lo;
-        for (var d = d_lo; d <= u32(d_hi); d++) {
-            let s = s_at(x, row, d);
-            if (s < best) {
-                best = s;
-                best_d = d;
+    let w = i32(p.width);
+    var s: array<u32, MAX_D>;
+    var right: array<u32, MAX_D>;
+#unroll d MAX_D
+    right[{d}] = NONE;
+#end_unroll
+    // The last step completes right pixel w - 1 (or passes the last left pixel).
+    let steps = max(w + p.d_min + i32(MAX_D) - 1, w);
+    for (var xi = 0; xi < steps; xi++) {
+        let x = u32(xi);
+        if (xi < w) {
+            let at = (row * p.width + x) * SG;
+#unroll q MAX_D / 8
+            {
+                let words = sums[at + {q}u];
+#unroll c 4
+                s[{8 * q + 2 * c}] = words[{c}] & 0xffffu;
+                s[{8 * q + 2 * c + 1}] = words[{c}] >> 16u;
+#end_unroll
             }
+#end_unroll
+            let range = disparity_range(x);
+            var result = f32_inf();
+            if (range.y >= range.x) {
+                var best_key = NONE;
+#unroll d MAX_D
+                best_key = min(best_key, select(NONE, (s[{d}] << 10u) | {d}u, {d} >= range.x && {d} <= range.y));
+#end_unroll
+                let best = best_key >> 10u;
+                let best_d = i32(best_key & 1023u);
+                var second = NONE;
+#unroll d MAX_D
+                second = min(second, select(NONE, s[{d}], {d} >= range.x && {d} <= range.y && ({d} + 1 < best_d || {d} > best_d + 1)));
+#end_unroll
+                if (f32(best) <= p.uniqueness * f32(second)) {
+                    var frac = 0.0;
+                    if (p.subpixel != 0u && best_d > range.x && best_d < range.y) {
+                        let a = f32(s_at(x, row, u32(best_d - 1)));
+                        let c = f32(s_at(x, row, u32(best_d + 1)));
+                        frac = subpixel_offset(a, f32(best), c);
+                    }
+                    result = f32(p.d_min + best_d) + frac;
+                }
+            }
+            disp_l[y * p.width + x] = result;
+#unroll k MAX_D - 1
+            right[{MAX_D - 1 - k}] = min(right[{MAX_D - 2 - k}], select(NONE, (s[{MAX_D - 1 - k}] << 10u) | {MAX_D - 1 - k}u, {MAX_D - 1 - k}u < p.num_d));
+#end_unroll
+            right[0] = (s[0] << 10u) | 0u;
+        } else {
+#unroll k MAX_D - 1
+            right[{MAX_D - 1 - k}] = right[{MAX_D - 2 - k}];
+#end_unroll
+            right[0] = NONE;
         }
-        var second = 0xffffffffu;
-        for (var d = d_lo; d <= u32(d_hi); d++) {
-            if (d + 1u < best_d || d > best_d + 1u) {
-                second = min(second, s_at(x, row, d));
-            }
-        }
-        if (f32(best) <= p.uniqueness * f32(second)) {
-            var frac = 0.0;
-            if (p.subpixel != 0u && best_d > d_lo && best_d < u32(d_hi)) {
-                let a = f32(s_at(x, row, best_d - 1u));
-                let c = f32(s_at(x, row, best_d + 1u));
-                frac = subpixel_offset(a, f32(best), c);
-            }
-            result = f32(p.d_min + i32(best_d)) + frac;
+        // Right pixel x - d_min - (MAX_D - 1) has had all its candidates.
+        let xr = xi - p.d_min - i32(MAX_D - 1u);
+        if (xr >= 0 && xr < w) {
+            let key = right[MAX_D - 1u];
+            disp_r[y * p.width + u32(xr)] = select(f32(p.d_min + i32(key & 1023u)), -1.0, key == NONE);
         }
     }
-    disp_l[out] = result;
-    // Right view: pixel xr matches left pixel xr + d_min + d.
-    var best_r = 0xffffffffu;
-    var best_rd = -1;
-    for (var d = 0u; d < p.num_d; d++) {
-        let xl = i32(x) + p.d_min + i32(d);
-        if (xl < 0 || xl >= i32(p.width)) {
-            continue;
-        }
-        let s = s_at(u32(xl), row, d);
-        if (s < best_r) {
-            best_r = s;
-            best_rd = p.d_min + i32(d);
-        }
-    }
-    disp_r[out] = select(-1.0, f32(best_rd), best_rd >= p.d_min);
 }

@@ -13,6 +13,13 @@ const NONE: u32 = 0xffffffffu;
 #import lanes
 #import sgm_choice
 
+@group(0) @binding(1) var<storage, read> sums: array<u32>;
+
+fn s_at(x: u32, row: u32, d: u32) -> u32 {
+    let word = sums[(row * params.width + x) * (params.num_d2 / 2u) + d / 2u];
+    return select(word & 0xffffu, word >> 16u, (d & 1u) == 1u);
+}
+
 @compute @workgroup_size(64)
 fn main(ids: LaneIds, @builtin(workgroup_id) wg: vec3<u32>) {
     let p = params;

@@ -5,8 +5,9 @@
 //! refinement, a 3x3 median, the left-right consistency check and optional hole filling.
 //! Disparities are left-view pixels; invalid ones are `+inf`, never 0.
 //!
-//! Memory: the matching costs are never stored; the aggregated cost S is kept as u16 for one
-//! band of rows at a time (`width x rows x num` x 2 bytes within one storage binding). When
+//! Memory: the aggregated cost S is kept as u16 for one band of rows at a time (`width x rows x
+//! num` x 2 bytes within one storage binding; on the CPU shape `num` rounded up to 16, and the
+//! matching costs are stored too, a byte each, which the GPU shapes recompute). When
 //! the whole image fits, SGM is exact; otherwise the image is cut into row bands that overlap
 //! by a margin (up to 32 rows), so that vertical and diagonal paths enter each band's core
 //! already converged. Horizontal paths always run across the whole row.
@@ -17,8 +18,14 @@ use crate::image::{GpuImage, Gray, Rgba8};
 use crate::kernels::{Kernel, Spec, SpecValue};
 use crate::recording::Recorder;
 
-/// Bounds of the per-path disparity arrays of `stereo/aggregate` (a specialisation each).
+/// Bounds of the per-lane disparity arrays of `stereo/aggregate_lanes` (a specialisation each).
 pub(crate) const MAX_D_BUCKETS: [u32; 4] = [64, 128, 256, 512];
+
+/// The disparities per pixel of the CPU shape's layout (`stereo/costs`, `stereo/aggregate`,
+/// `stereo/select`, whose MAX_D it is): the searched ones rounded up to 16.
+pub(crate) fn cpu_layout_disparities(num: u32) -> u32 {
+    num.next_multiple_of(16)
+}
 
 /// Lanes that share one path line in `stereo/aggregate_lanes` on the GPU shapes: 32, or the
 /// device's smallest subgroup where that is smaller (the lanes of a line share a subgroup).
@@ -350,9 +357,21 @@ impl Recorder<'_> {
         self.input(left, "stereo_sgm")?;
         self.input(right, "stereo_sgm")?;
         let num_d2 = p.num_disparities.next_multiple_of(2);
+        let shape = self.gpu.shape();
+        // S's disparities per pixel: pairs on the GPU shapes, vec4s of 8 on the CPU shape.
+        let layout_d = if shape == KernelShape::Cpu {
+            cpu_layout_disparities(p.num_disparities)
+        } else {
+            num_d2
+        };
+        // The bands depend on the budget and the searched disparities only (so every shape
+        // cuts the image alike), and S's band must fit one binding in the shape's layout.
         let row_bytes = u64::from(w) * u64::from(num_d2) * 2;
+        let layout_row_bytes = u64::from(w) * u64::from(layout_d) * 2;
         let budget = p.band_bytes.unwrap_or(limit).min(limit);
-        let max_rows = (budget / row_bytes).min(u64::from(h)) as u32;
+        let max_rows = (budget / row_bytes)
+            .min(limit / layout_row_bytes)
+            .min(u64::from(h)) as u32;
         let Some(bands) = bands(h, max_rows) else {
             return Err(Error::TooLarge {
                 width: w,
@@ -406,26 +425,32 @@ impl Recorder<'_> {
             .into_iter()
             .find(|&b| b >= num_d2)
             .unwrap_or(MAX_DISPARITIES);
-        let shape = self.gpu.shape();
         // Lanes per path line (and per pixel of the choice) in the GPU shapes.
         let lanes = self.sgm_lanes();
+        let cpu_spec = Spec::plain().with("MAX_D", SpecValue::U32(layout_d));
         let agg_pipe = match shape {
-            KernelShape::Cpu => self.gpu.pipeline(
-                Kernel::StereoAggregate,
-                &Spec::plain().with("MAX_D", SpecValue::U32(bucket)),
-            )?,
+            KernelShape::Cpu => self.gpu.pipeline(Kernel::StereoAggregate, &cpu_spec)?,
             _ => self.gpu.pipeline(
                 Kernel::StereoAggregateLanes,
                 &lanes_spec(shape, lanes, bucket),
             )?,
         };
         let select_pipe = match shape {
-            KernelShape::Cpu => self.gpu.pipeline(Kernel::StereoSelect, &Spec::plain())?,
+            KernelShape::Cpu => self.gpu.pipeline(Kernel::StereoSelect, &cpu_spec)?,
             _ => self
                 .gpu
                 .pipeline(Kernel::StereoSelectLanes, &select_spec(shape, lanes))?,
         };
-        let sums = self.output::<Gray>(w * num_d2 / 2, band_rows)?;
+        let sums = self.output::<Gray>(w * layout_d / 2, band_rows)?;
+        // The CPU shape's matching costs, a byte per disparity.
+        let costs = if shape == KernelShape::Cpu {
+            Some((
+                self.gpu.pipeline(Kernel::StereoCosts, &cpu_spec)?,
+                self.output::<Gray>(w * layout_d / 4, band_rows)?,
+            ))
+        } else {
+            None
+        };
         let raw_l = self.output::<Gray>(w, h)?;
         let raw_r = self.output::<Gray>(w, h)?;
         let directions = &DIRECTIONS[..p.paths as usize];
@@ -444,7 +469,7 @@ impl Recorder<'_> {
         // exchange and cost loops over a lane's words and the minimum across lanes.
         let words = bucket.div_ceil(2 * lanes);
         let lane_words = match shape {
-            KernelShape::Cpu => num_d2 / 2,
+            KernelShape::Cpu => 1,
             KernelShape::Subgroup => 2 * words + lanes.ilog2() + 1,
             KernelShape::Workgroup => 2 * words + lanes + 1,
         };
@@ -460,26 +485,39 @@ impl Recorder<'_> {
         } else {
             p.paths
         };
-        let state = self.output::<Gray>(num_d2 + 2, max_lines * state_dirs)?;
+        let state = self.output::<Gray>(layout_d + 2, max_lines * state_dirs)?;
         let sub = match p.subpixel {
             Subpixel::None => 0u32,
             Subpixel::Parabola => 1,
             Subpixel::Equiangular => 2,
         };
-        // Both shapes bind the same buffers; only the parameters differ.
+        // The CPU shape reads the stored costs, the GPU shapes the census of both views.
         let agg_bind = |rec: &mut Self, words: &[u32]| {
             let uniform = rec.uniform(bytemuck::cast_slice(words));
-            rec.bind_group(
-                &agg_pipe,
-                &[
-                    uniform.buffer().as_entire_buffer_binding(),
-                    cl.binding(),
-                    cr.binding(),
-                    left.binding(),
-                    sums.binding(),
-                    state.binding(),
-                ],
-            )
+            let uniform = uniform.buffer().as_entire_buffer_binding();
+            match &costs {
+                Some((_, c)) => rec.bind_group(
+                    &agg_pipe,
+                    &[
+                        uniform,
+                        c.binding(),
+                        left.binding(),
+                        sums.binding(),
+                        state.binding(),
+                    ],
+                ),
+                None => rec.bind_group(
+                    &agg_pipe,
+                    &[
+                        uniform,
+                        cl.binding(),
+                        cr.binding(),
+                        left.binding(),
+                        sums.binding(),
+                        state.binding(),
+                    ],
+                ),
+            }
         };
         for &(y0, rows, core0, core_rows) in &bands {
             let mut agg = Vec::new();
@@ -490,6 +528,34 @@ impl Recorder<'_> {
                 .unwrap_or(1);
             match shape {
                 KernelShape::Cpu => {
+                    if let Some((pipe, c)) = &costs {
+                        let words: [u32; 8] = [
+                            w,
+                            y0,
+                            rows,
+                            p.min_disparity as u32,
+                            layout_d / 16,
+                            p.census.bits(),
+                            0,
+                            0,
+                        ];
+                        let uniform = self.uniform(bytemuck::cast_slice(&words));
+                        let bind = self.bind_group(
+                            pipe,
+                            &[
+                                uniform.buffer().as_entire_buffer_binding(),
+                                cl.binding(),
+                                cr.binding(),
+                                c.binding(),
+                            ],
+                        );
+                        self.run_looped(
+                            "stereo_costs",
+                            &[(pipe.clone(), bind, [w.div_ceil(16).div_ceil(16), rows, 1])],
+                            u64::from(layout_d / 16),
+                            None,
+                        );
+                    }
                     for (i, &(dx, dy)) in directions.iter().enumerate() {
                         let (lines, len) = geometry(rows, (dx, dy));
                         let mut step0 = 0;
@@ -501,7 +567,7 @@ impl Recorder<'_> {
                                 rows,
                                 p.min_disparity as u32,
                                 p.num_disparities,
-                                num_d2,
+                                layout_d,
                                 p.p1,
                                 p.p2,
                                 u32::from(p.p2_gradient),
@@ -517,7 +583,7 @@ impl Recorder<'_> {
                                 0,
                             ];
                             let bind = agg_bind(self, &words);
-                            agg.push((agg_pipe.clone(), bind, [lines.div_ceil(64), 1, 1]));
+                            agg.push((agg_pipe.clone(), bind, [lines.div_ceil(16), 1, 1]));
                             step0 = step0.saturating_add(steps);
                         }
                     }
@@ -573,7 +639,7 @@ impl Recorder<'_> {
                 core_rows,
                 p.min_disparity as u32,
                 p.num_disparities,
-                num_d2,
+                layout_d,
                 sub,
                 p.uniqueness.to_bits(),
                 0,
@@ -605,10 +671,7 @@ impl Recorder<'_> {
                     .then_some("the path recurrence: one step per pixel along each line"),
             );
             let (groups, select_loop) = match shape {
-                KernelShape::Cpu => (
-                    [w.div_ceil(64), core_rows.div_ceil(4), 1],
-                    3 * p.num_disparities,
-                ),
+                KernelShape::Cpu => ([core_rows.div_ceil(16), 1, 1], w + layout_d),
                 _ => (
                     [w.div_ceil(64 / lanes), core_rows, 1],
                     3 * p.num_disparities.div_ceil(lanes),
@@ -723,7 +786,6 @@ impl Recorder<'_> {
 pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
     let mut specs: Vec<(Kernel, Spec)> = [
         Kernel::StereoCensus,
-        Kernel::StereoSelect,
         Kernel::StereoRefine,
         Kernel::StereoFill,
         Kernel::StereoDepth,
@@ -731,11 +793,16 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
     ]
     .map(|k| (k, Spec::plain()))
     .into();
-    for d in MAX_D_BUCKETS {
-        specs.push((
+    // The CPU shape specialises for every multiple of 16 up to 512: the extremes and the
+    // common ones.
+    for d in [16, 48, 64, 128, 256, 512] {
+        for k in [
+            Kernel::StereoCosts,
             Kernel::StereoAggregate,
-            Spec::plain().with("MAX_D", SpecValue::U32(d)),
-        ));
+            Kernel::StereoSelect,
+        ] {
+            specs.push((k, Spec::plain().with("MAX_D", SpecValue::U32(d))));
+        }
     }
     for shape in [KernelShape::Subgroup, KernelShape::Workgroup] {
         for lanes in [4, 8, 16, 32] {
