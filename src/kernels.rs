@@ -72,6 +72,7 @@ kernels! {
     MatchColBlocks => "matching/col_blocks",
     MatchScore => "matching/score",
     StereoCensus => "stereo/census",
+    StereoCensusStream => "stereo/census_stream",
     StereoCosts => "stereo/costs",
     StereoAggregate => "stereo/aggregate",
     StereoAggregateLanes => "stereo/aggregate_lanes",
@@ -253,6 +254,7 @@ pub fn preprocess(kernel: Kernel, spec: &Spec) -> Result<Preprocessed> {
         imported: Vec::new(),
         kernel,
         spec,
+        consts: Vec::new(),
     };
     match spec.px {
         PixelKind::None => {}
@@ -272,6 +274,8 @@ struct Context<'a, 'o> {
     imported: Vec<&'a str>,
     kernel: Kernel,
     spec: &'a Spec,
+    /// Integer `const`s of the source so far that `#unroll` expressions may use.
+    consts: Vec<(String, i64)>,
 }
 
 fn include<'a>(ctx: &mut Context<'a, '_>, name: &'a str) -> Result<()> {
@@ -319,6 +323,7 @@ fn append<'a>(ctx: &mut Context<'a, '_>, file: &str, text: &'a str) -> Result<()
                 "`#end_unroll` without `#unroll`",
             ));
         } else {
+            note_const(ctx, trimmed);
             ctx.out.source.push_str(line);
             ctx.out.source.push('\n');
             ctx.out.origins.push((file.to_string(), i + 1));
@@ -326,6 +331,28 @@ fn append<'a>(ctx: &mut Context<'a, '_>, file: &str, text: &'a str) -> Result<()
         i += 1;
     }
     Ok(())
+}
+
+/// Records `const NAME: u32 = EXPR;` (or i32) when EXPR is an expression [`eval`] knows.
+fn note_const(ctx: &mut Context<'_, '_>, line: &str) {
+    let Some(rest) = line.strip_prefix("const ") else {
+        return;
+    };
+    let Some((name, rest)) = rest.split_once(':') else {
+        return;
+    };
+    let Some((ty, expr)) = rest.split_once('=') else {
+        return;
+    };
+    if !matches!(ty.trim(), "u32" | "i32") {
+        return;
+    }
+    let Some(expr) = expr.trim().strip_suffix(';') else {
+        return;
+    };
+    if let Some(v) = eval(ctx, expr, &[]) {
+        ctx.consts.push((name.trim().to_string(), v));
+    }
 }
 
 fn shader_error(ctx: &Context<'_, '_>, file: &str, line: usize, message: &str) -> Error {
@@ -364,8 +391,8 @@ fn unroll_end<L: AsRef<str>>(
 }
 
 /// `#unroll NAME COUNT`: the lines up to the matching `#end_unroll`, once for each NAME in
-/// 0..COUNT, with every `{expression}` over the unrolled names (and the specialisation's
-/// constants) replaced by its value. COUNT is such an expression too (braces optional).
+/// 0..COUNT, with every `{expression}` over the unrolled names (and the constants [`eval`]
+/// knows) replaced by its value. COUNT is such an expression too (braces optional).
 /// Nested unrolls see the names of the enclosing ones. Indices that are literals let a
 /// driver keep a private array in registers, where a loop it does not unroll would index it
 /// dynamically (lavapipe then spills it and reads it one lane at a time).
@@ -453,8 +480,9 @@ fn substitute(ctx: &Context<'_, '_>, text: &str, vars: &[(String, i64)]) -> Stri
     out
 }
 
-/// An integer expression of `+ - * / %` (usual precedence, parentheses) over literals, the
-/// unrolled names and the specialisation's constants; `None` when it is anything else.
+/// An integer expression of `+ - * / %` (usual precedence, parentheses) over literals (`u` and
+/// `i` suffixes allowed), the unrolled names, the specialisation's constants and the integer
+/// `const`s declared before; `None` when it is anything else.
 fn eval(ctx: &Context<'_, '_>, expr: &str, vars: &[(String, i64)]) -> Option<i64> {
     let mut tokens = Vec::new();
     let mut chars = expr.char_indices().peekable();
@@ -480,10 +508,14 @@ fn eval(ctx: &Context<'_, '_>, expr: &str, vars: &[(String, i64)]) -> Option<i64
         }
     }
     let value = |t: &str| -> Option<i64> {
-        if let Ok(v) = t.parse::<i64>() {
+        let digits = t.strip_suffix(['u', 'i']).unwrap_or(t);
+        if let Ok(v) = digits.parse::<i64>() {
             return Some(v);
         }
         if let Some(&(_, v)) = vars.iter().rev().find(|(n, _)| n == t) {
+            return Some(v);
+        }
+        if let Some(&(_, v)) = ctx.consts.iter().find(|(n, _)| n == t) {
             return Some(v);
         }
         ctx.spec

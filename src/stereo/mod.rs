@@ -21,6 +21,18 @@ use crate::recording::Recorder;
 /// Bounds of the per-lane disparity arrays of `stereo/aggregate_lanes` (a specialisation each).
 pub(crate) const MAX_D_BUCKETS: [u32; 4] = [64, 128, 256, 512];
 
+/// Rows of one invocation of `stereo/census_stream`.
+const CENSUS_ROWS: u32 = 16;
+
+/// The specialisation of `stereo/census_stream` for a census window.
+pub(crate) fn census_stream_spec(c: &Census) -> Spec {
+    Spec::plain()
+        .with("RX", SpecValue::U32(c.width / 2))
+        .with("RY", SpecValue::U32(c.height / 2))
+        .with("SYM", SpecValue::U32(u32::from(c.symmetric)))
+        .with("BH", SpecValue::U32(CENSUS_ROWS))
+}
+
 /// The disparities per pixel of the CPU shape's layout (`stereo/costs`, `stereo/aggregate`,
 /// `stereo/select`, whose MAX_D it is): the searched ones rounded up to 16.
 pub(crate) fn cpu_layout_disparities(num: u32) -> u32 {
@@ -383,8 +395,20 @@ impl Recorder<'_> {
         };
         let band_rows = bands.iter().map(|b| b.1).max().unwrap_or(1);
 
-        // Census of both views.
-        let census_pipe = self.gpu.pipeline(Kernel::StereoCensus, &Spec::plain())?;
+        // Census of both views: from a tile in workgroup memory on GPUs, streamed through
+        // registers on the CPU shape.
+        let (census_pipe, census_groups) = if shape == KernelShape::Cpu {
+            let spec = census_stream_spec(&p.census);
+            (
+                self.gpu.pipeline(Kernel::StereoCensusStream, &spec)?,
+                [w.div_ceil(4).div_ceil(16), h.div_ceil(CENSUS_ROWS), 1],
+            )
+        } else {
+            (
+                self.gpu.pipeline(Kernel::StereoCensus, &Spec::plain())?,
+                [w.div_ceil(16), h.div_ceil(16), 1],
+            )
+        };
         let census_params: [u32; 8] = [
             w,
             h,
@@ -408,16 +432,16 @@ impl Recorder<'_> {
                     dst.binding(),
                 ],
             );
-            dispatches.push((
-                census_pipe.clone(),
-                bind,
-                [w.div_ceil(16), h.div_ceil(16), 1],
-            ));
+            dispatches.push((census_pipe.clone(), bind, census_groups));
         }
         self.run_looped(
             "stereo_census",
             &dispatches,
-            u64::from(p.census.width * p.census.height),
+            if shape == KernelShape::Cpu {
+                u64::from(CENSUS_ROWS)
+            } else {
+                u64::from(p.census.width * p.census.height)
+            },
             None,
         );
 
@@ -793,6 +817,22 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
     ]
     .map(|k| (k, Spec::plain()))
     .into();
+    for (w, h, symmetric) in [
+        (9, 7, false),
+        (5, 5, true),
+        (1, 9, false),
+        (13, 5, false),
+        (11, 11, true),
+    ] {
+        specs.push((
+            Kernel::StereoCensusStream,
+            census_stream_spec(&Census {
+                width: w,
+                height: h,
+                symmetric,
+            }),
+        ));
+    }
     // The CPU shape specialises for every multiple of 16 up to 512: the extremes and the
     // common ones.
     for d in [16, 48, 64, 128, 256, 512] {
