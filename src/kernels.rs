@@ -623,3 +623,56 @@ pub fn validate(kernel: Kernel, spec: &Spec) -> Result<Preprocessed> {
     }
     Ok(pre)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Runs the preprocessor over `text` as if it were a kernel's source.
+    fn expand(text: &'static str, spec: &Spec) -> Result<String> {
+        let mut out = Preprocessed {
+            source: String::new(),
+            origins: Vec::new(),
+            workgroup_size: [1; 3],
+            written: Vec::new(),
+        };
+        let mut ctx = Context {
+            out: &mut out,
+            imported: Vec::new(),
+            kernel: Kernel::CopyVec4,
+            spec,
+            consts: Vec::new(),
+        };
+        append(&mut ctx, "test.wgsl", text)?;
+        Ok(out.source)
+    }
+
+    #[test]
+    fn unroll_repeats_with_literal_indices() {
+        let spec = Spec::plain().with("N", SpecValue::U32(3));
+        let text = "const M: u32 = N * 2u;\n#unroll i N - 1\na[{i + 1}] = b[{(i + M) % 4}] + c{i};\n#end_unroll\nif (x) {return;}";
+        let got = expand(text, &spec).unwrap();
+        assert_eq!(
+            got,
+            "const M: u32 = N * 2u;\na[1] = b[2] + c0;\na[2] = b[3] + c1;\nif (x) {return;}\n"
+        );
+        // Nested: the inner count and body see the outer name; a count of 0 emits nothing.
+        let text = "#unroll i 2\n#unroll j i + 1\n{i}{j} {i * 10 - j}\n#end_unroll\n#end_unroll\n#unroll k 0\nnever\n#end_unroll";
+        assert_eq!(expand(text, &spec).unwrap(), "00 0\n10 10\n11 9\n");
+    }
+
+    #[test]
+    fn unroll_errors_name_the_line() {
+        let spec = Spec::plain();
+        for (text, want) in [
+            ("x\n#unroll i 4\ny", "test.wgsl:2"),
+            ("#end_unroll", "test.wgsl:1"),
+            ("#unroll i UNKNOWN\n#end_unroll", "not a constant expression"),
+            ("#unroll i\n#end_unroll", "needs a name and a count"),
+            ("#unroll i 2\n#import border\n#end_unroll", "`#import` inside `#unroll`"),
+        ] {
+            let err = expand(text, &spec).unwrap_err().to_string();
+            assert!(err.contains(want), "{text:?}: {err}");
+        }
+    }
+}
