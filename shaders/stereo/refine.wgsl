@@ -21,6 +21,12 @@ struct Params {
 
 #import float_bits
 
+fn exchange(v: ptr<function, array<f32, 9>>, a: u32, b: u32) {
+    let lo = min((*v)[a], (*v)[b]);
+    (*v)[b] = max((*v)[a], (*v)[b]);
+    (*v)[a] = lo;
+}
+
 @compute @workgroup_size(16, 16)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let p = params;
@@ -34,32 +40,53 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     if (p.median != 0u) {
+        // The 3x3 neighbourhood with missing and invalid neighbours as +inf, sorted by a
+        // network of 25 compare-exchanges (every index a literal once inlined: no per-lane
+        // array), so that the n valid values come first and the upper median is v[n / 2].
         var v: array<f32, 9>;
         var n = 0u;
-        for (var dy = -1; dy <= 1; dy++) {
-            for (var dx = -1; dx <= 1; dx++) {
-                let x = i32(gid.x) + dx;
-                let y = i32(gid.y) + dy;
-                if (x >= 0 && y >= 0 && x < i32(p.width) && y < i32(p.height)) {
-                    let s = disp_l[u32(y) * p.width + u32(x)];
-                    if (!is_pos_inf(s)) {
-                        v[n] = s;
-                        n += 1u;
-                    }
-                }
+#unroll k 9
+        {
+            let x = i32(gid.x) + {k % 3 - 1};
+            let y = i32(gid.y) + {k / 3 - 1};
+            var s = f32_inf();
+            if (x >= 0 && y >= 0 && x < i32(p.width) && y < i32(p.height)) {
+                s = disp_l[u32(y) * p.width + u32(x)];
             }
+            n += select(1u, 0u, is_pos_inf(s));
+            v[{k}] = s;
         }
-        // Insertion sort of at most nine values.
-        for (var a = 1u; a < n; a++) {
-            let key = v[a];
-            var b = a;
-            while (b > 0u && v[b - 1u] > key) {
-                v[b] = v[b - 1u];
-                b -= 1u;
-            }
-            v[b] = key;
-        }
-        d = v[n / 2u];
+#end_unroll
+        exchange(&v, 0u, 1u);
+        exchange(&v, 3u, 4u);
+        exchange(&v, 6u, 7u);
+        exchange(&v, 1u, 2u);
+        exchange(&v, 4u, 5u);
+        exchange(&v, 7u, 8u);
+        exchange(&v, 0u, 1u);
+        exchange(&v, 3u, 4u);
+        exchange(&v, 6u, 7u);
+        exchange(&v, 0u, 3u);
+        exchange(&v, 3u, 6u);
+        exchange(&v, 0u, 3u);
+        exchange(&v, 1u, 4u);
+        exchange(&v, 4u, 7u);
+        exchange(&v, 1u, 4u);
+        exchange(&v, 2u, 5u);
+        exchange(&v, 5u, 8u);
+        exchange(&v, 2u, 5u);
+        exchange(&v, 1u, 3u);
+        exchange(&v, 5u, 7u);
+        exchange(&v, 2u, 6u);
+        exchange(&v, 4u, 6u);
+        exchange(&v, 2u, 4u);
+        exchange(&v, 2u, 3u);
+        exchange(&v, 5u, 6u);
+        let half = n / 2u;
+        d = v[0];
+#unroll k 4
+        d = select(d, v[{k + 1}], half == {k + 1}u);
+#end_unroll
     }
     if (p.lr_check != 0u) {
         let di = round(d);

@@ -606,3 +606,54 @@ fn a_device_without_subgroups_falls_back_to_the_workgroup_shape() {
     let want = gpucv::cpu::sgm_disparity(&left, &right, w, h, &params);
     assert_eq!(run_on(&g, w, h, &left, &right, &params), want);
 }
+
+/// The 3x3 median of the post-processing equals a CPU median over the CPU twin's raw
+/// disparities: the valid neighbours only (invalid ones, +inf, on the left edge here, and
+/// those outside the image left out), the upper median of an even count, invalid centres
+/// kept invalid.
+#[test]
+fn the_median_takes_the_valid_neighbours_only() {
+    let raw = StereoParams {
+        num_disparities: 40,
+        min_disparity: 5,
+        subpixel: Subpixel::None,
+        uniqueness: 1.0,
+        lr_check: None,
+        median: false,
+        ..StereoParams::default()
+    };
+    let (w, h) = (72, 40);
+    // Noise over the stereogram so that the raw disparities vary from pixel to pixel.
+    let (left, mut right, _, _) = stereogram(w, h, 12);
+    let noise = crate::common::random(w, h, 1, 7).data;
+    for (r, n) in right.iter_mut().zip(&noise) {
+        *r = (*r + 0.6 * n).min(255.0);
+    }
+    let want_raw = gpucv::cpu::sgm_disparity(&left, &right, w, h, &raw);
+    let mut want = vec![f32::INFINITY; w * h];
+    for y in 0..h {
+        for x in 0..w {
+            if want_raw[y * w + x].is_infinite() {
+                continue;
+            }
+            let mut v = Vec::new();
+            for dy in -1i32..=1 {
+                for dx in -1i32..=1 {
+                    let (xx, yy) = (x as i32 + dx, y as i32 + dy);
+                    if xx >= 0 && yy >= 0 && (xx as usize) < w && (yy as usize) < h {
+                        let s = want_raw[yy as usize * w + xx as usize];
+                        if s.is_finite() {
+                            v.push(s);
+                        }
+                    }
+                }
+            }
+            v.sort_by(f32::total_cmp);
+            want[y * w + x] = v[v.len() / 2];
+        }
+    }
+    assert!(want.iter().filter(|d| d.is_infinite()).count() >= 5 * h);
+    let got = run(w, h, &left, &right, &StereoParams { median: true, ..raw });
+    let differ = got.iter().zip(&want).filter(|(a, b)| a != b).count();
+    assert_eq!(differ, 0, "{differ} of {} pixels differ", w * h);
+}
