@@ -44,6 +44,7 @@ kernels! {
     RgbaToGray => "color/rgba_to_gray",
     Rgba8ToGray => "color/rgba8_to_gray",
     Filter2d => "filter/filter2d",
+    Filter2dStream => "filter/filter2d_stream",
     Separable => "filter/separable",
     SeparableStream => "filter/separable_stream",
     Median => "filter/median",
@@ -667,9 +668,15 @@ mod tests {
         for (text, want) in [
             ("x\n#unroll i 4\ny", "test.wgsl:2"),
             ("#end_unroll", "test.wgsl:1"),
-            ("#unroll i UNKNOWN\n#end_unroll", "not a constant expression"),
+            (
+                "#unroll i UNKNOWN\n#end_unroll",
+                "not a constant expression",
+            ),
             ("#unroll i\n#end_unroll", "needs a name and a count"),
-            ("#unroll i 2\n#import border\n#end_unroll", "`#import` inside `#unroll`"),
+            (
+                "#unroll i 2\n#import border\n#end_unroll",
+                "`#import` inside `#unroll`",
+            ),
         ] {
             let err = expand(text, &spec).unwrap_err().to_string();
             assert!(err.contains(want), "{text:?}: {err}");

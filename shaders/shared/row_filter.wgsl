@@ -1,8 +1,9 @@
 // The row pass of the separable filters (filter/separable and filter/separable_stream): the
 // four outputs at columns cx .. cx + 3 of source row y filtered by the 2 RX + 1 taps wx, the
-// kx + 3 source pixels they need each read once. `quad_rows`: the row starts on a 16-byte
-// boundary and the window's vec4s lie inside the image (grey only), read four pixels at a
-// time; `inside`: the window lies inside the image; otherwise through the border mode.
+// kx + 3 source pixels they need each read once (`row_window`, which filter/filter2d_stream
+// reads its rows with too). `quad_rows`: the row starts on a 16-byte boundary and the window's
+// vec4s lie inside the image (grey only), read four pixels at a time; `inside`: the window
+// lies inside the image; otherwise through the border mode.
 // The importing kernel defines RX and declares `src` and the `params.img` header.
 #import load_src
 
@@ -10,7 +11,8 @@
 const QR: i32 = (RX + 3) / 4;
 const QUADS: i32 = 2 * QR + 1;
 
-fn row_filter(cx: i32, y: i32, quad_rows: bool, inside: bool, wx: array<f32, 2 * RX + 1>) -> Px4 {
+// Source pixels cx - RX .. cx + 3 + RX of row y.
+fn row_window(cx: i32, y: i32, quad_rows: bool, inside: bool) -> array<Px, 2 * RX + 4> {
     let img = params.img;
     var win: array<Px, 2 * RX + 4>;
     if (quad_rows) {
@@ -34,6 +36,11 @@ fn row_filter(cx: i32, y: i32, quad_rows: bool, inside: bool, wx: array<f32, 2 *
             win[t] = load_row(cx - RX + t, yi);
         }
     }
+    return win;
+}
+
+fn row_filter(cx: i32, y: i32, quad_rows: bool, inside: bool, wx: array<f32, 2 * RX + 1>) -> Px4 {
+    let win = row_window(cx, y, quad_rows, inside);
     var acc = Px4();
     for (var k = 0; k < 2 * RX + 1; k++) {
         let w = wx[k];

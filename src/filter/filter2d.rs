@@ -4,6 +4,7 @@
 use super::{filter2d_tile, radius_bucket};
 use crate::border::Border;
 use crate::error::{Error, Result};
+use crate::gpu::KernelShape;
 use crate::image::{FloatPixel, GpuImage};
 use crate::kernels::{Kernel, Spec, SpecValue};
 use crate::recording::{ImageOp, Recorder};
@@ -120,22 +121,37 @@ impl Recorder<'_> {
         }
         let dst = self.output::<P>(src.width(), src.height())?;
         let (rx, ry) = (kernel.width / 2, kernel.height / 2);
-        let max_r = radius_bucket(rx.max(ry));
-        let (groups_x, tile_h) = filter2d_tile(P::KIND, max_r);
         // The uniform array holds 31 x 31 taps; unused ones stay zero.
         let mut taps = vec![0.0f32; 241 * 4];
         taps[..kernel.weights.len()].copy_from_slice(&kernel.weights);
         let weights = self.uniform(bytemuck::cast_slice(&taps));
         let extra: [i32; 4] = [rx as i32, ry as i32, 0, 0];
-        self.image_op(
-            ImageOp {
-                label: "filter2d",
-                kernel: Kernel::Filter2d,
-                spec: Spec::px(P::KIND)
+        // The CPU shape streams rows through registers, every tap unrolled; GPUs stage a tile
+        // in workgroup memory.
+        let (kernel, spec, tile) = if self.gpu.shape() == KernelShape::Cpu {
+            (
+                Kernel::Filter2dStream,
+                super::separable::stream_spec(P::KIND, rx, ry),
+                (64, 4 * super::separable::STREAM_ROWS),
+            )
+        } else {
+            let max_r = radius_bucket(rx.max(ry));
+            let (groups_x, tile_h) = filter2d_tile(P::KIND, max_r);
+            (
+                Kernel::Filter2d,
+                Spec::px(P::KIND)
                     .with("MAX_R", SpecValue::U32(max_r))
                     .with("GROUPS_X", SpecValue::U32(groups_x))
                     .with("TILE_H", SpecValue::U32(tile_h)),
-                tile: (4 * groups_x, tile_h),
+                (4 * groups_x, tile_h),
+            )
+        };
+        self.image_op(
+            ImageOp {
+                label: "filter2d",
+                kernel,
+                spec,
+                tile,
                 halo: ry,
                 reach: rx.max(ry),
                 border: border.code(),

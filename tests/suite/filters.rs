@@ -108,25 +108,30 @@ fn assert_within(name: &str, actual: &[f32], expected: &[f64], bound: &[f64]) {
     }
 }
 
+/// Both shapes of filter2D (rows streamed through registers with every tap unrolled on CPU
+/// adapters, a tile in workgroup memory on GPUs), every border, sizes with partial tiles and
+/// rows of whole vec4s (64 wide), colour on the streamed shape.
 #[test]
 fn filter2d_matches_cpu_for_every_border_and_size() {
-    let g = gpu();
-    for (i, &(w, h)) in SIZES.iter().enumerate() {
-        let img = random(w, h, 1, i as u64);
-        let gi = upload_gray(&img);
-        for (kw, kh) in [(3, 3), (7, 7), (5, 1), (3, 9), (31, 31)] {
-            let k = random_kernel(kw, kh, (kw * 100 + kh) as u64);
-            for b in BORDERS {
-                let mut rec = g.recorder();
-                let out = rec.filter2d(&gi, &k, b).unwrap();
-                rec.submit().unwrap();
-                let (want, bound) = filter2d_f64(&img, &k, b);
-                assert_within(
-                    &format!("filter2d_{w}x{h}_k{kw}x{kh}_{b:?}"),
-                    &download_gray(&out).data,
-                    &want,
-                    &bound,
-                );
+    for shape in [KernelShape::Cpu, KernelShape::Workgroup] {
+        let g = crate::common::gpu_of_shape(shape);
+        for (i, &(w, h)) in SIZES.iter().chain(&[(64, 75)]).enumerate() {
+            let img = random(w, h, 1, i as u64);
+            let gi = GpuImage::<Gray>::from_slice(&g, w as u32, h as u32, &img.data).unwrap();
+            for (kw, kh) in [(3, 3), (7, 7), (5, 1), (3, 9), (31, 31)] {
+                let k = random_kernel(kw, kh, (kw * 100 + kh) as u64);
+                for b in BORDERS {
+                    let mut rec = g.recorder();
+                    let out = rec.filter2d(&gi, &k, b).unwrap();
+                    rec.submit().unwrap();
+                    let (want, bound) = filter2d_f64(&img, &k, b);
+                    assert_within(
+                        &format!("filter2d_{shape:?}_{w}x{h}_k{kw}x{kh}_{b:?}"),
+                        &out.download(&g).unwrap(),
+                        &want,
+                        &bound,
+                    );
+                }
             }
         }
     }

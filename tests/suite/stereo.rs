@@ -653,7 +653,16 @@ fn the_median_takes_the_valid_neighbours_only() {
         }
     }
     assert!(want.iter().filter(|d| d.is_infinite()).count() >= 5 * h);
-    let got = run(w, h, &left, &right, &StereoParams { median: true, ..raw });
+    let got = run(
+        w,
+        h,
+        &left,
+        &right,
+        &StereoParams {
+            median: true,
+            ..raw
+        },
+    );
     let differ = got.iter().zip(&want).filter(|(a, b)| a != b).count();
     assert_eq!(differ, 0, "{differ} of {} pixels differ", w * h);
 }
