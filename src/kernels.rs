@@ -78,6 +78,7 @@ kernels! {
     StereoAggregate => "stereo/aggregate",
     StereoAggregateLanes => "stereo/aggregate_lanes",
     StereoSelect => "stereo/select",
+    StereoAggregateChoose => "stereo/aggregate_choose",
     StereoSelectLanes => "stereo/select_lanes",
     StereoRefine => "stereo/refine",
     StereoFill => "stereo/fill",
@@ -127,8 +128,16 @@ const SHARED: &[(&str, &str)] = &[
     ),
     ("sgm_path", include_str!("../shaders/shared/sgm_path.wgsl")),
     (
+        "sgm_recurrence",
+        include_str!("../shaders/shared/sgm_recurrence.wgsl"),
+    ),
+    (
         "sgm_choice",
         include_str!("../shaders/shared/sgm_choice.wgsl"),
+    ),
+    (
+        "sgm_winner",
+        include_str!("../shaders/shared/sgm_winner.wgsl"),
     ),
     (
         "union_find",

@@ -1,19 +1,16 @@
 // Semi-global matching, one path direction, the CPU shape: every invocation walks one line of
-// the band in direction (dir_x, dir_y), carrying the path cost of each disparity
-// (Hirschmueller 2008):
-//   L(p, d) = C(p, d) + min(L(p-r, d), L(p-r, d +- 1) + P1, min_k L(p-r, k) + P2) - min_k L(p-r, k)
-// with C read from `stereo/costs` (a byte per disparity, 16 per vec4). P2 is optionally
-// divided by the intensity step |I(p) - I(p-r)| (not below P1). The sum over directions,
-// S(p, d), is kept as u16 pairs (disparities 2k and 2k+1 in one u32, 8 disparities per vec4):
-// the first direction writes it, the others add. A sum stays below 2^16 (8 paths of at most
-// C + P2 <= 64 + 4000), so adding the packed words adds both halves.
-//
-// MAX_D, the disparities of the layout (the searched ones rounded up to 16), is a
-// specialisation, and every loop over disparities is unrolled (`#unroll`): the path costs live
-// in registers. A loop the driver does not unroll would index them dynamically, which
-// lavapipe runs one lane at a time from the stack. Disparities from num_d on carry BIG, which
-// no minimum picks. `prev` holds disparity d at index d + 1 between two BIG sentinels, so that
-// d - 1 and d + 1 are literals too.
+// the band in direction (dir_x, dir_y) and carries the path cost of each disparity in
+// registers (`shared/sgm_recurrence.wgsl`). What it writes depends on BYTES (a
+// specialisation, as MAX_D, the disparities of the layout: the searched ones rounded up to 16):
+// - BYTES = 0: the sum over directions S(p, d), as u16 pairs (disparities 2k and 2k+1 in one
+//   u32, 8 disparities per vec4): the first direction writes it, the others add. A sum stays
+//   below 2^16 (8 paths of at most C + P2 <= 64 + 4000), so adding the packed words adds both
+//   halves.
+// - BYTES = 1: this direction's own plane, L(p, d) - min_k L(p, k) as bytes (16 per vec4),
+//   then min_k L(p, k) in one more vec4, for `stereo/aggregate_choose` to add up. A byte
+//   holds it when census bits + P2 <= 255, since C <= L(p, d) <= C + P2. That is half the
+//   words of the pairs' read-modify-write, and lavapipe moves storage one lane and one word at
+//   a time.
 //
 // A dispatch advances every line by at most `steps` pixels from step `step0`, and keeps each
 // line's path costs in `state` for the next dispatch: Mesa 22's lavapipe stops an
@@ -37,12 +34,13 @@ struct Params {
     dir_y: i32,
     lines: u32,
     invalid_cost: u32,
-    // 1: the first direction (write S rather than add to it).
+    // 1: the first direction (write S rather than add to it). BYTES: unused.
     first: u32,
     // This dispatch's part of each line: steps [step0, step0 + steps).
     step0: u32,
     steps: u32,
-    _pad0: u32,
+    // BYTES: the vec4 where this direction's plane starts in `sums`.
+    plane0: u32,
     _pad1: u32,
     _pad2: u32,
 }
@@ -55,12 +53,12 @@ struct Params {
 // pixel's intensity (as bits).
 @group(0) @binding(4) var<storage, read_write> state: array<u32>;
 
-const BIG: u32 = 0x3fffffffu;
-// vec4s of costs and of S per pixel.
-const CG: u32 = MAX_D / 16u;
+// vec4s of S per pixel (pairs), of a plane per pixel (bytes).
 const SG: u32 = MAX_D / 8u;
+const PLANE_VEC4S: u32 = MAX_D / 16u + 1u;
 
 #import sgm_path
+#import sgm_recurrence
 
 @compute @workgroup_size(16)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -75,7 +73,6 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let start = line_start(line, vec2<i32>(p.dir_x, p.dir_y), y_first, y_last);
     var x = start.x;
     var y = start.y;
-    // At the first pixel every path cost is 0, which makes L = C whatever P2 is.
     var prev: array<u32, MAX_D + 2>;
     var cur: array<u32, MAX_D + 2>;
     prev[0] = BIG;
@@ -111,39 +108,39 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             let step = u32(abs(v - last_v));
             p2 = max(p.p1, p.p2 / max(step, 1u));
         }
-        let jump = prev_min + p2;
         let band_pixel = u32(y - y_first) * p.width + u32(x);
-        var new_min = BIG;
-#unroll g MAX_D / 16
-        {
-            let c = costs[band_pixel * CG + {g}u];
-#unroll e 16
+        let new_min = path_step(&prev, &cur, band_pixel * COST_VEC4S, p.p1, prev_min, prev_min + p2, p.num_d);
+        if (BYTES == 0u) {
+#unroll q (1 - BYTES) * MAX_D / 8
             {
-                let near = min(prev[{16 * g + e}], prev[{16 * g + e + 2}]) + p.p1;
-                let best = min(min(prev[{16 * g + e + 1}], near), jump);
-                let value = ((c[{e / 4}] >> {e % 4 * 8}u) & 0xffu) + best - prev_min;
-                cur[{16 * g + e + 1}] = select(BIG, value, {16 * g + e}u < p.num_d);
-                new_min = min(new_min, cur[{16 * g + e + 1}]);
+                let packed = vec4<u32>(
+                    (cur[{8 * q + 1}] & 0xffffu) | (cur[{8 * q + 2}] << 16u),
+                    (cur[{8 * q + 3}] & 0xffffu) | (cur[{8 * q + 4}] << 16u),
+                    (cur[{8 * q + 5}] & 0xffffu) | (cur[{8 * q + 6}] << 16u),
+                    (cur[{8 * q + 7}] & 0xffffu) | (cur[{8 * q + 8}] << 16u),
+                );
+                let at = band_pixel * SG + {q}u;
+                if (p.first != 0u) {
+                    sums[at] = packed;
+                } else {
+                    sums[at] = sums[at] + packed;
+                }
             }
 #end_unroll
-        }
+        } else {
+            // Disparities past num_d (BIG) become 0xff: the choice never reads them.
+            let at = p.plane0 + band_pixel * PLANE_VEC4S;
+#unroll g BYTES * MAX_D / 16
+            {
+                var words = vec4<u32>(0u);
+#unroll e 16
+                words[{e / 4}] |= min(cur[{16 * g + e + 1}] - new_min, 0xffu) << {e % 4 * 8}u;
 #end_unroll
-#unroll q MAX_D / 8
-        {
-            let packed = vec4<u32>(
-                (cur[{8 * q + 1}] & 0xffffu) | (cur[{8 * q + 2}] << 16u),
-                (cur[{8 * q + 3}] & 0xffffu) | (cur[{8 * q + 4}] << 16u),
-                (cur[{8 * q + 5}] & 0xffffu) | (cur[{8 * q + 6}] << 16u),
-                (cur[{8 * q + 7}] & 0xffffu) | (cur[{8 * q + 8}] << 16u),
-            );
-            let at = band_pixel * SG + {q}u;
-            if (p.first != 0u) {
-                sums[at] = packed;
-            } else {
-                sums[at] = sums[at] + packed;
+                sums[at + {g}u] = words;
             }
-        }
 #end_unroll
+            sums[at + MAX_D / 16u] = vec4<u32>(new_min, 0u, 0u, 0u);
+        }
 #unroll d MAX_D
         prev[{d + 1}] = cur[{d + 1}];
 #end_unroll

@@ -16,7 +16,9 @@ use crate::error::{Error, Result};
 use crate::gpu::KernelShape;
 use crate::image::{GpuImage, Gray, Rgba8};
 use crate::kernels::{Kernel, Spec, SpecValue};
+use crate::pool::Lease;
 use crate::recording::Recorder;
+use std::sync::Arc;
 
 /// Bounds of the per-lane disparity arrays of `stereo/aggregate_lanes` (a specialisation each).
 pub(crate) const MAX_D_BUCKETS: [u32; 4] = [64, 128, 256, 512];
@@ -31,6 +33,30 @@ pub(crate) fn census_stream_spec(c: &Census) -> Spec {
         .with("RY", SpecValue::U32(c.height / 2))
         .with("SYM", SpecValue::U32(u32::from(c.symmetric)))
         .with("BH", SpecValue::U32(CENSUS_ROWS))
+}
+
+/// The binding of one buffer of planes: its requested size (a pooled buffer may be larger).
+fn plane_binding((lease, bytes): &(Arc<Lease>, u64)) -> wgpu::BufferBinding<'_> {
+    wgpu::BufferBinding {
+        buffer: lease.buffer(),
+        offset: 0,
+        size: wgpu::BufferSize::new(*bytes),
+    }
+}
+
+/// The specialisation of `stereo/aggregate` (the CPU shape) for its layout's disparities and
+/// what it writes: S as u16 pairs, or (`bytes`) a plane of its own.
+pub(crate) fn aggregate_spec(layout_d: u32, bytes: bool) -> Spec {
+    Spec::plain()
+        .with("MAX_D", SpecValue::U32(layout_d))
+        .with("BYTES", SpecValue::U32(u32::from(bytes)))
+}
+
+/// The specialisation of `stereo/aggregate_choose` for its layout's disparities and paths.
+pub(crate) fn choose_spec(layout_d: u32, paths: u32) -> Spec {
+    Spec::plain()
+        .with("MAX_D", SpecValue::U32(layout_d))
+        .with("PATHS", SpecValue::U32(paths))
 }
 
 /// The disparities per pixel of the CPU shape's layout (`stereo/costs`, `stereo/aggregate`,
@@ -380,10 +406,22 @@ impl Recorder<'_> {
         // cuts the image alike), and S's band must fit one binding in the shape's layout.
         let row_bytes = u64::from(w) * u64::from(num_d2) * 2;
         let layout_row_bytes = u64::from(w) * u64::from(layout_d) * 2;
+        // The CPU shape keeps each direction's path costs as bytes (planes, two to a binding)
+        // where they fit a byte and a row runs in one dispatch, and adds them up as it chooses;
+        // otherwise it accumulates S as u16 pairs and chooses in a pass of its own.
+        let bytes_mode = shape == KernelShape::Cpu
+            && p.census.bits() + p.p2 <= 255
+            && self
+                .gpu
+                .loop_budget()
+                .is_none_or(|b| u64::from(b) >= 3 * u64::from(w));
+        let plane_row_bytes = u64::from(w) * u64::from(layout_d + 16);
         let budget = p.band_bytes.unwrap_or(limit).min(limit);
-        let max_rows = (budget / row_bytes)
-            .min(limit / layout_row_bytes)
-            .min(u64::from(h)) as u32;
+        let mut max_rows = (budget / row_bytes).min(limit / layout_row_bytes);
+        if bytes_mode {
+            max_rows = max_rows.min(limit / (2 * plane_row_bytes));
+        }
+        let max_rows = max_rows.min(u64::from(h)) as u32;
         let Some(bands) = bands(h, max_rows) else {
             return Err(Error::TooLarge {
                 width: w,
@@ -453,19 +491,43 @@ impl Recorder<'_> {
         let lanes = self.sgm_lanes();
         let cpu_spec = Spec::plain().with("MAX_D", SpecValue::U32(layout_d));
         let agg_pipe = match shape {
-            KernelShape::Cpu => self.gpu.pipeline(Kernel::StereoAggregate, &cpu_spec)?,
+            KernelShape::Cpu => self.gpu.pipeline(
+                Kernel::StereoAggregate,
+                &aggregate_spec(layout_d, bytes_mode),
+            )?,
             _ => self.gpu.pipeline(
                 Kernel::StereoAggregateLanes,
                 &lanes_spec(shape, lanes, bucket),
             )?,
         };
         let select_pipe = match shape {
+            KernelShape::Cpu if bytes_mode => self.gpu.pipeline(
+                Kernel::StereoAggregateChoose,
+                &choose_spec(layout_d, p.paths),
+            )?,
             KernelShape::Cpu => self.gpu.pipeline(Kernel::StereoSelect, &cpu_spec)?,
             _ => self
                 .gpu
                 .pipeline(Kernel::StereoSelectLanes, &select_spec(shape, lanes))?,
         };
-        let sums = self.output::<Gray>(w * layout_d / 2, band_rows)?;
+        // S (u16 pairs), or the planes of all directions but the last, two to a buffer.
+        let plane_vec4s = w * band_rows * (layout_d / 16 + 1);
+        let (sums, planes) = if bytes_mode {
+            let count = p.paths - 1;
+            let mut planes: Vec<(Arc<Lease>, u64)> = Vec::new();
+            for g in 0..count.div_ceil(2) {
+                let n = (count - 2 * g).min(2);
+                let bytes = u64::from(n * plane_vec4s) * 16;
+                let lease = self
+                    .gpu
+                    .lease(bytes, wgpu::BufferUsages::STORAGE, "gpucv.sgm_planes");
+                self.keep(&lease);
+                planes.push((lease, bytes));
+            }
+            (None, planes)
+        } else {
+            (Some(self.output::<Gray>(w * layout_d / 2, band_rows)?), Vec::new())
+        };
         // The CPU shape's matching costs, a byte per disparity.
         let costs = if shape == KernelShape::Cpu {
             Some((
@@ -515,8 +577,9 @@ impl Recorder<'_> {
             Subpixel::Parabola => 1,
             Subpixel::Equiangular => 2,
         };
-        // The CPU shape reads the stored costs, the GPU shapes the census of both views.
-        let agg_bind = |rec: &mut Self, words: &[u32]| {
+        // The CPU shape reads the stored costs, the GPU shapes the census of both views; they
+        // write S or (the CPU shape's bytes) a plane in `target`.
+        let agg_bind = |rec: &mut Self, words: &[u32], target: wgpu::BufferBinding<'_>| {
             let uniform = rec.uniform(bytemuck::cast_slice(words));
             let uniform = uniform.buffer().as_entire_buffer_binding();
             match &costs {
@@ -526,7 +589,7 @@ impl Recorder<'_> {
                         uniform,
                         c.binding(),
                         left.binding(),
-                        sums.binding(),
+                        target.clone(),
                         state.binding(),
                     ],
                 ),
@@ -537,7 +600,7 @@ impl Recorder<'_> {
                         cl.binding(),
                         cr.binding(),
                         left.binding(),
-                        sums.binding(),
+                        target.clone(),
                         state.binding(),
                     ],
                 ),
@@ -580,8 +643,16 @@ impl Recorder<'_> {
                             None,
                         );
                     }
-                    for (i, &(dx, dy)) in directions.iter().enumerate() {
+                    // With planes, the last direction (-1, 0) is the choice's own walk.
+                    let walked = directions
+                        .iter()
+                        .filter(|&&d| !bytes_mode || d != (-1, 0));
+                    for (i, &(dx, dy)) in walked.enumerate() {
                         let (lines, len) = geometry(rows, (dx, dy));
+                        let (target, plane0) = match &sums {
+                            Some(s) => (s.binding(), 0),
+                            None => (plane_binding(&planes[i / 2]), (i as u32 % 2) * plane_vec4s),
+                        };
                         let mut step0 = 0;
                         while step0 < len {
                             let words: [u32; 20] = [
@@ -602,11 +673,11 @@ impl Recorder<'_> {
                                 u32::from(i == 0),
                                 step0,
                                 steps.min(len),
-                                0,
+                                plane0,
                                 0,
                                 0,
                             ];
-                            let bind = agg_bind(self, &words);
+                            let bind = agg_bind(self, &words, target.clone());
                             agg.push((agg_pipe.clone(), bind, [lines.div_ceil(16), 1, 1]));
                             step0 = step0.saturating_add(steps);
                         }
@@ -615,7 +686,8 @@ impl Recorder<'_> {
                 _ => {
                     // Every direction in one dispatch, adding into S: S starts at zero.
                     let bytes = u64::from(w) * u64::from(rows) * u64::from(num_d2 / 2) * 4;
-                    self.encoder().clear_buffer(sums.buffer(), 0, Some(bytes));
+                    let s = sums.as_ref().expect("the lanes shapes keep S");
+                    self.encoder().clear_buffer(s.buffer(), 0, Some(bytes));
                     let lines_per_group = 64 / lanes;
                     let mut dirs = [0u32; 32];
                     let mut most = 0;
@@ -646,7 +718,7 @@ impl Recorder<'_> {
                             0,
                         ];
                         words.extend_from_slice(&dirs);
-                        let bind = agg_bind(self, &words);
+                        let bind = agg_bind(self, &words, sums.as_ref().expect("S").binding());
                         agg.push((
                             agg_pipe.clone(),
                             bind,
@@ -656,30 +728,58 @@ impl Recorder<'_> {
                     }
                 }
             }
-            let params: [u32; 12] = [
-                w,
-                y0,
-                core0,
-                core_rows,
-                p.min_disparity as u32,
-                p.num_disparities,
-                layout_d,
-                sub,
-                p.uniqueness.to_bits(),
-                0,
-                0,
-                0,
-            ];
-            let uniform = self.uniform(bytemuck::cast_slice(&params));
-            let bind = self.bind_group(
-                &select_pipe,
-                &[
+            let bind = if bytes_mode {
+                let params: [u32; 12] = [
+                    w,
+                    y0,
+                    core0,
+                    core_rows,
+                    p.min_disparity as u32,
+                    p.num_disparities,
+                    p.p1,
+                    p.p2,
+                    u32::from(p.p2_gradient),
+                    sub,
+                    p.uniqueness.to_bits(),
+                    plane_vec4s,
+                ];
+                let uniform = self.uniform(bytemuck::cast_slice(&params));
+                let c = &costs.as_ref().expect("the CPU shape's costs").1;
+                let mut bindings = vec![
                     uniform.buffer().as_entire_buffer_binding(),
-                    sums.binding(),
+                    c.binding(),
+                    left.binding(),
                     raw_l.binding(),
                     raw_r.binding(),
-                ],
-            );
+                ];
+                bindings.extend(planes.iter().map(|g| plane_binding(g)));
+                self.bind_group(&select_pipe, &bindings)
+            } else {
+                let params: [u32; 12] = [
+                    w,
+                    y0,
+                    core0,
+                    core_rows,
+                    p.min_disparity as u32,
+                    p.num_disparities,
+                    layout_d,
+                    sub,
+                    p.uniqueness.to_bits(),
+                    0,
+                    0,
+                    0,
+                ];
+                let uniform = self.uniform(bytemuck::cast_slice(&params));
+                self.bind_group(
+                    &select_pipe,
+                    &[
+                        uniform.buffer().as_entire_buffer_binding(),
+                        sums.as_ref().expect("S").binding(),
+                        raw_l.binding(),
+                        raw_r.binding(),
+                    ],
+                )
+            };
             // Bands reuse one cost buffer: aggregate and select alternate, in order.
             let per_dispatch = u64::from(steps.min(longest))
                 * u64::from(if shape == KernelShape::Cpu {
@@ -695,6 +795,10 @@ impl Recorder<'_> {
                     .then_some("the path recurrence: one step per pixel along each line"),
             );
             let (groups, select_loop) = match shape {
+                KernelShape::Cpu if bytes_mode => (
+                    [core_rows.div_ceil(16), 1, 1],
+                    w + p.min_disparity.unsigned_abs(),
+                ),
                 KernelShape::Cpu => ([core_rows.div_ceil(16), 1, 1], w + layout_d),
                 _ => (
                     [w.div_ceil(64 / lanes), core_rows, 1],
@@ -702,10 +806,14 @@ impl Recorder<'_> {
                 ),
             };
             self.run_looped(
-                "stereo_select",
+                if bytes_mode {
+                    "stereo_choose"
+                } else {
+                    "stereo_select"
+                },
                 &[(select_pipe.clone(), bind, groups)],
                 u64::from(select_loop),
-                None,
+                bytes_mode.then_some("the last path direction: one step per pixel along each row"),
             );
         }
 
@@ -836,12 +944,14 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
     // The CPU shape specialises for every multiple of 16 up to 512: the extremes and the
     // common ones.
     for d in [16, 48, 64, 128, 256, 512] {
-        for k in [
-            Kernel::StereoCosts,
-            Kernel::StereoAggregate,
-            Kernel::StereoSelect,
-        ] {
+        for k in [Kernel::StereoCosts, Kernel::StereoSelect] {
             specs.push((k, Spec::plain().with("MAX_D", SpecValue::U32(d))));
+        }
+        for bytes in [false, true] {
+            specs.push((Kernel::StereoAggregate, aggregate_spec(d, bytes)));
+        }
+        for paths in [4, 8] {
+            specs.push((Kernel::StereoAggregateChoose, choose_spec(d, paths)));
         }
     }
     for shape in [KernelShape::Subgroup, KernelShape::Workgroup] {

@@ -463,8 +463,9 @@ const SHAPES: [KernelShape; 3] = [
 
 /// The integer disparities of every kernel shape equal the CPU twin (census, the path
 /// recurrence over 4 or 8 directions, winner takes all) exactly: odd and even disparity
-/// counts, a minimum disparity, intensity-scaled P2, the symmetric census, and every
-/// disparity bucket the lanes shapes specialise for.
+/// counts, a minimum disparity, intensity-scaled P2, the symmetric census, every disparity
+/// bucket the lanes shapes specialise for, and both of the CPU shape's ways of adding the
+/// directions up.
 #[test]
 fn every_kernel_shape_equals_the_cpu_reference() {
     let exact = StereoParams {
@@ -518,6 +519,19 @@ fn every_kernel_shape_equals_the_cpu_reference() {
                 num_disparities: 256,
                 p1: 7,
                 p2: 90,
+                ..exact
+            },
+        ),
+        // P2 + census bits > 255: the CPU shape sums S as u16 pairs and chooses in a pass of
+        // its own (below, each direction's path costs less their minimum fit a byte).
+        (
+            96,
+            64,
+            6,
+            StereoParams {
+                num_disparities: 32,
+                p2: 260,
+                paths: 4,
                 ..exact
             },
         ),
