@@ -5,9 +5,10 @@
 // d at index d + 1 between two BIG sentinels, so that d - 1 and d + 1 are literals too: every
 // loop over disparities is unrolled (`#unroll`) and the arrays stay in registers (a loop the
 // driver does not unroll would index them dynamically, which lavapipe runs one lane at a time
-// from the stack). Disparities from num_d on get BIG, which no minimum picks. At a line's
+// from the stack). Disparities from NUM_D on get BIG, which no minimum picks. At a line's
 // first pixel every previous cost is 0, which makes L = C whatever P2 is.
-// The importing kernel defines MAX_D (a multiple of 16) and declares `costs`.
+// The importing kernel defines NUM_D (the disparities searched), MAX_D (NUM_D rounded up to 16)
+// and declares `costs`.
 
 const BIG: u32 = 0x3fffffffu;
 const COST_VEC4S: u32 = MAX_D / 16u;
@@ -21,7 +22,6 @@ fn path_step(
     p1: u32,
     prev_min: u32,
     jump: u32,
-    num_d: u32,
 ) -> u32 {
     var new_min = BIG;
 #unroll g MAX_D / 16
@@ -32,7 +32,7 @@ fn path_step(
             let near = min((*prev)[{16 * g + e}], (*prev)[{16 * g + e + 2}]) + p1;
             let best = min(min((*prev)[{16 * g + e + 1}], near), jump);
             let value = ((c[{e / 4}] >> {e % 4 * 8}u) & 0xffu) + best - prev_min;
-            (*cur)[{16 * g + e + 1}] = select(BIG, value, {16 * g + e}u < num_d);
+            (*cur)[{16 * g + e + 1}] = select(BIG, value, {16 * g + e}u < NUM_D);
             new_min = min(new_min, (*cur)[{16 * g + e + 1}]);
         }
 #end_unroll

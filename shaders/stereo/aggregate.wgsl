@@ -109,7 +109,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             p2 = max(p.p1, p.p2 / max(step, 1u));
         }
         let band_pixel = u32(y - y_first) * p.width + u32(x);
-        let new_min = path_step(&prev, &cur, band_pixel * COST_VEC4S, p.p1, prev_min, prev_min + p2, p.num_d);
+        let new_min = path_step(&prev, &cur, band_pixel * COST_VEC4S, p.p1, prev_min, prev_min + p2);
         if (BYTES == 0u) {
 #unroll q (1 - BYTES) * MAX_D / 8
             {

@@ -88,51 +88,78 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                 p2 = max(p.p1, p.p2 / max(step, 1u));
             }
             let band_pixel = band_row * p.width + x;
-            let new_min = path_step(&prev, &cur, band_pixel * COST_VEC4S, p.p1, prev_min, prev_min + p2, p.num_d);
-            // S: this direction, every other one's bytes, and the sum of their minima.
+            let new_min = path_step(&prev, &cur, band_pixel * COST_VEC4S, p.p1, prev_min, prev_min + p2);
+            // S: this direction, every other one's bytes, and the sum of their minima. The
+            // bytes of a word are summed over the planes two at a time, in 16-bit halves (at
+            // most 7 x 255 each), and split once.
             var base = 0u;
-#unroll d MAX_D
-            s[{d}] = cur[{d + 1}];
-#end_unroll
+            var even: array<u32, MAX_D / 4>;
+            var odd: array<u32, MAX_D / 4>;
 #unroll k PATHS - 1
             {
                 let at = {k % 2}u * p.plane_vec4s + band_pixel * PLANE_VEC4S;
 #unroll g MAX_D / 16
                 {
                     let words = planes{k / 2}[at + {g}u];
-#unroll e 16
-                    s[{16 * g + e}] += (words[{e / 4}] >> {e % 4 * 8}u) & 0xffu;
+#unroll c 4
+                    even[{4 * g + c}] += words[{c}] & 0x00ff00ffu;
+                    odd[{4 * g + c}] += (words[{c}] >> 8u) & 0x00ff00ffu;
 #end_unroll
                 }
 #end_unroll
                 base += planes{k / 2}[at + MAX_D / 16u].x;
             }
 #end_unroll
-#unroll d MAX_D
-            s[{d}] += base;
+#unroll q MAX_D / 4
+            s[{4 * q}] = cur[{4 * q + 1}] + base + (even[{q}] & 0xffffu);
+            s[{4 * q + 1}] = cur[{4 * q + 2}] + base + (odd[{q}] & 0xffffu);
+            s[{4 * q + 2}] = cur[{4 * q + 3}] + base + (even[{q}] >> 16u);
+            s[{4 * q + 3}] = cur[{4 * q + 4}] + base + (odd[{q}] >> 16u);
 #end_unroll
             let range = disparity_range(x);
             var result = f32_inf();
-            if (range.y >= range.x) {
-                var best_key = NONE;
-#unroll d MAX_D
+            var best_key = NONE;
+            // The range depends on x only, so every lane of a row group takes the same branch:
+            // away from the left edge it is every disparity and needs no test.
+            if (range.x == 0 && range.y == i32(NUM_D) - 1) {
+#unroll d NUM_D
+                best_key = min(best_key, (s[{d}] << 10u) | {d}u);
+#end_unroll
+            } else if (range.y >= range.x) {
+#unroll d NUM_D
                 best_key = min(best_key, select(NONE, (s[{d}] << 10u) | {d}u, {d} >= range.x && {d} <= range.y));
 #end_unroll
+            }
+            if (best_key != NONE) {
                 let best = best_key >> 10u;
                 let best_d = i32(best_key & 1023u);
+                // The least cost more than one disparity away, and the neighbours' costs.
                 var second = NONE;
-#unroll d MAX_D
-                second = min(second, select(NONE, s[{d}], {d} >= range.x && {d} <= range.y && ({d} + 1 < best_d || {d} > best_d + 1)));
+                var a = 0u;
+                var c = 0u;
+                if (range.x == 0 && range.y == i32(NUM_D) - 1) {
+#unroll d NUM_D
+                    {
+                        let t = u32({d} - best_d + 1);
+                        second = min(second, select(NONE, s[{d}], t > 2u));
+                        a = select(a, s[{d}], t == 0u);
+                        c = select(c, s[{d}], t == 2u);
+                    }
 #end_unroll
+                } else {
+#unroll d NUM_D
+                    {
+                        let t = u32({d} - best_d + 1);
+                        let inside = {d} >= range.x && {d} <= range.y;
+                        second = min(second, select(NONE, s[{d}], t > 2u && inside));
+                        a = select(a, s[{d}], t == 0u);
+                        c = select(c, s[{d}], t == 2u);
+                    }
+#end_unroll
+                }
                 if (f32(best) <= p.uniqueness * f32(second)) {
                     var frac = 0.0;
                     if (p.subpixel != 0u && best_d > range.x && best_d < range.y) {
-                        var a = 0u;
-                        var c = 0u;
-#unroll d MAX_D
-                        a = select(a, s[{d}], {d} + 1 == best_d);
-                        c = select(c, s[{d}], {d} == best_d + 1);
-#end_unroll
                         frac = subpixel_offset(f32(a), f32(best), f32(c));
                     }
                     result = f32(p.d_min + best_d) + frac;
@@ -140,9 +167,9 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             }
             disp_l[y * p.width + x] = result;
 #unroll k MAX_D - 1
-            right[{k}] = min(right[{k + 1}], select(NONE, (s[{k}] << 10u) | {k}u, {k}u < p.num_d));
+            right[{k}] = min(right[{k + 1}], select(NONE, (s[{k}] << 10u) | {k}u, {k}u < NUM_D));
 #end_unroll
-            right[MAX_D - 1u] = select(NONE, (s[MAX_D - 1u] << 10u) | (MAX_D - 1u), MAX_D - 1u < p.num_d);
+            right[MAX_D - 1u] = select(NONE, (s[MAX_D - 1u] << 10u) | (MAX_D - 1u), MAX_D - 1u < NUM_D);
 #unroll d MAX_D
             prev[{d + 1}] = cur[{d + 1}];
 #end_unroll

@@ -80,7 +80,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             }
             disp_l[y * p.width + x] = result;
 #unroll k MAX_D - 1
-            right[{MAX_D - 1 - k}] = min(right[{MAX_D - 2 - k}], select(NONE, (s[{MAX_D - 1 - k}] << 10u) | {MAX_D - 1 - k}u, {MAX_D - 1 - k}u < p.num_d));
+            right[{MAX_D - 1 - k}] = min(right[{MAX_D - 2 - k}], select(NONE, (s[{MAX_D - 1 - k}] << 10u) | {MAX_D - 1 - k}u, {MAX_D - 1 - k}u < NUM_D));
 #end_unroll
             right[0] = (s[0] << 10u) | 0u;
         } else {

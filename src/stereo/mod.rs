@@ -44,19 +44,23 @@ fn plane_binding((lease, bytes): &(Arc<Lease>, u64)) -> wgpu::BufferBinding<'_> 
     }
 }
 
-/// The specialisation of `stereo/aggregate` (the CPU shape) for its layout's disparities and
-/// what it writes: S as u16 pairs, or (`bytes`) a plane of its own.
-pub(crate) fn aggregate_spec(layout_d: u32, bytes: bool) -> Spec {
+/// The specialisation of the CPU shape's SGM kernels for the disparities searched: NUM_D, and
+/// MAX_D, the layout's disparities per pixel.
+pub(crate) fn cpu_sgm_spec(num_d: u32) -> Spec {
     Spec::plain()
-        .with("MAX_D", SpecValue::U32(layout_d))
-        .with("BYTES", SpecValue::U32(u32::from(bytes)))
+        .with("NUM_D", SpecValue::U32(num_d))
+        .with("MAX_D", SpecValue::U32(cpu_layout_disparities(num_d)))
 }
 
-/// The specialisation of `stereo/aggregate_choose` for its layout's disparities and paths.
-pub(crate) fn choose_spec(layout_d: u32, paths: u32) -> Spec {
-    Spec::plain()
-        .with("MAX_D", SpecValue::U32(layout_d))
-        .with("PATHS", SpecValue::U32(paths))
+/// The specialisation of `stereo/aggregate` (the CPU shape): what it writes, S as u16 pairs
+/// or (`bytes`) a plane of its own.
+pub(crate) fn aggregate_spec(num_d: u32, bytes: bool) -> Spec {
+    cpu_sgm_spec(num_d).with("BYTES", SpecValue::U32(u32::from(bytes)))
+}
+
+/// The specialisation of `stereo/aggregate_choose` for the disparities and paths.
+pub(crate) fn choose_spec(num_d: u32, paths: u32) -> Spec {
+    cpu_sgm_spec(num_d).with("PATHS", SpecValue::U32(paths))
 }
 
 /// The disparities per pixel of the CPU shape's layout (`stereo/costs`, `stereo/aggregate`,
@@ -489,11 +493,11 @@ impl Recorder<'_> {
             .unwrap_or(MAX_DISPARITIES);
         // Lanes per path line (and per pixel of the choice) in the GPU shapes.
         let lanes = self.sgm_lanes();
-        let cpu_spec = Spec::plain().with("MAX_D", SpecValue::U32(layout_d));
+        let cpu_spec = cpu_sgm_spec(p.num_disparities);
         let agg_pipe = match shape {
             KernelShape::Cpu => self.gpu.pipeline(
                 Kernel::StereoAggregate,
-                &aggregate_spec(layout_d, bytes_mode),
+                &aggregate_spec(p.num_disparities, bytes_mode),
             )?,
             _ => self.gpu.pipeline(
                 Kernel::StereoAggregateLanes,
@@ -503,7 +507,7 @@ impl Recorder<'_> {
         let select_pipe = match shape {
             KernelShape::Cpu if bytes_mode => self.gpu.pipeline(
                 Kernel::StereoAggregateChoose,
-                &choose_spec(layout_d, p.paths),
+                &choose_spec(p.num_disparities, p.paths),
             )?,
             KernelShape::Cpu => self.gpu.pipeline(Kernel::StereoSelect, &cpu_spec)?,
             _ => self
@@ -526,7 +530,10 @@ impl Recorder<'_> {
             }
             (None, planes)
         } else {
-            (Some(self.output::<Gray>(w * layout_d / 2, band_rows)?), Vec::new())
+            (
+                Some(self.output::<Gray>(w * layout_d / 2, band_rows)?),
+                Vec::new(),
+            )
         };
         // The CPU shape's matching costs, a byte per disparity.
         let costs = if shape == KernelShape::Cpu {
@@ -644,9 +651,7 @@ impl Recorder<'_> {
                         );
                     }
                     // With planes, the last direction (-1, 0) is the choice's own walk.
-                    let walked = directions
-                        .iter()
-                        .filter(|&&d| !bytes_mode || d != (-1, 0));
+                    let walked = directions.iter().filter(|&&d| !bytes_mode || d != (-1, 0));
                     for (i, &(dx, dy)) in walked.enumerate() {
                         let (lines, len) = geometry(rows, (dx, dy));
                         let (target, plane0) = match &sums {
@@ -941,11 +946,11 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
             }),
         ));
     }
-    // The CPU shape specialises for every multiple of 16 up to 512: the extremes and the
-    // common ones.
-    for d in [16, 48, 64, 128, 256, 512] {
+    // The CPU shape specialises for every number of disparities up to 512 (and its multiple
+    // of 16): the extremes, an odd one and the common ones.
+    for d in [1, 16, 37, 48, 64, 128, 256, 512] {
         for k in [Kernel::StereoCosts, Kernel::StereoSelect] {
-            specs.push((k, Spec::plain().with("MAX_D", SpecValue::U32(d))));
+            specs.push((k, cpu_sgm_spec(d)));
         }
         for bytes in [false, true] {
             specs.push((Kernel::StereoAggregate, aggregate_spec(d, bytes)));
