@@ -398,8 +398,9 @@ fn bench_prints_the_roofline_table() {
         .map(|d| d["kernel"].as_str().unwrap())
         .collect();
     assert!(
-        kernels.contains(&"stereo/census")
-            && kernels.iter().any(|k| k.starts_with("stereo/aggregate"))
+        kernels.iter().any(|k| k.starts_with("stereo/census"))
+            && kernels.iter().any(|k| k.starts_with("stereo/aggregate")),
+        "{kernels:?}"
     );
     for r in rows
         .iter()
@@ -420,7 +421,8 @@ fn bench_prints_the_roofline_table() {
         }
     }
     // In the CPU shape (lavapipe) the aggregation's one invocation per path line is flagged;
-    // the census's one per pixel never is.
+    // the census (one invocation per pixel on GPUs, per 4 x 16 pixels on CPU adapters) is not
+    // at this size, which has fewer pixels than the flag's 65,536 invocations.
     let line_of = |kernel: &str| {
         text.lines()
             .find(|l| l.contains(kernel))
@@ -430,7 +432,7 @@ fn bench_prints_the_roofline_table() {
     if !text.contains("stereo/aggregate_lanes") {
         assert!(line_of("stereo/aggregate ").starts_with("  ! "), "{text}");
     }
-    assert!(line_of("stereo/census ").starts_with("    "), "{text}");
+    assert!(line_of("stereo/census").starts_with("    "), "{text}");
     fails_with(&gpucv(&["bench", "--size", "0x10"]), "no pixels");
 }
 
