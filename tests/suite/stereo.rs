@@ -680,3 +680,41 @@ fn the_median_takes_the_valid_neighbours_only() {
     let differ = got.iter().zip(&want).filter(|(a, b)| a != b).count();
     assert_eq!(differ, 0, "{differ} of {} pixels differ", w * h);
 }
+
+/// With a negative minimum disparity (the right view's disparity then reaches past the left
+/// edge), an odd disparity count, 8 paths and the full post-processing (uniqueness, subpixel,
+/// median, left-right check), every shape gives the same disparities bit for bit: the CPU
+/// shape both with each direction's costs as bytes and, past a byte (P2 300), with S as u16
+/// pairs.
+#[test]
+fn a_negative_minimum_disparity_gives_the_same_disparities_in_every_shape() {
+    let (w, h) = (90usize, 40usize);
+    let (left, right, gt, visible) = stereogram(w, h, 7);
+    for p2 in [120, 300] {
+        let params = StereoParams {
+            min_disparity: -6,
+            num_disparities: 37,
+            p2,
+            ..StereoParams::default()
+        };
+        let want = run_on(
+            &shaped(KernelShape::Cpu, None),
+            w,
+            h,
+            &left,
+            &right,
+            &params,
+        );
+        // The run finds the stereogram (integer truth, subpixel output).
+        assert!(exact_share(&want, &gt, &visible, 0.5) > 0.8, "P2 {p2}");
+        for shape in &SHAPES[1..] {
+            let got = run_on(&shaped(*shape, None), w, h, &left, &right, &params);
+            let differ = got
+                .iter()
+                .zip(&want)
+                .filter(|(a, b)| a.to_bits() != b.to_bits())
+                .count();
+            assert_eq!(differ, 0, "{shape:?}, P2 {p2}");
+        }
+    }
+}
