@@ -420,9 +420,9 @@ fn bench_prints_the_roofline_table() {
             assert!(d["bound_written"].as_u64().unwrap() > 0, "{d}");
         }
     }
-    // In the CPU shape (lavapipe) the aggregation's one invocation per path line is flagged;
-    // the census (one invocation per pixel on GPUs, per 4 x 16 pixels on CPU adapters) is not
-    // at this size, which has fewer pixels than the flag's 65,536 invocations.
+    // In the CPU shape (lavapipe) the aggregation's one invocation per path line is flagged,
+    // and so is the streamed census (one invocation per 4 x 16 pixels); the GPU shapes' census
+    // (one invocation per pixel) never is.
     let line_of = |kernel: &str| {
         text.lines()
             .find(|l| l.contains(kernel))
@@ -432,7 +432,14 @@ fn bench_prints_the_roofline_table() {
     if !text.contains("stereo/aggregate_lanes") {
         assert!(line_of("stereo/aggregate ").starts_with("  ! "), "{text}");
     }
-    assert!(line_of("stereo/census").starts_with("    "), "{text}");
+    if text.contains("stereo/census_stream") {
+        assert!(
+            line_of("stereo/census_stream").starts_with("  ! "),
+            "{text}"
+        );
+    } else {
+        assert!(line_of("stereo/census ").starts_with("    "), "{text}");
+    }
     fails_with(&gpucv(&["bench", "--size", "0x10"]), "no pixels");
 }
 
