@@ -11,7 +11,8 @@
 const QR: i32 = (RX + 3) / 4;
 const QUADS: i32 = 2 * QR + 1;
 
-// Source pixels cx - RX .. cx + 3 + RX of row y.
+// Source pixels cx - RX .. cx + 3 + RX of row y. Every loop is unrolled (`#unroll`), so that
+// the window, returned as a value, stays in registers whatever RX is.
 fn row_window(cx: i32, y: i32, quad_rows: bool, inside: bool) -> array<Px, 2 * RX + 4> {
     let img = params.img;
     var win: array<Px, 2 * RX + 4>;
@@ -19,22 +20,21 @@ fn row_window(cx: i32, y: i32, quad_rows: bool, inside: bool) -> array<Px, 2 * R
         // The window cx - RX .. cx + 3 + RX lies in the QUADS vec4s from cx - 4 QR on.
         let q0 = src_index(img, cx - 4 * QR, y) >> 2u;
         var quads: array<vec4<f32>, QUADS>;
-        for (var i = 0u; i < u32(QUADS); i++) {
-            quads[i] = src[q0 + i];
-        }
-        for (var t = 0; t < 2 * RX + 4; t++) {
-            let c = u32(t + 4 * QR - RX);
-            win[t] = quad_px(quads[c >> 2u], c & 3u);
-        }
+#unroll i QUADS
+        quads[{i}] = src[q0 + {i}u];
+#end_unroll
+#unroll t 2 * RX + 4
+        win[{t}] = quad_px(quads[{(t + 4 * QR - RX) / 4}], {(t + 4 * QR - RX) % 4}u);
+#end_unroll
     } else if (inside) {
-        for (var t = 0; t < 2 * RX + 4; t++) {
-            win[t] = load_inside(cx - RX + t, y);
-        }
+#unroll t 2 * RX + 4
+        win[{t}] = load_inside(cx - RX + {t}, y);
+#end_unroll
     } else {
         let yi = border_map(y, img.height, img);
-        for (var t = 0; t < 2 * RX + 4; t++) {
-            win[t] = load_row(cx - RX + t, yi);
-        }
+#unroll t 2 * RX + 4
+        win[{t}] = load_row(cx - RX + {t}, yi);
+#end_unroll
     }
     return win;
 }
@@ -42,9 +42,11 @@ fn row_window(cx: i32, y: i32, quad_rows: bool, inside: bool) -> array<Px, 2 * R
 fn row_filter(cx: i32, y: i32, quad_rows: bool, inside: bool, wx: array<f32, 2 * RX + 1>) -> Px4 {
     let win = row_window(cx, y, quad_rows, inside);
     var acc = Px4();
-    for (var k = 0; k < 2 * RX + 1; k++) {
-        let w = wx[k];
-        acc += Px4(w * win[k], w * win[k + 1], w * win[k + 2], w * win[k + 3]);
+#unroll k 2 * RX + 1
+    {
+        let w = wx[{k}];
+        acc += Px4(w * win[{k}], w * win[{k + 1}], w * win[{k + 2}], w * win[{k + 3}]);
     }
+#end_unroll
     return acc;
 }
