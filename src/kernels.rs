@@ -107,6 +107,10 @@ const SHARED: &[(&str, &str)] = &[
     ("image", include_str!("../shaders/shared/image.wgsl")),
     ("load_src", include_str!("../shaders/shared/load_src.wgsl")),
     (
+        "filter2d_bindings",
+        include_str!("../shaders/shared/filter2d_bindings.wgsl"),
+    ),
+    (
         "median_network",
         include_str!("../shaders/shared/median_network.wgsl"),
     ),

@@ -11,21 +11,7 @@
 // Specialisation: RX, RY and BH.
 #import row_filter
 
-// Up to 31 x 31 taps, four to a vec4 (uniform arrays have a 16-byte stride).
-const MAX_TAP_VEC4: u32 = 241u;
-
-struct Params {
-    img: ImageParams,
-    rx: i32,
-    ry: i32,
-    _pad0: u32,
-    _pad1: u32,
-}
-
-@group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<storage, read> src: array<vec4<f32>>;
-@group(0) @binding(2) var<storage, read_write> dst: array<vec4<f32>>;
-@group(0) @binding(3) var<uniform> weights: array<vec4<f32>, MAX_TAP_VEC4>;
+#import filter2d_bindings
 
 @compute @workgroup_size(16, 4)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
