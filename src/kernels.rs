@@ -139,6 +139,7 @@ const SHARED: &[(&str, &str)] = &[
         "sgm_choice",
         include_str!("../shaders/shared/sgm_choice.wgsl"),
     ),
+    ("sgm_pick", include_str!("../shaders/shared/sgm_pick.wgsl")),
     (
         "sgm_winner",
         include_str!("../shaders/shared/sgm_winner.wgsl"),

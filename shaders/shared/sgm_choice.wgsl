@@ -1,6 +1,6 @@
 // What the two choices of SGM that read S share (`stereo/select`, one invocation per row, and
 // `stereo/select_lanes`, the disparities of a pixel across lanes): the parameters and the
-// output bindings. Each declares S (binding 1) as it reads it, and `s_at`.
+// output bindings. Each declares S (binding 1) as it reads it.
 #import float_bits
 #import sgm_winner
 

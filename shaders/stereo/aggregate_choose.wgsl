@@ -43,12 +43,10 @@ struct Params {
 @group(0) @binding(7) var<storage, read> planes2: array<vec4<u32>>;
 @group(0) @binding(8) var<storage, read> planes3: array<vec4<u32>>;
 
-const NONE: u32 = 0xffffffffu;
 const PLANE_VEC4S: u32 = MAX_D / 16u + 1u;
 
-#import float_bits
 #import sgm_recurrence
-#import sgm_winner
+#import sgm_pick
 
 @compute @workgroup_size(16)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -116,55 +114,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             s[{4 * q + 2}] = cur[{4 * q + 3}] + base + (even[{q}] >> 16u);
             s[{4 * q + 3}] = cur[{4 * q + 4}] + base + (odd[{q}] >> 16u);
 #end_unroll
-            let range = disparity_range(x);
-            var result = f32_inf();
-            var best_key = NONE;
-            // The range depends on x only, so every lane of a row group takes the same branch:
-            // away from the left edge it is every disparity and needs no test.
-            if (range.x == 0 && range.y == i32(NUM_D) - 1) {
-#unroll d NUM_D
-                best_key = min(best_key, (s[{d}] << 10u) | {d}u);
-#end_unroll
-            } else if (range.y >= range.x) {
-#unroll d NUM_D
-                best_key = min(best_key, select(NONE, (s[{d}] << 10u) | {d}u, {d} >= range.x && {d} <= range.y));
-#end_unroll
-            }
-            if (best_key != NONE) {
-                let best = best_key >> 10u;
-                let best_d = i32(best_key & 1023u);
-                // The least cost more than one disparity away, and the neighbours' costs.
-                var second = NONE;
-                var a = 0u;
-                var c = 0u;
-                if (range.x == 0 && range.y == i32(NUM_D) - 1) {
-#unroll d NUM_D
-                    {
-                        let t = u32({d} - best_d + 1);
-                        second = min(second, select(NONE, s[{d}], t > 2u));
-                        a = select(a, s[{d}], t == 0u);
-                        c = select(c, s[{d}], t == 2u);
-                    }
-#end_unroll
-                } else {
-#unroll d NUM_D
-                    {
-                        let t = u32({d} - best_d + 1);
-                        let inside = {d} >= range.x && {d} <= range.y;
-                        second = min(second, select(NONE, s[{d}], t > 2u && inside));
-                        a = select(a, s[{d}], t == 0u);
-                        c = select(c, s[{d}], t == 2u);
-                    }
-#end_unroll
-                }
-                if (f32(best) <= p.uniqueness * f32(second)) {
-                    var frac = 0.0;
-                    if (p.subpixel != 0u && best_d > range.x && best_d < range.y) {
-                        frac = subpixel_offset(f32(a), f32(best), f32(c));
-                    }
-                    result = f32(p.d_min + best_d) + frac;
-                }
-            }
+            let result = choose_left(&s, x);
             disp_l[y * p.width + x] = result;
 #unroll k MAX_D - 1
             right[{k}] = min(right[{k + 1}], select(NONE, (s[{k}] << 10u) | {k}u, {k}u < NUM_D));

@@ -15,11 +15,10 @@ struct Params {
     y0: u32,
     rows: u32,
     d_min: i32,
-    // Groups of 16 disparities (MAX_D / 16 or fewer).
-    groups: u32,
-    invalid_cost: u32,
     _pad0: u32,
+    invalid_cost: u32,
     _pad1: u32,
+    _pad2: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -58,7 +57,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     win[{k + 16}] = census_r[row + u32(clamp(base + {k + 16}, 0, i32(last)))];
 #end_unroll
     let out0 = (gid.y * p.width + x0) * G;
-    for (var g = 0u; g < p.groups; g++) {
+    for (var g = 0u; g < G; g++) {
 #unroll k 16
         inside[{k}] = u32(base + {k}) < p.width;
         win[{k}] = census_r[row + u32(clamp(base + {k}, 0, i32(last)))];

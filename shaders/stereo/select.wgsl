@@ -7,24 +7,18 @@
 //
 // An invocation walks one row from left to right. It reads each pixel's S once, as vec4s (8
 // disparities each), into registers (MAX_D, a multiple of 16, is a specialisation and every
-// loop over disparities is unrolled: see `stereo/aggregate`), and scans them with keys
-// S << 10 | d, whose minimum is the least cost and, among equal costs, the least disparity, as
-// a serial scan finds. The right view's minima come from the same reads: right[k] holds the
+// loop over disparities is unrolled: see `stereo/aggregate`), and chooses from them as
+// `stereo/aggregate_choose` does (`shared/sgm_pick.wgsl`). The right view's minima come from the same reads: right[k] holds the
 // best key so far of right pixel x - d_min - k, which left pixel x reaches at disparity k;
 // each step shifts them one place, and right pixel x - d_min - (MAX_D - 1) is then complete.
 
 #import sgm_choice
+#import sgm_pick
 
 @group(0) @binding(1) var<storage, read> sums: array<vec4<u32>>;
 
-const NONE: u32 = 0xffffffffu;
 // vec4s of S per pixel.
 const SG: u32 = MAX_D / 8u;
-
-fn s_at(x: u32, row: u32, d: u32) -> u32 {
-    let word = sums[(row * params.width + x) * SG + d / 8u][(d / 2u) % 4u];
-    return select(word & 0xffffu, word >> 16u, (d & 1u) == 1u);
-}
 
 @compute @workgroup_size(16)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -55,29 +49,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
 #end_unroll
             }
 #end_unroll
-            let range = disparity_range(x);
-            var result = f32_inf();
-            if (range.y >= range.x) {
-                var best_key = NONE;
-#unroll d MAX_D
-                best_key = min(best_key, select(NONE, (s[{d}] << 10u) | {d}u, {d} >= range.x && {d} <= range.y));
-#end_unroll
-                let best = best_key >> 10u;
-                let best_d = i32(best_key & 1023u);
-                var second = NONE;
-#unroll d MAX_D
-                second = min(second, select(NONE, s[{d}], {d} >= range.x && {d} <= range.y && ({d} + 1 < best_d || {d} > best_d + 1)));
-#end_unroll
-                if (f32(best) <= p.uniqueness * f32(second)) {
-                    var frac = 0.0;
-                    if (p.subpixel != 0u && best_d > range.x && best_d < range.y) {
-                        let a = f32(s_at(x, row, u32(best_d - 1)));
-                        let c = f32(s_at(x, row, u32(best_d + 1)));
-                        frac = subpixel_offset(a, f32(best), c);
-                    }
-                    result = f32(p.d_min + best_d) + frac;
-                }
-            }
+            let result = choose_left(&s, x);
             disp_l[y * p.width + x] = result;
 #unroll k MAX_D - 1
             right[{MAX_D - 1 - k}] = min(right[{MAX_D - 2 - k}], select(NONE, (s[{MAX_D - 1 - k}] << 10u) | {MAX_D - 1 - k}u, {MAX_D - 1 - k}u < NUM_D));

@@ -628,7 +628,7 @@ impl Recorder<'_> {
                             y0,
                             rows,
                             p.min_disparity as u32,
-                            layout_d / 16,
+                            0,
                             p.census.bits(),
                             0,
                             0,
