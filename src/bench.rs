@@ -187,7 +187,7 @@ pub fn run(gpu: &Gpu, width: u32, height: u32, iters: usize) -> Result<BenchResu
 
 /// Times one workload: a warm-up, then `iters` runs in one recording; the median over runs
 /// of the GPU time of the operations each run recorded, and the warm-up's dispatches.
-fn time_workload(gpu: &Gpu, work: &Workload<'_>, iters: usize) -> Result<(f64, Vec<DispatchStat>)> {
+fn time_workload(gpu: &Gpu, work: &Workload<'_>, iters: usize) -> Result<Timed> {
     // Warm-up: compiles the pipelines and fills the pool.
     let mut rec = gpu.recorder();
     rec.log_dispatches();
@@ -198,15 +198,68 @@ fn time_workload(gpu: &Gpu, work: &Workload<'_>, iters: usize) -> Result<(f64, V
         work(&mut rec)?;
     }
     let report = rec.submit()?;
-    let per = (report.ops.len() / iters).max(1);
-    let ms = median(
-        report
-            .ops
-            .chunks(per)
-            .map(|c| c.iter().map(|o| o.gpu_ms).sum())
-            .collect(),
-    );
-    Ok((ms, dispatches))
+    Ok(Timed::of(&report.ops, iters, dispatches))
+}
+
+/// One workload's timing: the median total over its runs, each stage's median (the
+/// operations of one label, summed per run) and the warm-up's dispatches.
+struct Timed {
+    ms: f64,
+    stages: Vec<(String, f64)>,
+    dispatches: Vec<DispatchStat>,
+}
+
+impl Timed {
+    /// From the operations of `runs` identical runs recorded one after the other.
+    fn of(ops: &[crate::recording::OpTiming], runs: usize, dispatches: Vec<DispatchStat>) -> Timed {
+        let per = (ops.len() / runs.max(1)).max(1);
+        let ms = median(
+            ops.chunks(per)
+                .map(|c| c.iter().map(|o| o.gpu_ms).sum())
+                .collect(),
+        );
+        let mut labels: Vec<&str> = Vec::new();
+        for o in ops.iter().take(per) {
+            if !labels.contains(&o.label.as_str()) {
+                labels.push(&o.label);
+            }
+        }
+        let stages = labels
+            .into_iter()
+            .map(|label| {
+                let ms = median(
+                    ops.chunks(per)
+                        .map(|c| {
+                            c.iter()
+                                .filter(|o| o.label == label)
+                                .map(|o| o.gpu_ms)
+                                .sum()
+                        })
+                        .collect(),
+                );
+                (label.to_string(), ms)
+            })
+            .collect();
+        Timed {
+            ms,
+            stages,
+            dispatches,
+        }
+    }
+
+    /// The workload's row, then one row per stage with its share where it has several
+    /// (indented, so that readers of the table and the JSON can tell them apart).
+    fn rows(self, name: &str, bytes: u64, strip: &str) -> Vec<BenchRow> {
+        let mut rows = vec![BenchRow::timed(name, self.ms, bytes).with(self.dispatches)];
+        if self.stages.len() > 1 {
+            for (label, ms) in self.stages {
+                let short = label.trim_start_matches(strip);
+                let share = 100.0 * ms / self.ms;
+                rows.push(BenchRow::timed(format!("  {short} {share:.0}%"), ms, bytes));
+            }
+        }
+        rows
+    }
 }
 
 /// The stereo workloads: census + SGM + refinement on a textured pair shifted by 20 pixels;
@@ -252,41 +305,9 @@ pub fn stereo_rows(
             rec.stereo_sgm(&l, &r, &params)?;
         }
         let report = rec.submit()?;
-        let per = (report.ops.len() / runs).max(1);
-        let total = median(
-            report
-                .ops
-                .chunks(per)
-                .map(|c| c.iter().map(|o| o.gpu_ms).sum())
-                .collect(),
-        );
         let bytes = 12 * u64::from(w) * u64::from(h);
         let name = format!("stereo_{w}x{h}_d{d}_p{paths}");
-        let row = |name: String, ms: f64| BenchRow::timed(name, ms, bytes);
-        rows.push(row(name.clone(), total).with(dispatches));
-        // Each stage (the bands of a tall image each record their own), summed per run.
-        let mut stages: Vec<&str> = Vec::new();
-        for o in report.ops.iter().take(per) {
-            if !stages.contains(&o.label.as_str()) {
-                stages.push(&o.label);
-            }
-        }
-        for stage in stages {
-            let ms = median(
-                report
-                    .ops
-                    .chunks(per)
-                    .map(|c| {
-                        c.iter()
-                            .filter(|o| o.label == stage)
-                            .map(|o| o.gpu_ms)
-                            .sum()
-                    })
-                    .collect(),
-            );
-            let short = stage.trim_start_matches("stereo_");
-            rows.push(row(format!("  {short} {:.0}%", 100.0 * ms / total), ms));
-        }
+        rows.extend(Timed::of(&report.ops, runs, dispatches).rows(&name, bytes, "stereo_"));
     }
     Ok(rows)
 }
@@ -388,8 +409,7 @@ pub fn geometry_rows(
         if only.is_some_and(|o| !name.starts_with(o)) {
             continue;
         }
-        let (ms, d) = time_workload(gpu, work, iters)?;
-        rows.push(BenchRow::timed(name.to_string(), ms, *bytes).with(d));
+        rows.extend(time_workload(gpu, work, iters)?.rows(name, *bytes, ""));
     }
     Ok(rows)
 }
@@ -465,7 +485,7 @@ pub fn flow_rows(gpu: &Gpu, width: u32, height: u32, iters: usize) -> Result<Vec
         ),
     ];
     for (name, bytes, work, runs) in &cases {
-        let (ms, d) = if *runs == 0 {
+        let timed = if *runs == 0 {
             // Compile the pipelines on a small frame, then one timed run.
             let small = GpuImage::<Gray>::from_slice(gpu, 64, 64, &[0.0; 4096])?;
             let mut rec = gpu.recorder();
@@ -475,11 +495,11 @@ pub fn flow_rows(gpu: &Gpu, width: u32, height: u32, iters: usize) -> Result<Vec
             rec.log_dispatches();
             work(&mut rec)?;
             let report = rec.submit()?;
-            (report.total_ms(), report.dispatches)
+            Timed::of(&report.ops, 1, report.dispatches)
         } else {
             time_workload(gpu, work, *runs)?
         };
-        rows.push(BenchRow::timed(name.to_string(), ms, *bytes).with(d));
+        rows.extend(timed.rows(name, *bytes, ""));
     }
     Ok(rows)
 }
@@ -543,11 +563,9 @@ fn fft_rows(gpu: &Gpu, sizes: &[(u32, u32)], iters: usize) -> Result<Vec<BenchRo
             ),
         ];
         for (name, bytes, work, cpu_ms) in &cases {
-            let (ms, d) = time_workload(gpu, work, iters)?;
-            rows.push(BenchRow {
-                cpu_ms: *cpu_ms,
-                ..BenchRow::timed(name.clone(), ms, *bytes).with(d)
-            });
+            let mut timed = time_workload(gpu, work, iters)?.rows(name, *bytes, "");
+            timed[0].cpu_ms = *cpu_ms;
+            rows.extend(timed);
         }
     }
     Ok(rows)
@@ -575,8 +593,7 @@ fn conv_crossover(gpu: &Gpu, g: &GpuImage<Gray>, iters: usize) -> Result<Vec<Ben
             ),
         ];
         for (name, work) in &cases {
-            let (ms, d) = time_workload(gpu, work, iters.min(5))?;
-            rows.push(BenchRow::timed(name.clone(), ms, bytes).with(d));
+            rows.extend(time_workload(gpu, work, iters.min(5))?.rows(name, bytes, ""));
         }
     }
     Ok(rows)
@@ -760,8 +777,7 @@ pub fn run_suite(
         if quick && !QUICK_FILTERS.contains(name) {
             continue;
         }
-        let (ms, d) = time_workload(gpu, work, iters)?;
-        rows.push(BenchRow::timed(name.to_string(), ms, *bytes).with(d));
+        rows.extend(time_workload(gpu, work, iters)?.rows(name, *bytes, ""));
     }
     drop(workloads);
     if quick {

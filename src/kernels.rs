@@ -70,8 +70,10 @@ kernels! {
     MatchCorrelate => "matching/correlate",
     MatchRowBlocks => "matching/row_blocks",
     MatchRowSums => "matching/row_sums",
+    MatchRowSumsGroup => "matching/row_sums_group",
     MatchColBlocks => "matching/col_blocks",
     MatchScore => "matching/score",
+    MatchScoreGroup => "matching/score_group",
     StereoCensus => "stereo/census",
     StereoCensusStream => "stereo/census_stream",
     StereoCosts => "stereo/costs",
@@ -143,6 +145,18 @@ const SHARED: &[(&str, &str)] = &[
     (
         "sgm_winner",
         include_str!("../shaders/shared/sgm_winner.wgsl"),
+    ),
+    (
+        "match_window",
+        include_str!("../shaders/shared/match_window.wgsl"),
+    ),
+    (
+        "match_row_sums",
+        include_str!("../shaders/shared/match_row_sums.wgsl"),
+    ),
+    (
+        "match_score",
+        include_str!("../shaders/shared/match_score.wgsl"),
     ),
     (
         "union_find",

@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::fft::fast_length;
 use crate::gpu::Gpu;
 use crate::image::{Complex, GpuImage, Gray, Rgba};
-use crate::kernels::{Kernel, Spec};
+use crate::kernels::{Kernel, Spec, SpecValue};
 use crate::recording::Recorder;
 
 /// Templates up to this side (and [`DIRECT_MAX_AREA`] pixels) correlate directly; larger
@@ -191,7 +191,19 @@ impl Recorder<'_> {
             ],
         );
         let rows = self.output::<Complex>(ow, h)?;
-        let pipeline = self.gpu.pipeline(Kernel::MatchRowSums, &Spec::plain())?;
+        // Templates of 8 pixels or more: eight segments an invocation (see row_sums_group).
+        let (row_kernel, row_spec, row_groups) = if tw >= 8 {
+            let spec = Spec::plain().with("R", SpecValue::U32(tw % 8));
+            let groups = [ow.div_ceil(8).div_ceil(64), h, 1];
+            (Kernel::MatchRowSumsGroup, spec, groups)
+        } else {
+            (
+                Kernel::MatchRowSums,
+                Spec::plain(),
+                [ow.div_ceil(64), h.div_ceil(4), 1],
+            )
+        };
+        let pipeline = self.gpu.pipeline(row_kernel, &row_spec)?;
         let uniform = self.uniform(bytemuck::cast_slice(&[w, h, ow, tw, bw, 0, 0, 0]));
         let bind = self.bind_group(
             &pipeline,
@@ -202,7 +214,6 @@ impl Recorder<'_> {
                 row_blocks.binding(),
             ],
         );
-        let row_groups = [ow.div_ceil(64), h.div_ceil(4), 1];
         // The segments eight rows at a time: (sum, sum of squares, shift, rows) as an RGBA
         // image of ow x ceil(h / 8).
         let blocks = self.output::<Rgba>(ow, h.div_ceil(8))?;
@@ -238,7 +249,22 @@ impl Recorder<'_> {
             (if centred { templ.centred_sum } else { 0.0 } as f32).to_bits(),
             0,
         ];
-        let score = self.gpu.pipeline(Kernel::MatchScore, &Spec::plain())?;
+        // Templates of 8 rows or more: eight outputs an invocation (see score_group).
+        let (score_kernel, score_spec, score_groups) = if th >= 8 {
+            let spec = Spec::plain().with("R", SpecValue::U32(th % 8));
+            (
+                Kernel::MatchScoreGroup,
+                spec,
+                [ow.div_ceil(64), oh.div_ceil(8), 1],
+            )
+        } else {
+            (
+                Kernel::MatchScore,
+                Spec::plain(),
+                [ow.div_ceil(64), oh.div_ceil(4), 1],
+            )
+        };
+        let score = self.gpu.pipeline(score_kernel, &score_spec)?;
         let score_uniform = self.uniform(bytemuck::cast_slice(&params));
         let score_bind = self.bind_group(
             &score,
@@ -251,23 +277,25 @@ impl Recorder<'_> {
                 blocks.binding(),
             ],
         );
+        // One operation per step, so that the bench times each.
         self.run(
-            "match_score",
-            &[
-                (
-                    row_blocks_pipeline,
-                    row_blocks_bind,
-                    [bw.div_ceil(64), h.div_ceil(4), 1],
-                ),
-                (pipeline, bind, row_groups),
-                (
-                    col_blocks,
-                    blocks_bind,
-                    [ow.div_ceil(64), h.div_ceil(8).div_ceil(4), 1],
-                ),
-                (score, score_bind, [ow.div_ceil(64), oh.div_ceil(4), 1]),
-            ],
+            "match_row_blocks",
+            &[(
+                row_blocks_pipeline,
+                row_blocks_bind,
+                [bw.div_ceil(64), h.div_ceil(4), 1],
+            )],
         );
+        self.run("match_row_sums", &[(pipeline, bind, row_groups)]);
+        self.run(
+            "match_col_blocks",
+            &[(
+                col_blocks,
+                blocks_bind,
+                [ow.div_ceil(64), h.div_ceil(8).div_ceil(4), 1],
+            )],
+        );
+        self.run("match_score", &[(score, score_bind, score_groups)]);
         Ok(dst)
     }
 
@@ -436,7 +464,7 @@ pub fn suppress(
 
 /// Every specialisation of the template matching kernels that gpucv may compile, for naga validation.
 pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
-    [
+    let mut specs: Vec<(Kernel, Spec)> = [
         Kernel::MatchCorrelate,
         Kernel::MatchRowBlocks,
         Kernel::MatchRowSums,
@@ -445,5 +473,11 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
     ]
     .into_iter()
     .map(|k| (k, Spec::plain()))
-    .collect()
+    .collect();
+    for r in 0..8 {
+        for k in [Kernel::MatchRowSumsGroup, Kernel::MatchScoreGroup] {
+            specs.push((k, Spec::plain().with("R", SpecValue::U32(r))));
+        }
+    }
+    specs
 }

@@ -163,9 +163,16 @@ fn flat_windows_and_flat_templates_follow_opencv_rules() {
         }
     }
     let gimg = GpuImage::from_slice(g, w as u32, h as u32, &img).unwrap();
-    // Templates of up to 256 pixels correlate directly, larger ones through the FFT.
+    // Templates of up to 256 pixels correlate directly, larger ones through the FFT. The
+    // window sums take eight segments (or windows) an invocation for templates 8 or more
+    // pixels wide (or tall), one otherwise: 5x12, 14x5 and 6x4 cover the single ones, 23x9
+    // the last remainders of eight (7 and 1).
     let cases = [
         (crop(&img, w, (42, 5, 14, 12)), 14, 12, false),
+        (crop(&img, w, (42, 5, 5, 12)), 5, 12, false),
+        (crop(&img, w, (42, 5, 14, 5)), 14, 5, false),
+        (vec![77.0f32; 6 * 4], 6, 4, true),
+        (crop(&img, w, (41, 3, 23, 9)), 23, 9, false),
         (vec![77.0f32; 12 * 10], 12, 10, true),
         (crop(&img, w, (42, 5, 20, 16)), 20, 16, false),
         (vec![77.0f32; 20 * 14], 20, 14, true),
