@@ -183,11 +183,12 @@ impl Recorder<'_> {
                 parent.binding(),
             ],
         );
-        let mut dispatches = vec![(nms, nms_bind, nms_groups)];
-        for (kernel, with_dst) in [
-            (Kernel::CannyLink, false),
-            (Kernel::CannyMark, false),
-            (Kernel::CannyOutput, true),
+        // One operation per pass, so that the bench times each.
+        self.run("canny_nms", &[(nms, nms_bind, nms_groups)]);
+        for (label, kernel, with_dst) in [
+            ("canny_link", Kernel::CannyLink, false),
+            ("canny_mark", Kernel::CannyMark, false),
+            ("canny_output", Kernel::CannyOutput, true),
         ] {
             let pipeline = self.gpu.pipeline(kernel, &Spec::plain())?;
             let mut bindings = vec![
@@ -199,9 +200,8 @@ impl Recorder<'_> {
                 bindings.push(dst.binding());
             }
             let bind = self.bind_group(&pipeline, &bindings);
-            dispatches.push((pipeline, bind, groups));
+            self.run(label, &[(pipeline, bind, groups)]);
         }
-        self.run("canny", &dispatches);
         Ok(dst)
     }
 }
