@@ -91,6 +91,7 @@ kernels! {
     LkSparse => "flow/lk_sparse",
     LkSparseGroup => "flow/lk_sparse_group",
     DenseGrad => "flow/dense_grad",
+    DenseGradStream => "flow/dense_grad_stream",
     DenseRows => "flow/dense_rows",
     DenseBox => "flow/dense_box",
     DenseCols => "flow/dense_cols",

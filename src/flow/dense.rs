@@ -13,8 +13,12 @@
 use crate::border::Border;
 use crate::error::{Error, Result};
 use crate::image::{Complex, GpuImage, Gray, Rgba};
-use crate::kernels::{Kernel, Spec};
+use crate::kernels::{Kernel, Spec, SpecValue};
 use crate::recording::Recorder;
+use std::sync::Arc;
+
+/// Rows of pixels an invocation of `flow/dense_grad_stream` owns (CPU adapters).
+pub(crate) const GRAD_ROWS: u32 = 16;
 
 /// Parameters of [`Recorder::dense_flow`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -83,7 +87,6 @@ impl Recorder<'_> {
         }
         let pp = self.gaussian_pyramid(prev, levels, Border::Reflect101)?;
         let np = self.gaussian_pyramid(next, levels, Border::Reflect101)?;
-        let grad_pipe = self.gpu.pipeline(Kernel::DenseGrad, &Spec::plain())?;
         let rows_pipe = self.gpu.pipeline(Kernel::DenseRows, &Spec::plain())?;
         let cols_pipe = self.gpu.pipeline(Kernel::DenseCols, &Spec::plain())?;
         let up_pipe = self.gpu.pipeline(Kernel::DenseUpsample, &Spec::plain())?;
@@ -93,7 +96,6 @@ impl Recorder<'_> {
             let (a, b) = (&pp[level], &np[level]);
             let (lw, lh) = (a.width(), a.height());
             let groups = [lw.div_ceil(16), lh.div_ceil(16), 1];
-            let size = self.uniform(bytemuck::cast_slice(&[lw, lh, 1, 0]));
             // The level's starting flow: zero at the top, else the coarser level's doubled.
             let start = self.output::<Rgba>(lw, lh)?;
             match flow.take() {
@@ -116,18 +118,7 @@ impl Recorder<'_> {
                     self.run("dense_upsample", &[(up_pipe.clone(), bind, groups)]);
                 }
             }
-            let grad = self.output::<Rgba>(lw, lh)?;
-            let tensor = self.output::<Rgba>(lw, lh)?;
-            let bind = self.bind_group(
-                &grad_pipe,
-                &[
-                    size.buffer().as_entire_buffer_binding(),
-                    a.binding(),
-                    grad.binding(),
-                    tensor.binding(),
-                ],
-            );
-            self.run("dense_gradient", &[(grad_pipe.clone(), bind, groups)]);
+            let (grad, tensor) = self.scharr_pass(a, "dense_gradient", true)?;
             let tensor_w = self.window_mean(&box_pipe, &tensor, win)?;
             let f = self.output::<Rgba>(lw, lh)?;
             self.encoder().copy_buffer_to_buffer(
@@ -236,13 +227,27 @@ impl Recorder<'_> {
     /// `img` with its Scharr derivatives divided by 32 (the true ones; reflect-101): (Ix, Iy,
     /// I, 0) per pixel in one pass, for the trackers.
     pub(crate) fn scharr_pack(&mut self, img: &GpuImage<Gray>) -> Result<GpuImage<Rgba>> {
-        let (w, h) = (img.width(), img.height());
         self.input(img, "scharr_pack")?;
-        let pipe = self.gpu.pipeline(Kernel::DenseGrad, &Spec::plain())?;
-        // Without the tensor's products (the tracker sums its own): a placeholder binds there.
-        let size = self.uniform(bytemuck::cast_slice(&[w, h, 0, 0]));
+        Ok(self.scharr_pass(img, "scharr_pack", false)?.0)
+    }
+
+    /// The Scharr pass as operation `label`: (Ix, Iy, I, 0) per pixel and, with `products`,
+    /// the structure tensor's products (Ix^2, Ix Iy, Iy^2, 0) (else a 1x1 placeholder).
+    pub(crate) fn scharr_pass(
+        &mut self,
+        img: &GpuImage<Gray>,
+        label: &str,
+        products: bool,
+    ) -> Result<(GpuImage<Rgba>, GpuImage<Rgba>)> {
+        let (w, h) = (img.width(), img.height());
+        let (pipe, groups) = self.gradient_pass(w, h)?;
+        let size = self.uniform(bytemuck::cast_slice(&[w, h, u32::from(products), 0]));
         let grad = self.output::<Rgba>(w, h)?;
-        let tensor = self.output::<Rgba>(1, 1)?;
+        let tensor = if products {
+            self.output::<Rgba>(w, h)?
+        } else {
+            self.output::<Rgba>(1, 1)?
+        };
         let bind = self.bind_group(
             &pipe,
             &[
@@ -252,11 +257,29 @@ impl Recorder<'_> {
                 tensor.binding(),
             ],
         );
-        self.run(
-            "scharr_pack",
-            &[(pipe, bind, [w.div_ceil(16), h.div_ceil(16), 1])],
-        );
-        Ok(grad)
+        self.run(label, &[(pipe, bind, groups)]);
+        Ok((grad, tensor))
+    }
+
+    /// The pipeline of the Scharr pass over a `w x h` level and its workgroups: on CPU
+    /// adapters `flow/dense_grad_stream`, 4 x GRAD_ROWS pixels an invocation streamed through
+    /// registers; on GPUs `flow/dense_grad`, one pixel an invocation.
+    fn gradient_pass(&self, w: u32, h: u32) -> Result<(Arc<crate::gpu::Pipeline>, [u32; 3])> {
+        if self.gpu.shape() == crate::gpu::KernelShape::Cpu {
+            let spec = Spec::plain().with("BH", SpecValue::U32(GRAD_ROWS));
+            let groups = [
+                w.div_ceil(4).div_ceil(16),
+                h.div_ceil(GRAD_ROWS).div_ceil(16),
+                1,
+            ];
+            Ok((self.gpu.pipeline(Kernel::DenseGradStream, &spec)?, groups))
+        } else {
+            let groups = [w.div_ceil(16), h.div_ceil(16), 1];
+            Ok((
+                self.gpu.pipeline(Kernel::DenseGrad, &Spec::plain())?,
+                groups,
+            ))
+        }
     }
 
     /// The mean of `img` over the `win x win` window around each pixel (reflect-101), by
@@ -329,4 +352,74 @@ struct LineGrid {
     segments: u32,
     grid_x: u32,
     groups: [u32; 3],
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::gpu::{Gpu, GpuOptions, KernelShape};
+    use crate::image::{GpuImage, Gray};
+
+    fn reflect101(p: i64, n: i64) -> usize {
+        if n == 1 {
+            return 0;
+        }
+        let period = 2 * (n - 1);
+        let q = p.rem_euclid(period);
+        (if q >= n { period - q } else { q }) as usize
+    }
+
+    /// Both shapes of the Scharr pass give OpenCV's Scharr derivatives (reflect-101) divided
+    /// by 32 exactly on integer pixels (every sum is an integer below 2^24 and 32 a power of
+    /// two), and the products as f32 products of them; at widths modulo 4 and heights modulo
+    /// the stream's rows of every kind, down to 1x1.
+    #[test]
+    fn scharr_pass_is_scharr_in_both_shapes() {
+        for shape in [KernelShape::Cpu, KernelShape::Workgroup] {
+            let gpu = Gpu::with_options(GpuOptions {
+                shape: Some(shape),
+                ..Default::default()
+            })
+            .unwrap();
+            for (w, h) in [(1usize, 1usize), (2, 3), (5, 17), (38, 16), (67, 35)] {
+                let img: Vec<f32> = (0..w * h)
+                    .map(|i| ((i * 2654435761) % 256) as f32)
+                    .collect();
+                let at = |x: i64, y: i64| {
+                    f64::from(img[reflect101(y, h as i64) * w + reflect101(x, w as i64)])
+                };
+                let src = GpuImage::<Gray>::from_slice(&gpu, w as u32, h as u32, &img).unwrap();
+                let mut rec = gpu.recorder();
+                let (grad, tensor) = rec.scharr_pass(&src, "test", true).unwrap();
+                rec.submit().unwrap();
+                let grad = grad.download(&gpu).unwrap();
+                let tensor = tensor.download(&gpu).unwrap();
+                for y in 0..h as i64 {
+                    for x in 0..w as i64 {
+                        let ix = (3.0 * (at(x + 1, y - 1) + at(x + 1, y + 1))
+                            + 10.0 * at(x + 1, y)
+                            - 3.0 * (at(x - 1, y - 1) + at(x - 1, y + 1))
+                            - 10.0 * at(x - 1, y))
+                            / 32.0;
+                        let iy = (3.0 * (at(x - 1, y + 1) + at(x + 1, y + 1))
+                            + 10.0 * at(x, y + 1)
+                            - 3.0 * (at(x - 1, y - 1) + at(x + 1, y - 1))
+                            - 10.0 * at(x, y - 1))
+                            / 32.0;
+                        let i = y as usize * w + x as usize;
+                        let (gx, gy) = (ix as f32, iy as f32);
+                        assert_eq!(
+                            grad[i],
+                            [gx, gy, img[i], 0.0],
+                            "{shape:?} {w}x{h} at ({x}, {y})"
+                        );
+                        assert_eq!(
+                            tensor[i],
+                            [gx * gx, gx * gy, gy * gy, 0.0],
+                            "{shape:?} {w}x{h} at ({x}, {y})"
+                        );
+                    }
+                }
+            }
+        }
+    }
 }

@@ -14,7 +14,7 @@ use crate::border::Border;
 use crate::error::{Error, Result};
 use crate::gpu::Gpu;
 use crate::image::{Complex, GpuImage, Gray, Rgba};
-use crate::kernels::{Kernel, Spec};
+use crate::kernels::{Kernel, Spec, SpecValue};
 use crate::recording::{OpTiming, Recorder};
 
 /// Parameters of [`Gpu::track_points`], with OpenCV's defaults.
@@ -243,5 +243,9 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
     ]
     .into_iter()
     .map(|k| (k, Spec::plain()))
+    .chain(std::iter::once((
+        Kernel::DenseGradStream,
+        Spec::plain().with("BH", SpecValue::U32(dense::GRAD_ROWS)),
+    )))
     .collect()
 }
