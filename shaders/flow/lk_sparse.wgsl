@@ -7,30 +7,61 @@
 // ill-conditioned (its smaller eigenvalue over the window area below `min_eig`), or whose
 // window leaves OpenCV's padded frame, gets status 0 at level 0. Image samples outside the
 // frame read reflect-101 and gradient samples read 0, as OpenCV pads its pyramid.
+//
+// This is the CPU shape (lk_sparse_group is the GPUs'). The window's radius R is a
+// specialisation, so that the 2 R + 2 columns of a window row are indexed by literals (see
+// `#unroll`) and live in registers: their reflected positions are computed once a window,
+// each image row is read once a pass over the window and carried to the next window row (a
+// bilinear row mixes two), and no tap maps its own coordinates through the border. The sums
+// run in raster order, as before.
 #import lk_common
 
-// Column x of a bilinear window row: rows y and y + 1 mixed by ty, without border handling
-// where the caller knows both pixels are inside (`inside`).
-fn prev_col(x: i32, y: i32, ty: f32, inside: bool) -> vec3<f32> {
-    if (inside) {
-        let i = u32(y) * params.width + u32(x);
-        return mix(prev[i].xyz, prev[i + params.width].xyz, ty);
-    }
-    return mix(prev_at(x, y), prev_at(x, y + 1), ty);
+// Taps of a window row, and the columns a bilinear row of them reads.
+const N: i32 = 2 * R + 1;
+const COLS: i32 = 2 * R + 2;
+
+// Columns x0 .. x0 + 2R + 1 reflected into the frame (reflect-101), computed once a window.
+fn columns(x0: i32) -> array<u32, COLS> {
+    var xs: array<u32, COLS>;
+#unroll c COLS
+    xs[{c}] = u32(border_index(x0 + {c}, i32(params.width), BORDER_REFLECT101));
+#end_unroll
+    return xs;
 }
 
-fn next_col(x: i32, y: i32, ty: f32, inside: bool) -> f32 {
-    if (inside) {
-        let i = u32(y) * params.width + u32(x);
-        return mix(next_img[i], next_img[i + params.width], ty);
-    }
-    return mix(next_img[index_of(x, y)], next_img[index_of(x, y + 1)], ty);
+// Whether columns x0 .. x0 + 2R + 1 lie inside the frame.
+fn columns_inside(x0: i32) -> array<bool, COLS> {
+    var inside: array<bool, COLS>;
+#unroll c COLS
+    inside[{c}] = x0 + {c} >= 0 && x0 + {c} < i32(params.width);
+#end_unroll
+    return inside;
 }
 
-// Whether the (2r + 2)-pixel square from (x0, y0) lies inside the frame.
-fn square_inside(x0: i32, y0: i32, r: i32) -> bool {
-    let n = 2 * r + 1;
-    return x0 >= 0 && y0 >= 0 && x0 + n < i32(params.width) && y0 + n < i32(params.height);
+// (Ix, Iy, I) of the previous frame at the columns `xs` of row y (reflect-101), the gradient
+// 0 outside the frame (prev_at).
+fn prev_row(xs: array<u32, COLS>, inside: array<bool, COLS>, y: i32) -> array<vec3<f32>, COLS> {
+    let h = i32(params.height);
+    let row_in = y >= 0 && y < h;
+    let base = u32(border_index(y, h, BORDER_REFLECT101)) * params.width;
+    var r: array<vec3<f32>, COLS>;
+#unroll c COLS
+    {
+        let v = prev[base + xs[{c}]];
+        r[{c}] = vec3<f32>(select(vec2<f32>(0.0), v.xy, row_in && inside[{c}]), v.z);
+    }
+#end_unroll
+    return r;
+}
+
+// The next frame at the columns `xs` of row y (reflect-101).
+fn next_row(xs: array<u32, COLS>, y: i32) -> array<f32, COLS> {
+    let base = u32(border_index(y, i32(params.height), BORDER_REFLECT101)) * params.width;
+    var r: array<f32, COLS>;
+#unroll c COLS
+    r[{c}] = next_img[base + xs[{c}]];
+#end_unroll
+    return r;
 }
 
 @compute @workgroup_size(64)
@@ -52,34 +83,39 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let prev_pt = src * p.scale;
-    let r = p.win_r;
     // OpenCV's bounds on the point itself: its window's corner within one window side of
     // the frame (its padded pyramid), else skipped at this level and lost at level 0.
-    if (outside_padding(prev_pt, r)) {
+    if (outside_padding(prev_pt, R)) {
         state[k] = vec4<f32>(st.xy, select(st.z, 0.0, p.last != 0u), st.w);
         return;
     }
-    let area = f32((2 * r + 1) * (2 * r + 1));
+    let area = f32(N * N);
     // Every tap of the window shares the same fractional position in each frame, so the
     // bilinear weights are fixed and each column of pixels serves two taps.
     let pf = floor(prev_pt);
     let pt = prev_pt - pf;
-    let px0 = i32(pf.x) - r;
-    let py0 = i32(pf.y) - r;
-    let p_in = square_inside(px0, py0, r);
+    let px0 = i32(pf.x) - R;
+    let py0 = i32(pf.y) - R;
+    let p_xs = columns(px0);
+    let p_cols = columns_inside(px0);
     var a11 = 0.0;
     var a12 = 0.0;
     var a22 = 0.0;
-    for (var j = 0; j <= 2 * r; j++) {
-        var left = prev_col(px0, py0 + j, pt.y, p_in);
-        for (var i = 0; i <= 2 * r; i++) {
-            let right = prev_col(px0 + i + 1, py0 + j, pt.y, p_in);
-            let g = mix(left.xy, right.xy, pt.x);
+    var top = prev_row(p_xs, p_cols, py0);
+    for (var j = 0; j < N; j++) {
+        let bottom = prev_row(p_xs, p_cols, py0 + j + 1);
+#unroll c COLS
+        let col{c} = mix(top[{c}], bottom[{c}], pt.y);
+#end_unroll
+#unroll i N
+        {
+            let g = mix(col{i}.xy, col{i + 1}.xy, pt.x);
             a11 += g.x * g.x;
             a12 += g.x * g.y;
             a22 += g.y * g.y;
-            left = right;
         }
+#end_unroll
+        top = bottom;
     }
     let det = a11 * a22 - a12 * a12;
     let min_eig = min_eigenvalue(a11, a12, a22, area);
@@ -94,30 +130,36 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     for (var it = 0u; it < p.max_iters; it++) {
         // OpenCV's bounds: the window's corner at least one window side before the frame
         // and before its far edge.
-        if (outside_padding(next_pt, r)) {
+        if (outside_padding(next_pt, R)) {
             lost = true;
             break;
         }
         let jf = floor(next_pt);
         let jt = next_pt - jf;
-        let jx0 = i32(jf.x) - r;
-        let jy0 = i32(jf.y) - r;
-        let j_in = square_inside(jx0, jy0, r);
+        let jx0 = i32(jf.x) - R;
+        let jy0 = i32(jf.y) - R;
+        let j_xs = columns(jx0);
         var b1 = 0.0;
         var b2 = 0.0;
-        for (var j = 0; j <= 2 * r; j++) {
-            var jl = next_col(jx0, jy0 + j, jt.y, j_in);
-            var pl = prev_col(px0, py0 + j, pt.y, p_in);
-            for (var i = 0; i <= 2 * r; i++) {
-                let jr = next_col(jx0 + i + 1, jy0 + j, jt.y, j_in);
-                let pr = prev_col(px0 + i + 1, py0 + j, pt.y, p_in);
-                let q = mix(pl, pr, pt.x);
-                let diff = mix(jl, jr, jt.x) - q.z;
+        var p_top = prev_row(p_xs, p_cols, py0);
+        var j_top = next_row(j_xs, jy0);
+        for (var j = 0; j < N; j++) {
+            let p_bottom = prev_row(p_xs, p_cols, py0 + j + 1);
+            let j_bottom = next_row(j_xs, jy0 + j + 1);
+#unroll c COLS
+            let pc{c} = mix(p_top[{c}], p_bottom[{c}], pt.y);
+            let jc{c} = mix(j_top[{c}], j_bottom[{c}], jt.y);
+#end_unroll
+#unroll i N
+            {
+                let q = mix(pc{i}, pc{i + 1}, pt.x);
+                let diff = mix(jc{i}, jc{i + 1}, jt.x) - q.z;
                 b1 += diff * q.x;
                 b2 += diff * q.y;
-                jl = jr;
-                pl = pr;
             }
+#end_unroll
+            p_top = p_bottom;
+            j_top = j_bottom;
         }
         let delta = lk_delta(a11, a12, a22, det, vec2<f32>(b1, b2));
         next_pt += delta;
@@ -138,20 +180,24 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (p.last != 0u && status != 0.0) {
         let jf = floor(next_pt);
         let jt = next_pt - jf;
-        let jx0 = i32(jf.x) - r;
-        let jy0 = i32(jf.y) - r;
-        let j_in = square_inside(jx0, jy0, r);
+        let jx0 = i32(jf.x) - R;
+        let jy0 = i32(jf.y) - R;
+        let j_xs = columns(jx0);
         var sum = 0.0;
-        for (var j = 0; j <= 2 * r; j++) {
-            var jl = next_col(jx0, jy0 + j, jt.y, j_in);
-            var pl = prev_col(px0, py0 + j, pt.y, p_in);
-            for (var i = 0; i <= 2 * r; i++) {
-                let jr = next_col(jx0 + i + 1, jy0 + j, jt.y, j_in);
-                let pr = prev_col(px0 + i + 1, py0 + j, pt.y, p_in);
-                sum += abs(mix(jl, jr, jt.x) - mix(pl.z, pr.z, pt.x));
-                jl = jr;
-                pl = pr;
-            }
+        var p_top = prev_row(p_xs, p_cols, py0);
+        var j_top = next_row(j_xs, jy0);
+        for (var j = 0; j < N; j++) {
+            let p_bottom = prev_row(p_xs, p_cols, py0 + j + 1);
+            let j_bottom = next_row(j_xs, jy0 + j + 1);
+#unroll c COLS
+            let pc{c} = mix(p_top[{c}].z, p_bottom[{c}].z, pt.y);
+            let jc{c} = mix(j_top[{c}], j_bottom[{c}], jt.y);
+#end_unroll
+#unroll i N
+            sum += abs(mix(jc{i}, jc{i + 1}, jt.x) - mix(pc{i}, pc{i + 1}, pt.x));
+#end_unroll
+            p_top = p_bottom;
+            j_top = j_bottom;
         }
         err = sum / area;
     }

@@ -119,7 +119,12 @@ impl Recorder<'_> {
         } else {
             Kernel::LkSparse
         };
-        let pipe = self.gpu.pipeline(kernel, &Spec::plain())?;
+        let spec = if grouped {
+            Spec::plain()
+        } else {
+            lk_sparse_spec(win)
+        };
+        let pipe = self.gpu.pipeline(kernel, &spec)?;
         let groups = if grouped {
             [n.clamp(1, 65535), n.div_ceil(65535), 1]
         } else {
@@ -229,23 +234,32 @@ impl Gpu {
     }
 }
 
+/// The CPU shape's sparse tracker (`flow/lk_sparse`) for a window of `win` pixels a side: its
+/// radius R.
+fn lk_sparse_spec(win: u32) -> Spec {
+    Spec::plain().with("R", SpecValue::I32((win / 2) as i32))
+}
+
 /// Every specialisation of the optical flow kernels that gpucv may compile, for naga validation.
 pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
-    [
-        Kernel::LkSparse,
-        Kernel::LkSparseGroup,
-        Kernel::DenseGrad,
-        Kernel::DenseRows,
-        Kernel::DenseBox,
-        Kernel::DenseCols,
-        Kernel::DenseUpsample,
-        Kernel::FlowColor,
-    ]
-    .into_iter()
-    .map(|k| (k, Spec::plain()))
-    .chain(std::iter::once((
-        Kernel::DenseGradStream,
-        Spec::plain().with("BH", SpecValue::U32(dense::GRAD_ROWS)),
-    )))
-    .collect()
+    (1..=20)
+        .map(|r| (Kernel::LkSparse, lk_sparse_spec(2 * r + 1)))
+        .chain(
+            [
+                Kernel::LkSparseGroup,
+                Kernel::DenseGrad,
+                Kernel::DenseRows,
+                Kernel::DenseBox,
+                Kernel::DenseCols,
+                Kernel::DenseUpsample,
+                Kernel::FlowColor,
+            ]
+            .into_iter()
+            .map(|k| (k, Spec::plain())),
+        )
+        .chain(std::iter::once((
+            Kernel::DenseGradStream,
+            Spec::plain().with("BH", SpecValue::U32(dense::GRAD_ROWS)),
+        )))
+        .collect()
 }
