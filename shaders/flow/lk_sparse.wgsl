@@ -64,142 +64,189 @@ fn next_row(xs: array<u32, COLS>, y: i32) -> array<f32, COLS> {
     return r;
 }
 
-@compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let p = params;
-    let k = gid.x;
-    if (k >= p.count) {
-        return;
-    }
-    var st = state[k];
-    let src = points[k];
-    if (p.top != 0u) {
-        st = vec4<f32>(src * p.scale, 1.0, 0.0);
-    } else {
-        st = vec4<f32>(st.xy * 2.0, st.z, st.w);
-    }
-    if (st.z == 0.0 || is_non_finite(src.x) || is_non_finite(src.y)) {
-        state[k] = vec4<f32>(st.xy, 0.0, st.w);
-        return;
-    }
-    let prev_pt = src * p.scale;
-    // OpenCV's bounds on the point itself: its window's corner within one window side of
-    // the frame (its padded pyramid), else skipped at this level and lost at level 0.
-    if (outside_padding(prev_pt, R)) {
-        state[k] = vec4<f32>(st.xy, select(st.z, 0.0, p.last != 0u), st.w);
-        return;
-    }
-    let area = f32(N * N);
-    // Every tap of the window shares the same fractional position in each frame, so the
-    // bilinear weights are fixed and each column of pixels serves two taps.
-    let pf = floor(prev_pt);
-    let pt = prev_pt - pf;
-    let px0 = i32(pf.x) - R;
-    let py0 = i32(pf.y) - R;
-    let p_xs = columns(px0);
-    let p_cols = columns_inside(px0);
-    var a11 = 0.0;
-    var a12 = 0.0;
-    var a22 = 0.0;
-    var top = prev_row(p_xs, p_cols, py0);
+// The window sums of one pass: the gradient matrix G (a11, a12, a22) over the previous
+// frame's window at (px0, py0) + pt, and against the next frame's window at next_pt the
+// mismatch b and the mean absolute difference's sum.
+struct Sums {
+    a11: f32,
+    a12: f32,
+    a22: f32,
+    b1: f32,
+    b2: f32,
+    abs_diff: f32,
+}
+
+fn window_pass(
+    p_xs: array<u32, COLS>,
+    p_cols: array<bool, COLS>,
+    py0: i32,
+    pt: vec2<f32>,
+    next_pt: vec2<f32>,
+) -> Sums {
+    let jf = floor(next_pt);
+    let jt = next_pt - jf;
+    let j_xs = columns(i32(jf.x) - R);
+    let jy0 = i32(jf.y) - R;
+    var s = Sums(0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    var p_top = prev_row(p_xs, p_cols, py0);
+    var j_top = next_row(j_xs, jy0);
     for (var j = 0; j < N; j++) {
-        let bottom = prev_row(p_xs, p_cols, py0 + j + 1);
+        let p_bottom = prev_row(p_xs, p_cols, py0 + j + 1);
+        let j_bottom = next_row(j_xs, jy0 + j + 1);
 #unroll c COLS
-        let col{c} = mix(top[{c}], bottom[{c}], pt.y);
+        let pc{c} = mix(p_top[{c}], p_bottom[{c}], pt.y);
+        let jc{c} = mix(j_top[{c}], j_bottom[{c}], jt.y);
 #end_unroll
 #unroll i N
         {
-            let g = mix(col{i}.xy, col{i + 1}.xy, pt.x);
-            a11 += g.x * g.x;
-            a12 += g.x * g.y;
-            a22 += g.y * g.y;
+            let q = mix(pc{i}, pc{i + 1}, pt.x);
+            let diff = mix(jc{i}, jc{i + 1}, jt.x) - q.z;
+            s.a11 += q.x * q.x;
+            s.a12 += q.x * q.y;
+            s.a22 += q.y * q.y;
+            s.b1 += diff * q.x;
+            s.b2 += diff * q.y;
+            s.abs_diff += abs(diff);
         }
 #end_unroll
-        top = bottom;
+        p_top = p_bottom;
+        j_top = j_bottom;
     }
-    let det = a11 * a22 - a12 * a12;
-    let min_eig = min_eigenvalue(a11, a12, a22, area);
-    if (min_eig < p.min_eig || det < 1.1920929e-7) {
-        // Too flat or an edge (the aperture problem): keep the guess; lost if at level 0.
-        state[k] = vec4<f32>(st.xy, select(st.z, 0.0, p.last != 0u), st.w);
-        return;
-    }
-    var next_pt = st.xy;
+    return s;
+}
+
+// Each invocation takes points lane, lane + lanes, ... in turn, and every turn of its loop is
+// one pass over the window for the point it holds: the first pass of a point sums G together
+// with the first Newton step's b (both at the initial guess), each further pass one Newton
+// step, and at level 0 a last pass the error at the final position. An invocation whose point
+// is done takes its next point at once, so that the lanes that run in lock step on a CPU
+// never wait for the one point of eight that needs the most Newton steps.
+@compute @workgroup_size(8)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let p = params;
+    let area = f32(N * N);
+    let last = p.last != 0u;
+    var k = gid.x;
+    // The point held: its state, its previous-frame window and where it is.
+    var fresh = true;
+    var st = vec4<f32>(0.0);
+    var p_xs: array<u32, COLS>;
+    var p_cols: array<bool, COLS>;
+    var py0 = 0;
+    var pt = vec2<f32>(0.0);
+    var next_pt = vec2<f32>(0.0);
     var prev_delta = vec2<f32>(0.0);
-    var lost = false;
-    for (var it = 0u; it < p.max_iters; it++) {
-        // OpenCV's bounds: the window's corner at least one window side before the frame
-        // and before its far edge.
-        if (outside_padding(next_pt, R)) {
-            lost = true;
-            break;
-        }
-        let jf = floor(next_pt);
-        let jt = next_pt - jf;
-        let jx0 = i32(jf.x) - R;
-        let jy0 = i32(jf.y) - R;
-        let j_xs = columns(jx0);
-        var b1 = 0.0;
-        var b2 = 0.0;
-        var p_top = prev_row(p_xs, p_cols, py0);
-        var j_top = next_row(j_xs, jy0);
-        for (var j = 0; j < N; j++) {
-            let p_bottom = prev_row(p_xs, p_cols, py0 + j + 1);
-            let j_bottom = next_row(j_xs, jy0 + j + 1);
-#unroll c COLS
-            let pc{c} = mix(p_top[{c}], p_bottom[{c}], pt.y);
-            let jc{c} = mix(j_top[{c}], j_bottom[{c}], jt.y);
-#end_unroll
-#unroll i N
-            {
-                let q = mix(pc{i}, pc{i + 1}, pt.x);
-                let diff = mix(jc{i}, jc{i + 1}, jt.x) - q.z;
-                b1 += diff * q.x;
-                b2 += diff * q.y;
+    var a11 = 0.0;
+    var a12 = 0.0;
+    var a22 = 0.0;
+    var det = 0.0;
+    var it = 0u;
+    // 0: the first pass (G and b), 1: a Newton step, 2: the error.
+    var phase = 0u;
+    loop {
+        if (fresh) {
+            // Points that end without a pass end here.
+            loop {
+                if (k >= p.count) {
+                    break;
+                }
+                st = state[k];
+                let src = points[k];
+                if (p.top != 0u) {
+                    st = vec4<f32>(src * p.scale, 1.0, 0.0);
+                } else {
+                    st = vec4<f32>(st.xy * 2.0, st.z, st.w);
+                }
+                if (st.z == 0.0 || is_non_finite(src.x) || is_non_finite(src.y)) {
+                    state[k] = vec4<f32>(st.xy, 0.0, st.w);
+                    k += p.lanes;
+                    continue;
+                }
+                let prev_pt = src * p.scale;
+                // OpenCV's bounds on the point itself: its window's corner within one window
+                // side of the frame (its padded pyramid), else skipped at this level and lost
+                // at level 0.
+                if (outside_padding(prev_pt, R)) {
+                    state[k] = vec4<f32>(st.xy, select(st.z, 0.0, last), st.w);
+                    k += p.lanes;
+                    continue;
+                }
+                // Every tap of the window shares the same fractional position in each frame,
+                // so the bilinear weights are fixed and each column serves two taps.
+                let pf = floor(prev_pt);
+                pt = prev_pt - pf;
+                p_xs = columns(i32(pf.x) - R);
+                p_cols = columns_inside(i32(pf.x) - R);
+                py0 = i32(pf.y) - R;
+                break;
             }
-#end_unroll
-            p_top = p_bottom;
-            j_top = j_bottom;
+            if (k >= p.count) {
+                break;
+            }
+            fresh = false;
+            phase = 0u;
+            it = 0u;
+            next_pt = st.xy;
+            prev_delta = vec2<f32>(0.0);
         }
-        let delta = lk_delta(a11, a12, a22, det, vec2<f32>(b1, b2));
-        next_pt += delta;
-        let stop = lk_stop(delta, prev_delta, it);
-        if (stop == 2u) {
-            next_pt -= delta * 0.5;
+        let s = window_pass(p_xs, p_cols, py0, pt, next_pt);
+        // What the pass ends: 0 nothing, 1 the point (tracked), 2 the point (lost or kept).
+        var end = 0u;
+        if (phase == 0u) {
+            a11 = s.a11;
+            a12 = s.a12;
+            a22 = s.a22;
+            det = a11 * a22 - a12 * a12;
+            let min_eig = min_eigenvalue(a11, a12, a22, area);
+            if (min_eig < p.min_eig || det < 1.1920929e-7) {
+                // Too flat or an edge (the aperture problem): keep the guess; lost if at
+                // level 0.
+                end = 2u;
+            } else if (p.max_iters == 0u) {
+                // No Newton step: the pass was the error's, at the guess.
+                if (last) {
+                    st.w = s.abs_diff / area;
+                }
+                end = 1u;
+            } else if (outside_padding(next_pt, R)) {
+                // OpenCV's bounds: the window's corner at least one window side before the
+                // frame and before its far edge.
+                end = 2u;
+            }
         }
-        if (stop != 0u) {
-            break;
+        if (end == 0u && phase < 2u) {
+            let delta = lk_delta(a11, a12, a22, det, vec2<f32>(s.b1, s.b2));
+            next_pt += delta;
+            let stop = lk_stop(delta, prev_delta, it);
+            if (stop == 2u) {
+                next_pt -= delta * 0.5;
+            }
+            prev_delta = delta;
+            it += 1u;
+            if (stop != 0u || it >= p.max_iters) {
+                if (last) {
+                    phase = 2u;
+                } else {
+                    end = 1u;
+                }
+            } else if (outside_padding(next_pt, R)) {
+                end = 2u;
+            } else {
+                phase = 1u;
+            }
+        } else if (end == 0u) {
+            st.w = s.abs_diff / area;
+            end = 1u;
         }
-        prev_delta = delta;
+        if (end == 2u) {
+            // Lost (or kept, at the guess): status 0 at level 0.
+            state[k] = vec4<f32>(next_pt, select(st.z, 0.0, last), st.w);
+        } else if (end == 1u) {
+            state[k] = vec4<f32>(next_pt, st.z, st.w);
+        }
+        if (end != 0u) {
+            k += p.lanes;
+            fresh = true;
+        }
     }
-    var status = st.z;
-    var err = st.w;
-    if (lost && p.last != 0u) {
-        status = 0.0;
-    }
-    if (p.last != 0u && status != 0.0) {
-        let jf = floor(next_pt);
-        let jt = next_pt - jf;
-        let jx0 = i32(jf.x) - R;
-        let jy0 = i32(jf.y) - R;
-        let j_xs = columns(jx0);
-        var sum = 0.0;
-        var p_top = prev_row(p_xs, p_cols, py0);
-        var j_top = next_row(j_xs, jy0);
-        for (var j = 0; j < N; j++) {
-            let p_bottom = prev_row(p_xs, p_cols, py0 + j + 1);
-            let j_bottom = next_row(j_xs, jy0 + j + 1);
-#unroll c COLS
-            let pc{c} = mix(p_top[{c}].z, p_bottom[{c}].z, pt.y);
-            let jc{c} = mix(j_top[{c}], j_bottom[{c}], jt.y);
-#end_unroll
-#unroll i N
-            sum += abs(mix(jc{i}, jc{i + 1}, jt.x) - mix(pc{i}, pc{i + 1}, pt.x));
-#end_unroll
-            p_top = p_bottom;
-            j_top = j_bottom;
-        }
-        err = sum / area;
-    }
-    state[k] = vec4<f32>(next_pt, status, err);
 }

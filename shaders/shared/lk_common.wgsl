@@ -14,7 +14,9 @@ struct Params {
     top: u32,
     // 1 at level 0 (the last).
     last: u32,
-    _pad0: u32,
+    // The CPU shape's invocations (each takes every `lanes`-th point); unused by the group
+    // kernel.
+    lanes: u32,
     // 2^-level: the points' scale at this level.
     scale: f32,
     eps: f32,

@@ -125,10 +125,13 @@ impl Recorder<'_> {
             lk_sparse_spec(win)
         };
         let pipe = self.gpu.pipeline(kernel, &spec)?;
+        // The CPU shape's invocations take every `lanes`-th point: about four each, in
+        // workgroups of 8 (one lock-step group on lavapipe).
+        let lanes = n.div_ceil(4).next_multiple_of(8).max(8);
         let groups = if grouped {
             [n.clamp(1, 65535), n.div_ceil(65535), 1]
         } else {
-            [n.div_ceil(64), 1, 1]
+            [lanes / 8, 1, 1]
         };
         let mut dispatches = Vec::new();
         for level in (0..levels as usize).rev() {
@@ -142,7 +145,7 @@ impl Recorder<'_> {
                 params.max_iters,
                 u32::from(level + 1 == levels as usize),
                 u32::from(level == 0),
-                0,
+                lanes,
                 (1.0f32 / (1u32 << level) as f32).to_bits(),
                 params.epsilon.to_bits(),
                 (params.min_eig_threshold * CV_EIG_SCALE).to_bits(),
@@ -163,7 +166,11 @@ impl Recorder<'_> {
         }
         // The window's taps, each iteration (the iterations of a point are sequential).
         let taps = u64::from(win * win);
-        let per_lane = if grouped { taps.div_ceil(64) } else { taps };
+        let per_lane = if grouped {
+            taps.div_ceil(64)
+        } else {
+            taps * u64::from(n.div_ceil(lanes))
+        };
         self.run_looped(
             "lk_sparse",
             &dispatches,
