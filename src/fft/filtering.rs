@@ -205,19 +205,44 @@ impl Recorder<'_> {
         reach: (i32, i32),
         border: Border,
     ) -> Result<GpuImage<Gray>> {
-        self.fft_pad_biased(src, (dst_w, dst_h), offset, reach, border, 0.0)
+        self.fft_pad_biased(src, (dst_w, dst_h), dst_h, offset, reach, border, 0.0)
     }
 
-    /// [`Recorder::fft_pad`] with `bias` subtracted from the image's pixels.
+    /// The half spectrum of `k` zero-padded to `fw x fh` at the origin (a kernel's or a
+    /// template's, for a product with an image's spectrum): only the rows that hold `k`, in
+    /// whole pairs, are padded and go through the row transforms, the rest of the canvas being
+    /// zero (the row transforms of a 64-row template padded to 1080 rows, a sixteenth).
+    pub(crate) fn padded_spectrum(
+        &mut self,
+        k: &GpuImage<Gray>,
+        (fw, fh): (u32, u32),
+    ) -> Result<GpuImage<Complex>> {
+        let rows = k.height().next_multiple_of(2).min(fh);
+        let pad = self.fft_pad_biased(
+            k,
+            (fw, fh),
+            rows,
+            (0, 0),
+            (0, 0),
+            Border::Constant(0.0),
+            0.0,
+        )?;
+        self.rfft2_top(&pad, rows)
+    }
+
+    /// [`Recorder::fft_pad`] with `bias` subtracted from the image's pixels, writing the
+    /// canvas's first `rows` rows only (the others are left as the pool gave them).
     pub(crate) fn fft_pad_biased(
         &mut self,
         src: &GpuImage<Gray>,
         (dst_w, dst_h): (u32, u32),
+        rows: u32,
         offset: (i32, i32),
         reach: (i32, i32),
         border: Border,
         bias: f32,
     ) -> Result<GpuImage<Gray>> {
+        let rows = rows.min(dst_h);
         self.input(src, "fft_pad")?;
         let dst = self.output::<Gray>(dst_w, dst_h)?;
         let pipeline = self.gpu.pipeline(Kernel::FftPad, &Spec::plain())?;
@@ -225,7 +250,7 @@ impl Recorder<'_> {
             src.width(),
             src.height(),
             dst_w,
-            dst_h,
+            rows,
             offset.0 as u32,
             offset.1 as u32,
             reach.0 as u32,
@@ -249,7 +274,7 @@ impl Recorder<'_> {
             &[(
                 pipeline,
                 bind_group,
-                [dst_w.div_ceil(16), dst_h.div_ceil(16), 1],
+                [dst_w.div_ceil(16), rows.div_ceil(16), 1],
             )],
         );
         Ok(dst)
@@ -280,9 +305,8 @@ impl Recorder<'_> {
             (rx as i32, ry as i32),
             border,
         )?;
-        let kpad = self.fft_pad(&k, fw, fh, (0, 0), (0, 0), Border::Constant(0.0))?;
         let fs = self.rfft2(&padded)?;
-        let fk = self.rfft2(&kpad)?;
+        let fk = self.padded_spectrum(&k, (fw, fh))?;
         // Correlation, as filter2D: the kernel's spectrum conjugated.
         let prod = self.spectrum_mul(&fs, &fk, true)?;
         let full = self.irfft2(&prod, fw)?;

@@ -141,11 +141,27 @@ impl Recorder<'_> {
     /// frequencies, as `numpy.fft.rfft2` (the other half is its conjugate mirror).
     pub fn rfft2(&mut self, src: &GpuImage<Gray>) -> Result<GpuImage<Complex>> {
         self.input(src, "rfft2")?;
+        self.rfft2_top(src, src.height())
+    }
+
+    /// [`Recorder::rfft2`] of an image whose rows from `rows` down are zero (whatever `src`
+    /// holds there): the row transforms run over the first `rows` only.
+    pub(crate) fn rfft2_top(
+        &mut self,
+        src: &GpuImage<Gray>,
+        rows: u32,
+    ) -> Result<GpuImage<Complex>> {
         let (w, h) = (src.width(), src.height());
         let half = w / 2 + 1;
         // Rows 2t and 2t + 1 go through one complex transform as real and imaginary parts;
         // the column pass separates their spectra as it reads them.
         let packed = self.output::<Complex>(w, h.div_ceil(2))?;
+        let pairs = rows.min(h).div_ceil(2);
+        if pairs < h.div_ceil(2) {
+            // The pairs of zero rows transform to zero.
+            let offset = u64::from(pairs) * u64::from(w) * u64::from(Complex::BYTES);
+            self.encoder().clear_buffer(packed.buffer(), offset, None);
+        }
         let dst = self.output::<Complex>(half, h)?;
         let rows = self.gpu.fft_plan(w)?;
         let cols = self.gpu.fft_plan(h)?;
@@ -155,7 +171,7 @@ impl Recorder<'_> {
             &AxisJob {
                 src: side(src, w, 1, Mode::RealPair),
                 dst: side(&packed, w, 1, Mode::Complex),
-                batch: h.div_ceil(2),
+                batch: pairs,
                 dir: Direction::Forward,
                 scale: 1.0,
                 pair_rows: h,

@@ -167,12 +167,17 @@ impl Recorder<'_> {
             (self.correlate_direct(img, t, (ow, oh), bias)?, ow)
         } else {
             let (fw, fh) = (fast_length(w), fast_length(h));
-            let ipad =
-                self.fft_pad_biased(img, (fw, fh), (0, 0), (0, 0), Border::Constant(0.0), bias)?;
-            let tpad =
-                self.fft_pad_biased(t, (fw, fh), (0, 0), (0, 0), Border::Constant(0.0), 0.0)?;
+            let ipad = self.fft_pad_biased(
+                img,
+                (fw, fh),
+                fh,
+                (0, 0),
+                (0, 0),
+                Border::Constant(0.0),
+                bias,
+            )?;
             let fi = self.rfft2(&ipad)?;
-            let ft = self.rfft2(&tpad)?;
+            let ft = self.padded_spectrum(t, (fw, fh))?;
             let prod = self.spectrum_mul(&fi, &ft, true)?;
             (self.irfft2(&prod, fw)?, fw)
         };
