@@ -61,6 +61,7 @@ kernels! {
     PyrDownStream => "pyramid/pyr_down_stream",
     PyrUp => "pyramid/pyr_up",
     Resize => "geometry/resize",
+    ResizeLinearStream => "geometry/resize_linear_stream",
     Warp => "geometry/warp",
     Mix => "util/mix",
     CannyNms => "edges/canny_nms",
@@ -158,6 +159,10 @@ const SHARED: &[(&str, &str)] = &[
     (
         "match_score",
         include_str!("../shaders/shared/match_score.wgsl"),
+    ),
+    (
+        "resize_common",
+        include_str!("../shaders/shared/resize_common.wgsl"),
     ),
     (
         "union_find",

@@ -190,12 +190,25 @@ impl Recorder<'_> {
             (sx as f32).to_bits(),
             (sy as f32).to_bits(),
         ];
+        // CPU adapters take the bilinear modes 4 x RESIZE_ROWS outputs an invocation where the
+        // image grows down, each source row read once for the output rows that share it;
+        // GPUs, shrinking and the other modes one output an invocation (shrinking shares no
+        // rows between output rows: the stream was slower there, 27 ms against 19 ms for
+        // RGBA 1920x1080 to half on lavapipe).
+        let streamed = self.gpu.shape() == crate::gpu::KernelShape::Cpu
+            && matches!(mode, 1 | 4)
+            && height > src.height();
+        let (kernel, block) = if streamed {
+            (Kernel::ResizeLinearStream, (4, RESIZE_ROWS))
+        } else {
+            (Kernel::Resize, (1, 1))
+        };
         self.whole_image_pass(
             WholeImage {
                 label: "resize",
-                kernel: Kernel::Resize,
+                kernel,
                 holds: WARP_BINDING,
-                block: (1, 1),
+                block,
             },
             src,
             (width, height),
@@ -367,13 +380,20 @@ impl Recorder<'_> {
     }
 }
 
+/// Rows of outputs an invocation of `geometry/resize_linear_stream` owns (CPU adapters).
+const RESIZE_ROWS: u32 = 16;
+
 /// Every specialisation of the geometry kernels that gpucv may compile, for naga validation.
 pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
     let mut specs = Vec::new();
-    for k in [Kernel::Resize, Kernel::Warp] {
-        for px in [PixelKind::Gray, PixelKind::Rgba] {
+    for px in [PixelKind::Gray, PixelKind::Rgba] {
+        for k in [Kernel::Resize, Kernel::Warp] {
             specs.push((k, Spec::px(px)));
         }
+        specs.push((
+            Kernel::ResizeLinearStream,
+            crate::recording::whole_image_spec(px, (4, RESIZE_ROWS)),
+        ));
     }
     specs
 }

@@ -653,3 +653,50 @@ fn stereo_rectification_matches_opencv_and_aligns_rows() {
         }
     }
 }
+
+/// The bilinear resize modes (INTER_LINEAR, and INTER_AREA growing) have two shapes where the
+/// image grows down: the CPU adapters' stream of 4 x 16 outputs an invocation (the shape the
+/// OpenCV references above check on lavapipe) and one output an invocation on GPUs. Their sums are the same in the
+/// same order, so they must agree exactly, grey and colour, growing, shrinking and mixed, at
+/// widths and heights that leave partial blocks.
+#[test]
+fn resize_shapes_agree_exactly() {
+    let narrow = gpu();
+    let wide = gpucv::Gpu::with_options(gpucv::GpuOptions {
+        shape: Some(gpucv::KernelShape::Workgroup),
+        ..Default::default()
+    })
+    .unwrap();
+    let cam = load("camera_128x96.png");
+    let rgba: Vec<[f32; 4]> = cam
+        .data
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| [v, 255.0 - v, (i % 7) as f32, 1.0])
+        .collect();
+    let sizes = [
+        (256, 192),
+        (203, 77),
+        (61, 150),
+        (37, 23),
+        (1, 1),
+        (128, 96),
+    ];
+    for interp in [Interp::Bilinear, Interp::Area] {
+        for (w, h) in sizes {
+            let on = |g: &gpucv::Gpu| {
+                let grey = GpuImage::<gpucv::Gray>::from_slice(g, 128, 96, &cam.data).unwrap();
+                let colour = GpuImage::<gpucv::Rgba>::from_slice(g, 128, 96, &rgba).unwrap();
+                let mut rec = g.recorder();
+                let a = rec.resize(&grey, w, h, interp).unwrap();
+                let b = rec.resize(&colour, w, h, interp).unwrap();
+                rec.submit().unwrap();
+                (a.download(g).unwrap(), b.download(g).unwrap())
+            };
+            let (ga, gb) = on(narrow);
+            let (wa, wb) = on(&wide);
+            assert_eq!(ga, wa, "{interp:?} grey {w}x{h}");
+            assert_eq!(gb, wb, "{interp:?} colour {w}x{h}");
+        }
+    }
+}
