@@ -205,7 +205,7 @@ impl Recorder<'_> {
         reach: (i32, i32),
         border: Border,
     ) -> Result<GpuImage<Gray>> {
-        self.fft_pad_biased(src, (dst_w, dst_h), dst_h, offset, reach, border, 0.0)
+        self.fft_pad_biased(src, (dst_w, dst_h, dst_h), offset, reach, border, 0.0)
     }
 
     /// The half spectrum of `k` zero-padded to `fw x fh` at the origin (a kernel's or a
@@ -220,8 +220,7 @@ impl Recorder<'_> {
         let rows = k.height().next_multiple_of(2).min(fh);
         let pad = self.fft_pad_biased(
             k,
-            (fw, fh),
-            rows,
+            (fw, fh, rows),
             (0, 0),
             (0, 0),
             Border::Constant(0.0),
@@ -230,13 +229,13 @@ impl Recorder<'_> {
         self.rfft2_top(&pad, rows)
     }
 
-    /// [`Recorder::fft_pad`] with `bias` subtracted from the image's pixels, writing the
-    /// canvas's first `rows` rows only (the others are left as the pool gave them).
+    /// [`Recorder::fft_pad`] with `bias` subtracted from the image's pixels, writing the first
+    /// `rows` rows of the `dst_w x dst_h` canvas only (the others are left as the pool gave
+    /// them).
     pub(crate) fn fft_pad_biased(
         &mut self,
         src: &GpuImage<Gray>,
-        (dst_w, dst_h): (u32, u32),
-        rows: u32,
+        (dst_w, dst_h, rows): (u32, u32, u32),
         offset: (i32, i32),
         reach: (i32, i32),
         border: Border,

@@ -169,8 +169,7 @@ impl Recorder<'_> {
             let (fw, fh) = (fast_length(w), fast_length(h));
             let ipad = self.fft_pad_biased(
                 img,
-                (fw, fh),
-                fh,
+                (fw, fh, fh),
                 (0, 0),
                 (0, 0),
                 Border::Constant(0.0),
