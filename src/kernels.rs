@@ -165,6 +165,10 @@ const SHARED: &[(&str, &str)] = &[
         include_str!("../shaders/shared/resize_common.wgsl"),
     ),
     (
+        "scharr_bindings",
+        include_str!("../shaders/shared/scharr_bindings.wgsl"),
+    ),
+    (
         "union_find",
         include_str!("../shaders/shared/union_find.wgsl"),
     ),

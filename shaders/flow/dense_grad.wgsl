@@ -2,21 +2,7 @@
 // derivative; reflect-101 border) with the pixel itself, (Ix, Iy, I, 0), and where `products`
 // is set the structure tensor's products per pixel, (Ix^2, Ix Iy, Iy^2, 0), which dense flow
 // then sums over its window (the sparse tracker needs only the first).
-#import border
-
-struct Params {
-    width: u32,
-    height: u32,
-    // 1: also write `tensor`; 0: leave it (it may be a placeholder binding).
-    products: u32,
-    _pad1: u32,
-}
-
-@group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<storage, read> src: array<f32>;
-// (Ix, Iy, I, 0).
-@group(0) @binding(2) var<storage, read_write> grad: array<vec4<f32>>;
-@group(0) @binding(3) var<storage, read_write> tensor: array<vec4<f32>>;
+#import scharr_bindings
 
 fn at(x: i32, y: i32) -> f32 {
     let xi = border_index(x, i32(params.width), BORDER_REFLECT101);

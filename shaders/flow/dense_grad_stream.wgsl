@@ -4,19 +4,7 @@
 // through the border once, then streams the rows down through a window of three (indexed by
 // literals, so kept in registers), reading each source pixel about once instead of 8 times.
 // The sums are dense_grad's, in the same order. Specialisation: BH.
-#import border
-
-struct Params {
-    width: u32,
-    height: u32,
-    products: u32,
-    _pad1: u32,
-}
-
-@group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<storage, read> src: array<f32>;
-@group(0) @binding(2) var<storage, read_write> grad: array<vec4<f32>>;
-@group(0) @binding(3) var<storage, read_write> tensor: array<vec4<f32>>;
+#import scharr_bindings
 
 const SPAN: u32 = 4u;
 const COLS: u32 = SPAN + 2u;
