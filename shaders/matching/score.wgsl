@@ -20,7 +20,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let end_block = max(y_end / BLOCK, first_block);
     let head_end = min(first_block * BLOCK, y_end);
     for (var y = gid.y; y < head_end; y++) {
-        s += shifted(rows[y * p.out_w + gid.x], img[y * p.img_w + gid.x], big_c, tw);
+        s += segment(gid.x, y, big_c, tw);
     }
     let block_n = tw * f32(BLOCK);
     for (var k = first_block; k < end_block; k++) {
@@ -28,7 +28,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         s += shifted(b.xy, b.z, big_c, block_n);
     }
     for (var y = max(end_block * BLOCK, head_end); y < y_end; y++) {
-        s += shifted(rows[y * p.out_w + gid.x], img[y * p.img_w + gid.x], big_c, tw);
+        s += segment(gid.x, y, big_c, tw);
     }
     dst[gid.y * p.out_w + gid.x] = window_score(gid.x, gid.y, s.x, s.y, big_c);
 }

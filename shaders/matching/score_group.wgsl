@@ -11,11 +11,6 @@
 
 const TAIL: u32 = R + BLOCK - 1u;
 
-// Row segment (x, y) of the template's width about c.
-fn segment(x: u32, y: u32, c: f32, tw: f32) -> vec2<f32> {
-    return shifted(rows[y * params.out_w + x], img[y * params.img_w + x], c, tw);
-}
-
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let p = params;

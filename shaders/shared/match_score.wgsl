@@ -1,5 +1,6 @@
 // What the template-matching score kernels share (`matching/score`, one output an invocation,
-// and `matching/score_group`, eight down a column): the parameters, the bindings and the score
+// and `matching/score_group`, eight down a column): the parameters, the bindings, a row
+// segment shifted to a window's centre (`segment`) and the score
 // of one window from its sums, with OpenCV's rules (cv2.matchTemplate, templmatch.cpp):
 //   0 TM_SQDIFF        max(sum I^2 - 2 cc + sum T^2, 0)
 //   1 TM_CCORR_NORMED  cc / (sqrt(sum I^2) |T|)
@@ -72,4 +73,9 @@ fn window_score(x: u32, y: u32, s1: f32, s2: f32, c: f32) -> f32 {
         return sign(num);
     }
     return 0.0;
+}
+
+// Row segment (x, y) of the template's width (about img(x, y)) about c.
+fn segment(x: u32, y: u32, c: f32, tw: f32) -> vec2<f32> {
+    return shifted(rows[y * params.out_w + x], img[y * params.img_w + x], c, tw);
 }

@@ -360,12 +360,7 @@ mod tests {
     use crate::image::{GpuImage, Gray};
 
     fn reflect101(p: i64, n: i64) -> usize {
-        if n == 1 {
-            return 0;
-        }
-        let period = 2 * (n - 1);
-        let q = p.rem_euclid(period);
-        (if q >= n { period - q } else { q }) as usize
+        crate::border::Border::Reflect101.index(p, n).unwrap() as usize
     }
 
     /// Both shapes of the Scharr pass give OpenCV's Scharr derivatives (reflect-101) divided
