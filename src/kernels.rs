@@ -98,6 +98,15 @@ kernels! {
     DenseCols => "flow/dense_cols",
     DenseUpsample => "flow/dense_upsample",
     FlowColor => "flow/flow_color",
+    DisGrad => "flow/dis_grad",
+    DisSearch => "flow/dis_search",
+    DisSearchGroup => "flow/dis_search_group",
+    DisDensify => "flow/dis_densify",
+    DisUpsample => "flow/dis_upsample",
+    VarWarp => "flow/var_warp",
+    VarDerivs => "flow/var_derivs",
+    VarTerms => "flow/var_terms",
+    VarSor => "flow/var_sor",
 }
 
 /// Shared WGSL, imported by name with `#import NAME`.
@@ -125,6 +134,14 @@ const SHARED: &[(&str, &str)] = &[
     (
         "lk_common",
         include_str!("../shaders/shared/lk_common.wgsl"),
+    ),
+    (
+        "dis_search",
+        include_str!("../shaders/shared/dis_search.wgsl"),
+    ),
+    (
+        "var_refine",
+        include_str!("../shaders/shared/var_refine.wgsl"),
     ),
     (
         "lanes_subgroup",

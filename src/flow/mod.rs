@@ -3,10 +3,12 @@
 //! bilinear sampling; per-point status and error), thousands of points in one submission.
 
 mod dense;
+mod dis;
 mod flo;
 mod tracker;
 
 pub use dense::DenseParams;
+pub use dis::{DisParams, DisPreset};
 pub use flo::{color_radius, flow_to_color, parse_flo, read_flo, write_flo};
 pub use tracker::{draw_tracks, parse_points, Track, Tracker, TrackerParams};
 
@@ -268,5 +270,6 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
             Kernel::DenseGradStream,
             Spec::plain().with("BH", SpecValue::U32(dense::GRAD_ROWS)),
         )))
+        .chain(dis::kernel_specs())
         .collect()
 }

@@ -1,0 +1,35 @@
+// Dense inverse search, each level: the previous frame with its unscaled 3x3 Sobel
+// derivatives (reflect-101), as OpenCV's spatialGradient gives them to DIS: (Ix, Iy, I0, 0)
+// per pixel. The patch search and the densification read the frame from here.
+#import border
+
+struct Params {
+    width: u32,
+    height: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read> img: array<f32>;
+@group(0) @binding(2) var<storage, read_write> dst: array<vec4<f32>>;
+
+fn at(x: i32, y: i32) -> f32 {
+    let xi = border_index(x, i32(params.width), BORDER_REFLECT101);
+    let yi = border_index(y, i32(params.height), BORDER_REFLECT101);
+    return img[u32(yi) * params.width + u32(xi)];
+}
+
+@compute @workgroup_size(16, 16)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    if (gid.x >= params.width || gid.y >= params.height) {
+        return;
+    }
+    let x = i32(gid.x);
+    let y = i32(gid.y);
+    let gx = (at(x + 1, y - 1) + 2.0 * at(x + 1, y) + at(x + 1, y + 1))
+        - (at(x - 1, y - 1) + 2.0 * at(x - 1, y) + at(x - 1, y + 1));
+    let gy = (at(x - 1, y + 1) + 2.0 * at(x, y + 1) + at(x + 1, y + 1))
+        - (at(x - 1, y - 1) + 2.0 * at(x, y - 1) + at(x + 1, y - 1));
+    dst[gid.y * params.width + gid.x] = vec4<f32>(gx, gy, at(x, y), 0.0);
+}

@@ -1,0 +1,147 @@
+// Dense inverse search, the patch search on CPU adapters: one invocation walks a stripe of
+// patch rows in OpenCV's order (the first pass top to bottom and left to right, the second
+// the reverse), so that spatial propagation matches cv2.DISOpticalFlow's: before its
+// descent, a patch takes the flow of the patch before it in its row, or of the patch in the
+// row before it in its stripe, where that matches the patch better (smaller mean-normalised
+// SSD) than its own. PSZ is a specialisation: the template (the patch's Sobel derivatives
+// and pixels) and a bilinear row of the next frame are indexed by literals (`#unroll`) and
+// live in registers, and each of the PSZ + 1 rows under a patch is read once per step.
+#import dis_search
+
+const N: i32 = PSZ;
+const NN: i32 = PSZ * PSZ;
+const COLS: i32 = PSZ + 1;
+
+// The next frame at columns `xs` of row y (replicated past the edges).
+fn next_row(xs: array<u32, COLS>, y: i32) -> array<f32, COLS> {
+    let base = u32(clamp(y, 0, i32(params.height) - 1)) * params.width;
+    var r: array<f32, COLS>;
+#unroll c COLS
+    r[{c}] = next_img[base + xs[{c}]];
+#end_unroll
+    return r;
+}
+
+// The sums (Gx, Gy, Sd, Sd2) of the patch at (j, i), template t, against the next frame
+// moved by u (bilinear, OpenCV's weights).
+fn evaluate(t: array<vec3<f32>, NN>, j: i32, i: i32, u: vec2<f32>) -> vec4<f32> {
+    let p = sample_at(j, i, u);
+    let q = floor(p);
+    let dj = p.x - q.x;
+    let di = p.y - q.y;
+    let w00 = (1.0 - di) * (1.0 - dj);
+    let w01 = (1.0 - di) * dj;
+    let w10 = di * (1.0 - dj);
+    let w11 = di * dj;
+    let x0 = exact_int(q.x);
+    let y0 = exact_int(q.y);
+    let w = i32(params.width);
+    var xs: array<u32, COLS>;
+#unroll c COLS
+    xs[{c}] = u32(clamp(x0 + {c}, 0, w - 1));
+#end_unroll
+    var top = next_row(xs, y0);
+    var e = vec4<f32>(0.0);
+#unroll r N
+    {
+        let bottom = next_row(xs, y0 + {r + 1});
+#unroll c N
+        {
+            let s = w00 * top[{c}] + w01 * top[{c + 1}] + w10 * bottom[{c}] + w11 * bottom[{c + 1}];
+            let tp = t[{r * N + c}];
+            let d = s - tp.z;
+            e += vec4<f32>(d * tp.x, d * tp.y, d, d * d);
+        }
+#end_unroll
+        top = bottom;
+    }
+#end_unroll
+    return e;
+}
+
+@compute @workgroup_size(4)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    if (gid.x >= params.stripes) {
+        return;
+    }
+    let ws = i32(params.ws);
+    let hs = i32(params.hs);
+    let st = i32(params.stride);
+    let dir = params.dir;
+    let lo = min(i32(gid.x * params.stripe_rows), hs);
+    let hi = min(lo + i32(params.stripe_rows), hs);
+    let first_row = select(hi - 1, lo, dir > 0);
+    let end_row = select(lo - 1, hi, dir > 0);
+    let first_col = select(ws - 1, 0, dir > 0);
+    let end_col = select(-1, ws, dir > 0);
+    for (var is = first_row; is != end_row && lo < hi; is += dir) {
+        var before = vec2<f32>(0.0);
+        for (var js = first_col; js != end_col; js += dir) {
+            let idx = u32(is * ws + js);
+            let i = is * st;
+            let j = js * st;
+            // The template and its sums.
+            var t: array<vec3<f32>, NN>;
+            var hsum = vec3<f32>(0.0);
+            var gsum = vec2<f32>(0.0);
+#unroll r N
+            {
+                let row = u32(i + {r}) * params.width + u32(j);
+#unroll c N
+                {
+                    let v = prev[row + {c}u].xyz;
+                    t[{r * N + c}] = v;
+                    hsum += vec3<f32>(v.x * v.x, v.x * v.y, v.y * v.y);
+                    gsum += v.xy;
+                }
+#end_unroll
+            }
+#end_unroll
+            let ih = inverse_hessian(hsum);
+            var s: vec2<f32>;
+            if (params.first != 0u) {
+                s = dense[u32(i + N / 2) * params.width + u32(j + N / 2)].xy;
+            } else {
+                s = src[idx].xy;
+            }
+            var e = evaluate(t, j, i, s);
+            var best = normalised(e, gsum).z;
+            if (js != first_col) {
+                let ec = evaluate(t, j, i, before);
+                let c = normalised(ec, gsum).z;
+                if (c < best) {
+                    best = c;
+                    e = ec;
+                    s = before;
+                }
+            }
+            if (is != first_row) {
+                let v = dst[u32((is - dir) * ws + js)].xy;
+                let ec = evaluate(t, j, i, v);
+                let c = normalised(ec, gsum).z;
+                if (c < best) {
+                    best = c;
+                    e = ec;
+                    s = v;
+                }
+            }
+            // The descent; the first step's sums are the chosen candidate's.
+            var u = s;
+            var last = NO_SSD;
+            for (var k = 0u; k < params.iters; k++) {
+                if (k > 0u) {
+                    e = evaluate(t, j, i, u);
+                }
+                let m = normalised(e, gsum);
+                u = step(u, ih, m);
+                if (m.z >= last) {
+                    break;
+                }
+                last = m.z;
+            }
+            s = settle(s, u);
+            dst[idx] = vec4<f32>(s, 0.0, 0.0);
+            before = s;
+        }
+    }
+}

@@ -1,0 +1,149 @@
+// Dense inverse search, the patch search on GPUs: one workgroup of 64 invocations per patch
+// row, walking its patches in order (left to right on the first pass, right to left on the
+// second), the invocations sharing the patch's pixels (taps lane, lane + 64, ...) and the
+// sums coming from a tree reduction in workgroup memory. Spatial propagation as OpenCV's
+// along the row; across rows the second pass also tries the first pass's flow of the patch
+// below (the rows run in parallel, so a row cannot wait for the one before it as the CPU
+// shape's stripes do). Decisions are taken on reduced values that every invocation reads
+// through `workgroupUniformLoad`, so control stays uniform.
+#import dis_search
+
+const WG: u32 = 64u;
+const NN: u32 = u32(PSZ * PSZ);
+// Taps per invocation at most.
+const TAPS: u32 = (NN + WG - 1u) / WG;
+
+var<workgroup> partial: array<vec4<f32>, 64>;
+var<workgroup> total: vec4<f32>;
+
+// The sum over the workgroup of every invocation's `v`, the same in all of them.
+fn reduce(lane: u32, v: vec4<f32>) -> vec4<f32> {
+    partial[lane] = v;
+    workgroupBarrier();
+    for (var s = WG / 2u; s > 0u; s >>= 1u) {
+        if (lane < s) {
+            partial[lane] += partial[lane + s];
+        }
+        workgroupBarrier();
+    }
+    if (lane == 0u) {
+        total = partial[0];
+    }
+    return workgroupUniformLoad(&total);
+}
+
+fn next_at(x: i32, y: i32) -> f32 {
+    let xi = clamp(x, 0, i32(params.width) - 1);
+    let yi = clamp(y, 0, i32(params.height) - 1);
+    return next_img[u32(yi) * params.width + u32(xi)];
+}
+
+// This invocation's part of the sums (Gx, Gy, Sd, Sd2) of the patch at (j, i) against the
+// next frame moved by u, reduced over the workgroup.
+fn evaluate(lane: u32, t: array<vec3<f32>, TAPS>, j: i32, i: i32, u: vec2<f32>) -> vec4<f32> {
+    let p = sample_at(j, i, u);
+    let q = floor(p);
+    let dj = p.x - q.x;
+    let di = p.y - q.y;
+    let w00 = (1.0 - di) * (1.0 - dj);
+    let w01 = (1.0 - di) * dj;
+    let w10 = di * (1.0 - dj);
+    let w11 = di * dj;
+    let x0 = i32(q.x);
+    let y0 = i32(q.y);
+    var e = vec4<f32>(0.0);
+    for (var m = 0u; m < TAPS; m++) {
+        let tap = lane + m * WG;
+        if (tap < NN) {
+            let r = i32(tap / u32(PSZ));
+            let c = i32(tap % u32(PSZ));
+            let x = x0 + c;
+            let y = y0 + r;
+            let s = w00 * next_at(x, y) + w01 * next_at(x + 1, y) + w10 * next_at(x, y + 1)
+                + w11 * next_at(x + 1, y + 1);
+            let d = s - t[m].z;
+            e += vec4<f32>(d * t[m].x, d * t[m].y, d, d * d);
+        }
+    }
+    return reduce(lane, e);
+}
+
+@compute @workgroup_size(64)
+fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) lane: u32) {
+    let is = i32(wid.x);
+    let ws = i32(params.ws);
+    let hs = i32(params.hs);
+    if (is >= hs) {
+        return;
+    }
+    let st = i32(params.stride);
+    let dir = params.dir;
+    let first_col = select(ws - 1, 0, dir > 0);
+    let end_col = select(-1, ws, dir > 0);
+    var before = vec2<f32>(0.0);
+    for (var js = first_col; js != end_col; js += dir) {
+        let idx = u32(is * ws + js);
+        let i = is * st;
+        let j = js * st;
+        var t: array<vec3<f32>, TAPS>;
+        var sums = vec4<f32>(0.0);
+        var grads = vec4<f32>(0.0);
+        for (var m = 0u; m < TAPS; m++) {
+            let tap = lane + m * WG;
+            if (tap < NN) {
+                let r = i32(tap / u32(PSZ));
+                let c = i32(tap % u32(PSZ));
+                let v = prev[u32(i + r) * params.width + u32(j + c)].xyz;
+                t[m] = v;
+                sums += vec4<f32>(v.x * v.x, v.x * v.y, v.y * v.y, 0.0);
+                grads += vec4<f32>(v.xy, 0.0, 0.0);
+            }
+        }
+        let hsum = reduce(lane, sums).xyz;
+        let gsum = reduce(lane, grads).xy;
+        let ih = inverse_hessian(hsum);
+        var s: vec2<f32>;
+        if (params.first != 0u) {
+            s = dense[u32(i + PSZ / 2) * params.width + u32(j + PSZ / 2)].xy;
+        } else {
+            s = src[idx].xy;
+        }
+        var e = evaluate(lane, t, j, i, s);
+        var best = normalised(e, gsum).z;
+        if (js != first_col) {
+            let ec = evaluate(lane, t, j, i, before);
+            let c = normalised(ec, gsum).z;
+            let take = c < best;
+            best = select(best, c, take);
+            e = select(e, ec, take);
+            s = select(s, before, take);
+        }
+        if (params.first == 0u && is + 1 < hs) {
+            let v = src[u32((is + 1) * ws + js)].xy;
+            let ec = evaluate(lane, t, j, i, v);
+            let c = normalised(ec, gsum).z;
+            let take = c < best;
+            best = select(best, c, take);
+            e = select(e, ec, take);
+            s = select(s, v, take);
+        }
+        var u = s;
+        var last = NO_SSD;
+        for (var k = 0u; k < params.iters; k++) {
+            if (k > 0u) {
+                e = evaluate(lane, t, j, i, u);
+            }
+            let m = normalised(e, gsum);
+            u = step(u, ih, m);
+            if (m.z >= last) {
+                break;
+            }
+            last = m.z;
+        }
+        s = settle(s, u);
+        if (lane == 0u) {
+            dst[idx] = vec4<f32>(s, 0.0, 0.0);
+        }
+        before = s;
+    }
+}

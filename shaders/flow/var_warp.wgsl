@@ -1,0 +1,58 @@
+// Variational refinement, once per level: the next frame warped back by the flow W
+// (bilinear, edge replicated), and the first derivatives the data terms need, all as
+// OpenCV's: with A = (I0 + Jw) / 2 and Iz = Jw - I0, (Ix, Iy, Ixz, Iyz) = central differences
+// [-1 0 1] (not halved) of A and Iz, the edge replicated; Iz on its own.
+#import var_refine
+
+struct Params {
+    width: u32,
+    height: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+// (Ix, Iy, I0, 0) of the previous frame (flow/dis_grad).
+@group(0) @binding(1) var<storage, read> prev: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read> next_img: array<f32>;
+@group(0) @binding(3) var<storage, read> flow: array<vec4<f32>>;
+@group(0) @binding(4) var<storage, read_write> first: array<vec4<f32>>;
+@group(0) @binding(5) var<storage, read_write> iz: array<f32>;
+
+fn size() -> Size {
+    return Size(params.width, params.height);
+}
+
+// (A, Iz) at pixel (x, y) of the frame (in range).
+fn mean_and_difference(x: i32, y: i32) -> vec2<f32> {
+    let sz = size();
+    let i = u32(y) * params.width + u32(x);
+    let hi = vec2<f32>(f32(params.width), f32(params.height));
+    // Past the edge every tap reads the edge: clamping the position one pixel out is exact.
+    let p = clamp(vec2<f32>(f32(x), f32(y)) + flow[i].xy, vec2<f32>(-1.0), hi);
+    let q = floor(p);
+    let t = p - q;
+    let qx = i32(q.x);
+    let qy = i32(q.y);
+    let top = mix(next_img[clamped(qx, qy, sz)], next_img[clamped(qx + 1, qy, sz)], t.x);
+    let bottom = mix(next_img[clamped(qx, qy + 1, sz)], next_img[clamped(qx + 1, qy + 1, sz)], t.x);
+    let jw = mix(top, bottom, t.y);
+    let i0 = prev[i].z;
+    return vec2<f32>(0.5 * i0 + 0.5 * jw, jw - i0);
+}
+
+@compute @workgroup_size(16, 16)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    if (gid.x >= params.width || gid.y >= params.height) {
+        return;
+    }
+    let x = i32(gid.x);
+    let y = i32(gid.y);
+    let w = i32(params.width);
+    let h = i32(params.height);
+    let dx = mean_and_difference(min(x + 1, w - 1), y) - mean_and_difference(max(x - 1, 0), y);
+    let dy = mean_and_difference(x, min(y + 1, h - 1)) - mean_and_difference(x, max(y - 1, 0));
+    let i = gid.y * params.width + gid.x;
+    first[i] = vec4<f32>(dx.x, dy.x, dx.y, dy.y);
+    iz[i] = mean_and_difference(x, y).y;
+}

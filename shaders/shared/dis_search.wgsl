@@ -1,0 +1,84 @@
+// Dense inverse search, the patch search's parameters, bindings and arithmetic, shared by
+// flow/dis_search (CPU shape) and flow/dis_search_group (GPU shape). PSZ (the patch side) is
+// a specialisation of both.
+//
+// A patch of the previous frame with top-left pixel (j, i) (column, row) is matched against
+// the next frame moved by its flow u by inverse-compositional Gauss-Newton steps on the
+// mean-normalised difference (Kroeger et al. 2016, as OpenCV's DISOpticalFlow): with
+// d = J(p + u) - I0(p) over the patch, the sums Gx = sum d Ix, Gy = sum d Iy, Sd = sum d and
+// Sd2 = sum d^2 give the step u -= H^-1 (G - Sd (sum grad I0) / n) and the patch's
+// mean-normalised SSD Sd2 - Sd^2 / n. H is the Gauss-Newton Hessian of the template's
+// unscaled Sobel derivatives (sum of grad I0 grad I0^T, never normalised).
+
+#import border
+
+struct Params {
+    width: u32,
+    height: u32,
+    // The patch grid: columns and rows of patches, `stride` pixels apart.
+    ws: u32,
+    hs: u32,
+    stride: u32,
+    // Gauss-Newton iterations a patch takes in this pass.
+    iters: u32,
+    // 1 on the first pass (patches start from the level's dense flow at their centre pixel),
+    // else 0 (they start from `src`, the first pass's result).
+    first: u32,
+    // +1: patch rows top to bottom and left to right; -1: the reverse.
+    dir: i32,
+    // Patch rows of one stripe (one invocation or workgroup walks a stripe), and stripes.
+    stripe_rows: u32,
+    stripes: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+// (Ix, Iy, I0, 0): the previous frame's Sobel derivatives and the frame (flow/dis_grad).
+@group(0) @binding(1) var<storage, read> prev: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read> next_img: array<f32>;
+// The level's starting flow (the coarser level's, up-sampled), per pixel.
+@group(0) @binding(3) var<storage, read> dense: array<vec4<f32>>;
+// The first pass's patch flows (read on the second pass).
+@group(0) @binding(4) var<storage, read> src: array<vec4<f32>>;
+// This pass's patch flows.
+@group(0) @binding(5) var<storage, read_write> dst: array<vec4<f32>>;
+
+const PATCH_AREA: f32 = f32(PSZ * PSZ);
+const NO_SSD: f32 = 1e10;
+
+// The inverse of the patch Hessian (xx, xy, yy) as (H11, H12, H22) of the inverse; a
+// determinant below 0.001 in magnitude counts as 0.001, as OpenCV's.
+fn inverse_hessian(h: vec3<f32>) -> vec3<f32> {
+    var det = h.x * h.z - h.y * h.y;
+    if (abs(det) < 0.001) {
+        det = 0.001;
+    }
+    return vec3<f32>(h.z, -h.y, h.x) / det;
+}
+
+// Where the patch at (j, i) reads the next frame for flow u: clamped so that at least one
+// row and one column of the patch stay over the frame (the rest reads the replicated edge).
+fn sample_at(j: i32, i: i32, u: vec2<f32>) -> vec2<f32> {
+    let hi = vec2<f32>(f32(params.width) - 1.0, f32(params.height) - 1.0);
+    return clamp(vec2<f32>(f32(j), f32(i)) + u, vec2<f32>(f32(1 - PSZ)), hi);
+}
+
+// The step and SSD of the sums e = (Gx, Gy, Sd, Sd2) with the template's gradient sums g:
+// (dUx, dUy, mean-normalised SSD).
+fn normalised(e: vec4<f32>, g: vec2<f32>) -> vec3<f32> {
+    let mean = e.z / PATCH_AREA;
+    return vec3<f32>(e.x - mean * g.x, e.y - mean * g.y, e.w - e.z * mean);
+}
+
+// One Gauss-Newton step from u.
+fn step(u: vec2<f32>, ih: vec3<f32>, m: vec3<f32>) -> vec2<f32> {
+    return u - vec2<f32>(ih.x * m.x + ih.y * m.y, ih.y * m.x + ih.z * m.y);
+}
+
+// The patch's flow after the descent: OpenCV keeps the candidate where the descent went
+// farther than the patch side from it.
+fn settle(candidate: vec2<f32>, u: vec2<f32>) -> vec2<f32> {
+    let moved = u - candidate;
+    return select(candidate, u, dot(moved, moved) <= f32(PSZ * PSZ));
+}

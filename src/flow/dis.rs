@@ -1,0 +1,515 @@
+//! Dense inverse search (Kroeger, Timofte, Dai and Van Gool, ECCV 2016) with the semantics
+//! of OpenCV's `cv2.DISOpticalFlow`: its presets, its pyramid depth from the frame size, its
+//! patch search (inverse-compositional Gauss-Newton on mean-normalised patches, a forward and
+//! a backward pass with spatial propagation), its densification and its variational
+//! refinement (red-black SOR), every level and stage on the GPU in one recording.
+//!
+//! Per level `l` from the coarsest to `finest_scale`: the frames at `1 / 2^l` (area
+//! averages; the finest straight from the full frame, each coarser from the one below), the
+//! previous frame's unscaled Sobel derivatives (`flow/dis_grad`), the patch flows on a grid
+//! `patch_stride` apart (`flow/dis_search`, two passes), each pixel's flow as the
+//! photometric-error-weighted mean of the patches over it (`flow/dis_densify`), the
+//! variational refinement (`flow/var_*`), and the flow up-sampled and doubled for the next
+//! level (`flow/dis_upsample`); at the end the finest level's flow resized to the frame and
+//! multiplied by `2^finest_scale`.
+//!
+//! The patch search has two shapes. On CPU adapters one invocation walks each of 8 stripes
+//! of patch rows in OpenCV's order, so propagation is OpenCV's. On GPUs one workgroup of 64
+//! takes each patch row (64 invocations share a patch's pixels): propagation runs along the
+//! rows as OpenCV's, and across rows the backward pass also tries the forward pass's flow of
+//! the patch below.
+
+use crate::error::{Error, Result};
+use crate::geometry::Interp;
+use crate::gpu::KernelShape;
+use crate::image::{GpuImage, Gray, Rgba};
+use crate::kernels::{Kernel, Spec, SpecValue};
+use crate::recording::Recorder;
+
+/// OpenCV's DIS presets (`cv2.DISOPTICAL_FLOW_PRESET_*`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DisPreset {
+    /// No refinement, coarse patches: the fastest.
+    UltraFast,
+    /// OpenCV's default.
+    Fast,
+    /// Finer patches, one more level, more iterations.
+    Medium,
+}
+
+impl DisPreset {
+    /// `ultrafast`, `fast` or `medium`.
+    pub fn parse(name: &str) -> Option<DisPreset> {
+        match name {
+            "ultrafast" => Some(DisPreset::UltraFast),
+            "fast" => Some(DisPreset::Fast),
+            "medium" => Some(DisPreset::Medium),
+            _ => None,
+        }
+    }
+
+    /// The preset's parameters, OpenCV's values.
+    pub fn params(self) -> DisParams {
+        let (finest_scale, patch_stride, grad_descent_iters, refinement_iters) = match self {
+            DisPreset::UltraFast => (2, 4, 12, 0),
+            DisPreset::Fast => (2, 4, 16, 5),
+            DisPreset::Medium => (1, 3, 25, 5),
+        };
+        DisParams {
+            finest_scale,
+            patch_size: 8,
+            patch_stride,
+            grad_descent_iters,
+            refinement_iters,
+            ..DisParams::default()
+        }
+    }
+}
+
+/// Parameters of [`Recorder::dis_flow`], named as OpenCV's; the default is the `Fast` preset
+/// (as `cv2.DISOpticalFlow_create()`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DisParams {
+    /// The finest level computed (the flow is found at `1 / 2^finest_scale` of the frame
+    /// and resized up).
+    pub finest_scale: u32,
+    /// Patch side, 4 to 16 pixels.
+    pub patch_size: u32,
+    /// Distance between patches, 1 to `patch_size - 1` pixels.
+    pub patch_stride: u32,
+    /// Gauss-Newton iterations per patch and level, shared by the two passes.
+    pub grad_descent_iters: u32,
+    /// Fixed-point iterations of the variational refinement per level (0: none); each runs
+    /// 5 red-black SOR sweeps.
+    pub refinement_iters: u32,
+    /// Smoothness weight of the refinement.
+    pub alpha: f32,
+    /// Gradient constancy weight.
+    pub gamma: f32,
+    /// Brightness constancy weight.
+    pub delta: f32,
+}
+
+impl Default for DisParams {
+    fn default() -> Self {
+        DisParams {
+            finest_scale: 2,
+            patch_size: 8,
+            patch_stride: 4,
+            grad_descent_iters: 16,
+            refinement_iters: 5,
+            alpha: 20.0,
+            gamma: 10.0,
+            delta: 5.0,
+        }
+    }
+}
+
+/// Stripes of patch rows of the CPU shape's search, as OpenCV's (propagation does not cross
+/// them).
+const STRIPES: u32 = 8;
+/// The refinement's SOR sweeps per fixed-point iteration, over-relaxation, the penalty's
+/// epsilon and the gradient normalisation's zeta, as OpenCV's.
+const SOR_SWEEPS: u32 = 5;
+const OMEGA: f32 = 1.6;
+const EPSILON: f32 = 0.01;
+const ZETA: f32 = 0.1;
+
+impl DisParams {
+    fn check(&self) -> Result<()> {
+        let p = self;
+        if !(4..=16).contains(&p.patch_size) {
+            return Err(Error::param(
+                "patch size",
+                format!("the patch side must be 4 to 16 pixels, got {}", p.patch_size),
+            ));
+        }
+        if p.patch_stride == 0 || p.patch_stride >= p.patch_size {
+            return Err(Error::param(
+                "patch stride",
+                format!(
+                    "the patch stride must be 1 to {} pixels (below the patch side), got {}",
+                    p.patch_size - 1,
+                    p.patch_stride
+                ),
+            ));
+        }
+        if !(1..=200).contains(&p.grad_descent_iters) {
+            return Err(Error::param(
+                "iterations",
+                format!(
+                    "1 to 200 gradient descent iterations, got {}",
+                    p.grad_descent_iters
+                ),
+            ));
+        }
+        if p.refinement_iters > 100 {
+            return Err(Error::param(
+                "refinement iterations",
+                format!(
+                    "0 to 100 refinement iterations, got {}",
+                    p.refinement_iters
+                ),
+            ));
+        }
+        for (name, v) in [("alpha", p.alpha), ("gamma", p.gamma), ("delta", p.delta)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::param(
+                    name,
+                    format!("the refinement weight {name} must be a number of 0 or more, got {v}"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// OpenCV's coarsest level for a `w x h` frame.
+    fn coarsest_scale(&self, w: u32, h: u32) -> i64 {
+        let psz = f64::from(self.patch_size);
+        let by_largest =
+            ((f64::from(w.max(h)) / (4.0 * psz)).ln() / std::f64::consts::LN_2 + 0.5) as i64;
+        let by_smallest = match w.min(h) / self.patch_size {
+            0 => -1,
+            n => (f64::from(n).ln() / std::f64::consts::LN_2) as i64,
+        };
+        by_largest.min(by_smallest)
+    }
+}
+
+/// The specialisation of the patch search kernels for a patch side.
+fn search_spec(patch_size: u32) -> Spec {
+    Spec::plain().with("PSZ", SpecValue::I32(patch_size as i32))
+}
+
+impl Recorder<'_> {
+    /// Dense optical flow from `prev` to `next` (same size, grey, 0..255) by dense inverse
+    /// search: `cv2.DISOpticalFlow_create(preset).calc(prev, next, None)` with OpenCV's
+    /// parameters. Returns `(u, v, 0, 0)` per pixel with `next(x + u, y + v) ~ prev(x, y)`.
+    pub fn dis_flow(
+        &mut self,
+        prev: &GpuImage<Gray>,
+        next: &GpuImage<Gray>,
+        params: &DisParams,
+    ) -> Result<GpuImage<Rgba>> {
+        prev.same_size(next, "DIS flow (the two frames)")?;
+        params.check()?;
+        let (w, h) = (prev.width(), prev.height());
+        let coarsest = params.coarsest_scale(w, h);
+        if coarsest < i64::from(params.finest_scale) {
+            return Err(Error::param(
+                "frame size",
+                format!(
+                    "a {w}x{h} frame is too small for DIS with {}-pixel patches from scale {}: \
+                     OpenCV's pyramid rule leaves it no level at that scale",
+                    params.patch_size, params.finest_scale
+                ),
+            ));
+        }
+        let coarsest = coarsest as u32;
+        self.input(prev, "dis_flow")?;
+        self.input(next, "dis_flow")?;
+        // The levels finest_scale..=coarsest, area averages as OpenCV's.
+        let fs = params.finest_scale;
+        let mut frames: Vec<(GpuImage<Gray>, GpuImage<Gray>)> = Vec::new();
+        let (mut lw, mut lh) = (w >> fs, h >> fs);
+        for level in fs..=coarsest {
+            let (a, b) = match frames.last() {
+                None if fs == 0 => (prev.clone(), next.clone()),
+                None => (
+                    self.resize(prev, lw, lh, Interp::Area)?,
+                    self.resize(next, lw, lh, Interp::Area)?,
+                ),
+                Some((pa, pb)) => (
+                    self.resize(pa, lw, lh, Interp::Area)?,
+                    self.resize(pb, lw, lh, Interp::Area)?,
+                ),
+            };
+            frames.push((a, b));
+            if level < coarsest {
+                lw /= 2;
+                lh /= 2;
+            }
+        }
+        let cpu = self.gpu.shape() == KernelShape::Cpu;
+        let spec = search_spec(params.patch_size);
+        let grad_pipe = self.gpu.pipeline(Kernel::DisGrad, &Spec::plain())?;
+        let search_pipe = if cpu {
+            self.gpu.pipeline(Kernel::DisSearch, &spec)?
+        } else {
+            self.gpu.pipeline(Kernel::DisSearchGroup, &spec)?
+        };
+        let densify_pipe = self.gpu.pipeline(Kernel::DisDensify, &Spec::plain())?;
+        let up_pipe = self.gpu.pipeline(Kernel::DisUpsample, &Spec::plain())?;
+        let mut flow: Option<(GpuImage<Rgba>, Option<GpuImage<Rgba>>)> = None;
+        for (a, b) in frames.iter().rev() {
+            let (lw, lh) = (a.width(), a.height());
+            let groups = [lw.div_ceil(16), lh.div_ceil(16), 1];
+            // The level's starting flow: zero at the coarsest, else the coarser one's doubled.
+            let start = match flow.take() {
+                None => {
+                    let s = self.output::<Rgba>(lw, lh)?;
+                    self.encoder().clear_buffer(s.buffer(), 0, None);
+                    s
+                }
+                Some((f, inc)) => self.upsample_flow(&up_pipe, &f, inc.as_ref(), (lw, lh), 2.0)?,
+            };
+            let u = self.uniform(bytemuck::cast_slice(&[lw, lh, 0, 0]));
+            let packed = self.output::<Rgba>(lw, lh)?;
+            let bind = self.bind_group(
+                &grad_pipe,
+                &[
+                    u.buffer().as_entire_buffer_binding(),
+                    a.binding(),
+                    packed.binding(),
+                ],
+            );
+            self.run("dis_gradient", &[(grad_pipe.clone(), bind, groups)]);
+            // The patch search, two passes.
+            let (psz, st) = (params.patch_size, params.patch_stride);
+            let ws = 1 + (lw - psz) / st;
+            let hs = 1 + (lh - psz) / st;
+            let iters = params.grad_descent_iters / 2;
+            let stripe_rows = if cpu { hs.div_ceil(STRIPES) } else { 1 };
+            let stripes = if cpu { STRIPES } else { hs };
+            let search_groups = if cpu {
+                [STRIPES.div_ceil(4), 1, 1]
+            } else {
+                [hs, 1, 1]
+            };
+            let forward = self.output::<Rgba>(ws, hs)?;
+            let backward = self.output::<Rgba>(ws, hs)?;
+            let mut dispatches = Vec::new();
+            for (pass, src, dst) in [(0u32, &forward, &forward), (1, &forward, &backward)] {
+                let words: [u32; 12] = [
+                    lw,
+                    lh,
+                    ws,
+                    hs,
+                    st,
+                    iters.max(1),
+                    u32::from(pass == 0),
+                    if pass == 0 { 1 } else { -1i32 as u32 },
+                    stripe_rows,
+                    stripes,
+                    0,
+                    0,
+                ];
+                let u = self.uniform(bytemuck::cast_slice(&words));
+                // The first pass reads no earlier flows: `src` is bound to the level's start.
+                let src = if pass == 0 { &start } else { src };
+                let bind = self.bind_group(
+                    &search_pipe,
+                    &[
+                        u.buffer().as_entire_buffer_binding(),
+                        packed.binding(),
+                        b.binding(),
+                        start.binding(),
+                        src.binding(),
+                        dst.binding(),
+                    ],
+                );
+                dispatches.push((search_pipe.clone(), bind, search_groups));
+            }
+            // Each pass visits every patch in order (a stripe or a row is sequential).
+            let per_lane = if cpu {
+                u64::from(stripe_rows * ws)
+            } else {
+                u64::from(ws)
+            };
+            self.run_looped(
+                "dis_search",
+                &dispatches,
+                per_lane * u64::from(iters + 3),
+                Some("spatial propagation visits the patches of a stripe in order"),
+            );
+            // Densification.
+            let dense = self.output::<Rgba>(lw, lh)?;
+            let u = self.uniform(bytemuck::cast_slice(&[lw, lh, ws, hs, psz, st, 0, 0]));
+            let bind = self.bind_group(
+                &densify_pipe,
+                &[
+                    u.buffer().as_entire_buffer_binding(),
+                    packed.binding(),
+                    b.binding(),
+                    backward.binding(),
+                    dense.binding(),
+                ],
+            );
+            self.run("dis_densify", &[(densify_pipe.clone(), bind, groups)]);
+            let inc = if params.refinement_iters > 0 {
+                Some(self.refine_flow(&packed, b, &dense, params)?)
+            } else {
+                None
+            };
+            flow = Some((dense, inc));
+        }
+        let (f, inc) = flow.expect("at least one level");
+        self.upsample_flow(&up_pipe, &f, inc.as_ref(), (w, h), (1u32 << fs) as f32)
+    }
+
+    /// `factor * resize(flow + inc, size, INTER_LINEAR)` (`flow/dis_upsample`).
+    fn upsample_flow(
+        &mut self,
+        pipe: &std::sync::Arc<crate::gpu::Pipeline>,
+        flow: &GpuImage<Rgba>,
+        inc: Option<&GpuImage<Rgba>>,
+        size: (u32, u32),
+        factor: f32,
+    ) -> Result<GpuImage<Rgba>> {
+        let out = self.output::<Rgba>(size.0, size.1)?;
+        let words: [u32; 8] = [
+            flow.width(),
+            flow.height(),
+            size.0,
+            size.1,
+            (flow.width() as f32 / size.0 as f32).to_bits(),
+            (flow.height() as f32 / size.1 as f32).to_bits(),
+            factor.to_bits(),
+            u32::from(inc.is_some()),
+        ];
+        let u = self.uniform(bytemuck::cast_slice(&words));
+        let bind = self.bind_group(
+            pipe,
+            &[
+                u.buffer().as_entire_buffer_binding(),
+                flow.binding(),
+                inc.unwrap_or(flow).binding(),
+                out.binding(),
+            ],
+        );
+        self.run(
+            "dis_upsample",
+            &[(
+                pipe.clone(),
+                bind,
+                [size.0.div_ceil(16), size.1.div_ceil(16), 1],
+            )],
+        );
+        Ok(out)
+    }
+
+    /// The variational refinement of `flow` on one level: returns the increment dW.
+    fn refine_flow(
+        &mut self,
+        packed: &GpuImage<Rgba>,
+        next: &GpuImage<Gray>,
+        flow: &GpuImage<Rgba>,
+        params: &DisParams,
+    ) -> Result<GpuImage<Rgba>> {
+        let (w, h) = (flow.width(), flow.height());
+        let groups = [w.div_ceil(16), h.div_ceil(16), 1];
+        let warp_pipe = self.gpu.pipeline(Kernel::VarWarp, &Spec::plain())?;
+        let derivs_pipe = self.gpu.pipeline(Kernel::VarDerivs, &Spec::plain())?;
+        let terms_pipe = self.gpu.pipeline(Kernel::VarTerms, &Spec::plain())?;
+        let sor_pipe = self.gpu.pipeline(Kernel::VarSor, &Spec::plain())?;
+        let first = self.output::<Rgba>(w, h)?;
+        let iz = self.output::<Gray>(w, h)?;
+        let second = self.output::<Rgba>(w, h)?;
+        let size = self.uniform(bytemuck::cast_slice(&[w, h, 0, 0]));
+        let warp_bind = self.bind_group(
+            &warp_pipe,
+            &[
+                size.buffer().as_entire_buffer_binding(),
+                packed.binding(),
+                next.binding(),
+                flow.binding(),
+                first.binding(),
+                iz.binding(),
+            ],
+        );
+        let derivs_bind = self.bind_group(
+            &derivs_pipe,
+            &[
+                size.buffer().as_entire_buffer_binding(),
+                first.binding(),
+                iz.binding(),
+                second.binding(),
+            ],
+        );
+        self.run(
+            "var_derivatives",
+            &[
+                (warp_pipe, warp_bind, groups),
+                (derivs_pipe, derivs_bind, groups),
+            ],
+        );
+        let inc = self.output::<Rgba>(w, h)?;
+        self.encoder().clear_buffer(inc.buffer(), 0, None);
+        let lhs = self.output::<Rgba>(w, h)?;
+        let rhs = self.output::<Rgba>(w, h)?;
+        let terms_u = self.uniform(bytemuck::cast_slice(&[
+            w,
+            h,
+            params.alpha.to_bits(),
+            params.gamma.to_bits(),
+            params.delta.to_bits(),
+            (EPSILON * EPSILON).to_bits(),
+            (ZETA * ZETA).to_bits(),
+            0,
+        ]));
+        let terms_bind = self.bind_group(
+            &terms_pipe,
+            &[
+                terms_u.buffer().as_entire_buffer_binding(),
+                first.binding(),
+                second.binding(),
+                flow.binding(),
+                inc.binding(),
+                lhs.binding(),
+                rhs.binding(),
+            ],
+        );
+        let sor_groups = [w.div_ceil(2).div_ceil(16), h.div_ceil(16), 1];
+        let mut sor = Vec::new();
+        for parity in [0u32, 1] {
+            let u = self.uniform(bytemuck::cast_slice(&[w, h, parity, OMEGA.to_bits()]));
+            let bind = self.bind_group(
+                &sor_pipe,
+                &[
+                    u.buffer().as_entire_buffer_binding(),
+                    lhs.binding(),
+                    rhs.binding(),
+                    inc.binding(),
+                ],
+            );
+            sor.push((sor_pipe.clone(), bind, sor_groups));
+        }
+        for _ in 0..params.refinement_iters {
+            self.run(
+                "var_terms",
+                &[(terms_pipe.clone(), terms_bind.clone(), groups)],
+            );
+            let mut sweeps = Vec::new();
+            for _ in 0..SOR_SWEEPS {
+                sweeps.extend(sor.iter().cloned());
+            }
+            self.run("var_sor", &sweeps);
+        }
+        Ok(inc)
+    }
+}
+
+/// Every specialisation of the DIS kernels, for naga validation.
+pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
+    (4..=16)
+        .flat_map(|p| {
+            [
+                (Kernel::DisSearch, search_spec(p)),
+                (Kernel::DisSearchGroup, search_spec(p)),
+            ]
+        })
+        .chain(
+            [
+                Kernel::DisGrad,
+                Kernel::DisDensify,
+                Kernel::DisUpsample,
+                Kernel::VarWarp,
+                Kernel::VarDerivs,
+                Kernel::VarTerms,
+                Kernel::VarSor,
+            ]
+            .into_iter()
+            .map(|k| (k, Spec::plain())),
+        )
+        .collect()
+}
