@@ -99,6 +99,7 @@ kernels! {
     DenseUpsample => "flow/dense_upsample",
     FlowColor => "flow/flow_color",
     DisGrad => "flow/dis_grad",
+    DisRound => "flow/dis_round",
     DisSearch => "flow/dis_search",
     DisSearchGroup => "flow/dis_search_group",
     DisDensify => "flow/dis_densify",

@@ -224,6 +224,13 @@ impl Recorder<'_> {
                     self.resize(pb, lw, lh, Interp::Area)?,
                 ),
             };
+            // Rounded as OpenCV's 8-bit levels: halving rounds halves up, other ratios to even.
+            let from = frames.last().map_or((w, h), |(pa, _)| (pa.width(), pa.height()));
+            let half_up = from == (2 * lw, 2 * lh);
+            if !(fs == 0 && frames.is_empty()) {
+                self.round_level(&a, half_up)?;
+                self.round_level(&b, half_up)?;
+            }
             frames.push((a, b));
             if level < coarsest {
                 lw /= 2;
@@ -345,6 +352,21 @@ impl Recorder<'_> {
         }
         let (f, inc) = flow.expect("at least one level");
         self.upsample_flow(&up_pipe, &f, inc.as_ref(), (w, h), (1u32 << fs) as f32)
+    }
+
+    /// Rounds a level to integers in place (`flow/dis_round`).
+    fn round_level(&mut self, img: &GpuImage<Gray>, half_up: bool) -> Result<()> {
+        let pipe = self.gpu.pipeline(Kernel::DisRound, &Spec::plain())?;
+        let n = img.width() * img.height();
+        let groups = n.div_ceil(256);
+        let gx = groups.min(65535);
+        let u = self.uniform(bytemuck::cast_slice(&[n, u32::from(half_up), gx * 256, 0]));
+        let bind = self.bind_group(
+            &pipe,
+            &[u.buffer().as_entire_buffer_binding(), img.binding()],
+        );
+        self.run("dis_round", &[(pipe, bind, [gx, groups.div_ceil(gx), 1])]);
+        Ok(())
     }
 
     /// `factor * resize(flow + inc, size, INTER_LINEAR)` (`flow/dis_upsample`).
@@ -501,6 +523,7 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
         .chain(
             [
                 Kernel::DisGrad,
+                Kernel::DisRound,
                 Kernel::DisDensify,
                 Kernel::DisUpsample,
                 Kernel::VarWarp,
