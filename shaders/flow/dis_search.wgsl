@@ -3,13 +3,13 @@
 // the reverse), so that spatial propagation matches cv2.DISOpticalFlow's: before its
 // descent, a patch takes the flow of the patch before it in its row, or of the patch in the
 // row before it in its stripe, where that matches the patch better (smaller mean-normalised
-// SSD) than its own. PSZ is a specialisation: the template (the patch's Sobel derivatives
-// and pixels) and a bilinear row of the next frame are indexed by literals (`#unroll`) and
-// live in registers, and each of the PSZ + 1 rows under a patch is read once per step.
+// SSD) than its own. PSZ is a specialisation: a row of the next frame under the patch is
+// indexed by literals (`#unroll`) and lives in registers, so each of the PSZ + 1 rows under
+// a patch is read once per step (a bilinear row mixes two). One call of `evaluate` serves
+// the candidates and the descent: lavapipe's compile time grows with every inlined copy.
 #import dis_search
 
 const N: i32 = PSZ;
-const NN: i32 = PSZ * PSZ;
 const COLS: i32 = PSZ + 1;
 
 // The next frame at columns `xs` of row y (replicated past the edges).
@@ -22,9 +22,9 @@ fn next_row(xs: array<u32, COLS>, y: i32) -> array<f32, COLS> {
     return r;
 }
 
-// The sums (Gx, Gy, Sd, Sd2) of the patch at (j, i), template t, against the next frame
-// moved by u (bilinear, OpenCV's weights).
-fn evaluate(t: array<vec3<f32>, NN>, j: i32, i: i32, u: vec2<f32>) -> vec4<f32> {
+// The sums (Gx, Gy, Sd, Sd2) of the patch at (j, i) against the next frame moved by u
+// (bilinear, OpenCV's weights), the template's rows read as they are needed.
+fn evaluate(j: i32, i: i32, u: vec2<f32>) -> vec4<f32> {
     let p = sample_at(j, i, u);
     let q = floor(p);
     let dj = p.x - q.x;
@@ -42,20 +42,20 @@ fn evaluate(t: array<vec3<f32>, NN>, j: i32, i: i32, u: vec2<f32>) -> vec4<f32> 
 #end_unroll
     var top = next_row(xs, y0);
     var e = vec4<f32>(0.0);
-#unroll r N
-    {
-        let bottom = next_row(xs, y0 + {r + 1});
+    var row = u32(i) * params.width + u32(j);
+    for (var r = 0; r < N; r++) {
+        let bottom = next_row(xs, y0 + r + 1);
 #unroll c N
         {
             let s = w00 * top[{c}] + w01 * top[{c + 1}] + w10 * bottom[{c}] + w11 * bottom[{c + 1}];
-            let tp = t[{r * N + c}];
+            let tp = prev[row + {c}u].xyz;
             let d = s - tp.z;
             e += vec4<f32>(d * tp.x, d * tp.y, d, d * d);
         }
 #end_unroll
         top = bottom;
+        row += params.width;
     }
-#end_unroll
     return e;
 }
 
@@ -80,23 +80,19 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             let idx = u32(is * ws + js);
             let i = is * st;
             let j = js * st;
-            // The template and its sums.
-            var t: array<vec3<f32>, NN>;
+            // The template's sums.
             var hsum = vec3<f32>(0.0);
             var gsum = vec2<f32>(0.0);
-#unroll r N
-            {
-                let row = u32(i + {r}) * params.width + u32(j);
+            for (var r = 0; r < N; r++) {
+                let row = u32(i + r) * params.width + u32(j);
 #unroll c N
                 {
-                    let v = prev[row + {c}u].xyz;
-                    t[{r * N + c}] = v;
+                    let v = prev[row + {c}u].xy;
                     hsum += vec3<f32>(v.x * v.x, v.x * v.y, v.y * v.y);
-                    gsum += v.xy;
+                    gsum += v;
                 }
 #end_unroll
             }
-#end_unroll
             let ih = inverse_hessian(hsum);
             var s: vec2<f32>;
             if (params.first != 0u) {
@@ -104,40 +100,58 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             } else {
                 s = src[idx].xy;
             }
-            var e = evaluate(t, j, i, s);
-            var best = normalised(e, gsum).z;
-            if (js != first_col) {
-                let ec = evaluate(t, j, i, before);
-                let c = normalised(ec, gsum).z;
-                if (c < best) {
-                    best = c;
-                    e = ec;
-                    s = before;
-                }
-            }
-            if (is != first_row) {
-                let v = dst[u32((is - dir) * ws + js)].xy;
-                let ec = evaluate(t, j, i, v);
-                let c = normalised(ec, gsum).z;
-                if (c < best) {
-                    best = c;
-                    e = ec;
-                    s = v;
-                }
-            }
-            // The descent; the first step's sums are the chosen candidate's.
+            // One call of `evaluate` (the unrolled patch is compiled once): the candidates
+            // first (stage 0 its own flow, 1 the patch before it in the row, 2 the patch before
+            // it in the stripe), then the descent (stage 3), whose first step takes the chosen
+            // candidate's sums.
+            var stage = 0u;
+            var probe = s;
+            var best = vec3<f32>(0.0);
             var u = s;
             var last = NO_SSD;
-            for (var k = 0u; k < params.iters; k++) {
-                if (k > 0u) {
-                    e = evaluate(t, j, i, u);
+            var taken = 0u;
+            loop {
+                let m = normalised(evaluate(j, i, probe), gsum);
+                if (stage < 3u) {
+                    if (stage == 0u || m.z < best.z) {
+                        best = m;
+                        s = probe;
+                    }
+                    stage += 1u;
+                    if (stage == 1u) {
+                        if (js != first_col) {
+                            probe = before;
+                            continue;
+                        }
+                        stage = 2u;
+                    }
+                    if (stage == 2u) {
+                        if (is != first_row) {
+                            probe = dst[u32((is - dir) * ws + js)].xy;
+                            continue;
+                        }
+                        stage = 3u;
+                    }
+                    // The first step, from the chosen candidate.
+                    u = step(s, ih, best);
+                    last = best.z;
+                    taken = 1u;
+                    if (taken >= params.iters) {
+                        break;
+                    }
+                    probe = u;
+                    continue;
                 }
-                let m = normalised(e, gsum);
                 u = step(u, ih, m);
                 if (m.z >= last) {
                     break;
                 }
                 last = m.z;
+                taken += 1u;
+                if (taken >= params.iters) {
+                    break;
+                }
+                probe = u;
             }
             s = settle(s, u);
             dst[idx] = vec4<f32>(s, 0.0, 0.0);

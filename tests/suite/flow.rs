@@ -33,7 +33,7 @@ fn cubic(img: &[f32], w: usize, h: usize, x: f64, y: f64) -> f32 {
 
 /// A smooth real image (camera, blurred a little so that cubic resampling is faithful) and
 /// the same moved by `motion`: next(p) = prev(p - motion(p)).
-fn moved(motion: impl Fn(f64, f64) -> (f64, f64)) -> (Vec<f32>, Vec<f32>, usize, usize) {
+pub(crate) fn moved(motion: impl Fn(f64, f64) -> (f64, f64)) -> (Vec<f32>, Vec<f32>, usize, usize) {
     let g = gpu();
     let cam = load("camera_256.png");
     let (w, h) = (cam.width, cam.height);
@@ -114,7 +114,7 @@ fn accuracy(
     (good as f64 / pts.len() as f64, errs[errs.len() / 2])
 }
 
-type Motion = dyn Fn(f64, f64) -> (f64, f64);
+pub(crate) type Motion = dyn Fn(f64, f64) -> (f64, f64);
 
 #[test]
 fn sparse_lk_recovers_subpixel_translations_and_rotations() {
@@ -532,7 +532,7 @@ fn the_colour_wheel_codes_direction_and_length() {
 
 /// Mean endpoint error of a dense flow against `motion`, over all pixels more than `margin`
 /// from the border, and over those with confidence >= `conf`.
-fn dense_epe(
+pub(crate) fn dense_epe(
     flow: &[[f32; 4]],
     w: usize,
     h: usize,

@@ -14,6 +14,7 @@ mod faults;
 mod features;
 mod fft;
 mod filters;
+mod dis;
 mod flow;
 mod formats;
 mod frequency;
