@@ -4,7 +4,10 @@ fn main() -> gpucv::Result<()> {
     let args: Vec<String> = std::env::args().collect();
     let preset = gpucv::flow::DisPreset::parse(args.get(4).map_or("fast", |s| s)).unwrap();
     let shape = args.get(5).and_then(|s| gpucv::KernelShape::parse(s));
-    let gpu = gpucv::Gpu::with_options(gpucv::GpuOptions { shape, ..Default::default() })?;
+    let gpu = gpucv::Gpu::with_options(gpucv::GpuOptions {
+        shape,
+        ..Default::default()
+    })?;
     let gray = |p: &str| -> gpucv::Result<(u32, u32, Vec<f32>)> {
         match gpucv::io::read_image(std::path::Path::new(p))? {
             gpucv::io::HostImage::Gray {

@@ -108,37 +108,55 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
         } else {
             s = src[idx].xy;
         }
-        var e = evaluate(lane, t, j, i, s);
-        var best = normalised(e, gsum).z;
-        if (js != first_col) {
-            let ec = evaluate(lane, t, j, i, before);
-            let c = normalised(ec, gsum).z;
-            let take = c < best;
-            best = select(best, c, take);
-            e = select(e, ec, take);
-            s = select(s, before, take);
-        }
-        if (params.first == 0u && is + 1 < hs) {
-            let v = src[u32((is + 1) * ws + js)].xy;
-            let ec = evaluate(lane, t, j, i, v);
-            let c = normalised(ec, gsum).z;
-            let take = c < best;
-            best = select(best, c, take);
-            e = select(e, ec, take);
-            s = select(s, v, take);
-        }
+        // One call of `evaluate` for the candidates (stage 0 the patch's own flow, 1 the
+        // patch before it in the row, 2 the first pass's flow of the patch below) and the
+        // descent (stage 3), as flow/dis_search.
+        var stage = 0u;
+        var probe = s;
+        var best = vec3<f32>(0.0);
         var u = s;
         var last = NO_SSD;
-        for (var k = 0u; k < params.iters; k++) {
-            if (k > 0u) {
-                e = evaluate(lane, t, j, i, u);
+        var taken = 0u;
+        loop {
+            let m = normalised(evaluate(lane, t, j, i, probe), gsum);
+            if (stage < 3u) {
+                let take = stage == 0u || m.z < best.z;
+                best = select(best, m, take);
+                s = select(s, probe, take);
+                stage += 1u;
+                if (stage == 1u) {
+                    if (js != first_col) {
+                        probe = before;
+                        continue;
+                    }
+                    stage = 2u;
+                }
+                if (stage == 2u) {
+                    if (params.first == 0u && is + 1 < hs) {
+                        probe = src[u32((is + 1) * ws + js)].xy;
+                        continue;
+                    }
+                    stage = 3u;
+                }
+                u = step(s, ih, best);
+                last = best.z;
+                taken = 1u;
+                if (taken >= params.iters) {
+                    break;
+                }
+                probe = u;
+                continue;
             }
-            let m = normalised(e, gsum);
             u = step(u, ih, m);
             if (m.z >= last) {
                 break;
             }
             last = m.z;
+            taken += 1u;
+            if (taken >= params.iters) {
+                break;
+            }
+            probe = u;
         }
         s = settle(s, u);
         if (lane == 0u) {

@@ -121,7 +121,10 @@ impl DisParams {
         if !(4..=16).contains(&p.patch_size) {
             return Err(Error::param(
                 "patch size",
-                format!("the patch side must be 4 to 16 pixels, got {}", p.patch_size),
+                format!(
+                    "the patch side must be 4 to 16 pixels, got {}",
+                    p.patch_size
+                ),
             ));
         }
         if p.patch_stride == 0 || p.patch_stride >= p.patch_size {
@@ -146,10 +149,7 @@ impl DisParams {
         if p.refinement_iters > 100 {
             return Err(Error::param(
                 "refinement iterations",
-                format!(
-                    "0 to 100 refinement iterations, got {}",
-                    p.refinement_iters
-                ),
+                format!("0 to 100 refinement iterations, got {}", p.refinement_iters),
             ));
         }
         for (name, v) in [("alpha", p.alpha), ("gamma", p.gamma), ("delta", p.delta)] {
@@ -225,7 +225,9 @@ impl Recorder<'_> {
                 ),
             };
             // Rounded as OpenCV's 8-bit levels: halving rounds halves up, other ratios to even.
-            let from = frames.last().map_or((w, h), |(pa, _)| (pa.width(), pa.height()));
+            let from = frames
+                .last()
+                .map_or((w, h), |(pa, _)| (pa.width(), pa.height()));
             let half_up = from == (2 * lw, 2 * lh);
             if !(fs == 0 && frames.is_empty()) {
                 self.round_level(&a, half_up)?;

@@ -8,13 +8,13 @@ mod common;
 #[cfg(feature = "cli")]
 mod cli;
 mod derivative;
+mod dis;
 mod edges;
 mod engine;
 mod faults;
 mod features;
 mod fft;
 mod filters;
-mod dis;
 mod flow;
 mod formats;
 mod frequency;
