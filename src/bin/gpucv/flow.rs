@@ -1,5 +1,6 @@
-//! Optical flow on the command line: `flow` (dense pyramidal Lucas-Kanade between two frames,
-//! as a Middlebury .flo) and `track` (sparse corner tracks over a sequence, as CSV).
+//! Optical flow on the command line: `flow` (dense flow between two frames by dense inverse
+//! search or pyramidal Lucas-Kanade, as a Middlebury .flo) and `track` (sparse corner tracks
+//! over a sequence, as CSV).
 
 use std::path::{Path, PathBuf};
 
@@ -17,13 +18,19 @@ pub struct FlowArgs {
     /// Output .flo (u right, v down, pixels).
     #[arg(short, long)]
     output: PathBuf,
-    /// Pyramid levels above the frame.
-    #[arg(long, default_value_t = 3)]
-    levels: u32,
-    /// Odd window side.
+    /// dis (dense inverse search, as cv2.DISOpticalFlow) or lk (dense pyramidal Lucas-Kanade).
+    #[arg(long, default_value = "dis", value_parser = parse_flow_method)]
+    method: FlowMethod,
+    /// DIS: ultrafast, fast or medium (OpenCV's presets).
+    #[arg(long, default_value = "medium", value_parser = parse_preset)]
+    preset: gpucv::flow::DisPreset,
+    /// LK: pyramid levels above the frame (default: from the frame size).
+    #[arg(long)]
+    levels: Option<u32>,
+    /// LK: odd window side.
     #[arg(long, default_value_t = 15)]
     win: u32,
-    /// Iterations per level.
+    /// LK: iterations per level.
     #[arg(long, default_value_t = 10)]
     iters: u32,
     /// Also write the Middlebury colour coding of the flow.
@@ -31,18 +38,55 @@ pub struct FlowArgs {
     color: Option<PathBuf>,
 }
 
+/// The methods of `gpucv flow`.
+#[derive(Clone, Copy, Debug)]
+pub enum FlowMethod {
+    Dis,
+    Lk,
+}
+
+fn parse_flow_method(s: &str) -> std::result::Result<FlowMethod, String> {
+    match s {
+        "dis" => Ok(FlowMethod::Dis),
+        "lk" => Ok(FlowMethod::Lk),
+        _ => Err(format!(
+            "unknown method {s:?}: use dis (dense inverse search) or lk (Lucas-Kanade)"
+        )),
+    }
+}
+
+fn parse_preset(s: &str) -> std::result::Result<gpucv::flow::DisPreset, String> {
+    gpucv::flow::DisPreset::parse(s)
+        .ok_or_else(|| format!("unknown preset {s:?}: use ultrafast, fast or medium"))
+}
+
+/// How `gpucv flow` computes the field.
+enum Method {
+    Dis(gpucv::flow::DisParams),
+    Lk {
+        levels: Option<u32>,
+        params: gpucv::flow::DenseParams,
+    },
+}
+
 impl FlowArgs {
     pub fn run(self) -> Result<()> {
+        let method = match self.method {
+            FlowMethod::Dis => Method::Dis(self.preset.params()),
+            FlowMethod::Lk => Method::Lk {
+                levels: self.levels,
+                params: gpucv::flow::DenseParams {
+                    win_size: self.win,
+                    iters: self.iters,
+                    ..Default::default()
+                },
+            },
+        };
         flow(
             &self.a,
             &self.b,
             &self.output,
-            &gpucv::flow::DenseParams {
-                max_level: self.levels,
-                win_size: self.win,
-                iters: self.iters,
-                ..Default::default()
-            },
+            &method,
             self.color.as_deref(),
         )
     }
@@ -92,15 +136,9 @@ impl TrackArgs {
     }
 }
 
-/// `gpucv flow`: dense Lucas-Kanade flow from A to B as a Middlebury .flo (and optionally
-/// its colour coding).
-fn flow(
-    a: &Path,
-    b: &Path,
-    output: &Path,
-    params: &gpucv::flow::DenseParams,
-    color: Option<&Path>,
-) -> Result<()> {
+/// `gpucv flow`: dense flow from A to B as a Middlebury .flo (and optionally its colour
+/// coding).
+fn flow(a: &Path, b: &Path, output: &Path, method: &Method, color: Option<&Path>) -> Result<()> {
     for input in [a, b] {
         check_output_any(input, output)?;
         if let Some(c) = color {
@@ -113,7 +151,22 @@ fn flow(
     let ga = GpuImage::<Gray>::from_slice(&gpu, ia.width, ia.height, &ia.luma())?;
     let gb = GpuImage::<Gray>::from_slice(&gpu, ib.width, ib.height, &ib.luma())?;
     let mut rec = gpu.recorder();
-    let f = rec.dense_flow(&ga, &gb, params)?;
+    let f = match method {
+        Method::Dis(p) => rec.dis_flow(&ga, &gb, p)?,
+        Method::Lk { levels, params } => {
+            let max_level = levels.unwrap_or_else(|| {
+                gpucv::flow::DenseParams::levels_for(ia.width, ia.height, params.win_size)
+            });
+            rec.dense_flow(
+                &ga,
+                &gb,
+                &gpucv::flow::DenseParams {
+                    max_level,
+                    ..*params
+                },
+            )?
+        }
+    };
     rec.submit()?;
     let field: Vec<[f32; 2]> = f.download(&gpu)?.iter().map(|p| [p[0], p[1]]).collect();
     gpucv::flow::write_flo(output, ia.width, ia.height, &field)?;

@@ -84,7 +84,8 @@ enum Command {
     Stereo(stereo::StereoArgs),
     /// Corners to track (cv2.goodFeaturesToTrack): x,y,response per line, best first.
     Corners(features::CornersArgs),
-    /// Dense optical flow (pyramidal Lucas-Kanade) from A to B, as a Middlebury .flo file.
+    /// Dense optical flow (dense inverse search or Lucas-Kanade) from A to B, as a Middlebury
+    /// .flo file.
     Flow(flow::FlowArgs),
     /// Corner tracks over a sequence (sparse LK with the forward-backward check; new corners
     /// where tracks are lost): writes track,frame,x,y per line.
