@@ -169,11 +169,15 @@ def flow_workloads(w, h):
     i = np.arange(2000)
     pts = np.stack([32.0 + (i % 50) * (w - 64.0) / 50.0, 32.0 + (i // 50) * (h - 64.0) / 40.0], -1)
     pts = pts.astype(np.float32).reshape(-1, 1, 2)
+    dis_medium = cv2.DISOpticalFlow_create(cv2.DISOPTICAL_FLOW_PRESET_MEDIUM)
+    dis_fast = cv2.DISOpticalFlow_create(cv2.DISOPTICAL_FLOW_PRESET_FAST)
     return {
         # gpucv's row is the GPU response only (the host sorts the candidates after).
         "corner_response_3x3_gray": lambda: cv2.cornerMinEigenVal(a, 3),
         "lk_sparse_2000pts_21x21_l3": lambda: cv2.calcOpticalFlowPyrLK(a8, b8, pts, None, winSize=(21, 21), maxLevel=3),
         "dense_lk_15x15_l3": lambda: cv2.calcOpticalFlowFarneback(a8, b8, None, 0.5, 3, 15, 3, 5, 1.2, 0),
+        "dis_medium": lambda: dis_medium.calc(a8, b8, None),
+        "dis_fast": lambda: dis_fast.calc(a8, b8, None),
     }
 
 
@@ -219,7 +223,8 @@ def main():
         for name, fn in geometry_workloads(w, h).items():
             cv_times[name] = median_ms(fn, args.iters)
     for r in gpu["rows"]:
-        if r["name"] in ("corner_response_3x3_gray", "lk_sparse_2000pts_21x21_l3", "dense_lk_15x15_l3"):
+        if r["name"] in ("corner_response_3x3_gray", "lk_sparse_2000pts_21x21_l3", "dense_lk_15x15_l3",
+                         "dis_medium", "dis_fast"):
             flow = flow or flow_workloads(w, h)
             cv_times[r["name"]] = median_ms(flow[r["name"]], min(args.iters, 3))
         if r["name"].startswith("stereo_"):

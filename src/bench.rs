@@ -475,6 +475,24 @@ pub fn flow_rows(gpu: &Gpu, width: u32, height: u32, iters: usize) -> Result<Vec
             iters.min(5),
         ),
         (
+            "dis_medium",
+            2 * gb_bytes + 16 * n,
+            Box::new(|r| {
+                r.dis_flow(&ga, &gb, &crate::flow::DisPreset::Medium.params())
+                    .map(drop)
+            }),
+            iters.min(3),
+        ),
+        (
+            "dis_fast",
+            2 * gb_bytes + 16 * n,
+            Box::new(|r| {
+                r.dis_flow(&ga, &gb, &crate::flow::DisPreset::Fast.params())
+                    .map(drop)
+            }),
+            iters.min(3),
+        ),
+        (
             "dense_lk_15x15_l3",
             2 * gb_bytes + 16 * n,
             Box::new(|r| {
