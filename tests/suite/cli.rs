@@ -1105,35 +1105,75 @@ fn flow_command_writes_a_flo_file_and_its_colours() {
         .unwrap();
     }
     let (flo, colour) = (tmp("flow.flo"), tmp("flow.png"));
-    ok(&gpucv(&[
-        "flow",
-        a.to_str().unwrap(),
-        b.to_str().unwrap(),
-        "-o",
-        flo.to_str().unwrap(),
-        "--color",
-        colour.to_str().unwrap(),
-    ]));
-    let (fw, fh, field) = gpucv::flow::read_flo(&flo).unwrap();
-    assert_eq!((fw, fh), (cw as u32, ch as u32));
-    let mut near = 0;
-    let mut n = 0;
-    for y in 16..ch - 16 {
-        for x in 16..cw - 16 {
-            let f = field[y * cw + x];
-            n += 1;
-            if (f[0] - 2.0).hypot(f[1] - 1.0) <= 0.25 {
-                near += 1;
+    // DIS (the default, medium), DIS fast and LK, with the share of pixels within 0.25 px
+    // each must reach (measured: 0.99, 0.78 and 1.0).
+    for (method, share) in [
+        (&[][..], 0.8),
+        (&["--method", "dis", "--preset", "fast"], 0.75),
+        (&["--method", "lk"], 0.9),
+    ] {
+        let mut args = vec![
+            "flow",
+            a.to_str().unwrap(),
+            b.to_str().unwrap(),
+            "-o",
+            flo.to_str().unwrap(),
+            "--color",
+            colour.to_str().unwrap(),
+        ];
+        args.extend_from_slice(method);
+        ok(&gpucv(&args));
+        let (fw, fh, field) = gpucv::flow::read_flo(&flo).unwrap();
+        assert_eq!((fw, fh), (cw as u32, ch as u32));
+        let mut near = 0;
+        let mut n = 0;
+        for y in 16..ch - 16 {
+            for x in 16..cw - 16 {
+                let f = field[y * cw + x];
+                n += 1;
+                if (f[0] - 2.0).hypot(f[1] - 1.0) <= 0.25 {
+                    near += 1;
+                }
             }
         }
+        println!("{method:?}: {near} of {n} within 0.25 px");
+        assert!(
+            near as f64 >= share * n as f64,
+            "{method:?}: {near} of {n} within 0.25 px of (2, 1)"
+        );
+        assert!(colour.exists());
     }
-    assert!(near * 10 >= n * 8, "{near} of {n} within 0.25 px of (2, 1)");
-    assert!(colour.exists());
     fails_with(
         &gpucv(&[
             "flow",
             a.to_str().unwrap(),
             b.to_str().unwrap(),
+            "--preset",
+            "slow",
+            "-o",
+            flo.to_str().unwrap(),
+        ]),
+        "unknown preset",
+    );
+    fails_with(
+        &gpucv(&[
+            "flow",
+            a.to_str().unwrap(),
+            b.to_str().unwrap(),
+            "--method",
+            "farneback",
+            "-o",
+            flo.to_str().unwrap(),
+        ]),
+        "unknown method",
+    );
+    fails_with(
+        &gpucv(&[
+            "flow",
+            a.to_str().unwrap(),
+            b.to_str().unwrap(),
+            "--method",
+            "lk",
             "--win",
             "4",
             "-o",
