@@ -106,6 +106,7 @@ kernels! {
     DisUpsample => "flow/dis_upsample",
     VarWarp => "flow/var_warp",
     VarDerivs => "flow/var_derivs",
+    VarSmooth => "flow/var_smooth",
     VarTerms => "flow/var_terms",
     VarSor => "flow/var_sor",
 }

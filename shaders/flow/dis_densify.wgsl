@@ -20,7 +20,7 @@ struct Params {
 @group(0) @binding(1) var<storage, read> prev: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read> next_img: array<f32>;
 @group(0) @binding(3) var<storage, read> sparse: array<vec4<f32>>;
-@group(0) @binding(4) var<storage, read_write> dst: array<vec4<f32>>;
+@group(0) @binding(4) var<storage, read_write> dst: array<vec2<f32>>;
 
 // The patches (first, last) along one axis that cover pixel p.
 fn covering(p: i32, count: i32) -> vec2<i32> {
@@ -62,5 +62,5 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             acc += vec3<f32>(coef * v, coef);
         }
     }
-    dst[gid.y * params.width + gid.x] = vec4<f32>(acc.xy / acc.z, 0.0, 0.0);
+    dst[gid.y * params.width + gid.x] = acc.xy / acc.z;
 }

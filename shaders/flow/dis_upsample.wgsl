@@ -1,7 +1,7 @@
-// Dense inverse search, between levels and at the end: a flow field resized bilinearly
+// Dense inverse search, between levels and at the end: a flow field (u, v) resized bilinearly
 // (cv2.resize's INTER_LINEAR: pixel centres, taps clamped to the edge) and multiplied by
 // `factor`. The field is `flow + delta` (the variational refinement's increment; `has_delta`
-// 0 leaves it out).
+// 0 leaves it out), written as (u, v, 0, 0).
 
 struct Params {
     src_w: u32,
@@ -15,16 +15,16 @@ struct Params {
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<storage, read> flow: array<vec4<f32>>;
-@group(0) @binding(2) var<storage, read> delta: array<vec4<f32>>;
+@group(0) @binding(1) var<storage, read> flow: array<vec2<f32>>;
+@group(0) @binding(2) var<storage, read> delta: array<vec2<f32>>;
 @group(0) @binding(3) var<storage, read_write> dst: array<vec4<f32>>;
 
 fn at(x: i32, y: i32) -> vec2<f32> {
     let i = u32(clamp(y, 0, i32(params.src_h) - 1)) * params.src_w
         + u32(clamp(x, 0, i32(params.src_w) - 1));
-    var f = flow[i].xy;
+    var f = flow[i];
     if (params.has_delta != 0u) {
-        f += delta[i].xy;
+        f += delta[i];
     }
     return f;
 }

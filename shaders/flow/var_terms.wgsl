@@ -1,9 +1,8 @@
 // Variational refinement, each fixed-point iteration: every pixel's 2x2 system for the
 // increment dW (OpenCV's ComputeDataTerm and smoothness passes, as a gather). The data terms
 // are linearised about the current dW with the robust weights of Psi', normalised by the
-// gradients plus zeta^2 (which also regularises the diagonal); the smoothness weight of a
-// pixel is (alpha / 2) Psi' of the squared forward differences of W + dW (0 past the last
-// column and row) and belongs to its edges to the right and down. Writes (A11, A12, A22, b1)
+// gradients plus zeta^2 (which also regularises the diagonal); a pixel's smoothness weight
+// (flow/var_smooth) belongs to its edges to the right and down. Writes (A11, A12, A22, b1)
 // and (b2, left edge weight, upper edge weight, own weight).
 
 struct Params {
@@ -22,30 +21,12 @@ struct Params {
 // (Ix, Iy, Ixz, Iyz) and (Iz, Ixx, Ixy, Iyy).
 @group(0) @binding(1) var<storage, read> first: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read> second: array<vec4<f32>>;
-// The flow W being refined and the increment dW.
-@group(0) @binding(3) var<storage, read> flow: array<vec4<f32>>;
-@group(0) @binding(4) var<storage, read> inc: array<vec4<f32>>;
-@group(0) @binding(5) var<storage, read_write> lhs: array<vec4<f32>>;
-@group(0) @binding(6) var<storage, read_write> rhs: array<vec4<f32>>;
-
-fn current(x: i32, y: i32) -> vec2<f32> {
-    let i = u32(y) * params.width + u32(x);
-    return flow[i].xy + inc[i].xy;
-}
-
-// The smoothness weight of pixel (x, y).
-fn smoothness(x: i32, y: i32) -> f32 {
-    let c = current(x, y);
-    var dx = vec2<f32>(0.0);
-    var dy = vec2<f32>(0.0);
-    if (x + 1 < i32(params.width)) {
-        dx = current(x + 1, y) - c;
-    }
-    if (y + 1 < i32(params.height)) {
-        dy = current(x, y + 1) - c;
-    }
-    return 0.5 * params.alpha / sqrt(dot(dx, dx) + dot(dy, dy) + params.eps2);
-}
+// The flow W being refined, the increment dW and the smoothness weights.
+@group(0) @binding(3) var<storage, read> flow: array<vec2<f32>>;
+@group(0) @binding(4) var<storage, read> inc: array<vec2<f32>>;
+@group(0) @binding(5) var<storage, read> weight: array<f32>;
+@group(0) @binding(6) var<storage, read_write> lhs: array<vec4<f32>>;
+@group(0) @binding(7) var<storage, read_write> rhs: array<vec4<f32>>;
 
 @compute @workgroup_size(16, 16)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -67,7 +48,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let ixx = s.y;
     let ixy = s.z;
     let iyy = s.w;
-    let d = inc[i].xy;
+    let d = inc[i];
     let z2 = params.zeta2;
     // Brightness constancy.
     let n_i = ix * ix + iy * iy + z2;
@@ -90,27 +71,27 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     b1 -= w_g * (ixx * ixz / n1 + ixy * iyz / n2);
     b2 -= w_g * (ixy * ixz / n1 + iyy * iyz / n2);
     // Smoothness, with the edges to the four neighbours inside the frame.
-    let own = smoothness(x, y);
-    let c = flow[i].xy;
+    let own = weight[i];
+    let c = flow[i];
     var pull = vec2<f32>(0.0);
     var total = 0.0;
     var left = 0.0;
     var up = 0.0;
     if (x > 0) {
-        left = smoothness(x - 1, y);
-        pull += left * (flow[i - 1u].xy - c);
+        left = weight[i - 1u];
+        pull += left * (flow[i - 1u] - c);
     }
     if (y > 0) {
-        up = smoothness(x, y - 1);
-        pull += up * (flow[i - params.width].xy - c);
+        up = weight[i - params.width];
+        pull += up * (flow[i - params.width] - c);
     }
     total = left + up;
     if (x + 1 < w) {
-        pull += own * (flow[i + 1u].xy - c);
+        pull += own * (flow[i + 1u] - c);
         total += own;
     }
     if (y + 1 < h) {
-        pull += own * (flow[i + params.width].xy - c);
+        pull += own * (flow[i + params.width] - c);
         total += own;
     }
     lhs[i] = vec4<f32>(a11 + total, a12, a22 + total, b1 + pull.x);

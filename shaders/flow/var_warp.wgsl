@@ -15,7 +15,7 @@ struct Params {
 // (Ix, Iy, I0, 0) of the previous frame (flow/dis_grad).
 @group(0) @binding(1) var<storage, read> prev: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read> next_img: array<f32>;
-@group(0) @binding(3) var<storage, read> flow: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read> flow: array<vec2<f32>>;
 @group(0) @binding(4) var<storage, read_write> first: array<vec4<f32>>;
 @group(0) @binding(5) var<storage, read_write> iz: array<f32>;
 
@@ -29,7 +29,7 @@ fn mean_and_difference(x: i32, y: i32) -> vec2<f32> {
     let i = u32(y) * params.width + u32(x);
     let hi = vec2<f32>(f32(params.width), f32(params.height));
     // Past the edge every tap reads the edge: clamping the position one pixel out is exact.
-    let p = clamp(vec2<f32>(f32(x), f32(y)) + flow[i].xy, vec2<f32>(-1.0), hi);
+    let p = clamp(vec2<f32>(f32(x), f32(y)) + flow[i], vec2<f32>(-1.0), hi);
     let q = floor(p);
     let t = p - q;
     let qx = i32(q.x);

@@ -22,7 +22,7 @@
 use crate::error::{Error, Result};
 use crate::geometry::Interp;
 use crate::gpu::KernelShape;
-use crate::image::{GpuImage, Gray, Rgba};
+use crate::image::{Complex, GpuImage, Gray, Rgba};
 use crate::kernels::{Kernel, Spec, SpecValue};
 use crate::recording::Recorder;
 
@@ -249,7 +249,7 @@ impl Recorder<'_> {
         };
         let densify_pipe = self.gpu.pipeline(Kernel::DisDensify, &Spec::plain())?;
         let up_pipe = self.gpu.pipeline(Kernel::DisUpsample, &Spec::plain())?;
-        let mut flow: Option<(GpuImage<Rgba>, Option<GpuImage<Rgba>>)> = None;
+        let mut flow: Option<(GpuImage<Complex>, Option<GpuImage<Complex>>)> = None;
         for (a, b) in frames.iter().rev() {
             let (lw, lh) = (a.width(), a.height());
             let groups = [lw.div_ceil(16), lh.div_ceil(16), 1];
@@ -332,7 +332,7 @@ impl Recorder<'_> {
                 Some("spatial propagation visits the patches of a stripe in order"),
             );
             // Densification.
-            let dense = self.output::<Rgba>(lw, lh)?;
+            let dense = self.output::<Complex>(lw, lh)?;
             let u = self.uniform(bytemuck::cast_slice(&[lw, lh, ws, hs, psz, st, 0, 0]));
             let bind = self.bind_group(
                 &densify_pipe,
@@ -375,8 +375,8 @@ impl Recorder<'_> {
     fn upsample_flow(
         &mut self,
         pipe: &std::sync::Arc<crate::gpu::Pipeline>,
-        flow: &GpuImage<Rgba>,
-        inc: Option<&GpuImage<Rgba>>,
+        flow: &GpuImage<Complex>,
+        inc: Option<&GpuImage<Complex>>,
         size: (u32, u32),
         factor: f32,
     ) -> Result<GpuImage<Rgba>> {
@@ -417,13 +417,14 @@ impl Recorder<'_> {
         &mut self,
         packed: &GpuImage<Rgba>,
         next: &GpuImage<Gray>,
-        flow: &GpuImage<Rgba>,
+        flow: &GpuImage<Complex>,
         params: &DisParams,
-    ) -> Result<GpuImage<Rgba>> {
+    ) -> Result<GpuImage<Complex>> {
         let (w, h) = (flow.width(), flow.height());
         let groups = [w.div_ceil(16), h.div_ceil(16), 1];
         let warp_pipe = self.gpu.pipeline(Kernel::VarWarp, &Spec::plain())?;
         let derivs_pipe = self.gpu.pipeline(Kernel::VarDerivs, &Spec::plain())?;
+        let smooth_pipe = self.gpu.pipeline(Kernel::VarSmooth, &Spec::plain())?;
         let terms_pipe = self.gpu.pipeline(Kernel::VarTerms, &Spec::plain())?;
         let sor_pipe = self.gpu.pipeline(Kernel::VarSor, &Spec::plain())?;
         let first = self.output::<Rgba>(w, h)?;
@@ -457,8 +458,24 @@ impl Recorder<'_> {
                 (derivs_pipe, derivs_bind, groups),
             ],
         );
-        let inc = self.output::<Rgba>(w, h)?;
+        let inc = self.output::<Complex>(w, h)?;
         self.encoder().clear_buffer(inc.buffer(), 0, None);
+        let smooth = self.output::<Gray>(w, h)?;
+        let smooth_u = self.uniform(bytemuck::cast_slice(&[
+            w,
+            h,
+            params.alpha.to_bits(),
+            (EPSILON * EPSILON).to_bits(),
+        ]));
+        let smooth_bind = self.bind_group(
+            &smooth_pipe,
+            &[
+                smooth_u.buffer().as_entire_buffer_binding(),
+                flow.binding(),
+                inc.binding(),
+                smooth.binding(),
+            ],
+        );
         let lhs = self.output::<Rgba>(w, h)?;
         let rhs = self.output::<Rgba>(w, h)?;
         let terms_u = self.uniform(bytemuck::cast_slice(&[
@@ -479,6 +496,7 @@ impl Recorder<'_> {
                 second.binding(),
                 flow.binding(),
                 inc.binding(),
+                smooth.binding(),
                 lhs.binding(),
                 rhs.binding(),
             ],
@@ -501,7 +519,10 @@ impl Recorder<'_> {
         for _ in 0..params.refinement_iters {
             self.run(
                 "var_terms",
-                &[(terms_pipe.clone(), terms_bind.clone(), groups)],
+                &[
+                    (smooth_pipe.clone(), smooth_bind.clone(), groups),
+                    (terms_pipe.clone(), terms_bind.clone(), groups),
+                ],
             );
             let mut sweeps = Vec::new();
             for _ in 0..SOR_SWEEPS {
@@ -530,6 +551,7 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
                 Kernel::DisUpsample,
                 Kernel::VarWarp,
                 Kernel::VarDerivs,
+                Kernel::VarSmooth,
                 Kernel::VarTerms,
                 Kernel::VarSor,
             ]
