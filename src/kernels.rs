@@ -109,6 +109,7 @@ kernels! {
     VarSmooth => "flow/var_smooth",
     VarTerms => "flow/var_terms",
     VarSor => "flow/var_sor",
+    VarSorStream => "flow/var_sor_stream",
 }
 
 /// Shared WGSL, imported by name with `#import NAME`.
