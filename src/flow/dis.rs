@@ -111,6 +111,8 @@ const STRIPES: u32 = 8;
 /// The refinement's SOR sweeps per fixed-point iteration, over-relaxation, the penalty's
 /// epsilon and the gradient normalisation's zeta, as OpenCV's.
 const SOR_SWEEPS: u32 = 5;
+/// Pixels of one colour an invocation of `flow/var_sor_stream` takes along a row.
+const SOR_SEG: u32 = 16;
 const OMEGA: f32 = 1.6;
 const EPSILON: f32 = 0.01;
 const ZETA: f32 = 0.1;
@@ -426,7 +428,13 @@ impl Recorder<'_> {
         let derivs_pipe = self.gpu.pipeline(Kernel::VarDerivs, &Spec::plain())?;
         let smooth_pipe = self.gpu.pipeline(Kernel::VarSmooth, &Spec::plain())?;
         let terms_pipe = self.gpu.pipeline(Kernel::VarTerms, &Spec::plain())?;
-        let sor_pipe = self.gpu.pipeline(Kernel::VarSor, &Spec::plain())?;
+        // CPU adapters take SOR_SEG pixels of a colour an invocation along a row; GPUs one.
+        let cpu = self.gpu.shape() == KernelShape::Cpu;
+        let sor_pipe = if cpu {
+            self.gpu.pipeline(Kernel::VarSorStream, &Spec::plain())?
+        } else {
+            self.gpu.pipeline(Kernel::VarSor, &Spec::plain())?
+        };
         let first = self.output::<Rgba>(w, h)?;
         let iz = self.output::<Gray>(w, h)?;
         let second = self.output::<Rgba>(w, h)?;
@@ -501,7 +509,11 @@ impl Recorder<'_> {
                 rhs.binding(),
             ],
         );
-        let sor_groups = [w.div_ceil(2).div_ceil(16), h.div_ceil(16), 1];
+        let sor_groups = if cpu {
+            [w.div_ceil(2 * SOR_SEG).div_ceil(8), h.div_ceil(8), 1]
+        } else {
+            [w.div_ceil(2).div_ceil(16), h.div_ceil(16), 1]
+        };
         let mut sor = Vec::new();
         for parity in [0u32, 1] {
             let u = self.uniform(bytemuck::cast_slice(&[w, h, parity, OMEGA.to_bits()]));
@@ -554,6 +566,7 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
                 Kernel::VarSmooth,
                 Kernel::VarTerms,
                 Kernel::VarSor,
+                Kernel::VarSorStream,
             ]
             .into_iter()
             .map(|k| (k, Spec::plain())),

@@ -213,7 +213,7 @@ fn dis_bad_input() {
     let b = GpuImage::<Gray>::from_slice(g, 64, 40, &vec![0.0; 64 * 40]).unwrap();
     let small = GpuImage::<Gray>::from_slice(g, 20, 20, &vec![0.0; 400]).unwrap();
     let mut rec = g.recorder();
-    let err = |r: gpucv::Result<GpuImage<gpucv::Rgba>>| r.err().expect("an error").to_string();
+    let err = |r: gpucv::Result<GpuImage<gpucv::Rgba>>| r.expect_err("an error").to_string();
     let p = DisParams::default();
     let msg = err(rec.dis_flow(&a, &b, &p));
     assert!(msg.contains("64x48") && msg.contains("64x40"), "{msg}");
