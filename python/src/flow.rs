@@ -122,3 +122,149 @@ pub(crate) fn flow_to_color<'py>(
         .collect();
     bgr8_array(py, w, h, &px8)
 }
+
+/// Dense inverse search with OpenCV's presets and parameters (`gpucv::flow::DisParams`):
+/// `DISOpticalFlow_create(preset)` and `calc(I0, I1, flow)` as cv2's, the flow an H x W x 2
+/// float32 array. An initial `flow` is not taken (OpenCV's temporal candidate): pass None.
+#[pyclass(name = "DISOpticalFlow")]
+pub(crate) struct PyDis {
+    params: gpucv::flow::DisParams,
+}
+
+#[pymethods]
+impl PyDis {
+    /// The flow from `I0` to `I1` (grey, one size; 8-bit or 0..255 float).
+    #[pyo3(signature = (I0, I1, flow=None))]
+    #[allow(non_snake_case)]
+    fn calc<'py>(
+        &self,
+        py: Python<'py>,
+        I0: &Bound<'py, PyAny>,
+        I1: &Bound<'py, PyAny>,
+        flow: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        if flow.is_some_and(|f| !f.is_none()) {
+            return Err(PyValueError::new_err(
+                "DISOpticalFlow.calc: gpucv takes no initial flow; pass None",
+            ));
+        }
+        let a = grey_input(host_pixels(I0)?, "DISOpticalFlow.calc")?;
+        let b = grey_input(host_pixels(I1)?, "DISOpticalFlow.calc")?;
+        let params = self.params;
+        let gpu = default_gpu()?;
+        let (w, h, field) = py
+            .detach(|| -> gpucv::Result<_> {
+                let ga = GpuImage::<Gray>::from_slice(&gpu, a.width, a.height, &a.data)?;
+                let gb = GpuImage::<Gray>::from_slice(&gpu, b.width, b.height, &b.data)?;
+                let mut rec = gpu.recorder();
+                let f = rec.dis_flow(&ga, &gb, &params)?;
+                rec.submit()?;
+                Ok((f.width(), f.height(), f.download(&gpu)?))
+            })
+            .map_err(py_err)?;
+        let uv: Vec<[f32; 2]> = field.iter().map(|p| [p[0], p[1]]).collect();
+        pairs_array(py, w, h, &uv)
+    }
+
+    /// As cv2's: the finest level computed (the flow is found at 1 / 2^scale).
+    #[allow(non_snake_case)]
+    fn getFinestScale(&self) -> u32 {
+        self.params.finest_scale
+    }
+    /// As cv2's: sets the finest level computed (the flow is found at 1 / 2^scale).
+    #[allow(non_snake_case)]
+    fn setFinestScale(&mut self, v: u32) {
+        self.params.finest_scale = v;
+    }
+    /// As cv2's: the patch side, pixels.
+    #[allow(non_snake_case)]
+    fn getPatchSize(&self) -> u32 {
+        self.params.patch_size
+    }
+    /// As cv2's: sets the patch side, pixels.
+    #[allow(non_snake_case)]
+    fn setPatchSize(&mut self, v: u32) {
+        self.params.patch_size = v;
+    }
+    /// As cv2's: the distance between patches, pixels.
+    #[allow(non_snake_case)]
+    fn getPatchStride(&self) -> u32 {
+        self.params.patch_stride
+    }
+    /// As cv2's: sets the distance between patches, pixels.
+    #[allow(non_snake_case)]
+    fn setPatchStride(&mut self, v: u32) {
+        self.params.patch_stride = v;
+    }
+    /// As cv2's: the Gauss-Newton iterations per patch and level.
+    #[allow(non_snake_case)]
+    fn getGradientDescentIterations(&self) -> u32 {
+        self.params.grad_descent_iters
+    }
+    /// As cv2's: sets the Gauss-Newton iterations per patch and level.
+    #[allow(non_snake_case)]
+    fn setGradientDescentIterations(&mut self, v: u32) {
+        self.params.grad_descent_iters = v;
+    }
+    /// As cv2's: the refinement's fixed-point iterations per level (0: none).
+    #[allow(non_snake_case)]
+    fn getVariationalRefinementIterations(&self) -> u32 {
+        self.params.refinement_iters
+    }
+    /// As cv2's: sets the refinement's fixed-point iterations per level (0: none).
+    #[allow(non_snake_case)]
+    fn setVariationalRefinementIterations(&mut self, v: u32) {
+        self.params.refinement_iters = v;
+    }
+    /// As cv2's: the refinement's smoothness weight.
+    #[allow(non_snake_case)]
+    fn getVariationalRefinementAlpha(&self) -> f32 {
+        self.params.alpha
+    }
+    /// As cv2's: sets the refinement's smoothness weight.
+    #[allow(non_snake_case)]
+    fn setVariationalRefinementAlpha(&mut self, v: f32) {
+        self.params.alpha = v;
+    }
+    /// As cv2's: the refinement's gradient constancy weight.
+    #[allow(non_snake_case)]
+    fn getVariationalRefinementGamma(&self) -> f32 {
+        self.params.gamma
+    }
+    /// As cv2's: sets the refinement's gradient constancy weight.
+    #[allow(non_snake_case)]
+    fn setVariationalRefinementGamma(&mut self, v: f32) {
+        self.params.gamma = v;
+    }
+    /// As cv2's: the refinement's brightness constancy weight.
+    #[allow(non_snake_case)]
+    fn getVariationalRefinementDelta(&self) -> f32 {
+        self.params.delta
+    }
+    /// As cv2's: sets the refinement's brightness constancy weight.
+    #[allow(non_snake_case)]
+    fn setVariationalRefinementDelta(&mut self, v: f32) {
+        self.params.delta = v;
+    }
+}
+
+/// cv2.DISOpticalFlow_create(preset=DISOPTICAL_FLOW_PRESET_FAST): 0 ultrafast, 1 fast, 2
+/// medium.
+#[pyfunction]
+#[pyo3(name = "DISOpticalFlow_create", signature = (preset=1))]
+pub(crate) fn dis_optical_flow_create(preset: i64) -> PyResult<PyDis> {
+    use gpucv::flow::DisPreset;
+    let preset = match preset {
+        0 => DisPreset::UltraFast,
+        1 => DisPreset::Fast,
+        2 => DisPreset::Medium,
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "DISOpticalFlow_create: unknown preset {preset}: use 0 (ultrafast), 1 (fast) or 2 (medium)"
+            )))
+        }
+    };
+    Ok(PyDis {
+        params: preset.params(),
+    })
+}

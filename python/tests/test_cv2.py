@@ -296,3 +296,26 @@ def test_dense_flow_recovers_a_translation():
     inner = flow[16:-16, 16:-16].reshape(-1, 2)
     # As tests/suite/flow.rs holds a whole-pixel translation: the median within 0.05 px.
     assert np.abs(np.median(inner, axis=0) - [2.0, 1.0]).max() < 0.05, np.median(inner, axis=0)
+
+
+def test_dis_flow_matches_cv2():
+    # The basketball crop of tests/data/opencv (up to 12 px of motion): gpucv's CPU shape
+    # (lavapipe) gives OpenCV's DIS up to f32 summation order (tests/suite/dis.rs: 6e-4 px
+    # mean at most); the GPU shape propagates across patch rows its own way (0.4-0.7 px mean
+    # from OpenCV's on this pair, as accurate on known motions).
+    a = image("opencv/basketball1_192x144.png")
+    b = image("opencv/basketball2_192x144.png")
+    tol = 0.005 if gpucv.Gpu().info()["shape"] == "cpu" else 1.0
+    for preset in (gpucv.DISOPTICAL_FLOW_PRESET_ULTRAFAST, gpucv.DISOPTICAL_FLOW_PRESET_FAST,
+                   gpucv.DISOPTICAL_FLOW_PRESET_MEDIUM):
+        got = gpucv.DISOpticalFlow_create(preset).calc(a, b, None)
+        want = cv2.DISOpticalFlow_create(preset).calc(a, b, None)
+        assert got.shape == want.shape and got.dtype == np.float32
+        assert np.hypot(*(got - want).transpose(2, 0, 1)).mean() < tol, preset
+    dis = gpucv.DISOpticalFlow_create()
+    assert dis.getPatchSize() == 8 and dis.getFinestScale() == 2
+    dis.setPatchStride(8)
+    with pytest.raises(ValueError, match="stride"):
+        dis.calc(a, b)
+    with pytest.raises(ValueError, match="preset"):
+        gpucv.DISOpticalFlow_create(5)

@@ -749,9 +749,17 @@ impl ViewerApp {
                 ui.add(egui::Slider::new(&mut p.tracks_max, 10..=1000).text("tracks"));
             }
             Pipeline::DenseFlow => {
-                ui.add(egui::Slider::new(&mut p.flow_levels, 0..=5).text("levels"));
-                ui.add(egui::Slider::new(&mut p.flow_win, 3..=31).text("window"));
-                ui.add(egui::Slider::new(&mut p.flow_iters, 1..=30).text("iterations"));
+                ui.checkbox(&mut p.flow_dis, "dense inverse search (else Lucas-Kanade)");
+                if p.flow_dis {
+                    ui.add(
+                        egui::Slider::new(&mut p.flow_preset, 0..=2)
+                            .text("preset (ultrafast, fast, medium)"),
+                    );
+                } else {
+                    ui.add(egui::Slider::new(&mut p.flow_levels, 0..=5).text("levels"));
+                    ui.add(egui::Slider::new(&mut p.flow_win, 3..=31).text("window"));
+                    ui.add(egui::Slider::new(&mut p.flow_iters, 1..=30).text("iterations"));
+                }
                 ui.add(
                     egui::Slider::new(&mut p.flow_max_radius, 0.5..=30.0).text("colour scale (px)"),
                 );

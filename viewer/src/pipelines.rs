@@ -5,7 +5,7 @@
 //! [`run`].
 
 use gpucv::edges::Canny;
-use gpucv::flow::{DenseParams, LkParams};
+use gpucv::flow::{DenseParams, DisPreset, LkParams};
 use gpucv::matching::{MatchMethod, Template};
 use gpucv::stereo::StereoParams;
 use gpucv::{Border, Gpu, GpuImage, Gray, Result, Rgba, Rgba8};
@@ -103,6 +103,10 @@ pub struct Params {
     /// Focal length times baseline, for the depth under the cursor (Z = fB / d).
     pub stereo_fb: f32,
     pub tracks_max: u32,
+    /// Dense flow by dense inverse search (else dense Lucas-Kanade), with the DIS preset
+    /// (0 ultrafast, 1 fast, 2 medium).
+    pub flow_dis: bool,
+    pub flow_preset: u32,
     pub flow_levels: u32,
     pub flow_win: u32,
     pub flow_iters: u32,
@@ -132,6 +136,8 @@ impl Params {
             "stereo_p2": self.stereo_p2,
             "stereo_fb": self.stereo_fb,
             "tracks_max": self.tracks_max,
+            "flow_method": if self.flow_dis { "dis" } else { "lk" },
+            "flow_preset": ["ultrafast", "fast", "medium"][self.flow_preset.min(2) as usize],
             "flow_levels": self.flow_levels,
             "flow_win": self.flow_win,
             "flow_iters": self.flow_iters,
@@ -162,6 +168,8 @@ impl Default for Params {
             stereo_p2: 120,
             stereo_fb: 1000.0,
             tracks_max: 300,
+            flow_dis: true,
+            flow_preset: 2,
             flow_levels: 3,
             flow_win: 15,
             flow_iters: 10,
@@ -504,16 +512,22 @@ pub fn run(
         }
         Pipeline::DenseFlow => {
             let b = two()?;
-            let flow = rec.dense_flow(
-                &a.gray,
-                &b.gray,
-                &DenseParams {
-                    max_level: p.flow_levels,
-                    win_size: p.flow_win | 1,
-                    iters: p.flow_iters,
-                    ..Default::default()
-                },
-            )?;
+            let flow = if p.flow_dis {
+                let preset = [DisPreset::UltraFast, DisPreset::Fast, DisPreset::Medium]
+                    [p.flow_preset.min(2) as usize];
+                rec.dis_flow(&a.gray, &b.gray, &preset.params())?
+            } else {
+                rec.dense_flow(
+                    &a.gray,
+                    &b.gray,
+                    &DenseParams {
+                        max_level: p.flow_levels,
+                        win_size: p.flow_win | 1,
+                        iters: p.flow_iters,
+                        ..Default::default()
+                    },
+                )?
+            };
             let colour = rec.flow_color(&flow, p.flow_max_radius)?;
             stages.push(Stage {
                 name: "flow (colour wheel)",

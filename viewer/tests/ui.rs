@@ -201,7 +201,8 @@ fn the_output_saves_with_its_parameters() {
         serde_json::from_str(&std::fs::read_to_string(flo.with_extension("json")).unwrap())
             .unwrap();
     assert_eq!(json["pipeline"], "Dense flow");
-    assert_eq!(json["params"]["flow_win"], 15);
+    assert_eq!(json["params"]["flow_method"], "dis");
+    assert_eq!(json["params"]["flow_preset"], "medium");
     // The colour picture as PNG.
     let png = dir.join("flow.png");
     h.state_mut().save(&png).unwrap();
