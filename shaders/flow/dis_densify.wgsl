@@ -36,8 +36,7 @@ fn next_at(x: i32, y: i32) -> f32 {
     return next_img[u32(y) * params.width + u32(x)];
 }
 
-@compute @workgroup_size(16, 16)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+fn pixel(gid: vec3<u32>) {
     if (gid.x >= params.width || gid.y >= params.height) {
         return;
     }
@@ -63,4 +62,13 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
     }
     dst[gid.y * params.width + gid.x] = acc.xy / acc.z;
+}
+
+// SEG pixels along a row an invocation (a specialisation: 1 on GPUs, more on CPU adapters,
+// where each invocation costs).
+@compute @workgroup_size(16, 16)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    for (var k = 0u; k < SEG; k++) {
+        pixel(vec3<u32>(id.x * SEG + k, id.y, 0u));
+    }
 }

@@ -20,8 +20,7 @@ fn at(x: i32, y: i32) -> f32 {
     return img[u32(yi) * params.width + u32(xi)];
 }
 
-@compute @workgroup_size(16, 16)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+fn pixel(gid: vec3<u32>) {
     if (gid.x >= params.width || gid.y >= params.height) {
         return;
     }
@@ -32,4 +31,13 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let gy = (at(x - 1, y + 1) + 2.0 * at(x, y + 1) + at(x + 1, y + 1))
         - (at(x - 1, y - 1) + 2.0 * at(x, y - 1) + at(x + 1, y - 1));
     dst[gid.y * params.width + gid.x] = vec4<f32>(gx, gy, at(x, y), 0.0);
+}
+
+// SEG pixels along a row an invocation (a specialisation: 1 on GPUs, more on CPU adapters,
+// where each invocation costs).
+@compute @workgroup_size(16, 16)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    for (var k = 0u; k < SEG; k++) {
+        pixel(vec3<u32>(id.x * SEG + k, id.y, 0u));
+    }
 }

@@ -29,8 +29,7 @@ fn at(x: i32, y: i32) -> vec2<f32> {
     return f;
 }
 
-@compute @workgroup_size(16, 16)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+fn pixel(gid: vec3<u32>) {
     if (gid.x >= params.dst_w || gid.y >= params.dst_h) {
         return;
     }
@@ -41,4 +40,13 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let y = i32(q.y);
     let f = mix(mix(at(x, y), at(x + 1, y), t.x), mix(at(x, y + 1), at(x + 1, y + 1), t.x), t.y);
     dst[gid.y * params.dst_w + gid.x] = vec4<f32>(params.factor * f, 0.0, 0.0);
+}
+
+// SEG pixels along a row an invocation (a specialisation: 1 on GPUs, more on CPU adapters,
+// where each invocation costs).
+@compute @workgroup_size(16, 16)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    for (var k = 0u; k < SEG; k++) {
+        pixel(vec3<u32>(id.x * SEG + k, id.y, 0u));
+    }
 }

@@ -16,8 +16,7 @@ struct Params {
 @group(0) @binding(2) var<storage, read> iz: array<f32>;
 @group(0) @binding(3) var<storage, read_write> second: array<vec4<f32>>;
 
-@compute @workgroup_size(16, 16)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+fn pixel(gid: vec3<u32>) {
     if (gid.x >= params.width || gid.y >= params.height) {
         return;
     }
@@ -28,4 +27,13 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let dy = first[clamped(x, y + 1, sz)].xy - first[clamped(x, y - 1, sz)].xy;
     let i = gid.y * params.width + gid.x;
     second[i] = vec4<f32>(iz[i], dx.x, dy.x, dy.y);
+}
+
+// SEG pixels along a row an invocation (a specialisation: 1 on GPUs, more on CPU adapters,
+// where each invocation costs).
+@compute @workgroup_size(16, 16)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    for (var k = 0u; k < SEG; k++) {
+        pixel(vec3<u32>(id.x * SEG + k, id.y, 0u));
+    }
 }

@@ -14,8 +14,7 @@ struct Params {
 @group(0) @binding(2) var<storage, read> inc: array<vec2<f32>>;
 @group(0) @binding(3) var<storage, read_write> weight: array<f32>;
 
-@compute @workgroup_size(16, 16)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+fn pixel(gid: vec3<u32>) {
     if (gid.x >= params.width || gid.y >= params.height) {
         return;
     }
@@ -30,4 +29,13 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         dy = flow[i + params.width] + inc[i + params.width] - c;
     }
     weight[i] = 0.5 * params.alpha / sqrt(dot(dx, dx) + dot(dy, dy) + params.eps2);
+}
+
+// SEG pixels along a row an invocation (a specialisation: 1 on GPUs, more on CPU adapters,
+// where each invocation costs).
+@compute @workgroup_size(16, 16)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    for (var k = 0u; k < SEG; k++) {
+        pixel(vec3<u32>(id.x * SEG + k, id.y, 0u));
+    }
 }

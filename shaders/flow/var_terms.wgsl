@@ -28,8 +28,7 @@ struct Params {
 @group(0) @binding(6) var<storage, read_write> lhs: array<vec4<f32>>;
 @group(0) @binding(7) var<storage, read_write> rhs: array<vec4<f32>>;
 
-@compute @workgroup_size(16, 16)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+fn pixel(gid: vec3<u32>) {
     if (gid.x >= params.width || gid.y >= params.height) {
         return;
     }
@@ -96,4 +95,13 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     lhs[i] = vec4<f32>(a11 + total, a12, a22 + total, b1 + pull.x);
     rhs[i] = vec4<f32>(b2 + pull.y, left, up, own);
+}
+
+// SEG pixels along a row an invocation (a specialisation: 1 on GPUs, more on CPU adapters,
+// where each invocation costs).
+@compute @workgroup_size(16, 16)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    for (var k = 0u; k < SEG; k++) {
+        pixel(vec3<u32>(id.x * SEG + k, id.y, 0u));
+    }
 }

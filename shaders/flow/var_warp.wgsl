@@ -41,8 +41,7 @@ fn mean_and_difference(x: i32, y: i32) -> vec2<f32> {
     return vec2<f32>(0.5 * i0 + 0.5 * jw, jw - i0);
 }
 
-@compute @workgroup_size(16, 16)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+fn pixel(gid: vec3<u32>) {
     if (gid.x >= params.width || gid.y >= params.height) {
         return;
     }
@@ -55,4 +54,13 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.y * params.width + gid.x;
     first[i] = vec4<f32>(dx.x, dy.x, dx.y, dy.y);
     iz[i] = mean_and_difference(x, y).y;
+}
+
+// SEG pixels along a row an invocation (a specialisation: 1 on GPUs, more on CPU adapters,
+// where each invocation costs).
+@compute @workgroup_size(16, 16)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    for (var k = 0u; k < SEG; k++) {
+        pixel(vec3<u32>(id.x * SEG + k, id.y, 0u));
+    }
 }

@@ -178,6 +178,20 @@ impl DisParams {
     }
 }
 
+/// Pixels along a row an invocation of the per-pixel DIS kernels takes on CPU adapters.
+const CPU_SEG: u32 = 8;
+
+/// The specialisation of the per-pixel DIS kernels (SEG pixels an invocation) for an adapter
+/// shape, and the workgroups that cover a `w x h` level with it.
+fn seg_spec(cpu: bool) -> Spec {
+    Spec::plain().with("SEG", SpecValue::U32(if cpu { CPU_SEG } else { 1 }))
+}
+
+fn seg_groups(cpu: bool, w: u32, h: u32) -> [u32; 3] {
+    let seg = if cpu { CPU_SEG } else { 1 };
+    [w.div_ceil(16 * seg), h.div_ceil(16), 1]
+}
+
 /// The specialisation of the patch search kernels for a patch side.
 fn search_spec(patch_size: u32) -> Spec {
     Spec::plain().with("PSZ", SpecValue::I32(patch_size as i32))
@@ -243,18 +257,19 @@ impl Recorder<'_> {
         }
         let cpu = self.gpu.shape() == KernelShape::Cpu;
         let spec = search_spec(params.patch_size);
-        let grad_pipe = self.gpu.pipeline(Kernel::DisGrad, &Spec::plain())?;
+        let per_pixel = seg_spec(cpu);
+        let grad_pipe = self.gpu.pipeline(Kernel::DisGrad, &per_pixel)?;
         let search_pipe = if cpu {
             self.gpu.pipeline(Kernel::DisSearch, &spec)?
         } else {
             self.gpu.pipeline(Kernel::DisSearchGroup, &spec)?
         };
-        let densify_pipe = self.gpu.pipeline(Kernel::DisDensify, &Spec::plain())?;
-        let up_pipe = self.gpu.pipeline(Kernel::DisUpsample, &Spec::plain())?;
+        let densify_pipe = self.gpu.pipeline(Kernel::DisDensify, &per_pixel)?;
+        let up_pipe = self.gpu.pipeline(Kernel::DisUpsample, &per_pixel)?;
         let mut flow: Option<(GpuImage<Complex>, Option<GpuImage<Complex>>)> = None;
         for (a, b) in frames.iter().rev() {
             let (lw, lh) = (a.width(), a.height());
-            let groups = [lw.div_ceil(16), lh.div_ceil(16), 1];
+            let groups = seg_groups(cpu, lw, lh);
             // The level's starting flow: zero at the coarsest, else the coarser one's doubled.
             let start = match flow.take() {
                 None => {
@@ -408,7 +423,7 @@ impl Recorder<'_> {
             &[(
                 pipe.clone(),
                 bind,
-                [size.0.div_ceil(16), size.1.div_ceil(16), 1],
+                seg_groups(self.gpu.shape() == KernelShape::Cpu, size.0, size.1),
             )],
         );
         Ok(out)
@@ -423,13 +438,15 @@ impl Recorder<'_> {
         params: &DisParams,
     ) -> Result<GpuImage<Complex>> {
         let (w, h) = (flow.width(), flow.height());
-        let groups = [w.div_ceil(16), h.div_ceil(16), 1];
-        let warp_pipe = self.gpu.pipeline(Kernel::VarWarp, &Spec::plain())?;
-        let derivs_pipe = self.gpu.pipeline(Kernel::VarDerivs, &Spec::plain())?;
-        let smooth_pipe = self.gpu.pipeline(Kernel::VarSmooth, &Spec::plain())?;
-        let terms_pipe = self.gpu.pipeline(Kernel::VarTerms, &Spec::plain())?;
-        // CPU adapters take SOR_SEG pixels of a colour an invocation along a row; GPUs one.
+        // CPU adapters take several pixels an invocation along a row (SOR_SEG of a colour in
+        // the SOR); GPUs one.
         let cpu = self.gpu.shape() == KernelShape::Cpu;
+        let groups = seg_groups(cpu, w, h);
+        let per_pixel = seg_spec(cpu);
+        let warp_pipe = self.gpu.pipeline(Kernel::VarWarp, &per_pixel)?;
+        let derivs_pipe = self.gpu.pipeline(Kernel::VarDerivs, &per_pixel)?;
+        let smooth_pipe = self.gpu.pipeline(Kernel::VarSmooth, &per_pixel)?;
+        let terms_pipe = self.gpu.pipeline(Kernel::VarTerms, &per_pixel)?;
         let sor_pipe = if cpu {
             self.gpu.pipeline(Kernel::VarSorStream, &Spec::plain())?
         } else {
@@ -556,20 +573,22 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
             ]
         })
         .chain(
+            [Kernel::DisRound, Kernel::VarSor, Kernel::VarSorStream]
+                .into_iter()
+                .map(|k| (k, Spec::plain())),
+        )
+        .chain(
             [
                 Kernel::DisGrad,
-                Kernel::DisRound,
                 Kernel::DisDensify,
                 Kernel::DisUpsample,
                 Kernel::VarWarp,
                 Kernel::VarDerivs,
                 Kernel::VarSmooth,
                 Kernel::VarTerms,
-                Kernel::VarSor,
-                Kernel::VarSorStream,
             ]
             .into_iter()
-            .map(|k| (k, Spec::plain())),
+            .flat_map(|k| [(k, seg_spec(false)), (k, seg_spec(true))]),
         )
         .collect()
 }
