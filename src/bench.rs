@@ -456,9 +456,13 @@ pub fn flow_rows(gpu: &Gpu, width: u32, height: u32, iters: usize) -> Result<Vec
         ..Default::default()
     };
     let gb_bytes = u64::from(Gray::BYTES) * n;
+    let (dis_medium, dis_fast) = (
+        crate::flow::DisPreset::Medium.params(),
+        crate::flow::DisPreset::Fast.params(),
+    );
     let mut rows = Vec::new();
     // (name, bytes, workload, timed runs; 0: one run after a warm-up on a small frame).
-    let cases: Vec<(&str, u64, Workload<'_>, usize)> = vec![
+    let mut cases: Vec<(&str, u64, Workload<'_>, usize)> = vec![
         (
             "corner_response_3x3_gray",
             2 * gb_bytes,
@@ -475,24 +479,6 @@ pub fn flow_rows(gpu: &Gpu, width: u32, height: u32, iters: usize) -> Result<Vec
             iters.min(5),
         ),
         (
-            "dis_medium",
-            2 * gb_bytes + 16 * n,
-            Box::new(|r| {
-                r.dis_flow(&ga, &gb, &crate::flow::DisPreset::Medium.params())
-                    .map(drop)
-            }),
-            iters.min(3),
-        ),
-        (
-            "dis_fast",
-            2 * gb_bytes + 16 * n,
-            Box::new(|r| {
-                r.dis_flow(&ga, &gb, &crate::flow::DisPreset::Fast.params())
-                    .map(drop)
-            }),
-            iters.min(3),
-        ),
-        (
             "dense_lk_15x15_l3",
             2 * gb_bytes + 16 * n,
             Box::new(|r| {
@@ -502,6 +488,22 @@ pub fn flow_rows(gpu: &Gpu, width: u32, height: u32, iters: usize) -> Result<Vec
             0,
         ),
     ];
+    // DIS where the frame has its levels (not the smallest bench sizes).
+    if dis_medium.supports(width, height) && dis_fast.supports(width, height) {
+        let (ga, gb) = (&ga, &gb);
+        cases.push((
+            "dis_medium",
+            2 * gb_bytes + 16 * n,
+            Box::new(move |r| r.dis_flow(ga, gb, &dis_medium).map(drop)),
+            iters.min(3),
+        ));
+        cases.push((
+            "dis_fast",
+            2 * gb_bytes + 16 * n,
+            Box::new(move |r| r.dis_flow(ga, gb, &dis_fast).map(drop)),
+            iters.min(3),
+        ));
+    }
     for (name, bytes, work, runs) in &cases {
         let timed = if *runs == 0 {
             // Compile the pipelines on a small frame, then one timed run.

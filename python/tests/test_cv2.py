@@ -299,12 +299,12 @@ def test_dense_flow_recovers_a_translation():
 
 
 def test_dis_flow_matches_cv2():
-    # The basketball crop of tests/data/opencv (up to 12 px of motion): gpucv's CPU shape
+    # The basketball crop of tests/data/dis (up to 12 px of motion): gpucv's CPU shape
     # (lavapipe) gives OpenCV's DIS up to f32 summation order (tests/suite/dis.rs: 6e-4 px
     # mean at most); the GPU shape propagates across patch rows its own way (0.4-0.7 px mean
     # from OpenCV's on this pair, as accurate on known motions).
-    a = image("opencv/basketball1_192x144.png")
-    b = image("opencv/basketball2_192x144.png")
+    a = image("dis/basketball1_192x144.png")
+    b = image("dis/basketball2_192x144.png")
     tol = 0.005 if gpucv.Gpu().info()["shape"] == "cpu" else 1.0
     for preset in (gpucv.DISOPTICAL_FLOW_PRESET_ULTRAFAST, gpucv.DISOPTICAL_FLOW_PRESET_FAST,
                    gpucv.DISOPTICAL_FLOW_PRESET_MEDIUM):

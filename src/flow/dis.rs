@@ -165,6 +165,12 @@ impl DisParams {
         Ok(())
     }
 
+    /// Whether a `w x h` frame has a pyramid level at `finest_scale` under OpenCV's rule
+    /// (smaller frames are an error of [`Recorder::dis_flow`]).
+    pub fn supports(&self, w: u32, h: u32) -> bool {
+        self.patch_size > 0 && self.coarsest_scale(w, h) >= i64::from(self.finest_scale)
+    }
+
     /// OpenCV's coarsest level for a `w x h` frame.
     fn coarsest_scale(&self, w: u32, h: u32) -> i64 {
         let psz = f64::from(self.patch_size);

@@ -5,14 +5,14 @@ and numpy; the tests need no Python):
     python3 tests/data/make_dis_refs.py
 
 Crops 192x144 from the basketball pair (opencv-doc, in tests/data) and writes the crops
-(PNG) and cv2.DISOpticalFlow's flow between them for each preset (.flo) to tests/data/opencv/.
+(PNG) and cv2.DISOpticalFlow's flow between them for each preset (.flo) to tests/data/dis/.
 """
 import os
 
 import cv2
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-OUT = os.path.join(HERE, "opencv")
+OUT = os.path.join(HERE, "dis")
 CROP = (slice(160, 304), slice(224, 416))
 
 

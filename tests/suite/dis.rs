@@ -57,12 +57,12 @@ const PRESETS: [(&str, DisPreset); 3] = [
 #[test]
 fn dis_matches_opencv_on_a_real_pair() {
     let g = gpu_of_shape(KernelShape::Cpu);
-    let a = load("opencv/basketball1_192x144.png");
-    let b = load("opencv/basketball2_192x144.png");
+    let a = load("dis/basketball1_192x144.png");
+    let b = load("dis/basketball2_192x144.png");
     let (w, h) = (a.width, a.height);
     for (name, preset) in PRESETS {
         let (fw, fh, want) =
-            gpucv::flow::read_flo(&data(&format!("opencv/basketball_192x144_dis_{name}.flo")))
+            gpucv::flow::read_flo(&data(&format!("dis/basketball_192x144_dis_{name}.flo")))
                 .unwrap();
         assert_eq!((fw as usize, fh as usize), (w, h));
         let got = dis_on(&g, &a.data, &b.data, w, h, &preset.params());

@@ -6,6 +6,9 @@
 
 use gpucv::edges::Canny;
 use gpucv::flow::{DenseParams, DisPreset, LkParams};
+
+/// The DIS presets by the viewer's index, as the saved parameters name them.
+const PRESET_NAMES: [&str; 3] = ["ultrafast", "fast", "medium"];
 use gpucv::matching::{MatchMethod, Template};
 use gpucv::stereo::StereoParams;
 use gpucv::{Border, Gpu, GpuImage, Gray, Result, Rgba, Rgba8};
@@ -137,7 +140,7 @@ impl Params {
             "stereo_fb": self.stereo_fb,
             "tracks_max": self.tracks_max,
             "flow_method": if self.flow_dis { "dis" } else { "lk" },
-            "flow_preset": ["ultrafast", "fast", "medium"][self.flow_preset.min(2) as usize],
+            "flow_preset": PRESET_NAMES[self.flow_preset.min(2) as usize],
             "flow_levels": self.flow_levels,
             "flow_win": self.flow_win,
             "flow_iters": self.flow_iters,
