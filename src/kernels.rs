@@ -143,6 +143,10 @@ const SHARED: &[(&str, &str)] = &[
         include_str!("../shaders/shared/dis_search.wgsl"),
     ),
     (
+        "workgroup_sum",
+        include_str!("../shaders/shared/workgroup_sum.wgsl"),
+    ),
+    (
         "var_refine",
         include_str!("../shaders/shared/var_refine.wgsl"),
     ),

@@ -5,8 +5,7 @@
 // row before it in its stripe, where that matches the patch better (smaller mean-normalised
 // SSD) than its own. PSZ is a specialisation: a row of the next frame under the patch is
 // indexed by literals (`#unroll`) and lives in registers, so each of the PSZ + 1 rows under
-// a patch is read once per step (a bilinear row mixes two). One call of `evaluate` serves
-// the candidates and the descent: lavapipe's compile time grows with every inlined copy.
+// a patch is read once per step (a bilinear row mixes two).
 #import dis_search
 
 const N: i32 = PSZ;
@@ -100,60 +99,20 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             } else {
                 s = src[idx].xy;
             }
-            // One call of `evaluate` (the unrolled patch is compiled once): the candidates
-            // first (stage 0 its own flow, 1 the patch before it in the row, 2 the patch before
-            // it in the stripe), then the descent (stage 3), whose first step takes the chosen
-            // candidate's sums.
-            var stage = 0u;
-            var probe = s;
-            var best = vec3<f32>(0.0);
-            var u = s;
-            var last = NO_SSD;
-            var taken = 0u;
-            loop {
-                let m = normalised(evaluate(j, i, probe), gsum);
-                if (stage < 3u) {
-                    if (stage == 0u || m.z < best.z) {
-                        best = m;
-                        s = probe;
-                    }
-                    stage += 1u;
-                    if (stage == 1u) {
-                        if (js != first_col) {
-                            probe = before;
-                            continue;
-                        }
-                        stage = 2u;
-                    }
-                    if (stage == 2u) {
-                        if (is != first_row) {
-                            probe = dst[u32((is - dir) * ws + js)].xy;
-                            continue;
-                        }
-                        stage = 3u;
-                    }
-                    // The first step, from the chosen candidate.
-                    u = step(s, ih, best);
-                    last = best.z;
-                    taken = 1u;
-                    if (taken >= params.iters) {
-                        break;
-                    }
-                    probe = u;
-                    continue;
-                }
-                u = step(u, ih, m);
-                if (m.z >= last) {
-                    break;
-                }
-                last = m.z;
-                taken += 1u;
-                if (taken >= params.iters) {
-                    break;
-                }
-                probe = u;
+            // The patch before this one in its row and in its stripe (done earlier).
+            var near = array<vec2<f32>, 2>(before, vec2<f32>(0.0));
+            if (is != first_row) {
+                near[1] = dst[u32((is - dir) * ws + js)].xy;
             }
-            s = settle(s, u);
+            let has = vec2<bool>(js != first_col, is != first_row);
+            var st = search_start(s);
+            loop {
+                let m = normalised(evaluate(j, i, st.probe), gsum);
+                if (search_step(&st, m, ih, near, has)) {
+                    break;
+                }
+            }
+            s = settle(st.s, st.u);
             dst[idx] = vec4<f32>(s, 0.0, 0.0);
             before = s;
         }

@@ -7,30 +7,11 @@
 // shape's stripes do). Decisions are taken on reduced values that every invocation reads
 // through `workgroupUniformLoad`, so control stays uniform.
 #import dis_search
+#import workgroup_sum
 
-const WG: u32 = 64u;
 const NN: u32 = u32(PSZ * PSZ);
 // Taps per invocation at most.
 const TAPS: u32 = (NN + WG - 1u) / WG;
-
-var<workgroup> partial: array<vec4<f32>, 64>;
-var<workgroup> total: vec4<f32>;
-
-// The sum over the workgroup of every invocation's `v`, the same in all of them.
-fn reduce(lane: u32, v: vec4<f32>) -> vec4<f32> {
-    partial[lane] = v;
-    workgroupBarrier();
-    for (var s = WG / 2u; s > 0u; s >>= 1u) {
-        if (lane < s) {
-            partial[lane] += partial[lane + s];
-        }
-        workgroupBarrier();
-    }
-    if (lane == 0u) {
-        total = partial[0];
-    }
-    return workgroupUniformLoad(&total);
-}
 
 fn next_at(x: i32, y: i32) -> f32 {
     let xi = clamp(x, 0, i32(params.width) - 1);
@@ -108,57 +89,21 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
         } else {
             s = src[idx].xy;
         }
-        // One call of `evaluate` for the candidates (stage 0 the patch's own flow, 1 the
-        // patch before it in the row, 2 the first pass's flow of the patch below) and the
-        // descent (stage 3), as flow/dis_search.
-        var stage = 0u;
-        var probe = s;
-        var best = vec3<f32>(0.0);
-        var u = s;
-        var last = NO_SSD;
-        var taken = 0u;
-        loop {
-            let m = normalised(evaluate(lane, t, j, i, probe), gsum);
-            if (stage < 3u) {
-                let take = stage == 0u || m.z < best.z;
-                best = select(best, m, take);
-                s = select(s, probe, take);
-                stage += 1u;
-                if (stage == 1u) {
-                    if (js != first_col) {
-                        probe = before;
-                        continue;
-                    }
-                    stage = 2u;
-                }
-                if (stage == 2u) {
-                    if (params.first == 0u && is + 1 < hs) {
-                        probe = src[u32((is + 1) * ws + js)].xy;
-                        continue;
-                    }
-                    stage = 3u;
-                }
-                u = step(s, ih, best);
-                last = best.z;
-                taken = 1u;
-                if (taken >= params.iters) {
-                    break;
-                }
-                probe = u;
-                continue;
-            }
-            u = step(u, ih, m);
-            if (m.z >= last) {
-                break;
-            }
-            last = m.z;
-            taken += 1u;
-            if (taken >= params.iters) {
-                break;
-            }
-            probe = u;
+        // The patch before this one in its row, and the first pass's flow of the patch below.
+        let below = params.first == 0u && is + 1 < hs;
+        var near = array<vec2<f32>, 2>(before, vec2<f32>(0.0));
+        if (below) {
+            near[1] = src[u32((is + 1) * ws + js)].xy;
         }
-        s = settle(s, u);
+        let has = vec2<bool>(js != first_col, below);
+        var st = search_start(s);
+        loop {
+            let m = normalised(evaluate(lane, t, j, i, st.probe), gsum);
+            if (search_step(&st, m, ih, near, has)) {
+                break;
+            }
+        }
+        s = settle(st.s, st.u);
         if (lane == 0u) {
             dst[idx] = vec4<f32>(s, 0.0, 0.0);
         }

@@ -6,30 +6,12 @@
 // in workgroup memory. Decisions are taken on values every invocation reads through
 // `workgroupUniformLoad`, so the iterations stay in uniform control flow.
 #import lk_common
+#import workgroup_sum
 
-const WG: u32 = 64u;
 const MAX_TAPS: u32 = 27u;
 
-var<workgroup> partial: array<vec4<f32>, 64>;
-var<workgroup> total: vec4<f32>;
 var<workgroup> start: vec4<f32>;
 var<workgroup> source: vec2<f32>;
-
-// The sum over the workgroup of every invocation's `v`, the same in all of them.
-fn reduce(lane: u32, v: vec4<f32>) -> vec4<f32> {
-    partial[lane] = v;
-    workgroupBarrier();
-    for (var s = WG / 2u; s > 0u; s >>= 1u) {
-        if (lane < s) {
-            partial[lane] += partial[lane + s];
-        }
-        workgroupBarrier();
-    }
-    if (lane == 0u) {
-        total = partial[0];
-    }
-    return workgroupUniformLoad(&total);
-}
 
 // Bilinear sample of the previous frame's (Ix, Iy, I) at pixel (x, y) + (tx, ty).
 fn prev_sample(x: i32, y: i32, t: vec2<f32>) -> vec3<f32> {

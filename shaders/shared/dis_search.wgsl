@@ -82,3 +82,69 @@ fn settle(candidate: vec2<f32>, u: vec2<f32>) -> vec2<f32> {
     let moved = u - candidate;
     return select(candidate, u, dot(moved, moved) <= f32(PSZ * PSZ));
 }
+
+// One patch's search, a step per evaluation of the patch (the kernels call their `evaluate`
+// at one place, since lavapipe compiles every inlined copy): first the candidates (stage 0
+// the patch's own flow, then the two neighbours the kernel passes where they exist), then the
+// descent (stage 3), whose first step takes the chosen candidate's sums. OpenCV's rule: a
+// step is taken, then the descent stops where it did not lower the SSD.
+struct Search {
+    stage: u32,
+    // Where the next evaluation is.
+    probe: vec2<f32>,
+    // The chosen candidate and its (dUx, dUy, SSD).
+    s: vec2<f32>,
+    best: vec3<f32>,
+    u: vec2<f32>,
+    last: f32,
+    taken: u32,
+}
+
+fn search_start(own: vec2<f32>) -> Search {
+    return Search(0u, own, own, vec3<f32>(0.0), own, NO_SSD, 0u);
+}
+
+// Takes the step's result m = normalised sums at `probe`; `next` holds the neighbour
+// candidates, `has` whether each exists. Returns true when the search is over: the patch's
+// flow is then settle(st.s, st.u).
+fn search_step(
+    st: ptr<function, Search>,
+    m: vec3<f32>,
+    ih: vec3<f32>,
+    next: array<vec2<f32>, 2>,
+    has: vec2<bool>,
+) -> bool {
+    if ((*st).stage < 3u) {
+        let take = (*st).stage == 0u || m.z < (*st).best.z;
+        (*st).best = select((*st).best, m, take);
+        (*st).s = select((*st).s, (*st).probe, take);
+        (*st).stage += 1u;
+        if ((*st).stage == 1u) {
+            if (has.x) {
+                (*st).probe = next[0];
+                return false;
+            }
+            (*st).stage = 2u;
+        }
+        if ((*st).stage == 2u) {
+            if (has.y) {
+                (*st).probe = next[1];
+                return false;
+            }
+            (*st).stage = 3u;
+        }
+        (*st).u = step((*st).s, ih, (*st).best);
+        (*st).last = (*st).best.z;
+        (*st).taken = 1u;
+        (*st).probe = (*st).u;
+        return (*st).taken >= params.iters;
+    }
+    (*st).u = step((*st).u, ih, m);
+    if (m.z >= (*st).last) {
+        return true;
+    }
+    (*st).last = m.z;
+    (*st).taken += 1u;
+    (*st).probe = (*st).u;
+    return (*st).taken >= params.iters;
+}
