@@ -124,7 +124,7 @@ def findHomography(srcPoints: Array, dstPoints: Array, method: int = ..., ransac
     """cv2.findHomography (all points, or RANSAC = 8): (H, inlier mask)."""
 def DISOpticalFlow_create(preset: int = ...) -> DISOpticalFlow:
     """cv2.DISOpticalFlow_create: 0 ultrafast, 1 fast (the default), 2 medium."""
-def denseOpticalFlow(prev: Array, next: Array, levels: int = ..., winSize: int = ..., iters: int = ...) -> Tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]]:
+def denseOpticalFlow(prev: Array, next: Array, levels: Optional[int] = ..., winSize: int = ..., iters: int = ...) -> Tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]]:
     """gpucv's dense pyramidal LK: (H x W x 2 flow, H x W confidence)."""
 def dft(src: npt.NDArray[np.float32], dst: Optional[Array] = ..., flags: int = ..., nonzeroRows: int = ...) -> npt.NDArray[np.float32]:
     """cv2.dft: real H x W or complex H x W x 2 float32; DFT_COMPLEX_OUTPUT, CCS otherwise."""

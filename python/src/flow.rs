@@ -54,23 +54,25 @@ pub(crate) fn calc_optical_flow_pyr_lk<'py>(
 
 /// gpucv's dense pyramidal Lucas-Kanade: the flow from `prev` to `next` (grey, one size) as
 /// an H x W x 2 float32 array (u, v), with `next(x + u, y + v) ~ prev(x, y)`, and the
-/// per-pixel confidence (H x W float32). There is no cv2 function of this name; cv2's dense
-/// flows are Farneback and DIS.
+/// per-pixel confidence (H x W float32); `levels` None takes the depth from the frame size.
+/// There is no cv2 function of this name; cv2's dense flows are Farneback and DIS.
 #[pyfunction]
-#[pyo3(name = "denseOpticalFlow", signature = (prev, next, levels=3, winSize=15, iters=10))]
+#[pyo3(name = "denseOpticalFlow", signature = (prev, next, levels=None, winSize=15, iters=10))]
 #[allow(non_snake_case)]
 pub(crate) fn dense_optical_flow<'py>(
     py: Python<'py>,
     prev: &Bound<'py, PyAny>,
     next: &Bound<'py, PyAny>,
-    levels: u32,
+    levels: Option<u32>,
     winSize: u32,
     iters: u32,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
     let a = grey_input(host_pixels(prev)?, "denseOpticalFlow")?;
     let b = grey_input(host_pixels(next)?, "denseOpticalFlow")?;
     let params = gpucv::flow::DenseParams {
-        max_level: levels,
+        max_level: levels.unwrap_or_else(|| {
+            gpucv::flow::DenseParams::levels_for(a.width, a.height, winSize)
+        }),
         win_size: winSize,
         iters,
         ..Default::default()
