@@ -381,16 +381,9 @@ fn record(
     ));
 
     let (f1, f2) = flow_in.frames;
-    let flow = rec.dense_flow(
-        f1,
-        f2,
-        &crate::flow::DenseParams {
-            iters: 5,
-            ..Default::default()
-        },
-    )?;
+    let flow = rec.dis_flow(f1, f2, &crate::flow::DisPreset::Medium.params())?;
     stages.push((
-        "dense LK flow, RubberWhale (Middlebury colours)",
+        "dense flow (DIS medium), RubberWhale (Middlebury colours)",
         step(rec),
         "rubberwhale_flow.png",
         Output::FlowColour(flow),

@@ -70,9 +70,8 @@ pub(crate) fn dense_optical_flow<'py>(
     let a = grey_input(host_pixels(prev)?, "denseOpticalFlow")?;
     let b = grey_input(host_pixels(next)?, "denseOpticalFlow")?;
     let params = gpucv::flow::DenseParams {
-        max_level: levels.unwrap_or_else(|| {
-            gpucv::flow::DenseParams::levels_for(a.width, a.height, winSize)
-        }),
+        max_level: levels
+            .unwrap_or_else(|| gpucv::flow::DenseParams::levels_for(a.width, a.height, winSize)),
         win_size: winSize,
         iters,
         ..Default::default()
