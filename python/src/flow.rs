@@ -237,6 +237,16 @@ impl PyDis {
     fn setVariationalRefinementGamma(&mut self, v: f32) {
         self.params.gamma = v;
     }
+    /// As cv2's: the refinement's robust penalty's epsilon.
+    #[allow(non_snake_case)]
+    fn getVariationalRefinementEpsilon(&self) -> f32 {
+        self.params.epsilon
+    }
+    /// As cv2's: sets the refinement's robust penalty's epsilon.
+    #[allow(non_snake_case)]
+    fn setVariationalRefinementEpsilon(&mut self, v: f32) {
+        self.params.epsilon = v;
+    }
     /// As cv2's: the refinement's brightness constancy weight.
     #[allow(non_snake_case)]
     fn getVariationalRefinementDelta(&self) -> f32 {

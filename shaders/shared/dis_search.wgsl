@@ -133,6 +133,10 @@ fn search_step(
             }
             (*st).stage = 3u;
         }
+        if (params.iters == 0u) {
+            (*st).u = (*st).s;
+            return true;
+        }
         (*st).u = step((*st).s, ih, (*st).best);
         (*st).last = (*st).best.z;
         (*st).taken = 1u;

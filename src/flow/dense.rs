@@ -50,12 +50,13 @@ impl Default for DenseParams {
 }
 
 impl DenseParams {
-    /// Pyramid levels above a `w x h` frame for a `win`-pixel window, chosen as DIS chooses its
-    /// depth: one level more for each doubling of the frame's longer side past 2 windows,
+    /// Pyramid levels above a `w x h` frame for a `win`-pixel window, from the frame size as
+    /// DIS and Farneback choose theirs: one level more for each doubling of the frame's
+    /// longer side past 2 windows,
     /// while the top level keeps at least a window on its shorter side (for a 15-pixel
     /// window: 3 for 256 x 256 and 316 x 252, 4 for 512 x 384 and 1024 x 436).
     pub fn levels_for(w: u32, h: u32, win: u32) -> u32 {
-        let longer = f64::from(w.max(h)) / f64::from(2 * win.max(1));
+        let longer = f64::from(w.max(h)) / (2.0 * f64::from(win.max(1)));
         let by_size = if longer > 1.0 {
             longer.log2() as u32
         } else {

@@ -29,11 +29,11 @@ use crate::recording::Recorder;
 /// OpenCV's DIS presets (`cv2.DISOPTICAL_FLOW_PRESET_*`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DisPreset {
-    /// No refinement, coarse patches: the fastest.
+    /// Fast's patches with fewer iterations and no refinement: the fastest.
     UltraFast,
-    /// OpenCV's default.
+    /// OpenCV's default: 8-pixel patches 4 apart, from 1/4 of the frame.
     Fast,
-    /// Finer patches, one more level, more iterations.
+    /// Denser patches (3 apart), one level finer (1/2 of the frame), more iterations.
     Medium,
 }
 
@@ -77,7 +77,8 @@ pub struct DisParams {
     pub patch_size: u32,
     /// Distance between patches, 1 to `patch_size - 1` pixels.
     pub patch_stride: u32,
-    /// Gauss-Newton iterations per patch and level, shared by the two passes.
+    /// Gauss-Newton iterations per patch and level, shared by the two passes (each takes
+    /// half, rounded down, as OpenCV's: 1 leaves the candidates' choice alone).
     pub grad_descent_iters: u32,
     /// Fixed-point iterations of the variational refinement per level (0: none); each runs
     /// 5 red-black SOR sweeps.
@@ -88,6 +89,8 @@ pub struct DisParams {
     pub gamma: f32,
     /// Brightness constancy weight.
     pub delta: f32,
+    /// The refinement's robust penalty's epsilon (OpenCV's 0.01).
+    pub epsilon: f32,
 }
 
 impl Default for DisParams {
@@ -101,6 +104,7 @@ impl Default for DisParams {
             alpha: 20.0,
             gamma: 10.0,
             delta: 5.0,
+            epsilon: 0.01,
         }
     }
 }
@@ -114,7 +118,6 @@ const SOR_SWEEPS: u32 = 5;
 /// Pixels of one colour an invocation of `flow/var_sor_stream` takes along a row.
 const SOR_SEG: u32 = 16;
 const OMEGA: f32 = 1.6;
-const EPSILON: f32 = 0.01;
 const ZETA: f32 = 0.1;
 
 impl DisParams {
@@ -162,13 +165,55 @@ impl DisParams {
                 ));
             }
         }
+        if !(p.epsilon.is_finite() && p.epsilon > 0.0) {
+            return Err(Error::param(
+                "epsilon",
+                format!(
+                    "the refinement's epsilon must be a positive number, got {}",
+                    p.epsilon
+                ),
+            ));
+        }
         Ok(())
     }
 
-    /// Whether a `w x h` frame has a pyramid level at `finest_scale` under OpenCV's rule
-    /// (smaller frames are an error of [`Recorder::dis_flow`]).
+    /// Whether [`Recorder::dis_flow`] takes a `w x h` frame (see [`DisParams::scales`]).
     pub fn supports(&self, w: u32, h: u32) -> bool {
-        self.patch_size > 0 && self.coarsest_scale(w, h) >= i64::from(self.finest_scale)
+        self.scales(w, h).is_some()
+    }
+
+    /// The parameters and the coarsest scale OpenCV runs a `w x h` frame with: these, where
+    /// the frame has a level at `finest_scale`; else, as OpenCV's
+    /// `autoSelectPatchSizeAndScales`, the coarsest scale from the width, 8-pixel patches
+    /// (12 for finest scales 3 and 4) and a finer finest scale. None where even that leaves
+    /// a level without a whole patch (OpenCV fails there, or crashes).
+    pub fn scales(&self, w: u32, h: u32) -> Option<(DisParams, u32)> {
+        if self.patch_size == 0 {
+            return None;
+        }
+        let coarsest = self.coarsest_scale(w, h);
+        if coarsest < 0 {
+            return None;
+        }
+        if coarsest >= i64::from(self.finest_scale) {
+            return Some((*self, coarsest as u32));
+        }
+        let (psz, below) = match self.finest_scale {
+            3 => (12u32, 4i64),
+            4 => (12, 5),
+            _ => (8, 2),
+        };
+        let coarsest = ((2.0 * f64::from(w) / (5.0 * f64::from(psz))).log2().floor() as i64).max(0);
+        let p = DisParams {
+            patch_size: psz,
+            finest_scale: (coarsest - below).max(0) as u32,
+            ..*self
+        };
+        let c = coarsest as u32;
+        if c > 16 || (w >> c) < psz || (h >> c) < psz || p.patch_stride >= psz {
+            return None;
+        }
+        Some((p, c))
     }
 
     /// OpenCV's coarsest level for a `w x h` frame.
@@ -216,18 +261,17 @@ impl Recorder<'_> {
         prev.same_size(next, "DIS flow (the two frames)")?;
         params.check()?;
         let (w, h) = (prev.width(), prev.height());
-        let coarsest = params.coarsest_scale(w, h);
-        if coarsest < i64::from(params.finest_scale) {
+        let Some((chosen, coarsest)) = params.scales(w, h) else {
             return Err(Error::param(
                 "frame size",
                 format!(
-                    "a {w}x{h} frame is too small for DIS with {}-pixel patches from scale {}: \
-                     OpenCV's pyramid rule leaves it no level at that scale",
-                    params.patch_size, params.finest_scale
+                    "a {w}x{h} frame is too small for DIS with {}-pixel patches: a level would \
+                     not hold a whole patch",
+                    params.patch_size
                 ),
             ));
-        }
-        let coarsest = coarsest as u32;
+        };
+        let params = &chosen;
         self.input(prev, "dis_flow")?;
         self.input(next, "dis_flow")?;
         // The levels finest_scale..=coarsest, area averages as OpenCV's.
@@ -318,7 +362,7 @@ impl Recorder<'_> {
                     ws,
                     hs,
                     st,
-                    iters.max(1),
+                    iters,
                     u32::from(pass == 0),
                     if pass == 0 { 1 } else { -1i32 as u32 },
                     stripe_rows,
@@ -496,7 +540,7 @@ impl Recorder<'_> {
             w,
             h,
             params.alpha.to_bits(),
-            (EPSILON * EPSILON).to_bits(),
+            (params.epsilon * params.epsilon).to_bits(),
         ]));
         let smooth_bind = self.bind_group(
             &smooth_pipe,
@@ -515,7 +559,7 @@ impl Recorder<'_> {
             params.alpha.to_bits(),
             params.gamma.to_bits(),
             params.delta.to_bits(),
-            (EPSILON * EPSILON).to_bits(),
+            (params.epsilon * params.epsilon).to_bits(),
             (ZETA * ZETA).to_bits(),
             0,
         ]));

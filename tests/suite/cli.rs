@@ -1172,6 +1172,18 @@ fn flow_command_writes_a_flo_file_and_its_colours() {
             "flow",
             a.to_str().unwrap(),
             b.to_str().unwrap(),
+            "--win",
+            "21",
+            "-o",
+            flo.to_str().unwrap(),
+        ]),
+        "for --method lk",
+    );
+    fails_with(
+        &gpucv(&[
+            "flow",
+            a.to_str().unwrap(),
+            b.to_str().unwrap(),
             "--method",
             "lk",
             "--win",

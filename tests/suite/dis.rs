@@ -211,7 +211,7 @@ fn dis_bad_input() {
     let g = gpu();
     let a = GpuImage::<Gray>::from_slice(g, 64, 48, &vec![0.0; 64 * 48]).unwrap();
     let b = GpuImage::<Gray>::from_slice(g, 64, 40, &vec![0.0; 64 * 40]).unwrap();
-    let small = GpuImage::<Gray>::from_slice(g, 20, 20, &vec![0.0; 400]).unwrap();
+    let small = GpuImage::<Gray>::from_slice(g, 6, 40, &vec![0.0; 240]).unwrap();
     let mut rec = g.recorder();
     let err = |r: gpucv::Result<GpuImage<gpucv::Rgba>>| r.expect_err("an error").to_string();
     let p = DisParams::default();
@@ -219,6 +219,22 @@ fn dis_bad_input() {
     assert!(msg.contains("64x48") && msg.contains("64x40"), "{msg}");
     let msg = err(rec.dis_flow(&small, &small, &p));
     assert!(msg.contains("too small"), "{msg}");
+    // Frames without a level at the preset's finest scale take OpenCV's automatic scales (a
+    // 64x48 frame with the fast preset: from full size, with 8-pixel patches).
+    let chosen = DisPreset::Fast.params().scales(64, 48).unwrap();
+    assert_eq!(
+        (chosen.0.finest_scale, chosen.0.patch_size, chosen.1),
+        (0, 8, 1)
+    );
+    let f = dis_on(
+        g,
+        &vec![7.0; 64 * 48],
+        &vec![7.0; 64 * 48],
+        64,
+        48,
+        &DisPreset::Fast.params(),
+    );
+    assert!(f.iter().all(|v| *v == [0.0, 0.0]), "small flat frames");
     for (bad, what) in [
         (DisParams { patch_size: 3, ..p }, "patch side"),
         (

@@ -21,18 +21,18 @@ pub struct FlowArgs {
     /// dis (dense inverse search, as cv2.DISOpticalFlow) or lk (dense pyramidal Lucas-Kanade).
     #[arg(long, default_value = "dis", value_parser = parse_flow_method)]
     method: FlowMethod,
-    /// DIS: ultrafast, fast or medium (OpenCV's presets).
-    #[arg(long, default_value = "medium", value_parser = parse_preset)]
-    preset: gpucv::flow::DisPreset,
+    /// DIS: ultrafast, fast or medium (OpenCV's presets; default medium).
+    #[arg(long, value_parser = parse_preset)]
+    preset: Option<gpucv::flow::DisPreset>,
     /// LK: pyramid levels above the frame (default: from the frame size).
     #[arg(long)]
     levels: Option<u32>,
-    /// LK: odd window side.
-    #[arg(long, default_value_t = 15)]
-    win: u32,
-    /// LK: iterations per level.
-    #[arg(long, default_value_t = 10)]
-    iters: u32,
+    /// LK: odd window side (default 15).
+    #[arg(long)]
+    win: Option<u32>,
+    /// LK: iterations per level (default 10).
+    #[arg(long)]
+    iters: Option<u32>,
     /// Also write the Middlebury colour coding of the flow.
     #[arg(long)]
     color: Option<PathBuf>,
@@ -71,13 +71,30 @@ enum Method {
 
 impl FlowArgs {
     pub fn run(self) -> Result<()> {
+        let lk_only = self.levels.is_some() || self.win.is_some() || self.iters.is_some();
         let method = match self.method {
-            FlowMethod::Dis => Method::Dis(self.preset.params()),
+            FlowMethod::Dis if lk_only => {
+                return Err(Error::InvalidParameter {
+                    name: "method",
+                    message: "--levels, --win and --iters are for --method lk".into(),
+                })
+            }
+            FlowMethod::Lk if self.preset.is_some() => {
+                return Err(Error::InvalidParameter {
+                    name: "method",
+                    message: "--preset is for --method dis".into(),
+                })
+            }
+            FlowMethod::Dis => Method::Dis(
+                self.preset
+                    .unwrap_or(gpucv::flow::DisPreset::Medium)
+                    .params(),
+            ),
             FlowMethod::Lk => Method::Lk {
                 levels: self.levels,
                 params: gpucv::flow::DenseParams {
-                    win_size: self.win,
-                    iters: self.iters,
+                    win_size: self.win.unwrap_or(15),
+                    iters: self.iters.unwrap_or(10),
                     ..Default::default()
                 },
             },
