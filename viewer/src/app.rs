@@ -931,9 +931,13 @@ impl ViewerApp {
                     _ => format!("value {v:.3}"),
                 }
             }
-            (Values::Rgba(img), Meaning::Flow) => {
+            (Values::Rgba(img), Meaning::Flow { confidence }) => {
                 let v = read_pixel_rgba(gpu, img, x, y)?;
-                format!("flow ({:.3}, {:.3}) px, confidence {:.3}", v[0], v[1], v[2])
+                if confidence {
+                    format!("flow ({:.3}, {:.3}) px, confidence {:.3}", v[0], v[1], v[2])
+                } else {
+                    format!("flow ({:.3}, {:.3}) px", v[0], v[1])
+                }
             }
             (Values::Rgba(img), _) => {
                 let v = read_pixel_rgba(gpu, img, x, y)?;

@@ -206,8 +206,10 @@ pub enum Meaning {
     Disparity {
         fb: f32,
     },
-    /// Flow vectors (u, v) in the stage's raw image.
-    Flow,
+    /// Flow vectors (u, v) in the stage's raw image, with dense LK's confidence third.
+    Flow {
+        confidence: bool,
+    },
 }
 
 /// The image of a stage, as shown.
@@ -539,7 +541,9 @@ pub fn run(
                     img: colour,
                     scale: 1.0,
                 },
-                meaning: Meaning::Flow,
+                meaning: Meaning::Flow {
+                    confidence: !p.flow_dis,
+                },
             });
         }
         Pipeline::Tracks => {
