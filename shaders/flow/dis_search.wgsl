@@ -24,16 +24,13 @@ fn next_row(xs: array<u32, COLS>, y: i32) -> array<f32, COLS> {
 // The sums (Gx, Gy, Sd, Sd2) of the patch at (j, i) against the next frame moved by u
 // (bilinear, OpenCV's weights), the template's rows read as they are needed.
 fn evaluate(j: i32, i: i32, u: vec2<f32>) -> vec4<f32> {
-    let p = sample_at(j, i, u);
-    let q = floor(p);
-    let dj = p.x - q.x;
-    let di = p.y - q.y;
-    let w00 = (1.0 - di) * (1.0 - dj);
-    let w01 = (1.0 - di) * dj;
-    let w10 = di * (1.0 - dj);
-    let w11 = di * dj;
-    let x0 = exact_int(q.x);
-    let y0 = exact_int(q.y);
+    let b = sample_at(j, i, u);
+    let w00 = b.w.x;
+    let w01 = b.w.y;
+    let w10 = b.w.z;
+    let w11 = b.w.w;
+    let x0 = b.x0;
+    let y0 = b.y0;
     let w = i32(params.width);
     var xs: array<u32, COLS>;
 #unroll c COLS

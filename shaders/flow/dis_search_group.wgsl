@@ -22,16 +22,13 @@ fn next_at(x: i32, y: i32) -> f32 {
 // This invocation's part of the sums (Gx, Gy, Sd, Sd2) of the patch at (j, i) against the
 // next frame moved by u, reduced over the workgroup.
 fn evaluate(lane: u32, t: array<vec3<f32>, TAPS>, j: i32, i: i32, u: vec2<f32>) -> vec4<f32> {
-    let p = sample_at(j, i, u);
-    let q = floor(p);
-    let dj = p.x - q.x;
-    let di = p.y - q.y;
-    let w00 = (1.0 - di) * (1.0 - dj);
-    let w01 = (1.0 - di) * dj;
-    let w10 = di * (1.0 - dj);
-    let w11 = di * dj;
-    let x0 = i32(q.x);
-    let y0 = i32(q.y);
+    let b = sample_at(j, i, u);
+    let w00 = b.w.x;
+    let w01 = b.w.y;
+    let w10 = b.w.z;
+    let w11 = b.w.w;
+    let x0 = b.x0;
+    let y0 = b.y0;
     var e = vec4<f32>(0.0);
     for (var m = 0u; m < TAPS; m++) {
         let tap = lane + m * WG;

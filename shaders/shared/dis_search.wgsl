@@ -57,11 +57,24 @@ fn inverse_hessian(h: vec3<f32>) -> vec3<f32> {
     return vec3<f32>(h.z, -h.y, h.x) / det;
 }
 
-// Where the patch at (j, i) reads the next frame for flow u: clamped so that at least one
-// row and one column of the patch stay over the frame (the rest reads the replicated edge).
-fn sample_at(j: i32, i: i32, u: vec2<f32>) -> vec2<f32> {
+// Where the patch at (j, i) reads the next frame for flow u: the top-left pixel (x0, y0) and
+// OpenCV's bilinear weights (w00, w01, w10, w11) of the fraction, the position clamped so
+// that at least one row and one column of the patch stay over the frame (the rest reads the
+// replicated edge).
+struct Sample {
+    x0: i32,
+    y0: i32,
+    w: vec4<f32>,
+}
+
+fn sample_at(j: i32, i: i32, u: vec2<f32>) -> Sample {
     let hi = vec2<f32>(f32(params.width) - 1.0, f32(params.height) - 1.0);
-    return clamp(vec2<f32>(f32(j), f32(i)) + u, vec2<f32>(f32(1 - PSZ)), hi);
+    let p = clamp(vec2<f32>(f32(j), f32(i)) + u, vec2<f32>(f32(1 - PSZ)), hi);
+    let q = floor(p);
+    let dj = p.x - q.x;
+    let di = p.y - q.y;
+    let w = vec4<f32>((1.0 - di) * (1.0 - dj), (1.0 - di) * dj, di * (1.0 - dj), di * dj);
+    return Sample(exact_int(q.x), exact_int(q.y), w);
 }
 
 // The step and SSD of the sums e = (Gx, Gy, Sd, Sd2) with the template's gradient sums g:
