@@ -374,7 +374,7 @@ fn record(
     let disparity = rec.stereo_sgm(left, right, &params)?;
     let coloured = rec.colormap_turbo(&disparity, 0.0, 47.0)?;
     stages.push((
-        "stereo: census 9x7, SGM 8 paths, 48 disparities, motorcycle",
+        "stereo: census 9x7, SGM 8 paths, 48 disparities, holes filled, motorcycle",
         step(rec),
         "motorcycle_disparity.png",
         Output::Rgba8(coloured),

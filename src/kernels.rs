@@ -117,6 +117,10 @@ const SHARED: &[(&str, &str)] = &[
     ("border", include_str!("../shaders/shared/border.wgsl")),
     ("cubic", include_str!("../shaders/shared/cubic.wgsl")),
     (
+        "census_bit",
+        include_str!("../shaders/shared/census_bit.wgsl"),
+    ),
+    (
         "float_bits",
         include_str!("../shaders/shared/float_bits.wgsl"),
     ),

@@ -3,8 +3,11 @@
 use crate::prelude::*;
 
 /// Semi-global matching on census costs (`gpucv::stereo`): `StereoSGM(minDisparity=0,
-/// numDisparities=128, P1=10, P2=120, paths=8, censusSize=(9, 7), uniqueness=0.95,
-/// lrCheck=1.0)` and `compute(left, right)`, as `cv2.StereoSGBM` is used. Unlike
+/// numDisparities=128, P1=10, P2=120, paths=8, censusSize=(9, 7), censusThreshold=2,
+/// uniqueness=0.9, lrCheck=0.0, fillHoles=True)` and `compute(left, right)`, as
+/// `cv2.StereoSGBM` is used. The defaults give a dense map (holes filled along rows);
+/// `fillHoles=False, uniqueness=0.95, lrCheck=1.0` is the strict sparse output
+/// (`StereoParams::sparse`), and `lrCheck=None` turns the left-right check off. Unlike
 /// StereoSGBM's int16 disparities times 16, `compute` gives float32 pixels (sub-pixel), and
 /// +inf where no disparity is valid.
 #[pyclass(frozen, name = "StereoSGM")]
@@ -15,7 +18,7 @@ pub(crate) struct PyStereo {
 #[pymethods]
 impl PyStereo {
     #[new]
-    #[pyo3(signature = (minDisparity=0, numDisparities=128, P1=10, P2=120, paths=8, censusSize=(9, 7), uniqueness=0.95, lrCheck=Some(1.0)))]
+    #[pyo3(signature = (minDisparity=0, numDisparities=128, P1=10, P2=120, paths=8, censusSize=(9, 7), censusThreshold=2, uniqueness=0.9, lrCheck=Some(0.0), fillHoles=true))]
     #[allow(non_snake_case, clippy::too_many_arguments)]
     fn new(
         minDisparity: i32,
@@ -24,19 +27,25 @@ impl PyStereo {
         P2: u32,
         paths: u32,
         censusSize: (u32, u32),
+        censusThreshold: u32,
         uniqueness: f32,
         lrCheck: Option<f32>,
+        fillHoles: bool,
     ) -> Self {
         PyStereo {
             params: gpucv::stereo::StereoParams {
                 min_disparity: minDisparity,
                 num_disparities: numDisparities,
-                census: gpucv::stereo::Census::new(censusSize.0, censusSize.1),
+                census: gpucv::stereo::Census {
+                    threshold: censusThreshold,
+                    ..gpucv::stereo::Census::new(censusSize.0, censusSize.1)
+                },
                 paths,
                 p1: P1,
                 p2: P2,
                 uniqueness,
                 lr_check: lrCheck,
+                fill_holes: fillHoles,
                 ..Default::default()
             },
         }

@@ -1,7 +1,7 @@
 // Census transform: each pixel becomes a bit string, one bit per neighbour in a
-// (2 RX + 1) x (2 RY + 1) window saying whether the neighbour is darker than the centre
-// (raster order, the centre skipped), or, centre-symmetric, whether the pixel at +o is darker
-// than the pixel at -o for each offset o in the window's first half. Up to 64 bits, packed in
+// (2 RX + 1) x (2 RY + 1) window comparing the neighbour with the centre (raster order, the
+// centre skipped), or, centre-symmetric, the pixel at +o with the pixel at -o for each offset o
+// in the window's first half, under the noise threshold (`census_bit`). Up to 64 bits, packed in
 // two u32 words (bit i of the string is bit i % 32 of word i / 32). Neighbours outside the
 // image repeat the edge pixel.
 //
@@ -16,7 +16,7 @@ struct Params {
     rx: i32,
     ry: i32,
     symmetric: u32,
-    _pad0: u32,
+    threshold: f32,
     _pad1: u32,
     _pad2: u32,
 }
@@ -24,6 +24,8 @@ struct Params {
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> src: array<f32>;
 @group(0) @binding(2) var<storage, read_write> dst: array<vec2<u32>>;
+
+#import census_bit
 
 const TILE: u32 = 16u;
 var<workgroup> tile: array<f32, 2304>;
@@ -75,9 +77,9 @@ fn main(
             }
             var bit = false;
             if (p.symmetric != 0u) {
-                bit = tile[above + dx] < tile[below - dx];
+                bit = census_bit(tile[above + dx], tile[below - dx], n, p.threshold);
             } else {
-                bit = tile[above + dx] < c;
+                bit = census_bit(tile[above + dx], c, n, p.threshold);
             }
             if (bit) {
                 if (n < 32u) {

@@ -291,6 +291,7 @@ pub fn sgm_disparity(
             i64::from(p.census.width / 2),
             i64::from(p.census.height / 2),
         );
+        let t = p.census.threshold as f32;
         let mut out = vec![0u64; width * height];
         for y in 0..h {
             for x in 0..w {
@@ -304,12 +305,15 @@ pub fn sgm_disparity(
                             }
                             continue;
                         }
-                        let darker = if p.census.symmetric {
-                            at(x + dx, y + dy) < at(x - dx, y - dy)
+                        let c = if p.census.symmetric {
+                            at(x - dx, y - dy)
                         } else {
-                            at(x + dx, y + dy) < at(x, y)
+                            at(x, y)
                         };
-                        if darker {
+                        let a = at(x + dx, y + dy);
+                        // Even bits: darker by more than t; odd bits: brighter by at least t.
+                        let bit = if n % 2 == 0 { a < c - t } else { a >= c + t };
+                        if bit {
                             bits |= 1 << n;
                         }
                         n += 1;

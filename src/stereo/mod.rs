@@ -110,15 +110,27 @@ pub struct Census {
     /// Centre-symmetric census: compare pixel pairs mirrored about the centre (half the
     /// bits; allows windows up to 129 pixels).
     pub symmetric: bool,
+    /// Noise threshold in grey levels (0..255 scale): bit i says that the neighbour is darker
+    /// than the centre by more than this (i even) or brighter by at least this (i odd), so
+    /// that differences within the camera's noise clear the bit in both views: a flat region
+    /// then costs the same at every disparity, and the smoothness terms, not the noise,
+    /// decide it. 0 gives the classic census's Hamming distances.
+    pub threshold: u32,
 }
 
 impl Census {
-    /// A `width x height` census (9x7 is libSGM's).
+    /// The default noise threshold, in grey levels: 2 keeps the Middlebury pairs' figures
+    /// (within 0.4 % bad-2) and halves the errors added by camera noise on flat regions
+    /// (`benches/stereo_accuracy.py`'s low-texture scene).
+    pub const DEFAULT_THRESHOLD: u32 = 2;
+
+    /// A `width x height` census (9x7 is libSGM's) with the default noise threshold.
     pub fn new(width: u32, height: u32) -> Census {
         Census {
             width,
             height,
             symmetric: false,
+            threshold: Census::DEFAULT_THRESHOLD,
         }
     }
 
@@ -142,6 +154,15 @@ impl Census {
                 format!(
                     "the census window must have odd sides, at least 3x3, got {}x{}",
                     self.width, self.height
+                ),
+            ));
+        }
+        if self.threshold > 255 {
+            return Err(Error::param(
+                "census",
+                format!(
+                    "the census threshold is in grey levels, 0 to 255, got {}",
+                    self.threshold
                 ),
             ));
         }
@@ -173,8 +194,12 @@ pub enum Subpixel {
     Equiangular,
 }
 
-/// Parameters of [`Recorder::stereo_sgm`]. The defaults are libSGM's and give the best
-/// results measured on the Middlebury pairs (see `benches/stereo_accuracy.py`).
+/// Parameters of [`Recorder::stereo_sgm`]. Two sets are ready: the default, a dense map
+/// (holes filled, and the checks stricter because a rejected pixel is then filled from its
+/// neighbours rather than lost), and [`StereoParams::sparse`], the strict output that keeps only
+/// what both views and the costs agree on. Both use libSGM's census and penalties, and give
+/// the best figures measured on the Middlebury pairs of `benches/stereo_accuracy.py` (bad-2
+/// with holes counted for the dense map, bad-2 among the output pixels for the sparse one).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StereoParams {
     /// Smallest disparity searched (may be negative or above 0).
@@ -202,7 +227,7 @@ pub struct StereoParams {
     /// 3x3 median of the valid disparities.
     pub median: bool,
     /// Fill invalid pixels along each row with the farther bounding disparity (a dense map;
-    /// off by default, as the filled values are guesses).
+    /// on by default, off in [`StereoParams::sparse`], as the filled values are guesses).
     pub fill_holes: bool,
     /// Bytes of GPU memory for the aggregated costs of one band (default and maximum: the
     /// adapter's storage binding limit).
@@ -210,6 +235,11 @@ pub struct StereoParams {
 }
 
 impl Default for StereoParams {
+    /// The dense map: holes filled along rows, the left-right check exact (the right view's
+    /// integer disparity must equal the left's rounded one) and uniqueness 0.9. On every pair of
+    /// `benches/stereo_accuracy.py` this gives a lower bad-2 with holes counted than the sparse
+    /// set filled (the stricter checks drop wrong values that the filling then replaces by
+    /// better guesses) and than cv2.StereoSGBM.
     fn default() -> Self {
         StereoParams {
             min_disparity: 0,
@@ -220,11 +250,25 @@ impl Default for StereoParams {
             p2: 120,
             p2_gradient: false,
             subpixel: Subpixel::Equiangular,
+            uniqueness: 0.9,
+            lr_check: Some(0.0),
+            median: true,
+            fill_holes: true,
+            band_bytes: None,
+        }
+    }
+}
+
+impl StereoParams {
+    /// The strict sparse output: no hole filling, the left-right check within 1 pixel and
+    /// uniqueness 0.95 (libSGM's), so that invalid pixels (+inf) mark occlusions and
+    /// ambiguous matches and what is left is rarely wrong.
+    pub fn sparse() -> Self {
+        StereoParams {
             uniqueness: 0.95,
             lr_check: Some(1.0),
-            median: true,
             fill_holes: false,
-            band_bytes: None,
+            ..StereoParams::default()
         }
     }
 }
@@ -457,7 +501,7 @@ impl Recorder<'_> {
             p.census.width / 2,
             p.census.height / 2,
             u32::from(p.census.symmetric),
-            0,
+            (p.census.threshold as f32).to_bits(),
             0,
             0,
         ];
@@ -940,9 +984,8 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
         specs.push((
             Kernel::StereoCensusStream,
             census_stream_spec(&Census {
-                width: w,
-                height: h,
                 symmetric,
+                ..Census::new(w, h)
             }),
         ));
     }

@@ -959,15 +959,32 @@ fn stereo_command_writes_disparity_colour_and_depth() {
     ]));
     let (w, h, d) = gray_of(&out);
     assert_eq!((w, h), (370, 250));
-    let valid: Vec<f32> = d.iter().copied().filter(|v| v.is_finite()).collect();
+    // The default is the dense map: every row has valid pixels, so every hole is filled.
+    assert!(d.iter().all(|&v| (0.0..48.0).contains(&v)), "a dense map");
+    // --sparse leaves the holes +inf; most of the image stays valid.
+    let sparse = tmp("moto_sparse.pfm");
+    ok(&gpucv(&[
+        "stereo",
+        l,
+        r,
+        "-o",
+        sparse.to_str().unwrap(),
+        "--max-disp",
+        "48",
+        "--paths",
+        "4",
+        "--sparse",
+    ]));
+    let (_, _, s) = gray_of(&sparse);
+    let valid: Vec<f32> = s.iter().copied().filter(|v| v.is_finite()).collect();
     assert!(
-        valid.len() * 10 > d.len() * 7,
+        valid.len() * 10 > s.len() * 7,
         "{} of {} valid",
         valid.len(),
-        d.len()
+        s.len()
     );
     assert!(valid.iter().all(|&v| (0.0..48.0).contains(&v)));
-    assert!(d.contains(&f32::INFINITY), "invalid pixels are +inf");
+    assert!(s.contains(&f32::INFINITY), "invalid pixels are +inf");
     let (_, _, z) = gray_of(&depth);
     for (dv, zv) in d.iter().zip(&z) {
         if dv.is_finite() {
@@ -1000,6 +1017,18 @@ fn stereo_command_writes_disparity_colour_and_depth() {
             out.to_str().unwrap(),
         ]),
         "wider than",
+    );
+    fails_with(
+        &gpucv(&[
+            "stereo",
+            l,
+            r,
+            "--census-threshold",
+            "300",
+            "-o",
+            out.to_str().unwrap(),
+        ]),
+        "0 to 255",
     );
     fails_with(
         &gpucv(&[

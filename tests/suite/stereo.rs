@@ -96,7 +96,7 @@ fn random_dot_stereograms_are_recovered_exactly() {
             num_disparities: 32,
             paths,
             subpixel: Subpixel::None,
-            ..StereoParams::default()
+            ..StereoParams::sparse()
         };
         let d = run(w, h, &left, &right, &params);
         let share = exact_share(&d, &gt, &visible, 0.0);
@@ -122,7 +122,7 @@ fn a_minimum_disparity_and_row_bands_give_the_same_result() {
     let base = StereoParams {
         min_disparity: 32,
         num_disparities: 32,
-        ..StereoParams::default()
+        ..StereoParams::sparse()
     };
     let whole = run(w, h, &left, &right, &base);
     let share = exact_share(&whole, &gt, &visible, 0.5);
@@ -178,28 +178,31 @@ fn fill_rows(d: &[f32], w: usize) -> Vec<f32> {
     out
 }
 
+/// The dense default is the checked map (left-right check exact, uniqueness 0.9) with its
+/// holes filled by the documented rule; the sparse set leaves its holes +inf.
 #[test]
-fn hole_filling_takes_the_farther_bounding_disparity() {
+fn the_dense_default_fills_the_checked_map_along_rows() {
     let (w, h) = (128usize, 64usize);
     let (left, right, _, _) = stereogram(w, h, 6);
-    let params = StereoParams {
+    let dense = StereoParams {
         num_disparities: 24,
         ..StereoParams::default()
     };
-    let holes = run(w, h, &left, &right, &params);
-    let invalid = holes.iter().filter(|v| v.is_infinite()).count();
-    // The left-right check leaves the occlusions and the left edge invalid.
-    assert!(invalid > 100, "only {invalid} invalid pixels to fill");
-    let filled = run(
+    assert!(dense.fill_holes && dense.lr_check == Some(0.0) && dense.uniqueness == 0.9);
+    let holes = run(
         w,
         h,
         &left,
         &right,
         &StereoParams {
-            fill_holes: true,
-            ..params
+            fill_holes: false,
+            ..dense
         },
     );
+    let invalid = holes.iter().filter(|v| v.is_infinite()).count();
+    // The left-right check leaves the occlusions and the left edge invalid.
+    assert!(invalid > 100, "only {invalid} invalid pixels to fill");
+    let filled = run(w, h, &left, &right, &dense);
     let want = fill_rows(&holes, w);
     let differ = (0..w * h)
         .filter(|&i| filled[i].to_bits() != want[i].to_bits())
@@ -210,6 +213,105 @@ fn hole_filling_takes_the_farther_bounding_disparity() {
         filled.iter().all(|v| v.is_finite()),
         "holes left after filling"
     );
+    let sparse = run(
+        w,
+        h,
+        &left,
+        &right,
+        &StereoParams {
+            num_disparities: 24,
+            ..StereoParams::sparse()
+        },
+    );
+    assert!(sparse.iter().filter(|v| v.is_infinite()).count() > 100);
+}
+
+/// A low-texture pair: a background of a faint wave (amplitude 5 grey levels) at disparity 4
+/// and a random-dot rectangle at disparity 10, with independent noise in each view, uniform in
+/// +-`noise` grey levels, rounded to integers as a camera's. Returns (left, right, disparity).
+fn faint_pair(w: usize, h: usize, noise: f32, seed: u64) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
+    let (d_bg, d_obj) = (4usize, 10usize);
+    let span = w + 2 * d_obj;
+    let dots = crate::common::random(span, h, 1, 51).data;
+    let wave = |x: usize, y: usize| {
+        100.0 + 5.0 * (std::f32::consts::TAU * (x as f32 + 0.5 * y as f32) / 23.0).sin()
+    };
+    let object = |x: usize, y: usize| {
+        (w * 5 / 16..w * 11 / 16).contains(&x) && (h / 4..h * 3 / 4).contains(&y)
+    };
+    let (mut left, mut right, mut gt) = (vec![0.0; w * h], vec![0.0; w * h], vec![0.0; w * h]);
+    for y in 0..h {
+        for x in 0..w {
+            let i = y * w + x;
+            (left[i], gt[i]) = if object(x, y) {
+                (40.0 + 0.7 * dots[y * span + x], d_obj as f32)
+            } else {
+                (wave(x, y), d_bg as f32)
+            };
+            // The right view at x shows the left view's point x + d.
+            right[i] = if object(x + d_obj, y) {
+                40.0 + 0.7 * dots[y * span + x + d_obj]
+            } else {
+                wave(x + d_bg, y)
+            };
+        }
+    }
+    let nl = crate::common::random(w, h, 1, seed).data;
+    let nr = crate::common::random(w, h, 1, seed + 1).data;
+    let jitter = |v: f32, n: f32| {
+        (v + noise * (2.0 * n / 255.0 - 1.0))
+            .round()
+            .clamp(0.0, 255.0)
+    };
+    for i in 0..w * h {
+        left[i] = jitter(left[i], nl[i]);
+        right[i] = jitter(right[i], nr[i]);
+    }
+    (left, right, gt)
+}
+
+/// The census threshold keeps camera noise out of the costs: on a faint, noisy background the
+/// sparse output with the default threshold (2 grey levels) has clearly fewer pixels missing or
+/// off by more than one than the classic census (threshold 0), and on the noiseless pair it is
+/// as good. Measured on lavapipe: 4.38 % against 4.39 % noiseless, 20.8 % against 27.1 %
+/// with noise of +-2 levels.
+#[test]
+fn the_census_threshold_keeps_noise_out_of_flat_regions() {
+    let (w, h) = (160usize, 96usize);
+    let bad1 = |d: &[f32], gt: &[f32]| -> f64 {
+        let scored: Vec<usize> = (0..w * h).filter(|i| i % w >= 16).collect();
+        let bad = scored
+            .iter()
+            .filter(|&&i| !d[i].is_finite() || (d[i] - gt[i]).abs() > 1.0)
+            .count();
+        bad as f64 / scored.len() as f64
+    };
+    let with = |threshold: u32| StereoParams {
+        num_disparities: 16,
+        census: Census {
+            threshold,
+            ..Census::new(9, 7)
+        },
+        ..StereoParams::sparse()
+    };
+    let mut figures = Vec::new();
+    for noise in [0.0, 2.0] {
+        let (left, right, gt) = faint_pair(w, h, noise, 61);
+        let classic = bad1(&run(w, h, &left, &right, &with(0)), &gt);
+        let thresholded = bad1(
+            &run(w, h, &left, &right, &with(Census::DEFAULT_THRESHOLD)),
+            &gt,
+        );
+        figures.push((noise, classic, thresholded));
+    }
+    println!("(noise, bad-1 classic, bad-1 threshold 2): {figures:?}");
+    let (_, clean0, clean2) = figures[0];
+    let (_, noisy0, noisy2) = figures[1];
+    assert!(
+        clean2 <= clean0 + 0.005,
+        "noiseless: {clean2} against {clean0}"
+    );
+    assert!(noisy2 <= 0.85 * noisy0, "noisy: {noisy2} against {noisy0}");
 }
 
 /// A smooth random texture (bicubic through random values on a 3-pixel grid) and the same
@@ -274,7 +376,7 @@ fn subpixel_fits_find_a_quarter_pixel_shift() {
             &StereoParams {
                 num_disparities: 16,
                 subpixel: sub,
-                ..StereoParams::default()
+                ..StereoParams::sparse()
             },
         );
         // Away from the left edge (no match there) and the census window's border rows.
@@ -339,10 +441,19 @@ fn bad_stereo_input_is_a_typed_error() {
     let wide = StereoParams {
         num_disparities: 16,
         census: Census::new(11, 9),
-        ..StereoParams::default()
+        ..StereoParams::sparse()
     };
     let e = rec.stereo_sgm(&a, &a, &wide).unwrap_err();
     assert!(e.to_string().contains("more than 64"), "{e}");
+    let noisy = StereoParams {
+        census: Census {
+            threshold: 256,
+            ..Census::new(9, 7)
+        },
+        ..wide
+    };
+    let e = rec.stereo_sgm(&a, &a, &noisy).unwrap_err();
+    assert!(e.to_string().contains("0 to 255"), "{e}");
 }
 
 #[test]
@@ -408,7 +519,7 @@ fn long_lines_carry_the_path_to_their_far_end() {
             uniqueness: 1.0,
             lr_check: None,
             median: false,
-            ..StereoParams::default()
+            ..StereoParams::sparse()
         },
     );
     let textured: Vec<usize> = (0..w * h).filter(|i| i % w < 560 && visible[*i]).collect();
@@ -429,7 +540,7 @@ fn long_lines_carry_the_path_to_their_far_end() {
         uniqueness: 1.0,
         lr_check: None,
         median: false,
-        ..StereoParams::default()
+        ..StereoParams::sparse()
     };
     let want = gpucv::cpu::sgm_disparity(&left, &right, w, h, &params);
     let flat: Vec<usize> = (0..w * h).filter(|i| i % w >= 620).collect();
@@ -473,15 +584,20 @@ fn every_kernel_shape_equals_the_cpu_reference() {
         uniqueness: 1.0,
         lr_check: None,
         median: false,
-        ..StereoParams::default()
+        ..StereoParams::sparse()
     };
     let cases = [
         (
             96,
             64,
             6,
+            // The classic census (no noise threshold).
             StereoParams {
                 num_disparities: 48,
+                census: Census {
+                    threshold: 0,
+                    ..Census::new(9, 7)
+                },
                 ..exact
             },
         ),
@@ -495,9 +611,9 @@ fn every_kernel_shape_equals_the_cpu_reference() {
                 paths: 4,
                 p2_gradient: true,
                 census: Census {
-                    width: 5,
-                    height: 5,
                     symmetric: true,
+                    threshold: 3,
+                    ..Census::new(5, 5)
                 },
                 ..exact
             },
@@ -563,7 +679,7 @@ fn split_lines_and_bands_give_the_same_disparities_in_every_shape() {
     let params = StereoParams {
         num_disparities: 64,
         band_bytes: Some(200 * 64 * 2 * 40),
-        ..StereoParams::default()
+        ..StereoParams::sparse()
     };
     let whole = run_on(
         &shaped(KernelShape::Cpu, None),
@@ -615,7 +731,7 @@ fn a_device_without_subgroups_falls_back_to_the_workgroup_shape() {
         uniqueness: 1.0,
         lr_check: None,
         median: false,
-        ..StereoParams::default()
+        ..StereoParams::sparse()
     };
     let want = gpucv::cpu::sgm_disparity(&left, &right, w, h, &params);
     assert_eq!(run_on(&g, w, h, &left, &right, &params), want);
@@ -634,7 +750,7 @@ fn the_median_takes_the_valid_neighbours_only() {
         uniqueness: 1.0,
         lr_check: None,
         median: false,
-        ..StereoParams::default()
+        ..StereoParams::sparse()
     };
     let (w, h) = (72, 40);
     // Noise over the stereogram so that the raw disparities vary from pixel to pixel.
@@ -695,7 +811,7 @@ fn a_negative_minimum_disparity_gives_the_same_disparities_in_every_shape() {
             min_disparity: -6,
             num_disparities: 37,
             p2,
-            ..StereoParams::default()
+            ..StereoParams::sparse()
         };
         let want = run_on(
             &shaped(KernelShape::Cpu, None),

@@ -739,6 +739,7 @@ impl ViewerApp {
                 );
                 ui.add(egui::Slider::new(&mut p.stereo_p1, 1..=50).text("P1"));
                 ui.add(egui::Slider::new(&mut p.stereo_p2, 10..=400).text("P2"));
+                ui.checkbox(&mut p.stereo_sparse, "sparse (holes left invalid)");
                 ui.add(
                     egui::Slider::new(&mut p.stereo_fb, 1.0..=100000.0)
                         .logarithmic(true)

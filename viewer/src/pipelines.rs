@@ -103,6 +103,9 @@ pub struct Params {
     pub stereo_disparities: u32,
     pub stereo_p1: u32,
     pub stereo_p2: u32,
+    /// The strict sparse disparity (`StereoParams::sparse`: holes left invalid) instead of
+    /// the dense default.
+    pub stereo_sparse: bool,
     /// Focal length times baseline, for the depth under the cursor (Z = fB / d).
     pub stereo_fb: f32,
     pub tracks_max: u32,
@@ -137,6 +140,7 @@ impl Params {
             "stereo_disparities": self.stereo_disparities,
             "stereo_p1": self.stereo_p1,
             "stereo_p2": self.stereo_p2,
+            "stereo_sparse": self.stereo_sparse,
             "stereo_fb": self.stereo_fb,
             "tracks_max": self.tracks_max,
             "flow_method": if self.flow_dis { "dis" } else { "lk" },
@@ -169,6 +173,7 @@ impl Default for Params {
             stereo_disparities: 64,
             stereo_p1: 10,
             stereo_p2: 120,
+            stereo_sparse: false,
             stereo_fb: 1000.0,
             tracks_max: 300,
             flow_dis: true,
@@ -458,7 +463,11 @@ pub fn run(
                 num_disparities: p.stereo_disparities,
                 p1: p.stereo_p1,
                 p2: p.stereo_p2,
-                ..Default::default()
+                ..if p.stereo_sparse {
+                    StereoParams::sparse()
+                } else {
+                    StereoParams::default()
+                }
             };
             let (left, right) = match rectify {
                 Some(r) => {

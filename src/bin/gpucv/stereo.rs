@@ -32,6 +32,10 @@ pub struct StereoArgs {
     /// Centre-symmetric census (half the bits: windows up to 129 pixels).
     #[arg(long)]
     symmetric: bool,
+    /// Census noise threshold in grey levels: differences within it leave a census bit clear
+    /// (0: the classic census).
+    #[arg(long, default_value_t = gpucv::stereo::Census::DEFAULT_THRESHOLD)]
+    census_threshold: u32,
     /// Aggregation paths: 4 or 8.
     #[arg(long, default_value_t = 8)]
     paths: u32,
@@ -48,21 +52,25 @@ pub struct StereoArgs {
     #[arg(long, default_value = "equiangular", num_args = 0..=1,
           default_missing_value = "equiangular", value_parser = parse_subpixel)]
     subpixel: gpucv::stereo::Subpixel,
-    /// Left-right check tolerance in pixels (on by default).
-    #[arg(long, default_value_t = 1.0, num_args = 0..=1, default_missing_value = "1")]
-    lr_check: f32,
+    /// Left-right check tolerance in pixels (on by default: 0 for the dense map, 1 with
+    /// --sparse).
+    #[arg(long, num_args = 0..=1, default_missing_value = "1")]
+    lr_check: Option<f32>,
     /// Turn the left-right check off.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "lr_check")]
     no_lr_check: bool,
-    /// Uniqueness ratio: best cost <= ratio x the best one more than a disparity away.
-    #[arg(long, default_value_t = 0.95)]
-    uniqueness: f32,
+    /// Uniqueness ratio: best cost <= ratio x the best one more than a disparity away
+    /// (default 0.9 for the dense map, 0.95 with --sparse).
+    #[arg(long)]
+    uniqueness: Option<f32>,
     /// No 3x3 median.
     #[arg(long)]
     no_median: bool,
-    /// Fill invalid pixels from their row's farther neighbour (a dense map).
+    /// The strict sparse output: no hole filling, the left-right check within 1 px and
+    /// uniqueness 0.95; invalid pixels stay +inf (by default holes are filled from their row's
+    /// farther neighbour, a dense map).
     #[arg(long)]
-    fill: bool,
+    sparse: bool,
     /// Also write the disparity through the turbo colour map (invalid black).
     #[arg(long)]
     color: Option<PathBuf>,
@@ -96,6 +104,11 @@ impl StereoArgs {
 
     /// The parameters from the command line's values.
     fn params(&self) -> StereoParams {
+        let base = if self.sparse {
+            StereoParams::sparse()
+        } else {
+            StereoParams::default()
+        };
         StereoParams {
             min_disparity: self.min_disp,
             num_disparities: self.max_disp,
@@ -103,17 +116,22 @@ impl StereoArgs {
                 width: self.census.0,
                 height: self.census.1,
                 symmetric: self.symmetric,
+                threshold: self.census_threshold,
             },
             paths: self.paths,
             p1: self.p1,
             p2: self.p2,
             p2_gradient: self.p2_gradient,
             subpixel: self.subpixel,
-            uniqueness: self.uniqueness,
-            lr_check: (!self.no_lr_check).then_some(self.lr_check),
+            uniqueness: self.uniqueness.unwrap_or(base.uniqueness),
+            lr_check: if self.no_lr_check {
+                None
+            } else {
+                self.lr_check.or(base.lr_check)
+            },
             median: !self.no_median,
-            fill_holes: self.fill,
             band_bytes: None,
+            ..base
         }
     }
 }
