@@ -150,7 +150,7 @@ def main():
             pairs.append((f"{name} 1/{f}" if f > 1 else name, l, r, g, num // f))
     pairs.append(("layered low-texture scene (generated)",) + layered_scene(sk) + (16,))
     print(f"OpenCV {cv2.__version__}; gpucv {exe}")
-    print(f"{'pair':<44} {'method':<22} {'bad-1':>7} {'bad-2':>7} {'density':>8} {'bad2|out':>8} {'ms':>7}")
+    print(f"{'pair':<52} {'method':<22} {'bad-1':>7} {'bad-2':>7} {'density':>8} {'bad2|out':>8} {'ms':>7}")
     methods = [("gpucv (dense default)", []), ("gpucv --sparse", ["--sparse"])]
     wins = 0
     with tempfile.TemporaryDirectory() as tmp:
@@ -172,7 +172,7 @@ def main():
             rows.append(("cv2.StereoSGBM (5x5)", scores(cv, gt), ms))
             wins += rows[0][1][1] < rows[-1][1][1]
             for i, (method, (b1, b2, dens, bo), t) in enumerate(rows):
-                print(f"{label if i == 0 else '':<44} {method:<22} {100*b1:6.2f}% {100*b2:6.2f}% "
+                print(f"{label if i == 0 else '':<52} {method:<22} {100*b1:6.2f}% {100*b2:6.2f}% "
                       f"{100*dens:7.2f}% {100*bo:7.2f}% {t:7.0f}")
     print(f"the dense default's bad-2 (holes counted) below StereoSGBM's on {wins} of {len(pairs)} pairs")
     print("(gpucv ms: the whole command's wall time, process start, upload and file I/O included)")

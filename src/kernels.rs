@@ -85,6 +85,7 @@ kernels! {
     StereoSelectLanes => "stereo/select_lanes",
     StereoRefine => "stereo/refine",
     StereoFill => "stereo/fill",
+    StereoFillGroup => "stereo/fill_group",
     StereoDepth => "stereo/depth",
     StereoColormap => "stereo/colormap",
     CornerResponse => "features/corner_response",

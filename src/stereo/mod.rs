@@ -890,13 +890,20 @@ impl Recorder<'_> {
         );
         let mut post = vec![(refine, bind, [w.div_ceil(16), h.div_ceil(16), 1])];
         if p.fill_holes {
-            let fill = self.gpu.pipeline(Kernel::StereoFill, &Spec::plain())?;
+            // An invocation per row on the CPU shape (a row is a short sequential scan there); a
+            // workgroup of 256 per row on GPUs, which need the invocations.
+            let (kernel, groups) = if shape == KernelShape::Cpu {
+                (Kernel::StereoFill, [h.div_ceil(64), 1, 1])
+            } else {
+                (Kernel::StereoFillGroup, [h, 1, 1])
+            };
+            let fill = self.gpu.pipeline(kernel, &Spec::plain())?;
             let uniform = self.uniform(bytemuck::cast_slice(&[w, h, 0, 0]));
             let bind = self.bind_group(
                 &fill,
                 &[uniform.buffer().as_entire_buffer_binding(), out.binding()],
             );
-            post.push((fill, bind, [h.div_ceil(64), 1, 1]));
+            post.push((fill, bind, groups));
         }
         self.run("stereo_refine", &post);
         Ok(out)
@@ -969,6 +976,7 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
         Kernel::StereoCensus,
         Kernel::StereoRefine,
         Kernel::StereoFill,
+        Kernel::StereoFillGroup,
         Kernel::StereoDepth,
         Kernel::StereoColormap,
     ]

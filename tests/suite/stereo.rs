@@ -179,40 +179,46 @@ fn fill_rows(d: &[f32], w: usize) -> Vec<f32> {
 }
 
 /// The dense default is the checked map (left-right check exact, uniqueness 0.9) with its
-/// holes filled by the documented rule; the sparse set leaves its holes +inf.
+/// holes filled by the documented rule, in every shape (the CPU shape's invocation per row and
+/// the GPU shapes' workgroup per row, whose lanes own chunks of 3 pixels here, so that runs
+/// cross chunks); the sparse set leaves its holes +inf.
 #[test]
 fn the_dense_default_fills_the_checked_map_along_rows() {
-    let (w, h) = (128usize, 64usize);
+    let (w, h) = (600usize, 48usize);
     let (left, right, _, _) = stereogram(w, h, 6);
     let dense = StereoParams {
         num_disparities: 24,
         ..StereoParams::default()
     };
     assert!(dense.fill_holes && dense.lr_check == Some(0.0) && dense.uniqueness == 0.9);
-    let holes = run(
-        w,
-        h,
-        &left,
-        &right,
-        &StereoParams {
-            fill_holes: false,
-            ..dense
-        },
-    );
-    let invalid = holes.iter().filter(|v| v.is_infinite()).count();
-    // The left-right check leaves the occlusions and the left edge invalid.
-    assert!(invalid > 100, "only {invalid} invalid pixels to fill");
-    let filled = run(w, h, &left, &right, &dense);
-    let want = fill_rows(&holes, w);
-    let differ = (0..w * h)
-        .filter(|&i| filled[i].to_bits() != want[i].to_bits())
-        .count();
-    assert_eq!(differ, 0, "{differ} pixels differ from the rule");
-    // Every row has a valid pixel here, so nothing is left invalid.
-    assert!(
-        filled.iter().all(|v| v.is_finite()),
-        "holes left after filling"
-    );
+    for shape in SHAPES {
+        let g = shaped(shape, None);
+        let holes = run_on(
+            &g,
+            w,
+            h,
+            &left,
+            &right,
+            &StereoParams {
+                fill_holes: false,
+                ..dense
+            },
+        );
+        let invalid = holes.iter().filter(|v| v.is_infinite()).count();
+        // The left-right check leaves the occlusions and the left edge invalid.
+        assert!(invalid > 100, "only {invalid} invalid pixels to fill");
+        let filled = run_on(&g, w, h, &left, &right, &dense);
+        let want = fill_rows(&holes, w);
+        let differ = (0..w * h)
+            .filter(|&i| filled[i].to_bits() != want[i].to_bits())
+            .count();
+        assert_eq!(differ, 0, "{shape:?}: {differ} pixels differ from the rule");
+        // Every row has a valid pixel here, so nothing is left invalid.
+        assert!(
+            filled.iter().all(|v| v.is_finite()),
+            "{shape:?}: holes left after filling"
+        );
+    }
     let sparse = run(
         w,
         h,
