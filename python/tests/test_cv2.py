@@ -235,6 +235,14 @@ def test_stereo_finds_a_random_dot_stereogram():
     assert d.dtype == np.float32 and d.shape == left.shape
     visible = d[:, 32:]  # past the search range from the left edge
     assert np.mean(np.abs(visible - 9.0) <= 0.25) >= 0.99, np.mean(np.abs(visible - 9.0) <= 0.25)
+    # The default is the dense map; the strict sparse output leaves most of the left edge,
+    # which the right view does not see, +inf (a few small disparities agree there by chance).
+    assert np.isfinite(d).all()
+    sparse = gpucv.StereoSGM(numDisparities=32, paths=8, fillHoles=False, uniqueness=0.95,
+                             lrCheck=1.0).compute(left, right)
+    assert np.isinf(sparse[:, :9]).mean() >= 0.6, np.isinf(sparse[:, :9]).mean()  # 0.81 measured
+    kept = sparse[:, 32:][np.isfinite(sparse[:, 32:])]
+    assert kept.size >= 0.95 * visible.size and np.mean(np.abs(kept - 9.0) <= 0.25) >= 0.99
     with pytest.raises(ValueError, match="image sizes differ"):
         gpucv.StereoSGM().compute(left, np.ascontiguousarray(right[:, :100]))
 
