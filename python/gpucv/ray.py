@@ -100,19 +100,41 @@ def frame_pairs(folder):
     ]
 
 
-class Flow:
-    """Dense flow (gpucv.denseOpticalFlow) of each frame pair of a batch, written as
-    ``OUT_DIR/NAME.flo`` (and its colour coding as ``OUT_DIR/NAME.png`` with ``colour``);
-    returns the names, output paths and each field's mean length in pixels."""
+def check_flow_method(method, preset, params):
+    """One clear error for a method that does not exist or the other method's parameters."""
+    if method not in ("dis", "lk"):
+        raise ValueError(f"unknown flow method {method!r}: use 'dis' or 'lk'")
+    if method == "dis" and params:
+        raise ValueError(f"{', '.join(sorted(params))}: denseOpticalFlow parameters, "
+                         "given with method 'dis' (pass method='lk', or a DIS preset)")
+    if method == "lk" and preset is not None:
+        raise ValueError("preset is a DIS parameter, given with method 'lk'")
 
-    def __init__(self, out_dir, colour=False, **params):
+
+class Flow:
+    """Dense flow of each frame pair of a batch, written as ``OUT_DIR/NAME.flo`` (and its colour
+    coding as ``OUT_DIR/NAME.png`` with ``colour``); returns the names, output paths and each
+    field's mean length in pixels. ``method`` "dis" (the default) is
+    ``gpucv.DISOpticalFlow_create(preset).calc``, "lk" ``gpucv.denseOpticalFlow(**params)``."""
+
+    def __init__(self, out_dir, colour=False, method="dis", preset=None, **params):
+        check_flow_method(method, preset, params)
         os.makedirs(out_dir, exist_ok=True)
         self.out_dir, self.colour, self.params = out_dir, colour, params
+        self.dis = None
+        if method == "dis":
+            self.dis = gpucv.DISOpticalFlow_create(
+                gpucv.DISOPTICAL_FLOW_PRESET_MEDIUM if preset is None else preset)
+
+    def field(self, prev, nxt):
+        if self.dis is not None:
+            return self.dis.calc(prev, nxt, None)
+        return gpucv.denseOpticalFlow(prev, nxt, **self.params)[0]
 
     def __call__(self, batch):
         names, outputs, mean = [], [], []
         for name, a, b in zip(batch["name"], batch["prev"], batch["next"]):
-            f, _ = gpucv.denseOpticalFlow(gpucv.imread(str(a), 0), gpucv.imread(str(b), 0), **self.params)
+            f = self.field(gpucv.imread(str(a), 0), gpucv.imread(str(b), 0))
             path = os.path.join(self.out_dir, f"{name}.flo")
             gpucv.writeOpticalFlow(path, f)
             if self.colour:
@@ -123,15 +145,19 @@ class Flow:
         return {"name": np.array(names), "output": np.array(outputs), "mean": np.array(mean)}
 
 
-def flow(frames_dir, out_dir, actors=1, num_gpus=0, batch_size=1, colour=False, **params):
-    """Dense flow between consecutive frames of ``frames_dir`` on the Ray cluster; ``params``
-    go to ``gpucv.denseOpticalFlow``. Returns one row per frame pair, sorted by name."""
+def flow(frames_dir, out_dir, actors=1, num_gpus=0, batch_size=1, colour=False, method="dis",
+         preset=None, **params):
+    """Dense flow between consecutive frames of ``frames_dir`` on the Ray cluster: DIS with
+    ``preset`` (default ``gpucv.DISOPTICAL_FLOW_PRESET_MEDIUM``), or with ``method="lk"``
+    ``gpucv.denseOpticalFlow``, which ``params`` go to. Returns one row per frame pair, sorted
+    by name."""
+    check_flow_method(method, preset, params)  # before Ray starts anything
     import ray
 
     ds = ray.data.from_items(frame_pairs(frames_dir))
     out = ds.map_batches(
         Flow,
-        fn_constructor_kwargs=dict(out_dir=out_dir, colour=colour, **params),
+        fn_constructor_kwargs=dict(out_dir=out_dir, colour=colour, method=method, preset=preset, **params),
         batch_size=batch_size,
         concurrency=actors,
         num_gpus=num_gpus,

@@ -3,6 +3,7 @@
 import time
 
 import numpy as np
+import pytest
 import ray
 
 import gpucv
@@ -58,13 +59,21 @@ def test_ray_stereo_equals_the_single_process_result(tmp_path):
         tex = gpucv.GaussianBlur(tex, (0, 0), 1.5)
         for k in range(4):
             gpucv.imwrite(str(frames / f"f{k}.png"), np.ascontiguousarray(tex[:, 2 * k:2 * k + 80]))
-        rows = gpucv.ray.flow(str(frames), str(tmp_path / "flow"), actors=2, colour=True, levels=2)
-        assert [r["name"] for r in rows] == ["f0", "f1", "f2"]
-        for k, r in enumerate(rows):
-            want, _ = gpucv.denseOpticalFlow(gpucv.imread(str(frames / f"f{k}.png"), 0),
-                                             gpucv.imread(str(frames / f"f{k + 1}.png"), 0), levels=2)
-            got = gpucv.readOpticalFlow(r["output"])
-            assert np.array_equal(got, want), f"{r['name']} differs from the single-process flow"
-            assert np.array_equal(gpucv.imread(str(tmp_path / "flow" / f"f{k}.png")), gpucv.flowToColor(want))
+        # DIS medium by default; LK with its own parameters.
+        dis = gpucv.DISOpticalFlow_create(gpucv.DISOPTICAL_FLOW_PRESET_MEDIUM)
+        for out, kwargs in (("flow", {}), ("flow_lk", dict(method="lk", levels=2))):
+            rows = gpucv.ray.flow(str(frames), str(tmp_path / out), actors=2, colour=True, **kwargs)
+            assert [r["name"] for r in rows] == ["f0", "f1", "f2"]
+            for k, r in enumerate(rows):
+                prev = gpucv.imread(str(frames / f"f{k}.png"), 0)
+                nxt = gpucv.imread(str(frames / f"f{k + 1}.png"), 0)
+                want = dis.calc(prev, nxt, None) if not kwargs else gpucv.denseOpticalFlow(prev, nxt, levels=2)[0]
+                got = gpucv.readOpticalFlow(r["output"])
+                assert np.array_equal(got, want), f"{out}/{r['name']} differs from the single-process flow"
+                assert np.array_equal(gpucv.imread(str(tmp_path / out / f"f{k}.png")), gpucv.flowToColor(want))
+                # Each frame is the previous one moved 2 px to the left.
+                assert abs(float(np.median(got[..., 0])) + 2.0) < 0.1, (out, np.median(got[..., 0]))
+        with pytest.raises(ValueError, match="method 'dis'"):
+            gpucv.ray.flow(str(frames), str(tmp_path / "bad"), levels=2)
     finally:
         ray.shutdown()
