@@ -75,6 +75,8 @@ kernels! {
     MatchColBlocks => "matching/col_blocks",
     MatchScore => "matching/score",
     MatchScoreGroup => "matching/score_group",
+    KnnMatch => "matching/knn_match",
+    KnnMerge => "matching/knn_merge",
     StereoCensus => "stereo/census",
     StereoCensusStream => "stereo/census_stream",
     StereoCosts => "stereo/costs",
@@ -177,6 +179,7 @@ const SHARED: &[(&str, &str)] = &[
         "sgm_winner",
         include_str!("../shaders/shared/sgm_winner.wgsl"),
     ),
+    ("knn_rank", include_str!("../shaders/shared/knn_rank.wgsl")),
     (
         "match_window",
         include_str!("../shaders/shared/match_window.wgsl"),

@@ -5,6 +5,8 @@
 //! positions with non-maximum suppression; [`Recorder::match_template_multiscale`] searches
 //! the image's Gaussian pyramid.
 
+pub mod descriptors;
+
 use crate::border::Border;
 use crate::error::{Error, Result};
 use crate::fft::fast_length;
@@ -483,5 +485,6 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
             specs.push((k, Spec::plain().with("R", SpecValue::U32(r))));
         }
     }
+    specs.extend(descriptors::kernel_specs());
     specs
 }

@@ -8,6 +8,7 @@ mod common;
 #[cfg(feature = "cli")]
 mod cli;
 mod derivative;
+mod descriptors;
 mod dis;
 mod edges;
 mod engine;
