@@ -1,6 +1,6 @@
 # Type stubs of gpucv's compiled module (python/src/lib.rs). Arrays are numpy arrays of uint8
 # or float32, HxW or HxWxC with C = 1, 3 (BGR) or 4.
-from typing import Any, Optional, Sequence, Tuple
+from typing import Any, List, Optional, Sequence, Tuple
 
 import numpy as np
 import numpy.typing as npt
@@ -51,6 +51,19 @@ def imread(filename: str, flags: int = ...) -> Array:
     """cv2.imread through gpucv's readers; raises OSError instead of returning None."""
 def imwrite(filename: str, img: Array) -> bool:
     """cv2.imwrite, atomically; raises OSError on failure."""
+
+class DMatch:
+    """A match, as cv2.DMatch (imgIdx is always 0)."""
+    queryIdx: int
+    trainIdx: int
+    imgIdx: int
+    distance: float
+
+class BFMatcher:
+    """Brute-force descriptor matching on the GPU, as cv2.BFMatcher (L1, L2, Hamming; crossCheck; masks)."""
+    def __init__(self, normType: int = ..., crossCheck: bool = ...) -> None: ...
+    def knnMatch(self, queryDescriptors: Array, trainDescriptors: Array, k: int, mask: Optional[Array] = ...) -> List[List[DMatch]]: ...
+    def match(self, queryDescriptors: Array, trainDescriptors: Array, mask: Optional[Array] = ...) -> List[DMatch]: ...
 
 class StereoSGM:
     """Semi-global matching on census costs; compute() gives float32 pixels, +inf invalid."""

@@ -43,13 +43,14 @@ mod flow;
 mod frequency;
 mod geometry;
 mod io;
+mod matching;
 mod pyramid;
 mod stereo;
 
 use prelude::*;
 use {
     context::*, derivatives::*, features::*, filters::*, flow::*, frequency::*, geometry::*, io::*,
-    pyramid::*, stereo::*,
+    matching::*, pyramid::*, stereo::*,
 };
 
 /// gpucv's Python module (the package `gpucv` re-exports it).
@@ -79,6 +80,8 @@ fn _gpucv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(good_features_to_track, m)?)?;
     m.add_function(wrap_pyfunction!(calc_optical_flow_pyr_lk, m)?)?;
     m.add_class::<PyStereo>()?;
+    m.add_class::<PyBfMatcher>()?;
+    m.add_class::<PyDMatch>()?;
     m.add_function(wrap_pyfunction!(imread, m)?)?;
     m.add_function(wrap_pyfunction!(sep_filter_2d, m)?)?;
     m.add_function(wrap_pyfunction!(build_pyramid, m)?)?;

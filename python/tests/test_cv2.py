@@ -327,3 +327,43 @@ def test_dis_flow_matches_cv2():
         dis.calc(a, b)
     with pytest.raises(ValueError, match="preset"):
         gpucv.DISOpticalFlow_create(5)
+
+
+def test_bfmatcher_matches_cv2_on_sift_and_orb_descriptors():
+    # cv2's own detectors give the descriptors; both matchers see the same arrays.
+    a, b = image("rubberwhale1.png"), image("rubberwhale2.png")
+    sift = cv2.SIFT_create(nfeatures=800)
+    _, da = sift.detectAndCompute(a, None)
+    _, db = sift.detectAndCompute(b, None)
+    got = gpucv.BFMatcher(gpucv.NORM_L2).knnMatch(da, db, k=2)
+    want = cv2.BFMatcher(cv2.NORM_L2).knnMatch(da, db, k=2)
+    assert len(got) == len(want) == len(da)
+    for g, w in zip(got, want):
+        # SIFT's values are integers, so the squared sums are exact on both sides: the same
+        # trains, in the same order, and distances to f32 rounding of the root.
+        assert [m.trainIdx for m in g] == [m.trainIdx for m in w]
+        for m, n in zip(g, w):
+            assert m.queryIdx == n.queryIdx and abs(m.distance - n.distance) <= 1e-5 * max(n.distance, 1.0)
+    # Lowe's ratio test keeps the same matches; the cross-check the same pairs.
+    keep = lambda ms: [(m[0].queryIdx, m[0].trainIdx) for m in ms if m[0].distance < 0.75 * m[1].distance]
+    assert keep(got) == keep(want) and len(keep(got)) > 100
+    cross = [(m.queryIdx, m.trainIdx) for m in gpucv.BFMatcher(gpucv.NORM_L2, crossCheck=True).match(da, db)]
+    assert cross == [(m.queryIdx, m.trainIdx) for m in cv2.BFMatcher(cv2.NORM_L2, crossCheck=True).match(da, db)]
+    orb = cv2.ORB_create(nfeatures=500)
+    _, oa = orb.detectAndCompute(a, None)
+    _, ob = orb.detectAndCompute(b, None)
+    got = gpucv.BFMatcher(gpucv.NORM_HAMMING).knnMatch(oa, ob, k=2)
+    want = cv2.BFMatcher(cv2.NORM_HAMMING).knnMatch(oa, ob, k=2)
+    # Hamming distances are integers and tie often: cv2 keeps the lower train index first too.
+    assert [[(m.trainIdx, m.distance) for m in g] for g in got] == [[(m.trainIdx, m.distance) for m in w] for w in want]
+    # A mask that allows nothing for the first query and everything else.
+    mask = np.ones((len(oa), len(ob)), np.uint8)
+    mask[0] = 0
+    masked = gpucv.BFMatcher(gpucv.NORM_HAMMING).knnMatch(oa, ob, k=2, mask=mask)
+    assert masked[0] == [] and [(m.trainIdx, m.distance) for m in masked[1]] == [(m.trainIdx, m.distance) for m in want[1]]
+    with pytest.raises(TypeError, match="uint8"):
+        gpucv.BFMatcher(gpucv.NORM_HAMMING).knnMatch(da, db, k=2)
+    with pytest.raises(ValueError, match="values"):
+        gpucv.BFMatcher().knnMatch(da, db[:, :64].copy(), k=2)
+    with pytest.raises(ValueError, match="normType"):
+        gpucv.BFMatcher(3)
