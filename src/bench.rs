@@ -124,6 +124,8 @@ pub enum Suite {
     Flow,
     /// Resize, warps, remap and undistortion at the chosen size.
     Geometry,
+    /// Brute-force descriptor matching, 2,000 x 2,000 ([`features_rows`]).
+    Features,
 }
 
 /// The filter workloads of [`Suite::Quick`].
@@ -308,6 +310,55 @@ pub fn stereo_rows(
         let bytes = 12 * u64::from(w) * u64::from(h);
         let name = format!("stereo_{w}x{h}_d{d}_p{paths}");
         rows.extend(Timed::of(&report.ops, runs, dispatches).rows(&name, bytes, "stereo_"));
+    }
+    Ok(rows)
+}
+
+/// Brute-force matching of 2,000 queries against 2,000 trains, k = 2 (Lowe's ratio test): SIFT-
+/// sized descriptors (128 integer values in 0..256, as SIFT's) under L2 and ORB-sized ones
+/// (32 random bytes) under Hamming. The same in `benches/opencv_compare.py --suite features`
+/// through cv2.BFMatcher. Compulsory bytes: both sets read once, the matches written once.
+pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
+    use crate::matching::descriptors::{Descriptors, Norm};
+    let n = 2000usize;
+    let mut s = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = move || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 33) as u32
+    };
+    let floats: Vec<f32> = (0..2 * n * 128).map(|_| (next() % 256) as f32).collect();
+    let bytes: Vec<u8> = (0..2 * n * 32).map(|_| next() as u8).collect();
+    let (fq, ft) = floats.split_at(n * 128);
+    let (bq, bt) = bytes.split_at(n * 32);
+    let sift = (
+        Descriptors::from_f32(gpu, n, 128, fq)?,
+        Descriptors::from_f32(gpu, n, 128, ft)?,
+    );
+    let orb = (
+        Descriptors::from_bytes(gpu, n, 32, bq)?,
+        Descriptors::from_bytes(gpu, n, 32, bt)?,
+    );
+    let out = (n * 2 * 8) as u64;
+    let workloads: Vec<(&str, u64, Workload<'_>)> = vec![
+        (
+            "knn_match_2000x2000_sift128_l2_k2",
+            (2 * n * 128 * 4) as u64 + out,
+            Box::new(|r| r.knn_match(&sift.0, &sift.1, 2, Norm::L2, None).map(drop)),
+        ),
+        (
+            "knn_match_2000x2000_orb32_hamming_k2",
+            (2 * n * 32) as u64 + out,
+            Box::new(|r| {
+                r.knn_match(&orb.0, &orb.1, 2, Norm::Hamming, None)
+                    .map(drop)
+            }),
+        ),
+    ];
+    let mut rows = Vec::new();
+    for (name, bytes, work) in &workloads {
+        rows.extend(time_workload(gpu, work, iters)?.rows(name, *bytes, ""));
     }
     Ok(rows)
 }
@@ -789,7 +840,7 @@ pub fn run_suite(
         if i > 0
             && matches!(
                 suite,
-                Suite::Fft | Suite::Stereo | Suite::Flow | Suite::Geometry
+                Suite::Fft | Suite::Stereo | Suite::Flow | Suite::Geometry | Suite::Features
             )
         {
             break;
@@ -817,6 +868,9 @@ pub fn run_suite(
     }
     if suite == Suite::All || suite == Suite::Flow || quick {
         rows.extend(flow_rows(gpu, width, height, iters)?);
+    }
+    if suite == Suite::All || suite == Suite::Features {
+        rows.extend(features_rows(gpu, iters)?);
     }
     if suite == Suite::All || suite == Suite::Geometry {
         rows.extend(geometry_rows(gpu, &g, &c, iters, None)?);

@@ -57,7 +57,12 @@ pub(crate) struct PyBfMatcher {
 }
 
 /// A 2D array of descriptors, one a row, as the norm takes them.
-fn descriptors(gpu: &gpucv::Gpu, arr: &Bound<'_, PyAny>, norm: Norm, what: &str) -> PyResult<Descriptors> {
+fn descriptors(
+    gpu: &gpucv::Gpu,
+    arr: &Bound<'_, PyAny>,
+    norm: Norm,
+    what: &str,
+) -> PyResult<Descriptors> {
     let shape_err = |shape: &[usize]| {
         PyValueError::new_err(format!(
             "{what}: descriptors are a 2D array, one a row, got shape {shape:?}"
@@ -77,7 +82,10 @@ fn descriptors(gpu: &gpucv::Gpu, arr: &Bound<'_, PyAny>, norm: Norm, what: &str)
         if let Ok(a) = arr.extract::<PyReadonlyArrayDyn<'_, f32>>() {
             (a.shape().to_vec(), a.as_array().iter().copied().collect())
         } else if let Ok(a) = arr.extract::<PyReadonlyArrayDyn<'_, u8>>() {
-            (a.shape().to_vec(), a.as_array().iter().map(|&v| f32::from(v)).collect())
+            (
+                a.shape().to_vec(),
+                a.as_array().iter().map(|&v| f32::from(v)).collect(),
+            )
         } else {
             return Err(PyTypeError::new_err(format!(
                 "{what}: NORM_L1 and NORM_L2 take float32 or uint8 descriptors"
@@ -187,12 +195,11 @@ impl PyBfMatcher {
         let t = descriptors(&gpu, trainDescriptors, self.norm, "match (train)")?;
         let m = mask_of(&gpu, mask, q.len(), t.len())?;
         let (norm, cross) = (self.norm, self.cross_check);
-        Ok(
-            py.detach(|| gpu.match_descriptors(&q, &t, norm, cross, m.as_ref()))
-                .map_err(py_err)?
-                .into_iter()
-                .map(dmatch)
-                .collect(),
-        )
+        Ok(py
+            .detach(|| gpu.match_descriptors(&q, &t, norm, cross, m.as_ref()))
+            .map_err(py_err)?
+            .into_iter()
+            .map(dmatch)
+            .collect())
     }
 }

@@ -37,7 +37,7 @@ pub struct BenchArgs {
     iters: usize,
     /// Which workloads: quick (one per family, under a minute on lavapipe), all, filters
     /// (at --size), fft (2D FFTs from 256x256 to 4096x4096), stereo, flow (corners,
-    /// sparse and dense LK at --size) or geometry.
+    /// sparse and dense LK at --size), geometry or features (descriptor matching).
     #[arg(long, default_value = "quick", value_parser = parse_suite)]
     suite: gpucv::bench::Suite,
     /// FFT sizes, comma-separated (default: 256x256 to 4096x4096, 1920x1080, 1000x1000).
@@ -71,8 +71,9 @@ fn parse_suite(s: &str) -> std::result::Result<gpucv::bench::Suite, String> {
         "stereo" => Ok(gpucv::bench::Suite::Stereo),
         "flow" => Ok(gpucv::bench::Suite::Flow),
         "geometry" => Ok(gpucv::bench::Suite::Geometry),
+        "features" => Ok(gpucv::bench::Suite::Features),
         _ => Err(format!(
-            "unknown suite {s:?}: use quick, all, filters, fft, stereo, flow or geometry"
+            "unknown suite {s:?}: use quick, all, filters, fft, stereo, flow, geometry or features"
         )),
     }
 }
