@@ -3,7 +3,7 @@
 
     pip install opencv-python-headless numpy
     cargo build --release
-    python3 benches/opencv_compare.py [--size 1920x1080] [--iters 20] [--suite all|filters|fft|stereo|flow|geometry]
+    python3 benches/opencv_compare.py [--size 1920x1080] [--iters 20] [--suite all|filters|fft|stereo|flow|geometry|features]
                                       [--fft-sizes 1024x1024,...] [--gpucv target/release/gpucv]
 
 Runs `gpucv bench --json` (GPU timestamps) and then the same operations through OpenCV on the
@@ -181,11 +181,26 @@ def flow_workloads(w, h):
     }
 
 
+def features_workloads():
+    """The matching rows of gpucv bench (src/bench.rs, features_rows) through cv2.BFMatcher:
+    2,000 x 2,000 descriptors, k = 2; SIFT-sized integer values in 0..256 (L2) and ORB-sized
+    random bytes (Hamming). The data are drawn here (the same sizes and kinds, not the same
+    values: brute force costs the same for any values)."""
+    rng = np.random.default_rng(5)
+    fq, ft = (rng.integers(0, 256, (2000, 128)).astype(np.float32) for _ in range(2))
+    bq, bt = (rng.integers(0, 256, (2000, 32), dtype=np.uint8) for _ in range(2))
+    l2, ham = cv2.BFMatcher(cv2.NORM_L2), cv2.BFMatcher(cv2.NORM_HAMMING)
+    return {
+        "knn_match_2000x2000_sift128_l2_k2": lambda: l2.knnMatch(fq, ft, k=2),
+        "knn_match_2000x2000_orb32_hamming_k2": lambda: ham.knnMatch(bq, bt, k=2),
+    }
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--size", default="1920x1080")
     ap.add_argument("--iters", type=int, default=20)
-    ap.add_argument("--suite", default="all", choices=["all", "filters", "fft", "stereo", "flow", "geometry"])
+    ap.add_argument("--suite", default="all", choices=["all", "filters", "fft", "stereo", "flow", "geometry", "features"])
     ap.add_argument("--stereo", default=None, help="stereo cases WxH:D:P, comma-separated (default: gpucv's)")
     ap.add_argument("--fft-sizes", default=None, help="comma-separated WxH list (default: gpucv's)")
     ap.add_argument("--gpucv", default=None, help="gpucv binary (default: target/release, then target/debug)")
@@ -215,13 +230,16 @@ def main():
         gpu = json.load(open(out))
 
     cv_times = {}
-    if args.suite not in ("fft", "stereo", "flow", "geometry"):
+    if args.suite not in ("fft", "stereo", "flow", "geometry", "features"):
         cv_times = {name: median_ms(fn, args.iters) for name, fn in workloads(w, h).items()}
     np_times = {}
     flow = None
     if args.suite in ("all", "geometry"):
         for name, fn in geometry_workloads(w, h).items():
             cv_times[name] = median_ms(fn, args.iters)
+    if args.suite in ("all", "features"):
+        for name, fn in features_workloads().items():
+            cv_times[name] = median_ms(fn, min(args.iters, 5))
     for r in gpu["rows"]:
         if r["name"] in ("corner_response_3x3_gray", "lk_sparse_2000pts_21x21_l3", "dense_lk_15x15_l3",
                          "dis_medium", "dis_fast"):
@@ -239,7 +257,7 @@ def main():
     print(f"gpucv: {gpu['adapter']} ({gpu['backend']})")
     print(f"OpenCV {cv2.__version__}, {cv2.getNumThreads()} threads, CPU wall time")
     print(f"{w}x{h}, median of {args.iters} runs\n")
-    print(f"{'workload':<24} {'gpucv ms':>10} {'OpenCV ms':>10} {'gpucv/OpenCV':>13} {'numpy ms':>10} {'rustfft ms':>11}")
+    print(f"{'workload':<36} {'gpucv ms':>10} {'OpenCV ms':>10} {'gpucv/OpenCV':>13} {'numpy ms':>10} {'rustfft ms':>11}")
     rows = []
     for r in gpu["rows"]:
         cv_ms = cv_times.get(r["name"])
@@ -253,7 +271,7 @@ def main():
         extra = ""
         if np_ms is not None:
             extra = f" {np_ms:>10.3f} {rust_ms:>11.3f}" if rust_ms else f" {np_ms:>10.3f} {'-':>11}"
-        print(f"{r['name']:<24} {r['gpu_ms']:>10.3f} {cv_ms:>10.3f} {ratio:>13.2f}{extra}")
+        print(f"{r['name']:<36} {r['gpu_ms']:>10.3f} {cv_ms:>10.3f} {ratio:>13.2f}{extra}")
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"gpucv": gpu, "opencv_version": cv2.__version__, "rows": rows}, f, indent=1)
