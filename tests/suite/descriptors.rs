@@ -29,6 +29,9 @@ fn bytes(rows: usize, n: usize, seed: u64) -> Vec<u8> {
     (0..rows * n).map(|_| r() as u8).collect()
 }
 
+/// Each query's matches: (train, distance), nearest first.
+type Ranked = Vec<Vec<(usize, f64)>>;
+
 /// The host's brute force: each query's allowed trains by (distance, index), the first k.
 fn reference(
     q: &[f64],
@@ -37,7 +40,7 @@ fn reference(
     k: usize,
     dist: impl Fn(&[f64], &[f64]) -> f64,
     allowed: Option<&[bool]>,
-) -> Vec<Vec<(usize, f64)>> {
+) -> Ranked {
     let nt = t.len() / dims;
     q.chunks(dims)
         .enumerate()
@@ -75,7 +78,7 @@ fn hamming(a: &[f64], b: &[f64]) -> f64 {
 
 /// The GPU's matches equal the reference's: the same trains in the same order, distances
 /// within 1e-6 relative (the L2 root in f32 against f64; L1 and Hamming are exact).
-fn same(got: &[Vec<DMatch>], want: &[Vec<(usize, f64)>], what: &str) {
+fn same(got: &[Vec<DMatch>], want: &Ranked, what: &str) {
     assert_eq!(got.len(), want.len(), "{what}: query count");
     for (qi, (g, w)) in got.iter().zip(want).enumerate() {
         let trains: Vec<usize> = g.iter().map(|m| m.train as usize).collect();
@@ -113,7 +116,7 @@ fn float_descriptors_match_the_brute_force_in_both_shapes() {
         tv.iter().map(|&v| f64::from(v)).collect(),
     );
     // The five nearest of each query under each norm; smaller k take their first ones.
-    let nearest: Vec<(Norm, Vec<Vec<(usize, f64)>>)> =
+    let nearest: Vec<(Norm, Ranked)> =
         [(Norm::L1, l1 as fn(&[f64], &[f64]) -> f64), (Norm::L2, l2)]
             .into_iter()
             .map(|(norm, dist)| (norm, reference(&q64, &t64, dims, 5, dist, None)))
@@ -124,8 +127,7 @@ fn float_descriptors_match_the_brute_force_in_both_shapes() {
         for (norm, five) in &nearest {
             for k in [1, 2, 5] {
                 let got = g.knn_match(&q, &t, k, *norm, None).unwrap();
-                let want: Vec<Vec<(usize, f64)>> =
-                    five.iter().map(|m| m[..k as usize].to_vec()).collect();
+                let want: Ranked = five.iter().map(|m| m[..k as usize].to_vec()).collect();
                 same(&got, &want, &format!("{shape:?} {norm:?} k={k}"));
             }
         }
