@@ -24,6 +24,11 @@ fn floats(rows: usize, dims: usize, levels: u32, seed: u64) -> Vec<f32> {
     (0..rows * dims).map(|_| (r() % levels) as f32).collect()
 }
 
+/// Values as f64, for the reference.
+fn wide<T: Copy + Into<f64>>(v: &[T]) -> Vec<f64> {
+    v.iter().map(|&x| x.into()).collect()
+}
+
 fn bytes(rows: usize, n: usize, seed: u64) -> Vec<u8> {
     let mut r = lcg(seed);
     (0..rows * n).map(|_| r() as u8).collect()
@@ -111,10 +116,7 @@ fn float_descriptors_match_the_brute_force_in_both_shapes() {
     // Few levels, so that equal distances occur and their order is checked.
     let qv = floats(nq, dims, 6, 1);
     let tv = floats(nt, dims, 6, 2);
-    let (q64, t64): (Vec<f64>, Vec<f64>) = (
-        qv.iter().map(|&v| f64::from(v)).collect(),
-        tv.iter().map(|&v| f64::from(v)).collect(),
-    );
+    let (q64, t64) = (wide(&qv), wide(&tv));
     // The five nearest of each query under each norm; smaller k take their first ones.
     let nearest: Vec<(Norm, Ranked)> =
         [(Norm::L1, l1 as fn(&[f64], &[f64]) -> f64), (Norm::L2, l2)]
@@ -142,10 +144,7 @@ fn binary_descriptors_match_the_brute_force_in_both_shapes() {
         let (nq, nt) = (257, 700);
         let qb = bytes(nq, n, 3);
         let tb = bytes(nt, n, 4);
-        let (q64, t64): (Vec<f64>, Vec<f64>) = (
-            qb.iter().map(|&v| f64::from(v)).collect(),
-            tb.iter().map(|&v| f64::from(v)).collect(),
-        );
+        let (q64, t64) = (wide(&qb), wide(&tb));
         let want = reference(&q64, &t64, n, 2, hamming, None);
         for (shape, g) in shapes() {
             let q = Descriptors::from_bytes(&g, nq, n, &qb).unwrap();
@@ -164,10 +163,7 @@ fn masks_and_the_cross_check_follow_opencv() {
     let (nq, nt, dims) = (90, 150, 16);
     let qv = floats(nq, dims, 200, 5);
     let tv = floats(nt, dims, 200, 6);
-    let (q64, t64): (Vec<f64>, Vec<f64>) = (
-        qv.iter().map(|&v| f64::from(v)).collect(),
-        tv.iter().map(|&v| f64::from(v)).collect(),
-    );
+    let (q64, t64) = (wide(&qv), wide(&tv));
     let mut r = lcg(7);
     let mut allowed: Vec<bool> = (0..nq * nt).map(|_| r() % 10 < 7).collect();
     // Query 0 may match nothing, query 1 only train 5.
