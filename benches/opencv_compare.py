@@ -182,7 +182,7 @@ def flow_workloads(w, h):
 
 
 def features_workloads():
-    """The matching rows of gpucv bench (src/bench.rs, features_rows) through cv2.BFMatcher:
+    """The matching and RANSAC rows of gpucv bench (src/bench.rs, features_rows) through cv2:
     2,000 x 2,000 descriptors, k = 2; SIFT-sized integer values in 0..256 (L2) and ORB-sized
     random bytes (Hamming). The data are drawn here (the same sizes and kinds, not the same
     values: brute force costs the same for any values)."""
@@ -190,9 +190,20 @@ def features_workloads():
     fq, ft = (rng.integers(0, 256, (2000, 128)).astype(np.float32) for _ in range(2))
     bq, bt = (rng.integers(0, 256, (2000, 32), dtype=np.uint8) for _ in range(2))
     l2, ham = cv2.BFMatcher(cv2.NORM_L2), cv2.BFMatcher(cv2.NORM_HAMMING)
+    # RANSAC: 2,000 pairs under the bench's homography, 40 % moved by up to 100 px, with
+    # OpenCV's defaults: cv2 stops adaptively after a few dozen samples here, while gpucv's row
+    # solves and scores all 2,000 (cv2 takes no confidence of 1 that would make it do the same).
+    src = np.column_stack([rng.integers(0, 1600, 2000), rng.integers(0, 1200, 2000)]).astype(np.float32)
+    w = 6e-5 * src[:, 0] - 4e-5 * src[:, 1] + 1.0
+    dst = np.column_stack([(0.92 * src[:, 0] + 0.08 * src[:, 1] + 35.0) / w,
+                           (-0.05 * src[:, 0] + 1.04 * src[:, 1] - 20.0) / w]).astype(np.float32)
+    moved = np.arange(2000) % 5 < 2
+    dst[moved] += rng.integers(-100, 100, (int(moved.sum()), 2)).astype(np.float32)
     return {
         "knn_match_2000x2000_sift128_l2_k2": lambda: l2.knnMatch(fq, ft, k=2),
         "knn_match_2000x2000_orb32_hamming_k2": lambda: ham.knnMatch(bq, bt, k=2),
+        "ransac_homography_2000pairs_2000samples":
+            lambda: cv2.findHomography(src, dst, cv2.RANSAC, 3.0, maxIters=2000, confidence=0.995),
     }
 
 

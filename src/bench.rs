@@ -314,7 +314,8 @@ pub fn stereo_rows(
     Ok(rows)
 }
 
-/// Brute-force matching of 2,000 queries against 2,000 trains, k = 2 (Lowe's ratio test): SIFT-
+/// Brute-force matching of 2,000 queries against 2,000 trains, k = 2 (Lowe's ratio test), and
+/// RANSAC for a homography over 2,000 pairs (below). Matching: SIFT-
 /// sized descriptors (128 integer values in 0..256, as SIFT's) under L2 and ORB-sized ones
 /// (32 random bytes) under Hamming. The same in `benches/opencv_compare.py --suite features`
 /// through cv2.BFMatcher. Compulsory bytes: both sets read once, the matches written once.
@@ -356,6 +357,41 @@ pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
             }),
         ),
     ];
+    // RANSAC: 2,000 pairs under a homography, 40 % of them moved away, and the 2,000 samples
+    // that `Ransac::default()` allows, solved and scored (what Gpu::find_homography_ransac
+    // records; the host's sampling and refit are not timed).
+    let pairs: Vec<[f32; 4]> = (0..n)
+        .map(|i| {
+            let (x, y) = ((next() % 1600) as f32, (next() % 1200) as f32);
+            let w = 6e-5 * x - 4e-5 * y + 1.0;
+            let (mut u, mut v) = (
+                (0.92 * x + 0.08 * y + 35.0) / w,
+                (-0.05 * x + 1.04 * y - 20.0) / w,
+            );
+            if i % 5 < 2 {
+                u += (next() % 200) as f32 - 100.0;
+                v += (next() % 200) as f32 - 100.0;
+            }
+            [x, y, u, v]
+        })
+        .collect();
+    let samples: Vec<[f32; 4]> = (0..n)
+        .map(|_| {
+            let a = next() % n as u32;
+            let b = (a + 1 + next() % (n as u32 - 1)) % n as u32;
+            let c = (b + 1 + next() % 7) % n as u32;
+            let d = (c + 1 + next() % 11) % n as u32;
+            [a, b, c, d].map(f32::from_bits)
+        })
+        .collect();
+    let pairs = GpuImage::<Rgba>::from_slice(gpu, n as u32, 1, &pairs)?;
+    let samples = GpuImage::<Rgba>::from_slice(gpu, n as u32, 1, &samples)?;
+    let mut workloads = workloads;
+    workloads.push((
+        "ransac_homography_2000pairs_2000samples",
+        (n * 16 * 2 + n * 4) as u64,
+        Box::new(|r| r.ransac_homography_scores(&pairs, &samples, 9.0).map(drop)),
+    ));
     let mut rows = Vec::new();
     for (name, bytes, work) in &workloads {
         rows.extend(time_workload(gpu, work, iters)?.rows(name, *bytes, ""));

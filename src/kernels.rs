@@ -68,6 +68,8 @@ kernels! {
     CannyLink => "edges/canny_link",
     CannyMark => "edges/canny_mark",
     CannyOutput => "edges/canny_output",
+    RansacHypotheses => "geometry/ransac_hypotheses",
+    RansacScore => "geometry/ransac_score",
     MatchCorrelate => "matching/correlate",
     MatchRowBlocks => "matching/row_blocks",
     MatchRowSums => "matching/row_sums",

@@ -48,12 +48,40 @@ pub fn find_homography(src: &[[f64; 2]], dst: &[[f64; 2]]) -> Result<[[f64; 3]; 
 }
 
 /// RANSAC: the homography with the most inliers among 4-pair samples, refitted by the DLT on
-/// its inliers; returns it and which pairs are inliers.
+/// its inliers; returns it and which pairs are inliers. The CPU twin of
+/// [`Gpu::find_homography_ransac`](crate::Gpu::find_homography_ransac).
 pub fn find_homography_ransac(
     src: &[[f64; 2]],
     dst: &[[f64; 2]],
     params: &Ransac,
 ) -> Result<([[f64; 3]; 3], Vec<bool>)> {
+    check_ransac(src, dst, params)?;
+    let n = src.len();
+    let t2 = params.threshold * params.threshold;
+    let count_of = |h: &DMat3| {
+        (0..n)
+            .filter(|&i| reproj_err2(h, src[i], dst[i]) <= t2)
+            .count()
+    };
+    let mut draw = sampler(n, params.seed);
+    let mut stop = Stopping::new(n, params);
+    let mut best: Option<DMat3> = None;
+    while stop.goes_on() {
+        let idx = draw();
+        let Some((s, d)) = usable_sample(src, dst, &idx) else {
+            continue;
+        };
+        let Some(h) = dlt(&s, &d) else { continue };
+        if stop.better(count_of(&h)) {
+            best = Some(h);
+        }
+    }
+    let h = best.ok_or_else(all_degenerate)?;
+    Ok(refit(src, dst, h, t2))
+}
+
+/// The checks of both RANSACs: the pairs, the settings, and points that determine a homography.
+pub(crate) fn check_ransac(src: &[[f64; 2]], dst: &[[f64; 2]], params: &Ransac) -> Result<()> {
     check_pairs(src, dst)?;
     let ok = params.threshold > 0.0 && params.confidence > 0.0 && params.confidence < 1.0;
     if !ok {
@@ -68,61 +96,114 @@ pub fn find_homography_ransac(
             "the points are collinear (or nearly): they do not determine a homography",
         ));
     }
-    let n = src.len();
-    let mut rng = params.seed | 1;
-    let mut next = move || {
-        rng ^= rng << 13;
-        rng ^= rng >> 7;
-        rng ^= rng << 17;
-        rng
-    };
-    let t2 = params.threshold * params.threshold;
-    let inliers_of = |h: &DMat3| -> Vec<bool> {
-        (0..n)
-            .map(|i| reproj_err2(h, src[i], dst[i]) <= t2)
-            .collect()
-    };
-    let mut best: Option<(usize, DMat3)> = None;
-    let mut needed = f64::from(params.max_iters);
-    let mut it = 0u32;
-    while f64::from(it) < needed && it < params.max_iters {
-        it += 1;
+    Ok(())
+}
+
+pub(crate) fn all_degenerate() -> Error {
+    Error::param(
+        "points",
+        "every sample of four pairs was degenerate (collinear points)",
+    )
+}
+
+/// RANSAC's samples in drawing order: four distinct pair indices each, from the seed
+/// (xorshift), so that both RANSACs draw the same ones.
+pub(crate) fn sampler(n: usize, seed: u64) -> impl FnMut() -> [usize; 4] {
+    let mut rng = seed | 1;
+    move || {
         let mut idx = [0usize; 4];
         let mut k = 0;
         while k < 4 {
-            let c = (next() % n as u64) as usize;
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            let c = (rng % n as u64) as usize;
             if !idx[..k].contains(&c) {
                 idx[k] = c;
                 k += 1;
             }
         }
-        let s: Vec<[f64; 2]> = idx.iter().map(|&i| src[i]).collect();
-        let d: Vec<[f64; 2]> = idx.iter().map(|&i| dst[i]).collect();
-        if any_three_collinear(&s) || any_three_collinear(&d) {
-            continue;
-        }
-        let Some(h) = dlt(&s, &d) else { continue };
-        let count = inliers_of(&h).iter().filter(|&&b| b).count();
-        if best.as_ref().is_none_or(|b| count > b.0) {
-            best = Some((count, h));
-            let w = count as f64 / n as f64;
-            let p_fail = 1.0 - w.powi(4);
-            needed = if p_fail <= 0.0 {
-                0.0
-            } else {
-                ((1.0 - params.confidence).ln() / p_fail.ln()).ceil()
-            };
+        idx
+    }
+}
+
+/// A sample's points, or `None` when three of them (source or destination) are collinear.
+pub(crate) fn usable_sample(
+    src: &[[f64; 2]],
+    dst: &[[f64; 2]],
+    idx: &[usize; 4],
+) -> Option<(Vec<[f64; 2]>, Vec<[f64; 2]>)> {
+    let s: Vec<[f64; 2]> = idx.iter().map(|&i| src[i]).collect();
+    let d: Vec<[f64; 2]> = idx.iter().map(|&i| dst[i]).collect();
+    (!any_three_collinear(&s) && !any_three_collinear(&d)).then_some((s, d))
+}
+
+/// RANSAC's adaptive stopping, as OpenCV's: at most `max_iters` samples, fewer once the best
+/// inlier share w makes a sample of inliers only likely (1 - w^4 over the draws falls under
+/// 1 - confidence). The best is the first sample with the most inliers.
+pub(crate) struct Stopping {
+    n: usize,
+    confidence: f64,
+    max_iters: u32,
+    needed: f64,
+    drawn: u32,
+    best: Option<usize>,
+}
+
+impl Stopping {
+    pub(crate) fn new(n: usize, params: &Ransac) -> Stopping {
+        Stopping {
+            n,
+            confidence: params.confidence,
+            max_iters: params.max_iters,
+            needed: f64::from(params.max_iters),
+            drawn: 0,
+            best: None,
         }
     }
-    let (_, h) = best.ok_or_else(|| {
-        Error::param(
-            "points",
-            "every sample of four pairs was degenerate (collinear points)",
-        )
-    })?;
+
+    /// Whether another sample is drawn (and counts it).
+    pub(crate) fn goes_on(&mut self) -> bool {
+        if f64::from(self.drawn) < self.needed && self.drawn < self.max_iters {
+            self.drawn += 1;
+            true
+        } else {
+            false
+        }
+    }
+
+    /// Whether a sample with `count` inliers is the new best (and updates the stop).
+    pub(crate) fn better(&mut self, count: usize) -> bool {
+        if self.best.is_some_and(|b| count <= b) {
+            return false;
+        }
+        self.best = Some(count);
+        let w = count as f64 / self.n as f64;
+        let p_fail = 1.0 - w.powi(4);
+        self.needed = if p_fail <= 0.0 {
+            0.0
+        } else {
+            ((1.0 - self.confidence).ln() / p_fail.ln()).ceil()
+        };
+        true
+    }
+}
+
+/// The best sample's homography refitted by the DLT on its inliers (twice: the refit may
+/// gain a few), with the final inlier mask.
+pub(crate) fn refit(
+    src: &[[f64; 2]],
+    dst: &[[f64; 2]],
+    mut h: DMat3,
+    t2: f64,
+) -> ([[f64; 3]; 3], Vec<bool>) {
+    let n = src.len();
+    let inliers_of = |h: &DMat3| -> Vec<bool> {
+        (0..n)
+            .map(|i| reproj_err2(h, src[i], dst[i]) <= t2)
+            .collect()
+    };
     let mut mask = inliers_of(&h);
-    let mut h = h;
-    // Refit on the inliers (twice: the refit may gain a few).
     for _ in 0..2 {
         let s: Vec<[f64; 2]> = (0..n).filter(|&i| mask[i]).map(|i| src[i]).collect();
         let d: Vec<[f64; 2]> = (0..n).filter(|&i| mask[i]).map(|i| dst[i]).collect();
@@ -141,7 +222,7 @@ pub fn find_homography_ransac(
             None => break,
         }
     }
-    Ok((rows(&h), mask))
+    (rows(&h), mask)
 }
 
 /// Maps a point through a homography (row-major).

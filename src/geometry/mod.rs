@@ -15,6 +15,7 @@
 mod calib_file;
 mod camera;
 mod homography;
+mod ransac;
 mod rectify;
 
 pub use camera::{Camera, Distortion};
@@ -394,6 +395,9 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
             Kernel::ResizeLinearStream,
             crate::recording::whole_image_spec(px, (4, RESIZE_ROWS)),
         ));
+    }
+    for k in [Kernel::RansacHypotheses, Kernel::RansacScore] {
+        specs.push((k, Spec::plain()));
     }
     specs
 }

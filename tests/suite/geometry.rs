@@ -700,3 +700,68 @@ fn resize_shapes_agree_exactly() {
         }
     }
 }
+
+/// RANSAC on the GPU against its CPU twin and the truth: 2,000 pairs of a 1600x1200 view under
+/// a perspective homography, with noise of up to 0.5 px and 40 % outliers (moved 10 to 200 px).
+/// Both draw the same samples, and the GPU scores them in f32: the kept model's inliers are
+/// the CPU's but for pairs at the threshold, and both models put the image's corners within
+/// 0.5 px of the truth.
+#[test]
+fn ransac_on_the_gpu_finds_the_cpu_twins_inliers() {
+    let g = crate::common::gpu();
+    let h_true = [[0.92, 0.08, 35.0], [-0.05, 1.04, -20.0], [6e-5, -4e-5, 1.0]];
+    let mut s = 12345u64;
+    let mut rnd = move || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let n = 2000;
+    let src: Vec<[f64; 2]> = (0..n).map(|_| [1600.0 * rnd(), 1200.0 * rnd()]).collect();
+    let mut outlier = vec![false; n];
+    let dst: Vec<[f64; 2]> = src
+        .iter()
+        .enumerate()
+        .map(|(i, &p)| {
+            let q = apply_homography(&h_true, p);
+            let mut d = [q[0] + (rnd() - 0.5), q[1] + (rnd() - 0.5)];
+            if i % 5 < 2 {
+                outlier[i] = true;
+                let (r, a) = (10.0 + 190.0 * rnd(), std::f64::consts::TAU * rnd());
+                d = [d[0] + r * a.cos(), d[1] + r * a.sin()];
+            }
+            d
+        })
+        .collect();
+    let params = Ransac::default();
+    let (hc, mc) = find_homography_ransac(&src, &dst, &params).unwrap();
+    let (hg, mg) = g.find_homography_ransac(&src, &dst, &params).unwrap();
+    let corners = [[0.0, 0.0], [1600.0, 0.0], [0.0, 1200.0], [1600.0, 1200.0]];
+    for (h, what) in [(&hc, "CPU"), (&hg, "GPU")] {
+        let worst = corners
+            .iter()
+            .map(|&c| {
+                let (a, b) = (apply_homography(h, c), apply_homography(&h_true, c));
+                (a[0] - b[0]).hypot(a[1] - b[1])
+            })
+            .fold(0.0, f64::max);
+        println!("{what}: corners within {worst:.4} px");
+        assert!(worst <= 0.5, "{what}: corners off by {worst} px");
+    }
+    let differ = mc.iter().zip(&mg).filter(|(a, b)| a != b).count();
+    assert!(differ <= n / 200, "{differ} pairs differ between the twins");
+    // Every true inlier is within the threshold; outliers moved less than 3 px are rare.
+    let missed = (0..n).filter(|&i| !outlier[i] && !mg[i]).count();
+    let taken = (0..n).filter(|&i| outlier[i] && mg[i]).count();
+    println!("twins differ on {differ} pairs; missed {missed} inliers, took {taken} outliers");
+    assert!(
+        missed == 0 && taken <= 10,
+        "missed {missed}, outliers taken {taken}"
+    );
+    // The same errors as the twin.
+    let e = g
+        .find_homography_ransac(&src[..3], &dst[..3], &params)
+        .unwrap_err();
+    assert!(e.to_string().contains("four"), "{e}");
+}

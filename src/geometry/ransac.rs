@@ -1,0 +1,162 @@
+//! RANSAC for homographies on the GPU ([`Gpu::find_homography_ransac`]): the hypotheses of
+//! all samples solved and scored in parallel (`geometry/ransac_hypotheses`, then
+//! `geometry/ransac_score` with a workgroup per hypothesis), in one submission. The host
+//! draws the samples as its CPU twin [`find_homography_ransac`](super::find_homography_ransac)
+//! does, rejects the degenerate ones, replays the adaptive stopping over the scores in drawing
+//! order (so the best is the one the sequential RANSAC would keep, up to f32 against f64 at
+//! the threshold), and refits it on its inliers in f64.
+
+use glam::DMat3;
+
+use super::homography::{
+    all_degenerate, check_ransac, refit, sampler, usable_sample, Ransac, Stopping,
+};
+use crate::error::Result;
+use crate::gpu::Gpu;
+use crate::image::{GpuImage, Gray, Rgba};
+use crate::kernels::{Kernel, Spec};
+use crate::recording::Recorder;
+
+/// Marks a degenerate sample for the hypothesis kernel.
+const SKIP: u32 = u32::MAX;
+/// Workgroups per dispatch row.
+const ROW_GROUPS: u32 = 65535;
+
+impl Gpu {
+    /// `cv2.findHomography(src, dst, RANSAC, threshold)` with every sample's hypothesis
+    /// solved and scored on the GPU: the homography (row-major, H[2][2] = 1) and which pairs
+    /// are its inliers. Draws `max_iters` samples (the adaptive stop then picks among them);
+    /// the same errors as the CPU twin.
+    pub fn find_homography_ransac(
+        &self,
+        src: &[[f64; 2]],
+        dst: &[[f64; 2]],
+        params: &Ransac,
+    ) -> Result<([[f64; 3]; 3], Vec<bool>)> {
+        check_ransac(src, dst, params)?;
+        let n = src.len();
+        let mut draw = sampler(n, params.seed);
+        let samples: Vec<[u32; 4]> = (0..params.max_iters.max(1))
+            .map(|_| {
+                let idx = draw();
+                match usable_sample(src, dst, &idx) {
+                    Some(_) => idx.map(|i| i as u32),
+                    None => [SKIP; 4],
+                }
+            })
+            .collect();
+        let count = samples.len() as u32;
+        let pairs: Vec<[f32; 4]> = src
+            .iter()
+            .zip(dst)
+            .map(|(s, d)| [s[0] as f32, s[1] as f32, d[0] as f32, d[1] as f32])
+            .collect();
+        let pairs_img = GpuImage::<Rgba>::from_slice(self, n as u32, 1, &pairs)?;
+        let flat: Vec<f32> = samples
+            .iter()
+            .flatten()
+            .map(|&v| f32::from_bits(v))
+            .collect();
+        let samples_img = GpuImage::<Rgba>::from_slice(
+            self,
+            count,
+            1,
+            &flat
+                .chunks(4)
+                .map(|c| [c[0], c[1], c[2], c[3]])
+                .collect::<Vec<_>>(),
+        )?;
+        let mut rec = self.recorder();
+        let t2 = (params.threshold * params.threshold) as f32;
+        let (hyp, counts) = rec.ransac_homography_scores(&pairs_img, &samples_img, t2)?;
+        rec.submit()?;
+        let hyp = hyp.download(self)?;
+        let counts: Vec<u32> = counts
+            .download(self)?
+            .into_iter()
+            .map(f32::to_bits)
+            .collect();
+        // The sequential RANSAC over the scores, in drawing order.
+        let mut stop = Stopping::new(n, params);
+        let mut best = None;
+        let mut i = 0;
+        while stop.goes_on() {
+            let k = i;
+            i += 1;
+            if hyp[3 * k + 2][3] == 0.0 {
+                continue;
+            }
+            if stop.better(counts[k] as usize) {
+                best = Some(k);
+            }
+        }
+        let k = best.ok_or_else(all_degenerate)?;
+        let (a, b, c) = (hyp[3 * k], hyp[3 * k + 1], hyp[3 * k + 2]);
+        let h = DMat3::from_cols_array(&[
+            f64::from(a[0]),
+            f64::from(a[3]),
+            f64::from(b[2]),
+            f64::from(a[1]),
+            f64::from(b[0]),
+            f64::from(b[3]),
+            f64::from(a[2]),
+            f64::from(b[1]),
+            f64::from(c[0]),
+        ]);
+        Ok(refit(src, dst, h, params.threshold * params.threshold))
+    }
+}
+
+impl Recorder<'_> {
+    /// The hypotheses and inlier counts of RANSAC samples: `pairs` holds (source x, y,
+    /// destination x, y) per pair, `samples` four pair indices per sample (`u32::MAX` in the
+    /// first: degenerate), as bits; `t2` is the threshold squared. Returns three RGBA values
+    /// per sample (H row-major, h22 = 1, validity last) and a count per sample (u32 bits).
+    pub(crate) fn ransac_homography_scores(
+        &mut self,
+        pairs: &GpuImage<Rgba>,
+        samples: &GpuImage<Rgba>,
+        t2: f32,
+    ) -> Result<(GpuImage<Rgba>, GpuImage<Gray>)> {
+        let (n, count) = (pairs.width(), samples.width());
+        let hyp = self.output::<Rgba>(3 * count, 1)?;
+        let counts = self.output::<Gray>(count, 1)?;
+        let solve = self
+            .gpu()
+            .pipeline(Kernel::RansacHypotheses, &Spec::plain())?;
+        let uniform = self.uniform(bytemuck::cast_slice(&[count, n, 0, 0]));
+        let bind = self.bind_group(
+            &solve,
+            &[
+                uniform.buffer().as_entire_buffer_binding(),
+                pairs.binding(),
+                samples.binding(),
+                hyp.binding(),
+            ],
+        );
+        let score = self.gpu().pipeline(Kernel::RansacScore, &Spec::plain())?;
+        let row_groups = count.min(ROW_GROUPS);
+        let uniform = self.uniform(bytemuck::cast_slice(&[count, n, row_groups, t2.to_bits()]));
+        let bind_score = self.bind_group(
+            &score,
+            &[
+                uniform.buffer().as_entire_buffer_binding(),
+                pairs.binding(),
+                hyp.binding(),
+                counts.binding(),
+            ],
+        );
+        self.run(
+            "ransac_homography",
+            &[
+                (solve, bind, [count.div_ceil(64), 1, 1]),
+                (
+                    score,
+                    bind_score,
+                    [row_groups, count.div_ceil(row_groups), 1],
+                ),
+            ],
+        );
+        Ok((hyp, counts))
+    }
+}
