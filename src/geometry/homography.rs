@@ -127,12 +127,15 @@ pub(crate) fn sampler(n: usize, seed: u64) -> impl FnMut() -> [usize; 4] {
     }
 }
 
+/// Points of a sample or a fit.
+pub(crate) type Points = Vec<[f64; 2]>;
+
 /// A sample's points, or `None` when three of them (source or destination) are collinear.
 pub(crate) fn usable_sample(
     src: &[[f64; 2]],
     dst: &[[f64; 2]],
     idx: &[usize; 4],
-) -> Option<(Vec<[f64; 2]>, Vec<[f64; 2]>)> {
+) -> Option<(Points, Points)> {
     let s: Vec<[f64; 2]> = idx.iter().map(|&i| src[i]).collect();
     let d: Vec<[f64; 2]> = idx.iter().map(|&i| dst[i]).collect();
     (!any_three_collinear(&s) && !any_three_collinear(&d)).then_some((s, d))
