@@ -165,9 +165,14 @@ impl Stopping {
         }
     }
 
+    /// Whether another sample would be drawn.
+    pub(crate) fn wants_more(&self) -> bool {
+        f64::from(self.drawn) < self.needed && self.drawn < self.max_iters
+    }
+
     /// Whether another sample is drawn (and counts it).
     pub(crate) fn goes_on(&mut self) -> bool {
-        if f64::from(self.drawn) < self.needed && self.drawn < self.max_iters {
+        if self.wants_more() {
             self.drawn += 1;
             true
         } else {

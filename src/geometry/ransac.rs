@@ -1,6 +1,6 @@
 //! RANSAC for homographies on the GPU ([`Gpu::find_homography_ransac`]): the hypotheses of
-//! all samples solved and scored in parallel (`geometry/ransac_hypotheses`, then
-//! `geometry/ransac_score` with a workgroup per hypothesis), in one submission. The host
+//! a batch of samples solved and scored in parallel (`geometry/ransac_hypotheses`, then
+//! `geometry/ransac_score` with a workgroup per hypothesis), one submission per batch. The host
 //! draws the samples as its CPU twin [`find_homography_ransac`](super::find_homography_ransac)
 //! does, rejects the degenerate ones, replays the adaptive stopping over the scores in drawing
 //! order (so the best is the one the sequential RANSAC would keep, up to f32 against f64 at
@@ -21,12 +21,14 @@ use crate::recording::Recorder;
 const SKIP: u32 = u32::MAX;
 /// Workgroups per dispatch row.
 const ROW_GROUPS: u32 = 65535;
+/// Samples of the first batch; each later batch doubles.
+const FIRST_BATCH: usize = 64;
 
 impl Gpu {
-    /// `cv2.findHomography(src, dst, RANSAC, threshold)` with every sample's hypothesis
-    /// solved and scored on the GPU: the homography (row-major, H[2][2] = 1) and which pairs
-    /// are its inliers. Draws `max_iters` samples (the adaptive stop then picks among them);
-    /// the same errors as the CPU twin.
+    /// `cv2.findHomography(src, dst, RANSAC, threshold)` with the samples' hypotheses solved
+    /// and scored on the GPU, in batches of 64, 128, 256... samples (one submission each)
+    /// until the adaptive stop is reached: the homography (row-major, H[2][2] = 1) and which
+    /// pairs are its inliers. The same errors as the CPU twin.
     pub fn find_homography_ransac(
         &self,
         src: &[[f64; 2]],
@@ -45,53 +47,46 @@ impl Gpu {
                 }
             })
             .collect();
-        let count = samples.len() as u32;
         let pairs: Vec<[f32; 4]> = src
             .iter()
             .zip(dst)
             .map(|(s, d)| [s[0] as f32, s[1] as f32, d[0] as f32, d[1] as f32])
             .collect();
         let pairs_img = GpuImage::<Rgba>::from_slice(self, n as u32, 1, &pairs)?;
-        let flat: Vec<f32> = samples
-            .iter()
-            .flatten()
-            .map(|&v| f32::from_bits(v))
-            .collect();
-        let samples_img = GpuImage::<Rgba>::from_slice(
-            self,
-            count,
-            1,
-            &flat
-                .chunks(4)
-                .map(|c| [c[0], c[1], c[2], c[3]])
-                .collect::<Vec<_>>(),
-        )?;
-        let mut rec = self.recorder();
         let t2 = (params.threshold * params.threshold) as f32;
-        let (hyp, counts) = rec.ransac_homography_scores(&pairs_img, &samples_img, t2)?;
-        rec.submit()?;
-        let hyp = hyp.download(self)?;
-        let counts: Vec<u32> = counts
-            .download(self)?
-            .into_iter()
-            .map(f32::to_bits)
-            .collect();
-        // The sequential RANSAC over the scores, in drawing order.
+        // Batches of samples, each solved and scored in one submission, with the sequential
+        // RANSAC's stop replayed over each batch's scores in drawing order: the first batch
+        // is small (a few dozen samples often suffice), the later ones double.
         let mut stop = Stopping::new(n, params);
-        let mut best = None;
-        let mut i = 0;
-        while stop.goes_on() {
-            let k = i;
-            i += 1;
-            if hyp[3 * k + 2][3] == 0.0 {
-                continue;
+        let mut best: Option<[[f32; 4]; 3]> = None;
+        let (mut start, mut batch) = (0usize, FIRST_BATCH);
+        while start < samples.len() && stop.wants_more() {
+            let end = (start + batch).min(samples.len());
+            let words: Vec<[f32; 4]> = samples[start..end]
+                .iter()
+                .map(|s| s.map(f32::from_bits))
+                .collect();
+            let samples_img = GpuImage::<Rgba>::from_slice(self, words.len() as u32, 1, &words)?;
+            let mut rec = self.recorder();
+            let (hyp, counts) = rec.ransac_homography_scores(&pairs_img, &samples_img, t2)?;
+            rec.submit()?;
+            let hyp = hyp.download(self)?;
+            let counts = counts.download(self)?;
+            for k in 0..end - start {
+                if !stop.goes_on() {
+                    break;
+                }
+                if hyp[3 * k + 2][3] == 0.0 {
+                    continue;
+                }
+                if stop.better(counts[k].to_bits() as usize) {
+                    best = Some([hyp[3 * k], hyp[3 * k + 1], hyp[3 * k + 2]]);
+                }
             }
-            if stop.better(counts[k] as usize) {
-                best = Some(k);
-            }
+            start = end;
+            batch *= 2;
         }
-        let k = best.ok_or_else(all_degenerate)?;
-        let (a, b, c) = (hyp[3 * k], hyp[3 * k + 1], hyp[3 * k + 2]);
+        let [a, b, c] = best.ok_or_else(all_degenerate)?;
         let h = DMat3::from_cols_array(&[
             f64::from(a[0]),
             f64::from(a[3]),

@@ -759,6 +759,34 @@ fn ransac_on_the_gpu_finds_the_cpu_twins_inliers() {
         missed == 0 && taken <= 10,
         "missed {missed}, outliers taken {taken}"
     );
+    // Three outliers in four: the stop comes after 1,354 samples (w = 1/4), in the fifth batch
+    // (64, 128, 256, 512, 1,024 samples); the twins still agree.
+    let few: Vec<[f64; 2]> = (0..400)
+        .map(|i| {
+            let q = apply_homography(&h_true, src[i]);
+            if i % 4 == 0 {
+                q
+            } else {
+                [q[0] + 30.0 + (i % 37) as f64, q[1] - 20.0 - (i % 23) as f64]
+            }
+        })
+        .collect();
+    let (hc, mc) = find_homography_ransac(&src[..400], &few, &params).unwrap();
+    let (hg, mg) = g
+        .find_homography_ransac(&src[..400], &few, &params)
+        .unwrap();
+    assert_eq!(mc, mg, "75 % outliers: the masks differ");
+    for (i, m) in mg.iter().enumerate() {
+        assert_eq!(*m, i % 4 == 0, "pair {i}");
+    }
+    let off = corners
+        .iter()
+        .map(|&c| {
+            let (a, b) = (apply_homography(&hc, c), apply_homography(&hg, c));
+            (a[0] - b[0]).hypot(a[1] - b[1])
+        })
+        .fold(0.0, f64::max);
+    assert!(off <= 0.01, "75 % outliers: the models differ by {off} px");
     // The same errors as the twin.
     let e = g
         .find_homography_ransac(&src[..3], &dst[..3], &params)
