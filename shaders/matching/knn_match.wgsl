@@ -8,7 +8,9 @@
 // rather than once per query. With one slice it writes the final matches; with several, each
 // slice writes its own K best (L2 still squared) and `matching/knn_merge` merges them. An
 // optional mask (a bit per query-train pair, rows of `mask_words` u32) leaves out the pairs
-// whose bit is clear. Slots without a match hold (MATCH_NONE, -1).
+// whose bit is clear; with `mask_transposed` its rows are the trains (the cross-check's
+// backward search, whose queries are the mask's trains). Slots without a match hold
+// (MATCH_NONE, -1).
 
 struct Params {
     queries: u32,
@@ -17,7 +19,7 @@ struct Params {
     slices: u32,
     use_mask: u32,
     mask_words: u32,
-    _pad0: u32,
+    mask_transposed: u32,
     _pad1: u32,
 }
 
@@ -75,7 +77,12 @@ fn main(
             for (var j = 0u; j < n; j++) {
                 let t = base + j;
                 if (p.use_mask != 0u) {
-                    let bit = (mask[qi * p.mask_words + t / 32u] >> (t % 32u)) & 1u;
+                    // The pair's (row, column) in the mask: (query, train), or transposed.
+                    var rc = vec2<u32>(qi, t);
+                    if (p.mask_transposed != 0u) {
+                        rc = vec2<u32>(t, qi);
+                    }
+                    let bit = (mask[rc.x * p.mask_words + rc.y / 32u] >> (rc.y % 32u)) & 1u;
                     if (bit == 0u) {
                         continue;
                     }

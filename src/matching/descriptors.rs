@@ -190,12 +190,12 @@ impl Descriptors {
 }
 
 /// Which query-train pairs may match, as OpenCV's mask (`queries x trains`, non-zero: allowed),
-/// kept as bits on the GPU in both directions (the cross-check reads it transposed).
+/// kept as bits on the GPU, a row of words per query (the cross-check's backward search reads
+/// it transposed).
 pub struct MatchMask {
     queries: usize,
     trains: usize,
-    forward: GpuImage<Gray>,
-    backward: GpuImage<Gray>,
+    bits: GpuImage<Gray>,
 }
 
 impl MatchMask {
@@ -210,24 +210,17 @@ impl MatchMask {
                 ),
             ));
         }
-        let pack = |rows: usize, cols: usize, at: &dyn Fn(usize, usize) -> bool| {
-            let words = cols.div_ceil(32);
-            let mut bits = vec![0u32; rows * words];
-            for r in 0..rows {
-                for c in 0..cols {
-                    if at(r, c) {
-                        bits[r * words + c / 32] |= 1 << (c % 32);
-                    }
-                }
-            }
-            let floats: Vec<f32> = bits.into_iter().map(f32::from_bits).collect();
-            GpuImage::<Gray>::from_slice(gpu, words as u32, rows as u32, &floats)
-        };
+        let words = trains.div_ceil(32);
+        let mut bits = vec![0u32; queries * words];
+        for (i, _) in allowed.iter().enumerate().filter(|(_, &a)| a) {
+            let (q, t) = (i / trains, i % trains);
+            bits[q * words + t / 32] |= 1 << (t % 32);
+        }
+        let floats: Vec<f32> = bits.into_iter().map(f32::from_bits).collect();
         Ok(MatchMask {
             queries,
             trains,
-            forward: pack(queries, trains, &|q, t| allowed[q * trains + t])?,
-            backward: pack(trains, queries, &|t, q| allowed[q * trains + t])?,
+            bits: GpuImage::<Gray>::from_slice(gpu, words as u32, queries as u32, &floats)?,
         })
     }
 }
@@ -294,7 +287,7 @@ impl Recorder<'_> {
                         ),
                     ));
                 }
-                Some(if transposed { &m.backward } else { &m.forward })
+                Some((&m.bits, transposed))
             }
             None => None,
         };
@@ -319,8 +312,8 @@ impl Recorder<'_> {
             slice_len,
             slices,
             u32::from(mask_bits.is_some()),
-            mask_bits.map_or(0, |m| m.width()),
-            0,
+            mask_bits.map_or(0, |(m, _)| m.width()),
+            u32::from(mask_bits.is_some_and(|(_, transposed)| transposed)),
             0,
         ]));
         let out = self.output::<Complex>(k, nq)?;
@@ -331,7 +324,7 @@ impl Recorder<'_> {
         };
         let target = partial.as_ref().unwrap_or(&out);
         // Without a mask the binding still needs a buffer: the queries (never read).
-        let mask_binding = mask_bits.map_or_else(|| q.binding(), |m| m.binding());
+        let mask_binding = mask_bits.map_or_else(|| q.binding(), |(m, _)| m.binding());
         let bind = self.bind_group(
             &pipe,
             &[
