@@ -119,9 +119,9 @@ pub struct Census {
 }
 
 impl Census {
-    /// The default noise threshold, in grey levels: 2 keeps the Middlebury pairs' figures
-    /// (within 0.4 % bad-2) and halves the errors added by camera noise on flat regions
-    /// (`benches/stereo_accuracy.py`'s low-texture scene).
+    /// The default noise threshold, in grey levels: 2 keeps the Middlebury pairs' bad-2 within
+    /// 0.45 % of the classic census's and takes the low-texture scene of
+    /// `benches/stereo_accuracy.py` from 19.9 % to 17.3 % (the dense map).
     pub const DEFAULT_THRESHOLD: u32 = 2;
 
     /// A `width x height` census (9x7 is libSGM's) with the default noise threshold.
