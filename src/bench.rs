@@ -342,6 +342,10 @@ pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
         Descriptors::from_bytes(gpu, n, 32, bt)?,
     );
     let out = (n * 2 * 8) as u64;
+    // SIFT at 1080p on a real photograph's texture at its own scale (sift_scene).
+    let scene = sift_scene(1920, 1080)?;
+    let scene = GpuImage::<Gray>::from_slice(gpu, 1920, 1080, &scene)?;
+    let sift_params = crate::features::Sift::default();
     let workloads: Vec<(&str, u64, Workload<'_>)> = vec![
         (
             "knn_match_2000x2000_sift128_l2_k2",
@@ -392,11 +396,42 @@ pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
         (n * 16 * 2 + n * 4) as u64,
         Box::new(|r| r.ransac_homography_scores(&pairs, &samples, 9.0).map(drop)),
     ));
+    workloads.push((
+        "sift_1920x1080",
+        1920 * 1080 * 4,
+        Box::new(|r| r.sift_octaves(&scene, &sift_params, &[]).map(drop)),
+    ));
     let mut rows = Vec::new();
     for (name, bytes, work) in &workloads {
-        rows.extend(time_workload(gpu, work, iters)?.rows(name, *bytes, ""));
+        let runs = if name.starts_with("sift") {
+            iters.clamp(1, 3)
+        } else {
+            iters
+        };
+        rows.extend(time_workload(gpu, work, runs)?.rows(name, *bytes, "sift_"));
     }
     Ok(rows)
+}
+
+/// The SIFT bench scene: tests/data/camera_256.png mirrored into a 512x512 block (the image,
+/// flipped left-right to its right, flipped up-down below), the block tiled from the top left
+/// and cut to `w x h`; real texture at its own scale with no seams. The same in
+/// `benches/opencv_compare.py`.
+pub fn sift_scene(w: u32, h: u32) -> Result<Vec<f32>> {
+    let png = include_bytes!("../tests/data/camera_256.png");
+    let img = image::load_from_memory(png)
+        .map_err(|e| Error::param("bench scene", format!("camera_256.png: {e}")))?
+        .to_luma8();
+    let (iw, ih) = (img.width(), img.height());
+    Ok((0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .map(|(x, y)| {
+            let (bx, by) = (x % (2 * iw), y % (2 * ih));
+            let sx = if bx < iw { bx } else { 2 * iw - 1 - bx };
+            let sy = if by < ih { by } else { 2 * ih - 1 - by };
+            f32::from(img.get_pixel(sx, sy).0[0])
+        })
+        .collect())
 }
 
 /// The geometry workloads on the bench pattern (`g` grey, `c` RGBA): resize to half (area,

@@ -253,6 +253,25 @@ impl<P: Pixel> GpuImage<P> {
         read_mapped(gpu, staging.buffer(), bytes)
     }
 
+    /// Reads back the first `elements` elements of the buffer (four bytes each; waits for all
+    /// submitted work): the used part of a list that a kernel appended to.
+    pub(crate) fn download_prefix(&self, gpu: &Gpu, elements: u64) -> Result<Vec<f32>> {
+        let bytes = (4 * elements).min(self.byte_len());
+        let staging = gpu.lease(
+            bytes.next_multiple_of(4),
+            wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            "gpucv.readback",
+        );
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("gpucv.download"),
+            });
+        encoder.copy_buffer_to_buffer(self.buffer(), 0, staging.buffer(), 0, bytes);
+        gpu.queue.submit([encoder.finish()]);
+        read_mapped(gpu, staging.buffer(), bytes)
+    }
+
     pub(crate) fn same_size<Q: Pixel>(&self, other: &GpuImage<Q>, what: &str) -> Result<()> {
         if self.width != other.width || self.height != other.height {
             return Err(Error::SizeMismatch(format!(

@@ -94,6 +94,9 @@ kernels! {
     StereoColormap => "stereo/colormap",
     CornerResponse => "features/corner_response",
     CornerCandidates => "features/corner_candidates",
+    SiftDog => "features/sift_dog",
+    SiftExtrema => "features/sift_extrema",
+    SiftDescribe => "features/sift_describe",
     LkSparse => "flow/lk_sparse",
     LkSparseGroup => "flow/lk_sparse_group",
     DenseGrad => "flow/dense_grad",
@@ -182,6 +185,10 @@ const SHARED: &[(&str, &str)] = &[
         include_str!("../shaders/shared/sgm_winner.wgsl"),
     ),
     ("knn_rank", include_str!("../shaders/shared/knn_rank.wgsl")),
+    (
+        "fast_atan",
+        include_str!("../shaders/shared/fast_atan.wgsl"),
+    ),
     (
         "match_window",
         include_str!("../shaders/shared/match_window.wgsl"),

@@ -11,6 +11,28 @@ use crate::image::{GpuImage, Gray};
 use crate::kernels::{Kernel, Spec};
 use crate::recording::{OpTiming, Recorder};
 
+mod sift;
+pub use sift::{Sift, SiftFeatures, MAX_LAYERS, SIFT_DIMS};
+
+/// A scale-space keypoint, as `cv2.KeyPoint`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KeyPoint {
+    /// Column, input pixels (pixel centres at integers, as OpenCV).
+    pub x: f32,
+    /// Row, input pixels.
+    pub y: f32,
+    /// Diameter of the meaningful neighbourhood, input pixels.
+    pub size: f32,
+    /// Orientation in degrees, [0, 360), counter-clockwise with y pointing down as OpenCV
+    /// measures it.
+    pub angle: f32,
+    /// Strength (SIFT: the absolute interpolated DoG contrast).
+    pub response: f32,
+    /// OpenCV's packed octave: the octave in the low byte (-1 for the doubled image), the
+    /// layer in the next, the sub-layer offset in the third.
+    pub octave: i32,
+}
+
 /// The corner measure of [`Recorder::corner_response`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Response {
@@ -251,5 +273,6 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
     [Kernel::CornerResponse, Kernel::CornerCandidates]
         .into_iter()
         .map(|k| (k, Spec::plain()))
+        .chain(sift::kernel_specs())
         .collect()
 }

@@ -76,3 +76,98 @@ fn corners(
         }
     }
 }
+
+/// The detectors of `gpucv features`.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum Method {
+    /// cv2.SIFT_create's SIFT: 128 floats a keypoint.
+    Sift,
+}
+
+#[derive(Args)]
+pub struct FeaturesArgs {
+    /// Input image (colour is taken as Rec. 601 grey).
+    input: PathBuf,
+    /// Keypoint CSV output, `x,y,size,angle,response,octave` (default: stdout).
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Descriptor CSV output: one row of values per keypoint, in the keypoints' order.
+    #[arg(long)]
+    descriptors: Option<PathBuf>,
+    /// The detector and descriptor.
+    #[arg(long, value_enum, default_value = "sift")]
+    method: Method,
+    /// Keep the strongest N keypoints (and those tied with the last); 0 keeps all.
+    #[arg(long, default_value_t = 0)]
+    max: usize,
+    /// SIFT: layers per octave (nOctaveLayers).
+    #[arg(long, default_value_t = 3)]
+    layers: u32,
+    /// SIFT: contrast threshold (contrastThreshold).
+    #[arg(long, default_value_t = 0.04)]
+    contrast_threshold: f32,
+    /// SIFT: edge threshold (edgeThreshold).
+    #[arg(long, default_value_t = 10.0)]
+    edge_threshold: f32,
+    /// SIFT: blur of each octave's first image.
+    #[arg(long, default_value_t = 1.6)]
+    sigma: f32,
+    /// SIFT: RootSIFT descriptors (L1-normalised, square-rooted).
+    #[arg(long)]
+    root_sift: bool,
+}
+
+impl FeaturesArgs {
+    pub fn run(self) -> Result<()> {
+        for o in [&self.output, &self.descriptors].into_iter().flatten() {
+            check_output_any(&self.input, o)?;
+        }
+        if let (Some(a), Some(b)) = (&self.output, &self.descriptors) {
+            if a == b {
+                return Err(gpucv::Error::InvalidParameter {
+                    name: "--descriptors",
+                    message: "the keypoints and the descriptors need two different files".into(),
+                });
+            }
+        }
+        let img = Planes::read(&self.input)?;
+        let gpu = Gpu::new()?;
+        let g = GpuImage::<Gray>::from_slice(&gpu, img.width, img.height, &img.luma())?;
+        let found = match self.method {
+            Method::Sift => gpu.sift(
+                &g,
+                &gpucv::features::Sift {
+                    nfeatures: self.max,
+                    n_octave_layers: self.layers,
+                    contrast_threshold: self.contrast_threshold,
+                    edge_threshold: self.edge_threshold,
+                    sigma: self.sigma,
+                    root_sift: self.root_sift,
+                },
+            )?,
+        };
+        let mut text = String::from("x,y,size,angle,response,octave\n");
+        for k in &found.keypoints {
+            text.push_str(&format!(
+                "{},{},{},{},{},{}\n",
+                k.x, k.y, k.size, k.angle, k.response, k.octave
+            ));
+        }
+        if let Some(d) = &self.descriptors {
+            let mut rows = String::new();
+            for i in 0..found.keypoints.len() {
+                let row: Vec<String> = found.descriptor(i).iter().map(|v| v.to_string()).collect();
+                rows.push_str(&row.join(","));
+                rows.push('\n');
+            }
+            gpucv::io::write_atomic(d, rows.as_bytes())?;
+        }
+        match &self.output {
+            Some(o) => gpucv::io::write_atomic(o, text.as_bytes()),
+            None => {
+                print!("{text}");
+                Ok(())
+            }
+        }
+    }
+}

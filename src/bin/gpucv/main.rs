@@ -84,6 +84,9 @@ enum Command {
     Stereo(stereo::StereoArgs),
     /// Corners to track (cv2.goodFeaturesToTrack): x,y,response per line, best first.
     Corners(features::CornersArgs),
+    /// Scale-invariant keypoints and descriptors (cv2.SIFT): x,y,size,angle,response,octave
+    /// per line, sorted by position.
+    Features(features::FeaturesArgs),
     /// Dense optical flow (dense inverse search or Lucas-Kanade) from A to B, as a Middlebury
     /// .flo file.
     Flow(flow::FlowArgs),
@@ -125,6 +128,7 @@ fn run(command: Command) -> Result<()> {
         Command::Match(args) => args.run(),
         Command::Stereo(args) => args.run(),
         Command::Corners(args) => args.run(),
+        Command::Features(args) => args.run(),
         Command::Flow(args) => args.run(),
         Command::Track(args) => args.run(),
         Command::Resize(args) => args.run(),

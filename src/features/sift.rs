@@ -1,0 +1,499 @@
+//! SIFT keypoints and descriptors with `cv2.SIFT_create`'s semantics and defaults (Lowe 2004 as
+//! OpenCV implements it in `sift.dispatch.cpp` / `sift.simd.hpp`):
+//!
+//! 1. The grey image (0..255) is doubled by bilinear resizing and blurred to sigma 1.6 from an
+//!    assumed camera blur of 0.5 (`sqrt(1.6^2 - 4 * 0.5^2)` on the doubled image).
+//! 2. `round(log2(min side of the doubled image) - 2) + 1` octaves of `layers + 3` Gaussian
+//!    images, each blurred from the one before to `sigma 2^(i / layers)`; an octave starts
+//!    from every second pixel of the previous octave's image `layers`. Kernels are OpenCV's
+//!    float Gaussians (`round(8 sigma + 1) | 1` taps, reflect-101 borders).
+//! 3. Differences of successive Gaussians; extrema over 26 neighbours in DoG layers
+//!    `1..=layers`, refined by up to 5 Newton steps, filtered by contrast and by the ratio of
+//!    principal curvatures (`shaders/features/sift_extrema.wgsl`).
+//! 4. For each survivor a 36-bin orientation histogram, a keypoint per peak within 80% of the
+//!    highest, and its 128-value descriptor (`shaders/features/sift_describe.wgsl`).
+//!
+//! Everything runs in one submission; each octave's points are appended to lists on the GPU
+//! through atomic counters. The host then only reads the lists back, converts them to
+//! `cv2.KeyPoint` fields (positions and sizes in input pixels, `octave` packed as OpenCV packs
+//! it), drops exact duplicates as `KeyPointsFilter::removeDuplicatedSorted` does, and keeps
+//! the `nfeatures` strongest when asked. Keypoints come sorted by x, then y, then decreasing
+//! size, as OpenCV sorts them before `retainBest`.
+//!
+//! Descriptors are rounded to integers 0..255 exactly as OpenCV's (float) descriptors are;
+//! histogram sums are accumulated in a different order (fixed-point atomics on the GPU), so
+//! a value may differ from cv2's by one where its unrounded value lies near a half.
+
+use crate::border::Border;
+use crate::error::{Error, Result};
+use crate::filter::{gaussian_ksize, MAX_KERNEL};
+use crate::geometry::Interp;
+use crate::gpu::{Gpu, KernelShape};
+use crate::image::{GpuImage, Gray};
+use crate::kernels::{Kernel, Spec, SpecValue};
+use crate::matching::descriptors::Descriptors;
+use crate::recording::{OpTiming, Recorder};
+
+use super::KeyPoint;
+
+/// Floats per SIFT descriptor.
+pub const SIFT_DIMS: usize = 128;
+/// Most layers per octave: the extrema kernel binds the `layers + 2` DoG images separately.
+pub const MAX_LAYERS: u32 = 5;
+/// OpenCV's SIFT_IMG_BORDER: no extremum closer to an octave's edge.
+const IMG_BORDER: u32 = 5;
+/// Words per candidate of `features/sift_extrema`, per keypoint of `features/sift_describe`.
+const CANDIDATE_WORDS: u32 = 8;
+const KEYPOINT_WORDS: u32 = 8 + SIFT_DIMS as u32;
+/// Most workgroups of `features/sift_describe` (a grid-stride loop covers the rest).
+const DESCRIBE_GROUPS: u32 = 4096;
+
+/// Parameters of [`Gpu::sift`], as `cv2.SIFT_create`'s (same names, same defaults).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sift {
+    /// Keep the strongest this many keypoints (and those tied with the last); 0 keeps all.
+    pub nfeatures: usize,
+    /// Layers per octave in which extrema are sought (3 to 5 with sigma 1.6).
+    pub n_octave_layers: u32,
+    /// Extrema whose interpolated DoG contrast (0..1 scale) times the layers is below this
+    /// are dropped.
+    pub contrast_threshold: f32,
+    /// Extrema whose principal-curvature ratio `tr^2 / det` reaches `(e + 1)^2 / e` are
+    /// dropped as edges.
+    pub edge_threshold: f32,
+    /// The blur of each octave's first image.
+    pub sigma: f32,
+    /// RootSIFT (Arandjelovic and Zisserman 2012): each descriptor divided by its sum and
+    /// square-rooted, so that L2 distances compare as the Hellinger kernel. Not in OpenCV.
+    pub root_sift: bool,
+}
+
+impl Default for Sift {
+    fn default() -> Self {
+        Sift {
+            nfeatures: 0,
+            n_octave_layers: 3,
+            contrast_threshold: 0.04,
+            edge_threshold: 10.0,
+            sigma: 1.6,
+            root_sift: false,
+        }
+    }
+}
+
+/// Keypoints and their descriptors, one row of [`SIFT_DIMS`] floats per keypoint.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SiftFeatures {
+    /// The keypoints, as `cv2.KeyPoint`.
+    pub keypoints: Vec<KeyPoint>,
+    /// Row-major descriptors, `keypoints.len() x 128`.
+    pub descriptors: Vec<f32>,
+}
+
+impl SiftFeatures {
+    /// Descriptor `i`.
+    pub fn descriptor(&self, i: usize) -> &[f32] {
+        &self.descriptors[i * SIFT_DIMS..(i + 1) * SIFT_DIMS]
+    }
+
+    /// The descriptors uploaded for [`Gpu::knn_match`] / [`Gpu::match_descriptors`].
+    pub fn upload(&self, gpu: &Gpu) -> Result<Descriptors> {
+        Descriptors::from_f32(gpu, self.keypoints.len(), SIFT_DIMS, &self.descriptors)
+    }
+}
+
+/// The lists one octave's kernels append to.
+pub(crate) struct OctaveLists {
+    octave: u32,
+    candidates: GpuImage<Gray>,
+    candidate_capacity: u32,
+    keypoints: GpuImage<Gray>,
+    keypoint_capacity: u32,
+}
+
+/// Blur of Gaussian image `i` over image `i - 1` of an octave (index 0: the octave's first
+/// image), as buildGaussianPyramid computes it in double precision.
+fn layer_sigmas(sigma: f64, layers: u32) -> Vec<f64> {
+    let k = 2f64.powf(1.0 / f64::from(layers));
+    let mut sig = vec![sigma];
+    for i in 1..layers + 3 {
+        let prev = k.powi(i as i32 - 1) * sigma;
+        let total = prev * k;
+        sig.push((total * total - prev * prev).sqrt());
+    }
+    sig
+}
+
+fn check_params(p: &Sift) -> Result<()> {
+    if !(1..=MAX_LAYERS).contains(&p.n_octave_layers) {
+        return Err(Error::param(
+            "nOctaveLayers",
+            format!(
+                "SIFT takes 1 to {MAX_LAYERS} layers per octave, got {}",
+                p.n_octave_layers
+            ),
+        ));
+    }
+    for (name, v) in [
+        ("contrastThreshold", p.contrast_threshold),
+        ("edgeThreshold", p.edge_threshold),
+        ("sigma", p.sigma),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(Error::param(
+                name,
+                format!("must be a number above 0, got {v}"),
+            ));
+        }
+    }
+    let sigmas = layer_sigmas(f64::from(p.sigma), p.n_octave_layers);
+    let widest = sigmas.iter().copied().fold(0.0, f64::max);
+    if gaussian_ksize(widest) > MAX_KERNEL {
+        return Err(Error::param(
+            "sigma",
+            format!(
+                "sigma {} with {} layers blurs by up to {widest:.2} between layers, which needs \
+                 a {}-tap kernel; gpucv's Gaussians have at most {MAX_KERNEL} taps (use a \
+                 smaller sigma or more layers)",
+                p.sigma,
+                p.n_octave_layers,
+                gaussian_ksize(widest)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Room for candidates of an octave of `w x h` pixels: one in 256 pixels (real images give
+/// one in 300 to 1,000 at the doubled octave); a list that overflows is rerun with room.
+fn initial_capacity(w: u32, h: u32) -> u32 {
+    (w * h / 256).max(256)
+}
+
+/// Words per row of a list's buffer (an image of rows, as buffers are images here).
+const LIST_ROW: u32 = 4096;
+
+impl Recorder<'_> {
+    /// A list of `words` words with its counter (word 0) cleared.
+    fn list(&mut self, words: u32) -> Result<GpuImage<Gray>> {
+        let list = self.output::<Gray>(LIST_ROW, words.div_ceil(LIST_ROW))?;
+        self.encoder().clear_buffer(list.buffer(), 0, Some(16));
+        Ok(list)
+    }
+}
+
+impl Recorder<'_> {
+    /// The Gaussian images `1..=layers` and the candidates and keypoints of every octave of
+    /// `img`, recorded; `caps` holds each octave's (candidate, keypoint) capacity, `None`
+    /// for the initial guess.
+    pub(crate) fn sift_octaves(
+        &mut self,
+        img: &GpuImage<Gray>,
+        p: &Sift,
+        caps: &[(u32, u32)],
+    ) -> Result<Vec<OctaveLists>> {
+        let layers = p.n_octave_layers;
+        let (w, h) = (img.width(), img.height());
+        let up = self.resize(img, 2 * w, 2 * h, Interp::Bilinear)?;
+        let sigma = f64::from(p.sigma);
+        let sig_diff = (sigma * sigma - 4.0 * 0.25).max(0.01).sqrt();
+        let base = self.gaussian_blur(
+            &up,
+            gaussian_ksize(sig_diff),
+            sig_diff as f32,
+            Border::Reflect101,
+        )?;
+        drop(up);
+        let octaves = octave_count(w, h);
+        let sigmas = layer_sigmas(sigma, layers);
+        let threshold = (0.5 * f64::from(p.contrast_threshold) / f64::from(layers) * 255.0).floor();
+        let spec = Spec::plain().with("LAYERS", SpecValue::I32(layers as i32));
+        let dog_pipe = self.gpu().pipeline(Kernel::SiftDog, &Spec::plain())?;
+        let extrema_pipe = self.gpu().pipeline(Kernel::SiftExtrema, &spec)?;
+        let describe_pipe = self.gpu().pipeline(Kernel::SiftDescribe, &spec)?;
+        let mut lists = Vec::new();
+        let mut first = base;
+        for o in 0..octaves {
+            let (ow, oh) = (first.width(), first.height());
+            let mut gauss = vec![first];
+            for (i, &s) in sigmas.iter().enumerate().skip(1) {
+                let g = self.gaussian_blur(
+                    &gauss[i - 1],
+                    gaussian_ksize(s),
+                    s as f32,
+                    Border::Reflect101,
+                )?;
+                gauss.push(g);
+            }
+            // Differences of successive Gaussians, layers + 2 of them.
+            let quads = (u64::from(ow) * u64::from(oh)).div_ceil(4) as u32;
+            let mut dogs = Vec::new();
+            for i in 0..layers as usize + 2 {
+                let d = self.output::<Gray>(ow, oh)?;
+                let uniform = self.uniform(bytemuck::cast_slice(&[quads, 0, 0, 0]));
+                let bind = self.bind_group(
+                    &dog_pipe,
+                    &[
+                        uniform.buffer().as_entire_buffer_binding(),
+                        gauss[i].binding(),
+                        gauss[i + 1].binding(),
+                        d.binding(),
+                    ],
+                );
+                let groups = quads.div_ceil(256);
+                let (gx, gy) = (groups.min(65535), groups.div_ceil(65535));
+                self.run("sift_dog", &[(dog_pipe.clone(), bind, [gx, gy, 1])]);
+                dogs.push(d);
+            }
+            let (cand_cap, kp_cap) = caps
+                .get(o as usize)
+                .copied()
+                .unwrap_or((initial_capacity(ow, oh), 3 * initial_capacity(ow, oh) / 2));
+            let candidates = self.list(1 + CANDIDATE_WORDS * cand_cap)?;
+            let uniform = self.uniform(bytemuck::cast_slice(&[
+                ow,
+                oh,
+                (threshold as f32).to_bits(),
+                p.contrast_threshold.to_bits(),
+                p.edge_threshold.to_bits(),
+                cand_cap,
+                0,
+                0,
+            ]));
+            let mut entries = vec![uniform.buffer().as_entire_buffer_binding()];
+            for i in 0..MAX_LAYERS as usize + 2 {
+                entries.push(dogs[i.min(dogs.len() - 1)].binding());
+            }
+            entries.push(candidates.binding());
+            let bind = self.bind_group(&extrema_pipe, &entries);
+            self.run(
+                "sift_extrema",
+                &[(
+                    extrema_pipe.clone(),
+                    bind,
+                    [ow.div_ceil(16), oh.div_ceil(16), layers],
+                )],
+            );
+            let keypoints = self.list(1 + KEYPOINT_WORDS * kp_cap)?;
+            let groups = if self.gpu().shape() == KernelShape::Cpu {
+                // Two cores: a few workgroups a core keep them busy without idle groups.
+                64
+            } else {
+                DESCRIBE_GROUPS
+            };
+            let uniform = self.uniform(bytemuck::cast_slice(&[
+                ow,
+                oh,
+                p.sigma.to_bits(),
+                kp_cap,
+                groups,
+                u32::from(p.root_sift),
+                cand_cap,
+                0,
+            ]));
+            let mut entries = vec![uniform.buffer().as_entire_buffer_binding()];
+            for i in 1..=MAX_LAYERS as usize {
+                entries.push(gauss[i.min(layers as usize)].binding());
+            }
+            entries.push(candidates.binding());
+            entries.push(keypoints.binding());
+            let bind = self.bind_group(&describe_pipe, &entries);
+            self.run(
+                "sift_describe",
+                &[(describe_pipe.clone(), bind, [groups, 1, 1])],
+            );
+            lists.push(OctaveLists {
+                octave: o,
+                candidates,
+                candidate_capacity: cand_cap,
+                keypoints,
+                keypoint_capacity: kp_cap,
+            });
+            if o + 1 == octaves {
+                break;
+            }
+            let src = &gauss[layers as usize];
+            first = self.resize(src, src.width() / 2, src.height() / 2, Interp::Nearest)?;
+        }
+        Ok(lists)
+    }
+}
+
+/// Octaves searched for an input of `w x h`: OpenCV's count from the doubled image, less the
+/// small octaves at whose size no pixel lies SIFT_IMG_BORDER from every edge.
+fn octave_count(w: u32, h: u32) -> u32 {
+    let min_side = f64::from(2 * w.min(h));
+    let opencv = ((min_side.log2() - 2.0).round() as i64 + 1).max(0) as u32;
+    let mut usable = 0;
+    let (mut ow, mut oh) = (2 * w, 2 * h);
+    while usable < opencv && ow > 2 * IMG_BORDER && oh > 2 * IMG_BORDER {
+        usable += 1;
+        ow /= 2;
+        oh /= 2;
+    }
+    usable
+}
+
+impl Gpu {
+    /// `cv2.SIFT_create(...).detectAndCompute(img, None)` on a grey image of 0..255 values:
+    /// keypoints sorted by position, and their descriptors. Records, submits once and reads
+    /// back (a second time, with room, in the rare case that a list overflowed).
+    pub fn sift(&self, img: &GpuImage<Gray>, params: &Sift) -> Result<SiftFeatures> {
+        self.sift_timed(img, params, &mut Vec::new())
+    }
+
+    /// As [`Gpu::sift`], adding the GPU time of its operations to `timings`.
+    pub(crate) fn sift_timed(
+        &self,
+        img: &GpuImage<Gray>,
+        params: &Sift,
+        timings: &mut Vec<OpTiming>,
+    ) -> Result<SiftFeatures> {
+        check_params(params)?;
+        let (w, h) = (img.width(), img.height());
+        if octave_count(w, h) == 0 {
+            return Ok(SiftFeatures::default());
+        }
+        let mut caps: Vec<(u32, u32)> = Vec::new();
+        loop {
+            let mut rec = self.recorder();
+            let lists = rec.sift_octaves(img, params, &caps)?;
+            // Each list's counter into one small buffer, read first.
+            let counts = rec.output::<Gray>(2 * lists.len() as u32, 1)?;
+            for (i, l) in lists.iter().enumerate() {
+                let at = 8 * i as u64;
+                let enc = rec.encoder();
+                enc.copy_buffer_to_buffer(l.candidates.buffer(), 0, counts.buffer(), at, 4);
+                enc.copy_buffer_to_buffer(l.keypoints.buffer(), 0, counts.buffer(), at + 4, 4);
+            }
+            timings.extend(rec.submit()?.ops);
+            let found: Vec<u32> = counts
+                .download(self)?
+                .into_iter()
+                .map(f32::to_bits)
+                .collect();
+            let overflowed = lists.iter().enumerate().any(|(i, l)| {
+                found[2 * i] > l.candidate_capacity || found[2 * i + 1] > l.keypoint_capacity
+            });
+            if overflowed {
+                caps = lists
+                    .iter()
+                    .enumerate()
+                    .map(|(i, l)| {
+                        let c = l.candidate_capacity.max(found[2 * i] + found[2 * i] / 4);
+                        let k = l.keypoint_capacity.max(found[2 * i + 1] + found[2 * i + 1] / 4);
+                        (c, k.max(c + c / 2))
+                    })
+                    .collect();
+                continue;
+            }
+            let mut raw = Vec::new();
+            for (i, l) in lists.iter().enumerate() {
+                let n = found[2 * i + 1];
+                if n == 0 {
+                    continue;
+                }
+                let words = l
+                    .keypoints
+                    .download_prefix(self, 1 + u64::from(n * KEYPOINT_WORDS))?;
+                for k in 0..n as usize {
+                    let at = 1 + k * KEYPOINT_WORDS as usize;
+                    raw.push((l.octave, words[at..at + KEYPOINT_WORDS as usize].to_vec()));
+                }
+            }
+            return Ok(finish(raw, params));
+        }
+    }
+}
+
+/// One keypoint of octave `o` from its words: OpenCV's field formulas, then its scaling from
+/// the doubled image (firstOctave = -1) to input pixels.
+fn keypoint_of(o: u32, words: &[f32], p: &Sift) -> KeyPoint {
+    let bits = |i: usize| words[i].to_bits();
+    let (c, r, layer) = (bits(0) as i32, bits(1) as i32, bits(2) as i32);
+    let (xc, xr, xi) = (words[3], words[4], words[5]);
+    let scale = (1u32 << o) as f32;
+    let layers = p.n_octave_layers as f32;
+    let packed =
+        o as i32 + (layer << 8) + ((((xi + 0.5) * 255.0).round_ties_even() as i32) << 16);
+    let size = p.sigma * 2f32.powf((layer as f32 + xi) / layers) * scale * 2.0;
+    KeyPoint {
+        x: (c as f32 + xc) * scale * 0.5,
+        y: (r as f32 + xr) * scale * 0.5,
+        size: size * 0.5,
+        angle: words[7],
+        response: words[6],
+        octave: (packed & !255) | ((packed - 1) & 255),
+    }
+}
+
+/// cv2's KeyPoint_LessThan: x, y, then larger size, angle, larger response, larger octave.
+fn opencv_order(a: &KeyPoint, b: &KeyPoint) -> std::cmp::Ordering {
+    a.x.total_cmp(&b.x)
+        .then(a.y.total_cmp(&b.y))
+        .then(b.size.total_cmp(&a.size))
+        .then(a.angle.total_cmp(&b.angle))
+        .then(b.response.total_cmp(&a.response))
+        .then(b.octave.cmp(&a.octave))
+}
+
+/// Sorting, duplicate removal and `nfeatures`, as detectAndCompute does after detection.
+fn finish(raw: Vec<(u32, Vec<f32>)>, p: &Sift) -> SiftFeatures {
+    let mut items: Vec<(KeyPoint, &[f32])> = raw
+        .iter()
+        .map(|(o, w)| (keypoint_of(*o, w, p), &w[8..]))
+        .collect();
+    items.sort_by(|a, b| opencv_order(&a.0, &b.0));
+    items.dedup_by(|b, a| {
+        a.0.x == b.0.x && a.0.y == b.0.y && a.0.size == b.0.size && a.0.angle == b.0.angle
+    });
+    if p.nfeatures > 0 && items.len() > p.nfeatures {
+        let mut responses: Vec<f32> = items.iter().map(|i| i.0.response).collect();
+        responses.sort_by(|a, b| b.total_cmp(a));
+        let cut = responses[p.nfeatures - 1];
+        items.retain(|i| i.0.response >= cut);
+    }
+    let mut out = SiftFeatures {
+        keypoints: Vec::with_capacity(items.len()),
+        descriptors: Vec::with_capacity(items.len() * SIFT_DIMS),
+    };
+    for (k, d) in items {
+        out.keypoints.push(k);
+        out.descriptors.extend_from_slice(d);
+    }
+    out
+}
+
+/// Every specialisation of the SIFT kernels that gpucv may compile, for naga validation.
+pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
+    let mut specs = vec![(Kernel::SiftDog, Spec::plain())];
+    for layers in 1..=MAX_LAYERS {
+        let spec = Spec::plain().with("LAYERS", SpecValue::I32(layers as i32));
+        specs.push((Kernel::SiftExtrema, spec.clone()));
+        specs.push((Kernel::SiftDescribe, spec));
+    }
+    specs
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sigmas_follow_opencv() {
+        let s = layer_sigmas(1.6, 3);
+        assert_eq!(s.len(), 6);
+        // sqrt((1.6 k^i)^2 - (1.6 k^(i-1))^2) with k = 2^(1/3).
+        assert!((s[1] - 1.2262735).abs() < 1e-6, "{s:?}");
+        assert!((s[5] - 3.0893648).abs() < 1e-6, "{s:?}");
+    }
+
+    #[test]
+    fn octaves_as_opencv_less_tiny_ones() {
+        // 1920x1080: doubled min side 2160, round(log2(2160) - 2) + 1 = 10; from 2160 rows the
+        // 9th octave has 8 rows, too few for a 5-pixel border on both sides.
+        assert_eq!(octave_count(1920, 1080), 8);
+        assert_eq!(octave_count(256, 256), 6);
+        assert_eq!(octave_count(5, 5), 0);
+    }
+}
