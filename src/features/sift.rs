@@ -381,7 +381,9 @@ impl Gpu {
                     .enumerate()
                     .map(|(i, l)| {
                         let c = l.candidate_capacity.max(found[2 * i] + found[2 * i] / 4);
-                        let k = l.keypoint_capacity.max(found[2 * i + 1] + found[2 * i + 1] / 4);
+                        let k = l
+                            .keypoint_capacity
+                            .max(found[2 * i + 1] + found[2 * i + 1] / 4);
                         (c, k.max(c + c / 2))
                     })
                     .collect();
@@ -414,8 +416,7 @@ fn keypoint_of(o: u32, words: &[f32], p: &Sift) -> KeyPoint {
     let (xc, xr, xi) = (words[3], words[4], words[5]);
     let scale = (1u32 << o) as f32;
     let layers = p.n_octave_layers as f32;
-    let packed =
-        o as i32 + (layer << 8) + ((((xi + 0.5) * 255.0).round_ties_even() as i32) << 16);
+    let packed = o as i32 + (layer << 8) + ((((xi + 0.5) * 255.0).round_ties_even() as i32) << 16);
     let size = p.sigma * 2f32.powf((layer as f32 + xi) / layers) * scale * 2.0;
     KeyPoint {
         x: (c as f32 + xc) * scale * 0.5,

@@ -24,4 +24,5 @@ mod matching;
 mod opencv_refs;
 mod pyramid;
 mod shaders;
+mod sift;
 mod stereo;

@@ -1,0 +1,234 @@
+//! SIFT against cv2.SIFT_create() 5.1 on the same images (tests/data/sift, made once by
+//! tests/data/make_sift_refs.py), and the exact properties of its options.
+
+use crate::common::*;
+use gpucv::features::{KeyPoint, Sift, SiftFeatures, SIFT_DIMS};
+
+struct Reference {
+    keypoints: Vec<KeyPoint>,
+    descriptors: Vec<f32>,
+}
+
+fn reference(name: &str) -> Reference {
+    let text = std::fs::read_to_string(data(&format!("sift/{name}.csv"))).unwrap();
+    let keypoints: Vec<KeyPoint> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|s| s.parse().unwrap()).collect();
+            KeyPoint {
+                x: v[0] as f32,
+                y: v[1] as f32,
+                size: v[2] as f32,
+                angle: v[3] as f32,
+                response: v[4] as f32,
+                octave: v[5] as i32,
+            }
+        })
+        .collect();
+    let desc = load(&format!("sift/{name}_desc.png"));
+    assert_eq!((desc.width, desc.height), (SIFT_DIMS, keypoints.len()));
+    Reference {
+        keypoints,
+        descriptors: desc.data,
+    }
+}
+
+fn sift_of(image: &str, params: &Sift) -> SiftFeatures {
+    gpu().sift(&upload_gray(&load(image)), params).unwrap()
+}
+
+/// For each of cv2's keypoints, ours at the same place (0.01 px), size (0.1%), octave and
+/// layer, sub-layer byte (within 1: it rounds the sub-layer offset) and angle (0.1 degree);
+/// returns the pairs (cv2's index, ours).
+fn agreeing(ours: &SiftFeatures, cv: &Reference) -> Vec<(usize, usize)> {
+    let mut pairs = Vec::new();
+    for (i, r) in cv.keypoints.iter().enumerate() {
+        let hit = ours.keypoints.iter().position(|k| {
+            let da = (k.angle - r.angle + 540.0).rem_euclid(360.0) - 180.0;
+            (k.x - r.x).abs() < 0.01
+                && (k.y - r.y).abs() < 0.01
+                && (k.size / r.size - 1.0).abs() < 1e-3
+                && k.octave & 0xffff == r.octave & 0xffff
+                && ((k.octave >> 16) - (r.octave >> 16)).abs() <= 1
+                && da.abs() < 0.1
+        });
+        if let Some(j) = hit {
+            pairs.push((i, j));
+        }
+    }
+    pairs
+}
+
+/// Every agreeing keypoint's descriptor within `max_diff` of cv2's in every value, and within
+/// an L2 distance of `max_l2` (descriptors have norm ~512).
+fn check_descriptors(ours: &SiftFeatures, cv: &Reference, pairs: &[(usize, usize)]) {
+    let (mut worst_diff, mut worst_l2) = (0f32, 0f32);
+    for &(i, j) in pairs {
+        let a = &cv.descriptors[i * SIFT_DIMS..(i + 1) * SIFT_DIMS];
+        let b = ours.descriptor(j);
+        let diff = a
+            .iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f32::max);
+        let l2 = a
+            .iter()
+            .zip(b)
+            .map(|(x, y)| (x - y) * (x - y))
+            .sum::<f32>()
+            .sqrt();
+        worst_diff = worst_diff.max(diff);
+        worst_l2 = worst_l2.max(l2);
+    }
+    // Histogram sums run in another order on the GPU: a value whose unrounded value lies
+    // within float error of a half may round the other way.
+    assert!(
+        worst_diff <= 2.0,
+        "a descriptor value differs by {worst_diff}"
+    );
+    assert!(
+        worst_l2 <= 3.0,
+        "a descriptor is {worst_l2} from cv2's (L2)"
+    );
+}
+
+fn check_against_opencv(image: &str, name: &str, params: &Sift) {
+    let cv = reference(name);
+    let ours = sift_of(image, params);
+    let pairs = agreeing(&ours, &cv);
+    let n = cv.keypoints.len();
+    // cv2 and gpucv find the same keypoints: 99% of cv2's at the same place, size, octave
+    // and angle, and no more than 1% more of gpucv's own.
+    assert!(
+        pairs.len() * 100 >= n * 99,
+        "{name}: {} of cv2's {n} keypoints found",
+        pairs.len()
+    );
+    assert!(
+        ours.keypoints.len() * 100 <= n * 101,
+        "{name}: {} keypoints against cv2's {n}",
+        ours.keypoints.len()
+    );
+    for &(i, j) in &pairs {
+        let (r, k) = (&cv.keypoints[i], &ours.keypoints[j]);
+        assert!(
+            (k.response / r.response - 1.0).abs() < 1e-3,
+            "{name}: response {} against {}",
+            k.response,
+            r.response
+        );
+    }
+    check_descriptors(&ours, &cv, &pairs);
+    assert_eq!(ours.descriptors.len(), ours.keypoints.len() * SIFT_DIMS);
+}
+
+#[test]
+fn sift_matches_opencv_on_camera() {
+    check_against_opencv("camera_256.png", "camera_256", &Sift::default());
+}
+
+#[test]
+fn sift_matches_opencv_on_astronaut() {
+    check_against_opencv("astronaut_256_gray.png", "astronaut_256", &Sift::default());
+}
+
+#[test]
+fn sift_nfeatures_keeps_opencvs_strongest() {
+    let params = Sift {
+        nfeatures: 100,
+        ..Sift::default()
+    };
+    check_against_opencv("camera_256.png", "camera_256_n100", &params);
+    let ours = sift_of("camera_256.png", &params);
+    assert_eq!(ours.keypoints.len(), 100);
+}
+
+#[test]
+fn sift_keypoints_come_sorted_and_distinct() {
+    let f = sift_of("camera_256.png", &Sift::default());
+    for w in f.keypoints.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        assert!((a.x, a.y) <= (b.x, b.y), "{a:?} before {b:?}");
+        assert!(
+            !(a.x == b.x && a.y == b.y && a.size == b.size && a.angle == b.angle),
+            "duplicate {a:?}"
+        );
+    }
+}
+
+#[test]
+fn root_sift_is_the_square_root_of_the_l1_normalised_descriptor() {
+    let plain = sift_of("camera_256.png", &Sift::default());
+    let root = sift_of(
+        "camera_256.png",
+        &Sift {
+            root_sift: true,
+            ..Sift::default()
+        },
+    );
+    assert_eq!(plain.keypoints, root.keypoints);
+    for i in 0..plain.keypoints.len() {
+        let (p, r) = (plain.descriptor(i), root.descriptor(i));
+        let sum: f32 = p.iter().sum();
+        for (a, b) in p.iter().zip(r) {
+            assert!(((a / sum).sqrt() - b).abs() < 1e-5, "{a} / {sum} -> {b}");
+        }
+        // Hence unit L2 norm.
+        let n2: f32 = r.iter().map(|v| v * v).sum();
+        assert!((n2 - 1.0).abs() < 1e-4, "{n2}");
+    }
+}
+
+#[test]
+fn sift_of_a_flat_or_tiny_image_is_empty() {
+    let g = gpu();
+    let flat = gpucv::GpuImage::<gpucv::Gray>::from_slice(g, 64, 48, &[90.0; 64 * 48]).unwrap();
+    let f = g.sift(&flat, &Sift::default()).unwrap();
+    assert!(f.keypoints.is_empty() && f.descriptors.is_empty());
+    let tiny = gpucv::GpuImage::<gpucv::Gray>::from_slice(g, 4, 3, &[1.0; 12]).unwrap();
+    assert!(g
+        .sift(&tiny, &Sift::default())
+        .unwrap()
+        .keypoints
+        .is_empty());
+}
+
+#[test]
+fn sift_rejects_parameters_it_cannot_honour() {
+    let g = gpu();
+    let img = upload_gray(&load("coins_128x96.png"));
+    for (params, word) in [
+        (
+            Sift {
+                n_octave_layers: 0,
+                ..Sift::default()
+            },
+            "layers",
+        ),
+        (
+            Sift {
+                n_octave_layers: 6,
+                ..Sift::default()
+            },
+            "layers",
+        ),
+        (
+            Sift {
+                sigma: 4.0,
+                ..Sift::default()
+            },
+            "taps",
+        ),
+        (
+            Sift {
+                contrast_threshold: f32::NAN,
+                ..Sift::default()
+            },
+            "above 0",
+        ),
+    ] {
+        let e = g.sift(&img, &params).err().expect("an error").to_string();
+        assert!(e.contains(word), "{e}");
+    }
+}
