@@ -96,6 +96,7 @@ kernels! {
     CornerCandidates => "features/corner_candidates",
     SiftDog => "features/sift_dog",
     SiftExtrema => "features/sift_extrema",
+    SiftRefine => "features/sift_refine",
     SiftDescribe => "features/sift_describe",
     LkSparse => "flow/lk_sparse",
     LkSparseGroup => "flow/lk_sparse_group",
@@ -185,6 +186,10 @@ const SHARED: &[(&str, &str)] = &[
         include_str!("../shaders/shared/sgm_winner.wgsl"),
     ),
     ("knn_rank", include_str!("../shaders/shared/knn_rank.wgsl")),
+    (
+        "sift_points",
+        include_str!("../shaders/shared/sift_points.wgsl"),
+    ),
     (
         "fast_atan",
         include_str!("../shaders/shared/fast_atan.wgsl"),

@@ -1,6 +1,6 @@
 // SIFT orientations and descriptors of one octave's candidates, as cv2.SIFT's
 // calcOrientationHist and calcSIFTDescriptor: a workgroup of WG invocations takes one candidate
-// at a time (a grid-stride loop over the list of features/sift_extrema).
+// at a time (a grid-stride loop over the candidates of features/sift_refine).
 //
 // Orientation: a 36-bin histogram of gradient directions (fastAtan2, degrees) weighted by
 // magnitude and a Gaussian of sigma 1.5 scl over a square of radius round(4.5 scl) in the
@@ -37,7 +37,8 @@ struct Params {
     root: u32,
     // The candidate list's capacity (its count may exceed it when it overflowed).
     cand_capacity: u32,
-    _pad1: u32,
+    // The candidates' first word in the point list.
+    cand_offset: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -46,7 +47,8 @@ struct Params {
 @group(0) @binding(3) var<storage, read> gauss3: array<f32>;
 @group(0) @binding(4) var<storage, read> gauss4: array<f32>;
 @group(0) @binding(5) var<storage, read> gauss5: array<f32>;
-// features/sift_extrema's list: [0] the count, then (c, r, layer, xc, xr, xi, contrast, 0).
+// The octave's point list (shared/sift_points.wgsl): [1] the candidates of features/sift_refine,
+// 8 words each from cand_offset on: (c, r, layer, xc, xr, xi, contrast, 0).
 @group(0) @binding(6) var<storage, read> candidates: array<u32>;
 // [0]: keypoints found (may exceed the capacity); then STRIDE words a keypoint: the
 // candidate's first 7 words, the angle, the 128 descriptor values.
@@ -276,11 +278,11 @@ fn descriptor(lane: u32, layer: u32, ptf: vec2<f32>, angle: f32, scl: f32) -> ve
 @compute @workgroup_size(64)
 fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) lane: u32) {
     if (lane == 0u) {
-        item_count = min(candidates[0], params.cand_capacity);
+        item_count = min(candidates[1], params.cand_capacity);
     }
     let count = workgroupUniformLoad(&item_count);
     for (var item = wid.x; item < count; item += params.groups) {
-        let at = 1u + 8u * item;
+        let at = params.cand_offset + 8u * item;
         let c = i32(candidates[at]);
         let r = i32(candidates[at + 1u]);
         let layer = candidates[at + 2u];

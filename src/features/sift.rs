@@ -102,13 +102,14 @@ impl SiftFeatures {
     }
 }
 
-/// The lists one octave's kernels append to.
+/// The lists one octave's kernels append to: the point list (shared/sift_points.wgsl:
+/// extrema, then candidates) and the keypoints with their descriptors.
 pub(crate) struct OctaveLists {
     octave: u32,
-    candidates: GpuImage<Gray>,
-    candidate_capacity: u32,
+    points: GpuImage<Gray>,
     keypoints: GpuImage<Gray>,
-    keypoint_capacity: u32,
+    /// Room for extrema, candidates and keypoints.
+    capacity: [u32; 3],
 }
 
 /// Blur of Gaussian image `i` over image `i - 1` of an octave (index 0: the octave's first
@@ -164,10 +165,13 @@ fn check_params(p: &Sift) -> Result<()> {
     Ok(())
 }
 
-/// Room for candidates of an octave of `w x h` pixels: one in 256 pixels (real images give
-/// one in 300 to 1,000 at the doubled octave); a list that overflows is rerun with room.
-fn initial_capacity(w: u32, h: u32) -> u32 {
-    (w * h / 256).max(256)
+/// Room for the extrema, candidates and keypoints of an octave of `w x h` pixels: one
+/// extremum in 64 pixels, one candidate in 256 and 1.5 keypoints a candidate (real images
+/// give about one candidate in 1,000 pixels at the doubled octave); a list that overflows is
+/// rerun with room.
+fn initial_capacity(w: u32, h: u32) -> [u32; 3] {
+    let cand = (w * h / 256).max(256);
+    [4 * cand, cand, cand + cand / 2]
 }
 
 /// Words per row of a list's buffer (an image of rows, as buffers are images here).
@@ -183,14 +187,13 @@ impl Recorder<'_> {
 }
 
 impl Recorder<'_> {
-    /// The Gaussian images `1..=layers` and the candidates and keypoints of every octave of
-    /// `img`, recorded; `caps` holds each octave's (candidate, keypoint) capacity, `None`
-    /// for the initial guess.
+    /// The scale space, points and keypoints of every octave of `img`, recorded; `caps` holds
+    /// each octave's capacities where a run before overflowed.
     pub(crate) fn sift_octaves(
         &mut self,
         img: &GpuImage<Gray>,
         p: &Sift,
-        caps: &[(u32, u32)],
+        caps: &[[u32; 3]],
     ) -> Result<Vec<OctaveLists>> {
         let layers = p.n_octave_layers;
         let (w, h) = (img.width(), img.height());
@@ -210,6 +213,7 @@ impl Recorder<'_> {
         let spec = Spec::plain().with("LAYERS", SpecValue::I32(layers as i32));
         let dog_pipe = self.gpu().pipeline(Kernel::SiftDog, &Spec::plain())?;
         let extrema_pipe = self.gpu().pipeline(Kernel::SiftExtrema, &spec)?;
+        let refine_pipe = self.gpu().pipeline(Kernel::SiftRefine, &spec)?;
         let describe_pipe = self.gpu().pipeline(Kernel::SiftDescribe, &spec)?;
         let mut lists = Vec::new();
         let mut first = base;
@@ -245,34 +249,42 @@ impl Recorder<'_> {
                 self.run("sift_dog", &[(dog_pipe.clone(), bind, [gx, gy, 1])]);
                 dogs.push(d);
             }
-            let (cand_cap, kp_cap) = caps
+            let capacity = caps
                 .get(o as usize)
                 .copied()
-                .unwrap_or((initial_capacity(ow, oh), 3 * initial_capacity(ow, oh) / 2));
-            let candidates = self.list(1 + CANDIDATE_WORDS * cand_cap)?;
+                .unwrap_or(initial_capacity(ow, oh));
+            let [raw_cap, cand_cap, kp_cap] = capacity;
+            let cand_offset = 4 + 2 * raw_cap;
+            let points = self.list(cand_offset + CANDIDATE_WORDS * cand_cap)?;
             let uniform = self.uniform(bytemuck::cast_slice(&[
                 ow,
                 oh,
                 (threshold as f32).to_bits(),
                 p.contrast_threshold.to_bits(),
                 p.edge_threshold.to_bits(),
+                raw_cap,
                 cand_cap,
-                0,
-                0,
+                cand_offset,
             ]));
             let mut entries = vec![uniform.buffer().as_entire_buffer_binding()];
             for i in 0..MAX_LAYERS as usize + 2 {
                 entries.push(dogs[i.min(dogs.len() - 1)].binding());
             }
-            entries.push(candidates.binding());
-            let bind = self.bind_group(&extrema_pipe, &entries);
+            entries.push(points.binding());
+            let extrema_bind = self.bind_group(&extrema_pipe, &entries);
+            let refine_bind = self.bind_group(&refine_pipe, &entries);
+            let refine_groups = raw_cap.div_ceil(64).min(DESCRIBE_GROUPS);
             self.run(
                 "sift_extrema",
                 &[(
                     extrema_pipe.clone(),
-                    bind,
-                    [ow.div_ceil(16), oh.div_ceil(16), layers],
+                    extrema_bind,
+                    [ow.div_ceil(4).div_ceil(16), oh.div_ceil(32).div_ceil(4), 1],
                 )],
+            );
+            self.run(
+                "sift_refine",
+                &[(refine_pipe.clone(), refine_bind, [refine_groups, 1, 1])],
             );
             let keypoints = self.list(1 + KEYPOINT_WORDS * kp_cap)?;
             let groups = if self.gpu().shape() == KernelShape::Cpu {
@@ -289,13 +301,13 @@ impl Recorder<'_> {
                 groups,
                 u32::from(p.root_sift),
                 cand_cap,
-                0,
+                cand_offset,
             ]));
             let mut entries = vec![uniform.buffer().as_entire_buffer_binding()];
             for i in 1..=MAX_LAYERS as usize {
                 entries.push(gauss[i.min(layers as usize)].binding());
             }
-            entries.push(candidates.binding());
+            entries.push(points.binding());
             entries.push(keypoints.binding());
             let bind = self.bind_group(&describe_pipe, &entries);
             self.run(
@@ -304,10 +316,9 @@ impl Recorder<'_> {
             );
             lists.push(OctaveLists {
                 octave: o,
-                candidates,
-                candidate_capacity: cand_cap,
+                points,
                 keypoints,
-                keypoint_capacity: kp_cap,
+                capacity,
             });
             if o + 1 == octaves {
                 break;
@@ -354,44 +365,47 @@ impl Gpu {
         if octave_count(w, h) == 0 {
             return Ok(SiftFeatures::default());
         }
-        let mut caps: Vec<(u32, u32)> = Vec::new();
+        let mut caps: Vec<[u32; 3]> = Vec::new();
         loop {
             let mut rec = self.recorder();
             let lists = rec.sift_octaves(img, params, &caps)?;
-            // Each list's counter into one small buffer, read first.
-            let counts = rec.output::<Gray>(2 * lists.len() as u32, 1)?;
+            // The lists' counters (extrema, candidates, keypoints) into one small buffer, read
+            // first.
+            let counts = rec.output::<Gray>(4 * lists.len() as u32, 1)?;
             for (i, l) in lists.iter().enumerate() {
-                let at = 8 * i as u64;
+                let at = 16 * i as u64;
                 let enc = rec.encoder();
-                enc.copy_buffer_to_buffer(l.candidates.buffer(), 0, counts.buffer(), at, 4);
-                enc.copy_buffer_to_buffer(l.keypoints.buffer(), 0, counts.buffer(), at + 4, 4);
+                enc.copy_buffer_to_buffer(l.points.buffer(), 0, counts.buffer(), at, 8);
+                enc.copy_buffer_to_buffer(l.keypoints.buffer(), 0, counts.buffer(), at + 8, 4);
             }
             timings.extend(rec.submit()?.ops);
-            let found: Vec<u32> = counts
+            let words: Vec<u32> = counts
                 .download(self)?
                 .into_iter()
                 .map(f32::to_bits)
                 .collect();
-            let overflowed = lists.iter().enumerate().any(|(i, l)| {
-                found[2 * i] > l.candidate_capacity || found[2 * i + 1] > l.keypoint_capacity
-            });
+            let found: Vec<[u32; 3]> = words.chunks(4).map(|c| [c[0], c[1], c[2]]).collect();
+            let overflowed = lists
+                .iter()
+                .zip(&found)
+                .any(|(l, f)| (0..3).any(|k| f[k] > l.capacity[k]));
             if overflowed {
+                // Room for what was found and a quarter more; a candidate list that
+                // overflowed also starved the keypoints, which get 1.5 a candidate.
                 caps = lists
                     .iter()
-                    .enumerate()
-                    .map(|(i, l)| {
-                        let c = l.candidate_capacity.max(found[2 * i] + found[2 * i] / 4);
-                        let k = l
-                            .keypoint_capacity
-                            .max(found[2 * i + 1] + found[2 * i + 1] / 4);
-                        (c, k.max(c + c / 2))
+                    .zip(&found)
+                    .map(|(l, f)| {
+                        let room = |k: usize| l.capacity[k].max(f[k] + f[k] / 4);
+                        let cand = room(1);
+                        [room(0), cand, room(2).max(cand + cand / 2)]
                     })
                     .collect();
                 continue;
             }
             let mut raw = Vec::new();
             for (i, l) in lists.iter().enumerate() {
-                let n = found[2 * i + 1];
+                let n = found[i][2];
                 if n == 0 {
                     continue;
                 }
@@ -470,8 +484,13 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
     let mut specs = vec![(Kernel::SiftDog, Spec::plain())];
     for layers in 1..=MAX_LAYERS {
         let spec = Spec::plain().with("LAYERS", SpecValue::I32(layers as i32));
-        specs.push((Kernel::SiftExtrema, spec.clone()));
-        specs.push((Kernel::SiftDescribe, spec));
+        for k in [
+            Kernel::SiftExtrema,
+            Kernel::SiftRefine,
+            Kernel::SiftDescribe,
+        ] {
+            specs.push((k, spec.clone()));
+        }
     }
     specs
 }
