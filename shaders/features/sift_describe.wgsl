@@ -35,24 +35,30 @@ struct Params {
     capacity: u32,
     groups: u32,
     root: u32,
+    // The layer whose candidates this dispatch describes.
+    layer: u32,
     // The candidate list's capacity (its count may exceed it when it overflowed).
     cand_capacity: u32,
     // The candidates' first word in the point list.
     cand_offset: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+    _pad3: u32,
+    _pad4: u32,
+    _pad5: u32,
+    _pad6: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<storage, read> gauss1: array<f32>;
-@group(0) @binding(2) var<storage, read> gauss2: array<f32>;
-@group(0) @binding(3) var<storage, read> gauss3: array<f32>;
-@group(0) @binding(4) var<storage, read> gauss4: array<f32>;
-@group(0) @binding(5) var<storage, read> gauss5: array<f32>;
+// The octave's Gaussian image of `params.layer`: a dispatch takes the candidates of one layer.
+@group(0) @binding(1) var<storage, read> gauss: array<f32>;
 // The octave's point list (shared/sift_points.wgsl): [1] the candidates of features/sift_refine,
 // 8 words each from cand_offset on: (c, r, layer, xc, xr, xi, contrast, 0).
-@group(0) @binding(6) var<storage, read> candidates: array<u32>;
+@group(0) @binding(2) var<storage, read> candidates: array<u32>;
 // [0]: keypoints found (may exceed the capacity); then STRIDE words a keypoint: the
 // candidate's first 7 words, the angle, the 128 descriptor values.
-@group(0) @binding(7) var<storage, read_write> out: array<atomic<u32>>;
+@group(0) @binding(3) var<storage, read_write> out: array<atomic<u32>>;
 
 var<workgroup> ori_hist: array<atomic<u32>, 36>;
 var<workgroup> desc_hist: array<atomic<u32>, 360>;
@@ -63,23 +69,13 @@ var<workgroup> slot: u32;
 
 #import fast_atan
 
-fn pixel(layer: u32, y: i32, x: i32) -> f32 {
-    let i = u32(y) * params.width + u32(x);
-    switch (layer) {
-        case 1u: { return gauss1[i]; }
-        case 2u: { return gauss2[i]; }
-        case 3u: { return gauss3[i]; }
-        case 4u: { return gauss4[i]; }
-        default: { return gauss5[i]; }
-    }
+fn pixel(y: i32, x: i32) -> f32 {
+    return gauss[u32(y) * params.width + u32(x)];
 }
 
 // OpenCV's gradient: dx = I(x+1) - I(x-1), dy = I(y-1) - I(y+1) (y up).
-fn gradient(layer: u32, y: i32, x: i32) -> vec2<f32> {
-    return vec2<f32>(
-        pixel(layer, y, x + 1) - pixel(layer, y, x - 1),
-        pixel(layer, y - 1, x) - pixel(layer, y + 1, x),
-    );
+fn gradient(y: i32, x: i32) -> vec2<f32> {
+    return vec2<f32>(pixel(y, x + 1) - pixel(y, x - 1), pixel(y - 1, x) - pixel(y + 1, x));
 }
 
 // A histogram weight in fixed point (exact_int rounds without a float-to-int conversion,
@@ -94,9 +90,9 @@ fn fixed_scale(samples: u32) -> f32 {
     return min(11000.0, 4.0e9 / (f32(samples) * 362.0));
 }
 
-// The orientation histogram of the candidate at (c, r) in `layer`, its angles into
+// The orientation histogram of the candidate at (c, r), its angles into
 // peak_angles and peak_count (every invocation calls it).
-fn orientations(lane: u32, layer: u32, c: i32, r: i32, scl: f32) {
+fn orientations(lane: u32, c: i32, r: i32, scl: f32) {
     let w = i32(params.width);
     let h = i32(params.height);
     if (lane < ORI_BINS) {
@@ -118,7 +114,7 @@ fn orientations(lane: u32, layer: u32, c: i32, r: i32, scl: f32) {
         if (y <= 0 || y >= h - 1 || x <= 0 || x >= w - 1) {
             continue;
         }
-        let g = gradient(layer, y, x);
+        let g = gradient(y, x);
         let weight = exp(f32(i * i + j * j) * exp_scale);
         let mag = sqrt(g.x * g.x + g.y * g.y);
         var bin = exact_int(f32(ORI_BINS) / 360.0 * fast_atan2_deg(g.y, g.x));
@@ -171,9 +167,9 @@ fn orientations(lane: u32, layer: u32, c: i32, r: i32, scl: f32) {
     }
 }
 
-// The descriptor of the keypoint at `pt` in `layer` with the given angle: invocation `lane`
+// The descriptor of the keypoint at `pt` with the given angle: invocation `lane`
 // returns values lane and lane + WG of the 128 (every invocation calls it).
-fn descriptor(lane: u32, layer: u32, ptf: vec2<f32>, angle: f32, scl: f32) -> vec2<f32> {
+fn descriptor(lane: u32, ptf: vec2<f32>, angle: f32, scl: f32) -> vec2<f32> {
     let w = i32(params.width);
     let h = i32(params.height);
     for (var k = lane; k < DESC_SLOTS; k += WG) {
@@ -211,7 +207,7 @@ fn descriptor(lane: u32, layer: u32, ptf: vec2<f32>, angle: f32, scl: f32) -> ve
             && x > 0 && x < w - 1)) {
             continue;
         }
-        let g = gradient(layer, y, x);
+        let g = gradient(y, x);
         let mag = sqrt(g.x * g.x + g.y * g.y) * exp((c_rot * c_rot + r_rot * r_rot) * exp_scale);
         var obin = (fast_atan2_deg(g.y, g.x) - ori) * bins_per_deg;
         let r0 = exact_int(floor(rbin));
@@ -286,16 +282,19 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
         let c = i32(candidates[at]);
         let r = i32(candidates[at + 1u]);
         let layer = candidates[at + 2u];
+        if (layer != params.layer) {
+            continue;
+        }
         let xc = bitcast<f32>(candidates[at + 3u]);
         let xr = bitcast<f32>(candidates[at + 4u]);
         let xi = bitcast<f32>(candidates[at + 5u]);
         // The keypoint's scale in octave pixels: cv2's size / 2 in this octave.
         let scl = params.sigma * pow(2.0, (f32(layer) + xi) / f32(LAYERS));
-        orientations(lane, layer, c, r, scl);
+        orientations(lane, c, r, scl);
         let peaks = workgroupUniformLoad(&peak_count);
         for (var p = 0u; p < peaks; p++) {
             let angle = peak_angles[p];
-            let v = descriptor(lane, layer, vec2<f32>(f32(c) + xc, f32(r) + xr), angle, scl);
+            let v = descriptor(lane, vec2<f32>(f32(c) + xc, f32(r) + xr), angle, scl);
             if (lane == 0u) {
                 slot = atomicAdd(&out[0], 1u);
             }

@@ -293,27 +293,39 @@ impl Recorder<'_> {
             } else {
                 DESCRIBE_GROUPS
             };
-            let uniform = self.uniform(bytemuck::cast_slice(&[
-                ow,
-                oh,
-                p.sigma.to_bits(),
-                kp_cap,
-                groups,
-                u32::from(p.root_sift),
-                cand_cap,
-                cand_offset,
-            ]));
-            let mut entries = vec![uniform.buffer().as_entire_buffer_binding()];
-            for i in 1..=MAX_LAYERS as usize {
-                entries.push(gauss[i.min(layers as usize)].binding());
+            // One dispatch per layer, each binding its Gaussian image.
+            let mut dispatches = Vec::new();
+            for layer in 1..=layers {
+                let uniform = self.uniform(bytemuck::cast_slice(&[
+                    ow,
+                    oh,
+                    p.sigma.to_bits(),
+                    kp_cap,
+                    groups,
+                    u32::from(p.root_sift),
+                    layer,
+                    cand_cap,
+                    cand_offset,
+                    0,
+                    0,
+                    0,
+                    0,
+                    0,
+                    0,
+                    0,
+                ]));
+                let bind = self.bind_group(
+                    &describe_pipe,
+                    &[
+                        uniform.buffer().as_entire_buffer_binding(),
+                        gauss[layer as usize].binding(),
+                        points.binding(),
+                        keypoints.binding(),
+                    ],
+                );
+                dispatches.push((describe_pipe.clone(), bind, [groups, 1, 1]));
             }
-            entries.push(points.binding());
-            entries.push(keypoints.binding());
-            let bind = self.bind_group(&describe_pipe, &entries);
-            self.run(
-                "sift_describe",
-                &[(describe_pipe.clone(), bind, [groups, 1, 1])],
-            );
+            self.run("sift_describe", &dispatches);
             lists.push(OctaveLists {
                 octave: o,
                 points,
