@@ -59,6 +59,25 @@ class DMatch:
     imgIdx: int
     distance: float
 
+class KeyPoint:
+    """A keypoint, as cv2.KeyPoint (class_id is always -1)."""
+    pt: Tuple[float, float]
+    size: float
+    angle: float
+    response: float
+    octave: int
+    class_id: int
+
+class SIFT:
+    """SIFT on the GPU with cv2.SIFT's semantics; uint8 grey or BGR input, keypoints sorted by position."""
+    @staticmethod
+    def create(nfeatures: int = ..., nOctaveLayers: int = ..., contrastThreshold: float = ..., edgeThreshold: float = ..., sigma: float = ..., rootSIFT: bool = ...) -> "SIFT": ...
+    def detect(self, image: Array, mask: Optional[Array] = ...) -> List[KeyPoint]: ...
+    def detectAndCompute(self, image: Array, mask: Optional[Array]) -> Tuple[List[KeyPoint], Optional[npt.NDArray[np.float32]]]: ...
+    def descriptorSize(self) -> int: ...
+
+def SIFT_create(nfeatures: int = ..., nOctaveLayers: int = ..., contrastThreshold: float = ..., edgeThreshold: float = ..., sigma: float = ..., rootSIFT: bool = ...) -> SIFT: ...
+
 class BFMatcher:
     """Brute-force descriptor matching on the GPU, as cv2.BFMatcher (L1, L2, Hamming; crossCheck; masks)."""
     def __init__(self, normType: int = ..., crossCheck: bool = ...) -> None: ...

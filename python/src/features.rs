@@ -147,3 +147,210 @@ pub(crate) fn corner_harris<'py>(
     let _ = dst;
     corner_response(py, src, blockSize, ksize, Some(k as f32))
 }
+
+/// A keypoint, as `cv2.KeyPoint`: `pt` (x, y), `size`, `angle` (degrees), `response`,
+/// `octave` (packed as OpenCV packs it) and `class_id` (-1).
+#[pyclass(frozen, name = "KeyPoint")]
+pub(crate) struct PyKeyPoint {
+    #[pyo3(get)]
+    pt: (f32, f32),
+    #[pyo3(get)]
+    size: f32,
+    #[pyo3(get)]
+    angle: f32,
+    #[pyo3(get)]
+    response: f32,
+    #[pyo3(get)]
+    octave: i32,
+    #[pyo3(get)]
+    class_id: i32,
+}
+
+#[pymethods]
+impl PyKeyPoint {
+    fn __repr__(&self) -> String {
+        format!(
+            "KeyPoint(pt=({}, {}), size={}, angle={}, response={}, octave={})",
+            self.pt.0, self.pt.1, self.size, self.angle, self.response, self.octave
+        )
+    }
+}
+
+/// SIFT on the GPU with cv2.SIFT's semantics, made by `SIFT_create` (or `SIFT.create`):
+/// `detect(image, mask=None)`, `compute(image, keypoints)` is not offered (descriptors come
+/// with detection), `detectAndCompute(image, mask)` gives (keypoints, float32 N x 128
+/// descriptors, None where none were found). `image` is uint8, grey or BGR (converted as
+/// cvtColor's BGR2GRAY); `mask` a uint8 array of the image's size.
+#[pyclass(frozen, name = "SIFT")]
+pub(crate) struct PySift {
+    params: gpucv::features::Sift,
+}
+
+/// cv2.SIFT_create(nfeatures=0, nOctaveLayers=3, contrastThreshold=0.04, edgeThreshold=10,
+/// sigma=1.6); `rootSIFT=True` (not in cv2) gives RootSIFT descriptors.
+#[pyfunction]
+#[pyo3(name = "SIFT_create", signature = (nfeatures=0, nOctaveLayers=3, contrastThreshold=0.04, edgeThreshold=10.0, sigma=1.6, rootSIFT=false))]
+#[allow(non_snake_case)]
+pub(crate) fn sift_create(
+    nfeatures: i64,
+    nOctaveLayers: i64,
+    contrastThreshold: f64,
+    edgeThreshold: f64,
+    sigma: f64,
+    rootSIFT: bool,
+) -> PyResult<PySift> {
+    if nfeatures < 0 {
+        return Err(PyValueError::new_err(format!(
+            "SIFT_create: nfeatures must be >= 0, got {nfeatures}"
+        )));
+    }
+    let layers = u32::try_from(nOctaveLayers).map_err(|_| {
+        PyValueError::new_err(format!(
+            "SIFT_create: nOctaveLayers must be 1 to {}, got {nOctaveLayers}",
+            gpucv::features::MAX_LAYERS
+        ))
+    })?;
+    Ok(PySift {
+        params: gpucv::features::Sift {
+            nfeatures: nfeatures as usize,
+            n_octave_layers: layers,
+            contrast_threshold: contrastThreshold as f32,
+            edge_threshold: edgeThreshold as f32,
+            sigma: sigma as f32,
+            root_sift: rootSIFT,
+        },
+    })
+}
+
+impl PySift {
+    fn run(
+        &self,
+        py: Python<'_>,
+        image: &Bound<'_, PyAny>,
+        mask: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<gpucv::features::SiftFeatures> {
+        let px = host_pixels(image)?;
+        if !px.eight_bit {
+            return Err(PyTypeError::new_err(
+                "SIFT: the image must be uint8, as cv2.SIFT takes it",
+            ));
+        }
+        let grey: Vec<f32> = match px.channels {
+            1 => px.data.to_vec(),
+            c => px
+                .data
+                .chunks(c)
+                .map(|p| f32::from(Luma::Rec601.gray8(p[2] as u8, p[1] as u8, p[0] as u8)))
+                .collect(),
+        };
+        let mask: Option<Vec<u8>> = match mask {
+            None => None,
+            Some(m) if m.is_none() => None,
+            Some(m) => {
+                let a: PyReadonlyArrayDyn<'_, u8> = m
+                    .extract()
+                    .map_err(|_| PyTypeError::new_err("SIFT: the mask is a uint8 array"))?;
+                if a.shape() != [px.height as usize, px.width as usize] {
+                    return Err(PyValueError::new_err(format!(
+                        "SIFT: the mask has shape {:?}, the image is {}x{}",
+                        a.shape(),
+                        px.height,
+                        px.width
+                    )));
+                }
+                Some(a.as_array().iter().copied().collect())
+            }
+        };
+        let gpu = default_gpu()?;
+        let params = self.params;
+        let (w, h) = (px.width, px.height);
+        py.detach(move || {
+            let img = GpuImage::<Gray>::from_slice(&gpu, w, h, &grey)?;
+            match &mask {
+                Some(m) => gpu.sift_masked(&img, &params, m),
+                None => gpu.sift(&img, &params),
+            }
+        })
+        .map_err(py_err)
+    }
+}
+
+fn keypoints_of(f: &gpucv::features::SiftFeatures) -> Vec<PyKeyPoint> {
+    f.keypoints
+        .iter()
+        .map(|k| PyKeyPoint {
+            pt: (k.x, k.y),
+            size: k.size,
+            angle: k.angle,
+            response: k.response,
+            octave: k.octave,
+            class_id: -1,
+        })
+        .collect()
+}
+
+#[pymethods]
+impl PySift {
+    /// cv2.SIFT.create, the same as SIFT_create.
+    #[staticmethod]
+    #[pyo3(signature = (nfeatures=0, nOctaveLayers=3, contrastThreshold=0.04, edgeThreshold=10.0, sigma=1.6, rootSIFT=false))]
+    #[allow(non_snake_case)]
+    fn create(
+        nfeatures: i64,
+        nOctaveLayers: i64,
+        contrastThreshold: f64,
+        edgeThreshold: f64,
+        sigma: f64,
+        rootSIFT: bool,
+    ) -> PyResult<PySift> {
+        sift_create(
+            nfeatures,
+            nOctaveLayers,
+            contrastThreshold,
+            edgeThreshold,
+            sigma,
+            rootSIFT,
+        )
+    }
+
+    /// The keypoints, a tuple of KeyPoint sorted by position.
+    #[pyo3(signature = (image, mask=None))]
+    fn detect(
+        &self,
+        py: Python<'_>,
+        image: &Bound<'_, PyAny>,
+        mask: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Vec<PyKeyPoint>> {
+        Ok(keypoints_of(&self.run(py, image, mask)?))
+    }
+
+    /// (keypoints, descriptors): descriptors float32, a row of 128 per keypoint, or None
+    /// when there are no keypoints (as cv2).
+    #[pyo3(signature = (image, mask=None))]
+    #[allow(non_snake_case)]
+    fn detectAndCompute<'py>(
+        &self,
+        py: Python<'py>,
+        image: &Bound<'py, PyAny>,
+        mask: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<(Vec<PyKeyPoint>, Option<Bound<'py, PyAny>>)> {
+        let f = self.run(py, image, mask)?;
+        let kps = keypoints_of(&f);
+        if kps.is_empty() {
+            return Ok((kps, None));
+        }
+        let n = kps.len();
+        let desc = PyArray1::from_vec(py, f.descriptors)
+            .reshape(vec![n, gpucv::features::SIFT_DIMS])?
+            .into_any();
+        Ok((kps, Some(desc)))
+    }
+
+    fn descriptorSize(&self) -> usize {
+        gpucv::features::SIFT_DIMS
+    }
+
+    fn __repr__(&self) -> String {
+        format!("SIFT({:?})", self.params)
+    }
+}

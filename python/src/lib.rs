@@ -81,6 +81,9 @@ fn _gpucv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(calc_optical_flow_pyr_lk, m)?)?;
     m.add_class::<PyStereo>()?;
     m.add_class::<PyBfMatcher>()?;
+    m.add_class::<PySift>()?;
+    m.add_class::<PyKeyPoint>()?;
+    m.add_function(wrap_pyfunction!(sift_create, m)?)?;
     m.add_class::<PyDMatch>()?;
     m.add_function(wrap_pyfunction!(imread, m)?)?;
     m.add_function(wrap_pyfunction!(sep_filter_2d, m)?)?;

@@ -367,3 +367,35 @@ def test_bfmatcher_matches_cv2_on_sift_and_orb_descriptors():
         gpucv.BFMatcher().knnMatch(da, db[:, :64].copy(), k=2)
     with pytest.raises(ValueError, match="normType"):
         gpucv.BFMatcher(3)
+
+
+def test_sift_matches_cv2_sift():
+    # Colour input goes through BGR2GRAY as cv2's does; the same keypoints and descriptors.
+    img = image("astronaut_256.png", cv2.IMREAD_COLOR)
+    assert img.ndim == 3
+    got_kp, got_d = gpucv.SIFT_create().detectAndCompute(img, None)
+    want_kp, want_d = cv2.SIFT_create().detectAndCompute(img, None)
+    assert len(got_kp) == len(want_kp) > 300
+    # Keypoints come sorted by position on both sides (cv2's removeDuplicatedSorted).
+    for g, w in zip(got_kp, want_kp):
+        assert abs(g.pt[0] - w.pt[0]) < 0.01 and abs(g.pt[1] - w.pt[1]) < 0.01
+        assert abs(g.size - w.size) < 1e-3 * w.size and g.octave & 0xFFFF == w.octave & 0xFFFF
+        assert abs((g.angle - w.angle + 180) % 360 - 180) < 0.1
+    assert got_d.dtype == np.float32 and got_d.shape == want_d.shape
+    # Values are integers on both sides; the GPU sums in another order, so a value may round
+    # the other way where it lies near a half.
+    assert np.abs(got_d - want_d).max() <= 2
+    # A mask and nfeatures, as cv2 applies them.
+    mask = np.zeros(img.shape[:2], np.uint8)
+    mask[40:200, 30:220] = 255
+    sift = gpucv.SIFT.create(nfeatures=100)
+    got = sift.detect(img, mask)
+    want = cv2.SIFT_create(nfeatures=100).detect(img, mask)
+    assert sorted((round(k.pt[0], 2), round(k.pt[1], 2)) for k in got) == sorted((round(k.pt[0], 2), round(k.pt[1], 2)) for k in want)
+    # No keypoints: an empty list and None, as cv2.
+    kp, d = sift.detectAndCompute(np.full((64, 64), 9, np.uint8), None)
+    assert len(kp) == 0 and d is None
+    with pytest.raises(TypeError, match="uint8"):
+        sift.detect(img.astype(np.float32))
+    with pytest.raises(ValueError, match="nOctaveLayers"):
+        gpucv.SIFT_create(nOctaveLayers=9).detect(img)

@@ -365,6 +365,39 @@ impl Gpu {
         self.sift_timed(img, params, &mut Vec::new())
     }
 
+    /// [`Gpu::sift`] with cv2's detection mask: `mask` holds a byte per pixel (row-major,
+    /// the image's size), and keypoints whose rounded position falls on a zero are dropped
+    /// after the `nfeatures` selection, as `KeyPointsFilter::runByPixelsMask` drops them.
+    pub fn sift_masked(
+        &self,
+        img: &GpuImage<Gray>,
+        params: &Sift,
+        mask: &[u8],
+    ) -> Result<SiftFeatures> {
+        let (w, h) = (img.width() as usize, img.height() as usize);
+        if mask.len() != w * h {
+            return Err(Error::param(
+                "mask",
+                format!(
+                    "the mask has {} values, the {w}x{h} image {} pixels",
+                    mask.len(),
+                    w * h
+                ),
+            ));
+        }
+        let all = self.sift(img, params)?;
+        let mut out = SiftFeatures::default();
+        for (i, k) in all.keypoints.iter().enumerate() {
+            // OpenCV's MaskPredicate: (int)(y + 0.5), (int)(x + 0.5).
+            let (x, y) = ((k.x + 0.5) as usize, (k.y + 0.5) as usize);
+            if x < w && y < h && mask[y * w + x] != 0 {
+                out.keypoints.push(*k);
+                out.descriptors.extend_from_slice(all.descriptor(i));
+            }
+        }
+        Ok(out)
+    }
+
     /// As [`Gpu::sift`], adding the GPU time of its operations to `timings`.
     pub(crate) fn sift_timed(
         &self,
