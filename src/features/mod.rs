@@ -11,7 +11,9 @@ use crate::image::{GpuImage, Gray};
 use crate::kernels::{Kernel, Spec};
 use crate::recording::{OpTiming, Recorder};
 
+mod relate;
 mod sift;
+pub use relate::{Relate, Relation};
 pub use sift::{Sift, SiftFeatures, MAX_LAYERS, SIFT_DIMS};
 
 /// A scale-space keypoint, as `cv2.KeyPoint`.

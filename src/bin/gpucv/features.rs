@@ -171,3 +171,70 @@ impl FeaturesArgs {
         }
     }
 }
+
+#[derive(Args)]
+pub struct HomographyArgs {
+    /// The first view (colour is taken as Rec. 601 grey).
+    a: PathBuf,
+    /// The second view.
+    b: PathBuf,
+    /// JSON output: {"H": [[...], [...], [...]], "inliers": N, "matches": M}.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// The features matched.
+    #[arg(long, value_enum, default_value = "sift")]
+    method: Method,
+    /// Lowe's ratio test: keep a match nearer than this times the second nearest.
+    #[arg(long, default_value_t = 0.75)]
+    ratio: f32,
+    /// RANSAC's reprojection threshold, pixels of the second view.
+    #[arg(long, default_value_t = 3.0)]
+    threshold: f64,
+    /// Fewer inliers than this and the views are taken as unrelated (exit 1).
+    #[arg(long, default_value_t = 10)]
+    min_inliers: usize,
+}
+
+impl HomographyArgs {
+    pub fn run(self) -> Result<()> {
+        if let Some(o) = &self.output {
+            check_output_any(&self.a, o)?;
+            check_output_any(&self.b, o)?;
+        }
+        let (a, b) = (Planes::read(&self.a)?, Planes::read(&self.b)?);
+        let gpu = Gpu::new()?;
+        let ga = GpuImage::<Gray>::from_slice(&gpu, a.width, a.height, &a.luma())?;
+        let gb = GpuImage::<Gray>::from_slice(&gpu, b.width, b.height, &b.luma())?;
+        let params = gpucv::features::Relate {
+            sift: match self.method {
+                Method::Sift => gpucv::features::Sift::default(),
+            },
+            ratio: self.ratio,
+            ransac: gpucv::geometry::Ransac {
+                threshold: self.threshold,
+                ..Default::default()
+            },
+            min_inliers: self.min_inliers,
+        };
+        let rel = gpu.relate_views(&ga, &gb, &params)?;
+        for row in &rel.h {
+            println!("{} {} {}", row[0], row[1], row[2]);
+        }
+        println!("inliers {}", rel.inlier_count());
+        if let Some(o) = &self.output {
+            let json = serde_json::json!({
+                "H": rel.h,
+                "inliers": rel.inlier_count(),
+                "matches": rel.matches.len(),
+            });
+            let text = serde_json::to_string_pretty(&json).map_err(|e| {
+                gpucv::Error::InvalidParameter {
+                    name: "output",
+                    message: e.to_string(),
+                }
+            })?;
+            gpucv::io::write_atomic(o, text.as_bytes())?;
+        }
+        Ok(())
+    }
+}

@@ -87,6 +87,9 @@ enum Command {
     /// Scale-invariant keypoints and descriptors (cv2.SIFT): x,y,size,angle,response,octave
     /// per line, sorted by position.
     Features(features::FeaturesArgs),
+    /// The homography mapping A onto B from SIFT matches (ratio test, RANSAC): three lines of
+    /// H, then `inliers N`.
+    Homography(features::HomographyArgs),
     /// Dense optical flow (dense inverse search or Lucas-Kanade) from A to B, as a Middlebury
     /// .flo file.
     Flow(flow::FlowArgs),
@@ -129,6 +132,7 @@ fn run(command: Command) -> Result<()> {
         Command::Stereo(args) => args.run(),
         Command::Corners(args) => args.run(),
         Command::Features(args) => args.run(),
+        Command::Homography(args) => args.run(),
         Command::Flow(args) => args.run(),
         Command::Track(args) => args.run(),
         Command::Resize(args) => args.run(),
