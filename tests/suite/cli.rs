@@ -1649,3 +1649,124 @@ fn the_kernel_shape_follows_gpucv_shape() {
     assert!(text.contains("mesa:") || !text.contains("Mesa"), "{text}");
     fails_with(&with_shape("bogus"), "GPUCV_SHAPE");
 }
+
+#[test]
+fn features_command_writes_cv2s_sift_keypoints_and_descriptors() {
+    let cam = data("camera_256.png");
+    let (csv, desc) = (tmp("sift.csv"), tmp("sift_desc.csv"));
+    ok(&gpucv(&[
+        "features",
+        cam.to_str().unwrap(),
+        "-o",
+        csv.to_str().unwrap(),
+        "--descriptors",
+        desc.to_str().unwrap(),
+    ]));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("x,y,size,angle,response,octave"));
+    let ours: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|t| t.parse().unwrap()).collect())
+        .collect();
+    // cv2's keypoints (tests/data/sift), at the same places in the same order.
+    let cv = std::fs::read_to_string(data("sift/camera_256.csv")).unwrap();
+    let cv: Vec<Vec<f64>> = cv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|t| t.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(ours.len(), cv.len());
+    let same = ours
+        .iter()
+        .zip(&cv)
+        .filter(|(a, b)| (a[0] - b[0]).abs() < 0.01 && (a[1] - b[1]).abs() < 0.01)
+        .count();
+    assert!(same * 100 >= cv.len() * 99, "{same} of {}", cv.len());
+    let rows: Vec<usize> = std::fs::read_to_string(&desc)
+        .unwrap()
+        .lines()
+        .map(|l| l.split(',').count())
+        .collect();
+    assert_eq!(rows.len(), ours.len());
+    assert!(rows.iter().all(|&n| n == 128));
+    // Bad input: one line, and an existing output left alone.
+    let before = std::fs::read(&csv).unwrap();
+    fails_with(
+        &gpucv(&["features", "no/such.png", "-o", csv.to_str().unwrap()]),
+        "no/such.png",
+    );
+    fails_with(
+        &gpucv(&["features", cam.to_str().unwrap(), "--layers", "9"]),
+        "layers",
+    );
+    assert_eq!(std::fs::read(&csv).unwrap(), before);
+}
+
+#[test]
+fn homography_command_relates_two_views() {
+    let img = load("astronaut_256_gray.png");
+    let (truth, warped) = crate::sift::warped_view(&img);
+    let b = tmp("astronaut_warped.png");
+    gpucv::io::write_image(
+        &b,
+        &HostImage::Gray {
+            width: 256,
+            height: 256,
+            data: warped,
+        },
+    )
+    .unwrap();
+    let a = data("astronaut_256_gray.png");
+    let json = tmp("homography.json");
+    let out = gpucv(&[
+        "homography",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "-o",
+        json.to_str().unwrap(),
+    ]);
+    ok(&out);
+    let text = String::from_utf8_lossy(&out.stdout);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 4, "{text}");
+    let h: Vec<[f64; 3]> = lines[..3]
+        .iter()
+        .map(|l| {
+            let v: Vec<f64> = l.split(' ').map(|t| t.parse().unwrap()).collect();
+            [v[0], v[1], v[2]]
+        })
+        .collect();
+    let h = [h[0], h[1], h[2]];
+    let err = crate::sift::corner_error(&h, &truth, 256.0, 256.0);
+    assert!(err < 0.5, "corner error {err}");
+    let inliers: usize = lines[3].strip_prefix("inliers ").unwrap().parse().unwrap();
+    let written: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(written["inliers"].as_u64(), Some(inliers as u64));
+    assert!(written["matches"].as_u64().unwrap() >= inliers as u64);
+    // The same matrix (serde_json's parser may land one ulp away).
+    for (r, row) in h.iter().enumerate() {
+        for (c, v) in row.iter().enumerate() {
+            let w = written["H"][r][c].as_f64().unwrap();
+            assert!((w - v).abs() <= 1e-12 * v.abs().max(1.0), "{w} against {v}");
+        }
+    }
+    // Views that share nothing: one line, exit 1.
+    let noise = tmp("noise.png");
+    gpucv::io::write_image(
+        &noise,
+        &HostImage::Gray {
+            width: 128,
+            height: 128,
+            data: random(128, 128, 1, 3)
+                .data
+                .iter()
+                .map(|v| v.round())
+                .collect(),
+        },
+    )
+    .unwrap();
+    let out = gpucv(&["homography", a.to_str().unwrap(), noise.to_str().unwrap()]);
+    fails_with(&out, "overlap");
+    assert_eq!(out.status.code(), Some(1));
+}

@@ -232,3 +232,96 @@ fn sift_rejects_parameters_it_cannot_honour() {
         assert!(e.contains(word), "{e}");
     }
 }
+
+/// A known homography (rotation by 15 degrees and scale 0.9 about the centre, a slight
+/// perspective) and `img` warped by it on the host: out(p) = img(H^-1 p), bilinear, 0 outside.
+pub(crate) fn warped_view(img: &gpucv::cpu::CpuImage) -> ([[f64; 3]; 3], Vec<f32>) {
+    let (w, h) = (img.width as f64, img.height as f64);
+    let (c, s) = (
+        15f64.to_radians().cos() * 0.9,
+        15f64.to_radians().sin() * 0.9,
+    );
+    let m = gpucv::glam::DMat3::from_cols_array(&[c, s, 2e-4, -s, c, 1e-4, 0.0, 0.0, 1.0]);
+    let centre = gpucv::glam::DMat3::from_translation(gpucv::glam::DVec2::new(-w / 2.0, -h / 2.0));
+    let hm = centre.inverse() * m * centre;
+    let inv = hm.inverse();
+    let mut out = vec![0f32; img.width * img.height];
+    for y in 0..img.height {
+        for x in 0..img.width {
+            let p = inv * gpucv::glam::DVec3::new(x as f64, y as f64, 1.0);
+            let (sx, sy) = (p.x / p.z, p.y / p.z);
+            if sx < 0.0 || sy < 0.0 || sx > w - 1.0 || sy > h - 1.0 {
+                continue;
+            }
+            let (x0, y0) = (sx.floor() as usize, sy.floor() as usize);
+            let (x1, y1) = ((x0 + 1).min(img.width - 1), (y0 + 1).min(img.height - 1));
+            let (fx, fy) = (sx - x0 as f64, sy - y0 as f64);
+            let at = |xx: usize, yy: usize| f64::from(img.data[yy * img.width + xx]);
+            let v = (1.0 - fy) * ((1.0 - fx) * at(x0, y0) + fx * at(x1, y0))
+                + fy * ((1.0 - fx) * at(x0, y1) + fx * at(x1, y1));
+            out[y * img.width + x] = v.round() as f32;
+        }
+    }
+    let rows = hm.transpose().to_cols_array_2d();
+    let n = rows[2][2];
+    (rows.map(|r| r.map(|v| v / n)), out)
+}
+
+/// Mean distance between the image corners mapped by two homographies.
+pub(crate) fn corner_error(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3], w: f64, h: f64) -> f64 {
+    [[0.0, 0.0], [w, 0.0], [w, h], [0.0, h]]
+        .iter()
+        .map(|&p| {
+            let (pa, pb) = (
+                gpucv::geometry::apply_homography(a, p),
+                gpucv::geometry::apply_homography(b, p),
+            );
+            ((pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2)).sqrt()
+        })
+        .sum::<f64>()
+        / 4.0
+}
+
+#[test]
+fn relate_views_recovers_a_known_homography() {
+    let img = load("astronaut_256_gray.png");
+    let (truth, warped) = warped_view(&img);
+    let g = gpu();
+    let b = gpucv::GpuImage::<gpucv::Gray>::from_slice(g, 256, 256, &warped).unwrap();
+    let rel = g
+        .relate_views(&upload_gray(&img), &b, &gpucv::features::Relate::default())
+        .unwrap();
+    let err = corner_error(&rel.h, &truth, 256.0, 256.0);
+    // The corners of the view within half a pixel of where the true homography puts them.
+    assert!(err < 0.5, "corner error {err} px; H = {:?}", rel.h);
+    assert!(rel.inlier_count() >= 100, "{} inliers", rel.inlier_count());
+    // Inliers are matches the true homography maps within RANSAC's 3 px.
+    for (k, &(i, j)) in rel.matches.iter().enumerate() {
+        if rel.inliers[k] {
+            let (pa, pb) = (&rel.keypoints.0[i], &rel.keypoints.1[j]);
+            let p = gpucv::geometry::apply_homography(&truth, [pa.x.into(), pa.y.into()]);
+            let d = ((p[0] - f64::from(pb.x)).powi(2) + (p[1] - f64::from(pb.y)).powi(2)).sqrt();
+            assert!(d < 3.5, "inlier {k} is {d} px off the truth");
+        }
+    }
+}
+
+#[test]
+fn relate_views_refuses_views_that_do_not_overlap() {
+    let g = gpu();
+    let a = upload_gray(&load("astronaut_256_gray.png"));
+    let b = upload_gray(&random(256, 256, 1, 7));
+    let e = g
+        .relate_views(&a, &b, &gpucv::features::Relate::default())
+        .err()
+        .expect("noise and a photograph share no homography")
+        .to_string();
+    assert!(e.contains("overlap"), "{e}");
+    let flat = gpucv::GpuImage::<gpucv::Gray>::from_slice(g, 64, 64, &[5.0; 64 * 64]).unwrap();
+    let e = g
+        .relate_views(&a, &flat, &gpucv::features::Relate::default())
+        .err()
+        .expect("a flat image has no features")
+        .to_string();
+    assert!(e.contains("the second image has 0 SIFT keypoints"), "{e}");
+}
