@@ -199,7 +199,15 @@ def features_workloads():
                            (-0.05 * src[:, 0] + 1.04 * src[:, 1] - 20.0) / w]).astype(np.float32)
     moved = np.arange(2000) % 5 < 2
     dst[moved] += rng.integers(-100, 100, (int(moved.sum()), 2)).astype(np.float32)
+    # SIFT at 1080p on the bench's scene (src/bench.rs, sift_scene): camera_256.png mirrored
+    # into a 512x512 block, tiled and cut; cv2 detects and describes, as gpucv's row does.
+    cam = cv2.imread(os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                                  "tests", "data", "camera_256.png"), cv2.IMREAD_GRAYSCALE)
+    block = np.block([[cam, cam[:, ::-1]], [cam[::-1, :], cam[::-1, ::-1]]])
+    scene = np.ascontiguousarray(np.tile(block, (3, 4))[:1080, :1920])
+    sift = cv2.SIFT_create()
     return {
+        "sift_1920x1080": lambda: sift.detectAndCompute(scene, None),
         "knn_match_2000x2000_sift128_l2_k2": lambda: l2.knnMatch(fq, ft, k=2),
         "knn_match_2000x2000_orb32_hamming_k2": lambda: ham.knnMatch(bq, bt, k=2),
         "ransac_homography_2000pairs_2000samples":

@@ -58,17 +58,17 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             break;
         }
         let acc = row_filter(cx, y, quad_rows, inside, wx);
-        for (var j = 0u; j + 1u < KY; j++) {
-            ring[j] = ring[j + 1u];
-        }
+#unroll j 2 * RY
+        ring[{j}] = ring[{j + 1}];
+#end_unroll
         ring[KY - 1u] = acc;
         if (r + 1u < KY) {
             continue;
         }
         var out = Px4();
-        for (var k = 0u; k < KY; k++) {
-            out += wy[k] * ring[k];
-        }
+#unroll k 2 * RY + 1
+        out += wy[{k}] * ring[{k}];
+#end_unroll
         if (u32(cx) < img.width) {
             store4(u32(cx), u32(y - RY), out);
         }
