@@ -36,35 +36,39 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         if (y >= y1) {
             break;
         }
-        for (var j = 0; j + 1 < SIDE; j++) {
-            rows[j] = rows[j + 1];
-        }
+        // Loops over the window are unrolled (#unroll) so that every index is a literal and
+        // the window stays in registers.
+#unroll j 2 * MEDIAN_R
+        rows[{j}] = rows[{j + 1}];
+#end_unroll
         var row: array<Px, WIN_W>;
         if (inside) {
-            for (var i = 0u; i < WIN_W; i++) {
-                row[i] = load_inside(cx - MEDIAN_R + i32(i), y);
-            }
+#unroll i 4 + 2 * MEDIAN_R
+            row[{i}] = load_inside(cx - MEDIAN_R + {i}, y);
+#end_unroll
         } else {
             let yi = border_map(y, img.height, img);
-            for (var i = 0u; i < WIN_W; i++) {
-                row[i] = load_row(cx - MEDIAN_R + i32(i), yi);
-            }
+#unroll i 4 + 2 * MEDIAN_R
+            row[{i}] = load_row(cx - MEDIAN_R + {i}, yi);
+#end_unroll
         }
         rows[SIDE - 1] = row;
         if (r + 1u < u32(SIDE)) {
             continue;
         }
         let oy = u32(y - MEDIAN_R);
-        for (var q = 0u; q < 4u; q++) {
+#unroll q 4
+        {
             var v: array<Px, 25>;
-            for (var j = 0u; j < u32(SIDE); j++) {
-                for (var i = 0u; i < u32(SIDE); i++) {
-                    v[j * u32(SIDE) + i] = rows[j][q + i];
-                }
-            }
-            if (u32(cx) + q < img.width) {
-                px_store(dst_index(img, u32(cx) + q, oy), median_window(v));
+#unroll j 2 * MEDIAN_R + 1
+#unroll i 2 * MEDIAN_R + 1
+            v[{j * (2 * MEDIAN_R + 1) + i}] = rows[{j}][{q + i}];
+#end_unroll
+#end_unroll
+            if (u32(cx) + {q}u < img.width) {
+                px_store(dst_index(img, u32(cx) + {q}u, oy), median_window(v));
             }
         }
+#end_unroll
     }
 }
