@@ -36,25 +36,25 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     // Source columns 2 ox - 2 .. 2 ox + 8.
     let cx = 2 * i32(ox) - 2;
     var xs: array<u32, 11>;
-    for (var i = 0; i < 11; i++) {
-        xs[i] = u32(max(border_index(cx + i, w, p.border), 0));
-    }
+#unroll i 11
+    xs[{i}] = u32(max(border_index(cx + {i}, w, p.border), 0));
+#end_unroll
     let cy = 2 * i32(oy0) - 2;
     var ring: array<Px4, 5>;
     for (var r = 0u; r < 2u * BH + 3u; r++) {
         let base = u32(max(border_index(cy + i32(r), h, p.border), 0)) * p.src_w;
         var v: array<Px, 11>;
-        for (var i = 0u; i < 11u; i++) {
-            v[i] = px_load(base + xs[i]);
-        }
-        for (var j = 0u; j < 4u; j++) {
-            ring[j] = ring[j + 1u];
-        }
+#unroll i 11
+        v[{i}] = px_load(base + xs[{i}]);
+#end_unroll
+#unroll j 4
+        ring[{j}] = ring[{j + 1}];
+#end_unroll
         var row = Px4();
-        for (var q = 0u; q < 4u; q++) {
-            let k = 2u * q;
-            row[q] = (v[k] + v[k + 4u]) + 4.0 * (v[k + 1u] + v[k + 3u]) + 6.0 * v[k + 2u];
-        }
+#unroll q 4
+        row[{q}] = (v[{2 * q}] + v[{2 * q + 4}]) + 4.0 * (v[{2 * q + 1}] + v[{2 * q + 3}])
+            + 6.0 * v[{2 * q + 2}];
+#end_unroll
         ring[4] = row;
         // Output row oy reads source rows 2 oy - 2 .. 2 oy + 2: complete at r = 2 m + 4.
         if (r < 4u || (r & 1u) != 0u) {
