@@ -97,6 +97,14 @@ pub enum Error {
         /// Values given.
         got: usize,
     },
+    /// Views (0-based indices) that stitching could not relate to the others.
+    #[error("{} not overlap the others: {detail}", view_list(views))]
+    NoOverlap {
+        /// The views, 0-based.
+        views: Vec<usize>,
+        /// Why.
+        detail: String,
+    },
     /// Reading or writing a file failed.
     #[error("{path}: {message}")]
     Io {
@@ -105,6 +113,16 @@ pub enum Error {
         /// What happened.
         message: String,
     },
+}
+
+/// "view 3 does" / "views 2 and 4 do", 1-based as a user counts them.
+fn view_list(views: &[usize]) -> String {
+    let names: Vec<String> = views.iter().map(|v| (v + 1).to_string()).collect();
+    match names.as_slice() {
+        [one] => format!("view {one} does"),
+        [rest @ .., last] => format!("views {} and {last} do", rest.join(", ")),
+        [] => "no view does".into(),
+    }
 }
 
 impl Error {

@@ -38,6 +38,7 @@ mod pool;
 pub mod pyramid;
 mod recording;
 pub mod stereo;
+pub mod stitch;
 
 pub use border::Border;
 pub use color::Luma;
@@ -62,6 +63,7 @@ pub fn kernel_specs() -> Vec<(kernels::Kernel, kernels::Spec)> {
         geometry::kernel_specs,
         edges::kernel_specs,
         matching::kernel_specs,
+        stitch::kernel_specs,
         stereo::kernel_specs,
         features::kernel_specs,
         flow::kernel_specs,

@@ -74,7 +74,24 @@ impl Gpu {
         }
         let fa = self.sift(a, &params.sift)?;
         let fb = self.sift(b, &params.sift)?;
-        for (f, name) in [(&fa, "the first image"), (&fb, "the second image")] {
+        self.relate_features(&fa, &fb, params)
+    }
+
+    /// [`Gpu::relate_views`] from features already detected (`params.sift` unused): what
+    /// stitching runs for each pair of its views.
+    pub fn relate_features(
+        &self,
+        fa: &SiftFeatures,
+        fb: &SiftFeatures,
+        params: &Relate,
+    ) -> Result<Relation> {
+        if !(params.ratio > 0.0 && params.ratio <= 1.0) {
+            return Err(Error::param(
+                "ratio",
+                format!("Lowe's ratio must be in (0, 1], got {}", params.ratio),
+            ));
+        }
+        for (f, name) in [(fa, "the first image"), (fb, "the second image")] {
             if f.keypoints.len() < 4 {
                 return Err(Error::param(
                     "images",
@@ -85,7 +102,7 @@ impl Gpu {
                 ));
             }
         }
-        let matches = ratio_matches(self, &fa, &fb, params.ratio)?;
+        let matches = ratio_matches(self, fa, fb, params.ratio)?;
         let needed = params.min_inliers.max(4);
         if matches.len() < needed {
             return Err(Error::param(
@@ -106,7 +123,7 @@ impl Gpu {
             h,
             matches,
             inliers,
-            keypoints: (fa.keypoints, fb.keypoints),
+            keypoints: (fa.keypoints.clone(), fb.keypoints.clone()),
         };
         if relation.inlier_count() < needed {
             return Err(Error::param(

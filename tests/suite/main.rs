@@ -26,3 +26,4 @@ mod pyramid;
 mod shaders;
 mod sift;
 mod stereo;
+mod stitch;

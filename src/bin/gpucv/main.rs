@@ -20,6 +20,7 @@ mod geometry;
 mod matching;
 mod pyramid;
 mod stereo;
+mod stitch;
 mod tools;
 
 use std::process::ExitCode;
@@ -90,6 +91,9 @@ enum Command {
     /// The homography mapping A onto B from SIFT matches (ratio test, RANSAC): three lines of
     /// H, then `inliers N`.
     Homography(features::HomographyArgs),
+    /// A planar panorama from overlapping views: SIFT matches, RANSAC homographies, a spanning
+    /// tree from a reference view, exposure gains, multi-band or feather blending.
+    Stitch(stitch::StitchArgs),
     /// Dense optical flow (dense inverse search or Lucas-Kanade) from A to B, as a Middlebury
     /// .flo file.
     Flow(flow::FlowArgs),
@@ -133,6 +137,7 @@ fn run(command: Command) -> Result<()> {
         Command::Corners(args) => args.run(),
         Command::Features(args) => args.run(),
         Command::Homography(args) => args.run(),
+        Command::Stitch(args) => args.run(),
         Command::Flow(args) => args.run(),
         Command::Track(args) => args.run(),
         Command::Resize(args) => args.run(),

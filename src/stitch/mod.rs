@@ -1,0 +1,597 @@
+//! Panorama stitching of views under homographies (OpenCV's `Stitcher` in its planar form,
+//! `cv2.Stitcher_create(cv2.Stitcher_SCANS)`-like, with a plane warper):
+//!
+//! 1. SIFT features of every view ([`Gpu::sift`]); each pair of views matched (2 nearest,
+//!    Lowe's ratio) and related by RANSAC ([`Gpu::relate_features`]). A pair is kept when
+//!    it has `min_inliers` inliers and, as OpenCV's matcher requires, more than
+//!    `8 + 0.3 matches`.
+//! 2. The maximum spanning tree of the kept pairs (by inlier count); the reference view is the
+//!    one with the most inliers to its neighbours in the tree, and each view's homography into
+//!    the reference's plane is the product along its path. Views the tree cannot reach are an
+//!    error naming them ([`Error::NoOverlap`]).
+//! 3. Each view (RGBA) warped into the panorama's canvas (the bounding box of all warped
+//!    corners) bilinearly, with a centre weight (1 at the centre falling linearly to 0 at the
+//!    edges, in the view's own pixels) warped alongside.
+//! 4. Exposure: OpenCV's GainCompensator, one gain per view from the mean intensities (the
+//!    norm of the colour vector, as OpenCV's) of every overlap, found on a copy of the canvas
+//!    at most [`GAIN_SIDE`] pixels a side, minimising
+//!    `sum N_ij ((g_i I_ij - g_j I_ji)^2 / 10^2 + (1 - g_i)^2 / 0.1^2)`.
+//! 5. Blending: feathering (the views averaged under their centre weights) or multi-band
+//!    (Burt and Adelson: each view's Laplacian pyramid summed under its seam mask's Gaussian
+//!    pyramid, the seams a weighted Voronoi partition by centre weight, then collapsed).
+//!    Pixels no view reaches are transparent (alpha 0).
+
+use crate::border::Border;
+use crate::color::Luma;
+use crate::error::{Error, Result};
+use crate::features::{Relate, Sift, SiftFeatures};
+use crate::geometry::{apply_homography, invert_homography, mat3_of, rows_of, Interp};
+use crate::gpu::Gpu;
+use crate::image::{GpuImage, Gray, Rgba};
+use crate::kernels::{Kernel, Spec};
+use crate::recording::Recorder;
+
+/// Side of the reduced canvas the exposure gains are measured on.
+pub const GAIN_SIDE: u32 = 512;
+/// Most pixels of a panorama (more means views far from the reference's plane).
+pub const MAX_PANORAMA_PIXELS: u64 = 64 << 20;
+
+/// How the warped views are combined.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Blend {
+    /// Each pixel the average of the views there under their centre weights.
+    Feather,
+    /// Laplacian-pyramid blending over `bands` levels (OpenCV's MultiBandBlender, 5 bands).
+    MultiBand {
+        /// Pyramid levels.
+        bands: u32,
+    },
+}
+
+/// Parameters of [`Gpu::stitch`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stitch {
+    /// Features, matching and RANSAC between pairs of views.
+    pub relate: Relate,
+    /// Blending.
+    pub blend: Blend,
+    /// Exposure compensation (gains per view).
+    pub exposure: bool,
+}
+
+impl Default for Stitch {
+    fn default() -> Self {
+        Stitch {
+            relate: Relate::default(),
+            blend: Blend::MultiBand { bands: 5 },
+            exposure: true,
+        }
+    }
+}
+
+/// A stitched panorama.
+pub struct Panorama {
+    /// The panorama (RGBA, 0..255; alpha 0 where no view reaches).
+    pub image: GpuImage<Rgba>,
+    /// The view whose plane the panorama lies in.
+    pub reference: usize,
+    /// Each view's homography into the panorama's pixels.
+    pub placements: Vec<[[f64; 3]; 3]>,
+    /// Each view's exposure gain (1 without compensation).
+    pub gains: Vec<f64>,
+    /// The pairs of the spanning tree, with their inlier counts.
+    pub links: Vec<(usize, usize, usize)>,
+}
+
+/// One related pair: `h` maps view `a` onto view `b`.
+struct Link {
+    a: usize,
+    b: usize,
+    h: [[f64; 3]; 3],
+    inliers: usize,
+}
+
+impl Gpu {
+    /// Stitches `views` (RGBA, 0..255, opaque: alpha 255) into one panorama (see the
+    /// module's doc).
+    pub fn stitch(&self, views: &[GpuImage<Rgba>], params: &Stitch) -> Result<Panorama> {
+        if views.len() < 2 {
+            return Err(Error::param(
+                "views",
+                format!("stitching needs at least two images, got {}", views.len()),
+            ));
+        }
+        if let Blend::MultiBand { bands } = params.blend {
+            if !(1..=10).contains(&bands) {
+                return Err(Error::param(
+                    "bands",
+                    format!("multi-band blending takes 1 to 10 bands, got {bands}"),
+                ));
+            }
+        }
+        let features = self.view_features(views, &params.relate.sift)?;
+        let links = self.pair_links(&features, &params.relate)?;
+        let (tree, reference) = spanning_tree(views.len(), &links)?;
+        let to_reference = chain_homographies(views.len(), reference, &tree, &links)?;
+        // The canvas: the bounding box of every warped corner.
+        let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+        for (v, h) in views.iter().zip(&to_reference) {
+            let (w, hh) = (f64::from(v.width()), f64::from(v.height()));
+            for p in [[0.0, 0.0], [w, 0.0], [w, hh], [0.0, hh]] {
+                let q = apply_homography(h, p);
+                if !(q[0].is_finite() && q[1].is_finite()) {
+                    return Err(too_wide());
+                }
+                x0 = x0.min(q[0]);
+                y0 = y0.min(q[1]);
+                x1 = x1.max(q[0]);
+                y1 = y1.max(q[1]);
+            }
+        }
+        let (cw, ch) = ((x1 - x0).ceil(), (y1 - y0).ceil());
+        if cw * ch > MAX_PANORAMA_PIXELS as f64 || cw > 16384.0 || ch > 16384.0 {
+            return Err(too_wide());
+        }
+        let (cw, ch) = (cw as u32, ch as u32);
+        let shift = [[1.0, 0.0, -x0], [0.0, 1.0, -y0], [0.0, 0.0, 1.0]];
+        let placements: Vec<[[f64; 3]; 3]> = to_reference
+            .iter()
+            .map(|h| rows_of(&(mat3_of(&shift) * mat3_of(h))))
+            .collect();
+        let gains = if params.exposure {
+            self.exposure_gains(views, &placements, (cw, ch))?
+        } else {
+            vec![1.0; views.len()]
+        };
+        let image = self.blend_views(views, &placements, &gains, (cw, ch), params.blend)?;
+        Ok(Panorama {
+            image,
+            reference,
+            placements,
+            gains,
+            links: tree
+                .iter()
+                .map(|&k| (links[k].a, links[k].b, links[k].inliers))
+                .collect(),
+        })
+    }
+
+    fn view_features(&self, views: &[GpuImage<Rgba>], sift: &Sift) -> Result<Vec<SiftFeatures>> {
+        views
+            .iter()
+            .map(|v| {
+                let mut rec = self.recorder();
+                let grey = rec.to_gray(v, Luma::Rec601)?;
+                rec.submit()?;
+                self.sift(&grey, sift)
+            })
+            .collect()
+    }
+
+    /// Every pair of views that RANSAC relates well enough.
+    fn pair_links(&self, features: &[SiftFeatures], relate: &Relate) -> Result<Vec<Link>> {
+        let mut links = Vec::new();
+        for a in 0..features.len() {
+            for b in a + 1..features.len() {
+                let rel = match self.relate_features(&features[a], &features[b], relate) {
+                    Ok(r) => r,
+                    // Too few features or matches: the pair is not related.
+                    Err(Error::InvalidParameter { name: "images", .. }) => continue,
+                    Err(e) => return Err(e),
+                };
+                let inliers = rel.inlier_count();
+                if inliers as f64 > 8.0 + 0.3 * rel.matches.len() as f64 {
+                    links.push(Link {
+                        a,
+                        b,
+                        h: rel.h,
+                        inliers,
+                    });
+                }
+            }
+        }
+        Ok(links)
+    }
+
+    /// OpenCV's GainCompensator on a reduced canvas: overlap counts and mean intensities of
+    /// each pair of warped views, then the gains' normal equations.
+    fn exposure_gains(
+        &self,
+        views: &[GpuImage<Rgba>],
+        placements: &[[[f64; 3]; 3]],
+        (cw, ch): (u32, u32),
+    ) -> Result<Vec<f64>> {
+        let s = (f64::from(GAIN_SIDE) / f64::from(cw.max(ch))).min(1.0);
+        let (sw, sh) = (
+            ((f64::from(cw) * s).round() as u32).max(1),
+            ((f64::from(ch) * s).round() as u32).max(1),
+        );
+        let scale = [[s, 0.0, 0.0], [0.0, s, 0.0], [0.0, 0.0, 1.0]];
+        let n = views.len();
+        let mut grey = Vec::with_capacity(n);
+        let mut cover = Vec::with_capacity(n);
+        for (v, p) in views.iter().zip(placements) {
+            let m = rows_of(&(mat3_of(&scale) * mat3_of(p)));
+            let mut rec = self.recorder();
+            let wv = warp_into(&mut rec, v, &m, (sw, sh))?;
+            rec.submit()?;
+            // OpenCV's intensity: the norm of the colour vector; the alpha is the coverage.
+            let px = wv.download(self)?;
+            grey.push(
+                px.iter()
+                    .map(|p| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt())
+                    .collect::<Vec<f32>>(),
+            );
+            cover.push(px.iter().map(|p| p[3] / 255.0).collect::<Vec<f32>>());
+        }
+        // Only pixels fully inside a view count (bilinear edges blend with the black outside).
+        let inside = |k: usize, i: usize| cover[k][i] > 0.999;
+        let mut count = vec![vec![0f64; n]; n];
+        let mut mean = vec![vec![0f64; n]; n];
+        for i in 0..(sw * sh) as usize {
+            for a in 0..n {
+                if !inside(a, i) {
+                    continue;
+                }
+                for b in 0..n {
+                    if inside(b, i) {
+                        count[a][b] += 1.0;
+                        mean[a][b] += f64::from(grey[a][i]);
+                    }
+                }
+            }
+        }
+        for a in 0..n {
+            for b in 0..n {
+                if count[a][b] > 0.0 {
+                    mean[a][b] /= count[a][b];
+                }
+            }
+        }
+        Ok(solve_gains(&count, &mean))
+    }
+
+    fn blend_views(
+        &self,
+        views: &[GpuImage<Rgba>],
+        placements: &[[[f64; 3]; 3]],
+        gains: &[f64],
+        (cw, ch): (u32, u32),
+        blend: Blend,
+    ) -> Result<GpuImage<Rgba>> {
+        let mut rec = self.recorder();
+        let mut warped = Vec::with_capacity(views.len());
+        for (v, p) in views.iter().zip(placements) {
+            let weight = GpuImage::<Gray>::from_slice(
+                self,
+                v.width(),
+                v.height(),
+                &centre_weights(v.width(), v.height()),
+            )?;
+            let image = warp_into(&mut rec, v, p, (cw, ch))?;
+            let w = warp_into(&mut rec, &weight, p, (cw, ch))?;
+            warped.push((image, w));
+        }
+        let zero_rgba = |rec: &mut Recorder<'_>, w: u32, h: u32| -> Result<GpuImage<Rgba>> {
+            let img = rec.output::<Rgba>(w, h)?;
+            rec.encoder().clear_buffer(img.buffer(), 0, None);
+            Ok(img)
+        };
+        let zero_gray = |rec: &mut Recorder<'_>, w: u32, h: u32| -> Result<GpuImage<Gray>> {
+            let img = rec.output::<Gray>(w, h)?;
+            rec.encoder().clear_buffer(img.buffer(), 0, None);
+            Ok(img)
+        };
+        let out = match blend {
+            Blend::Feather => {
+                let acc = zero_rgba(&mut rec, cw, ch)?;
+                let acc_w = zero_gray(&mut rec, cw, ch)?;
+                for ((image, w), &g) in warped.iter().zip(gains) {
+                    accumulate(&mut rec, image, w, g, &acc, &acc_w)?;
+                }
+                let mean = normalize(&mut rec, &acc, &acc_w, false)?;
+                normalize(&mut rec, &mean, &acc_w, true)?
+            }
+            Blend::MultiBand { bands } => {
+                let top = zero_gray(&mut rec, cw, ch)?;
+                let scratch = zero_gray(&mut rec, 1, 1)?;
+                for (_, w) in &warped {
+                    seam(&mut rec, w, &top, &scratch, 0)?;
+                }
+                let levels = bands.min(crate::pyramid::max_levels(cw, ch)).max(1);
+                let mut acc: Vec<(GpuImage<Rgba>, GpuImage<Gray>)> = Vec::new();
+                for ((image, w), &g) in warped.iter().zip(gains) {
+                    let mask = zero_gray(&mut rec, cw, ch)?;
+                    seam(&mut rec, w, &top, &mask, 1)?;
+                    let lap = rec.laplacian_pyramid(image, levels, Border::Reflect101)?;
+                    let gm = rec.gaussian_pyramid(&mask, levels, Border::Reflect101)?;
+                    if acc.is_empty() {
+                        for l in &lap {
+                            let a = zero_rgba(&mut rec, l.width(), l.height())?;
+                            let aw = zero_gray(&mut rec, l.width(), l.height())?;
+                            acc.push((a, aw));
+                        }
+                    }
+                    for ((l, m), (a, aw)) in lap.iter().zip(&gm).zip(&acc) {
+                        accumulate(&mut rec, l, m, g, a, aw)?;
+                    }
+                }
+                let mut levels_out = Vec::with_capacity(acc.len());
+                for (a, aw) in &acc {
+                    levels_out.push(normalize(&mut rec, a, aw, false)?);
+                }
+                let collapsed = rec.collapse_laplacian(&levels_out)?;
+                // Covered pixels: those where some view's centre weight (so the maximum) is
+                // positive.
+                normalize(&mut rec, &collapsed, &top, true)?
+            }
+        };
+        rec.submit()?;
+        Ok(out)
+    }
+}
+
+fn too_wide() -> Error {
+    Error::param(
+        "views",
+        format!(
+            "the views lie too far from the reference's plane: the planar panorama would exceed \
+             {MAX_PANORAMA_PIXELS} pixels or 16384 a side"
+        ),
+    )
+}
+
+/// Each pixel's centre weight: (1 - |2u - 1|)(1 - |2v - 1|) at pixel centres, u and v the
+/// position across the view (positive everywhere inside).
+fn centre_weights(w: u32, h: u32) -> Vec<f32> {
+    let tent = |i: u32, n: u32| 1.0 - ((2.0 * (i as f32 + 0.5) / n as f32) - 1.0).abs();
+    (0..h)
+        .flat_map(|y| (0..w).map(move |x| tent(x, w) * tent(y, h)))
+        .collect()
+}
+
+/// `img` warped by `h` (its pixels to the canvas's) into a canvas of `size`, bilinear, zero
+/// outside.
+fn warp_into<P: crate::image::FloatPixel>(
+    rec: &mut Recorder<'_>,
+    img: &GpuImage<P>,
+    h: &[[f64; 3]; 3],
+    size: (u32, u32),
+) -> Result<GpuImage<P>> {
+    rec.warp_perspective(img, h, size, Interp::Bilinear, Border::Constant(0.0), false)
+}
+
+/// Workgroups of 256 covering `count` pixels, in rows of at most 65,535.
+fn groups_for(count: u32) -> [u32; 3] {
+    let g = count.div_ceil(256);
+    [g.min(65535), g.div_ceil(65535), 1]
+}
+
+fn accumulate(
+    rec: &mut Recorder<'_>,
+    image: &GpuImage<Rgba>,
+    weight: &GpuImage<Gray>,
+    gain: f64,
+    acc: &GpuImage<Rgba>,
+    acc_w: &GpuImage<Gray>,
+) -> Result<()> {
+    image.same_size(weight, "stitch accumulate")?;
+    let count = image.width() * image.height();
+    let pipe = rec
+        .gpu()
+        .pipeline(Kernel::StitchAccumulate, &Spec::plain())?;
+    let uniform = rec.uniform(bytemuck::cast_slice(&[
+        count,
+        (gain as f32).to_bits(),
+        0,
+        0,
+    ]));
+    let bind = rec.bind_group(
+        &pipe,
+        &[
+            uniform.buffer().as_entire_buffer_binding(),
+            image.binding(),
+            weight.binding(),
+            acc.binding(),
+            acc_w.binding(),
+        ],
+    );
+    rec.run("stitch_accumulate", &[(pipe, bind, groups_for(count))]);
+    Ok(())
+}
+
+fn normalize(
+    rec: &mut Recorder<'_>,
+    acc: &GpuImage<Rgba>,
+    acc_w: &GpuImage<Gray>,
+    cover: bool,
+) -> Result<GpuImage<Rgba>> {
+    acc.same_size(acc_w, "stitch normalize")?;
+    let (w, h) = (acc.width(), acc.height());
+    let dst = rec.output::<Rgba>(w, h)?;
+    let pipe = rec
+        .gpu()
+        .pipeline(Kernel::StitchNormalize, &Spec::plain())?;
+    let uniform = rec.uniform(bytemuck::cast_slice(&[w * h, u32::from(cover), 0, 0]));
+    let bind = rec.bind_group(
+        &pipe,
+        &[
+            uniform.buffer().as_entire_buffer_binding(),
+            acc.binding(),
+            acc_w.binding(),
+            dst.binding(),
+        ],
+    );
+    rec.run("stitch_normalize", &[(pipe, bind, groups_for(w * h))]);
+    Ok(dst)
+}
+
+fn seam(
+    rec: &mut Recorder<'_>,
+    weight: &GpuImage<Gray>,
+    top: &GpuImage<Gray>,
+    mask: &GpuImage<Gray>,
+    mode: u32,
+) -> Result<()> {
+    let count = weight.width() * weight.height();
+    let pipe = rec.gpu().pipeline(Kernel::StitchSeam, &Spec::plain())?;
+    let uniform = rec.uniform(bytemuck::cast_slice(&[count, mode, 0, 0]));
+    let bind = rec.bind_group(
+        &pipe,
+        &[
+            uniform.buffer().as_entire_buffer_binding(),
+            weight.binding(),
+            top.binding(),
+            mask.binding(),
+        ],
+    );
+    rec.run("stitch_seam", &[(pipe, bind, groups_for(count))]);
+    Ok(())
+}
+
+/// The maximum spanning tree (Kruskal, most inliers first) and its reference view: the one
+/// with the most inliers over its tree links (ties: the lower index). Errors name the views
+/// that the tree does not reach from the largest component.
+fn spanning_tree(n: usize, links: &[Link]) -> Result<(Vec<usize>, usize)> {
+    let mut order: Vec<usize> = (0..links.len()).collect();
+    order.sort_by(|&x, &y| links[y].inliers.cmp(&links[x].inliers).then(x.cmp(&y)));
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn root(p: &mut [usize], mut i: usize) -> usize {
+        while p[i] != i {
+            p[i] = p[p[i]];
+            i = p[i];
+        }
+        i
+    }
+    let mut tree = Vec::new();
+    for k in order {
+        let (ra, rb) = (root(&mut parent, links[k].a), root(&mut parent, links[k].b));
+        if ra != rb {
+            parent[ra] = rb;
+            tree.push(k);
+        }
+    }
+    let roots: Vec<usize> = (0..n).map(|i| root(&mut parent, i)).collect();
+    let mut size = vec![0usize; n];
+    for &r in &roots {
+        size[r] += 1;
+    }
+    let main = (0..n)
+        .max_by_key(|&r| (size[r], std::cmp::Reverse(r)))
+        .unwrap_or(0);
+    let apart: Vec<usize> = (0..n).filter(|&i| roots[i] != main).collect();
+    if !apart.is_empty() {
+        return Err(Error::NoOverlap {
+            views: apart,
+            detail: "no homography with enough inliers links them to the rest".into(),
+        });
+    }
+    let mut score = vec![0usize; n];
+    for &k in &tree {
+        score[links[k].a] += links[k].inliers;
+        score[links[k].b] += links[k].inliers;
+    }
+    let reference = (0..n)
+        .max_by_key(|&i| (score[i], std::cmp::Reverse(i)))
+        .unwrap_or(0);
+    Ok((tree, reference))
+}
+
+/// Each view's homography into the reference's pixels, along the tree's paths.
+fn chain_homographies(
+    n: usize,
+    reference: usize,
+    tree: &[usize],
+    links: &[Link],
+) -> Result<Vec<[[f64; 3]; 3]>> {
+    let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    let mut to_ref: Vec<Option<[[f64; 3]; 3]>> = vec![None; n];
+    to_ref[reference] = Some(identity);
+    let mut frontier = vec![reference];
+    while let Some(v) = frontier.pop() {
+        let hv = to_ref[v].unwrap_or(identity);
+        for &k in tree {
+            let l = &links[k];
+            // l.h maps a onto b.
+            let (other, h_other_to_v) = if l.b == v && to_ref[l.a].is_none() {
+                (l.a, l.h)
+            } else if l.a == v && to_ref[l.b].is_none() {
+                (l.b, invert_homography(&l.h)?)
+            } else {
+                continue;
+            };
+            to_ref[other] = Some(rows_of(&(mat3_of(&hv) * mat3_of(&h_other_to_v))));
+            frontier.push(other);
+        }
+    }
+    Ok(to_ref.into_iter().map(|h| h.unwrap_or(identity)).collect())
+}
+
+/// The gains minimising OpenCV's GainCompensator energy (alpha = 1 / 10^2 for intensity
+/// differences, beta = 1 / 0.1^2 for the pull towards 1), by Gaussian elimination.
+fn solve_gains(count: &[Vec<f64>], mean: &[Vec<f64>]) -> Vec<f64> {
+    let n = count.len();
+    let (alpha, beta) = (0.01, 100.0);
+    let mut a = vec![vec![0f64; n]; n];
+    let mut b = vec![0f64; n];
+    for i in 0..n {
+        for j in 0..n {
+            b[i] += beta * count[i][j];
+            a[i][i] += beta * count[i][j];
+            if j == i {
+                continue;
+            }
+            a[i][i] += 2.0 * alpha * mean[i][j] * mean[i][j] * count[i][j];
+            a[i][j] -= 2.0 * alpha * mean[i][j] * mean[j][i] * count[i][j];
+        }
+    }
+    for col in 0..n {
+        let pivot = (col..n)
+            .max_by(|&x, &y| a[x][col].abs().total_cmp(&a[y][col].abs()))
+            .unwrap_or(col);
+        a.swap(col, pivot);
+        b.swap(col, pivot);
+        if a[col][col].abs() < 1e-12 {
+            return vec![1.0; n];
+        }
+        for row in 0..n {
+            if row != col {
+                let f = a[row][col] / a[col][col];
+                for k in col..n {
+                    a[row][k] -= f * a[col][k];
+                }
+                b[row] -= f * b[col];
+            }
+        }
+    }
+    (0..n).map(|i| b[i] / a[i][i]).collect()
+}
+
+/// Every specialisation of the stitching kernels, for naga validation.
+pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
+    [
+        Kernel::StitchAccumulate,
+        Kernel::StitchNormalize,
+        Kernel::StitchSeam,
+    ]
+    .into_iter()
+    .map(|k| (k, Spec::plain()))
+    .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gains_balance_two_views() {
+        // View 1 reads 20% brighter in the overlap: the gains bring the two together, pulled
+        // slightly towards 1.
+        let count = vec![vec![1000.0, 500.0], vec![500.0, 1000.0]];
+        let mean = vec![vec![100.0, 100.0], vec![120.0, 120.0]];
+        let g = solve_gains(&count, &mean);
+        let (a, b) = (g[0] * 100.0, g[1] * 120.0);
+        assert!((a - b).abs() < 2.0, "{g:?}");
+        assert!(g[0] > 1.0 && g[1] < 1.0, "{g:?}");
+    }
+}
