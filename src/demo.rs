@@ -34,6 +34,9 @@ pub struct Stage {
     pub gpu_ms: f64,
     /// The file written.
     pub file: PathBuf,
+    /// Whether the stage ran in submissions of its own (SIFT and stitching read results back
+    /// between their steps) rather than in the one recording of the others.
+    pub separate: bool,
 }
 
 enum Output {
@@ -194,9 +197,108 @@ pub fn run(gpu: &Gpu, out_dir: &Path) -> Result<Vec<Stage>> {
             name: name.to_string(),
             gpu_ms,
             file: path,
+            separate: false,
         });
     }
+    results.extend(feature_stages(gpu, &camera, &astronaut, out_dir)?);
     Ok(results)
+}
+
+/// SIFT on the cameraman (keypoints drawn as circles of their size with a radius along their
+/// angle) and a panorama stitched back from two overlapping crops of the astronaut, the second
+/// 15% brighter. Each runs once untimed first, as the recorded stages do.
+fn feature_stages(
+    gpu: &Gpu,
+    camera: &image::GrayImage,
+    astronaut: &image::RgbaImage,
+    out_dir: &Path,
+) -> Result<Vec<Stage>> {
+    use crate::features::Sift;
+    use crate::stitch::Stitch;
+    let grey = GpuImage::<Gray>::from_gray8(gpu, camera)?;
+    gpu.sift(&grey, &Sift::default())?;
+    let mut timings = Vec::new();
+    let found = gpu.sift_timed(&grey, &Sift::default(), &mut timings)?;
+    let (w, h) = camera.dimensions();
+    let mut canvas: Vec<[f32; 4]> = camera
+        .as_raw()
+        .iter()
+        .map(|&v| {
+            let g = f32::from(v);
+            [g, g, g, 255.0]
+        })
+        .collect();
+    for k in &found.keypoints {
+        draw_keypoint(&mut canvas, w, h, k);
+    }
+    let sift_file = out_dir.join("camera_sift.png");
+    io::write_image(
+        &sift_file,
+        &HostImage::Rgba {
+            width: w,
+            height: h,
+            data: canvas,
+        },
+    )?;
+    let sift_stage = Stage {
+        name: format!("SIFT, {} keypoints, camera", found.keypoints.len()),
+        gpu_ms: timings.iter().map(|t| t.gpu_ms).sum(),
+        file: sift_file,
+        separate: true,
+    };
+
+    let (aw, ah) = astronaut.dimensions();
+    let crop = |x0: u32, x1: u32, gain: f32| -> Result<GpuImage<crate::image::Rgba>> {
+        let px: Vec<[f32; 4]> = (0..ah)
+            .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+            .map(|(x, y)| {
+                let p = astronaut.get_pixel(x, y).0;
+                let c = |i: usize| (f32::from(p[i]) * gain).min(255.0).round();
+                [c(0), c(1), c(2), 255.0]
+            })
+            .collect();
+        GpuImage::from_slice(gpu, x1 - x0, ah, &px)
+    };
+    let views = [crop(0, aw * 2 / 3, 1.0)?, crop(aw / 3, aw, 1.15)?];
+    gpu.stitch(&views, &Stitch::default())?;
+    let mut timings = Vec::new();
+    let pano = gpu.stitch_timed(&views, &Stitch::default(), &mut timings)?;
+    let pano_file = out_dir.join("astronaut_panorama.png");
+    io::write_image(
+        &pano_file,
+        &HostImage::Rgba {
+            width: pano.image.width(),
+            height: pano.image.height(),
+            data: pano.image.download(gpu)?,
+        },
+    )?;
+    let pano_stage = Stage {
+        name: "panorama of 2 views (SIFT, RANSAC, gains, multi-band), astronaut".into(),
+        gpu_ms: timings.iter().map(|t| t.gpu_ms).sum(),
+        file: pano_file,
+        separate: true,
+    };
+    Ok(vec![sift_stage, pano_stage])
+}
+
+/// A keypoint drawn in yellow: the circle of its size and a radius along its angle.
+fn draw_keypoint(canvas: &mut [[f32; 4]], w: u32, h: u32, k: &crate::features::KeyPoint) {
+    let r = (k.size / 2.0).max(1.0);
+    let mut plot = |x: f32, y: f32| {
+        let (xi, yi) = (x.round() as i64, y.round() as i64);
+        if xi >= 0 && yi >= 0 && xi < i64::from(w) && yi < i64::from(h) {
+            canvas[(yi as u64 * u64::from(w) + xi as u64) as usize] = [255.0, 220.0, 0.0, 255.0];
+        }
+    };
+    let steps = (r * 8.0).ceil() as usize;
+    for i in 0..steps {
+        let t = i as f32 / steps as f32 * std::f32::consts::TAU;
+        plot(k.x + r * t.cos(), k.y + r * t.sin());
+    }
+    let a = k.angle.to_radians();
+    for i in 0..=r.ceil() as usize {
+        plot(k.x + i as f32 * a.cos(), k.y + i as f32 * a.sin());
+    }
 }
 
 type Staged = Vec<(&'static str, usize, &'static str, Output)>;

@@ -25,8 +25,8 @@ pub struct KeyPoint {
     pub y: f32,
     /// Diameter of the meaningful neighbourhood, input pixels.
     pub size: f32,
-    /// Orientation in degrees, [0, 360), counter-clockwise with y pointing down as OpenCV
-    /// measures it.
+    /// Orientation in degrees, [0, 360), as OpenCV's: from the x axis towards the y axis
+    /// (clockwise on screen, where y points down), as `cv2.drawKeypoints` draws it.
     pub angle: f32,
     /// Strength (SIFT: the absolute interpolated DoG contrast).
     pub response: f32,

@@ -29,7 +29,7 @@ use crate::geometry::{apply_homography, invert_homography, mat3_of, rows_of, Int
 use crate::gpu::Gpu;
 use crate::image::{GpuImage, Gray, Rgba};
 use crate::kernels::{Kernel, Spec};
-use crate::recording::Recorder;
+use crate::recording::{OpTiming, Recorder};
 
 /// Side of the reduced canvas the exposure gains are measured on.
 pub const GAIN_SIDE: u32 = 512;
@@ -95,6 +95,17 @@ impl Gpu {
     /// Stitches `views` (RGBA, 0..255, opaque: alpha 255) into one panorama (see the
     /// module's doc).
     pub fn stitch(&self, views: &[GpuImage<Rgba>], params: &Stitch) -> Result<Panorama> {
+        self.stitch_timed(views, params, &mut Vec::new())
+    }
+
+    /// As [`Gpu::stitch`], adding the GPU time of the detection and blending submissions to
+    /// `timings` (matching and RANSAC, a few milliseconds, are not timed).
+    pub(crate) fn stitch_timed(
+        &self,
+        views: &[GpuImage<Rgba>],
+        params: &Stitch,
+        timings: &mut Vec<OpTiming>,
+    ) -> Result<Panorama> {
         if views.len() < 2 {
             return Err(Error::param(
                 "views",
@@ -109,7 +120,7 @@ impl Gpu {
                 ));
             }
         }
-        let features = self.view_features(views, &params.relate.sift)?;
+        let features = self.view_features(views, &params.relate.sift, timings)?;
         let links = self.pair_links(&features, &params.relate)?;
         let (tree, reference) = spanning_tree(views.len(), &links)?;
         let to_reference = chain_homographies(views.len(), reference, &tree, &links)?;
@@ -143,7 +154,8 @@ impl Gpu {
         } else {
             vec![1.0; views.len()]
         };
-        let image = self.blend_views(views, &placements, &gains, (cw, ch), params.blend)?;
+        let image =
+            self.blend_views(views, &placements, &gains, (cw, ch), params.blend, timings)?;
         Ok(Panorama {
             image,
             reference,
@@ -156,14 +168,19 @@ impl Gpu {
         })
     }
 
-    fn view_features(&self, views: &[GpuImage<Rgba>], sift: &Sift) -> Result<Vec<SiftFeatures>> {
+    fn view_features(
+        &self,
+        views: &[GpuImage<Rgba>],
+        sift: &Sift,
+        timings: &mut Vec<OpTiming>,
+    ) -> Result<Vec<SiftFeatures>> {
         views
             .iter()
             .map(|v| {
                 let mut rec = self.recorder();
                 let grey = rec.to_gray(v, Luma::Rec601)?;
-                rec.submit()?;
-                self.sift(&grey, sift)
+                timings.extend(rec.submit()?.ops);
+                self.sift_timed(&grey, sift, timings)
             })
             .collect()
     }
@@ -258,6 +275,7 @@ impl Gpu {
         gains: &[f64],
         (cw, ch): (u32, u32),
         blend: Blend,
+        timings: &mut Vec<OpTiming>,
     ) -> Result<GpuImage<Rgba>> {
         let mut rec = self.recorder();
         let mut warped = Vec::with_capacity(views.len());
@@ -326,7 +344,7 @@ impl Gpu {
                 normalize(&mut rec, &collapsed, &top, true)?
             }
         };
-        rec.submit()?;
+        timings.extend(rec.submit()?.ops);
         Ok(out)
     }
 }

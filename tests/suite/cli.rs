@@ -335,10 +335,20 @@ fn info_and_demo_run() {
         "astronaut_gaussian.png",
         "astronaut_bilateral.png",
         "camera_sharpen.png",
+        "camera_sift.png",
     ] {
         let img = read_image(&dir.join(f)).unwrap();
         assert_eq!(img.size(), (256, 256), "{f}");
     }
+    // The panorama of two overlapping crops is the astronaut again, give or take a pixel.
+    let (w, h) = read_image(&dir.join("astronaut_panorama.png"))
+        .unwrap()
+        .size();
+    assert!(
+        (255..=258).contains(&w) && (255..=258).contains(&h),
+        "{w}x{h}"
+    );
+    assert!(text.contains("SIFT") && text.contains("panorama"), "{text}");
 }
 
 #[test]

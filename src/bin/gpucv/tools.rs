@@ -173,8 +173,9 @@ fn demo(out: &Path) -> Result<()> {
         );
     }
     let total: f64 = stages.iter().map(|s| s.gpu_ms).sum();
+    let together = stages.iter().filter(|s| !s.separate).count();
     println!(
-        "{} stages in one submission, {:.3} ms GPU; results in {}",
+        "{} stages ({together} in one submission; SIFT and stitching read back between steps), {:.3} ms GPU; results in {}",
         stages.len(),
         total,
         out.display()
