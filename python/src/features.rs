@@ -346,6 +346,7 @@ impl PySift {
         Ok((kps, Some(desc)))
     }
 
+    #[allow(non_snake_case)]
     fn descriptorSize(&self) -> usize {
         gpucv::features::SIFT_DIMS
     }

@@ -245,19 +245,16 @@ impl Gpu {
         let inside = |k: usize, i: usize| cover[k][i] > 0.999;
         let mut count = vec![vec![0f64; n]; n];
         let mut mean = vec![vec![0f64; n]; n];
-        for i in 0..(sw * sh) as usize {
-            for a in 0..n {
-                if !inside(a, i) {
-                    continue;
-                }
-                for b in 0..n {
-                    if inside(b, i) {
-                        count[a][b] += 1.0;
-                        mean[a][b] += f64::from(grey[a][i]);
-                    }
+        (0..(sw * sh) as usize).for_each(|i| {
+            let here: Vec<usize> = (0..n).filter(|&k| inside(k, i)).collect();
+            for &a in &here {
+                let v = f64::from(grey[a][i]);
+                for &b in &here {
+                    count[a][b] += 1.0;
+                    mean[a][b] += v;
                 }
             }
-        }
+        });
         for a in 0..n {
             for b in 0..n {
                 if count[a][b] > 0.0 {
@@ -572,11 +569,12 @@ fn solve_gains(count: &[Vec<f64>], mean: &[Vec<f64>]) -> Vec<f64> {
         if a[col][col].abs() < 1e-12 {
             return vec![1.0; n];
         }
+        let pivot_row = a[col].clone();
         for row in 0..n {
             if row != col {
-                let f = a[row][col] / a[col][col];
-                for k in col..n {
-                    a[row][k] -= f * a[col][k];
+                let f = a[row][col] / pivot_row[col];
+                for (x, p) in a[row].iter_mut().zip(&pivot_row).skip(col) {
+                    *x -= f * p;
                 }
                 b[row] -= f * b[col];
             }

@@ -228,7 +228,7 @@ fn sift_rejects_parameters_it_cannot_honour() {
             "above 0",
         ),
     ] {
-        let e = g.sift(&img, &params).err().expect("an error").to_string();
+        let e = g.sift(&img, &params).expect_err("an error").to_string();
         assert!(e.contains(word), "{e}");
     }
 }
@@ -313,15 +313,13 @@ fn relate_views_refuses_views_that_do_not_overlap() {
     let b = upload_gray(&random(256, 256, 1, 7));
     let e = g
         .relate_views(&a, &b, &gpucv::features::Relate::default())
-        .err()
-        .expect("noise and a photograph share no homography")
+        .expect_err("noise and a photograph share no homography")
         .to_string();
     assert!(e.contains("overlap"), "{e}");
     let flat = gpucv::GpuImage::<gpucv::Gray>::from_slice(g, 64, 64, &[5.0; 64 * 64]).unwrap();
     let e = g
         .relate_views(&a, &flat, &gpucv::features::Relate::default())
-        .err()
-        .expect("a flat image has no features")
+        .expect_err("a flat image has no features")
         .to_string();
     assert!(e.contains("the second image has 0 SIFT keypoints"), "{e}");
 }
