@@ -46,11 +46,12 @@ mod io;
 mod matching;
 mod pyramid;
 mod stereo;
+mod stitch;
 
 use prelude::*;
 use {
     context::*, derivatives::*, features::*, filters::*, flow::*, frequency::*, geometry::*, io::*,
-    matching::*, pyramid::*, stereo::*,
+    matching::*, pyramid::*, stereo::*, stitch::*,
 };
 
 /// gpucv's Python module (the package `gpucv` re-exports it).
@@ -84,6 +85,8 @@ fn _gpucv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PySift>()?;
     m.add_class::<PyKeyPoint>()?;
     m.add_function(wrap_pyfunction!(sift_create, m)?)?;
+    m.add_class::<PyStitcher>()?;
+    m.add_function(wrap_pyfunction!(stitcher_create, m)?)?;
     m.add_class::<PyDMatch>()?;
     m.add_function(wrap_pyfunction!(imread, m)?)?;
     m.add_function(wrap_pyfunction!(sep_filter_2d, m)?)?;

@@ -1,0 +1,101 @@
+//! Panoramas as `cv2.Stitcher` makes them: `Stitcher_create(mode)` and `stitch(images)`
+//! returning `(status, pano)`.
+
+use crate::prelude::*;
+use gpucv::stitch::Stitch;
+
+/// cv2.Stitcher's status codes.
+const OK: i32 = 0;
+const ERR_NEED_MORE_IMGS: i32 = 1;
+
+/// Stitching on the GPU with gpucv's planar pipeline (SIFT, ratio test, RANSAC homographies,
+/// a spanning tree from a reference view, OpenCV's gain compensation, multi-band blending):
+/// `stitch(images)` takes uint8 BGR (or grey) images and returns `(status, pano)`, `pano` BGR
+/// uint8 with black where no view reaches, as cv2's. Status 1 (`ERR_NEED_MORE_IMGS`, with
+/// `None`) where fewer than two images are given or some image overlaps none of the others.
+/// Unlike cv2's PANORAMA mode the views are projected on the reference's plane (no spherical
+/// warp, no bundle adjustment), which suits scans and panoramas of modest field of view.
+#[pyclass(frozen, name = "Stitcher")]
+pub(crate) struct PyStitcher {
+    params: Stitch,
+}
+
+/// cv2.Stitcher_create(mode=Stitcher_PANORAMA): both modes run the planar pipeline.
+#[pyfunction]
+#[pyo3(name = "Stitcher_create", signature = (mode=0))]
+pub(crate) fn stitcher_create(mode: i32) -> PyResult<PyStitcher> {
+    if !(0..=1).contains(&mode) {
+        return Err(PyValueError::new_err(format!(
+            "Stitcher_create: mode {mode} is not Stitcher_PANORAMA (0) or Stitcher_SCANS (1)"
+        )));
+    }
+    Ok(PyStitcher {
+        params: Stitch::default(),
+    })
+}
+
+#[pymethods]
+impl PyStitcher {
+    /// cv2.Stitcher.create, the same as Stitcher_create.
+    #[staticmethod]
+    #[pyo3(signature = (mode=0))]
+    fn create(mode: i32) -> PyResult<PyStitcher> {
+        stitcher_create(mode)
+    }
+
+    /// (status, panorama): 0 and the BGR uint8 panorama, or 1 and None.
+    #[pyo3(signature = (images, masks=None))]
+    fn stitch<'py>(
+        &self,
+        py: Python<'py>,
+        images: Vec<Bound<'py, PyAny>>,
+        masks: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<(i32, Option<Bound<'py, PyAny>>)> {
+        if masks.is_some_and(|m| !m.is_none()) {
+            return Err(PyValueError::new_err(
+                "Stitcher.stitch: gpucv takes no masks",
+            ));
+        }
+        if images.len() < 2 {
+            return Ok((ERR_NEED_MORE_IMGS, None));
+        }
+        let mut views = Vec::with_capacity(images.len());
+        for (i, img) in images.iter().enumerate() {
+            let px = host_pixels(img)?;
+            if !px.eight_bit {
+                return Err(PyTypeError::new_err(format!(
+                    "Stitcher.stitch: image {i} must be uint8, as cv2's"
+                )));
+            }
+            let rgba: Vec<[f32; 4]> = match px.channels {
+                1 => px.data.iter().map(|&v| [v, v, v, 255.0]).collect(),
+                c => px
+                    .data
+                    .chunks(c)
+                    .map(|p| [p[2], p[1], p[0], 255.0])
+                    .collect(),
+            };
+            views.push((px.width, px.height, rgba));
+        }
+        let gpu = default_gpu()?;
+        let params = self.params;
+        let result = py.detach(move || -> gpucv::Result<(u32, u32, Vec<[u8; 4]>)> {
+            let uploaded = views
+                .iter()
+                .map(|(w, h, px)| GpuImage::<Rgba>::from_slice(&gpu, *w, *h, px))
+                .collect::<gpucv::Result<Vec<_>>>()?;
+            let pano = gpu.stitch(&uploaded, &params)?;
+            let px = pano.image.download(&gpu)?;
+            let bytes = px
+                .iter()
+                .map(|p| p.map(|v| v.round_ties_even().clamp(0.0, 255.0) as u8))
+                .collect();
+            Ok((pano.image.width(), pano.image.height(), bytes))
+        });
+        match result {
+            Ok((w, h, px)) => Ok((OK, Some(bgr8_array(py, w, h, &px)?))),
+            Err(gpucv::Error::NoOverlap { .. }) => Ok((ERR_NEED_MORE_IMGS, None)),
+            Err(e) => Err(py_err(e)),
+        }
+    }
+}
