@@ -206,8 +206,10 @@ def features_workloads():
     block = np.block([[cam, cam[:, ::-1]], [cam[::-1, :], cam[::-1, ::-1]]])
     scene = np.ascontiguousarray(np.tile(block, (3, 4))[:1080, :1920])
     sift = cv2.SIFT_create()
+    orb = cv2.ORB_create()
     return {
         "sift_1920x1080": lambda: sift.detectAndCompute(scene, None),
+        "orb_1920x1080": lambda: orb.detectAndCompute(scene, None),
         "knn_match_2000x2000_sift128_l2_k2": lambda: l2.knnMatch(fq, ft, k=2),
         "knn_match_2000x2000_orb32_hamming_k2": lambda: ham.knnMatch(bq, bt, k=2),
         "ransac_homography_2000pairs_2000samples":

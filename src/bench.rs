@@ -402,6 +402,16 @@ pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
         Box::new(|r| r.sift_octaves(&scene, &sift_params, &[]).map(drop)),
     ));
     let mut rows = Vec::new();
+    // ORB reads its candidates back between detection and description, so it is timed
+    // through its own submissions: the GPU time of both, median over the runs.
+    let orb_params = crate::features::Orb::default();
+    gpu.orb(&scene, &orb_params)?;
+    let runs = iters.clamp(1, 5);
+    let mut ops = Vec::new();
+    for _ in 0..runs {
+        gpu.orb_timed(&scene, &orb_params, &mut ops)?;
+    }
+    let orb = Timed::of(&ops, runs, Vec::new()).rows("orb_1920x1080", 1920 * 1080 * 4, "orb_");
     for (name, bytes, work) in &workloads {
         let runs = if name.starts_with("sift") {
             iters.clamp(1, 3)
@@ -410,6 +420,7 @@ pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
         };
         rows.extend(time_workload(gpu, work, runs)?.rows(name, *bytes, "sift_"));
     }
+    rows.extend(orb);
     Ok(rows)
 }
 

@@ -222,6 +222,25 @@ pub(crate) fn sift_create(
     })
 }
 
+/// A uint8 grey or BGR image as grey levels (BGR2GRAY as cvtColor), with its size.
+fn detector_input(image: &Bound<'_, PyAny>, what: &str) -> PyResult<(u32, u32, Vec<f32>)> {
+    let px = host_pixels(image)?;
+    if !px.eight_bit {
+        return Err(PyTypeError::new_err(format!(
+            "{what}: the image must be uint8, as cv2.{what} takes it"
+        )));
+    }
+    let grey: Vec<f32> = match px.channels {
+        1 => px.data.to_vec(),
+        c => px
+            .data
+            .chunks(c)
+            .map(|p| f32::from(Luma::Rec601.gray8(p[2] as u8, p[1] as u8, p[0] as u8)))
+            .collect(),
+    };
+    Ok((px.width, px.height, grey))
+}
+
 impl PySift {
     fn run(
         &self,
@@ -229,20 +248,7 @@ impl PySift {
         image: &Bound<'_, PyAny>,
         mask: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<gpucv::features::SiftFeatures> {
-        let px = host_pixels(image)?;
-        if !px.eight_bit {
-            return Err(PyTypeError::new_err(
-                "SIFT: the image must be uint8, as cv2.SIFT takes it",
-            ));
-        }
-        let grey: Vec<f32> = match px.channels {
-            1 => px.data.to_vec(),
-            c => px
-                .data
-                .chunks(c)
-                .map(|p| f32::from(Luma::Rec601.gray8(p[2] as u8, p[1] as u8, p[0] as u8)))
-                .collect(),
-        };
+        let (w, h, grey) = detector_input(image, "SIFT")?;
         let mask: Option<Vec<u8>> = match mask {
             None => None,
             Some(m) if m.is_none() => None,
@@ -250,12 +256,10 @@ impl PySift {
                 let a: PyReadonlyArrayDyn<'_, u8> = m
                     .extract()
                     .map_err(|_| PyTypeError::new_err("SIFT: the mask is a uint8 array"))?;
-                if a.shape() != [px.height as usize, px.width as usize] {
+                if a.shape() != [h as usize, w as usize] {
                     return Err(PyValueError::new_err(format!(
-                        "SIFT: the mask has shape {:?}, the image is {}x{}",
+                        "SIFT: the mask has shape {:?}, the image is {h}x{w}",
                         a.shape(),
-                        px.height,
-                        px.width
                     )));
                 }
                 Some(a.as_array().iter().copied().collect())
@@ -263,7 +267,6 @@ impl PySift {
         };
         let gpu = default_gpu()?;
         let params = self.params;
-        let (w, h) = (px.width, px.height);
         py.detach(move || {
             let img = GpuImage::<Gray>::from_slice(&gpu, w, h, &grey)?;
             match &mask {
@@ -276,8 +279,11 @@ impl PySift {
 }
 
 fn keypoints_of(f: &gpucv::features::SiftFeatures) -> Vec<PyKeyPoint> {
-    f.keypoints
-        .iter()
+    py_keypoints(&f.keypoints)
+}
+
+fn py_keypoints(kps: &[gpucv::features::KeyPoint]) -> Vec<PyKeyPoint> {
+    kps.iter()
         .map(|k| PyKeyPoint {
             pt: (k.x, k.y),
             size: k.size,
@@ -353,5 +359,140 @@ impl PySift {
 
     fn __repr__(&self) -> String {
         format!("SIFT({:?})", self.params)
+    }
+}
+
+/// ORB on the GPU, made by `ORB_create` (or `ORB.create`): cv2.ORB's keypoints (FAST-9,
+/// Harris ranking, the same pyramid and per-level shares), `detect(image, mask=None)` and
+/// `detectAndCompute(image, mask)` giving uint8 N x 32 descriptors. The descriptors sample
+/// gpucv's own pattern, so match them with gpucv's (NORM_HAMMING), not with cv2's. No mask.
+#[pyclass(frozen, name = "ORB")]
+pub(crate) struct PyOrb {
+    params: gpucv::features::Orb,
+}
+
+/// cv2.ORB_create(nfeatures=500, scaleFactor=1.2, nlevels=8, edgeThreshold=31, firstLevel=0,
+/// WTA_K=2, scoreType=HARRIS_SCORE, patchSize=31, fastThreshold=20): the other values of
+/// firstLevel, WTA_K, scoreType and patchSize are refused.
+#[pyfunction]
+#[pyo3(name = "ORB_create", signature = (nfeatures=500, scaleFactor=1.2, nlevels=8, edgeThreshold=31, firstLevel=0, WTA_K=2, scoreType=0, patchSize=31, fastThreshold=20))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+pub(crate) fn orb_create(
+    nfeatures: i64,
+    scaleFactor: f64,
+    nlevels: i64,
+    edgeThreshold: i64,
+    firstLevel: i64,
+    WTA_K: i64,
+    scoreType: i64,
+    patchSize: i64,
+    fastThreshold: i64,
+) -> PyResult<PyOrb> {
+    if firstLevel != 0 || WTA_K != 2 || scoreType != 0 || patchSize != 31 {
+        return Err(PyValueError::new_err(
+            "ORB_create: gpucv takes firstLevel=0, WTA_K=2, scoreType=ORB_HARRIS_SCORE and patchSize=31",
+        ));
+    }
+    let count = |v: i64, what: &str| {
+        u32::try_from(v)
+            .map_err(|_| PyValueError::new_err(format!("ORB_create: {what} must be >= 0, got {v}")))
+    };
+    Ok(PyOrb {
+        params: gpucv::features::Orb {
+            nfeatures: count(nfeatures, "nfeatures")? as usize,
+            scale_factor: scaleFactor as f32,
+            nlevels: count(nlevels, "nlevels")?,
+            edge_threshold: count(edgeThreshold, "edgeThreshold")?,
+            fast_threshold: count(fastThreshold, "fastThreshold")?,
+        },
+    })
+}
+
+impl PyOrb {
+    fn run(
+        &self,
+        py: Python<'_>,
+        image: &Bound<'_, PyAny>,
+        mask: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<gpucv::features::OrbFeatures> {
+        if mask.is_some_and(|m| !m.is_none()) {
+            return Err(PyValueError::new_err("ORB: gpucv takes no mask"));
+        }
+        let (w, h, grey) = detector_input(image, "ORB")?;
+        let gpu = default_gpu()?;
+        let params = self.params;
+        py.detach(move || {
+            let img = GpuImage::<Gray>::from_slice(&gpu, w, h, &grey)?;
+            gpu.orb(&img, &params)
+        })
+        .map_err(py_err)
+    }
+}
+
+#[pymethods]
+impl PyOrb {
+    /// cv2.ORB.create, the same as ORB_create.
+    #[staticmethod]
+    #[pyo3(signature = (nfeatures=500, scaleFactor=1.2, nlevels=8, edgeThreshold=31, firstLevel=0, WTA_K=2, scoreType=0, patchSize=31, fastThreshold=20))]
+    #[allow(non_snake_case, clippy::too_many_arguments)]
+    fn create(
+        nfeatures: i64,
+        scaleFactor: f64,
+        nlevels: i64,
+        edgeThreshold: i64,
+        firstLevel: i64,
+        WTA_K: i64,
+        scoreType: i64,
+        patchSize: i64,
+        fastThreshold: i64,
+    ) -> PyResult<PyOrb> {
+        orb_create(
+            nfeatures,
+            scaleFactor,
+            nlevels,
+            edgeThreshold,
+            firstLevel,
+            WTA_K,
+            scoreType,
+            patchSize,
+            fastThreshold,
+        )
+    }
+
+    /// The keypoints, a list of KeyPoint (octave: the pyramid level).
+    #[pyo3(signature = (image, mask=None))]
+    fn detect(
+        &self,
+        py: Python<'_>,
+        image: &Bound<'_, PyAny>,
+        mask: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Vec<PyKeyPoint>> {
+        Ok(py_keypoints(&self.run(py, image, mask)?.keypoints))
+    }
+
+    /// (keypoints, descriptors): uint8, 32 bytes a keypoint, or None without keypoints.
+    #[pyo3(signature = (image, mask=None))]
+    #[allow(non_snake_case)]
+    fn detectAndCompute<'py>(
+        &self,
+        py: Python<'py>,
+        image: &Bound<'py, PyAny>,
+        mask: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<(Vec<PyKeyPoint>, Option<Bound<'py, PyAny>>)> {
+        let f = self.run(py, image, mask)?;
+        let kps = py_keypoints(&f.keypoints);
+        if kps.is_empty() {
+            return Ok((kps, None));
+        }
+        let n = kps.len();
+        let desc = PyArray1::from_vec(py, f.descriptors)
+            .reshape(vec![n, gpucv::features::ORB_BYTES])?
+            .into_any();
+        Ok((kps, Some(desc)))
+    }
+
+    #[allow(non_snake_case)]
+    fn descriptorSize(&self) -> usize {
+        gpucv::features::ORB_BYTES
     }
 }

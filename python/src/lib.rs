@@ -85,6 +85,8 @@ fn _gpucv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PySift>()?;
     m.add_class::<PyKeyPoint>()?;
     m.add_function(wrap_pyfunction!(sift_create, m)?)?;
+    m.add_class::<PyOrb>()?;
+    m.add_function(wrap_pyfunction!(orb_create, m)?)?;
     m.add_class::<PyStitcher>()?;
     m.add_function(wrap_pyfunction!(stitcher_create, m)?)?;
     m.add_class::<PyDMatch>()?;

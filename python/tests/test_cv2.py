@@ -418,3 +418,25 @@ def test_stitcher_puts_two_crops_back_together():
     assert gpucv.Stitcher_create().stitch([left, right, noise]) == (gpucv.Stitcher_ERR_NEED_MORE_IMGS, None)
     with pytest.raises(TypeError, match="uint8"):
         gpucv.Stitcher_create().stitch([left.astype(np.float32), right])
+
+
+def test_orb_finds_cv2s_keypoints_and_relates_views():
+    img = image("astronaut_256.png", cv2.IMREAD_COLOR)
+    got_kp, got_d = gpucv.ORB_create().detectAndCompute(img, None)
+    want = cv2.ORB_create().detect(img, None)
+    assert got_d.dtype == np.uint8 and got_d.shape == (len(got_kp), 32)
+    assert abs(len(got_kp) - len(want)) <= 0.03 * len(want)
+    found = sum(1 for w in want if any(g.octave == w.octave and abs(g.pt[0] - w.pt[0]) < 1 and abs(g.pt[1] - w.pt[1]) < 1 for g in got_kp))
+    assert found >= 0.9 * len(want), (found, len(want))
+    # gpucv's own descriptors match across a rotation by Hamming distance.
+    rot = cv2.warpAffine(img, cv2.getRotationMatrix2D((128, 128), 25, 1.0), (256, 256))
+    kb, db = gpucv.ORB.create().detectAndCompute(rot, None)
+    knn = gpucv.BFMatcher(gpucv.NORM_HAMMING).knnMatch(got_d, db, k=2)
+    good = [m[0] for m in knn if len(m) == 2 and m[0].distance < 0.75 * m[1].distance]
+    m = cv2.getRotationMatrix2D((128, 128), 25, 1.0)
+    src = np.array([got_kp[g.queryIdx].pt for g in good])
+    dst = np.array([kb[g.trainIdx].pt for g in good])
+    correct = np.linalg.norm(src @ m[:, :2].T + m[:, 2] - dst, axis=1) < 3
+    assert len(good) >= 40 and correct.mean() > 0.8, (len(good), correct.mean())
+    with pytest.raises(ValueError, match="WTA_K"):
+        gpucv.ORB_create(WTA_K=3)

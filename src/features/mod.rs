@@ -11,9 +11,11 @@ use crate::image::{GpuImage, Gray};
 use crate::kernels::{Kernel, Spec};
 use crate::recording::{OpTiming, Recorder};
 
+mod orb;
 mod relate;
 mod sift;
-pub use relate::{Relate, Relation};
+pub use orb::{Orb, OrbFeatures, ORB_BYTES};
+pub use relate::{Detector, Relate, Relation, ViewFeatures};
 pub use sift::{Sift, SiftFeatures, MAX_LAYERS, SIFT_DIMS};
 
 /// A scale-space keypoint, as `cv2.KeyPoint`.
@@ -276,5 +278,6 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
         .into_iter()
         .map(|k| (k, Spec::plain()))
         .chain(sift::kernel_specs())
+        .chain(orb::kernel_specs())
         .collect()
 }

@@ -1,22 +1,39 @@
 //! The homography between two views from their features, as the usual OpenCV recipe computes
-//! it: SIFT keypoints and descriptors of both images, each of A's descriptors matched to its
-//! two nearest in B (L2), Lowe's ratio test, then `findHomography(RANSAC)` on the surviving
-//! pairs. Detection and matching run on the GPU; RANSAC solves and scores its hypotheses on
-//! the GPU too ([`Gpu::find_homography_ransac`]).
+//! it: SIFT (or ORB) keypoints and descriptors of both images, each of A's descriptors matched
+//! to its two nearest in B (L2, or Hamming for ORB), Lowe's ratio test, then
+//! `findHomography(RANSAC)` on the surviving pairs. Detection and matching run on the GPU;
+//! RANSAC solves and scores its hypotheses on the GPU too ([`Gpu::find_homography_ransac`]).
 
 use crate::error::{Error, Result};
 use crate::geometry::Ransac;
 use crate::gpu::Gpu;
 use crate::image::{GpuImage, Gray};
-use crate::matching::descriptors::Norm;
+use crate::matching::descriptors::{Descriptors, Norm};
 
-use super::{KeyPoint, Sift, SiftFeatures};
+use super::{KeyPoint, Orb, Sift};
+
+/// The features views are related by.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Detector {
+    /// SIFT, matched under L2.
+    Sift(Sift),
+    /// ORB, matched under Hamming distance.
+    Orb(Orb),
+}
+
+/// A view's keypoints and their descriptors on the GPU, ready for matching.
+pub struct ViewFeatures {
+    /// The keypoints.
+    pub keypoints: Vec<KeyPoint>,
+    descriptors: Descriptors,
+    norm: Norm,
+}
 
 /// Parameters of [`Gpu::relate_views`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Relate {
-    /// The detector's parameters (both images).
-    pub sift: Sift,
+    /// The detector and its parameters (both images).
+    pub detector: Detector,
     /// Lowe's ratio: a match is kept when its distance is below this times the second
     /// nearest's.
     pub ratio: f32,
@@ -29,7 +46,7 @@ pub struct Relate {
 impl Default for Relate {
     fn default() -> Self {
         Relate {
-            sift: Sift::default(),
+            detector: Detector::Sift(Sift::default()),
             ratio: 0.75,
             ransac: Ransac::default(),
             min_inliers: 10,
@@ -58,8 +75,39 @@ impl Relation {
 }
 
 impl Gpu {
-    /// The homography mapping `a` onto `b` from SIFT matches (see the module's doc). Views
-    /// that share too few features give a typed error saying which stage came short.
+    /// The detector's keypoints and descriptors of one view, for [`Gpu::relate_features`].
+    pub fn view_features(&self, img: &GpuImage<Gray>, detector: &Detector) -> Result<ViewFeatures> {
+        self.view_features_timed(img, detector, &mut Vec::new())
+    }
+
+    pub(crate) fn view_features_timed(
+        &self,
+        img: &GpuImage<Gray>,
+        detector: &Detector,
+        timings: &mut Vec<crate::recording::OpTiming>,
+    ) -> Result<ViewFeatures> {
+        Ok(match detector {
+            Detector::Sift(p) => {
+                let f = self.sift_timed(img, p, timings)?;
+                ViewFeatures {
+                    descriptors: f.upload(self)?,
+                    keypoints: f.keypoints,
+                    norm: Norm::L2,
+                }
+            }
+            Detector::Orb(p) => {
+                let f = self.orb_timed(img, p, timings)?;
+                ViewFeatures {
+                    descriptors: f.upload(self)?,
+                    keypoints: f.keypoints,
+                    norm: Norm::Hamming,
+                }
+            }
+        })
+    }
+
+    /// The homography mapping `a` onto `b` from feature matches (see the module's doc).
+    /// Views that share too few features give a typed error saying which stage came short.
     pub fn relate_views(
         &self,
         a: &GpuImage<Gray>,
@@ -72,17 +120,18 @@ impl Gpu {
                 format!("Lowe's ratio must be in (0, 1], got {}", params.ratio),
             ));
         }
-        let fa = self.sift(a, &params.sift)?;
-        let fb = self.sift(b, &params.sift)?;
+        let fa = self.view_features(a, &params.detector)?;
+        let fb = self.view_features(b, &params.detector)?;
         self.relate_features(&fa, &fb, params)
     }
 
-    /// [`Gpu::relate_views`] from features already detected (`params.sift` unused): what
-    /// stitching runs for each pair of its views.
+    /// [`Gpu::relate_views`] from features already detected (`params.detector` unused): what
+    /// stitching runs for each pair of its views. Both views' features must come from one
+    /// detector.
     pub fn relate_features(
         &self,
-        fa: &SiftFeatures,
-        fb: &SiftFeatures,
+        fa: &ViewFeatures,
+        fb: &ViewFeatures,
         params: &Relate,
     ) -> Result<Relation> {
         if !(params.ratio > 0.0 && params.ratio <= 1.0) {
@@ -96,7 +145,7 @@ impl Gpu {
                 return Err(Error::param(
                     "images",
                     format!(
-                        "{name} has {} SIFT keypoints; relating two views needs at least 4 in each",
+                        "{name} has {} keypoints; relating two views needs at least 4 in each",
                         f.keypoints.len()
                     ),
                 ));
@@ -140,15 +189,20 @@ impl Gpu {
     }
 }
 
-/// A's matches in B that pass Lowe's ratio test (2 nearest under L2 on the GPU).
+/// A's matches in B that pass Lowe's ratio test (2 nearest on the GPU).
 fn ratio_matches(
     gpu: &Gpu,
-    a: &SiftFeatures,
-    b: &SiftFeatures,
+    a: &ViewFeatures,
+    b: &ViewFeatures,
     ratio: f32,
 ) -> Result<Vec<(usize, usize)>> {
-    let (qa, tb) = (a.upload(gpu)?, b.upload(gpu)?);
-    let knn = gpu.knn_match(&qa, &tb, 2, Norm::L2, None)?;
+    if a.norm != b.norm {
+        return Err(Error::param(
+            "descriptors",
+            "the two views' features come from different detectors",
+        ));
+    }
+    let knn = gpu.knn_match(&a.descriptors, &b.descriptors, 2, a.norm, None)?;
     Ok(knn
         .iter()
         .filter_map(|m| match m.as_slice() {

@@ -550,7 +550,7 @@ mod tests {
         assert_eq!(s.len(), 6);
         // sqrt((1.6 k^i)^2 - (1.6 k^(i-1))^2) with k = 2^(1/3).
         assert!((s[1] - 1.2262735).abs() < 1e-6, "{s:?}");
-        assert!((s[5] - 3.0893648).abs() < 1e-6, "{s:?}");
+        assert!((s[5] - 3.0900156).abs() < 1e-6, "{s:?}");
     }
 
     #[test]

@@ -24,7 +24,7 @@
 use crate::border::Border;
 use crate::color::Luma;
 use crate::error::{Error, Result};
-use crate::features::{Relate, Sift, SiftFeatures};
+use crate::features::{Detector, Relate, ViewFeatures};
 use crate::geometry::{apply_homography, invert_homography, mat3_of, rows_of, Interp};
 use crate::gpu::Gpu;
 use crate::image::{GpuImage, Gray, Rgba};
@@ -120,7 +120,7 @@ impl Gpu {
                 ));
             }
         }
-        let features = self.view_features(views, &params.relate.sift, timings)?;
+        let features = self.stitch_features(views, &params.relate.detector, timings)?;
         let links = self.pair_links(&features, &params.relate)?;
         let (tree, reference) = spanning_tree(views.len(), &links)?;
         let to_reference = chain_homographies(views.len(), reference, &tree, &links)?;
@@ -168,25 +168,25 @@ impl Gpu {
         })
     }
 
-    fn view_features(
+    fn stitch_features(
         &self,
         views: &[GpuImage<Rgba>],
-        sift: &Sift,
+        detector: &Detector,
         timings: &mut Vec<OpTiming>,
-    ) -> Result<Vec<SiftFeatures>> {
+    ) -> Result<Vec<ViewFeatures>> {
         views
             .iter()
             .map(|v| {
                 let mut rec = self.recorder();
                 let grey = rec.to_gray(v, Luma::Rec601)?;
                 timings.extend(rec.submit()?.ops);
-                self.sift_timed(&grey, sift, timings)
+                self.view_features_timed(&grey, detector, timings)
             })
             .collect()
     }
 
     /// Every pair of views that RANSAC relates well enough.
-    fn pair_links(&self, features: &[SiftFeatures], relate: &Relate) -> Result<Vec<Link>> {
+    fn pair_links(&self, features: &[ViewFeatures], relate: &Relate) -> Result<Vec<Link>> {
         let mut links = Vec::new();
         for a in 0..features.len() {
             for b in a + 1..features.len() {
@@ -599,15 +599,44 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
 mod tests {
     use super::*;
 
+    /// OpenCV's energy, whose normal equations solve_gains solves.
+    fn energy(g: &[f64], count: &[Vec<f64>], mean: &[Vec<f64>]) -> f64 {
+        let n = g.len();
+        let mut e = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                if i != j {
+                    e += 0.01 * count[i][j] * (g[i] * mean[i][j] - g[j] * mean[j][i]).powi(2);
+                }
+                e += 100.0 * count[i][j] * (1.0 - g[i]).powi(2);
+            }
+        }
+        e
+    }
+
     #[test]
-    fn gains_balance_two_views() {
-        // View 1 reads 20% brighter in the overlap: the gains bring the two together, pulled
-        // slightly towards 1.
-        let count = vec![vec![1000.0, 500.0], vec![500.0, 1000.0]];
-        let mean = vec![vec![100.0, 100.0], vec![120.0, 120.0]];
+    fn gains_minimise_opencvs_energy() {
+        // View 1 reads 20% brighter in the overlap, view 2 overlaps view 1 only.
+        let count = vec![
+            vec![1000.0, 500.0, 0.0],
+            vec![500.0, 1000.0, 300.0],
+            vec![0.0, 300.0, 800.0],
+        ];
+        let mean = vec![
+            vec![100.0, 100.0, 0.0],
+            vec![120.0, 120.0, 90.0],
+            vec![0.0, 70.0, 70.0],
+        ];
         let g = solve_gains(&count, &mean);
-        let (a, b) = (g[0] * 100.0, g[1] * 120.0);
-        assert!((a - b).abs() < 2.0, "{g:?}");
-        assert!(g[0] > 1.0 && g[1] < 1.0, "{g:?}");
+        let e0 = energy(&g, &count, &mean);
+        for k in 0..3 {
+            for d in [-1e-3, 1e-3] {
+                let mut h = g.clone();
+                h[k] += d;
+                assert!(energy(&h, &count, &mean) > e0, "{g:?} is not the minimum");
+            }
+        }
+        // The brighter view is darkened, the others brightened.
+        assert!(g[0] > 1.0 && g[1] < 1.0 && g[2] > 1.0, "{g:?}");
     }
 }

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Make the OpenCV SIFT references of tests/suite/sift.rs (needs opencv-python-headless 5.1
-and numpy; the tests need no Python):
+"""Make the OpenCV SIFT and ORB references of tests/suite/sift.rs (needs opencv-python-headless
+5.1 and numpy; the tests need no Python):
 
     python3 tests/data/make_sift_refs.py
 
@@ -8,6 +8,8 @@ For each grey test image, cv2.SIFT_create() with its defaults (and, for camera_2
 nfeatures=100) detects and describes; the keypoints go to tests/data/sift/NAME.csv
 (x,y,size,angle,response,octave, floats as Python writes them, exact) and the descriptors,
 integers 0..255 as cv2 rounds them, to NAME_desc.png (128 columns, a row per keypoint).
+cv2.ORB_create()'s keypoints of the same images go to NAME_orb.csv (gpucv's ORB samples its
+own pattern, so only the keypoints are compared).
 """
 import os
 
@@ -35,6 +37,13 @@ def main():
         assert np.array_equal(desc, np.rint(desc)) and desc.max() <= 255
         cv2.imwrite(os.path.join(OUT, f"{name}_desc.png"), desc.astype(np.uint8))
         print(name, len(kps))
+        if nfeatures == 0:
+            orb = cv2.ORB_create().detect(img, None)
+            with open(os.path.join(OUT, f"{name}_orb.csv"), "w") as f:
+                f.write("x,y,size,angle,response,octave\n")
+                for k in orb:
+                    f.write(f"{k.pt[0]!r},{k.pt[1]!r},{k.size!r},{k.angle!r},{k.response!r},{k.octave}\n")
+            print(name, "orb", len(orb))
 
 
 if __name__ == "__main__":

@@ -323,3 +323,118 @@ fn relate_views_refuses_views_that_do_not_overlap() {
         .to_string();
     assert!(e.contains("the second image has 0 SIFT keypoints"), "{e}");
 }
+
+fn orb_reference(name: &str) -> Vec<KeyPoint> {
+    let text = std::fs::read_to_string(data(&format!("sift/{name}_orb.csv"))).unwrap();
+    text.lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|s| s.parse().unwrap()).collect();
+            KeyPoint {
+                x: v[0] as f32,
+                y: v[1] as f32,
+                size: v[2] as f32,
+                angle: v[3] as f32,
+                response: v[4] as f32,
+                octave: v[5] as i32,
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn orb_keypoints_follow_cv2() {
+    for (image, name) in [
+        ("camera_256.png", "camera_256"),
+        ("astronaut_256_gray.png", "astronaut_256"),
+    ] {
+        let cv = orb_reference(name);
+        let ours = gpu()
+            .orb(&upload_gray(&load(image)), &gpucv::features::Orb::default())
+            .unwrap();
+        assert_eq!(ours.descriptors.len(), ours.keypoints.len() * 32);
+        // gpucv's levels are resized in float and read rounded where cv2's are 8-bit
+        // throughout, so a few FAST scores and Harris ranks differ at the margins: 90% of
+        // cv2's keypoints at the same level within 1 px, the count within 3%.
+        let n = cv.len();
+        assert!(
+            ours.keypoints.len().abs_diff(n) * 100 <= n * 3,
+            "{name}: {} keypoints against cv2's {n}",
+            ours.keypoints.len()
+        );
+        let mut found = 0;
+        let mut close_angles = 0;
+        for r in &cv {
+            let hit = ours.keypoints.iter().find(|k| {
+                k.octave == r.octave && (k.x - r.x).abs() < 1.0 && (k.y - r.y).abs() < 1.0
+            });
+            if let Some(k) = hit {
+                found += 1;
+                assert!((k.size - r.size).abs() < 1e-3 * r.size, "{k:?} {r:?}");
+                let da = (k.angle - r.angle + 540.0).rem_euclid(360.0) - 180.0;
+                close_angles += usize::from(da.abs() < 0.5);
+            }
+        }
+        assert!(found * 10 >= n * 9, "{name}: {found} of cv2's {n}");
+        // The intensity-centroid angle, from the same 8-bit patch where the level agrees.
+        assert!(
+            close_angles * 100 >= found * 95,
+            "{name}: {close_angles} of {found}"
+        );
+    }
+}
+
+#[test]
+fn orb_relates_a_known_homography() {
+    let img = load("astronaut_256_gray.png");
+    let (truth, warped) = warped_view(&img);
+    let g = gpu();
+    let b = gpucv::GpuImage::<gpucv::Gray>::from_slice(g, 256, 256, &warped).unwrap();
+    let params = gpucv::features::Relate {
+        detector: gpucv::features::Detector::Orb(gpucv::features::Orb::default()),
+        ..Default::default()
+    };
+    let rel = g.relate_views(&upload_gray(&img), &b, &params).unwrap();
+    let err = corner_error(&rel.h, &truth, 256.0, 256.0);
+    assert!(err < 1.0, "corner error {err} px");
+    assert!(rel.inlier_count() >= 40, "{} inliers", rel.inlier_count());
+}
+
+#[test]
+fn orb_rejects_parameters_it_cannot_honour() {
+    let g = gpu();
+    let img = upload_gray(&load("coins_128x96.png"));
+    for (p, word) in [
+        (
+            gpucv::features::Orb {
+                scale_factor: 1.0,
+                ..Default::default()
+            },
+            "scaleFactor",
+        ),
+        (
+            gpucv::features::Orb {
+                edge_threshold: 10,
+                ..Default::default()
+            },
+            "edgeThreshold",
+        ),
+        (
+            gpucv::features::Orb {
+                nlevels: 0,
+                ..Default::default()
+            },
+            "nlevels",
+        ),
+    ] {
+        let e = g.orb(&img, &p).expect_err("an error").to_string();
+        assert!(e.contains(word), "{e}");
+    }
+    // An image smaller than two borders has no keypoints.
+    let tiny = gpucv::GpuImage::<gpucv::Gray>::from_slice(g, 40, 40, &[9.0; 1600]).unwrap();
+    assert!(g
+        .orb(&tiny, &Default::default())
+        .unwrap()
+        .keypoints
+        .is_empty());
+}

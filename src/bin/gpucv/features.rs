@@ -82,6 +82,9 @@ fn corners(
 pub enum Method {
     /// cv2.SIFT_create's SIFT: 128 floats a keypoint.
     Sift,
+    /// cv2.ORB_create's ORB (FAST-9, Harris ranking, 8 levels): 32 bytes a keypoint, from
+    /// gpucv's own sampling pattern.
+    Orb,
 }
 
 #[derive(Args)]
@@ -97,9 +100,10 @@ pub struct FeaturesArgs {
     /// The detector and descriptor.
     #[arg(long, value_enum, default_value = "sift")]
     method: Method,
-    /// Keep the strongest N keypoints (and those tied with the last); 0 keeps all.
-    #[arg(long, default_value_t = 0)]
-    max: usize,
+    /// Keep the strongest N keypoints (and those tied with the last); SIFT: 0 keeps all
+    /// (the default), ORB: 500 by default.
+    #[arg(long)]
+    max: Option<usize>,
     /// SIFT: layers per octave (nOctaveLayers).
     #[arg(long, default_value_t = 3)]
     layers: u32,
@@ -133,34 +137,52 @@ impl FeaturesArgs {
         let img = Planes::read(&self.input)?;
         let gpu = Gpu::new()?;
         let g = GpuImage::<Gray>::from_slice(&gpu, img.width, img.height, &img.luma())?;
-        let found = match self.method {
-            Method::Sift => gpu.sift(
-                &g,
-                &gpucv::features::Sift {
-                    nfeatures: self.max,
-                    n_octave_layers: self.layers,
-                    contrast_threshold: self.contrast_threshold,
-                    edge_threshold: self.edge_threshold,
-                    sigma: self.sigma,
-                    root_sift: self.root_sift,
-                },
-            )?,
+        let (keypoints, rows): (Vec<gpucv::features::KeyPoint>, Vec<String>) = match self.method {
+            Method::Sift => {
+                let f = gpu.sift(
+                    &g,
+                    &gpucv::features::Sift {
+                        nfeatures: self.max.unwrap_or(0),
+                        n_octave_layers: self.layers,
+                        contrast_threshold: self.contrast_threshold,
+                        edge_threshold: self.edge_threshold,
+                        sigma: self.sigma,
+                        root_sift: self.root_sift,
+                    },
+                )?;
+                let rows = (0..f.keypoints.len())
+                    .map(|i| row_of(f.descriptor(i).iter()))
+                    .collect();
+                (f.keypoints, rows)
+            }
+            Method::Orb => {
+                let f = gpu.orb(
+                    &g,
+                    &gpucv::features::Orb {
+                        nfeatures: self.max.unwrap_or(500),
+                        ..Default::default()
+                    },
+                )?;
+                let rows = (0..f.keypoints.len())
+                    .map(|i| row_of(f.descriptor(i).iter()))
+                    .collect();
+                (f.keypoints, rows)
+            }
         };
         let mut text = String::from("x,y,size,angle,response,octave\n");
-        for k in &found.keypoints {
+        for k in &keypoints {
             text.push_str(&format!(
                 "{},{},{},{},{},{}\n",
                 k.x, k.y, k.size, k.angle, k.response, k.octave
             ));
         }
         if let Some(d) = &self.descriptors {
-            let mut rows = String::new();
-            for i in 0..found.keypoints.len() {
-                let row: Vec<String> = found.descriptor(i).iter().map(|v| v.to_string()).collect();
-                rows.push_str(&row.join(","));
-                rows.push('\n');
+            let mut text = String::new();
+            for r in &rows {
+                text.push_str(r);
+                text.push('\n');
             }
-            gpucv::io::write_atomic(d, rows.as_bytes())?;
+            gpucv::io::write_atomic(d, text.as_bytes())?;
         }
         match &self.output {
             Some(o) => gpucv::io::write_atomic(o, text.as_bytes()),
@@ -206,8 +228,9 @@ impl HomographyArgs {
         let ga = GpuImage::<Gray>::from_slice(&gpu, a.width, a.height, &a.luma())?;
         let gb = GpuImage::<Gray>::from_slice(&gpu, b.width, b.height, &b.luma())?;
         let params = gpucv::features::Relate {
-            sift: match self.method {
-                Method::Sift => gpucv::features::Sift::default(),
+            detector: match self.method {
+                Method::Sift => gpucv::features::Detector::Sift(Default::default()),
+                Method::Orb => gpucv::features::Detector::Orb(Default::default()),
             },
             ratio: self.ratio,
             ransac: gpucv::geometry::Ransac {
@@ -237,4 +260,9 @@ impl HomographyArgs {
         }
         Ok(())
     }
+}
+
+/// One descriptor as a CSV row.
+fn row_of<T: ToString>(values: impl Iterator<Item = T>) -> String {
+    values.map(|v| v.to_string()).collect::<Vec<_>>().join(",")
 }
