@@ -282,6 +282,24 @@ fn keypoints_of(f: &gpucv::features::SiftFeatures) -> Vec<PyKeyPoint> {
     py_keypoints(&f.keypoints)
 }
 
+/// (keypoints, descriptors) as cv2's detectAndCompute returns them: an `n x width` array, or
+/// None when there are no keypoints.
+fn with_descriptors<'py, T: numpy::Element>(
+    py: Python<'py>,
+    keypoints: &[gpucv::features::KeyPoint],
+    descriptors: Vec<T>,
+    width: usize,
+) -> PyResult<(Vec<PyKeyPoint>, Option<Bound<'py, PyAny>>)> {
+    let kps = py_keypoints(keypoints);
+    if kps.is_empty() {
+        return Ok((kps, None));
+    }
+    let desc = PyArray1::from_vec(py, descriptors)
+        .reshape(vec![kps.len(), width])?
+        .into_any();
+    Ok((kps, Some(desc)))
+}
+
 fn py_keypoints(kps: &[gpucv::features::KeyPoint]) -> Vec<PyKeyPoint> {
     kps.iter()
         .map(|k| PyKeyPoint {
@@ -341,15 +359,7 @@ impl PySift {
         mask: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<(Vec<PyKeyPoint>, Option<Bound<'py, PyAny>>)> {
         let f = self.run(py, image, mask)?;
-        let kps = keypoints_of(&f);
-        if kps.is_empty() {
-            return Ok((kps, None));
-        }
-        let n = kps.len();
-        let desc = PyArray1::from_vec(py, f.descriptors)
-            .reshape(vec![n, gpucv::features::SIFT_DIMS])?
-            .into_any();
-        Ok((kps, Some(desc)))
+        with_descriptors(py, &f.keypoints, f.descriptors, gpucv::features::SIFT_DIMS)
     }
 
     #[allow(non_snake_case)]
@@ -480,15 +490,7 @@ impl PyOrb {
         mask: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<(Vec<PyKeyPoint>, Option<Bound<'py, PyAny>>)> {
         let f = self.run(py, image, mask)?;
-        let kps = py_keypoints(&f.keypoints);
-        if kps.is_empty() {
-            return Ok((kps, None));
-        }
-        let n = kps.len();
-        let desc = PyArray1::from_vec(py, f.descriptors)
-            .reshape(vec![n, gpucv::features::ORB_BYTES])?
-            .into_any();
-        Ok((kps, Some(desc)))
+        with_descriptors(py, &f.keypoints, f.descriptors, gpucv::features::ORB_BYTES)
     }
 
     #[allow(non_snake_case)]

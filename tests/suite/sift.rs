@@ -9,10 +9,10 @@ struct Reference {
     descriptors: Vec<f32>,
 }
 
-fn reference(name: &str) -> Reference {
-    let text = std::fs::read_to_string(data(&format!("sift/{name}.csv"))).unwrap();
-    let keypoints: Vec<KeyPoint> = text
-        .lines()
+/// Keypoints of a reference CSV (x,y,size,angle,response,octave).
+fn keypoints_csv(file: &str) -> Vec<KeyPoint> {
+    let text = std::fs::read_to_string(data(file)).unwrap();
+    text.lines()
         .skip(1)
         .map(|l| {
             let v: Vec<f64> = l.split(',').map(|s| s.parse().unwrap()).collect();
@@ -25,7 +25,11 @@ fn reference(name: &str) -> Reference {
                 octave: v[5] as i32,
             }
         })
-        .collect();
+        .collect()
+}
+
+fn reference(name: &str) -> Reference {
+    let keypoints = keypoints_csv(&format!("sift/{name}.csv"));
     let desc = load(&format!("sift/{name}_desc.png"));
     assert_eq!((desc.width, desc.height), (SIFT_DIMS, keypoints.len()));
     Reference {
@@ -325,21 +329,7 @@ fn relate_views_refuses_views_that_do_not_overlap() {
 }
 
 fn orb_reference(name: &str) -> Vec<KeyPoint> {
-    let text = std::fs::read_to_string(data(&format!("sift/{name}_orb.csv"))).unwrap();
-    text.lines()
-        .skip(1)
-        .map(|l| {
-            let v: Vec<f64> = l.split(',').map(|s| s.parse().unwrap()).collect();
-            KeyPoint {
-                x: v[0] as f32,
-                y: v[1] as f32,
-                size: v[2] as f32,
-                angle: v[3] as f32,
-                response: v[4] as f32,
-                octave: v[5] as i32,
-            }
-        })
-        .collect()
+    keypoints_csv(&format!("sift/{name}_orb.csv"))
 }
 
 #[test]
