@@ -325,7 +325,7 @@ fn relate_views_refuses_views_that_do_not_overlap() {
         .relate_views(&a, &flat, &gpucv::features::Relate::default())
         .expect_err("a flat image has no features")
         .to_string();
-    assert!(e.contains("the second image has 0 SIFT keypoints"), "{e}");
+    assert!(e.contains("the second image has 0 keypoints"), "{e}");
 }
 
 fn orb_reference(name: &str) -> Vec<KeyPoint> {
