@@ -127,7 +127,9 @@ pub(crate) fn point_pairs(arr: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<[f
 
 /// cv2.findHomography(srcPoints, dstPoints, method=0, ransacReprojThreshold=3): the 3x3
 /// float64 homography (normalised DLT; method RANSAC (8) samples with a fixed seed) and the
-/// N x 1 uint8 inlier mask.
+/// N x 1 uint8 inlier mask. RANSAC solves and scores its samples on the GPU where the
+/// default context is a GPU, and on the host where it is a CPU adapter such as lavapipe (the
+/// faster there); both give the same inliers.
 #[pyfunction]
 #[pyo3(name = "findHomography", signature = (srcPoints, dstPoints, method=0, ransacReprojThreshold=3.0, mask=None, maxIters=2000, confidence=0.995))]
 #[allow(non_snake_case, clippy::too_many_arguments)]
@@ -151,17 +153,23 @@ pub(crate) fn find_homography<'py>(
             gpucv::geometry::find_homography(&src, &dst).map_err(py_err)?,
             vec![true; src.len()],
         ),
-        8 => gpucv::geometry::find_homography_ransac(
-            &src,
-            &dst,
-            &gpucv::geometry::Ransac {
+        8 => {
+            let params = gpucv::geometry::Ransac {
                 threshold: ransacReprojThreshold,
                 max_iters: maxIters,
                 confidence,
                 ..Default::default()
-            },
-        )
-        .map_err(py_err)?,
+            };
+            let gpu = default_gpu()?;
+            py.detach(|| {
+                if gpu.is_cpu() {
+                    gpucv::geometry::find_homography_ransac(&src, &dst, &params)
+                } else {
+                    gpu.find_homography_ransac(&src, &dst, &params)
+                }
+            })
+            .map_err(py_err)?
+        }
         _ => {
             return Err(PyValueError::new_err(format!(
                 "findHomography: method {method} is not 0 (all points) or RANSAC (8)"
