@@ -362,6 +362,7 @@ impl PySift {
         with_descriptors(py, &f.keypoints, f.descriptors, gpucv::features::SIFT_DIMS)
     }
 
+    /// Floats per descriptor: 128.
     #[allow(non_snake_case)]
     fn descriptorSize(&self) -> usize {
         gpucv::features::SIFT_DIMS
@@ -493,6 +494,7 @@ impl PyOrb {
         with_descriptors(py, &f.keypoints, f.descriptors, gpucv::features::ORB_BYTES)
     }
 
+    /// Bytes per descriptor: 32.
     #[allow(non_snake_case)]
     fn descriptorSize(&self) -> usize {
         gpucv::features::ORB_BYTES
