@@ -3,6 +3,7 @@
 // (OpenCV's non-maximum suppression, strict), each with its Harris response as ORB computes
 // it (HarrisResponses: 3x3 Sobel sums over a 7x7 block of the 8-bit level, k = 0.04, scaled by
 // (4 * 7 * 255)^-4), appended through an atomic counter as (x, y, FAST score, Harris).
+#import border
 
 struct Params {
     width: u32,
@@ -21,8 +22,10 @@ struct Params {
 // [0]: candidates found (may exceed the capacity); then 4 words a candidate.
 @group(0) @binding(3) var<storage, read_write> out: array<atomic<u32>>;
 
-fn grey(x: i32, y: i32) -> i32 {
-    return i32(round(level[u32(y) * params.width + u32(x)]));
+// The 8-bit grey level as a float; differences are exact small integers, turned into i32 by
+// exact_int (no float-to-int conversion, which CPU back ends run one lane at a time).
+fn grey(x: i32, y: i32) -> f32 {
+    return round(level[u32(y) * params.width + u32(x)]);
 }
 
 fn score_at(x: i32, y: i32) -> f32 {
@@ -57,12 +60,12 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         for (var i = -3; i <= 3; i++) {
             let px = x + i;
             let py = y + j;
-            let ix = (grey(px + 1, py) - grey(px - 1, py)) * 2
+            let ix = exact_int((grey(px + 1, py) - grey(px - 1, py)) * 2.0
                 + (grey(px + 1, py - 1) - grey(px - 1, py - 1))
-                + (grey(px + 1, py + 1) - grey(px - 1, py + 1));
-            let iy = (grey(px, py + 1) - grey(px, py - 1)) * 2
+                + (grey(px + 1, py + 1) - grey(px - 1, py + 1)));
+            let iy = exact_int((grey(px, py + 1) - grey(px, py - 1)) * 2.0
                 + (grey(px - 1, py + 1) - grey(px - 1, py - 1))
-                + (grey(px + 1, py + 1) - grey(px + 1, py - 1));
+                + (grey(px + 1, py + 1) - grey(px + 1, py - 1)));
             a += ix * ix;
             bb += iy * iy;
             c += ix * iy;

@@ -25,8 +25,10 @@ const CIRCLE = array<vec2<i32>, 16>(
     vec2<i32>(-3, 0), vec2<i32>(-3, 1), vec2<i32>(-2, 2), vec2<i32>(-1, 3),
 );
 
-fn grey(x: i32, y: i32) -> i32 {
-    return i32(round(level[u32(y) * params.width + u32(x)]));
+// The 8-bit grey level, as a float (every difference below is an exact small integer, and no
+// float-to-int conversion runs: CPU back ends convert one lane at a time).
+fn grey(x: i32, y: i32) -> f32 {
+    return round(level[u32(y) * params.width + u32(x)]);
 }
 
 @compute @workgroup_size(16, 16)
@@ -44,26 +46,31 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let v = grey(x, y);
-    var d: array<i32, 16>;
+    var d: array<f32, 16>;
 #unroll k 16
     d[{k}] = v - grey(x + CIRCLE[{k}].x, y + CIRCLE[{k}].y);
 #end_unroll
     // The best arc of 9 either way: the largest, over the 16 starts, of the arc's smallest d
-    // (darker circle) and of its smallest -d (brighter circle).
-    var dark = -1000;
-    var bright = -1000;
+    // (darker circle) and of its smallest -d (brighter circle). Minima over runs of 2, 4 and 8
+    // first, so that each arc takes two more.
+    var lo2: array<f32, 16>;
+    var hi2: array<f32, 16>;
 #unroll k 16
-    {
-        var lo = d[{k}];
-        var hi = d[{k}];
-#unroll j 8
-        lo = min(lo, d[{(k + j + 1) % 16}]);
-        hi = max(hi, d[{(k + j + 1) % 16}]);
+    lo2[{k}] = min(d[{k}], d[{(k + 1) % 16}]);
+    hi2[{k}] = max(d[{k}], d[{(k + 1) % 16}]);
 #end_unroll
-        dark = max(dark, lo);
-        bright = max(bright, -hi);
-    }
+    var lo4: array<f32, 16>;
+    var hi4: array<f32, 16>;
+#unroll k 16
+    lo4[{k}] = min(lo2[{k}], lo2[{(k + 2) % 16}]);
+    hi4[{k}] = max(hi2[{k}], hi2[{(k + 2) % 16}]);
+#end_unroll
+    var dark = -1000.0;
+    var bright = -1000.0;
+#unroll k 16
+    dark = max(dark, min(min(lo4[{k}], lo4[{(k + 4) % 16}]), d[{(k + 8) % 16}]));
+    bright = max(bright, -max(max(hi4[{k}], hi4[{(k + 4) % 16}]), d[{(k + 8) % 16}]));
 #end_unroll
     let best = max(dark, bright);
-    score[at] = select(0.0, f32(best - 1), best > params.threshold);
+    score[at] = select(0.0, best - 1.0, best > f32(params.threshold));
 }

@@ -233,17 +233,19 @@ impl Gpu {
         let mut capacities: Vec<u32> = sizes.iter().map(|&(w, h)| (w * h / 16).max(256)).collect();
         let (levels, blurred, found) = loop {
             let mut rec = self.recorder();
+            // Level 0 is the input itself; the others are owned here.
             let mut levels: Vec<GpuImage<Gray>> = Vec::new();
             let mut blurred = Vec::new();
             let mut lists = Vec::new();
             for (l, &(w, h)) in sizes.iter().enumerate() {
-                let level = if l == 0 {
-                    // A copy (nearest at the same size), so that every level is owned alike.
-                    rec.resize(img, w, h, Interp::Nearest)?
-                } else {
-                    // OpenCV resizes 8-bit levels: the kernels read them rounded.
-                    rec.resize(&levels[l - 1], w, h, Interp::Bilinear)?
-                };
+                if l > 0 {
+                    // From the level before, as OpenCV (whose levels are 8-bit: the kernels
+                    // read them rounded).
+                    let prev = if l == 1 { img } else { &levels[l - 2] };
+                    let next = rec.resize(prev, w, h, Interp::Bilinear)?;
+                    levels.push(next);
+                }
+                let level = if l == 0 { img } else { &levels[l - 1] };
                 let score = rec.output::<Gray>(w, h)?;
                 let uniform = rec.uniform(bytemuck::cast_slice(&[w, h, params.fast_threshold, 0]));
                 let bind = rec.bind_group(
@@ -279,8 +281,7 @@ impl Gpu {
                     ],
                 );
                 rec.run("orb_candidates", &[(cand_pipe.clone(), bind, groups)]);
-                blurred.push(rec.gaussian_blur(&level, 7, 2.0, Border::Reflect101)?);
-                levels.push(level);
+                blurred.push(rec.gaussian_blur(level, 7, 2.0, Border::Reflect101)?);
                 lists.push(list);
             }
             timings.extend(rec.submit()?.ops);
@@ -311,6 +312,7 @@ impl Gpu {
         let mut rec = self.recorder();
         let table_buf = rec.storage_data(&tables_bytes);
         let mut chosen_levels = Vec::new();
+        let level_of = |l: usize| if l == 0 { img } else { &levels[l - 1] };
         for (l, mut cands) in found.into_iter().enumerate() {
             let share = shares.get(l).copied().unwrap_or(0);
             // A stable order first (raster), so that ties resolve the same way every run.
@@ -332,12 +334,12 @@ impl Gpu {
             let pts_buf = rec.storage_data(bytemuck::cast_slice(&pts));
             let n = cands.len() as u32;
             let out = rec.output::<Gray>(9 * n, 1)?;
-            let uniform = rec.uniform(bytemuck::cast_slice(&[levels[l].width(), n, 0, 0]));
+            let uniform = rec.uniform(bytemuck::cast_slice(&[level_of(l).width(), n, 0, 0]));
             let bind = rec.bind_group(
                 &describe,
                 &[
                     uniform.buffer().as_entire_buffer_binding(),
-                    levels[l].binding(),
+                    level_of(l).binding(),
                     blurred[l].binding(),
                     pts_buf.buffer().as_entire_buffer_binding(),
                     table_buf.buffer().as_entire_buffer_binding(),
