@@ -124,7 +124,8 @@ pub enum Suite {
     Flow,
     /// Resize, warps, remap and undistortion at the chosen size.
     Geometry,
-    /// Brute-force descriptor matching, 2,000 x 2,000 ([`features_rows`]).
+    /// Brute-force descriptor matching (2,000 x 2,000), RANSAC, SIFT and ORB at 1080p
+    /// ([`features_rows`]).
     Features,
 }
 
@@ -314,8 +315,9 @@ pub fn stereo_rows(
     Ok(rows)
 }
 
-/// Brute-force matching of 2,000 queries against 2,000 trains, k = 2 (Lowe's ratio test), and
-/// RANSAC for a homography over 2,000 pairs (below). Matching: SIFT-
+/// Brute-force matching of 2,000 queries against 2,000 trains, k = 2 (Lowe's ratio test),
+/// RANSAC for a homography over 2,000 pairs, and SIFT and ORB on the 1080p [`sift_scene`]
+/// (below). Matching: SIFT-
 /// sized descriptors (128 integer values in 0..256, as SIFT's) under L2 and ORB-sized ones
 /// (32 random bytes) under Hamming. The same in `benches/opencv_compare.py --suite features`
 /// through cv2.BFMatcher. Compulsory bytes: both sets read once, the matches written once.

@@ -37,7 +37,8 @@ pub struct BenchArgs {
     iters: usize,
     /// Which workloads: quick (one per family, under a minute on lavapipe), all, filters
     /// (at --size), fft (2D FFTs from 256x256 to 4096x4096), stereo, flow (corners,
-    /// sparse and dense LK at --size), geometry or features (descriptor matching).
+    /// sparse and dense LK at --size), geometry or features (descriptor matching, RANSAC,
+    /// SIFT and ORB at 1080p).
     #[arg(long, default_value = "quick", value_parser = parse_suite)]
     suite: gpucv::bench::Suite,
     /// FFT sizes, comma-separated (default: 256x256 to 4096x4096, 1920x1080, 1000x1000).
