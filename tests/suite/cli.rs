@@ -1780,3 +1780,63 @@ fn homography_command_relates_two_views() {
     fails_with(&out, "overlap");
     assert_eq!(out.status.code(), Some(1));
 }
+
+#[test]
+fn stitch_command_writes_a_panorama_and_names_what_it_cannot_place() {
+    let img = load("astronaut_256.png");
+    let (l, r) = (
+        crate::stitch::crop(&img, 0, 170, 1.0),
+        crate::stitch::crop(&img, 86, 256, 1.0),
+    );
+    let write = |name: &str, c: &gpucv::cpu::CpuImage| {
+        let path = tmp(name);
+        let data = c.data.chunks(4).map(|p| [p[0], p[1], p[2], p[3]]).collect();
+        gpucv::io::write_image(
+            &path,
+            &HostImage::Rgba {
+                width: c.width as u32,
+                height: c.height as u32,
+                data,
+            },
+        )
+        .unwrap();
+        path
+    };
+    let (a, b) = (write("stitch_left.png", &l), write("stitch_right.png", &r));
+    let pano = tmp("stitch_pano.png");
+    for method in ["sift", "orb"] {
+        let out = gpucv(&[
+            "stitch",
+            a.to_str().unwrap(),
+            b.to_str().unwrap(),
+            "-o",
+            pano.to_str().unwrap(),
+            "--method",
+            method,
+        ]);
+        ok(&out);
+        let (w, h) = read_image(&pano).unwrap().size();
+        assert!(
+            (255..=258).contains(&w) && (255..=258).contains(&h),
+            "{method}: {w}x{h}"
+        );
+    }
+    // One image: one line, exit 1, and the panorama from before left alone.
+    let before = std::fs::read(&pano).unwrap();
+    fails_with(
+        &gpucv(&["stitch", a.to_str().unwrap(), "-o", pano.to_str().unwrap()]),
+        "at least two",
+    );
+    // A view that overlaps nothing is named.
+    let noise = write("stitch_noise.png", &random(160, 256, 4, 5));
+    let out = gpucv(&[
+        "stitch",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        noise.to_str().unwrap(),
+        "-o",
+        pano.to_str().unwrap(),
+    ]);
+    fails_with(&out, "stitch_noise.png");
+    assert_eq!(std::fs::read(&pano).unwrap(), before);
+}

@@ -45,6 +45,9 @@ pub struct StitchArgs {
     /// Fewer RANSAC inliers than this and two views are taken as unrelated.
     #[arg(long, default_value_t = 10)]
     min_inliers: usize,
+    /// The features matched between views.
+    #[arg(long, value_enum, default_value = "sift")]
+    method: crate::features::Method,
 }
 
 impl StitchArgs {
@@ -90,6 +93,14 @@ impl StitchArgs {
         let WarpMode::Plane = self.warp;
         let params = Stitch {
             relate: gpucv::features::Relate {
+                detector: match self.method {
+                    crate::features::Method::Sift => {
+                        gpucv::features::Detector::Sift(Default::default())
+                    }
+                    crate::features::Method::Orb => {
+                        gpucv::features::Detector::Orb(Default::default())
+                    }
+                },
                 min_inliers: self.min_inliers,
                 ..Default::default()
             },
