@@ -237,28 +237,19 @@ impl<P: Pixel> GpuImage<P> {
 
     /// Reads the pixels back (waits for all submitted work).
     pub fn download(&self, gpu: &Gpu) -> Result<Vec<P::Host>> {
-        let bytes = self.byte_len();
-        let staging = gpu.lease(
-            bytes,
-            wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            "gpucv.readback",
-        );
-        let mut encoder = gpu
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("gpucv.download"),
-            });
-        encoder.copy_buffer_to_buffer(self.buffer(), 0, staging.buffer(), 0, bytes);
-        gpu.queue.submit([encoder.finish()]);
-        read_mapped(gpu, staging.buffer(), bytes)
+        self.read_back(gpu, self.byte_len())
     }
 
     /// Reads back the first `elements` elements of the buffer (four bytes each; waits for all
     /// submitted work): the used part of a list that a kernel appended to.
     pub(crate) fn download_prefix(&self, gpu: &Gpu, elements: u64) -> Result<Vec<f32>> {
-        let bytes = (4 * elements).min(self.byte_len());
+        self.read_back(gpu, (4 * elements).min(self.byte_len()))
+    }
+
+    /// The buffer's first `bytes` bytes (a multiple of 4), through a staging buffer.
+    fn read_back<T: bytemuck::Pod>(&self, gpu: &Gpu, bytes: u64) -> Result<Vec<T>> {
         let staging = gpu.lease(
-            bytes.next_multiple_of(4),
+            bytes,
             wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             "gpucv.readback",
         );

@@ -225,13 +225,17 @@ impl Gpu {
         );
         let scale = [[s, 0.0, 0.0], [0.0, s, 0.0], [0.0, 0.0, 1.0]];
         let n = views.len();
-        let mut grey = Vec::with_capacity(n);
-        let mut cover = Vec::with_capacity(n);
+        // Every view warped in one recording, then read back.
+        let mut rec = self.recorder();
+        let mut warped = Vec::with_capacity(n);
         for (v, p) in views.iter().zip(placements) {
             let m = rows_of(&(mat3_of(&scale) * mat3_of(p)));
-            let mut rec = self.recorder();
-            let wv = warp_into(&mut rec, v, &m, (sw, sh))?;
-            rec.submit()?;
+            warped.push(warp_into(&mut rec, v, &m, (sw, sh))?);
+        }
+        rec.submit()?;
+        let mut grey = Vec::with_capacity(n);
+        let mut cover = Vec::with_capacity(n);
+        for wv in &warped {
             // OpenCV's intensity: the norm of the colour vector; the alpha is the coverage.
             let px = wv.download(self)?;
             grey.push(
