@@ -70,6 +70,8 @@ kernels! {
     CannyOutput => "edges/canny_output",
     RansacHypotheses => "geometry/ransac_hypotheses",
     RansacScore => "geometry/ransac_score",
+    FundamentalHypotheses => "geometry/fundamental_hypotheses",
+    FundamentalScore => "geometry/fundamental_score",
     MatchCorrelate => "matching/correlate",
     MatchRowBlocks => "matching/row_blocks",
     MatchRowSums => "matching/row_sums",

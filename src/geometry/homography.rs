@@ -63,8 +63,8 @@ pub fn find_homography_ransac(
             .filter(|&i| reproj_err2(h, src[i], dst[i]) <= t2)
             .count()
     };
-    let mut draw = sampler(n, params.seed);
-    let mut stop = Stopping::new(n, params);
+    let mut draw = sampler::<4>(n, params.seed);
+    let mut stop = Stopping::new(n, 4, params);
     let mut best: Option<DMat3> = None;
     while stop.goes_on() {
         let idx = draw();
@@ -106,14 +106,15 @@ pub(crate) fn all_degenerate() -> Error {
     )
 }
 
-/// RANSAC's samples in drawing order: four distinct pair indices each, from the seed
-/// (xorshift), so that both RANSACs draw the same ones.
-pub(crate) fn sampler(n: usize, seed: u64) -> impl FnMut() -> [usize; 4] {
+/// RANSAC's samples in drawing order: `K` distinct pair indices each (four for a homography,
+/// seven for a fundamental matrix), from the seed (xorshift), so that a RANSAC and its twin
+/// draw the same ones.
+pub(crate) fn sampler<const K: usize>(n: usize, seed: u64) -> impl FnMut() -> [usize; K] {
     let mut rng = seed | 1;
     move || {
-        let mut idx = [0usize; 4];
+        let mut idx = [0usize; K];
         let mut k = 0;
-        while k < 4 {
+        while k < K {
             rng ^= rng << 13;
             rng ^= rng >> 7;
             rng ^= rng << 17;
@@ -130,11 +131,12 @@ pub(crate) fn sampler(n: usize, seed: u64) -> impl FnMut() -> [usize; 4] {
 /// Points of a sample or a fit.
 pub(crate) type Points = Vec<[f64; 2]>;
 
-/// A sample's points, or `None` when three of them (source or destination) are collinear.
+/// A sample's points, or `None` when three of them (source or destination) are collinear,
+/// as OpenCV's `checkSubset` of both RANSACs.
 pub(crate) fn usable_sample(
     src: &[[f64; 2]],
     dst: &[[f64; 2]],
-    idx: &[usize; 4],
+    idx: &[usize],
 ) -> Option<(Points, Points)> {
     let s: Vec<[f64; 2]> = idx.iter().map(|&i| src[i]).collect();
     let d: Vec<[f64; 2]> = idx.iter().map(|&i| dst[i]).collect();
@@ -142,10 +144,11 @@ pub(crate) fn usable_sample(
 }
 
 /// RANSAC's adaptive stopping, as OpenCV's: at most `max_iters` samples, fewer once the best
-/// inlier share w makes a sample of inliers only likely (1 - w^4 over the draws falls under
-/// 1 - confidence). The best is the first sample with the most inliers.
+/// inlier share w makes a sample of inliers only likely (1 - w^m over the draws falls under
+/// 1 - confidence, m the sample's size). The best is the first model with the most inliers.
 pub(crate) struct Stopping {
     n: usize,
+    sample: i32,
     confidence: f64,
     max_iters: u32,
     needed: f64,
@@ -154,9 +157,11 @@ pub(crate) struct Stopping {
 }
 
 impl Stopping {
-    pub(crate) fn new(n: usize, params: &Ransac) -> Stopping {
+    /// The stop of a RANSAC over `n` pairs whose samples have `sample` pairs.
+    pub(crate) fn new(n: usize, sample: i32, params: &Ransac) -> Stopping {
         Stopping {
             n,
+            sample,
             confidence: params.confidence,
             max_iters: params.max_iters,
             needed: f64::from(params.max_iters),
@@ -187,7 +192,7 @@ impl Stopping {
         }
         self.best = Some(count);
         let w = count as f64 / self.n as f64;
-        let p_fail = 1.0 - w.powi(4);
+        let p_fail = 1.0 - w.powi(self.sample);
         self.needed = if p_fail <= 0.0 {
             0.0
         } else {
@@ -276,7 +281,7 @@ fn check_pairs(src: &[[f64; 2]], dst: &[[f64; 2]]) -> Result<()> {
 
 /// Whether the points lie (nearly) on one line: the smaller principal axis of their spread
 /// below 1e-6 of the larger.
-fn collinear(p: &[[f64; 2]]) -> bool {
+pub(crate) fn collinear(p: &[[f64; 2]]) -> bool {
     let n = p.len() as f64;
     let (mx, my) = p
         .iter()
@@ -294,7 +299,7 @@ fn collinear(p: &[[f64; 2]]) -> bool {
     hi.is_nan() || hi <= 0.0 || lo <= 1e-12 * hi
 }
 
-fn any_three_collinear(p: &[[f64; 2]]) -> bool {
+pub(crate) fn any_three_collinear(p: &[[f64; 2]]) -> bool {
     let scale = p
         .iter()
         .flat_map(|q| p.iter().map(move |r| (q[0] - r[0]).hypot(q[1] - r[1])))
@@ -315,7 +320,7 @@ fn any_three_collinear(p: &[[f64; 2]]) -> bool {
 
 /// Hartley's normalisation: the similarity taking the points to centroid 0 and mean distance
 /// sqrt 2.
-fn normalizer(p: &[[f64; 2]]) -> DMat3 {
+pub(crate) fn normalizer(p: &[[f64; 2]]) -> DMat3 {
     let n = p.len() as f64;
     let (mx, my) = p
         .iter()
@@ -358,23 +363,33 @@ fn dlt(src: &[[f64; 2]], dst: &[[f64; 2]]) -> Option<DMat3> {
     m.to_cols_array().iter().all(|v| v.is_finite()).then_some(m)
 }
 
-/// The eigenvector of the least eigenvalue of a symmetric 9x9 matrix (cyclic Jacobi).
-fn smallest_eigenvector(mut a: [[f64; 9]; 9]) -> [f64; 9] {
-    let mut v = [[0.0f64; 9]; 9];
+/// The eigenvector of the least eigenvalue of a symmetric 9x9 matrix.
+fn smallest_eigenvector(a: [[f64; 9]; 9]) -> [f64; 9] {
+    let (values, v) = jacobi(a);
+    let k = (0..9)
+        .min_by(|&i, &j| values[i].total_cmp(&values[j]))
+        .expect("nine eigenvalues");
+    std::array::from_fn(|i| v[i][k])
+}
+
+/// The eigenvalues of a symmetric N x N matrix and its eigenvectors (as columns), by cyclic
+/// Jacobi rotations.
+pub(crate) fn jacobi<const N: usize>(mut a: [[f64; N]; N]) -> ([f64; N], [[f64; N]; N]) {
+    let mut v = [[0.0f64; N]; N];
     for (i, row) in v.iter_mut().enumerate() {
         row[i] = 1.0;
     }
     for _ in 0..100 {
-        let off: f64 = (0..9)
-            .flat_map(|i| (0..9).filter(move |&j| j != i).map(move |j| (i, j)))
+        let off: f64 = (0..N)
+            .flat_map(|i| (0..N).filter(move |&j| j != i).map(move |j| (i, j)))
             .map(|(i, j)| a[i][j] * a[i][j])
             .sum();
-        let diag: f64 = (0..9).map(|i| a[i][i] * a[i][i]).sum();
+        let diag: f64 = (0..N).map(|i| a[i][i] * a[i][i]).sum();
         if off <= 1e-30 * diag.max(f64::MIN_POSITIVE) {
             break;
         }
-        for p in 0..9 {
-            for q in p + 1..9 {
+        for p in 0..N {
+            for q in p + 1..N {
                 if a[p][q].abs() < 1e-300 {
                     continue;
                 }
@@ -399,8 +414,5 @@ fn smallest_eigenvector(mut a: [[f64; 9]; 9]) -> [f64; 9] {
             }
         }
     }
-    let k = (0..9)
-        .min_by(|&i, &j| a[i][i].total_cmp(&a[j][j]))
-        .expect("nine eigenvalues");
-    std::array::from_fn(|i| v[i][k])
+    (std::array::from_fn(|i| a[i][i]), v)
 }

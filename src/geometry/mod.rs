@@ -14,11 +14,16 @@
 
 mod calib_file;
 mod camera;
+mod fundamental;
 mod homography;
 mod ransac;
 mod rectify;
 
 pub use camera::{Camera, Distortion};
+pub use fundamental::{
+    correspond_epilines, epipolar_error2, find_fundamental_lmeds, find_fundamental_ransac,
+    fundamental_7point, fundamental_8point, Fundamental,
+};
 pub use homography::{apply_homography, find_homography, find_homography_ransac, Ransac};
 pub use rectify::{stereo_rectify, Rectification, StereoRig};
 
@@ -396,7 +401,12 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
             crate::recording::whole_image_spec(px, (4, RESIZE_ROWS)),
         ));
     }
-    for k in [Kernel::RansacHypotheses, Kernel::RansacScore] {
+    for k in [
+        Kernel::RansacHypotheses,
+        Kernel::RansacScore,
+        Kernel::FundamentalHypotheses,
+        Kernel::FundamentalScore,
+    ] {
         specs.push((k, Spec::plain()));
     }
     specs

@@ -1,13 +1,17 @@
-//! RANSAC for homographies on the GPU ([`Gpu::find_homography_ransac`]): the hypotheses of
-//! a batch of samples solved and scored in parallel (`geometry/ransac_hypotheses`, then
-//! `geometry/ransac_score` with a workgroup per hypothesis), one submission per batch. The host
-//! draws the samples as its CPU twin [`find_homography_ransac`](super::find_homography_ransac)
-//! does, rejects the degenerate ones, replays the adaptive stopping over the scores in drawing
-//! order (so the best is the one the sequential RANSAC would keep, up to f32 against f64 at
-//! the threshold), and refits it on its inliers in f64.
+//! RANSAC on the GPU, for homographies ([`Gpu::find_homography_ransac`]) and fundamental
+//! matrices ([`Gpu::find_fundamental_ransac`]): the hypotheses of a batch of samples solved
+//! and scored in parallel (`geometry/ransac_hypotheses` or `geometry/fundamental_hypotheses`,
+//! then `geometry/ransac_score` or `geometry/fundamental_score` with a workgroup per
+//! hypothesis), one submission per batch. The host draws the samples as the CPU twins
+//! ([`find_homography_ransac`](super::find_homography_ransac),
+//! [`find_fundamental_ransac`](super::find_fundamental_ransac)) do, rejects the degenerate
+//! ones, replays the adaptive stopping over the scores in drawing order (so the best is the
+//! one the sequential RANSAC would keep, up to f32 against f64 at the threshold), and refits
+//! it on its inliers in f64.
 
 use glam::DMat3;
 
+use super::fundamental::{self, Fundamental};
 use super::homography::{
     all_degenerate, check_ransac, refit, sampler, usable_sample, Ransac, Stopping,
 };
@@ -37,7 +41,7 @@ impl Gpu {
     ) -> Result<([[f64; 3]; 3], Vec<bool>)> {
         check_ransac(src, dst, params)?;
         let n = src.len();
-        let mut draw = sampler(n, params.seed);
+        let mut draw = sampler::<4>(n, params.seed);
         let samples: Vec<[u32; 4]> = (0..params.max_iters.max(1))
             .map(|_| {
                 let idx = draw();
@@ -47,17 +51,12 @@ impl Gpu {
                 }
             })
             .collect();
-        let pairs: Vec<[f32; 4]> = src
-            .iter()
-            .zip(dst)
-            .map(|(s, d)| [s[0] as f32, s[1] as f32, d[0] as f32, d[1] as f32])
-            .collect();
-        let pairs_img = GpuImage::<Rgba>::from_slice(self, n as u32, 1, &pairs)?;
+        let pairs_img = pairs_image(self, src, dst)?;
         let t2 = (params.threshold * params.threshold) as f32;
         // Batches of samples, each solved and scored in one submission, with the sequential
         // RANSAC's stop replayed over each batch's scores in drawing order: the first batch
         // is small (a few dozen samples often suffice), the later ones double.
-        let mut stop = Stopping::new(n, params);
+        let mut stop = Stopping::new(n, 4, params);
         let mut best: Option<[[f32; 4]; 3]> = None;
         let (mut start, mut batch) = (0usize, FIRST_BATCH);
         while start < samples.len() && stop.wants_more() {
@@ -100,6 +99,86 @@ impl Gpu {
         ]);
         Ok(refit(src, dst, h, params.threshold * params.threshold))
     }
+}
+
+impl Gpu {
+    /// `cv2.findFundamentalMat(p1, p2, FM_RANSAC, threshold, confidence, maxIters)` with the
+    /// samples' 7-point models solved and scored on the GPU, in batches of 64, 128, 256...
+    /// samples (one submission each) until the adaptive stop is reached, then refitted on the
+    /// host as the CPU twin [`find_fundamental_ransac`](super::find_fundamental_ransac) does:
+    /// F (row-major) and which pairs are its inliers. The same errors as the twin.
+    pub fn find_fundamental_ransac(
+        &self,
+        p1: &[[f64; 2]],
+        p2: &[[f64; 2]],
+        params: &Ransac,
+    ) -> Result<(Fundamental, Vec<bool>)> {
+        fundamental::check_ransac(p1, p2, params)?;
+        let n = p1.len();
+        let mut draw = sampler::<7>(n, params.seed);
+        let samples: Vec<[u32; 8]> = (0..params.max_iters.max(1))
+            .map(|_| {
+                let idx = draw();
+                match usable_sample(p1, p2, &idx) {
+                    Some(_) => std::array::from_fn(|k| idx.get(k).map_or(0, |&i| i as u32)),
+                    None => [SKIP; 8],
+                }
+            })
+            .collect();
+        let pairs_img = pairs_image(self, p1, p2)?;
+        let t2 = (params.threshold * params.threshold) as f32;
+        let mut stop = Stopping::new(n, 7, params);
+        let mut best: Option<[[f32; 4]; 3]> = None;
+        let (mut start, mut batch) = (0usize, FIRST_BATCH);
+        while start < samples.len() && stop.wants_more() {
+            let end = (start + batch).min(samples.len());
+            let words: Vec<[f32; 4]> = samples[start..end]
+                .iter()
+                .flat_map(|s| [[s[0], s[1], s[2], s[3]], [s[4], s[5], s[6], s[7]]])
+                .map(|w| w.map(f32::from_bits))
+                .collect();
+            let samples_img = GpuImage::<Rgba>::from_slice(self, words.len() as u32, 1, &words)?;
+            let mut rec = self.recorder();
+            let (hyp, counts) = rec.ransac_fundamental_scores(&pairs_img, &samples_img, t2)?;
+            rec.submit()?;
+            let hyp = hyp.download(self)?;
+            let counts = counts.download(self)?;
+            for k in 0..end - start {
+                if !stop.goes_on() {
+                    break;
+                }
+                for m in 3 * k..3 * k + 3 {
+                    if hyp[3 * m + 2][3] == 0.0 {
+                        continue;
+                    }
+                    if stop.better(counts[m].to_bits() as usize) {
+                        best = Some([hyp[3 * m], hyp[3 * m + 1], hyp[3 * m + 2]]);
+                    }
+                }
+            }
+            start = end;
+            batch *= 2;
+        }
+        let [a, b, c] = best.ok_or_else(fundamental::all_degenerate)?;
+        let f = [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3], c[0]].map(f64::from);
+        let f = DMat3::from_cols_array(&f).transpose();
+        Ok(fundamental::refit(
+            p1,
+            p2,
+            f,
+            params.threshold * params.threshold,
+        ))
+    }
+}
+
+/// The pairs as one RGBA value each: (first x, y, second x, y).
+fn pairs_image(gpu: &Gpu, p1: &[[f64; 2]], p2: &[[f64; 2]]) -> Result<GpuImage<Rgba>> {
+    let pairs: Vec<[f32; 4]> = p1
+        .iter()
+        .zip(p2)
+        .map(|(s, d)| [s[0] as f32, s[1] as f32, d[0] as f32, d[1] as f32])
+        .collect();
+    GpuImage::<Rgba>::from_slice(gpu, pairs.len() as u32, 1, &pairs)
 }
 
 impl Recorder<'_> {
@@ -149,6 +228,62 @@ impl Recorder<'_> {
                     score,
                     bind_score,
                     [row_groups, count.div_ceil(row_groups), 1],
+                ),
+            ],
+        );
+        Ok((hyp, counts))
+    }
+
+    /// The 7-point models and inlier counts of fundamental-matrix RANSAC samples: `pairs` as
+    /// for homographies, `samples` seven pair indices per sample in two RGBA values
+    /// (`u32::MAX` first: degenerate), as bits; `t2` is the threshold squared. Returns nine
+    /// RGBA values per sample (three models of three: F row-major, validity last) and a count
+    /// per model (u32 bits).
+    pub(crate) fn ransac_fundamental_scores(
+        &mut self,
+        pairs: &GpuImage<Rgba>,
+        samples: &GpuImage<Rgba>,
+        t2: f32,
+    ) -> Result<(GpuImage<Rgba>, GpuImage<Gray>)> {
+        let (n, count) = (pairs.width(), samples.width() / 2);
+        let models = 3 * count;
+        let hyp = self.output::<Rgba>(9 * count, 1)?;
+        let counts = self.output::<Gray>(models, 1)?;
+        let solve = self
+            .gpu()
+            .pipeline(Kernel::FundamentalHypotheses, &Spec::plain())?;
+        let uniform = self.uniform(bytemuck::cast_slice(&[count, n, 0, 0]));
+        let bind = self.bind_group(
+            &solve,
+            &[
+                uniform.buffer().as_entire_buffer_binding(),
+                pairs.binding(),
+                samples.binding(),
+                hyp.binding(),
+            ],
+        );
+        let score = self
+            .gpu()
+            .pipeline(Kernel::FundamentalScore, &Spec::plain())?;
+        let row_groups = models.min(ROW_GROUPS);
+        let uniform = self.uniform(bytemuck::cast_slice(&[models, n, row_groups, t2.to_bits()]));
+        let bind_score = self.bind_group(
+            &score,
+            &[
+                uniform.buffer().as_entire_buffer_binding(),
+                pairs.binding(),
+                hyp.binding(),
+                counts.binding(),
+            ],
+        );
+        self.run(
+            "ransac_fundamental",
+            &[
+                (solve, bind, [count.div_ceil(64), 1, 1]),
+                (
+                    score,
+                    bind_score,
+                    [row_groups, models.div_ceil(row_groups), 1],
                 ),
             ],
         );

@@ -19,6 +19,7 @@ mod filters;
 mod flow;
 mod formats;
 mod frequency;
+mod fundamental;
 mod geometry;
 mod matching;
 mod opencv_refs;

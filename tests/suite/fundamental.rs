@@ -1,0 +1,188 @@
+//! Fundamental matrices against the truth of a synthetic two-camera rig: F = K^-T [t]x R K^-1
+//! for points seen by both cameras, the 7-point, 8-point, RANSAC (CPU and GPU twins) and
+//! LMedS estimates, and the epipolar lines.
+
+use glam::{DMat3, DVec3};
+use gpucv::geometry::{
+    correspond_epilines, epipolar_error2, find_fundamental_lmeds, find_fundamental_ransac,
+    fundamental_7point, fundamental_8point, Fundamental, Ransac,
+};
+
+struct Rig {
+    /// Exact projections in both views.
+    p1: Vec<[f64; 2]>,
+    p2: Vec<[f64; 2]>,
+    f: Fundamental,
+}
+
+fn lcg(seed: u64) -> impl FnMut() -> f64 {
+    let mut s = seed;
+    move || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+fn rows(m: &DMat3) -> Fundamental {
+    std::array::from_fn(|r| m.row(r).to_array())
+}
+
+/// `n` points in a box 4 to 12 units ahead, seen by a 1280x960 camera (focal 900 px) and by a
+/// second one rotated by a few degrees and moved sideways and forward.
+fn rig(n: usize, seed: u64) -> Rig {
+    let mut rnd = lcg(seed);
+    let k = DMat3::from_cols(
+        DVec3::new(900.0, 0.0, 0.0),
+        DVec3::new(0.0, 900.0, 0.0),
+        DVec3::new(640.0, 480.0, 1.0),
+    );
+    let r =
+        DMat3::from_rotation_y(0.12) * DMat3::from_rotation_x(-0.05) * DMat3::from_rotation_z(0.03);
+    let t = DVec3::new(-1.0, 0.15, 0.3);
+    let project = |m: DMat3, x: DVec3| {
+        let v = m * x;
+        [v.x / v.z, v.y / v.z]
+    };
+    let (mut p1, mut p2) = (Vec::new(), Vec::new());
+    while p1.len() < n {
+        let x = DVec3::new(8.0 * rnd() - 4.0, 6.0 * rnd() - 3.0, 4.0 + 8.0 * rnd());
+        let (a, b) = (project(k, x), project(k, r * x + t));
+        let inside = |p: [f64; 2]| (0.0..1280.0).contains(&p[0]) && (0.0..960.0).contains(&p[1]);
+        if inside(a) && inside(b) {
+            p1.push(a);
+            p2.push(b);
+        }
+    }
+    let tx = DMat3::from_cols(
+        DVec3::new(0.0, t.z, -t.y),
+        DVec3::new(-t.z, 0.0, t.x),
+        DVec3::new(t.y, -t.x, 0.0),
+    );
+    let f = k.inverse().transpose() * tx * r * k.inverse();
+    let f = f * (1.0 / f.z_axis.z);
+    Rig {
+        p1,
+        p2,
+        f: rows(&f),
+    }
+}
+
+/// The mean epipolar distance (px) of exact pairs under an estimate.
+fn mean_distance(f: &Fundamental, rig: &Rig) -> f64 {
+    let n = rig.p1.len() as f64;
+    rig.p1
+        .iter()
+        .zip(&rig.p2)
+        .map(|(&a, &b)| epipolar_error2(f, a, b).sqrt())
+        .sum::<f64>()
+        / n
+}
+
+#[test]
+fn seven_and_eight_points_recover_the_rigs_f() {
+    let rig = rig(60, 7);
+    // The truth: every exact pair lies on its epipolar line.
+    assert!(mean_distance(&rig.f, &rig) < 1e-9);
+    let f8 = fundamental_8point(&rig.p1, &rig.p2).unwrap();
+    let d8 = mean_distance(&f8, &rig);
+    println!("8-point: {d8:.2e} px");
+    assert!(d8 < 1e-6, "8-point: {d8} px");
+    for (a, b) in f8.iter().flatten().zip(rig.f.iter().flatten()) {
+        assert!((a - b).abs() <= 1e-6 * b.abs().max(1e-3), "{a} against {b}");
+    }
+    // Seven pairs: one of the one to three solutions is the truth.
+    let models = fundamental_7point(&rig.p1[..7], &rig.p2[..7]).unwrap();
+    assert!((1..=3).contains(&models.len()));
+    let best = models
+        .iter()
+        .map(|f| mean_distance(f, &rig))
+        .fold(f64::INFINITY, f64::min);
+    println!("7-point: {} models, the best {best:.2e} px", models.len());
+    assert!(best < 1e-5, "7-point: {best} px");
+    // Every model satisfies the seven equations and has rank 2.
+    for f in &models {
+        for (a, b) in rig.p1[..7].iter().zip(&rig.p2[..7]) {
+            assert!(epipolar_error2(f, *a, *b) < 1e-12);
+        }
+        let det = glam::DMat3::from_cols_array_2d(f).determinant();
+        assert!(det.abs() < 1e-9, "det {det}");
+    }
+    // The epipolar lines: p2 on the line of p1, p1 on that of p2, unit normals.
+    let l2 = correspond_epilines(&rig.p1, 1, &rig.f).unwrap();
+    let l1 = correspond_epilines(&rig.p2, 2, &rig.f).unwrap();
+    for i in 0..rig.p1.len() {
+        for (l, p) in [(l2[i], rig.p2[i]), (l1[i], rig.p1[i])] {
+            assert!((l[0].hypot(l[1]) - 1.0).abs() < 1e-12);
+            assert!((l[0] * p[0] + l[1] * p[1] + l[2]).abs() < 1e-6);
+        }
+    }
+}
+
+/// 1,500 pairs with up to 0.5 px of noise and 40 % outliers (moved 10 to 200 px): the CPU and
+/// GPU RANSACs and LMedS keep the pairs that are within the threshold of the true epipolar
+/// lines (but for pairs at the threshold) and their models put the exact pairs within 0.3 px
+/// of their lines.
+#[test]
+fn ransac_twins_and_lmeds_find_the_rigs_inliers() {
+    let g = crate::common::gpu();
+    let n = 1500;
+    let clean = rig(n, 11);
+    let mut rnd = lcg(99);
+    let p2: Vec<[f64; 2]> = clean
+        .p2
+        .iter()
+        .enumerate()
+        .map(|(i, &q)| {
+            let mut d = [q[0] + (rnd() - 0.5), q[1] + (rnd() - 0.5)];
+            if i % 5 < 2 {
+                let (r, a) = (10.0 + 190.0 * rnd(), std::f64::consts::TAU * rnd());
+                d = [d[0] + r * a.cos(), d[1] + r * a.sin()];
+            }
+            d
+        })
+        .collect();
+    let params = Ransac::fundamental();
+    let truth: Vec<bool> = (0..n)
+        .map(|i| epipolar_error2(&clean.f, clean.p1[i], p2[i]) <= 9.0)
+        .collect();
+    let (fc, mc) = find_fundamental_ransac(&clean.p1, &p2, &params).unwrap();
+    let (fg, mg) = g.find_fundamental_ransac(&clean.p1, &p2, &params).unwrap();
+    let (fl, ml) = find_fundamental_lmeds(&clean.p1, &p2, &params).unwrap();
+    for (f, m, what) in [(&fc, &mc, "CPU"), (&fg, &mg, "GPU"), (&fl, &ml, "LMedS")] {
+        let d = mean_distance(f, &clean);
+        let differ = (0..n).filter(|&i| m[i] != truth[i]).count();
+        let kept = m.iter().filter(|&&b| b).count();
+        println!("{what}: exact pairs {d:.3} px from their lines; {kept} inliers, {differ} differ from the truth");
+        assert!(d < 0.3, "{what}: {d} px");
+        // LMedS's bound is the robust spread of the noise, tighter than 3 px.
+        let allowed = if what == "LMedS" { n / 50 } else { n / 100 };
+        assert!(
+            differ <= allowed,
+            "{what}: {differ} pairs differ from the truth"
+        );
+    }
+    let differ = (0..n).filter(|&i| mc[i] != mg[i]).count();
+    assert!(differ <= n / 200, "the twins differ on {differ} pairs");
+    // The same errors as the twin, in words.
+    let e = g
+        .find_fundamental_ransac(&clean.p1[..7], &p2[..7], &params)
+        .unwrap_err();
+    assert!(e.to_string().contains("at least 8"), "{e}");
+    let e = find_fundamental_ransac(&clean.p1, &p2[..20], &params).unwrap_err();
+    assert!(e.to_string().contains("20 in the second"), "{e}");
+    let bad = Ransac {
+        confidence: 1.0,
+        ..params
+    };
+    assert!(g.find_fundamental_ransac(&clean.p1, &p2, &bad).is_err());
+    // Seven pairs with three collinear points determine no pencil.
+    let mut line = clean.p1[..7].to_vec();
+    line[2] = [
+        (line[0][0] + line[1][0]) / 2.0,
+        (line[0][1] + line[1][1]) / 2.0,
+    ];
+    let e = fundamental_7point(&line, &clean.p2[..7]).unwrap_err();
+    assert!(e.to_string().contains("degenerate"), "{e}");
+}
