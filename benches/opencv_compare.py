@@ -205,6 +205,15 @@ def features_workloads():
                                   "tests", "data", "camera_256.png"), cv2.IMREAD_GRAYSCALE)
     block = np.block([[cam, cam[:, ::-1]], [cam[::-1, :], cam[::-1, ::-1]]])
     scene = np.ascontiguousarray(np.tile(block, (3, 4))[:1080, :1920])
+    # RANSAC for F as src/bench.rs builds it: two 1600x1200 views of points 4 to 12 units
+    # ahead, 40 % moved away; a confidence so close to 1 that cv2 draws all 1,000 samples.
+    x, y = rng.uniform(-4, 4, 2000), rng.uniform(-3, 3, 2000)
+    z = rng.uniform(4, 12, 2000)
+    c, s = np.cos(0.1), np.sin(0.1)
+    x2, z2 = c * x + s * z - 1.0, -s * x + c * z + 0.2
+    v1 = np.c_[1000 * x / z + 800, 1000 * y / z + 600].astype(np.float32)
+    v2 = np.c_[1000 * x2 / z2 + 800, 1000 * y / z2 + 600].astype(np.float32)
+    v2[moved] += rng.integers(-100, 100, (int(moved.sum()), 2)).astype(np.float32)
     sift = cv2.SIFT_create()
     orb = cv2.ORB_create()
     return {
@@ -214,6 +223,8 @@ def features_workloads():
         "knn_match_2000x2000_orb32_hamming_k2": lambda: ham.knnMatch(bq, bt, k=2),
         "ransac_homography_2000pairs_2000samples":
             lambda: cv2.findHomography(src, dst, cv2.RANSAC, 3.0, maxIters=2000, confidence=0.995),
+        "ransac_fundamental_2000pairs_1000samples":
+            lambda: cv2.findFundamentalMat(v1, v2, cv2.FM_RANSAC, 3.0, 1 - 1e-15, 1000),
     }
 
 

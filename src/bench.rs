@@ -316,7 +316,7 @@ pub fn stereo_rows(
 }
 
 /// Brute-force matching of 2,000 queries against 2,000 trains, k = 2 (Lowe's ratio test),
-/// RANSAC for a homography over 2,000 pairs, and SIFT and ORB on the 1080p [`sift_scene`]
+/// RANSAC for a homography and for a fundamental matrix over 2,000 pairs, and SIFT and ORB on the 1080p [`sift_scene`]
 /// (below). Matching: SIFT-
 /// sized descriptors (128 integer values in 0..256, as SIFT's) under L2 and ORB-sized ones
 /// (32 random bytes) under Hamming. The same in `benches/opencv_compare.py --suite features`
@@ -392,11 +392,54 @@ pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
         .collect();
     let pairs = GpuImage::<Rgba>::from_slice(gpu, n as u32, 1, &pairs)?;
     let samples = GpuImage::<Rgba>::from_slice(gpu, n as u32, 1, &samples)?;
+    // RANSAC for F: 2,000 pairs of points 4 to 12 units ahead seen by two 1600x1200 cameras
+    // (focal 1,000 px, the second turned 0.1 rad and moved sideways), 40 % moved away, and
+    // 1,000 samples of seven (cv2's maxIters) solved and scored.
+    let two_view: Vec<[f32; 4]> = (0..n)
+        .map(|i| {
+            let (x, y) = (
+                next() as f32 / 2.0e9 * 8.0 - 4.0,
+                next() as f32 / 2.0e9 * 6.0 - 3.0,
+            );
+            let z = 4.0 + next() as f32 / 2.0e9 * 8.0;
+            let (c, sn) = (0.1f32.cos(), 0.1f32.sin());
+            let (x2, z2) = (c * x + sn * z - 1.0, -sn * x + c * z + 0.2);
+            let mut b = [1000.0 * x2 / z2 + 800.0, 1000.0 * y / z2 + 600.0];
+            if i % 5 < 2 {
+                b[0] += (next() % 200) as f32 - 100.0;
+                b[1] += (next() % 200) as f32 - 100.0;
+            }
+            [1000.0 * x / z + 800.0, 1000.0 * y / z + 600.0, b[0], b[1]]
+        })
+        .collect();
+    let seven: Vec<[f32; 4]> = (0..1000)
+        .flat_map(|_| {
+            let mut idx = [0u32; 8];
+            for (k, i) in idx.iter_mut().take(7).enumerate() {
+                *i = (next() % n as u32 + k as u32 * 97) % n as u32;
+            }
+            [
+                [idx[0], idx[1], idx[2], idx[3]],
+                [idx[4], idx[5], idx[6], 0],
+            ]
+        })
+        .map(|w| w.map(f32::from_bits))
+        .collect();
+    let two_view = GpuImage::<Rgba>::from_slice(gpu, n as u32, 1, &two_view)?;
+    let seven = GpuImage::<Rgba>::from_slice(gpu, 2000, 1, &seven)?;
     let mut workloads = workloads;
     workloads.push((
         "ransac_homography_2000pairs_2000samples",
         (n * 16 * 2 + n * 4) as u64,
         Box::new(|r| r.ransac_homography_scores(&pairs, &samples, 9.0).map(drop)),
+    ));
+    workloads.push((
+        "ransac_fundamental_2000pairs_1000samples",
+        (n * 16 + 1000 * (32 + 3 * 48 + 3 * 4)) as u64,
+        Box::new(|r| {
+            r.ransac_fundamental_scores(&two_view, &seven, 9.0)
+                .map(drop)
+        }),
     ));
     workloads.push((
         "sift_1920x1080",

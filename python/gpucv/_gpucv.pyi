@@ -174,6 +174,10 @@ def rfft2(a: Array) -> npt.NDArray[np.complex64]:
     """numpy.fft.rfft2 of a real grey image."""
 def findHomography(srcPoints: Array, dstPoints: Array, method: int = ..., ransacReprojThreshold: float = ..., mask: None = ..., maxIters: int = ..., confidence: float = ...) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.uint8]]:
     """cv2.findHomography (all points, or RANSAC = 8): (H, inlier mask)."""
+def findFundamentalMat(points1: Array, points2: Array, method: int = ..., ransacReprojThreshold: float = ..., confidence: float = ..., maxIters: int = ..., mask: None = ...) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.uint8]]:
+    """cv2.findFundamentalMat (FM_7POINT, FM_8POINT, FM_LMEDS, FM_RANSAC as cv2 chooses them): (F, inlier mask)."""
+def computeCorrespondEpilines(points: Array, whichImage: int, F: Array, lines: None = ...) -> npt.NDArray[np.floating]:
+    """cv2.computeCorrespondEpilines: N x 1 x 3 lines (a, b, c), a^2 + b^2 = 1."""
 def DISOpticalFlow_create(preset: int = ...) -> DISOpticalFlow:
     """cv2.DISOpticalFlow_create: 0 ultrafast, 1 fast (the default), 2 medium."""
 def denseOpticalFlow(prev: Array, next: Array, levels: Optional[int] = ..., winSize: int = ..., iters: int = ...) -> Tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]]:

@@ -1,4 +1,5 @@
-//! Geometric transforms and homographies: resize, warpAffine, warpPerspective, findHomography.
+//! Geometric transforms, homographies and epipolar geometry: resize, warpAffine,
+//! warpPerspective, findHomography, findFundamentalMat, computeCorrespondEpilines.
 
 use crate::prelude::*;
 
@@ -182,6 +183,114 @@ pub(crate) fn find_homography<'py>(
         matrix_array(py, &h)?,
         PyArray1::from_vec(py, m).reshape(vec![n, 1])?.into_any(),
     ))
+}
+
+/// cv2.findFundamentalMat(points1, points2, method=FM_RANSAC, ransacReprojThreshold=3,
+/// confidence=0.99, maxIters=1000): F (3x3 float64) and the N x 1 uint8 inlier mask, with
+/// cv2's choice of algorithm: seven pairs give the 7-point solutions stacked (3k x 3, k of 1
+/// to 3, every pair an inlier); FM_8POINT the 8-point fit of all pairs; FM_RANSAC with 15
+/// pairs or more RANSAC (on the GPU where the default context is a GPU, on the host where it
+/// is a CPU adapter such as lavapipe; both give the same inliers); anything else (FM_LMEDS,
+/// FM_7POINT with more than seven pairs, RANSAC with fewer than 15) LMedS. RANSAC's and
+/// LMedS's models are refitted on their inliers by the 8-point algorithm.
+#[pyfunction]
+#[pyo3(name = "findFundamentalMat", signature = (points1, points2, method=8, ransacReprojThreshold=3.0, confidence=0.99, maxIters=1000, mask=None))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+pub(crate) fn find_fundamental_mat<'py>(
+    py: Python<'py>,
+    points1: &Bound<'py, PyAny>,
+    points2: &Bound<'py, PyAny>,
+    method: i32,
+    ransacReprojThreshold: f64,
+    confidence: f64,
+    maxIters: u32,
+    mask: Option<&Bound<'py, PyAny>>,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    use gpucv::geometry as geo;
+    let _ = mask;
+    let (p1, p2) = (
+        point_pairs(points1, "findFundamentalMat")?,
+        point_pairs(points2, "findFundamentalMat")?,
+    );
+    if ![1, 2, 4, 8].contains(&method) {
+        return Err(PyValueError::new_err(format!(
+            "findFundamentalMat: method {method} is not FM_7POINT (1), FM_8POINT (2), FM_LMEDS (4) or FM_RANSAC (8)"
+        )));
+    }
+    let params = geo::Ransac {
+        threshold: if ransacReprojThreshold > 0.0 {
+            ransacReprojThreshold
+        } else {
+            3.0
+        },
+        max_iters: maxIters,
+        confidence,
+        ..geo::Ransac::fundamental()
+    };
+    let (models, inliers) = if p1.len() == 7 && p2.len() == 7 {
+        (
+            geo::fundamental_7point(&p1, &p2).map_err(py_err)?,
+            vec![true; 7],
+        )
+    } else if method == 2 {
+        let f = geo::fundamental_8point(&p1, &p2).map_err(py_err)?;
+        (vec![f], vec![true; p1.len()])
+    } else {
+        let gpu = default_gpu()?;
+        let (f, m) = py
+            .detach(|| {
+                if method == 8 && p1.len() >= 15 {
+                    if gpu.is_cpu() {
+                        geo::find_fundamental_ransac(&p1, &p2, &params)
+                    } else {
+                        gpu.find_fundamental_ransac(&p1, &p2, &params)
+                    }
+                } else {
+                    geo::find_fundamental_lmeds(&p1, &p2, &params)
+                }
+            })
+            .map_err(py_err)?;
+        (vec![f], m)
+    };
+    let rows: Vec<[f64; 3]> = models.iter().flatten().copied().collect();
+    let m: Vec<u8> = inliers.iter().map(|&b| u8::from(b)).collect();
+    let n = m.len();
+    Ok((
+        matrix_array(py, &rows)?,
+        PyArray1::from_vec(py, m).reshape(vec![n, 1])?.into_any(),
+    ))
+}
+
+/// cv2.computeCorrespondEpilines(points, whichImage, F): the epipolar line (a, b, c) of each
+/// point in the other image, a^2 + b^2 = 1, as an N x 1 x 3 array (float64 for float64
+/// points, float32 otherwise).
+#[pyfunction]
+#[pyo3(name = "computeCorrespondEpilines", signature = (points, whichImage, F, lines=None))]
+#[allow(non_snake_case)]
+pub(crate) fn compute_correspond_epilines<'py>(
+    py: Python<'py>,
+    points: &Bound<'py, PyAny>,
+    whichImage: i32,
+    F: &Bound<'py, PyAny>,
+    lines: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let _ = lines;
+    let p = point_pairs(points, "computeCorrespondEpilines")?;
+    let f = matrix::<3, 3>(F, "computeCorrespondEpilines")?;
+    let which = u8::try_from(whichImage).unwrap_or(0);
+    let l = gpucv::geometry::correspond_epilines(&p, which, &f).map_err(py_err)?;
+    let n = l.len();
+    let flat: Vec<f64> = l.into_iter().flatten().collect();
+    if points.extract::<PyReadonlyArrayDyn<'_, f64>>().is_ok() {
+        Ok(PyArray1::from_vec(py, flat)
+            .reshape(vec![n, 1, 3])?
+            .into_any())
+    } else {
+        let flat: Vec<f32> = flat.iter().map(|&v| v as f32).collect();
+        Ok(PyArray1::from_vec(py, flat)
+            .reshape(vec![n, 1, 3])?
+            .into_any())
+    }
 }
 
 /// cv2.remap(src, map1, map2, interpolation, borderMode=BORDER_CONSTANT, borderValue=0):

@@ -98,6 +98,8 @@ fn _gpucv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fft2, m)?)?;
     m.add_function(wrap_pyfunction!(rfft2, m)?)?;
     m.add_function(wrap_pyfunction!(find_homography, m)?)?;
+    m.add_function(wrap_pyfunction!(find_fundamental_mat, m)?)?;
+    m.add_function(wrap_pyfunction!(compute_correspond_epilines, m)?)?;
     m.add_function(wrap_pyfunction!(dense_optical_flow, m)?)?;
     m.add_class::<PyDis>()?;
     m.add_function(wrap_pyfunction!(dis_optical_flow_create, m)?)?;

@@ -295,6 +295,77 @@ def test_homographies_match_opencv():
     assert np.abs(got / got[2, 2] - h).max() < 1e-6
 
 
+def two_view_points(n, seed):
+    """n points 4 to 12 units ahead seen by two 1280x960 cameras (focal 900 px) and the true F."""
+    rng = np.random.default_rng(seed)
+    k = np.array([[900.0, 0, 640], [0, 900, 480], [0, 0, 1]])
+    rvec = np.array([0.05, 0.12, 0.03])
+    r, _ = cv2.Rodrigues(rvec)
+    t = np.array([-1.0, 0.15, 0.3])
+    x = np.c_[rng.uniform(-4, 4, n), rng.uniform(-3, 3, n), rng.uniform(4, 12, n)]
+    a = x @ k.T
+    b = (x @ r.T + t) @ k.T
+    p1, p2 = a[:, :2] / a[:, 2:], b[:, :2] / b[:, 2:]
+    tx = np.array([[0, -t[2], t[1]], [t[2], 0, -t[0]], [-t[1], t[0], 0]])
+    kinv = np.linalg.inv(k)
+    f = kinv.T @ tx @ r @ kinv
+    return p1, p2, f / f[2, 2]
+
+
+def epipolar_distance(f, p1, p2):
+    """The larger distance of each pair's points to the other's epipolar line (cv2's error)."""
+    h1, h2 = np.c_[p1, np.ones(len(p1))], np.c_[p2, np.ones(len(p2))]
+    l2, l1 = h1 @ f.T, h2 @ f
+    d2 = np.abs(np.sum(h2 * l2, 1)) / np.hypot(l2[:, 0], l2[:, 1])
+    d1 = np.abs(np.sum(h1 * l1, 1)) / np.hypot(l1[:, 0], l1[:, 1])
+    return np.maximum(d1, d2)
+
+
+def test_fundamental_matrices_match_opencv():
+    p1, p2, f_true = two_view_points(400, 3)
+    # Exact pairs: the 8-point fit is the truth to rounding, as cv2's is.
+    f8, mask = gpucv.findFundamentalMat(p1, p2, gpucv.FM_8POINT)
+    want, _ = cv2.findFundamentalMat(p1, p2, cv2.FM_8POINT)
+    assert f8.shape == (3, 3) and mask.shape == (400, 1) and mask.all()
+    assert np.abs(f8 - f_true).max() < 1e-6 * np.abs(f_true).max()
+    assert np.abs(f8 - want).max() < 1e-4 * np.abs(want).max()
+    # Seven pairs: the 7-point solutions stacked; the truth is one of them, as in cv2's.
+    f7, mask = gpucv.findFundamentalMat(p1[:7], p2[:7], gpucv.FM_7POINT)
+    want7, _ = cv2.findFundamentalMat(p1[:7], p2[:7], cv2.FM_7POINT)
+    assert f7.shape[1] == 3 and f7.shape[0] in (3, 6, 9) and f7.shape == want7.shape
+    best = min(epipolar_distance(f7[i:i + 3], p1, p2).max() for i in range(0, len(f7), 3))
+    assert best < 1e-6, best
+    # Noise of up to 0.5 px and 40 % of the pairs moved 10 to 200 px: RANSAC and LMedS keep
+    # the pairs that cv2's RANSAC keeps but for a few at the threshold, and fit the exact
+    # pairs at least as well as cv2's (which keeps the model of its best sample).
+    rng = np.random.default_rng(8)
+    noisy = p2 + rng.uniform(-0.5, 0.5, p2.shape)
+    out = np.arange(400) % 5 < 2
+    ang, rad = rng.uniform(0, 2 * np.pi, 400), rng.uniform(10, 200, 400)
+    noisy[out] += np.c_[rad * np.cos(ang), rad * np.sin(ang)][out]
+    f_cv, m_cv = cv2.findFundamentalMat(p1, noisy, cv2.FM_RANSAC, 3.0, 0.99)
+    truth = epipolar_distance(f_true, p1, noisy) <= 3.0
+    d_cv = epipolar_distance(f_cv, p1, p2).mean()
+    for method in (gpucv.FM_RANSAC, gpucv.FM_LMEDS):
+        f, m = gpucv.findFundamentalMat(p1, noisy, method, 3.0, 0.99)
+        m = m.ravel() == 1
+        d = epipolar_distance(f, p1, p2).mean()
+        assert d < 0.3 and d <= d_cv * 1.5, (method, d, d_cv)
+        if method == gpucv.FM_RANSAC:
+            assert (m != truth).sum() <= 4, (m != truth).sum()
+            assert (m != (m_cv.ravel() == 1)).sum() <= 12, (m != (m_cv.ravel() == 1)).sum()
+    # Epipolar lines as cv2 computes them.
+    for which, pts in ((1, p1), (2, p2)):
+        got = gpucv.computeCorrespondEpilines(pts.astype(np.float32), which, f_true)
+        want = cv2.computeCorrespondEpilines(pts.astype(np.float32), which, f_true)
+        assert got.shape == want.shape == (400, 1, 3) and got.dtype == want.dtype == np.float32
+        assert np.abs(got - want).max() < 1e-5
+    with pytest.raises(ValueError, match="at least 8"):
+        gpucv.findFundamentalMat(p1[:6], p2[:6])
+    with pytest.raises(ValueError, match="method 3"):
+        gpucv.findFundamentalMat(p1, p2, 3)
+
+
 def test_dense_flow_recovers_a_translation():
     base = cv2.GaussianBlur(image("camera_256.png").astype(np.float32), (0, 0), 1.5)
     prev = np.ascontiguousarray(base[20:180, 20:220])
