@@ -106,6 +106,7 @@ kernels! {
     StitchAccumulate => "stitch/accumulate",
     StitchNormalize => "stitch/normalize",
     StitchSeam => "stitch/seam",
+    StitchSurfaceMap => "stitch/surface_map",
     LkSparse => "flow/lk_sparse",
     LkSparseGroup => "flow/lk_sparse_group",
     DenseGrad => "flow/dense_grad",

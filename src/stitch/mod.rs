@@ -9,9 +9,14 @@
 //!    one with the most inliers to its neighbours in the tree, and each view's homography into
 //!    the reference's plane is the product along its path. Views the tree cannot reach are an
 //!    error naming them ([`Error::NoOverlap`]).
-//! 3. Each view (RGBA) warped into the panorama's canvas (the bounding box of all warped
-//!    corners) bilinearly, with a centre weight (1 at the centre falling linearly to 0 at the
-//!    edges, in the view's own pixels) warped alongside.
+//! 3. Each view (RGBA) warped into the panorama's canvas bilinearly, with a centre weight (1
+//!    at the centre falling linearly to 0 at the edges, in the view's own pixels) warped
+//!    alongside. [`Warp::Plane`] keeps the reference's plane (the canvas the bounding box of
+//!    all warped corners); [`Warp::Cylinder`] and [`Warp::Sphere`] take the views as cameras
+//!    turning about one centre, with a focal length and rotations estimated from the
+//!    homographies, and draw them on a cylinder or a sphere (see `surface.rs`: OpenCV's
+//!    HomographyBasedEstimator and its warpers, without bundle adjustment or wave
+//!    correction).
 //! 4. Exposure: OpenCV's GainCompensator, one gain per view from the mean intensities (the
 //!    norm of the colour vector, as OpenCV's) of every overlap, found on a copy of the canvas
 //!    at most [`GAIN_SIDE`] pixels a side, minimising
@@ -21,13 +26,17 @@
 //!    pyramid, the seams a weighted Voronoi partition by centre weight, then collapsed).
 //!    Pixels no view reaches are transparent (alpha 0).
 
+mod surface;
+
+use surface::{Surface, SurfacePlacement};
+
 use crate::border::Border;
 use crate::color::Luma;
 use crate::error::{Error, Result};
 use crate::features::{Detector, Relate, ViewFeatures};
 use crate::geometry::{apply_homography, invert_homography, mat3_of, rows_of, Interp};
 use crate::gpu::Gpu;
-use crate::image::{GpuImage, Gray, Rgba};
+use crate::image::{Complex, FloatPixel, GpuImage, Gray, Rgba};
 use crate::kernels::{Kernel, Spec};
 use crate::recording::{OpTiming, Recorder};
 
@@ -48,11 +57,39 @@ pub enum Blend {
     },
 }
 
+/// The surface the panorama is drawn on (OpenCV's warpers).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Warp {
+    /// The reference view's plane (`PlaneWarper`): straight lines stay straight; views far
+    /// from the reference stretch.
+    #[default]
+    Plane,
+    /// A cylinder about the cameras' vertical axis (`CylindricalWarper`): wide horizontal
+    /// sweeps.
+    Cylinder,
+    /// A sphere (`SphericalWarper`): sweeps in both directions.
+    Sphere,
+}
+
+impl Warp {
+    /// Parses `plane`, `cylinder` (or `cylindrical`), `sphere` (or `spherical`).
+    pub fn parse(s: &str) -> Option<Warp> {
+        Some(match s.to_ascii_lowercase().as_str() {
+            "plane" | "planar" => Warp::Plane,
+            "cylinder" | "cylindrical" => Warp::Cylinder,
+            "sphere" | "spherical" => Warp::Sphere,
+            _ => return None,
+        })
+    }
+}
+
 /// Parameters of [`Gpu::stitch`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Stitch {
     /// Features, matching and RANSAC between pairs of views.
     pub relate: Relate,
+    /// The surface the panorama is drawn on.
+    pub warp: Warp,
     /// Blending.
     pub blend: Blend,
     /// Exposure compensation (gains per view).
@@ -63,6 +100,7 @@ impl Default for Stitch {
     fn default() -> Self {
         Stitch {
             relate: Relate::default(),
+            warp: Warp::Plane,
             blend: Blend::MultiBand { bands: 5 },
             exposure: true,
         }
@@ -73,10 +111,21 @@ impl Default for Stitch {
 pub struct Panorama {
     /// The panorama (RGBA, 0..255; alpha 0 where no view reaches).
     pub image: GpuImage<Rgba>,
-    /// The view whose plane the panorama lies in.
+    /// The reference view (whose plane a planar panorama lies in; whose camera looks along
+    /// the surface's u = 0, v = pi / 2 on a cylinder or sphere).
     pub reference: usize,
-    /// Each view's homography into the panorama's pixels.
+    /// Each view's homography into the panorama's pixels (plane), or into the reference
+    /// view's pixels (cylinder, sphere).
     pub placements: Vec<[[f64; 3]; 3]>,
+    /// The focal length the cylinder or sphere is drawn with (its pixels per radian), from
+    /// the homographies; `None` for a plane.
+    pub focal: Option<f64>,
+    /// Each view's rotation (world to camera, the reference's the identity), row-major; the
+    /// identity for a plane.
+    pub rotations: Vec<[[f64; 3]; 3]>,
+    /// The surface coordinates (radians) of the canvas's pixel (0, 0) (cylinder, sphere):
+    /// pixel (x, y) is (u, v) = (x / focal + origin[0], y / focal + origin[1]).
+    pub origin: [f64; 2],
     /// Each view's exposure gain (1 without compensation).
     pub gains: Vec<f64>,
     /// The pairs of the spanning tree, with their inlier counts.
@@ -84,7 +133,7 @@ pub struct Panorama {
 }
 
 /// One related pair: `h` maps view `a` onto view `b`.
-struct Link {
+pub(crate) struct Link {
     a: usize,
     b: usize,
     h: [[f64; 3]; 3],
@@ -124,42 +173,77 @@ impl Gpu {
         let links = self.pair_links(&features, &params.relate)?;
         let (tree, reference) = spanning_tree(views.len(), &links)?;
         let to_reference = chain_homographies(views.len(), reference, &tree, &links)?;
-        // The canvas: the bounding box of every warped corner.
-        let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
-        for (v, h) in views.iter().zip(&to_reference) {
-            let (w, hh) = (f64::from(v.width()), f64::from(v.height()));
-            for p in [[0.0, 0.0], [w, 0.0], [w, hh], [0.0, hh]] {
-                let q = apply_homography(h, p);
-                if !(q[0].is_finite() && q[1].is_finite()) {
+        let sizes: Vec<(u32, u32)> = views.iter().map(|v| (v.width(), v.height())).collect();
+        let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let (size, places, focal, rotations, origin) = match params.warp {
+            Warp::Plane => {
+                let (size, placements) = plane_canvas(&sizes, &to_reference)?;
+                let places: Vec<Placement> =
+                    placements.iter().map(|&h| Placement::Plane(h)).collect();
+                (size, places, None, vec![identity; views.len()], [0.0; 2])
+            }
+            Warp::Cylinder | Warp::Sphere => {
+                let surface = if params.warp == Warp::Cylinder {
+                    Surface::Cylinder
+                } else {
+                    Surface::Sphere
+                };
+                let tree_links: Vec<&Link> = tree.iter().map(|&k| &links[k]).collect();
+                let focal = surface::estimate_focal(&sizes, &tree_links);
+                let rotations = surface::rotations(&sizes, reference, &to_reference, focal)?;
+                let [u0, v0, u1, v1] = surface::surface_bounds(surface, &sizes, &rotations, focal);
+                let (cw, ch) = ((u1 - u0).ceil(), (v1 - v0).ceil());
+                if !(cw * ch <= MAX_PANORAMA_PIXELS as f64 && cw <= 16384.0 && ch <= 16384.0) {
                     return Err(too_wide());
                 }
-                x0 = x0.min(q[0]);
-                y0 = y0.min(q[1]);
-                x1 = x1.max(q[0]);
-                y1 = y1.max(q[1]);
+                let places = rotations
+                    .iter()
+                    .zip(&sizes)
+                    .map(|(r, &(w, h))| {
+                        Placement::Surface(SurfacePlacement {
+                            surface,
+                            rotation: *r,
+                            focal,
+                            centre: [f64::from(w) / 2.0, f64::from(h) / 2.0],
+                            scale: focal,
+                            origin: [u0, v0],
+                        })
+                    })
+                    .collect();
+                let rows = rotations.iter().map(rows_of).collect();
+                (
+                    (cw as u32, ch as u32),
+                    places,
+                    Some(focal),
+                    rows,
+                    [u0 / focal, v0 / focal],
+                )
             }
-        }
-        let (cw, ch) = ((x1 - x0).ceil(), (y1 - y0).ceil());
-        if cw * ch > MAX_PANORAMA_PIXELS as f64 || cw > 16384.0 || ch > 16384.0 {
-            return Err(too_wide());
-        }
-        let (cw, ch) = (cw as u32, ch as u32);
-        let shift = [[1.0, 0.0, -x0], [0.0, 1.0, -y0], [0.0, 0.0, 1.0]];
-        let placements: Vec<[[f64; 3]; 3]> = to_reference
-            .iter()
-            .map(|h| rows_of(&(mat3_of(&shift) * mat3_of(h))))
-            .collect();
+        };
+        let (cw, ch) = size;
+        let placements = match params.warp {
+            Warp::Plane => places
+                .iter()
+                .map(|p| match p {
+                    Placement::Plane(h) => *h,
+                    Placement::Surface(_) => identity,
+                })
+                .collect(),
+            _ => to_reference.clone(),
+        };
         let gains = if params.exposure {
-            self.exposure_gains(views, &placements, (cw, ch))?
+            self.exposure_gains(views, &places, (cw, ch))?
         } else {
             vec![1.0; views.len()]
         };
-        let image =
-            self.blend_views(views, &placements, &gains, (cw, ch), params.blend, timings)?;
+        let image = self.blend_views(views, &places, &gains, (cw, ch), params.blend, timings)?;
         Ok(Panorama {
             image,
             reference,
             placements,
+            focal,
+            rotations,
+            origin,
             gains,
             links: tree
                 .iter()
@@ -215,7 +299,7 @@ impl Gpu {
     fn exposure_gains(
         &self,
         views: &[GpuImage<Rgba>],
-        placements: &[[[f64; 3]; 3]],
+        placements: &[Placement],
         (cw, ch): (u32, u32),
     ) -> Result<Vec<f64>> {
         let s = (f64::from(GAIN_SIDE) / f64::from(cw.max(ch))).min(1.0);
@@ -223,14 +307,13 @@ impl Gpu {
             ((f64::from(cw) * s).round() as u32).max(1),
             ((f64::from(ch) * s).round() as u32).max(1),
         );
-        let scale = [[s, 0.0, 0.0], [0.0, s, 0.0], [0.0, 0.0, 1.0]];
         let n = views.len();
         // Every view warped in one recording, then read back.
         let mut rec = self.recorder();
         let mut warped = Vec::with_capacity(n);
         for (v, p) in views.iter().zip(placements) {
-            let m = rows_of(&(mat3_of(&scale) * mat3_of(p)));
-            warped.push(warp_into(&mut rec, v, &m, (sw, sh))?);
+            let warper = p.zoomed(s).warper(&mut rec, (sw, sh))?;
+            warped.push(warper.apply(&mut rec, v, (sw, sh))?);
         }
         rec.submit()?;
         let mut grey = Vec::with_capacity(n);
@@ -272,7 +355,7 @@ impl Gpu {
     fn blend_views(
         &self,
         views: &[GpuImage<Rgba>],
-        placements: &[[[f64; 3]; 3]],
+        placements: &[Placement],
         gains: &[f64],
         (cw, ch): (u32, u32),
         blend: Blend,
@@ -287,8 +370,9 @@ impl Gpu {
                 v.height(),
                 &centre_weights(v.width(), v.height()),
             )?;
-            let image = warp_into(&mut rec, v, p, (cw, ch))?;
-            let w = warp_into(&mut rec, &weight, p, (cw, ch))?;
+            let warper = p.warper(&mut rec, (cw, ch))?;
+            let image = warper.apply(&mut rec, v, (cw, ch))?;
+            let w = warper.apply(&mut rec, &weight, (cw, ch))?;
             warped.push((image, w));
         }
         let zero_rgba = |rec: &mut Recorder<'_>, w: u32, h: u32| -> Result<GpuImage<Rgba>> {
@@ -354,8 +438,9 @@ fn too_wide() -> Error {
     Error::param(
         "views",
         format!(
-            "the views lie too far from the reference's plane: the planar panorama would exceed \
-             {MAX_PANORAMA_PIXELS} pixels or 16384 a side"
+            "the views spread too far: the panorama would exceed {MAX_PANORAMA_PIXELS} pixels or \
+             16384 a side (a plane cannot hold views turned far from the reference: try \
+             a cylinder or sphere warp)"
         ),
     )
 }
@@ -369,18 +454,90 @@ fn centre_weights(w: u32, h: u32) -> Vec<f32> {
         .collect()
 }
 
-/// `img` warped by `h` (its pixels to the canvas's) into a canvas of `size`, bilinear, zero
-/// outside.
-fn warp_into<P: crate::image::FloatPixel>(
-    rec: &mut Recorder<'_>,
-    img: &GpuImage<P>,
-    h: &[[f64; 3]; 3],
-    size: (u32, u32),
-) -> Result<GpuImage<P>> {
-    rec.warp_perspective(img, h, size, Interp::Bilinear, Border::Constant(0.0), false)
+/// Where a view lands on the canvas.
+enum Placement {
+    /// The homography from its pixels to the canvas's.
+    Plane([[f64; 3]; 3]),
+    /// Its camera on the cylinder or sphere.
+    Surface(SurfacePlacement),
 }
 
-/// Workgroups of 256 covering `count` pixels, in rows of at most 65,535.
+impl Placement {
+    /// The same placement on a canvas `zoom` times as large.
+    fn zoomed(&self, zoom: f64) -> Placement {
+        match self {
+            Placement::Plane(h) => {
+                let scale = [[zoom, 0.0, 0.0], [0.0, zoom, 0.0], [0.0, 0.0, 1.0]];
+                Placement::Plane(rows_of(&(mat3_of(&scale) * mat3_of(h))))
+            }
+            Placement::Surface(s) => Placement::Surface(s.zoomed(zoom)),
+        }
+    }
+
+    /// What warps the view's images into a canvas of `size` (a surface's map recorded once).
+    fn warper(&self, rec: &mut Recorder<'_>, size: (u32, u32)) -> Result<Warper> {
+        Ok(match self {
+            Placement::Plane(h) => Warper::Homography(*h),
+            Placement::Surface(s) => Warper::Map(s.record_map(rec, size)?),
+        })
+    }
+}
+
+enum Warper {
+    Homography([[f64; 3]; 3]),
+    Map(GpuImage<Complex>),
+}
+
+impl Warper {
+    /// `img` warped into a canvas of `size`, bilinear, zero outside.
+    fn apply<P: FloatPixel>(
+        &self,
+        rec: &mut Recorder<'_>,
+        img: &GpuImage<P>,
+        size: (u32, u32),
+    ) -> Result<GpuImage<P>> {
+        let zero = Border::Constant(0.0);
+        match self {
+            Warper::Homography(h) => {
+                rec.warp_perspective(img, h, size, Interp::Bilinear, zero, false)
+            }
+            Warper::Map(map) => rec.remap(img, map, Interp::Bilinear, zero),
+        }
+    }
+}
+
+/// The planar canvas: the bounding box of every view's corners under its homography into the
+/// reference; its size and each view's homography into it.
+fn plane_canvas(
+    sizes: &[(u32, u32)],
+    to_reference: &[[[f64; 3]; 3]],
+) -> Result<((u32, u32), Vec<[[f64; 3]; 3]>)> {
+    let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+    for (&(w, h), m) in sizes.iter().zip(to_reference) {
+        let (w, hh) = (f64::from(w), f64::from(h));
+        for p in [[0.0, 0.0], [w, 0.0], [w, hh], [0.0, hh]] {
+            let q = apply_homography(m, p);
+            if !(q[0].is_finite() && q[1].is_finite()) {
+                return Err(too_wide());
+            }
+            x0 = x0.min(q[0]);
+            y0 = y0.min(q[1]);
+            x1 = x1.max(q[0]);
+            y1 = y1.max(q[1]);
+        }
+    }
+    let (cw, ch) = ((x1 - x0).ceil(), (y1 - y0).ceil());
+    if cw * ch > MAX_PANORAMA_PIXELS as f64 || cw > 16384.0 || ch > 16384.0 {
+        return Err(too_wide());
+    }
+    let shift = [[1.0, 0.0, -x0], [0.0, 1.0, -y0], [0.0, 0.0, 1.0]];
+    let placements = to_reference
+        .iter()
+        .map(|h| rows_of(&(mat3_of(&shift) * mat3_of(h))))
+        .collect();
+    Ok(((cw as u32, ch as u32), placements))
+}
+
 fn groups_for(count: u32) -> [u32; 3] {
     let g = count.div_ceil(256);
     [g.min(65535), g.div_ceil(65535), 1]
@@ -593,6 +750,7 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
         Kernel::StitchAccumulate,
         Kernel::StitchNormalize,
         Kernel::StitchSeam,
+        Kernel::StitchSurfaceMap,
     ]
     .into_iter()
     .map(|k| (k, Spec::plain()))

@@ -1821,6 +1821,25 @@ fn stitch_command_writes_a_panorama_and_names_what_it_cannot_place() {
             "{method}: {w}x{h}"
         );
     }
+    // On a cylinder: the focal length is reported, the size is about the image's (a
+    // sideways shift is a small turn of a long lens).
+    let out = gpucv(&[
+        "stitch",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "-o",
+        pano.to_str().unwrap(),
+        "--warp",
+        "cylinder",
+    ]);
+    ok(&out);
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(said.contains("on a cylinder (focal"), "{said}");
+    let (w, h) = read_image(&pano).unwrap().size();
+    assert!(
+        (250..=262).contains(&w) && (250..=262).contains(&h),
+        "cylinder: {w}x{h}"
+    );
     // One image: one line, exit 1, and the panorama from before left alone.
     let before = std::fs::read(&pano).unwrap();
     fails_with(

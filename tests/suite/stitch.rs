@@ -2,8 +2,11 @@
 //! both blends, and the views it must refuse.
 
 use crate::common::*;
+use glam::{DMat3, DVec3};
 use gpucv::cpu::CpuImage;
-use gpucv::stitch::{Blend, Stitch};
+use gpucv::geometry::Interp;
+use gpucv::stitch::{Blend, Stitch, Warp};
+use gpucv::Border;
 use gpucv::{GpuImage, Rgba};
 
 /// Columns `x0..x1` of an RGBA image, the colour channels times `gain`.
@@ -159,5 +162,143 @@ fn stitching_refuses_what_it_cannot_place() {
         Err(gpucv::Error::NoOverlap { views, .. }) => assert_eq!(views, vec![2]),
         Err(e) => panic!("{e}"),
         Ok(_) => panic!("noise was stitched"),
+    }
+}
+
+/// A camera of focal 250 px turning about its centre: three 200x200 views of a 512x512 scene
+/// plane (astronaut_256 doubled) that the middle camera faces, turned -0.25, 0 and 0.25 rad
+/// about the vertical axis (and 0.03 about the horizontal one, the right view). Returns the
+/// scene, the views and the true rotations (world to camera).
+fn turning_camera() -> (CpuImage, Vec<GpuImage<Rgba>>, Vec<DMat3>) {
+    let g = gpu();
+    let small = upload_rgba(&load("astronaut_256.png"));
+    let mut rec = g.recorder();
+    let scene = rec.resize(&small, 512, 512, Interp::Bicubic).unwrap();
+    let f = 250.0;
+    let k = DMat3::from_diagonal(DVec3::new(f, f, 1.0));
+    let shift = |c: f64| DMat3::from_cols(DVec3::X, DVec3::Y, DVec3::new(c, c, 1.0));
+    let turns = [
+        DMat3::from_rotation_y(-0.25),
+        DMat3::IDENTITY,
+        DMat3::from_rotation_y(0.25) * DMat3::from_rotation_x(0.03),
+    ];
+    let mut views = Vec::new();
+    for r in &turns {
+        // View pixels to scene pixels: T_scene K R^T K^-1 T_view^-1.
+        let h = shift(256.0) * k * r.transpose() * k.inverse() * shift(100.0).inverse();
+        let h: [[f64; 3]; 3] = std::array::from_fn(|i| h.row(i).to_array());
+        views.push(
+            rec.warp_perspective(
+                &scene,
+                &h,
+                (200, 200),
+                Interp::Bilinear,
+                Border::Reflect101,
+                true,
+            )
+            .unwrap(),
+        );
+    }
+    rec.submit().unwrap();
+    (download_rgba(&scene), views, turns.to_vec())
+}
+
+/// The scene's colour at a point (bilinear), `None` outside.
+fn scene_at(scene: &CpuImage, x: f64, y: f64) -> Option<[f64; 3]> {
+    let (x0, y0) = (x.floor(), y.floor());
+    if x0 < 0.0 || y0 < 0.0 || x0 + 1.0 >= scene.width as f64 || y0 + 1.0 >= scene.height as f64 {
+        return None;
+    }
+    let (fx, fy) = (x - x0, y - y0);
+    let px =
+        |xx: usize, yy: usize, c: usize| f64::from(scene.data[(yy * scene.width + xx) * 4 + c]);
+    let (xi, yi) = (x0 as usize, y0 as usize);
+    Some(std::array::from_fn(|c| {
+        let top = px(xi, yi, c) * (1.0 - fx) + px(xi + 1, yi, c) * fx;
+        let bottom = px(xi, yi + 1, c) * (1.0 - fx) + px(xi + 1, yi + 1, c) * fx;
+        top * (1.0 - fy) + bottom * fy
+    }))
+}
+
+/// Cylinder and sphere: the focal length (within 2 %) and the turns (within 0.01 rad) come
+/// back from the homographies, and the covered panorama pixels show the scene points their
+/// surface rays meet through the true cameras: within 4 grey levels at the median and 10 on
+/// average (a focal 1 % off moves the views' edges by 1.5 px on this detailed image, and the
+/// views are resampled twice).
+#[test]
+fn a_turning_camera_stitches_onto_a_cylinder_and_a_sphere() {
+    let (scene, views, turns) = turning_camera();
+    for warp in [Warp::Cylinder, Warp::Sphere] {
+        let params = Stitch {
+            warp,
+            exposure: false,
+            ..Stitch::default()
+        };
+        let pano = gpu().stitch(&views, &params).unwrap();
+        let focal = pano.focal.unwrap();
+        assert!((focal - 250.0).abs() < 5.0, "{warp:?}: focal {focal}");
+        let r: Vec<DMat3> = pano
+            .rotations
+            .iter()
+            .map(|m| DMat3::from_cols_array_2d(m).transpose())
+            .collect();
+        // Relative turns against the truth, as angles.
+        let mut worst = 0.0f64;
+        for i in 0..3 {
+            for j in 0..3 {
+                let d = (r[j] * r[i].transpose()) * (turns[j] * turns[i].transpose()).transpose();
+                let angle = ((d.x_axis.x + d.y_axis.y + d.z_axis.z - 1.0) / 2.0)
+                    .clamp(-1.0, 1.0)
+                    .acos();
+                worst = worst.max(angle);
+            }
+        }
+        assert!(worst < 0.01, "{warp:?}: rotations off by {worst} rad");
+        let out = download_rgba(&pano.image);
+        let rr = turns[pano.reference];
+        let (mut err, mut n, mut errs) = (0f64, 0usize, Vec::new());
+        for y in (0..out.height).step_by(2) {
+            for x in (0..out.width).step_by(2) {
+                let p = &out.data[(y * out.width + x) * 4..][..4];
+                if p[3] < 255.0 {
+                    continue;
+                }
+                let u = x as f64 / focal + pano.origin[0];
+                let v = y as f64 / focal + pano.origin[1];
+                let ray = match warp {
+                    Warp::Cylinder => DVec3::new(u.sin(), v, u.cos()),
+                    _ => {
+                        let sv = (std::f64::consts::PI - v).sin();
+                        DVec3::new(sv * u.sin(), (std::f64::consts::PI - v).cos(), sv * u.cos())
+                    }
+                };
+                // The panorama's frame is the reference camera's; the scene's is the middle
+                // camera's.
+                let w = rr.transpose() * ray;
+                if w.z <= 0.0 {
+                    continue;
+                }
+                let Some(c) =
+                    scene_at(&scene, 250.0 * w.x / w.z + 256.0, 250.0 * w.y / w.z + 256.0)
+                else {
+                    continue;
+                };
+                let e = (0..3).map(|k| (f64::from(p[k]) - c[k]).abs()).sum::<f64>() / 3.0;
+                err += e;
+                n += 1;
+                errs.push(e);
+            }
+        }
+        errs.sort_by(f64::total_cmp);
+        let (mean, median) = (err / n as f64, errs[errs.len() / 2]);
+        println!(
+            "{warp:?}: {}x{} canvas, focal {focal:.2}, turns within {worst:.4} rad, {n} pixels: mean error {mean:.2}, median {median:.2}",
+            out.width, out.height
+        );
+        assert!(n > 10_000, "{warp:?}: only {n} covered pixels");
+        assert!(
+            mean < 10.0 && median < 4.0,
+            "{warp:?}: mean {mean}, median {median}"
+        );
     }
 }

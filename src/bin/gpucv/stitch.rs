@@ -1,10 +1,10 @@
-//! `gpucv stitch`: a planar panorama from overlapping views.
+//! `gpucv stitch`: a panorama (planar, cylindrical or spherical) from overlapping views.
 
 use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
 use gpucv::io::{self, HostImage};
-use gpucv::stitch::{Blend, Stitch};
+use gpucv::stitch::{Blend, Stitch, Warp};
 use gpucv::{Error, Gpu, GpuImage, Result, Rgba};
 
 use crate::files::check_output_any;
@@ -23,6 +23,11 @@ pub enum BlendMode {
 pub enum WarpMode {
     /// The reference view's plane (homographies).
     Plane,
+    /// A cylinder: the views as one camera turning (focal and rotations from the
+    /// homographies), for wide horizontal sweeps.
+    Cylinder,
+    /// A sphere, for sweeps in both directions.
+    Sphere,
 }
 
 #[derive(Args)]
@@ -90,8 +95,12 @@ impl StitchArgs {
             };
             views.push(GpuImage::<Rgba>::from_slice(&gpu, w, h, &px)?);
         }
-        let WarpMode::Plane = self.warp;
         let params = Stitch {
+            warp: match self.warp {
+                WarpMode::Plane => Warp::Plane,
+                WarpMode::Cylinder => Warp::Cylinder,
+                WarpMode::Sphere => Warp::Sphere,
+            },
             relate: gpucv::features::Relate {
                 detector: match self.method {
                     crate::features::Method::Sift => {
@@ -137,8 +146,13 @@ impl StitchArgs {
                 data,
             },
         )?;
+        let surface = match (self.warp, pano.focal) {
+            (WarpMode::Cylinder, Some(f)) => format!("on a cylinder (focal {f:.1} px) about"),
+            (WarpMode::Sphere, Some(f)) => format!("on a sphere (focal {f:.1} px) about"),
+            _ => "in the plane of".to_string(),
+        };
         eprintln!(
-            "{w}x{h} panorama in view {}'s plane ({}), gains {}",
+            "{w}x{h} panorama {surface} view {} ({}), gains {}",
             pano.reference + 1,
             self.inputs[pano.reference].display(),
             pano.gains

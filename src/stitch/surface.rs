@@ -1,0 +1,280 @@
+//! Cylindrical and spherical panoramas: the views as cameras that turn about one centre
+//! (OpenCV's `HomographyBasedEstimator` and its Cylindrical / Spherical warpers).
+//!
+//! - Focal length: OpenCV's `focalsFromHomography` equations on each link's homography in centred
+//!   coordinates, `sqrt(f_a f_b)` per link where both are defined, the median over the links
+//!   (the mean of width + height per view where fewer than `views - 1` links give one, as
+//!   OpenCV's `estimateFocal`).
+//! - Rotations: a view's homography into the reference, `H = T_ref K R^T K^-1 T^-1` (T moving
+//!   the centre to the origin), gives `R^T = K^-1 T_ref^-1 H T K` up to scale, made
+//!   orthonormal from its optical axis on (Gram-Schmidt). The reference's R is I.
+//! - The surface: the panorama's scale is the focal length (pixels per radian, as OpenCV's
+//!   `warped_image_scale`); its extent the bounding box of every view's border mapped onto it.
+//!   No bundle adjustment and no wave correction follow (OpenCV's Stitcher does both).
+
+use glam::{DMat3, DVec3};
+
+use super::Link;
+use crate::error::{Error, Result};
+use crate::geometry::mat3_of;
+use crate::image::{Complex, GpuImage};
+use crate::kernels::{Kernel, Spec};
+use crate::recording::Recorder;
+
+/// The surface a cylindrical or spherical panorama is drawn on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Surface {
+    Cylinder,
+    Sphere,
+}
+
+/// Where one view lands on the surface.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct SurfacePlacement {
+    pub surface: Surface,
+    /// World to camera.
+    pub rotation: DMat3,
+    pub focal: f64,
+    /// The view's centre (half its width and height), pixels.
+    pub centre: [f64; 2],
+    /// Canvas pixels per radian.
+    pub scale: f64,
+    /// The surface coordinates (scaled) of canvas pixel (0, 0).
+    pub origin: [f64; 2],
+}
+
+impl SurfacePlacement {
+    /// The same placement on a canvas `zoom` times as large.
+    pub(crate) fn zoomed(&self, zoom: f64) -> SurfacePlacement {
+        SurfacePlacement {
+            scale: self.scale * zoom,
+            origin: [self.origin[0] * zoom, self.origin[1] * zoom],
+            ..*self
+        }
+    }
+
+    /// Records the canvas's map into this view (see `stitch/surface_map`).
+    pub(crate) fn record_map(
+        &self,
+        rec: &mut Recorder<'_>,
+        (w, h): (u32, u32),
+    ) -> Result<GpuImage<Complex>> {
+        let map = rec.output::<Complex>(w, h)?;
+        let pipe = rec
+            .gpu()
+            .pipeline(Kernel::StitchSurfaceMap, &Spec::plain())?;
+        let r = self.rotation;
+        let row = |i: usize, w: f64| {
+            let v = r.row(i);
+            [v.x as f32, v.y as f32, v.z as f32, w as f32]
+        };
+        let kind = match self.surface {
+            Surface::Cylinder => 0u32,
+            Surface::Sphere => 1,
+        };
+        let mut words: Vec<u32> = vec![w, h, kind, 0];
+        for v in [
+            row(0, self.scale),
+            row(1, self.focal),
+            row(2, 0.0),
+            [
+                self.origin[0] as f32,
+                self.origin[1] as f32,
+                self.centre[0] as f32,
+                self.centre[1] as f32,
+            ],
+        ] {
+            words.extend(v.map(f32::to_bits));
+        }
+        let uniform = rec.uniform(bytemuck::cast_slice(&words));
+        let bind = rec.bind_group(
+            &pipe,
+            &[uniform.buffer().as_entire_buffer_binding(), map.binding()],
+        );
+        rec.run(
+            "stitch_surface_map",
+            &[(pipe, bind, [w.div_ceil(16), h.div_ceil(16), 1])],
+        );
+        Ok(map)
+    }
+}
+
+/// Surface coordinates (radians, before the scale) of a world ray.
+pub(crate) fn surface_point(surface: Surface, ray: DVec3) -> [f64; 2] {
+    let u = ray.x.atan2(ray.z);
+    match surface {
+        Surface::Cylinder => [u, ray.y / ray.x.hypot(ray.z)],
+        Surface::Sphere => [
+            u,
+            std::f64::consts::PI - (ray.y / ray.length()).clamp(-1.0, 1.0).acos(),
+        ],
+    }
+}
+
+/// The focal lengths of both views (`None` where the homography does not determine one) of
+/// a homography in centred coordinates that maps view a onto view b, by the two equations
+/// of OpenCV's `focalsFromHomography` for each; each focal is taken from the equation whose
+/// denominator is the larger (the better conditioned: a turn about one axis leaves the
+/// other's 0 / 0), the other where that one gives no positive square. OpenCV orders the two
+/// candidates by size before it picks, which can take the ill-conditioned one.
+pub(crate) fn focals_from_homography(h: &[[f64; 3]; 3]) -> (Option<f64>, Option<f64>) {
+    let h: Vec<f64> = h.iter().flatten().copied().collect();
+    let pick = |d1: f64, d2: f64, v1: f64, v2: f64| -> Option<f64> {
+        let (first, second) = if d1.abs() > d2.abs() {
+            (v1, v2)
+        } else {
+            (v2, v1)
+        };
+        [first, second]
+            .into_iter()
+            .find(|v| v.is_finite() && *v > 0.0)
+            .map(f64::sqrt)
+    };
+    let d1 = h[6] * h[7];
+    let d2 = (h[7] - h[6]) * (h[7] + h[6]);
+    let v1 = -(h[0] * h[1] + h[3] * h[4]) / d1;
+    let v2 = (h[0] * h[0] + h[3] * h[3] - h[1] * h[1] - h[4] * h[4]) / d2;
+    let f_b = pick(d1, d2, v1, v2);
+    let d1 = h[0] * h[3] + h[1] * h[4];
+    let d2 = h[0] * h[0] + h[1] * h[1] - h[3] * h[3] - h[4] * h[4];
+    let v1 = -h[2] * h[5] / d1;
+    let v2 = (h[5] * h[5] - h[2] * h[2]) / d2;
+    let f_a = pick(d1, d2, v1, v2);
+    let finite = |f: Option<f64>| f.filter(|v| v.is_finite() && *v > 0.0);
+    (finite(f_a), finite(f_b))
+}
+
+fn centring(c: [f64; 2]) -> DMat3 {
+    mat3_of(&[[1.0, 0.0, c[0]], [0.0, 1.0, c[1]], [0.0, 0.0, 1.0]])
+}
+
+/// The focal length of the views (see the module's doc); `sizes` are the views' sizes.
+pub(crate) fn estimate_focal(sizes: &[(u32, u32)], links: &[&Link]) -> f64 {
+    let centre = |(w, h): (u32, u32)| [f64::from(w) / 2.0, f64::from(h) / 2.0];
+    let mut focals: Vec<f64> = links
+        .iter()
+        .filter_map(|l| {
+            let hc = centring(centre(sizes[l.b])).inverse()
+                * mat3_of(&l.h)
+                * centring(centre(sizes[l.a]));
+            let hc = crate::geometry::rows_of(&(hc * (1.0 / hc.z_axis.z)));
+            match focals_from_homography(&hc) {
+                (Some(fa), Some(fb)) => Some((fa * fb).sqrt()),
+                _ => None,
+            }
+        })
+        .collect();
+    if !focals.is_empty() && focals.len() + 1 >= sizes.len() {
+        focals.sort_by(f64::total_cmp);
+        let m = focals.len() / 2;
+        if focals.len() % 2 == 1 {
+            focals[m]
+        } else {
+            (focals[m - 1] + focals[m]) / 2.0
+        }
+    } else {
+        sizes
+            .iter()
+            .map(|&(w, h)| f64::from(w) + f64::from(h))
+            .sum::<f64>()
+            / sizes.len() as f64
+    }
+}
+
+/// The rotation whose columns are those of `m` (up to scale and sign) made orthonormal
+/// from the third on (Gram-Schmidt): exact for `m = s R`, and otherwise the one that keeps
+/// `m`'s optical axis (its third column: where the view's centre looks), then its x axis as
+/// far as it is orthogonal to that. (The nearest rotation in norm would halve a shear, which
+/// is what a homography of a sideways shift becomes.)
+pub(crate) fn rotation_from(m: DMat3) -> Option<DMat3> {
+    let det = m.determinant();
+    if !det.is_finite() || det.abs() < 1e-300 {
+        return None;
+    }
+    let m = if det < 0.0 { -m } else { m };
+    let z = m.z_axis.normalize();
+    let x = (m.x_axis - z * m.x_axis.dot(z)).normalize();
+    let y = z.cross(x);
+    let q = DMat3::from_cols(x, y, z);
+    q.to_cols_array().iter().all(|v| v.is_finite()).then_some(q)
+}
+
+/// Each view's rotation (world to camera, the reference's I) from its homography into the
+/// reference (pixels to pixels) and the focal length.
+pub(crate) fn rotations(
+    sizes: &[(u32, u32)],
+    reference: usize,
+    to_reference: &[[[f64; 3]; 3]],
+    focal: f64,
+) -> Result<Vec<DMat3>> {
+    let k = DMat3::from_diagonal(DVec3::new(focal, focal, 1.0));
+    let centre = |(w, h): (u32, u32)| [f64::from(w) / 2.0, f64::from(h) / 2.0];
+    let t_ref = centring(centre(sizes[reference]));
+    to_reference
+        .iter()
+        .enumerate()
+        .map(|(i, h)| {
+            let rt = k.inverse() * t_ref.inverse() * mat3_of(h) * centring(centre(sizes[i])) * k;
+            rotation_from(rt).map(|q| q.transpose()).ok_or_else(|| {
+                Error::param(
+                    "views",
+                    format!("view {i}'s homography into the reference is not a rotation"),
+                )
+            })
+        })
+        .collect()
+}
+
+/// The bounding box (scaled surface coordinates) of every view's border on the surface.
+pub(crate) fn surface_bounds(
+    surface: Surface,
+    sizes: &[(u32, u32)],
+    rotations: &[DMat3],
+    focal: f64,
+) -> [f64; 4] {
+    let mut b = [f64::MAX, f64::MAX, f64::MIN, f64::MIN];
+    for (&(w, h), r) in sizes.iter().zip(rotations) {
+        let (w, h) = (f64::from(w), f64::from(h));
+        let steps = 64;
+        for k in 0..=steps {
+            let t = k as f64 / steps as f64;
+            for p in [[t * w, 0.0], [t * w, h], [0.0, t * h], [w, t * h]] {
+                let ray = r.transpose()
+                    * DVec3::new((p[0] - w / 2.0) / focal, (p[1] - h / 2.0) / focal, 1.0);
+                let [u, v] = surface_point(surface, ray);
+                b = [
+                    b[0].min(u * focal),
+                    b[1].min(v * focal),
+                    b[2].max(u * focal),
+                    b[3].max(v * focal),
+                ];
+            }
+        }
+    }
+    b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn focals_and_rotations_of_a_turning_camera() {
+        // H = K R K^-1 in centred coordinates for f = 800 and a turn of 0.3 rad about y and
+        // 0.05 about x: both focals are 800, and the rotation comes back.
+        let f = 800.0;
+        let k = DMat3::from_diagonal(DVec3::new(f, f, 1.0));
+        let r = DMat3::from_rotation_y(0.3) * DMat3::from_rotation_x(0.05);
+        let h = k * r * k.inverse();
+        let h = crate::geometry::rows_of(&(h * (1.0 / h.z_axis.z)));
+        let (fa, fb) = focals_from_homography(&h);
+        assert!((fa.unwrap() - f).abs() < 1e-6 && (fb.unwrap() - f).abs() < 1e-6);
+        let back = rotation_from(k.inverse() * mat3_of(&h) * k * -2.5).unwrap();
+        let err = (back - r)
+            .to_cols_array()
+            .iter()
+            .map(|v| v.abs())
+            .fold(0.0, f64::max);
+        assert!(err < 1e-9, "{err}");
+    }
+}
