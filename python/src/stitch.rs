@@ -2,25 +2,27 @@
 //! returning `(status, pano)`.
 
 use crate::prelude::*;
-use gpucv::stitch::Stitch;
+use gpucv::stitch::{Stitch, Warp};
 
 /// cv2.Stitcher's status codes.
 const OK: i32 = 0;
 const ERR_NEED_MORE_IMGS: i32 = 1;
 
-/// Stitching on the GPU with gpucv's planar pipeline (SIFT, ratio test, RANSAC homographies,
-/// a spanning tree from a reference view, OpenCV's gain compensation, multi-band blending):
+/// Stitching on the GPU with gpucv's pipeline (SIFT, ratio test, RANSAC homographies, a
+/// spanning tree from a reference view, OpenCV's gain compensation, multi-band blending):
 /// `stitch(images)` takes uint8 BGR (or grey) images and returns `(status, pano)`, `pano` BGR
 /// uint8 with black where no view reaches, as cv2's. Status 1 (`ERR_NEED_MORE_IMGS`, with
 /// `None`) where fewer than two images are given or some image overlaps none of the others.
-/// Unlike cv2's PANORAMA mode the views are projected on the reference's plane (no spherical
-/// warp, no bundle adjustment), which suits scans and panoramas of modest field of view.
+/// Stitcher_PANORAMA draws the views on a sphere, as cv2's (the focal length and rotations
+/// from the homographies, without cv2's bundle adjustment and wave correction);
+/// Stitcher_SCANS on the reference view's plane (cv2 fits affine transforms there).
 #[pyclass(frozen, name = "Stitcher")]
 pub(crate) struct PyStitcher {
     params: Stitch,
 }
 
-/// cv2.Stitcher_create(mode=Stitcher_PANORAMA): both modes run the planar pipeline.
+/// cv2.Stitcher_create(mode=Stitcher_PANORAMA): a spherical panorama, or a planar one for
+/// Stitcher_SCANS.
 #[pyfunction]
 #[pyo3(name = "Stitcher_create", signature = (mode=0))]
 pub(crate) fn stitcher_create(mode: i32) -> PyResult<PyStitcher> {
@@ -30,7 +32,10 @@ pub(crate) fn stitcher_create(mode: i32) -> PyResult<PyStitcher> {
         )));
     }
     Ok(PyStitcher {
-        params: Stitch::default(),
+        params: Stitch {
+            warp: if mode == 0 { Warp::Sphere } else { Warp::Plane },
+            ..Stitch::default()
+        },
     })
 }
 

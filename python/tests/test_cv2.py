@@ -475,7 +475,8 @@ def test_sift_matches_cv2_sift():
 def test_stitcher_puts_two_crops_back_together():
     img = image("astronaut_256.png", cv2.IMREAD_COLOR)
     left, right = img[:, :170].copy(), img[:, 86:].copy()
-    status, pano = gpucv.Stitcher_create().stitch([right, left])
+    # SCANS: the reference's plane, where a sideways shift is exact.
+    status, pano = gpucv.Stitcher_create(gpucv.Stitcher_SCANS).stitch([right, left])
     assert status == gpucv.Stitcher_OK
     assert pano.dtype == np.uint8 and pano.ndim == 3 and pano.shape[2] == 3
     assert 255 <= pano.shape[1] <= 258 and 255 <= pano.shape[0] <= 258
@@ -484,6 +485,10 @@ def test_stitcher_puts_two_crops_back_together():
     h, w = min(pano.shape[0], 256), min(pano.shape[1], 256)
     err = np.abs(pano[8:h - 8, 8:w - 8].astype(np.float32) - img[8:h - 8, 8:w - 8].astype(np.float32)).mean()
     assert err < 4.0, err
+    # PANORAMA: on a sphere, as cv2's; a shift is a small turn of a long lens, so the sphere
+    # holds about the same picture.
+    status, sphere = gpucv.Stitcher_create().stitch([right, left])
+    assert status == gpucv.Stitcher_OK and 240 <= sphere.shape[1] <= 262 and 240 <= sphere.shape[0] <= 262
     assert gpucv.Stitcher.create(gpucv.Stitcher_SCANS).stitch([left]) == (gpucv.Stitcher_ERR_NEED_MORE_IMGS, None)
     noise = np.random.default_rng(3).integers(0, 256, (256, 160, 3), dtype=np.uint8)
     assert gpucv.Stitcher_create().stitch([left, right, noise]) == (gpucv.Stitcher_ERR_NEED_MORE_IMGS, None)

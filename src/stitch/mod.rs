@@ -454,6 +454,9 @@ fn centre_weights(w: u32, h: u32) -> Vec<f32> {
         .collect()
 }
 
+/// A homography, row-major.
+type Homography = [[f64; 3]; 3];
+
 /// Where a view lands on the canvas.
 enum Placement {
     /// The homography from its pixels to the canvas's.
@@ -511,7 +514,7 @@ impl Warper {
 fn plane_canvas(
     sizes: &[(u32, u32)],
     to_reference: &[[[f64; 3]; 3]],
-) -> Result<((u32, u32), Vec<[[f64; 3]; 3]>)> {
+) -> Result<((u32, u32), Vec<Homography>)> {
     let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
     for (&(w, h), m) in sizes.iter().zip(to_reference) {
         let (w, hh) = (f64::from(w), f64::from(h));
