@@ -138,6 +138,8 @@ pub(crate) struct Link {
     b: usize,
     h: [[f64; 3]; 3],
     inliers: usize,
+    /// The inlier matches' positions, (in a, in b).
+    pairs: Vec<([f64; 2], [f64; 2])>,
 }
 
 impl Gpu {
@@ -149,7 +151,7 @@ impl Gpu {
 
     /// As [`Gpu::stitch`], adding the GPU time of the detection and blending submissions to
     /// `timings` (matching and RANSAC, a few milliseconds, are not timed).
-    pub(crate) fn stitch_timed(
+    pub fn stitch_timed(
         &self,
         views: &[GpuImage<Rgba>],
         params: &Stitch,
@@ -191,6 +193,8 @@ impl Gpu {
                 let tree_links: Vec<&Link> = tree.iter().map(|&k| &links[k]).collect();
                 let focal = surface::estimate_focal(&sizes, &tree_links);
                 let rotations = surface::rotations(&sizes, reference, &to_reference, focal)?;
+                let (focal, rotations) =
+                    surface::bundle_adjust(&sizes, &tree_links, reference, focal, rotations);
                 let [u0, v0, u1, v1] = surface::surface_bounds(surface, &sizes, &rotations, focal);
                 let (cw, ch) = ((u1 - u0).ceil(), (v1 - v0).ceil());
                 if !(cw * ch <= MAX_PANORAMA_PIXELS as f64 && cw <= 16384.0 && ch <= 16384.0) {
@@ -282,11 +286,25 @@ impl Gpu {
                 };
                 let inliers = rel.inlier_count();
                 if inliers as f64 > 8.0 + 0.3 * rel.matches.len() as f64 {
+                    let (ka, kb) = &rel.keypoints;
+                    let pairs = rel
+                        .matches
+                        .iter()
+                        .zip(&rel.inliers)
+                        .filter(|(_, &inlier)| inlier)
+                        .map(|(&(i, j), _)| {
+                            (
+                                [f64::from(ka[i].x), f64::from(ka[i].y)],
+                                [f64::from(kb[j].x), f64::from(kb[j].y)],
+                            )
+                        })
+                        .collect();
                     links.push(Link {
                         a,
                         b,
                         h: rel.h,
                         inliers,
+                        pairs,
                     });
                 }
             }

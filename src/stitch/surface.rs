@@ -10,7 +10,10 @@
 //!   orthonormal from its optical axis on (Gram-Schmidt). The reference's R is I.
 //! - The surface: the panorama's scale is the focal length (pixels per radian, as OpenCV's
 //!   `warped_image_scale`); its extent the bounding box of every view's border mapped onto it.
-//!   No bundle adjustment and no wave correction follow (OpenCV's Stitcher does both).
+//! - Bundle adjustment: the focal length and the rotations refined together by
+//!   Levenberg-Marquardt on the reprojection error of the links' inlier matches
+//!   ([`bundle_adjust`]). No wave correction follows (OpenCV's Stitcher straightens the
+//!   horizon).
 
 use glam::{DMat3, DVec3};
 
@@ -225,6 +228,163 @@ pub(crate) fn rotations(
         .collect()
 }
 
+/// Bundle adjustment (OpenCV's `BundleAdjusterReproj`, without its principal points and
+/// aspect): the shared focal length and every view's rotation but the reference's refined by
+/// Levenberg-Marquardt over the links' inlier matches, each match reprojected both ways (a's
+/// point through a's camera onto b, and b's onto a), at most [`BA_PAIRS`] matches a link.
+/// Keeps the start where it does not lower the squared reprojection error.
+pub(crate) fn bundle_adjust(
+    sizes: &[(u32, u32)],
+    links: &[&Link],
+    reference: usize,
+    focal: f64,
+    rotations: Vec<DMat3>,
+) -> (f64, Vec<DMat3>) {
+    let n = sizes.len();
+    let centre = |i: usize| {
+        DVec3::new(
+            f64::from(sizes[i].0) / 2.0,
+            f64::from(sizes[i].1) / 2.0,
+            0.0,
+        )
+    };
+    // The matches used: evenly spaced through each link's inliers.
+    let mut obs: Vec<(usize, usize, [f64; 2], [f64; 2])> = Vec::new();
+    for l in links {
+        let step = l.pairs.len().div_ceil(BA_PAIRS).max(1);
+        for &(pa, pb) in l.pairs.iter().step_by(step) {
+            obs.push((l.a, l.b, pa, pb));
+        }
+    }
+    if obs.is_empty() {
+        return (focal, rotations);
+    }
+    // Parameters: ln f, then a rotation increment (axis times angle) per view but the
+    // reference's.
+    let free: Vec<usize> = (0..n).filter(|&i| i != reference).collect();
+    let m = 1 + 3 * free.len();
+    let apply = |x: &[f64]| -> (f64, Vec<DMat3>) {
+        let f = focal * x[0].exp();
+        let mut r = rotations.clone();
+        for (k, &i) in free.iter().enumerate() {
+            let w = DVec3::new(x[1 + 3 * k], x[2 + 3 * k], x[3 + 3 * k]);
+            let angle = w.length();
+            if angle > 0.0 {
+                r[i] = DMat3::from_axis_angle(w / angle, angle) * rotations[i];
+            }
+        }
+        (f, r)
+    };
+    let residuals = |x: &[f64]| -> Vec<f64> {
+        let (f, r) = apply(x);
+        let project = |from: usize, to: usize, p: [f64; 2]| -> [f64; 2] {
+            let c = centre(from);
+            let ray = r[from].transpose() * DVec3::new((p[0] - c.x) / f, (p[1] - c.y) / f, 1.0);
+            let q = r[to] * ray;
+            let z = if q.z.abs() < 1e-9 { 1e-9 } else { q.z };
+            let c = centre(to);
+            [f * q.x / z + c.x, f * q.y / z + c.y]
+        };
+        let mut out = Vec::with_capacity(4 * obs.len());
+        for &(a, b, pa, pb) in &obs {
+            let qb = project(a, b, pa);
+            let qa = project(b, a, pb);
+            out.extend([qb[0] - pb[0], qb[1] - pb[1], qa[0] - pa[0], qa[1] - pa[1]]);
+        }
+        out
+    };
+    let cost = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>();
+    let mut x = vec![0.0; m];
+    let mut r = residuals(&x);
+    let start = cost(&r);
+    let mut lambda = 1e-3;
+    for _ in 0..50 {
+        // The Jacobian by central differences.
+        let h = 1e-6;
+        let mut jac = vec![vec![0.0; r.len()]; m];
+        for k in 0..m {
+            let (mut xp, mut xm) = (x.clone(), x.clone());
+            xp[k] += h;
+            xm[k] -= h;
+            let (rp, rm) = (residuals(&xp), residuals(&xm));
+            for (j, v) in jac[k].iter_mut().enumerate() {
+                *v = (rp[j] - rm[j]) / (2.0 * h);
+            }
+        }
+        let mut jtj = vec![vec![0.0; m]; m];
+        let mut jtr = vec![0.0; m];
+        for a in 0..m {
+            for b in a..m {
+                let v: f64 = jac[a].iter().zip(&jac[b]).map(|(p, q)| p * q).sum();
+                jtj[a][b] = v;
+                jtj[b][a] = v;
+            }
+            jtr[a] = jac[a].iter().zip(&r).map(|(p, q)| p * q).sum();
+        }
+        let mut improved = false;
+        while lambda < 1e10 {
+            let mut sys = jtj.clone();
+            for (k, row) in sys.iter_mut().enumerate() {
+                row[k] += lambda * jtj[k][k].max(1e-12);
+            }
+            let rhs: Vec<f64> = jtr.iter().map(|v| -v).collect();
+            let Some(step) = solve(sys, rhs) else {
+                lambda *= 10.0;
+                continue;
+            };
+            let next: Vec<f64> = x.iter().zip(&step).map(|(a, b)| a + b).collect();
+            let rn = residuals(&next);
+            if cost(&rn) < cost(&r) {
+                let gain = cost(&r) - cost(&rn);
+                x = next;
+                r = rn;
+                lambda = (lambda / 10.0).max(1e-12);
+                improved = gain > 1e-12 * cost(&r).max(1e-30);
+                break;
+            }
+            lambda *= 10.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    if cost(&r) < start && r.iter().all(|v| v.is_finite()) {
+        apply(&x)
+    } else {
+        (focal, rotations)
+    }
+}
+
+/// Matches a link contributes to the bundle adjustment at most.
+pub(crate) const BA_PAIRS: usize = 200;
+
+/// The solution of a small dense system (Gaussian elimination, partial pivoting).
+fn solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
+    let n = b.len();
+    for c in 0..n {
+        let p = (c..n).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))?;
+        if a[p][c].abs() < 1e-300 {
+            return None;
+        }
+        a.swap(c, p);
+        b.swap(c, p);
+        let pivot = a[c].clone();
+        for r in c + 1..n {
+            let f = a[r][c] / pivot[c];
+            for (v, p) in a[r].iter_mut().zip(&pivot).skip(c) {
+                *v -= f * p;
+            }
+            b[r] -= f * b[c];
+        }
+    }
+    let mut x = vec![0.0; n];
+    for r in (0..n).rev() {
+        let s: f64 = (r + 1..n).map(|k| a[r][k] * x[k]).sum();
+        x[r] = (b[r] - s) / a[r][r];
+    }
+    x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
 /// The bounding box (scaled surface coordinates) of every view's border on the surface.
 pub(crate) fn surface_bounds(
     surface: Surface,
@@ -257,6 +417,59 @@ pub(crate) fn surface_bounds(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Exact matches of three views of a turning camera (f = 300): from a focal 10 % off and
+    /// rotations 0.02 rad off, the adjustment lands on the truth.
+    #[test]
+    fn bundle_adjustment_recovers_the_cameras() {
+        let f = 300.0;
+        let truth = [
+            DMat3::from_rotation_y(-0.3),
+            DMat3::IDENTITY,
+            DMat3::from_rotation_y(0.3) * DMat3::from_rotation_x(0.05),
+        ];
+        let sizes = [(320u32, 240u32); 3];
+        let project = |r: &DMat3, ray: DVec3| {
+            let q = *r * ray;
+            [f * q.x / q.z + 160.0, f * q.y / q.z + 120.0]
+        };
+        let mut links = Vec::new();
+        for (a, b) in [(0usize, 1usize), (1, 2)] {
+            let mut pairs = Vec::new();
+            for k in 0..60 {
+                // Rays between the two cameras' axes, spread over the overlap.
+                let u = (k % 10) as f64 / 9.0 - 0.5;
+                let v = (k / 10) as f64 / 5.0 - 0.5;
+                let mid =
+                    (truth[a].transpose() * DVec3::Z + truth[b].transpose() * DVec3::Z).normalize();
+                let ray = mid + DVec3::new(0.25 * u, 0.5 * v, 0.0);
+                pairs.push((project(&truth[a], ray), project(&truth[b], ray)));
+            }
+            links.push(Link {
+                a,
+                b,
+                h: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+                inliers: pairs.len(),
+                pairs,
+            });
+        }
+        let refs: Vec<&Link> = links.iter().collect();
+        let start = vec![
+            DMat3::from_rotation_z(0.02) * truth[0],
+            truth[1],
+            DMat3::from_rotation_x(-0.02) * truth[2],
+        ];
+        let (focal, rot) = bundle_adjust(&sizes, &refs, 1, 330.0, start);
+        assert!((focal - f).abs() < 1e-3, "focal {focal}");
+        for (r, t) in rot.iter().zip(&truth) {
+            let err = (*r - *t)
+                .to_cols_array()
+                .iter()
+                .map(|v| v.abs())
+                .fold(0.0, f64::max);
+            assert!(err < 1e-5, "rotation off by {err}");
+        }
+    }
 
     #[test]
     fn focals_and_rotations_of_a_turning_camera() {

@@ -220,11 +220,11 @@ fn scene_at(scene: &CpuImage, x: f64, y: f64) -> Option<[f64; 3]> {
     }))
 }
 
-/// Cylinder and sphere: the focal length (within 2 %) and the turns (within 0.01 rad) come
-/// back from the homographies, and the covered panorama pixels show the scene points their
-/// surface rays meet through the true cameras: within 4 grey levels at the median and 10 on
-/// average (a focal 1 % off moves the views' edges by 1.5 px on this detailed image, and the
-/// views are resampled twice).
+/// Cylinder and sphere: the focal length (within 1.2 %) and the turns (within 0.005 rad) come
+/// back from the homographies and the bundle adjustment, and the covered panorama pixels show
+/// the scene points their surface rays meet through the true cameras: within 2.5 grey levels
+/// at the median and 6.5 on average (a focal 0.7 % off moves the views' edges by a pixel on
+/// this detailed image, and the views are resampled twice).
 #[test]
 fn a_turning_camera_stitches_onto_a_cylinder_and_a_sphere() {
     let (scene, views, turns) = turning_camera();
@@ -236,7 +236,7 @@ fn a_turning_camera_stitches_onto_a_cylinder_and_a_sphere() {
         };
         let pano = gpu().stitch(&views, &params).unwrap();
         let focal = pano.focal.unwrap();
-        assert!((focal - 250.0).abs() < 5.0, "{warp:?}: focal {focal}");
+        assert!((focal - 250.0).abs() < 3.0, "{warp:?}: focal {focal}");
         let r: Vec<DMat3> = pano
             .rotations
             .iter()
@@ -253,7 +253,7 @@ fn a_turning_camera_stitches_onto_a_cylinder_and_a_sphere() {
                 worst = worst.max(angle);
             }
         }
-        assert!(worst < 0.01, "{warp:?}: rotations off by {worst} rad");
+        assert!(worst < 0.005, "{warp:?}: rotations off by {worst} rad");
         let out = download_rgba(&pano.image);
         let rr = turns[pano.reference];
         let (mut err, mut n, mut errs) = (0f64, 0usize, Vec::new());

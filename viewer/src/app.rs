@@ -765,6 +765,15 @@ impl ViewerApp {
                     egui::Slider::new(&mut p.flow_max_radius, 0.5..=30.0).text("colour scale (px)"),
                 );
             }
+            Pipeline::Stitch => {
+                ui.horizontal(|ui| {
+                    ui.radio_value(&mut p.stitch_warp, 0, "plane");
+                    ui.radio_value(&mut p.stitch_warp, 1, "cylinder");
+                    ui.radio_value(&mut p.stitch_warp, 2, "sphere");
+                });
+                ui.checkbox(&mut p.stitch_multiband, "multi-band blend (else feather)");
+                ui.checkbox(&mut p.stitch_exposure, "exposure compensation");
+            }
         }
         if let Some(out) = &self.output {
             if out.stages.len() > 1 {

@@ -9,6 +9,8 @@ use gpucv::flow::{DenseParams, DisPreset, LkParams};
 
 /// The DIS presets by the viewer's index, as the saved parameters name them.
 const PRESET_NAMES: [&str; 3] = ["ultrafast", "fast", "medium"];
+/// The stitching surfaces by the viewer's index.
+const WARP_NAMES: [&str; 3] = ["plane", "cylinder", "sphere"];
 use gpucv::matching::{MatchMethod, Template};
 use gpucv::stereo::StereoParams;
 use gpucv::{Border, Gpu, GpuImage, Gray, Result, Rgba, Rgba8};
@@ -28,11 +30,12 @@ pub enum Pipeline {
     Stereo,
     Tracks,
     DenseFlow,
+    Stitch,
 }
 
 impl Pipeline {
     /// Every pipeline, in menu order.
-    pub const ALL: [Pipeline; 12] = [
+    pub const ALL: [Pipeline; 13] = [
         Pipeline::Blur,
         Pipeline::Median,
         Pipeline::Bilateral,
@@ -45,6 +48,7 @@ impl Pipeline {
         Pipeline::Stereo,
         Pipeline::Tracks,
         Pipeline::DenseFlow,
+        Pipeline::Stitch,
     ];
 
     /// The name in the menu (and on the command line, lower case).
@@ -62,6 +66,7 @@ impl Pipeline {
             Pipeline::Stereo => "Stereo disparity",
             Pipeline::Tracks => "Sparse LK tracks",
             Pipeline::DenseFlow => "Dense flow",
+            Pipeline::Stitch => "Stitching",
         }
     }
 
@@ -78,7 +83,11 @@ impl Pipeline {
     pub fn needs_two(self) -> bool {
         matches!(
             self,
-            Pipeline::Stereo | Pipeline::Tracks | Pipeline::DenseFlow | Pipeline::Hybrid
+            Pipeline::Stereo
+                | Pipeline::Tracks
+                | Pipeline::DenseFlow
+                | Pipeline::Hybrid
+                | Pipeline::Stitch
         )
     }
 }
@@ -117,6 +126,10 @@ pub struct Params {
     pub flow_win: u32,
     pub flow_iters: u32,
     pub flow_max_radius: f32,
+    /// The stitching surface (0 plane, 1 cylinder, 2 sphere) and blend.
+    pub stitch_warp: u32,
+    pub stitch_multiband: bool,
+    pub stitch_exposure: bool,
 }
 
 impl Params {
@@ -149,6 +162,9 @@ impl Params {
             "flow_win": self.flow_win,
             "flow_iters": self.flow_iters,
             "flow_max_radius": self.flow_max_radius,
+            "stitch_warp": WARP_NAMES[self.stitch_warp.min(2) as usize],
+            "stitch_blend": if self.stitch_multiband { "multiband" } else { "feather" },
+            "stitch_exposure": self.stitch_exposure,
         })
     }
 }
@@ -182,6 +198,9 @@ impl Default for Params {
             flow_win: 15,
             flow_iters: 10,
             flow_max_radius: 4.0,
+            stitch_warp: 0,
+            stitch_multiband: true,
+            stitch_exposure: true,
         }
     }
 }
@@ -304,6 +323,7 @@ pub fn run(
     let mut rec = gpu.recorder();
     let border = Border::Reflect101;
     let mut stages = Vec::new();
+    let mut stitch_timings: Vec<(String, f64)> = Vec::new();
     let two = || {
         b.ok_or_else(|| gpucv::Error::InvalidParameter {
             name: "input",
@@ -555,6 +575,37 @@ pub fn run(
                 },
             });
         }
+        Pipeline::Stitch => {
+            // Stitching reads its features back between submissions: it runs on its own
+            // (its GPU time joins the timings), and the panorama is this run's one stage.
+            let b = two()?;
+            let params = gpucv::stitch::Stitch {
+                warp: [
+                    gpucv::stitch::Warp::Plane,
+                    gpucv::stitch::Warp::Cylinder,
+                    gpucv::stitch::Warp::Sphere,
+                ][p.stitch_warp.min(2) as usize],
+                blend: if p.stitch_multiband {
+                    gpucv::stitch::Blend::MultiBand { bands: 5 }
+                } else {
+                    gpucv::stitch::Blend::Feather
+                },
+                exposure: p.stitch_exposure,
+                ..Default::default()
+            };
+            let mut ops = Vec::new();
+            let pano = gpu.stitch_timed(&[a.rgba.clone(), b.rgba.clone()], &params, &mut ops)?;
+            stitch_timings = ops.into_iter().map(|o| (o.label, o.gpu_ms)).collect();
+            stages.push(Stage {
+                name: "panorama",
+                values: Values::Rgba(pano.image.clone()),
+                image: StageImage::Rgba {
+                    img: pano.image,
+                    scale: 1.0,
+                },
+                meaning: Meaning::Intensity,
+            });
+        }
         Pipeline::Tracks => {
             // The frame itself; the tracks are drawn over it by the app (see `track`).
             stages.push(Stage {
@@ -569,13 +620,10 @@ pub fn run(
         }
     }
     let report = rec.submit()?;
+    stitch_timings.extend(report.ops.into_iter().map(|o| (o.label, o.gpu_ms)));
     Ok(Output {
         stages,
-        timings: report
-            .ops
-            .into_iter()
-            .map(|o| (o.label, o.gpu_ms))
-            .collect(),
+        timings: stitch_timings,
         wall_ms: start.elapsed().as_secs_f64() * 1e3,
     })
 }

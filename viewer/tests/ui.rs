@@ -24,7 +24,7 @@ fn every_pipeline_runs_and_its_slider_changes_the_output() {
     for p in Pipeline::ALL {
         let sample = match p {
             Pipeline::Stereo => Some(1),
-            Pipeline::Tracks | Pipeline::DenseFlow | Pipeline::Hybrid => Some(2),
+            Pipeline::Tracks | Pipeline::DenseFlow | Pipeline::Hybrid | Pipeline::Stitch => Some(2),
             _ => None,
         };
         if let Some(k) = sample {
@@ -64,6 +64,7 @@ fn every_pipeline_runs_and_its_slider_changes_the_output() {
                 Pipeline::Stereo => params.stereo_p2 = 300,
                 Pipeline::Tracks => params.tracks_max = 50,
                 Pipeline::DenseFlow => params.flow_max_radius = 1.0,
+                Pipeline::Stitch => params.stitch_multiband = false,
             }
             p != Pipeline::Tracks
         };
