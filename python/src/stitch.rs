@@ -14,7 +14,7 @@ const ERR_NEED_MORE_IMGS: i32 = 1;
 /// uint8 with black where no view reaches, as cv2's. Status 1 (`ERR_NEED_MORE_IMGS`, with
 /// `None`) where fewer than two images are given or some image overlaps none of the others.
 /// Stitcher_PANORAMA draws the views on a sphere, as cv2's (the focal length and rotations
-/// from the homographies, without cv2's bundle adjustment and wave correction);
+/// from the homographies and a bundle adjustment, without cv2's wave correction);
 /// Stitcher_SCANS on the reference view's plane (cv2 fits affine transforms there).
 #[pyclass(frozen, name = "Stitcher")]
 pub(crate) struct PyStitcher {
