@@ -24,6 +24,7 @@ pub use fundamental::{
     correspond_epilines, epipolar_error2, find_fundamental_lmeds, find_fundamental_ransac,
     fundamental_7point, fundamental_8point, Fundamental,
 };
+pub(crate) use homography::jacobi;
 pub use homography::{apply_homography, find_homography, find_homography_ransac, Ransac};
 pub use rectify::{stereo_rectify, Rectification, StereoRig};
 

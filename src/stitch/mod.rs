@@ -90,6 +90,9 @@ pub struct Stitch {
     pub relate: Relate,
     /// The surface the panorama is drawn on.
     pub warp: Warp,
+    /// OpenCV's horizontal wave correction of a cylinder or sphere (the horizon straightened
+    /// along the sweep); a plane keeps the reference's.
+    pub wave_correct: bool,
     /// Blending.
     pub blend: Blend,
     /// Exposure compensation (gains per view).
@@ -101,6 +104,7 @@ impl Default for Stitch {
         Stitch {
             relate: Relate::default(),
             warp: Warp::Plane,
+            wave_correct: true,
             blend: Blend::MultiBand { bands: 5 },
             exposure: true,
         }
@@ -111,8 +115,8 @@ impl Default for Stitch {
 pub struct Panorama {
     /// The panorama (RGBA, 0..255; alpha 0 where no view reaches).
     pub image: GpuImage<Rgba>,
-    /// The reference view (whose plane a planar panorama lies in; whose camera looks along
-    /// the surface's u = 0, v = pi / 2 on a cylinder or sphere).
+    /// The reference view (whose plane a planar panorama lies in; whose camera's frame is
+    /// the world's on a cylinder or sphere, before the wave correction turns it).
     pub reference: usize,
     /// Each view's homography into the panorama's pixels (plane), or into the reference
     /// view's pixels (cylinder, sphere).
@@ -120,8 +124,8 @@ pub struct Panorama {
     /// The focal length the cylinder or sphere is drawn with (its pixels per radian), from
     /// the homographies; `None` for a plane.
     pub focal: Option<f64>,
-    /// Each view's rotation (world to camera, the reference's the identity), row-major; the
-    /// identity for a plane.
+    /// Each view's rotation (world to camera; the reference's the identity but for the wave
+    /// correction), row-major; the identity for a plane.
     pub rotations: Vec<[[f64; 3]; 3]>,
     /// The surface coordinates (radians) of the canvas's pixel (0, 0) (cylinder, sphere):
     /// pixel (x, y) is (u, v) = (x / focal + origin[0], y / focal + origin[1]).
@@ -195,6 +199,11 @@ impl Gpu {
                 let rotations = surface::rotations(&sizes, reference, &to_reference, focal)?;
                 let (focal, rotations) =
                     surface::bundle_adjust(&sizes, &tree_links, reference, focal, rotations);
+                let rotations = if params.wave_correct {
+                    surface::wave_correct(&rotations)
+                } else {
+                    rotations
+                };
                 let [u0, v0, u1, v1] = surface::surface_bounds(surface, &sizes, &rotations, focal);
                 let (cw, ch) = ((u1 - u0).ceil(), (v1 - v0).ceil());
                 if !(cw * ch <= MAX_PANORAMA_PIXELS as f64 && cw <= 16384.0 && ch <= 16384.0) {

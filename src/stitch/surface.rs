@@ -12,8 +12,7 @@
 //!   `warped_image_scale`); its extent the bounding box of every view's border mapped onto it.
 //! - Bundle adjustment: the focal length and the rotations refined together by
 //!   Levenberg-Marquardt on the reprojection error of the links' inlier matches
-//!   ([`bundle_adjust`]). No wave correction follows (OpenCV's Stitcher straightens the
-//!   horizon).
+//!   ([`bundle_adjust`]), then OpenCV's horizontal wave correction ([`wave_correct`]).
 
 use glam::{DMat3, DVec3};
 
@@ -355,6 +354,48 @@ pub(crate) fn bundle_adjust(
     }
 }
 
+/// OpenCV's horizontal wave correction (`waveCorrect(.., WAVE_CORRECT_HORIZ)`): the world
+/// turned so that its vertical axis is the one most orthogonal to every camera's x axis (the
+/// least eigenvector of the sum of x x^T) and its z axis the cameras' mean view direction
+/// made orthogonal to it, x signed along the cameras' x: a sweep then lies along the
+/// panorama's horizon. Unchanged where the x axes do not determine a vertical (all parallel:
+/// a single row of views shifted rather than turned).
+pub(crate) fn wave_correct(rotations: &[DMat3]) -> Vec<DMat3> {
+    let mut moment = [[0.0f64; 3]; 3];
+    let mut view = DVec3::ZERO;
+    for r in rotations {
+        let x = r.row(0);
+        for (a, row) in moment.iter_mut().enumerate() {
+            for (b, v) in row.iter_mut().enumerate() {
+                *v += x[a] * x[b];
+            }
+        }
+        view += r.row(2);
+    }
+    let (values, vecs) = crate::geometry::jacobi(moment);
+    let mut order = [0usize, 1, 2];
+    order.sort_by(|&i, &j| values[i].total_cmp(&values[j]));
+    // The vertical must be the one clear null direction.
+    if values[order[1]] <= 1e-6 * values[order[2]].max(f64::MIN_POSITIVE) {
+        return rotations.to_vec();
+    }
+    let k = order[0];
+    let mut up = DVec3::new(vecs[0][k], vecs[1][k], vecs[2][k]);
+    let mut x = up.cross(view);
+    if x.length() <= 1e-12 {
+        return rotations.to_vec();
+    }
+    x = x.normalize();
+    if rotations.iter().map(|r| x.dot(r.row(0))).sum::<f64>() < 0.0 {
+        x = -x;
+        up = -up;
+    }
+    let z = x.cross(up);
+    // New world coordinates w' = W w, W's rows x, up, z; world' to camera is R W^T.
+    let w = DMat3::from_cols(x, up, z).transpose();
+    rotations.iter().map(|r| *r * w.transpose()).collect()
+}
+
 /// Matches a link contributes to the bundle adjustment at most.
 pub(crate) const BA_PAIRS: usize = 200;
 
@@ -417,6 +458,27 @@ pub(crate) fn surface_bounds(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Cameras turning about a vertical axis in a world tilted by 0.2 rad: the correction
+    /// puts every camera's x axis back on the horizon and keeps their relative turns; cameras
+    /// whose x axes are parallel are left alone.
+    #[test]
+    fn wave_correction_levels_a_tilted_sweep() {
+        let tilt = DMat3::from_rotation_x(0.2) * DMat3::from_rotation_z(0.1);
+        let rots: Vec<DMat3> = [-0.4, -0.1, 0.3]
+            .iter()
+            .map(|&a| DMat3::from_rotation_y(a) * tilt)
+            .collect();
+        let level = wave_correct(&rots);
+        for (r, l) in rots.iter().zip(&level) {
+            assert!(l.row(0).y.abs() < 1e-9, "x axis {:?}", l.row(0));
+            // Relative turns kept: R_i R_0^T.
+            let d = (*l * level[0].transpose()) - (*r * rots[0].transpose());
+            assert!(d.to_cols_array().iter().all(|v| v.abs() < 1e-9));
+        }
+        let same = vec![tilt; 2];
+        assert_eq!(wave_correct(&same), same);
+    }
 
     /// Exact matches of three views of a turning camera (f = 300): from a focal 10 % off and
     /// rotations 0.02 rad off, the adjustment lands on the truth.

@@ -254,8 +254,18 @@ fn a_turning_camera_stitches_onto_a_cylinder_and_a_sphere() {
             }
         }
         assert!(worst < 0.005, "{warp:?}: rotations off by {worst} rad");
+        // The wave correction: every camera's x axis on the panorama's horizon.
+        for (i, m) in pano.rotations.iter().enumerate() {
+            assert!(
+                m[0][1].abs() < 0.01,
+                "{warp:?}: view {i}'s x axis {:?}",
+                m[0]
+            );
+        }
         let out = download_rgba(&pano.image);
-        let rr = turns[pano.reference];
+        // The panorama's world to the scene's (the middle camera's): through the reference
+        // camera.
+        let rr = r[pano.reference].transpose() * turns[pano.reference];
         let (mut err, mut n, mut errs) = (0f64, 0usize, Vec::new());
         for y in (0..out.height).step_by(2) {
             for x in (0..out.width).step_by(2) {
@@ -272,8 +282,6 @@ fn a_turning_camera_stitches_onto_a_cylinder_and_a_sphere() {
                         DVec3::new(sv * u.sin(), (std::f64::consts::PI - v).cos(), sv * u.cos())
                     }
                 };
-                // The panorama's frame is the reference camera's; the scene's is the middle
-                // camera's.
                 let w = rr.transpose() * ray;
                 if w.z <= 0.0 {
                     continue;

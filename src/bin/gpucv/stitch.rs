@@ -47,6 +47,9 @@ pub struct StitchArgs {
     /// Skip the exposure compensation (gains per view).
     #[arg(long)]
     no_exposure: bool,
+    /// Skip the wave correction of a cylinder or sphere (the horizon straightened).
+    #[arg(long)]
+    no_wave_correct: bool,
     /// Fewer RANSAC inliers than this and two views are taken as unrelated.
     #[arg(long, default_value_t = 10)]
     min_inliers: usize,
@@ -118,6 +121,7 @@ impl StitchArgs {
                 BlendMode::Feather => Blend::Feather,
             },
             exposure: !self.no_exposure,
+            wave_correct: !self.no_wave_correct,
         };
         let pano = gpu.stitch(&views, &params).map_err(|e| match e {
             // Name the files rather than their positions.
