@@ -203,7 +203,9 @@ impl Stopping {
 }
 
 /// The best sample's homography refitted by the DLT on its inliers (twice: the refit may
-/// gain a few), with the final inlier mask.
+/// gain a few), then refined by Levenberg-Marquardt on the inliers' reprojection error
+/// |H src - dst| (as `cv2.findHomography` refines), with the final inlier mask. Each step is
+/// kept only where it loses no inlier.
 pub(crate) fn refit(
     src: &[[f64; 2]],
     dst: &[[f64; 2]],
@@ -233,6 +235,29 @@ pub(crate) fn refit(
                 mask = m;
             }
             None => break,
+        }
+    }
+    let inl: Vec<usize> = (0..n).filter(|&i| mask[i]).collect();
+    if inl.len() > 4 {
+        let x0: Vec<f64> = rows(&h).iter().flatten().take(8).copied().collect();
+        let matrix = |x: &[f64]| mat3(&[[x[0], x[1], x[2]], [x[3], x[4], x[5]], [x[6], x[7], 1.0]]);
+        let residuals = |x: &[f64]| -> Vec<f64> {
+            let m = matrix(x);
+            inl.iter()
+                .flat_map(|&i| {
+                    let v = m * DVec3::new(src[i][0], src[i][1], 1.0);
+                    let w = if v.z == 0.0 { f64::MIN_POSITIVE } else { v.z };
+                    [v.x / w - dst[i][0], v.y / w - dst[i][1]]
+                })
+                .collect()
+        };
+        if let Some(x) = super::levenberg_marquardt(x0, residuals, 10) {
+            let refined = matrix(&x);
+            let m = inliers_of(&refined);
+            if m.iter().filter(|&&b| b).count() >= inl.len() {
+                h = refined;
+                mask = m;
+            }
         }
     }
     (rows(&h), mask)

@@ -16,6 +16,7 @@ mod calib_file;
 mod camera;
 mod fundamental;
 mod homography;
+mod lm;
 mod ransac;
 mod rectify;
 
@@ -26,6 +27,7 @@ pub use fundamental::{
 };
 pub(crate) use homography::jacobi;
 pub use homography::{apply_homography, find_homography, find_homography_ransac, Ransac};
+pub(crate) use lm::levenberg_marquardt;
 pub use rectify::{stereo_rectify, Rectification, StereoRig};
 
 use glam::{DMat3, DVec3};

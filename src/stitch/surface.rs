@@ -231,7 +231,7 @@ pub(crate) fn rotations(
 /// aspect): the shared focal length and every view's rotation but the reference's refined by
 /// Levenberg-Marquardt over the links' inlier matches, each match reprojected both ways (a's
 /// point through a's camera onto b, and b's onto a), at most [`BA_PAIRS`] matches a link.
-/// Keeps the start where it does not lower the squared reprojection error.
+/// Keeps the start where the adjustment does not lower the squared reprojection error.
 pub(crate) fn bundle_adjust(
     sizes: &[(u32, u32)],
     links: &[&Link],
@@ -292,65 +292,9 @@ pub(crate) fn bundle_adjust(
         }
         out
     };
-    let cost = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>();
-    let mut x = vec![0.0; m];
-    let mut r = residuals(&x);
-    let start = cost(&r);
-    let mut lambda = 1e-3;
-    for _ in 0..50 {
-        // The Jacobian by central differences.
-        let h = 1e-6;
-        let mut jac = vec![vec![0.0; r.len()]; m];
-        for k in 0..m {
-            let (mut xp, mut xm) = (x.clone(), x.clone());
-            xp[k] += h;
-            xm[k] -= h;
-            let (rp, rm) = (residuals(&xp), residuals(&xm));
-            for (j, v) in jac[k].iter_mut().enumerate() {
-                *v = (rp[j] - rm[j]) / (2.0 * h);
-            }
-        }
-        let mut jtj = vec![vec![0.0; m]; m];
-        let mut jtr = vec![0.0; m];
-        for a in 0..m {
-            for b in a..m {
-                let v: f64 = jac[a].iter().zip(&jac[b]).map(|(p, q)| p * q).sum();
-                jtj[a][b] = v;
-                jtj[b][a] = v;
-            }
-            jtr[a] = jac[a].iter().zip(&r).map(|(p, q)| p * q).sum();
-        }
-        let mut improved = false;
-        while lambda < 1e10 {
-            let mut sys = jtj.clone();
-            for (k, row) in sys.iter_mut().enumerate() {
-                row[k] += lambda * jtj[k][k].max(1e-12);
-            }
-            let rhs: Vec<f64> = jtr.iter().map(|v| -v).collect();
-            let Some(step) = solve(sys, rhs) else {
-                lambda *= 10.0;
-                continue;
-            };
-            let next: Vec<f64> = x.iter().zip(&step).map(|(a, b)| a + b).collect();
-            let rn = residuals(&next);
-            if cost(&rn) < cost(&r) {
-                let gain = cost(&r) - cost(&rn);
-                x = next;
-                r = rn;
-                lambda = (lambda / 10.0).max(1e-12);
-                improved = gain > 1e-12 * cost(&r).max(1e-30);
-                break;
-            }
-            lambda *= 10.0;
-        }
-        if !improved {
-            break;
-        }
-    }
-    if cost(&r) < start && r.iter().all(|v| v.is_finite()) {
-        apply(&x)
-    } else {
-        (focal, rotations)
+    match crate::geometry::levenberg_marquardt(vec![0.0; m], residuals, 50) {
+        Some(x) => apply(&x),
+        None => (focal, rotations),
     }
 }
 
@@ -398,33 +342,6 @@ pub(crate) fn wave_correct(rotations: &[DMat3]) -> Vec<DMat3> {
 
 /// Matches a link contributes to the bundle adjustment at most.
 pub(crate) const BA_PAIRS: usize = 200;
-
-/// The solution of a small dense system (Gaussian elimination, partial pivoting).
-fn solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
-    let n = b.len();
-    for c in 0..n {
-        let p = (c..n).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))?;
-        if a[p][c].abs() < 1e-300 {
-            return None;
-        }
-        a.swap(c, p);
-        b.swap(c, p);
-        let pivot = a[c].clone();
-        for r in c + 1..n {
-            let f = a[r][c] / pivot[c];
-            for (v, p) in a[r].iter_mut().zip(&pivot).skip(c) {
-                *v -= f * p;
-            }
-            b[r] -= f * b[c];
-        }
-    }
-    let mut x = vec![0.0; n];
-    for r in (0..n).rev() {
-        let s: f64 = (r + 1..n).map(|k| a[r][k] * x[k]).sum();
-        x[r] = (b[r] - s) / a[r][r];
-    }
-    x.iter().all(|v| v.is_finite()).then_some(x)
-}
 
 /// The bounding box (scaled surface coordinates) of every view's border on the surface.
 pub(crate) fn surface_bounds(
