@@ -454,7 +454,7 @@ pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
     let runs = iters.clamp(1, 5);
     let mut ops = Vec::new();
     for _ in 0..runs {
-        gpu.orb_timed(&scene, &orb_params, &mut ops)?;
+        gpu.orb_timed(&scene, &orb_params, None, &mut ops)?;
     }
     let orb = Timed::of(&ops, runs, Vec::new()).rows("orb_1920x1080", 1920 * 1080 * 4, "orb_");
     for (name, bytes, work) in &workloads {

@@ -241,6 +241,27 @@ fn detector_input(image: &Bound<'_, PyAny>, what: &str) -> PyResult<(u32, u32, V
     Ok((px.width, px.height, grey))
 }
 
+/// A detector's mask: None, or a uint8 array of the image's height x width.
+fn detector_mask(
+    mask: Option<&Bound<'_, PyAny>>,
+    (w, h): (u32, u32),
+    what: &str,
+) -> PyResult<Option<Vec<u8>>> {
+    let Some(m) = mask.filter(|m| !m.is_none()) else {
+        return Ok(None);
+    };
+    let a: PyReadonlyArrayDyn<'_, u8> = m
+        .extract()
+        .map_err(|_| PyTypeError::new_err(format!("{what}: the mask is a uint8 array")))?;
+    if a.shape() != [h as usize, w as usize] {
+        return Err(PyValueError::new_err(format!(
+            "{what}: the mask has shape {:?}, the image is {h}x{w}",
+            a.shape(),
+        )));
+    }
+    Ok(Some(a.as_array().iter().copied().collect()))
+}
+
 impl PySift {
     fn run(
         &self,
@@ -249,22 +270,7 @@ impl PySift {
         mask: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<gpucv::features::SiftFeatures> {
         let (w, h, grey) = detector_input(image, "SIFT")?;
-        let mask: Option<Vec<u8>> = match mask {
-            None => None,
-            Some(m) if m.is_none() => None,
-            Some(m) => {
-                let a: PyReadonlyArrayDyn<'_, u8> = m
-                    .extract()
-                    .map_err(|_| PyTypeError::new_err("SIFT: the mask is a uint8 array"))?;
-                if a.shape() != [h as usize, w as usize] {
-                    return Err(PyValueError::new_err(format!(
-                        "SIFT: the mask has shape {:?}, the image is {h}x{w}",
-                        a.shape(),
-                    )));
-                }
-                Some(a.as_array().iter().copied().collect())
-            }
-        };
+        let mask = detector_mask(mask, (w, h), "SIFT")?;
         let gpu = default_gpu()?;
         let params = self.params;
         py.detach(move || {
@@ -376,7 +382,8 @@ impl PySift {
 /// ORB on the GPU, made by `ORB_create` (or `ORB.create`): cv2.ORB's keypoints (FAST-9,
 /// Harris ranking, the same pyramid and per-level shares), `detect(image, mask=None)` and
 /// `detectAndCompute(image, mask)` giving uint8 N x 32 descriptors. The descriptors sample
-/// gpucv's own pattern, so match them with gpucv's (NORM_HAMMING), not with cv2's. No mask.
+/// gpucv's own pattern, so match them with gpucv's (NORM_HAMMING), not with cv2's. `mask`:
+/// a uint8 array of the image's size, as cv2's (resized per level as cv2 resizes it).
 #[pyclass(frozen, name = "ORB")]
 pub(crate) struct PyOrb {
     params: gpucv::features::Orb,
@@ -426,15 +433,16 @@ impl PyOrb {
         image: &Bound<'_, PyAny>,
         mask: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<gpucv::features::OrbFeatures> {
-        if mask.is_some_and(|m| !m.is_none()) {
-            return Err(PyValueError::new_err("ORB: gpucv takes no mask"));
-        }
         let (w, h, grey) = detector_input(image, "ORB")?;
+        let mask = detector_mask(mask, (w, h), "ORB")?;
         let gpu = default_gpu()?;
         let params = self.params;
         py.detach(move || {
             let img = GpuImage::<Gray>::from_slice(&gpu, w, h, &grey)?;
-            gpu.orb(&img, &params)
+            match &mask {
+                Some(m) => gpu.orb_masked(&img, &params, m),
+                None => gpu.orb(&img, &params),
+            }
         })
         .map_err(py_err)
     }

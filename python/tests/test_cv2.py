@@ -514,5 +514,16 @@ def test_orb_finds_cv2s_keypoints_and_relates_views():
     dst = np.array([kb[g.trainIdx].pt for g in good])
     correct = np.linalg.norm(src @ m[:, :2].T + m[:, 2] - dst, axis=1) < 3
     assert len(good) >= 40 and correct.mean() > 0.8, (len(good), correct.mean())
+    # A mask: cv2's keypoints under it, found as without one.
+    mask = np.zeros(img.shape[:2], np.uint8)
+    mask[40:200, 60:220] = 255
+    got_m = gpucv.ORB_create().detect(img, mask)
+    want_m = cv2.ORB_create().detect(img, mask)
+    assert all(mask[int(k.pt[1]), int(k.pt[0])] for k in got_m)
+    assert abs(len(got_m) - len(want_m)) <= 0.05 * len(want_m), (len(got_m), len(want_m))
+    found = sum(1 for w in want_m if any(g.octave == w.octave and abs(g.pt[0] - w.pt[0]) < 1 and abs(g.pt[1] - w.pt[1]) < 1 for g in got_m))
+    assert found >= 0.9 * len(want_m), (found, len(want_m))
+    with pytest.raises(ValueError, match="mask has shape"):
+        gpucv.ORB_create().detect(img, mask[:10])
     with pytest.raises(ValueError, match="WTA_K"):
         gpucv.ORB_create(WTA_K=3)

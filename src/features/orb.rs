@@ -145,6 +145,41 @@ fn level_shares(n: usize, scale: f32, levels: u32) -> Vec<usize> {
 }
 
 /// The `n` highest by `key`, and those tied with the n-th, as `KeyPointsFilter::retainBest`.
+/// Each level's mask (true: keypoints kept) from the image's: level 0 where it is non-zero;
+/// each later level the one before resized bilinearly (OpenCV's pixel-centre mapping, values
+/// rounded to 8 bits) and kept only where it is 255, as OpenCV thresholds it.
+fn level_masks(mask: &[u8], (w0, h0): (u32, u32), sizes: &[(u32, u32)]) -> Vec<Vec<bool>> {
+    let mut out = Vec::with_capacity(sizes.len());
+    let mut prev: Vec<f32> = mask.iter().map(|&v| f32::from(v)).collect();
+    let (mut pw, mut ph) = (w0 as usize, h0 as usize);
+    for (l, &(w, h)) in sizes.iter().enumerate() {
+        let (w, h) = (w as usize, h as usize);
+        if l > 0 {
+            let (sx, sy) = (pw as f32 / w as f32, ph as f32 / h as f32);
+            let mut next = vec![0f32; w * h];
+            for y in 0..h {
+                let fy = ((y as f32 + 0.5) * sy - 0.5).max(0.0);
+                let y0 = (fy as usize).min(ph - 1);
+                let (y1, ty) = ((y0 + 1).min(ph - 1), fy - y0 as f32);
+                for x in 0..w {
+                    let fx = ((x as f32 + 0.5) * sx - 0.5).max(0.0);
+                    let x0 = (fx as usize).min(pw - 1);
+                    let (x1, tx) = ((x0 + 1).min(pw - 1), fx - x0 as f32);
+                    let at = |xx: usize, yy: usize| prev[yy * pw + xx];
+                    let v = (at(x0, y0) * (1.0 - tx) + at(x1, y0) * tx) * (1.0 - ty)
+                        + (at(x0, y1) * (1.0 - tx) + at(x1, y1) * tx) * ty;
+                    let v = v.round();
+                    next[y * w + x] = if v > 254.0 { v } else { 0.0 };
+                }
+            }
+            prev = next;
+            (pw, ph) = (w, h);
+        }
+        out.push(prev.iter().map(|&v| v != 0.0).collect());
+    }
+    out
+}
+
 fn retain_best<T>(items: &mut Vec<T>, n: usize, key: impl Fn(&T) -> f32) {
     if n == 0 {
         items.clear();
@@ -199,7 +234,31 @@ impl Gpu {
     /// (see the module's doc for what differs): keypoints strongest first by level, and their
     /// descriptors. Two submissions: detection, then description of the keypoints kept.
     pub fn orb(&self, img: &GpuImage<Gray>, params: &Orb) -> Result<OrbFeatures> {
-        self.orb_timed(img, params, &mut Vec::new())
+        self.orb_timed(img, params, None, &mut Vec::new())
+    }
+
+    /// As [`Gpu::orb`] with cv2's mask (`detectAndCompute(img, mask)`): one value per pixel,
+    /// row-major; keypoints are kept where it is non-zero. As OpenCV's, each level's mask is
+    /// the previous level's resized bilinearly, and above level 0 only its full (255) pixels
+    /// count; a level's candidates are filtered before its strongest are chosen.
+    pub fn orb_masked(
+        &self,
+        img: &GpuImage<Gray>,
+        params: &Orb,
+        mask: &[u8],
+    ) -> Result<OrbFeatures> {
+        let (w, h) = (img.width() as usize, img.height() as usize);
+        if mask.len() != w * h {
+            return Err(Error::param(
+                "mask",
+                format!(
+                    "the mask has {} values, the {w}x{h} image {} pixels",
+                    mask.len(),
+                    w * h
+                ),
+            ));
+        }
+        self.orb_timed(img, params, Some(mask), &mut Vec::new())
     }
 
     /// As [`Gpu::orb`], adding the GPU time of its operations to `timings`.
@@ -207,6 +266,7 @@ impl Gpu {
         &self,
         img: &GpuImage<Gray>,
         params: &Orb,
+        mask: Option<&[u8]>,
         timings: &mut Vec<OpTiming>,
     ) -> Result<OrbFeatures> {
         check_params(params)?;
@@ -305,6 +365,8 @@ impl Gpu {
                 break (levels, blurred, found);
             }
         };
+        // The mask of every level, as OpenCV resizes it.
+        let masks = mask.map(|m| level_masks(m, (img.width(), img.height()), &sizes));
         // OpenCV's selection per level, then description of the survivors.
         let tables = tables();
         let tables_bytes: Vec<u8> = bytemuck::cast_slice(&tables).to_vec();
@@ -321,6 +383,10 @@ impl Gpu {
                     .partial_cmp(&(b[1], b[0]))
                     .unwrap_or(std::cmp::Ordering::Equal)
             });
+            if let Some(masks) = &masks {
+                let (m, w) = (&masks[l], sizes[l].0 as usize);
+                cands.retain(|c| m[c[1] as usize * w + c[0] as usize]);
+            }
             retain_best(&mut cands, 2 * share, |c| c[2]);
             retain_best(&mut cands, share, |c| c[3]);
             if cands.is_empty() {

@@ -96,7 +96,7 @@ impl Gpu {
                 }
             }
             Detector::Orb(p) => {
-                let f = self.orb_timed(img, p, timings)?;
+                let f = self.orb_timed(img, p, None, timings)?;
                 ViewFeatures {
                     descriptors: f.upload(self)?,
                     keypoints: f.keypoints,

@@ -420,6 +420,23 @@ fn orb_rejects_parameters_it_cannot_honour() {
         let e = g.orb(&img, &p).expect_err("an error").to_string();
         assert!(e.contains(word), "{e}");
     }
+    // A mask of the wrong size is refused; an empty mask keeps nothing; a full one keeps
+    // what no mask keeps.
+    let e = g
+        .orb_masked(&img, &Default::default(), &[255; 10])
+        .expect_err("an error")
+        .to_string();
+    assert!(e.contains("mask"), "{e}");
+    let astro = upload_gray(&load("astronaut_256_gray.png"));
+    let none = g
+        .orb_masked(&astro, &Default::default(), &[0; 65536])
+        .unwrap();
+    assert!(none.keypoints.is_empty());
+    let full = g
+        .orb_masked(&astro, &Default::default(), &[255; 65536])
+        .unwrap();
+    let plain = g.orb(&astro, &Default::default()).unwrap();
+    assert_eq!(full.keypoints, plain.keypoints);
     // An image smaller than two borders has no keypoints.
     let tiny = gpucv::GpuImage::<gpucv::Gray>::from_slice(g, 40, 40, &[9.0; 1600]).unwrap();
     assert!(g
