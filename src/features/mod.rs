@@ -15,7 +15,7 @@ mod orb;
 mod relate;
 mod sift;
 pub use orb::{Orb, OrbFeatures, ORB_BYTES};
-pub use relate::{Detector, Relate, Relation, ViewFeatures};
+pub use relate::{Detector, EpipolarRelation, Relate, Relation, ViewFeatures};
 pub use sift::{Sift, SiftFeatures, MAX_LAYERS, SIFT_DIMS};
 
 /// A scale-space keypoint, as `cv2.KeyPoint`.

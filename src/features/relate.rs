@@ -3,9 +3,11 @@
 //! to its two nearest in B (L2, or Hamming for ORB), Lowe's ratio test, then
 //! `findHomography(RANSAC)` on the surviving pairs. Detection and matching run on the GPU;
 //! RANSAC solves and scores its hypotheses on the GPU too ([`Gpu::find_homography_ransac`]).
+//! [`Gpu::relate_views_epipolar`] ends in `findFundamentalMat(FM_RANSAC)` instead
+//! ([`Gpu::find_fundamental_ransac`]), for views of a scene with depth.
 
 use crate::error::{Error, Result};
-use crate::geometry::Ransac;
+use crate::geometry::{Fundamental, Ransac};
 use crate::gpu::Gpu;
 use crate::image::{GpuImage, Gray};
 use crate::matching::descriptors::{Descriptors, Norm};
@@ -67,6 +69,19 @@ pub struct Relation {
     pub keypoints: (Vec<KeyPoint>, Vec<KeyPoint>),
 }
 
+/// What [`Gpu::relate_views_epipolar`] found.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EpipolarRelation {
+    /// F (row-major) with `b^T F a = 0` for A's point a and B's point b.
+    pub f: Fundamental,
+    /// Matches that passed the ratio test, as (A's keypoint, B's keypoint) indices.
+    pub matches: Vec<(usize, usize)>,
+    /// Which of `matches` are RANSAC's inliers.
+    pub inliers: Vec<bool>,
+    /// Both views' keypoints.
+    pub keypoints: (Vec<KeyPoint>, Vec<KeyPoint>),
+}
+
 impl Relation {
     /// Number of inliers.
     pub fn inlier_count(&self) -> usize {
@@ -114,12 +129,7 @@ impl Gpu {
         b: &GpuImage<Gray>,
         params: &Relate,
     ) -> Result<Relation> {
-        if !(params.ratio > 0.0 && params.ratio <= 1.0) {
-            return Err(Error::param(
-                "ratio",
-                format!("Lowe's ratio must be in (0, 1], got {}", params.ratio),
-            ));
-        }
+        check_ratio(params.ratio)?;
         let fa = self.view_features(a, &params.detector)?;
         let fb = self.view_features(b, &params.detector)?;
         self.relate_features(&fa, &fb, params)
@@ -134,12 +144,62 @@ impl Gpu {
         fb: &ViewFeatures,
         params: &Relate,
     ) -> Result<Relation> {
-        if !(params.ratio > 0.0 && params.ratio <= 1.0) {
-            return Err(Error::param(
-                "ratio",
-                format!("Lowe's ratio must be in (0, 1], got {}", params.ratio),
-            ));
-        }
+        let needed = params.min_inliers.max(4);
+        let (matches, src, dst) = self.matched_points(fa, fb, params, needed)?;
+        let (h, inliers) = self.find_homography_ransac(&src, &dst, &params.ransac)?;
+        let relation = Relation {
+            h,
+            matches,
+            inliers,
+            keypoints: (fa.keypoints.clone(), fb.keypoints.clone()),
+        };
+        check_explained(
+            relation.inlier_count(),
+            relation.matches.len(),
+            needed,
+            "homography",
+        )?;
+        Ok(relation)
+    }
+
+    /// The fundamental matrix of two views from feature matches, as
+    /// [`Gpu::relate_views`] relates them by a homography: detection, 2-NN matching and the
+    /// ratio test on the GPU, then [`Gpu::find_fundamental_ransac`] with `params.ransac`
+    /// ([`Ransac::fundamental`] has cv2.findFundamentalMat's defaults). For views of a scene
+    /// with depth, seen from two places; `p2^T F p1 = 0` for A's point p1 and B's p2.
+    pub fn relate_views_epipolar(
+        &self,
+        a: &GpuImage<Gray>,
+        b: &GpuImage<Gray>,
+        params: &Relate,
+    ) -> Result<EpipolarRelation> {
+        check_ratio(params.ratio)?;
+        let fa = self.view_features(a, &params.detector)?;
+        let fb = self.view_features(b, &params.detector)?;
+        let needed = params.min_inliers.max(8);
+        let (matches, src, dst) = self.matched_points(&fa, &fb, params, needed)?;
+        let (f, inliers) = self.find_fundamental_ransac(&src, &dst, &params.ransac)?;
+        let relation = EpipolarRelation {
+            f,
+            matches,
+            inliers,
+            keypoints: (fa.keypoints, fb.keypoints),
+        };
+        let n = relation.inliers.iter().filter(|&&i| i).count();
+        check_explained(n, relation.matches.len(), needed, "fundamental matrix")?;
+        Ok(relation)
+    }
+
+    /// The ratio-test matches of two views and their points (A's, B's), or the error that
+    /// says which stage came short of `needed`.
+    fn matched_points(
+        &self,
+        fa: &ViewFeatures,
+        fb: &ViewFeatures,
+        params: &Relate,
+        needed: usize,
+    ) -> Result<MatchedPoints> {
+        check_ratio(params.ratio)?;
         for (f, name) in [(fa, "the first image"), (fb, "the second image")] {
             if f.keypoints.len() < 4 {
                 return Err(Error::param(
@@ -152,7 +212,6 @@ impl Gpu {
             }
         }
         let matches = ratio_matches(self, fa, fb, params.ratio)?;
-        let needed = params.min_inliers.max(4);
         if matches.len() < needed {
             return Err(Error::param(
                 "images",
@@ -167,26 +226,36 @@ impl Gpu {
         let pt = |k: &KeyPoint| [f64::from(k.x), f64::from(k.y)];
         let src: Vec<[f64; 2]> = matches.iter().map(|&(i, _)| pt(&fa.keypoints[i])).collect();
         let dst: Vec<[f64; 2]> = matches.iter().map(|&(_, j)| pt(&fb.keypoints[j])).collect();
-        let (h, inliers) = self.find_homography_ransac(&src, &dst, &params.ransac)?;
-        let relation = Relation {
-            h,
-            matches,
-            inliers,
-            keypoints: (fa.keypoints.clone(), fb.keypoints.clone()),
-        };
-        if relation.inlier_count() < needed {
-            return Err(Error::param(
-                "images",
-                format!(
-                    "the best homography explains {} of {} matches; at least {needed} are \
-                     needed, so the views do not seem to overlap",
-                    relation.inlier_count(),
-                    relation.matches.len()
-                ),
-            ));
-        }
-        Ok(relation)
+        Ok((matches, src, dst))
     }
+}
+
+/// Matches with A's and B's points.
+type MatchedPoints = (Vec<(usize, usize)>, Vec<[f64; 2]>, Vec<[f64; 2]>);
+
+fn check_ratio(ratio: f32) -> Result<()> {
+    if ratio > 0.0 && ratio <= 1.0 {
+        Ok(())
+    } else {
+        Err(Error::param(
+            "ratio",
+            format!("Lowe's ratio must be in (0, 1], got {ratio}"),
+        ))
+    }
+}
+
+/// The error when the best model explains too few matches.
+fn check_explained(inliers: usize, matches: usize, needed: usize, model: &str) -> Result<()> {
+    if inliers >= needed {
+        return Ok(());
+    }
+    Err(Error::param(
+        "images",
+        format!(
+            "the best {model} explains {inliers} of {matches} matches; at least {needed} are \
+             needed, so the views do not seem to overlap"
+        ),
+    ))
 }
 
 /// A's matches in B that pass Lowe's ratio test (2 nearest on the GPU).

@@ -1713,6 +1713,79 @@ fn features_command_writes_cv2s_sift_keypoints_and_descriptors() {
 }
 
 #[test]
+fn fundamental_command_finds_a_rectified_pairs_rows() {
+    let (a, b) = (
+        data("motorcycle_left_370.png"),
+        data("motorcycle_right_370.png"),
+    );
+    let json = tmp("fundamental.json");
+    let out = gpucv(&[
+        "fundamental",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "--threshold",
+        "1",
+        "-o",
+        json.to_str().unwrap(),
+    ]);
+    ok(&out);
+    let text = String::from_utf8_lossy(&out.stdout);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 4, "{text}");
+    let f: Vec<[f64; 3]> = lines[..3]
+        .iter()
+        .map(|l| {
+            let v: Vec<f64> = l.split(' ').map(|t| t.parse().unwrap()).collect();
+            [v[0], v[1], v[2]]
+        })
+        .collect();
+    let f = [f[0], f[1], f[2]];
+    // A rectified pair: the line of the centre (185, 125) is its own row.
+    let line = gpucv::geometry::correspond_epilines(&[[185.0, 125.0]], 1, &f).unwrap()[0];
+    let y = -(line[0] * 150.0 + line[2]) / line[1];
+    assert!(
+        (y - 125.0).abs() < 1.0,
+        "the centre's line meets x = 150 at y = {y}"
+    );
+    let inliers: usize = lines[3].strip_prefix("inliers ").unwrap().parse().unwrap();
+    assert!(inliers >= 100, "{inliers} inliers");
+    let written: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(written["inliers"].as_u64(), Some(inliers as u64));
+    for (r, row) in f.iter().enumerate() {
+        for (c, v) in row.iter().enumerate() {
+            let w = written["F"][r][c].as_f64().unwrap();
+            assert!((w - v).abs() <= 1e-12 * v.abs().max(1.0), "{w} against {v}");
+        }
+    }
+    // A view and noise: one line, exit 1, the JSON from before left alone.
+    let before = std::fs::read(&json).unwrap();
+    let noise = tmp("fundamental_noise.png");
+    gpucv::io::write_image(
+        &noise,
+        &HostImage::Gray {
+            width: 128,
+            height: 128,
+            data: random(128, 128, 1, 4)
+                .data
+                .iter()
+                .map(|v| v.round())
+                .collect(),
+        },
+    )
+    .unwrap();
+    let out = gpucv(&[
+        "fundamental",
+        a.to_str().unwrap(),
+        noise.to_str().unwrap(),
+        "-o",
+        json.to_str().unwrap(),
+    ]);
+    fails_with(&out, "overlap");
+    assert_eq!(std::fs::read(&json).unwrap(), before);
+}
+
+#[test]
 fn homography_command_relates_two_views() {
     let img = load("astronaut_256_gray.png");
     let (truth, warped) = crate::sift::warped_view(&img);

@@ -186,3 +186,53 @@ fn ransac_twins_and_lmeds_find_the_rigs_inliers() {
     let e = fundamental_7point(&line, &clean.p2[..7]).unwrap_err();
     assert!(e.to_string().contains("degenerate"), "{e}");
 }
+
+/// A rectified stereo pair (Middlebury's motorcycle, 370x250, disparities up to about 70 px):
+/// the fundamental matrix found from SIFT matches puts its inliers within 0.5 px of their
+/// epipolar lines on average, and its lines are the rows of a rectified pair: over the image's
+/// inner 6/8, the line of a point meets the row of the point within 1.5 px where its match can
+/// lie (0 to 70 px to its left).
+#[test]
+fn a_rectified_pair_has_horizontal_epipolar_lines() {
+    let g = crate::common::gpu();
+    let l = crate::common::upload_gray(&crate::common::load("motorcycle_left_370.png"));
+    let r = crate::common::upload_gray(&crate::common::load("motorcycle_right_370.png"));
+    let params = gpucv::features::Relate {
+        ransac: Ransac {
+            threshold: 1.0,
+            ..Ransac::fundamental()
+        },
+        ..Default::default()
+    };
+    let rel = g.relate_views_epipolar(&l, &r, &params).unwrap();
+    let inliers: Vec<usize> = (0..rel.matches.len()).filter(|&i| rel.inliers[i]).collect();
+    let pt = |k: &gpucv::features::KeyPoint| [f64::from(k.x), f64::from(k.y)];
+    let mean = inliers
+        .iter()
+        .map(|&i| {
+            let (a, b) = rel.matches[i];
+            epipolar_error2(&rel.f, pt(&rel.keypoints.0[a]), pt(&rel.keypoints.1[b])).sqrt()
+        })
+        .sum::<f64>()
+        / inliers.len() as f64;
+    let (w, h) = (f64::from(l.width()), f64::from(l.height()));
+    let mut worst = 0.0f64;
+    for k in 1..=7 {
+        for j in 1..=7 {
+            let p = [w * k as f64 / 8.0, h * j as f64 / 8.0];
+            let line = correspond_epilines(&[p], 1, &rel.f).unwrap()[0];
+            for d in [0.0, 35.0, 70.0] {
+                let y = -(line[0] * (p[0] - d) + line[2]) / line[1];
+                worst = worst.max((y - p[1]).abs());
+            }
+        }
+    }
+    println!(
+        "{} matches, {} inliers {mean:.3} px from their lines; rows within {worst:.3} px",
+        rel.matches.len(),
+        inliers.len()
+    );
+    assert!(inliers.len() >= 100, "{} inliers", inliers.len());
+    assert!(mean < 0.5, "inliers {mean} px from their lines");
+    assert!(worst < 1.5, "lines off their rows by {worst} px");
+}

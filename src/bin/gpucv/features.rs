@@ -262,6 +262,79 @@ impl HomographyArgs {
     }
 }
 
+#[derive(Args)]
+pub struct FundamentalArgs {
+    /// The first view.
+    a: PathBuf,
+    /// The second view.
+    b: PathBuf,
+    /// JSON output: {"F": [[...], [...], [...]], "inliers": N, "matches": M}.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// The features matched.
+    #[arg(long, value_enum, default_value = "sift")]
+    method: Method,
+    /// Lowe's ratio test: keep a match nearer than this times the second nearest.
+    #[arg(long, default_value_t = 0.75)]
+    ratio: f32,
+    /// RANSAC's threshold: the largest distance of a point to its epipolar line, pixels.
+    #[arg(long, default_value_t = 3.0)]
+    threshold: f64,
+    /// RANSAC's confidence, as cv2.findFundamentalMat's.
+    #[arg(long, default_value_t = 0.99)]
+    confidence: f64,
+    /// Fewer inliers than this (8 at least) and the views are taken as unrelated (exit 1).
+    #[arg(long, default_value_t = 15)]
+    min_inliers: usize,
+}
+
+impl FundamentalArgs {
+    pub fn run(self) -> Result<()> {
+        if let Some(o) = &self.output {
+            check_output_any(&self.a, o)?;
+            check_output_any(&self.b, o)?;
+        }
+        let (a, b) = (Planes::read(&self.a)?, Planes::read(&self.b)?);
+        let gpu = Gpu::new()?;
+        let ga = GpuImage::<Gray>::from_slice(&gpu, a.width, a.height, &a.luma())?;
+        let gb = GpuImage::<Gray>::from_slice(&gpu, b.width, b.height, &b.luma())?;
+        let params = gpucv::features::Relate {
+            detector: match self.method {
+                Method::Sift => gpucv::features::Detector::Sift(Default::default()),
+                Method::Orb => gpucv::features::Detector::Orb(Default::default()),
+            },
+            ratio: self.ratio,
+            ransac: gpucv::geometry::Ransac {
+                threshold: self.threshold,
+                confidence: self.confidence,
+                ..gpucv::geometry::Ransac::fundamental()
+            },
+            min_inliers: self.min_inliers,
+        };
+        let rel = gpu.relate_views_epipolar(&ga, &gb, &params)?;
+        let inliers = rel.inliers.iter().filter(|&&i| i).count();
+        for row in &rel.f {
+            println!("{} {} {}", row[0], row[1], row[2]);
+        }
+        println!("inliers {inliers}");
+        if let Some(o) = &self.output {
+            let json = serde_json::json!({
+                "F": rel.f,
+                "inliers": inliers,
+                "matches": rel.matches.len(),
+            });
+            let text = serde_json::to_string_pretty(&json).map_err(|e| {
+                gpucv::Error::InvalidParameter {
+                    name: "output",
+                    message: e.to_string(),
+                }
+            })?;
+            gpucv::io::write_atomic(o, text.as_bytes())?;
+        }
+        Ok(())
+    }
+}
+
 /// One descriptor as a CSV row.
 fn row_of<T: ToString>(values: impl Iterator<Item = T>) -> String {
     values.map(|v| v.to_string()).collect::<Vec<_>>().join(",")

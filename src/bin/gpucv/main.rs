@@ -91,8 +91,12 @@ enum Command {
     /// The homography mapping A onto B from SIFT matches (ratio test, RANSAC): three lines of
     /// H, then `inliers N`.
     Homography(features::HomographyArgs),
-    /// A planar panorama from overlapping views: SIFT matches, RANSAC homographies, a spanning
-    /// tree from a reference view, exposure gains, multi-band or feather blending.
+    /// The fundamental matrix of two views of a scene with depth, from SIFT matches (ratio
+    /// test, RANSAC on 7-point samples): three lines of F, then `inliers N`.
+    Fundamental(features::FundamentalArgs),
+    /// A panorama from overlapping views (plane, cylinder or sphere): SIFT matches, RANSAC
+    /// homographies, a spanning tree from a reference view, the cameras' focal length and
+    /// rotations adjusted, exposure gains, multi-band or feather blending.
     Stitch(stitch::StitchArgs),
     /// Dense optical flow (dense inverse search or Lucas-Kanade) from A to B, as a Middlebury
     /// .flo file.
@@ -137,6 +141,7 @@ fn run(command: Command) -> Result<()> {
         Command::Corners(args) => args.run(),
         Command::Features(args) => args.run(),
         Command::Homography(args) => args.run(),
+        Command::Fundamental(args) => args.run(),
         Command::Stitch(args) => args.run(),
         Command::Flow(args) => args.run(),
         Command::Track(args) => args.run(),
