@@ -1,5 +1,6 @@
 //! Geometric transforms, homographies and epipolar geometry: resize, warpAffine,
-//! warpPerspective, findHomography, findFundamentalMat, computeCorrespondEpilines.
+//! warpPerspective, findHomography, findFundamentalMat, computeCorrespondEpilines,
+//! findEssentialMat, recoverPose.
 
 use crate::prelude::*;
 
@@ -257,6 +258,105 @@ pub(crate) fn find_fundamental_mat<'py>(
     let n = m.len();
     Ok((
         matrix_array(py, &rows)?,
+        PyArray1::from_vec(py, m).reshape(vec![n, 1])?.into_any(),
+    ))
+}
+
+/// cv2.findEssentialMat(points1, points2, cameraMatrix, method=RANSAC, prob=0.999,
+/// threshold=1.0, maxIters=1000): E (3x3 float64) and the N x 1 uint8 inlier mask, by RANSAC
+/// over the 5-point models of 5-pair samples with cv2's Sampson error (on the host), the best
+/// refined on its inliers. Points are undistorted pixels of one camera.
+#[pyfunction]
+#[pyo3(name = "findEssentialMat", signature = (points1, points2, cameraMatrix, method=8, prob=0.999, threshold=1.0, maxIters=1000, mask=None))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+pub(crate) fn find_essential_mat<'py>(
+    py: Python<'py>,
+    points1: &Bound<'py, PyAny>,
+    points2: &Bound<'py, PyAny>,
+    cameraMatrix: &Bound<'py, PyAny>,
+    method: i32,
+    prob: f64,
+    threshold: f64,
+    maxIters: u32,
+    mask: Option<&Bound<'py, PyAny>>,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let _ = mask;
+    if method != 8 {
+        return Err(PyValueError::new_err(format!(
+            "findEssentialMat: method {method} is not RANSAC (8)"
+        )));
+    }
+    let (p1, p2) = (
+        point_pairs(points1, "findEssentialMat")?,
+        point_pairs(points2, "findEssentialMat")?,
+    );
+    let k = matrix::<3, 3>(cameraMatrix, "findEssentialMat")?;
+    let params = gpucv::geometry::Ransac {
+        threshold,
+        confidence: prob,
+        max_iters: maxIters,
+        ..gpucv::geometry::Ransac::essential()
+    };
+    let (e, inliers) = py
+        .detach(|| gpucv::geometry::find_essential_ransac(&p1, &p2, &k, &params))
+        .map_err(py_err)?;
+    let m: Vec<u8> = inliers.iter().map(|&b| u8::from(b)).collect();
+    let n = m.len();
+    Ok((
+        matrix_array(py, &e)?,
+        PyArray1::from_vec(py, m).reshape(vec![n, 1])?.into_any(),
+    ))
+}
+
+/// recoverPose's result: (count, R, t, mask).
+type Pose<'py> = (
+    usize,
+    Bound<'py, PyAny>,
+    Bound<'py, PyAny>,
+    Bound<'py, PyAny>,
+);
+
+/// cv2.recoverPose(E, points1, points2, cameraMatrix, mask=None): (the number of pairs in
+/// front of both cameras, R 3x3, t 3x1 of unit length, the N x 1 uint8 mask of those pairs),
+/// x2 = R x1 + t; of E's four decompositions the one with the most masked pairs in front.
+#[pyfunction]
+#[pyo3(name = "recoverPose", signature = (E, points1, points2, cameraMatrix, R=None, t=None, mask=None))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+pub(crate) fn recover_pose<'py>(
+    py: Python<'py>,
+    E: &Bound<'py, PyAny>,
+    points1: &Bound<'py, PyAny>,
+    points2: &Bound<'py, PyAny>,
+    cameraMatrix: &Bound<'py, PyAny>,
+    R: Option<&Bound<'py, PyAny>>,
+    t: Option<&Bound<'py, PyAny>>,
+    mask: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Pose<'py>> {
+    let _ = (R, t);
+    let e = matrix::<3, 3>(E, "recoverPose")?;
+    let (p1, p2) = (
+        point_pairs(points1, "recoverPose")?,
+        point_pairs(points2, "recoverPose")?,
+    );
+    let k = matrix::<3, 3>(cameraMatrix, "recoverPose")?;
+    let mask: Option<Vec<bool>> = match mask.filter(|m| !m.is_none()) {
+        None => None,
+        Some(m) => {
+            let a: PyReadonlyArrayDyn<'_, u8> = m
+                .extract()
+                .map_err(|_| PyTypeError::new_err("recoverPose: the mask is a uint8 array"))?;
+            Some(a.as_array().iter().map(|&v| v != 0).collect())
+        }
+    };
+    let pose = gpucv::geometry::recover_pose(&e, &p1, &p2, &k, mask.as_deref()).map_err(py_err)?;
+    let count = pose.in_front.iter().filter(|&&b| b).count();
+    let m: Vec<u8> = pose.in_front.iter().map(|&b| u8::from(b)).collect();
+    let n = m.len();
+    let t: Vec<[f64; 1]> = pose.t.iter().map(|&v| [v]).collect();
+    Ok((
+        count,
+        matrix_array(py, &pose.r)?,
+        matrix_array(py, &t)?,
         PyArray1::from_vec(py, m).reshape(vec![n, 1])?.into_any(),
     ))
 }

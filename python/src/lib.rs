@@ -100,6 +100,8 @@ fn _gpucv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(find_homography, m)?)?;
     m.add_function(wrap_pyfunction!(find_fundamental_mat, m)?)?;
     m.add_function(wrap_pyfunction!(compute_correspond_epilines, m)?)?;
+    m.add_function(wrap_pyfunction!(find_essential_mat, m)?)?;
+    m.add_function(wrap_pyfunction!(recover_pose, m)?)?;
     m.add_function(wrap_pyfunction!(dense_optical_flow, m)?)?;
     m.add_class::<PyDis>()?;
     m.add_function(wrap_pyfunction!(dis_optical_flow_create, m)?)?;

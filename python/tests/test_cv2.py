@@ -366,6 +366,34 @@ def test_fundamental_matrices_match_opencv():
         gpucv.findFundamentalMat(p1, p2, 3)
 
 
+def test_essential_matrices_and_poses_match_opencv():
+    p1, p2, _ = two_view_points(300, 6)
+    k = np.array([[900.0, 0, 640], [0, 900, 480], [0, 0, 1]])
+    r_true, _ = cv2.Rodrigues(np.array([0.05, 0.12, 0.03]))
+    t_true = np.array([-1.0, 0.15, 0.3]) / np.linalg.norm([-1.0, 0.15, 0.3])
+    rng = np.random.default_rng(2)
+    noisy = p2 + rng.uniform(-0.3, 0.3, p2.shape)
+    out = np.arange(300) % 4 == 0
+    noisy[out] += rng.uniform(20, 80, (int(out.sum()), 2))
+    e, mask = gpucv.findEssentialMat(p1, noisy, k)
+    e_cv, m_cv = cv2.findEssentialMat(p1, noisy, k, cv2.RANSAC, 0.999, 1.0)
+    assert e.shape == (3, 3) and mask.shape == (300, 1)
+    # Both keep the true inliers but for a few at the bound.
+    truth = ~out
+    assert ((mask.ravel() == 1) != truth).sum() <= 6
+    assert ((m_cv.ravel() == 1) != truth).sum() <= 6
+    n, r, t, front = gpucv.recoverPose(e, p1, noisy, k, mask=mask)
+    n_cv, r_cv, t_cv, _ = cv2.recoverPose(e_cv, p1, noisy, k, mask=m_cv.copy())
+    assert r.shape == (3, 3) and t.shape == (3, 1) and front.shape == (300, 1)
+    assert abs(n - n_cv) <= 6, (n, n_cv)
+    angle = lambda a, b: np.degrees(np.arccos(np.clip((np.trace(a @ b.T) - 1) / 2, -1, 1)))
+    # gpucv's pose is the truth's within 0.05 degrees; cv2's within 0.5 (no refinement).
+    assert angle(r, r_true) < 0.05 and angle(r_cv, r_true) < 0.5, (angle(r, r_true), angle(r_cv, r_true))
+    assert np.degrees(np.arccos(np.clip(t.ravel() @ t_true, -1, 1))) < 0.3
+    with pytest.raises(ValueError, match="at least 5"):
+        gpucv.findEssentialMat(p1[:4], p2[:4], k)
+
+
 def test_dense_flow_recovers_a_translation():
     base = cv2.GaussianBlur(image("camera_256.png").astype(np.float32), (0, 0), 1.5)
     prev = np.ascontiguousarray(base[20:180, 20:220])

@@ -14,6 +14,7 @@
 
 mod calib_file;
 mod camera;
+mod essential;
 mod fundamental;
 mod homography;
 mod lm;
@@ -21,6 +22,7 @@ mod ransac;
 mod rectify;
 
 pub use camera::{Camera, Distortion};
+pub use essential::{essential_5point, find_essential_ransac, recover_pose, Essential, Pose};
 pub use fundamental::{
     correspond_epilines, epipolar_error2, find_fundamental_lmeds, find_fundamental_ransac,
     fundamental_7point, fundamental_8point, Fundamental,

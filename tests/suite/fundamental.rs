@@ -4,8 +4,9 @@
 
 use glam::{DMat3, DVec3};
 use gpucv::geometry::{
-    correspond_epilines, epipolar_error2, find_fundamental_lmeds, find_fundamental_ransac,
-    fundamental_7point, fundamental_8point, Fundamental, Ransac,
+    correspond_epilines, epipolar_error2, essential_5point, find_essential_ransac,
+    find_fundamental_lmeds, find_fundamental_ransac, fundamental_7point, fundamental_8point,
+    recover_pose, Fundamental, Ransac,
 };
 
 struct Rig {
@@ -13,6 +14,10 @@ struct Rig {
     p1: Vec<[f64; 2]>,
     p2: Vec<[f64; 2]>,
     f: Fundamental,
+    /// The camera, and the second camera's pose: x2 = R x1 + t.
+    k: DMat3,
+    r: DMat3,
+    t: DVec3,
 }
 
 fn lcg(seed: u64) -> impl FnMut() -> f64 {
@@ -66,6 +71,9 @@ fn rig(n: usize, seed: u64) -> Rig {
         p1,
         p2,
         f: rows(&f),
+        k,
+        r,
+        t,
     }
 }
 
@@ -235,4 +243,107 @@ fn a_rectified_pair_has_horizontal_epipolar_lines() {
     assert!(inliers.len() >= 100, "{} inliers", inliers.len());
     assert!(mean < 0.5, "inliers {mean} px from their lines");
     assert!(worst < 1.5, "lines off their rows by {worst} px");
+}
+
+/// The 5-point algorithm and RANSAC for E with the rig's camera: one of five exact pairs'
+/// models is the truth [t]x R (up to scale), RANSAC over noisy pairs with 40 % outliers keeps
+/// the pairs within its Sampson bound of the truth, and the pose comes back: the rotation
+/// within 3e-4 rad, the translation's direction within 3e-3 rad (after the refinement on the
+/// inliers; 1.5e-3 and 7e-3 without).
+#[test]
+fn essential_matrices_and_the_pose_come_back() {
+    let rig = rig(600, 21);
+    let tx = DMat3::from_cols(
+        DVec3::new(0.0, rig.t.z, -rig.t.y),
+        DVec3::new(-rig.t.z, 0.0, rig.t.x),
+        DVec3::new(rig.t.y, -rig.t.x, 0.0),
+    );
+    let e_true = tx * rig.r;
+    let e_true = e_true
+        * (1.0
+            / e_true
+                .to_cols_array()
+                .iter()
+                .map(|v| v * v)
+                .sum::<f64>()
+                .sqrt());
+    let kinv = rig.k.inverse();
+    let norm = |p: [f64; 2]| {
+        let v = kinv * DVec3::new(p[0], p[1], 1.0);
+        [v.x, v.y]
+    };
+    let q1: Vec<[f64; 2]> = rig.p1[..5].iter().map(|&p| norm(p)).collect();
+    let q2: Vec<[f64; 2]> = rig.p2[..5].iter().map(|&p| norm(p)).collect();
+    let models = essential_5point(&q1, &q2).unwrap();
+    let off = |e: &[[f64; 3]; 3]| {
+        let m = DMat3::from_cols_array_2d(e).transpose();
+        let m = m * (1.0 / m.to_cols_array().iter().map(|v| v * v).sum::<f64>().sqrt());
+        let d1 = (m - e_true)
+            .to_cols_array()
+            .iter()
+            .map(|v| v.abs())
+            .fold(0.0, f64::max);
+        let d2 = (m + e_true)
+            .to_cols_array()
+            .iter()
+            .map(|v| v.abs())
+            .fold(0.0, f64::max);
+        d1.min(d2)
+    };
+    let best = models.iter().map(off).fold(f64::INFINITY, f64::min);
+    println!(
+        "5-point: {} models, the truth within {best:.2e}",
+        models.len()
+    );
+    assert!(!models.is_empty() && models.len() <= 10);
+    assert!(best < 1e-6, "5-point: {best}");
+    // Noise of up to 0.5 px, 40 % outliers.
+    let mut rnd = lcg(5);
+    let p2: Vec<[f64; 2]> = rig
+        .p2
+        .iter()
+        .enumerate()
+        .map(|(i, &q)| {
+            let mut d = [q[0] + (rnd() - 0.5), q[1] + (rnd() - 0.5)];
+            if i % 5 < 2 {
+                let (r, a) = (10.0 + 190.0 * rnd(), std::f64::consts::TAU * rnd());
+                d = [d[0] + r * a.cos(), d[1] + r * a.sin()];
+            }
+            d
+        })
+        .collect();
+    let k: [[f64; 3]; 3] = std::array::from_fn(|r| rig.k.row(r).to_array());
+    let (e, mask) = find_essential_ransac(&rig.p1, &p2, &k, &Ransac::essential()).unwrap();
+    let kept = mask.iter().filter(|&&b| b).count();
+    let wrong = (0..600).filter(|&i| mask[i] && i % 5 < 2).count();
+    let missed = (0..600).filter(|&i| !mask[i] && i % 5 >= 2).count();
+    println!(
+        "RANSAC: {kept} inliers, {wrong} outliers kept, {missed} inliers missed, E within {:.2e}",
+        off(&e)
+    );
+    assert!(off(&e) < 2e-3, "E off by {}", off(&e));
+    assert!(
+        wrong <= 12 && missed <= 12,
+        "{wrong} outliers kept, {missed} inliers missed"
+    );
+    let pose = recover_pose(&e, &rig.p1, &p2, &k, Some(&mask)).unwrap();
+    let r = DMat3::from_cols_array_2d(&pose.r).transpose();
+    let d = r * rig.r.transpose();
+    let angle = ((d.x_axis.x + d.y_axis.y + d.z_axis.z - 1.0) / 2.0)
+        .clamp(-1.0, 1.0)
+        .acos();
+    let t = DVec3::from_array(pose.t);
+    let t_angle = t.normalize().dot(rig.t.normalize()).clamp(-1.0, 1.0).acos();
+    let front = pose.in_front.iter().filter(|&&b| b).count();
+    println!("pose: rotation within {angle:.2e} rad, translation within {t_angle:.2e} rad, {front} in front");
+    assert!(
+        angle < 3e-4 && t_angle < 3e-3,
+        "rotation {angle}, translation {t_angle}"
+    );
+    assert!(front >= kept * 9 / 10, "{front} of {kept} in front");
+    // Bad input in words.
+    let e = find_essential_ransac(&rig.p1[..4], &p2[..4], &k, &Ransac::essential()).unwrap_err();
+    assert!(e.to_string().contains("at least 5"), "{e}");
+    let flat = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0]];
+    assert!(find_essential_ransac(&rig.p1, &p2, &flat, &Ransac::essential()).is_err());
 }
