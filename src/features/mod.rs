@@ -281,3 +281,22 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
         .chain(orb::kernel_specs())
         .collect()
 }
+
+/// A detector's mask must hold one value per pixel of its image.
+pub(crate) fn check_mask(
+    mask: &[u8],
+    img: &crate::image::GpuImage<crate::image::Gray>,
+) -> crate::error::Result<()> {
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    if mask.len() == w * h {
+        return Ok(());
+    }
+    Err(crate::error::Error::param(
+        "mask",
+        format!(
+            "the mask has {} values, the {w}x{h} image {} pixels",
+            mask.len(),
+            w * h
+        ),
+    ))
+}

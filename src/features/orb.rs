@@ -247,17 +247,7 @@ impl Gpu {
         params: &Orb,
         mask: &[u8],
     ) -> Result<OrbFeatures> {
-        let (w, h) = (img.width() as usize, img.height() as usize);
-        if mask.len() != w * h {
-            return Err(Error::param(
-                "mask",
-                format!(
-                    "the mask has {} values, the {w}x{h} image {} pixels",
-                    mask.len(),
-                    w * h
-                ),
-            ));
-        }
+        super::check_mask(mask, img)?;
         self.orb_timed(img, params, Some(mask), &mut Vec::new())
     }
 

@@ -374,17 +374,8 @@ impl Gpu {
         params: &Sift,
         mask: &[u8],
     ) -> Result<SiftFeatures> {
+        super::check_mask(mask, img)?;
         let (w, h) = (img.width() as usize, img.height() as usize);
-        if mask.len() != w * h {
-            return Err(Error::param(
-                "mask",
-                format!(
-                    "the mask has {} values, the {w}x{h} image {} pixels",
-                    mask.len(),
-                    w * h
-                ),
-            ));
-        }
         let all = self.sift(img, params)?;
         let mut out = SiftFeatures::default();
         for (i, k) in all.keypoints.iter().enumerate() {

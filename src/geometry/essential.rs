@@ -211,29 +211,7 @@ pub fn recover_pose(
 }
 
 fn check_pairs(p1: &[[f64; 2]], p2: &[[f64; 2]]) -> Result<()> {
-    if p1.len() != p2.len() {
-        return Err(Error::param(
-            "points",
-            format!(
-                "{} points in the first image but {} in the second",
-                p1.len(),
-                p2.len()
-            ),
-        ));
-    }
-    if p1.len() < 5 {
-        return Err(Error::param(
-            "points",
-            format!(
-                "an essential matrix needs at least 5 point pairs, got {}",
-                p1.len()
-            ),
-        ));
-    }
-    if p1.iter().chain(p2).flatten().any(|v| !v.is_finite()) {
-        return Err(Error::param("points", "a point is not a finite number"));
-    }
-    Ok(())
+    super::fundamental::check_point_pairs(p1, p2, 5, "an essential matrix")
 }
 
 /// The points through K^-1.

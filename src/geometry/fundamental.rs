@@ -203,6 +203,16 @@ fn degenerate() -> Error {
 }
 
 fn check_pairs(p1: &[[f64; 2]], p2: &[[f64; 2]], least: usize) -> Result<()> {
+    check_point_pairs(p1, p2, least, "a fundamental matrix")
+}
+
+/// Two views' point pairs: as many in each, at least `least`, all finite.
+pub(crate) fn check_point_pairs(
+    p1: &[[f64; 2]],
+    p2: &[[f64; 2]],
+    least: usize,
+    model: &str,
+) -> Result<()> {
     if p1.len() != p2.len() {
         return Err(Error::param(
             "points",
@@ -217,7 +227,7 @@ fn check_pairs(p1: &[[f64; 2]], p2: &[[f64; 2]], least: usize) -> Result<()> {
         return Err(Error::param(
             "points",
             format!(
-                "a fundamental matrix needs at least {least} point pairs here, got {}",
+                "{model} needs at least {least} point pairs here, got {}",
                 p1.len()
             ),
         ));

@@ -181,6 +181,16 @@ fn pairs_image(gpu: &Gpu, p1: &[[f64; 2]], p2: &[[f64; 2]]) -> Result<GpuImage<R
     GpuImage::<Rgba>::from_slice(gpu, pairs.len() as u32, 1, &pairs)
 }
 
+/// What one RANSAC's kernels need: the solving and scoring kernels, the models a sample
+/// gives and the RGBA values a model takes, and the label of the recorded operation.
+struct ModelKind {
+    solve: Kernel,
+    score: Kernel,
+    per_sample: u32,
+    values: u32,
+    label: &'static str,
+}
+
 impl Recorder<'_> {
     /// The hypotheses and inlier counts of RANSAC samples: `pairs` holds (source x, y,
     /// destination x, y) per pair, `samples` four pair indices per sample (`u32::MAX` in the
@@ -192,46 +202,14 @@ impl Recorder<'_> {
         samples: &GpuImage<Rgba>,
         t2: f32,
     ) -> Result<(GpuImage<Rgba>, GpuImage<Gray>)> {
-        let (n, count) = (pairs.width(), samples.width());
-        let hyp = self.output::<Rgba>(3 * count, 1)?;
-        let counts = self.output::<Gray>(count, 1)?;
-        let solve = self
-            .gpu()
-            .pipeline(Kernel::RansacHypotheses, &Spec::plain())?;
-        let uniform = self.uniform(bytemuck::cast_slice(&[count, n, 0, 0]));
-        let bind = self.bind_group(
-            &solve,
-            &[
-                uniform.buffer().as_entire_buffer_binding(),
-                pairs.binding(),
-                samples.binding(),
-                hyp.binding(),
-            ],
-        );
-        let score = self.gpu().pipeline(Kernel::RansacScore, &Spec::plain())?;
-        let row_groups = count.min(ROW_GROUPS);
-        let uniform = self.uniform(bytemuck::cast_slice(&[count, n, row_groups, t2.to_bits()]));
-        let bind_score = self.bind_group(
-            &score,
-            &[
-                uniform.buffer().as_entire_buffer_binding(),
-                pairs.binding(),
-                hyp.binding(),
-                counts.binding(),
-            ],
-        );
-        self.run(
-            "ransac_homography",
-            &[
-                (solve, bind, [count.div_ceil(64), 1, 1]),
-                (
-                    score,
-                    bind_score,
-                    [row_groups, count.div_ceil(row_groups), 1],
-                ),
-            ],
-        );
-        Ok((hyp, counts))
+        let kind = ModelKind {
+            solve: Kernel::RansacHypotheses,
+            score: Kernel::RansacScore,
+            per_sample: 1,
+            values: 3,
+            label: "ransac_homography",
+        };
+        self.ransac_scores(&kind, pairs, samples, samples.width(), t2)
     }
 
     /// The 7-point models and inlier counts of fundamental-matrix RANSAC samples: `pairs` as
@@ -245,13 +223,31 @@ impl Recorder<'_> {
         samples: &GpuImage<Rgba>,
         t2: f32,
     ) -> Result<(GpuImage<Rgba>, GpuImage<Gray>)> {
-        let (n, count) = (pairs.width(), samples.width() / 2);
-        let models = 3 * count;
-        let hyp = self.output::<Rgba>(9 * count, 1)?;
+        let kind = ModelKind {
+            solve: Kernel::FundamentalHypotheses,
+            score: Kernel::FundamentalScore,
+            per_sample: 3,
+            values: 3,
+            label: "ransac_fundamental",
+        };
+        self.ransac_scores(&kind, pairs, samples, samples.width() / 2, t2)
+    }
+
+    /// Both RANSACs' recording: an invocation per sample solves its models, a workgroup per
+    /// model counts its inliers.
+    fn ransac_scores(
+        &mut self,
+        kind: &ModelKind,
+        pairs: &GpuImage<Rgba>,
+        samples: &GpuImage<Rgba>,
+        count: u32,
+        t2: f32,
+    ) -> Result<(GpuImage<Rgba>, GpuImage<Gray>)> {
+        let n = pairs.width();
+        let models = kind.per_sample * count;
+        let hyp = self.output::<Rgba>(kind.values * models, 1)?;
         let counts = self.output::<Gray>(models, 1)?;
-        let solve = self
-            .gpu()
-            .pipeline(Kernel::FundamentalHypotheses, &Spec::plain())?;
+        let solve = self.gpu().pipeline(kind.solve, &Spec::plain())?;
         let uniform = self.uniform(bytemuck::cast_slice(&[count, n, 0, 0]));
         let bind = self.bind_group(
             &solve,
@@ -262,9 +258,7 @@ impl Recorder<'_> {
                 hyp.binding(),
             ],
         );
-        let score = self
-            .gpu()
-            .pipeline(Kernel::FundamentalScore, &Spec::plain())?;
+        let score = self.gpu().pipeline(kind.score, &Spec::plain())?;
         let row_groups = models.min(ROW_GROUPS);
         let uniform = self.uniform(bytemuck::cast_slice(&[models, n, row_groups, t2.to_bits()]));
         let bind_score = self.bind_group(
@@ -277,7 +271,7 @@ impl Recorder<'_> {
             ],
         );
         self.run(
-            "ransac_fundamental",
+            kind.label,
             &[
                 (solve, bind, [count.div_ceil(64), 1, 1]),
                 (

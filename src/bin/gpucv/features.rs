@@ -219,47 +219,84 @@ pub struct HomographyArgs {
 
 impl HomographyArgs {
     pub fn run(self) -> Result<()> {
-        if let Some(o) = &self.output {
-            check_output_any(&self.a, o)?;
-            check_output_any(&self.b, o)?;
-        }
-        let (a, b) = (Planes::read(&self.a)?, Planes::read(&self.b)?);
-        let gpu = Gpu::new()?;
-        let ga = GpuImage::<Gray>::from_slice(&gpu, a.width, a.height, &a.luma())?;
-        let gb = GpuImage::<Gray>::from_slice(&gpu, b.width, b.height, &b.luma())?;
-        let params = gpucv::features::Relate {
-            detector: match self.method {
-                Method::Sift => gpucv::features::Detector::Sift(Default::default()),
-                Method::Orb => gpucv::features::Detector::Orb(Default::default()),
-            },
-            ratio: self.ratio,
-            ransac: gpucv::geometry::Ransac {
-                threshold: self.threshold,
-                ..Default::default()
-            },
-            min_inliers: self.min_inliers,
+        let (gpu, ga, gb) = two_views(&self.a, &self.b, self.output.as_deref())?;
+        let ransac = gpucv::geometry::Ransac {
+            threshold: self.threshold,
+            ..Default::default()
         };
+        let params = relate_params(self.method, self.ratio, ransac, self.min_inliers);
         let rel = gpu.relate_views(&ga, &gb, &params)?;
-        for row in &rel.h {
-            println!("{} {} {}", row[0], row[1], row[2]);
-        }
-        println!("inliers {}", rel.inlier_count());
-        if let Some(o) = &self.output {
-            let json = serde_json::json!({
-                "H": rel.h,
-                "inliers": rel.inlier_count(),
-                "matches": rel.matches.len(),
-            });
-            let text = serde_json::to_string_pretty(&json).map_err(|e| {
-                gpucv::Error::InvalidParameter {
-                    name: "output",
-                    message: e.to_string(),
-                }
-            })?;
-            gpucv::io::write_atomic(o, text.as_bytes())?;
-        }
-        Ok(())
+        report_model(
+            "H",
+            &rel.h,
+            rel.inlier_count(),
+            rel.matches.len(),
+            self.output.as_deref(),
+        )
     }
+}
+
+/// Both views read and uploaded as grey (after the output is checked against them).
+fn two_views(
+    a: &std::path::Path,
+    b: &std::path::Path,
+    output: Option<&std::path::Path>,
+) -> Result<(Gpu, GpuImage<Gray>, GpuImage<Gray>)> {
+    if let Some(o) = output {
+        check_output_any(a, o)?;
+        check_output_any(b, o)?;
+    }
+    let (a, b) = (Planes::read(a)?, Planes::read(b)?);
+    let gpu = Gpu::new()?;
+    let ga = GpuImage::<Gray>::from_slice(&gpu, a.width, a.height, &a.luma())?;
+    let gb = GpuImage::<Gray>::from_slice(&gpu, b.width, b.height, &b.luma())?;
+    Ok((gpu, ga, gb))
+}
+
+fn relate_params(
+    method: Method,
+    ratio: f32,
+    ransac: gpucv::geometry::Ransac,
+    min_inliers: usize,
+) -> gpucv::features::Relate {
+    gpucv::features::Relate {
+        detector: match method {
+            Method::Sift => gpucv::features::Detector::Sift(Default::default()),
+            Method::Orb => gpucv::features::Detector::Orb(Default::default()),
+        },
+        ratio,
+        ransac,
+        min_inliers,
+    }
+}
+
+/// A fitted matrix as three lines and `inliers N`, and as JSON `{name: .., "inliers",
+/// "matches"}` where asked (written whole or not at all).
+fn report_model(
+    name: &str,
+    m: &[[f64; 3]; 3],
+    inliers: usize,
+    matches: usize,
+    output: Option<&std::path::Path>,
+) -> Result<()> {
+    for row in m {
+        println!("{} {} {}", row[0], row[1], row[2]);
+    }
+    println!("inliers {inliers}");
+    if let Some(o) = output {
+        let json = serde_json::json!({
+            name: m,
+            "inliers": inliers,
+            "matches": matches,
+        });
+        let text =
+            serde_json::to_string_pretty(&json).map_err(|e| gpucv::Error::InvalidParameter {
+                name: "output",
+                message: e.to_string(),
+            })?;
+        gpucv::io::write_atomic(o, text.as_bytes())?;
+    }
+    Ok(())
 }
 
 #[derive(Args)]
@@ -290,48 +327,22 @@ pub struct FundamentalArgs {
 
 impl FundamentalArgs {
     pub fn run(self) -> Result<()> {
-        if let Some(o) = &self.output {
-            check_output_any(&self.a, o)?;
-            check_output_any(&self.b, o)?;
-        }
-        let (a, b) = (Planes::read(&self.a)?, Planes::read(&self.b)?);
-        let gpu = Gpu::new()?;
-        let ga = GpuImage::<Gray>::from_slice(&gpu, a.width, a.height, &a.luma())?;
-        let gb = GpuImage::<Gray>::from_slice(&gpu, b.width, b.height, &b.luma())?;
-        let params = gpucv::features::Relate {
-            detector: match self.method {
-                Method::Sift => gpucv::features::Detector::Sift(Default::default()),
-                Method::Orb => gpucv::features::Detector::Orb(Default::default()),
-            },
-            ratio: self.ratio,
-            ransac: gpucv::geometry::Ransac {
-                threshold: self.threshold,
-                confidence: self.confidence,
-                ..gpucv::geometry::Ransac::fundamental()
-            },
-            min_inliers: self.min_inliers,
+        let (gpu, ga, gb) = two_views(&self.a, &self.b, self.output.as_deref())?;
+        let ransac = gpucv::geometry::Ransac {
+            threshold: self.threshold,
+            confidence: self.confidence,
+            ..gpucv::geometry::Ransac::fundamental()
         };
+        let params = relate_params(self.method, self.ratio, ransac, self.min_inliers);
         let rel = gpu.relate_views_epipolar(&ga, &gb, &params)?;
         let inliers = rel.inliers.iter().filter(|&&i| i).count();
-        for row in &rel.f {
-            println!("{} {} {}", row[0], row[1], row[2]);
-        }
-        println!("inliers {inliers}");
-        if let Some(o) = &self.output {
-            let json = serde_json::json!({
-                "F": rel.f,
-                "inliers": inliers,
-                "matches": rel.matches.len(),
-            });
-            let text = serde_json::to_string_pretty(&json).map_err(|e| {
-                gpucv::Error::InvalidParameter {
-                    name: "output",
-                    message: e.to_string(),
-                }
-            })?;
-            gpucv::io::write_atomic(o, text.as_bytes())?;
-        }
-        Ok(())
+        report_model(
+            "F",
+            &rel.f,
+            inliers,
+            rel.matches.len(),
+            self.output.as_deref(),
+        )
     }
 }
 
