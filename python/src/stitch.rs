@@ -18,7 +18,7 @@ const ERR_NEED_MORE_IMGS: i32 = 1;
 /// Stitcher_SCANS on the reference view's plane (cv2 fits affine transforms there).
 #[pyclass(frozen, name = "Stitcher")]
 pub(crate) struct PyStitcher {
-    params: Stitch,
+    params: std::sync::Mutex<Stitch>,
 }
 
 /// cv2.Stitcher_create(mode=Stitcher_PANORAMA): a spherical panorama, or a planar one for
@@ -32,15 +32,37 @@ pub(crate) fn stitcher_create(mode: i32) -> PyResult<PyStitcher> {
         )));
     }
     Ok(PyStitcher {
-        params: Stitch {
+        params: std::sync::Mutex::new(Stitch {
             warp: if mode == 0 { Warp::Sphere } else { Warp::Plane },
             ..Stitch::default()
-        },
+        }),
     })
+}
+
+impl PyStitcher {
+    fn settings(&self) -> Stitch {
+        *self.params.lock().unwrap_or_else(|e| e.into_inner())
+    }
 }
 
 #[pymethods]
 impl PyStitcher {
+    /// cv2.Stitcher.setWaveCorrection: straighten the horizon of a spherical panorama (on by
+    /// default, as cv2's).
+    #[pyo3(name = "setWaveCorrection")]
+    fn set_wave_correction(&self, flag: bool) {
+        self.params
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .wave_correct = flag;
+    }
+
+    /// cv2.Stitcher.waveCorrection: whether the horizon is straightened.
+    #[pyo3(name = "waveCorrection")]
+    fn wave_correction(&self) -> bool {
+        self.settings().wave_correct
+    }
+
     /// cv2.Stitcher.create, the same as Stitcher_create.
     #[staticmethod]
     #[pyo3(signature = (mode=0))]
@@ -83,7 +105,7 @@ impl PyStitcher {
             views.push((px.width, px.height, rgba));
         }
         let gpu = default_gpu()?;
-        let params = self.params;
+        let params = self.settings();
         let result = py.detach(move || -> gpucv::Result<(u32, u32, Vec<[u8; 4]>)> {
             let uploaded = views
                 .iter()

@@ -517,6 +517,15 @@ def test_stitcher_puts_two_crops_back_together():
     # holds about the same picture.
     status, sphere = gpucv.Stitcher_create().stitch([right, left])
     assert status == gpucv.Stitcher_OK and 240 <= sphere.shape[1] <= 262 and 240 <= sphere.shape[0] <= 262
+    # Without the wave correction: these views turn about the vertical already, so the
+    # correction only re-centres the sweep, and both panoramas hold the same picture.
+    stitcher = gpucv.Stitcher_create()
+    assert stitcher.waveCorrection()
+    stitcher.setWaveCorrection(False)
+    assert not stitcher.waveCorrection()
+    status, plain = stitcher.stitch([right, left])
+    assert status == gpucv.Stitcher_OK and plain.shape == sphere.shape
+    assert np.abs(plain.astype(np.float32) - sphere.astype(np.float32)).mean() < 1.0
     assert gpucv.Stitcher.create(gpucv.Stitcher_SCANS).stitch([left]) == (gpucv.Stitcher_ERR_NEED_MORE_IMGS, None)
     noise = np.random.default_rng(3).integers(0, 256, (256, 160, 3), dtype=np.uint8)
     assert gpucv.Stitcher_create().stitch([left, right, noise]) == (gpucv.Stitcher_ERR_NEED_MORE_IMGS, None)
