@@ -120,6 +120,7 @@ kernels! {
     DisRound => "flow/dis_round",
     DisSearch => "flow/dis_search",
     DisSearchGroup => "flow/dis_search_group",
+    DisNextBytes => "flow/dis_next_bytes",
     DisDensify => "flow/dis_densify",
     DisUpsample => "flow/dis_upsample",
     VarWarp => "flow/var_warp",
@@ -159,6 +160,10 @@ const SHARED: &[(&str, &str)] = &[
     (
         "lk_common",
         include_str!("../shaders/shared/lk_common.wgsl"),
+    ),
+    (
+        "dis_packed",
+        include_str!("../shaders/shared/dis_packed.wgsl"),
     ),
     (
         "dis_search",

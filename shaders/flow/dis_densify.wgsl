@@ -3,6 +3,7 @@
 // I0(x)|) with J bilinear at the position clamped into the frame (OpenCV's rule; pixels past
 // the last patch column or row take the last ones).
 #import border
+#import dis_packed
 
 struct Params {
     width: u32,
@@ -16,8 +17,8 @@ struct Params {
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
-// (Ix, Iy, I0, 0) of the previous frame.
-@group(0) @binding(1) var<storage, read> prev: array<vec4<f32>>;
+// (Ix, Iy, I0) of the previous frame, packed (flow/dis_grad).
+@group(0) @binding(1) var<storage, read> prev: array<u32>;
 @group(0) @binding(2) var<storage, read> next_img: array<f32>;
 @group(0) @binding(3) var<storage, read> sparse: array<vec4<f32>>;
 @group(0) @binding(4) var<storage, read_write> dst: array<vec2<f32>>;
@@ -42,7 +43,7 @@ fn pixel(gid: vec3<u32>) {
     }
     let x = i32(gid.x);
     let y = i32(gid.y);
-    let i0 = prev[gid.y * params.width + gid.x].z;
+    let i0 = dis_unpack(prev[gid.y * params.width + gid.x]).z;
     let rows = covering(y, i32(params.hs));
     let cols = covering(x, i32(params.ws));
     let hi = vec2<f32>(f32(params.width) - 1.001, f32(params.height) - 1.001);

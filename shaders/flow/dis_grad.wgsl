@@ -1,7 +1,9 @@
 // Dense inverse search, each level: the previous frame with its unscaled 3x3 Sobel
-// derivatives (reflect-101), as OpenCV's spatialGradient gives them to DIS: (Ix, Iy, I0, 0)
-// per pixel. The patch search and the densification read the frame from here.
+// derivatives (reflect-101), as OpenCV's spatialGradient gives them to DIS: (Ix, Iy, I0)
+// per pixel, packed in a u32 (shared/dis_packed). The patch search, the densification and the
+// refinement's warp read the frame from here.
 #import border
+#import dis_packed
 
 struct Params {
     width: u32,
@@ -12,7 +14,7 @@ struct Params {
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> img: array<f32>;
-@group(0) @binding(2) var<storage, read_write> dst: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read_write> dst: array<u32>;
 
 fn at(x: i32, y: i32) -> f32 {
     let xi = border_index(x, i32(params.width), BORDER_REFLECT101);
@@ -30,7 +32,7 @@ fn pixel(gid: vec3<u32>) {
         - (at(x - 1, y - 1) + 2.0 * at(x - 1, y) + at(x - 1, y + 1));
     let gy = (at(x - 1, y + 1) + 2.0 * at(x, y + 1) + at(x + 1, y + 1))
         - (at(x - 1, y - 1) + 2.0 * at(x, y - 1) + at(x + 1, y - 1));
-    dst[gid.y * params.width + gid.x] = vec4<f32>(gx, gy, at(x, y), 0.0);
+    dst[gid.y * params.width + gid.x] = dis_pack(gx, gy, at(x, y));
 }
 
 // SEG pixels along a row an invocation (a specialisation: 1 on GPUs, more on CPU adapters,

@@ -1,5 +1,5 @@
-// Dense inverse search: a pyramid level rounded to integers in place, as OpenCV's 8-bit
-// INTER_AREA levels are: `half_up` 1 rounds halves up (halving, (sum + 2) >> 2), 0 to even
+// Dense inverse search: a pyramid level rounded to integers 0..255 in place, as OpenCV's 8-bit
+// INTER_AREA levels are (saturated): `half_up` 1 rounds halves up (halving, (sum + 2) >> 2), 0 to even
 // (the other ratios' cvRound).
 
 struct Params {
@@ -19,5 +19,5 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let v = img[i];
-    img[i] = select(round(v), floor(v + 0.5), params.half_up != 0u);
+    img[i] = clamp(select(round(v), floor(v + 0.5), params.half_up != 0u), 0.0, 255.0);
 }

@@ -5,18 +5,31 @@
 // row before it in its stripe, where that matches the patch better (smaller mean-normalised
 // SSD) than its own. PSZ is a specialisation: a row of the next frame under the patch is
 // indexed by literals (`#unroll`) and lives in registers, so each of the PSZ + 1 rows under
-// a patch is read once per step (a bilinear row mixes two).
+// a patch is read once per step (a bilinear row mixes two), as the few words of bytes that
+// hold it (flow/dis_next_bytes: lavapipe pays per loaded word, per lane).
 #import dis_search
 
 const N: i32 = PSZ;
 const COLS: i32 = PSZ + 1;
+// Words that hold COLS bytes from any byte offset.
+const WORDS: i32 = (PSZ + 3) / 4 + 1;
 
-// The next frame at columns `xs` of row y (replicated past the edges).
-fn next_row(xs: array<u32, COLS>, y: i32) -> array<f32, COLS> {
-    let base = u32(clamp(y, 0, i32(params.height) - 1)) * params.width;
+// The bytes' frame, rows padded by PSZ replicated columns on each side.
+@group(0) @binding(2) var<storage, read> next_bytes: array<u32>;
+
+// The next frame at the COLS columns from padded byte `xb` of row y (the row replicated past
+// the top and bottom edges).
+fn next_row(xb: u32, y: i32) -> array<f32, COLS> {
+    let base = u32(clamp(y, 0, i32(params.height) - 1)) * params.byte_row_words + (xb >> 2u);
+    let o = xb & 3u;
+    var wd: array<u32, WORDS>;
+#unroll k WORDS
+    wd[{k}] = next_bytes[base + {k}u];
+#end_unroll
     var r: array<f32, COLS>;
+    // Byte o + c is in word c / 4, or the one after where o + c % 4 passes a word.
 #unroll c COLS
-    r[{c}] = next_img[base + xs[{c}]];
+    r[{c}] = f32((select(wd[{c / 4}], wd[{(c + 3) / 4}], o + {c % 4}u >= 4u) >> (((o + {c}u) & 3u) * 8u)) & 0xffu);
 #end_unroll
     return r;
 }
@@ -29,22 +42,18 @@ fn evaluate(j: i32, i: i32, u: vec2<f32>) -> vec4<f32> {
     let w01 = b.w.y;
     let w10 = b.w.z;
     let w11 = b.w.w;
-    let x0 = b.x0;
     let y0 = b.y0;
-    let w = i32(params.width);
-    var xs: array<u32, COLS>;
-#unroll c COLS
-    xs[{c}] = u32(clamp(x0 + {c}, 0, w - 1));
-#end_unroll
-    var top = next_row(xs, y0);
+    // sample_at keeps x0 within 1 - PSZ .. width - 1: the padded byte is at least 1.
+    let xb = u32(b.x0 + PSZ);
+    var top = next_row(xb, y0);
     var e = vec4<f32>(0.0);
     var row = u32(i) * params.width + u32(j);
     for (var r = 0; r < N; r++) {
-        let bottom = next_row(xs, y0 + r + 1);
+        let bottom = next_row(xb, y0 + r + 1);
 #unroll c N
         {
             let s = w00 * top[{c}] + w01 * top[{c + 1}] + w10 * bottom[{c}] + w11 * bottom[{c + 1}];
-            let tp = prev[row + {c}u].xyz;
+            let tp = dis_unpack(prev[row + {c}u]);
             let d = s - tp.z;
             e += vec4<f32>(d * tp.x, d * tp.y, d, d * d);
         }
@@ -83,7 +92,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                 let row = u32(i + r) * params.width + u32(j);
 #unroll c N
                 {
-                    let v = prev[row + {c}u].xy;
+                    let v = dis_unpack(prev[row + {c}u]).xy;
                     hsum += vec3<f32>(v.x * v.x, v.x * v.y, v.y * v.y);
                     gsum += v;
                 }

@@ -9,6 +9,8 @@
 #import dis_search
 #import workgroup_sum
 
+@group(0) @binding(2) var<storage, read> next_img: array<f32>;
+
 const NN: u32 = u32(PSZ * PSZ);
 // Taps per invocation at most.
 const TAPS: u32 = (NN + WG - 1u) / WG;
@@ -71,7 +73,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
             if (tap < NN) {
                 let r = i32(tap / u32(PSZ));
                 let c = i32(tap % u32(PSZ));
-                let v = prev[u32(i + r) * params.width + u32(j + c)].xyz;
+                let v = dis_unpack(prev[u32(i + r) * params.width + u32(j + c)]);
                 t[m] = v;
                 sums += vec4<f32>(v.x * v.x, v.x * v.y, v.y * v.y, 0.0);
                 grads += vec4<f32>(v.xy, 0.0, 0.0);

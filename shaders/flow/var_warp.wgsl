@@ -3,6 +3,7 @@
 // OpenCV's: with A = (I0 + Jw) / 2 and Iz = Jw - I0, (Ix, Iy, Ixz, Iyz) = central differences
 // [-1 0 1] (not halved) of A and Iz, the edge replicated; Iz on its own.
 #import var_refine
+#import dis_packed
 
 struct Params {
     width: u32,
@@ -12,8 +13,8 @@ struct Params {
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
-// (Ix, Iy, I0, 0) of the previous frame (flow/dis_grad).
-@group(0) @binding(1) var<storage, read> prev: array<vec4<f32>>;
+// (Ix, Iy, I0) of the previous frame, packed (flow/dis_grad).
+@group(0) @binding(1) var<storage, read> prev: array<u32>;
 @group(0) @binding(2) var<storage, read> next_img: array<f32>;
 @group(0) @binding(3) var<storage, read> flow: array<vec2<f32>>;
 @group(0) @binding(4) var<storage, read_write> first: array<vec4<f32>>;
@@ -37,7 +38,7 @@ fn mean_and_difference(x: i32, y: i32) -> vec2<f32> {
     let top = mix(next_img[clamped(qx, qy, sz)], next_img[clamped(qx + 1, qy, sz)], t.x);
     let bottom = mix(next_img[clamped(qx, qy + 1, sz)], next_img[clamped(qx + 1, qy + 1, sz)], t.x);
     let jw = mix(top, bottom, t.y);
-    let i0 = prev[i].z;
+    let i0 = dis_unpack(prev[i]).z;
     return vec2<f32>(0.5 * i0 + 0.5 * jw, jw - i0);
 }
 

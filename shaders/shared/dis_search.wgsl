@@ -11,6 +11,7 @@
 // unscaled Sobel derivatives (sum of grad I0 grad I0^T, never normalised).
 
 #import border
+#import dis_packed
 
 struct Params {
     width: u32,
@@ -29,14 +30,15 @@ struct Params {
     // Patch rows of one stripe (one invocation or workgroup walks a stripe), and stripes.
     stripe_rows: u32,
     stripes: u32,
-    _pad0: u32,
+    // Words of a row of flow/dis_next_bytes's padded next frame (the CPU shape's; 0 on GPUs).
+    byte_row_words: u32,
     _pad1: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
-// (Ix, Iy, I0, 0): the previous frame's Sobel derivatives and the frame (flow/dis_grad).
-@group(0) @binding(1) var<storage, read> prev: array<vec4<f32>>;
-@group(0) @binding(2) var<storage, read> next_img: array<f32>;
+// (Ix, Iy, I0): the previous frame's Sobel derivatives and the frame, packed (flow/dis_grad).
+@group(0) @binding(1) var<storage, read> prev: array<u32>;
+// Binding 2, the next frame, is the kernels' own (as floats or as bytes).
 // The level's starting flow (the coarser level's, up-sampled), per pixel.
 @group(0) @binding(3) var<storage, read> dense: array<vec4<f32>>;
 // The first pass's patch flows (read on the second pass).

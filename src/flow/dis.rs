@@ -22,7 +22,7 @@
 use crate::error::{Error, Result};
 use crate::geometry::Interp;
 use crate::gpu::KernelShape;
-use crate::image::{Complex, GpuImage, Gray, Rgba};
+use crate::image::{Complex, GpuImage, Gray, Rgba, Rgba8};
 use crate::kernels::{Kernel, Spec, SpecValue};
 use crate::recording::Recorder;
 
@@ -251,7 +251,8 @@ fn search_spec(patch_size: u32) -> Spec {
 impl Recorder<'_> {
     /// Dense optical flow from `prev` to `next` (same size, grey, 0..255) by dense inverse
     /// search: `cv2.DISOpticalFlow_create(preset).calc(prev, next, None)` with OpenCV's
-    /// parameters. Returns `(u, v, 0, 0)` per pixel with `next(x + u, y + v) ~ prev(x, y)`.
+    /// parameters. As OpenCV's 8-bit frames, the frames (and every level) are taken rounded
+    /// to integers and saturated to 0..255; the inputs are left as they are. Returns `(u, v, 0, 0)` per pixel with `next(x + u, y + v) ~ prev(x, y)`.
     pub fn dis_flow(
         &mut self,
         prev: &GpuImage<Gray>,
@@ -280,7 +281,9 @@ impl Recorder<'_> {
         let (mut lw, mut lh) = (w >> fs, h >> fs);
         for level in fs..=coarsest {
             let (a, b) = match frames.last() {
-                None if fs == 0 => (prev.clone(), next.clone()),
+                // The frames themselves, copied to be rounded (the packed levels of
+                // flow/dis_grad hold integers 0..255, as OpenCV's 8-bit frames).
+                None if fs == 0 => (self.copy_of(prev)?, self.copy_of(next)?),
                 None => (
                     self.resize(prev, lw, lh, Interp::Area)?,
                     self.resize(next, lw, lh, Interp::Area)?,
@@ -295,10 +298,8 @@ impl Recorder<'_> {
                 .last()
                 .map_or((w, h), |(pa, _)| (pa.width(), pa.height()));
             let half_up = from == (2 * lw, 2 * lh);
-            if !(fs == 0 && frames.is_empty()) {
-                self.round_level(&a, half_up)?;
-                self.round_level(&b, half_up)?;
-            }
+            self.round_level(&a, half_up)?;
+            self.round_level(&b, half_up)?;
             frames.push((a, b));
             if level < coarsest {
                 lw /= 2;
@@ -330,7 +331,7 @@ impl Recorder<'_> {
                 Some((f, inc)) => self.upsample_flow(&up_pipe, &f, inc.as_ref(), (lw, lh), 2.0)?,
             };
             let u = self.uniform(bytemuck::cast_slice(&[lw, lh, 0, 0]));
-            let packed = self.output::<Rgba>(lw, lh)?;
+            let packed = self.output::<Rgba8>(lw, lh)?;
             let bind = self.bind_group(
                 &grad_pipe,
                 &[
@@ -352,6 +353,13 @@ impl Recorder<'_> {
             } else {
                 [hs, 1, 1]
             };
+            // The CPU shape reads the next frame as padded bytes (flow/dis_next_bytes).
+            let bytes = if cpu {
+                Some(self.next_bytes(b, psz)?)
+            } else {
+                None
+            };
+            let byte_row_words = bytes.as_ref().map_or(0, |(_, words)| *words);
             let forward = self.output::<Rgba>(ws, hs)?;
             let backward = self.output::<Rgba>(ws, hs)?;
             let mut dispatches = Vec::new();
@@ -367,18 +375,22 @@ impl Recorder<'_> {
                     if pass == 0 { 1 } else { -1i32 as u32 },
                     stripe_rows,
                     stripes,
-                    0,
+                    byte_row_words,
                     0,
                 ];
                 let u = self.uniform(bytemuck::cast_slice(&words));
                 // The first pass reads no earlier flows: `src` is bound to the level's start.
                 let src = if pass == 0 { &start } else { src };
+                let next = match &bytes {
+                    Some((img, _)) => img.binding(),
+                    None => b.binding(),
+                };
                 let bind = self.bind_group(
                     &search_pipe,
                     &[
                         u.buffer().as_entire_buffer_binding(),
                         packed.binding(),
-                        b.binding(),
+                        next,
                         start.binding(),
                         src.binding(),
                         dst.binding(),
@@ -423,7 +435,40 @@ impl Recorder<'_> {
         self.upsample_flow(&up_pipe, &f, inc.as_ref(), (w, h), (1u32 << fs) as f32)
     }
 
-    /// Rounds a level to integers in place (`flow/dis_round`).
+    /// A copy of `img` (the recording's own, to be changed in place).
+    fn copy_of(&mut self, img: &GpuImage<Gray>) -> Result<GpuImage<Gray>> {
+        let out = self.output::<Gray>(img.width(), img.height())?;
+        let bytes = u64::from(img.width()) * u64::from(img.height()) * 4;
+        self.encoder()
+            .copy_buffer_to_buffer(img.buffer(), 0, out.buffer(), 0, bytes);
+        Ok(out)
+    }
+
+    /// A level of the next frame as bytes, rows padded by `pad` replicated columns on each
+    /// side (`flow/dis_next_bytes`), and the words of a row.
+    fn next_bytes(&mut self, img: &GpuImage<Gray>, pad: u32) -> Result<(GpuImage<Rgba8>, u32)> {
+        let pipe = self.gpu.pipeline(Kernel::DisNextBytes, &Spec::plain())?;
+        let (w, h) = (img.width(), img.height());
+        // Every byte a patch row can start at (1 ..= w - 1 + pad), and PSZ + 1 after it.
+        let words = (w + 2 * pad + 3).div_ceil(4) + 1;
+        let out = self.output::<Rgba8>(words, h)?;
+        let u = self.uniform(bytemuck::cast_slice(&[w, h, pad, words]));
+        let bind = self.bind_group(
+            &pipe,
+            &[
+                u.buffer().as_entire_buffer_binding(),
+                img.binding(),
+                out.binding(),
+            ],
+        );
+        self.run(
+            "dis_next_bytes",
+            &[(pipe, bind, [words.div_ceil(16), h.div_ceil(16), 1])],
+        );
+        Ok((out, words))
+    }
+
+    /// Rounds a level to integers 0..255 in place (`flow/dis_round`).
     fn round_level(&mut self, img: &GpuImage<Gray>, half_up: bool) -> Result<()> {
         let pipe = self.gpu.pipeline(Kernel::DisRound, &Spec::plain())?;
         let n = img.width() * img.height();
@@ -482,7 +527,7 @@ impl Recorder<'_> {
     /// The variational refinement of `flow` on one level: returns the increment dW.
     fn refine_flow(
         &mut self,
-        packed: &GpuImage<Rgba>,
+        packed: &GpuImage<Rgba8>,
         next: &GpuImage<Gray>,
         flow: &GpuImage<Complex>,
         params: &DisParams,
@@ -623,9 +668,14 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
             ]
         })
         .chain(
-            [Kernel::DisRound, Kernel::VarSor, Kernel::VarSorStream]
-                .into_iter()
-                .map(|k| (k, Spec::plain())),
+            [
+                Kernel::DisRound,
+                Kernel::DisNextBytes,
+                Kernel::VarSor,
+                Kernel::VarSorStream,
+            ]
+            .into_iter()
+            .map(|k| (k, Spec::plain())),
         )
         .chain(
             [

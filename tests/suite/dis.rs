@@ -265,3 +265,60 @@ fn dis_bad_input() {
     assert_eq!(DisPreset::parse("medium"), Some(DisPreset::Medium));
     assert_eq!(DisPreset::parse("slow"), None);
 }
+
+/// The frames are taken as OpenCV's 8-bit frames: rounded to integers and saturated to
+/// 0..255 (the packed levels of flow/dis_grad hold integers). From the full frame (finest
+/// scale 0), frames off by a fraction or past 255 give exactly the flow of the rounded,
+/// saturated frames, in both shapes; the inputs are left as they were.
+#[test]
+fn dis_takes_the_frames_as_8_bit() {
+    let shift: Box<Motion> = Box::new(|_, _| (1.6, -0.7));
+    let (a, b, w, h) = moved(&shift);
+    let p = DisParams {
+        finest_scale: 0,
+        ..DisPreset::Fast.params()
+    };
+    // Every other pixel 0.3 up (rounds back), bright pixels pushed past 255 (saturate).
+    let off = |v: &[f32]| -> Vec<f32> {
+        v.iter()
+            .enumerate()
+            .map(|(i, &x)| {
+                if x >= 250.0 {
+                    x + 40.0
+                } else {
+                    x + 0.3 * (i % 2) as f32
+                }
+            })
+            .collect()
+    };
+    // cvRound: halves to even.
+    let eight_bit = |v: &[f32]| -> Vec<f32> {
+        v.iter()
+            .map(|x| x.round_ties_even().clamp(0.0, 255.0))
+            .collect()
+    };
+    let (oa, ob) = (off(&a), off(&b));
+    for g in [
+        gpu_of_shape(KernelShape::Cpu),
+        gpu_of_shape(KernelShape::Workgroup),
+    ] {
+        let want = dis_on(&g, &eight_bit(&oa), &eight_bit(&ob), w, h, &p);
+        let ga = GpuImage::<Gray>::from_slice(&g, w as u32, h as u32, &oa).unwrap();
+        let gb = GpuImage::<Gray>::from_slice(&g, w as u32, h as u32, &ob).unwrap();
+        let mut rec = g.recorder();
+        let f = rec.dis_flow(&ga, &gb, &p).unwrap();
+        rec.submit().unwrap();
+        let got: Vec<[f32; 2]> = f
+            .download(&g)
+            .unwrap()
+            .iter()
+            .map(|v| [v[0], v[1]])
+            .collect();
+        assert!(
+            got == want,
+            "fractions and values past 255 changed the flow"
+        );
+        assert_eq!(ga.download(&g).unwrap(), oa, "the first frame was changed");
+        assert_eq!(gb.download(&g).unwrap(), ob, "the second frame was changed");
+    }
+}
