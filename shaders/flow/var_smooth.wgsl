@@ -14,28 +14,33 @@ struct Params {
 @group(0) @binding(2) var<storage, read> inc: array<vec2<f32>>;
 @group(0) @binding(3) var<storage, read_write> weight: array<f32>;
 
-fn pixel(gid: vec3<u32>) {
-    if (gid.x >= params.width || gid.y >= params.height) {
-        return;
-    }
-    let i = gid.y * params.width + gid.x;
-    let c = flow[i] + inc[i];
-    var dx = vec2<f32>(0.0);
-    var dy = vec2<f32>(0.0);
-    if (gid.x + 1u < params.width) {
-        dx = flow[i + 1u] + inc[i + 1u] - c;
-    }
-    if (gid.y + 1u < params.height) {
-        dy = flow[i + params.width] + inc[i + params.width] - c;
-    }
-    weight[i] = 0.5 * params.alpha / sqrt(dot(dx, dx) + dot(dy, dy) + params.eps2);
-}
-
 // SEG pixels along a row an invocation (a specialisation: 1 on GPUs, more on CPU adapters,
-// where each invocation costs).
+// where each invocation costs), the right neighbour's W + dW carried to the next pixel.
 @compute @workgroup_size(16, 16)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    for (var k = 0u; k < SEG; k++) {
-        pixel(vec3<u32>(id.x * SEG + k, id.y, 0u));
+    let w = params.width;
+    let y = id.y;
+    let x0 = id.x * SEG;
+    if (x0 >= w || y >= params.height) {
+        return;
+    }
+    let row = y * w;
+    let down = y + 1u < params.height;
+    let end = min(x0 + SEG, w);
+    var c = flow[row + x0] + inc[row + x0];
+    for (var x = x0; x < end; x++) {
+        let i = row + x;
+        var dx = vec2<f32>(0.0);
+        var right = vec2<f32>(0.0);
+        if (x + 1u < w) {
+            right = flow[i + 1u] + inc[i + 1u];
+            dx = right - c;
+        }
+        var dy = vec2<f32>(0.0);
+        if (down) {
+            dy = flow[i + w] + inc[i + w] - c;
+        }
+        weight[i] = 0.5 * params.alpha / sqrt(dot(dx, dx) + dot(dy, dy) + params.eps2);
+        c = right;
     }
 }

@@ -28,15 +28,8 @@ struct Params {
 @group(0) @binding(6) var<storage, read_write> lhs: array<vec4<f32>>;
 @group(0) @binding(7) var<storage, read_write> rhs: array<vec4<f32>>;
 
-fn pixel(gid: vec3<u32>) {
-    if (gid.x >= params.width || gid.y >= params.height) {
-        return;
-    }
-    let x = i32(gid.x);
-    let y = i32(gid.y);
-    let w = i32(params.width);
-    let h = i32(params.height);
-    let i = gid.y * params.width + gid.x;
+// The data terms of pixel i: (A11, A12, A22, b1) and b2.
+fn data_terms(i: u32) -> array<vec4<f32>, 2> {
     let f = first[i];
     let s = second[i];
     let ix = f.x;
@@ -69,39 +62,61 @@ fn pixel(gid: vec3<u32>) {
     a22 += w_g * (ixy * ixy / n1 + iyy * iyy / n2);
     b1 -= w_g * (ixx * ixz / n1 + ixy * iyz / n2);
     b2 -= w_g * (ixy * ixz / n1 + iyy * iyz / n2);
-    // Smoothness, with the edges to the four neighbours inside the frame.
-    let own = weight[i];
-    let c = flow[i];
-    var pull = vec2<f32>(0.0);
-    var total = 0.0;
-    var left = 0.0;
-    var up = 0.0;
-    if (x > 0) {
-        left = weight[i - 1u];
-        pull += left * (flow[i - 1u] - c);
-    }
-    if (y > 0) {
-        up = weight[i - params.width];
-        pull += up * (flow[i - params.width] - c);
-    }
-    total = left + up;
-    if (x + 1 < w) {
-        pull += own * (flow[i + 1u] - c);
-        total += own;
-    }
-    if (y + 1 < h) {
-        pull += own * (flow[i + params.width] - c);
-        total += own;
-    }
-    lhs[i] = vec4<f32>(a11 + total, a12, a22 + total, b1 + pull.x);
-    rhs[i] = vec4<f32>(b2 + pull.y, left, up, own);
+    return array<vec4<f32>, 2>(vec4<f32>(a11, a12, a22, b1), vec4<f32>(b2, 0.0, 0.0, 0.0));
 }
 
 // SEG pixels along a row an invocation (a specialisation: 1 on GPUs, more on CPU adapters,
-// where each invocation costs).
+// where each invocation costs), the flow and weight of a pixel carried to the next as its
+// left neighbour's, the right neighbour's flow as the next pixel's own. The smoothness terms
+// take the edges to the four neighbours inside the frame.
 @compute @workgroup_size(16, 16)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    for (var k = 0u; k < SEG; k++) {
-        pixel(vec3<u32>(id.x * SEG + k, id.y, 0u));
+    let w = params.width;
+    let y = id.y;
+    let x0 = id.x * SEG;
+    if (x0 >= w || y >= params.height) {
+        return;
+    }
+    let row = y * w;
+    let end = min(x0 + SEG, w);
+    var c = flow[row + x0];
+    var left_flow = vec2<f32>(0.0);
+    var left = 0.0;
+    if (x0 > 0u) {
+        left_flow = flow[row + x0 - 1u];
+        left = weight[row + x0 - 1u];
+    }
+    for (var x = x0; x < end; x++) {
+        let i = row + x;
+        let t = data_terms(i);
+        let own = weight[i];
+        var pull = vec2<f32>(0.0);
+        if (x > 0u) {
+            pull += left * (left_flow - c);
+        }
+        var up = 0.0;
+        if (y > 0u) {
+            up = weight[i - w];
+            pull += up * (flow[i - w] - c);
+        }
+        // 0 at the first column.
+        let left_edge = select(0.0, left, x > 0u);
+        var total = left_edge + up;
+        var right = vec2<f32>(0.0);
+        if (x + 1u < w) {
+            right = flow[i + 1u];
+            pull += own * (right - c);
+            total += own;
+        }
+        if (y + 1u < params.height) {
+            pull += own * (flow[i + w] - c);
+            total += own;
+        }
+        let a = t[0];
+        lhs[i] = vec4<f32>(a.x + total, a.y, a.z + total, a.w + pull.x);
+        rhs[i] = vec4<f32>(t[1].x + pull.y, left_edge, up, own);
+        left_flow = c;
+        left = own;
+        c = right;
     }
 }
