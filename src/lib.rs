@@ -27,6 +27,7 @@ pub mod fft;
 pub mod filter;
 pub mod flow;
 pub mod geometry;
+pub mod hough;
 /// The matrix library of the host-side geometry (f64 `DMat3`, `DVec3`), re-exported.
 pub use glam;
 mod gpu;
@@ -62,6 +63,7 @@ pub fn kernel_specs() -> Vec<(kernels::Kernel, kernels::Spec)> {
         pyramid::kernel_specs,
         geometry::kernel_specs,
         edges::kernel_specs,
+        hough::kernel_specs,
         matching::kernel_specs,
         stitch::kernel_specs,
         stereo::kernel_specs,

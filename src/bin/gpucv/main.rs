@@ -17,6 +17,7 @@ mod filters;
 mod flow;
 mod frequency;
 mod geometry;
+mod hough;
 mod matching;
 mod pyramid;
 mod stereo;
@@ -77,6 +78,9 @@ enum Command {
     Blend(pyramid::BlendArgs),
     /// Canny edges (cv2.Canny): 255 on edges, 0 elsewhere; colour is taken as Rec. 601 grey.
     Canny(edges::CannyArgs),
+    /// Hough lines of an edge map (cv2.HoughLines): `rho theta_radians votes` per line,
+    /// strongest first; --segments for cv2.HoughLinesP's `x1 y1 x2 y2`.
+    Lines(hough::LinesArgs),
     /// Template matching (cv2.matchTemplate): writes the score map and prints the best
     /// positions as `x y score scale`, one per line, best first.
     Match(matching::MatchArgs),
@@ -136,6 +140,7 @@ fn run(command: Command) -> Result<()> {
         Command::Pyramid(args) => args.run(),
         Command::Blend(args) => args.run(),
         Command::Canny(args) => args.run(),
+        Command::Lines(args) => args.run(),
         Command::Match(args) => args.run(),
         Command::Stereo(args) => args.run(),
         Command::Corners(args) => args.run(),
