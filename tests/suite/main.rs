@@ -21,6 +21,7 @@ mod formats;
 mod frequency;
 mod fundamental;
 mod geometry;
+mod hough;
 mod matching;
 mod opencv_refs;
 mod pyramid;
