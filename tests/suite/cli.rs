@@ -1932,3 +1932,87 @@ fn stitch_command_writes_a_panorama_and_names_what_it_cannot_place() {
     fails_with(&out, "stitch_noise.png");
     assert_eq!(std::fs::read(&pano).unwrap(), before);
 }
+
+/// `gpucv lines` prints cv2.HoughLines's lines (`rho theta votes`, strongest first) and with
+/// --segments cv2.HoughLinesP's segments, both as tests/data/make_hough_refs.py recorded them,
+/// and draws them with -o; an empty edge map, an unknown flag and a missing threshold fail
+/// with one line and write nothing.
+#[test]
+fn lines_command_prints_opencvs_lines_and_segments() {
+    let edges = data("hough/sudoku_edges.png");
+    let overlay = tmp("sudoku_lines.png");
+    let _ = std::fs::remove_file(&overlay);
+    let out = gpucv(&[
+        "lines",
+        edges.to_str().unwrap(),
+        "--threshold",
+        "150",
+        "-o",
+        overlay.to_str().unwrap(),
+    ]);
+    ok(&out);
+    let want = std::fs::read_to_string(data("hough/sudoku_lines_t150.csv")).unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(text.lines().count(), want.lines().count() - 1, "{text}");
+    for (got, want) in text.lines().zip(want.lines().skip(1)) {
+        let g: Vec<f64> = got.split(' ').map(|v| v.parse().unwrap()).collect();
+        let w: Vec<f64> = want.split(',').map(|v| v.parse().unwrap()).collect();
+        assert_eq!(g.len(), 3, "{got}");
+        assert!(
+            (g[0] - w[0]).abs() <= 1.0 && (g[1] - w[1]).abs() <= 0.0175 && (g[2] - w[2]).abs() <= 2.0,
+            "{got} against cv2's {want}"
+        );
+    }
+    let drawn = load_path(&overlay);
+    assert_eq!((drawn.width, drawn.height), (558, 563));
+    // The strongest line (rho 361, theta pi/2: the row y = 361) is red across the image.
+    let red = |x: usize, y: usize| {
+        let p = &drawn.data[(y * drawn.width + x) * drawn.channels..];
+        p[0] == 255.0 && p[1] == 0.0 && p[2] == 0.0
+    };
+    assert!((0..558).all(|x| red(x, 361)));
+    let out = gpucv(&[
+        "lines",
+        edges.to_str().unwrap(),
+        "--threshold",
+        "80",
+        "--segments",
+        "--min-length",
+        "30",
+        "--max-gap",
+        "10",
+    ]);
+    ok(&out);
+    let want = std::fs::read_to_string(data("hough/sudoku_segments_t80_l30_g10.csv")).unwrap();
+    let want: Vec<String> = want.lines().skip(1).map(|l| l.replace(',', " ")).collect();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(text.lines().collect::<Vec<_>>(), want);
+    // Bad input.
+    let empty = tmp("empty_edges.png");
+    let blank = gpucv::io::HostImage::Gray {
+        width: 16,
+        height: 16,
+        data: vec![0.0; 256],
+    };
+    gpucv::io::write_image(&empty, &blank).unwrap();
+    let never = tmp("never_lines.png");
+    let _ = std::fs::remove_file(&never);
+    let out = gpucv(&[
+        "lines",
+        empty.to_str().unwrap(),
+        "--threshold",
+        "10",
+        "-o",
+        never.to_str().unwrap(),
+    ]);
+    fails_with(&out, "no edge pixels");
+    assert_eq!(out.status.code(), Some(1));
+    assert!(!never.exists());
+    let out = gpucv(&["lines", edges.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = gpucv(&["lines", edges.to_str().unwrap(), "--threshold", "10", "--rho", "0"]);
+    fails_with(&out, "rho");
+    let out = gpucv(&["lines", edges.to_str().unwrap(), "--threshold", "10", "--max-gap", "3"]);
+    fails_with(&out, "--segments");
+    assert!(out.stdout.is_empty());
+}
