@@ -43,6 +43,12 @@ def warpPerspective(src: Array, M: Sequence[Sequence[float]], dsize: Tuple[int, 
     """cv2.warpPerspective."""
 def matchTemplate(image: Array, templ: Array, method: int, result: Optional[Array] = ..., mask: None = ...) -> Array:
     """cv2.matchTemplate (TM_SQDIFF, TM_CCORR_NORMED, TM_CCOEFF_NORMED) on grey images."""
+def HoughLines(image: Array, rho: float, theta: float, threshold: int, lines: Optional[Array] = ..., srn: float = ..., stn: float = ..., min_theta: float = ..., max_theta: float = ...) -> npt.NDArray[np.float32]:
+    """cv2.HoughLines on an edge map: N x 1 x 2 float32 (rho, theta), strongest first."""
+def HoughLinesWithAccumulator(image: Array, rho: float, theta: float, threshold: int, lines: Optional[Array] = ..., srn: float = ..., stn: float = ..., min_theta: float = ..., max_theta: float = ...) -> npt.NDArray[np.float32]:
+    """cv2.HoughLinesWithAccumulator: N x 3 float32 (rho, theta, votes)."""
+def HoughLinesP(image: Array, rho: float, theta: float, threshold: int, lines: Optional[Array] = ..., minLineLength: float = ..., maxLineGap: float = ...) -> npt.NDArray[np.int32]:
+    """cv2.HoughLinesP: N x 4 int32 segments (x1, y1, x2, y2) in cv2's order."""
 def goodFeaturesToTrack(image: Array, maxCorners: int, qualityLevel: float, minDistance: float, corners: Optional[Array] = ..., mask: None = ..., blockSize: int = ..., useHarrisDetector: bool = ..., k: float = ...) -> npt.NDArray[np.float32]:
     """cv2.goodFeaturesToTrack: N x 1 x 2 float32 corners."""
 def calcOpticalFlowPyrLK(prevImg: Array, nextImg: Array, prevPts: npt.NDArray[np.float32], nextPts: Optional[Array] = ..., status: Optional[Array] = ..., err: Optional[Array] = ..., winSize: Tuple[int, int] = ..., maxLevel: int = ...) -> Tuple[npt.NDArray[np.float32], npt.NDArray[np.uint8], npt.NDArray[np.float32]]:

@@ -42,6 +42,7 @@ mod filters;
 mod flow;
 mod frequency;
 mod geometry;
+mod hough;
 mod io;
 mod matching;
 mod pyramid;
@@ -50,8 +51,8 @@ mod stitch;
 
 use prelude::*;
 use {
-    context::*, derivatives::*, features::*, filters::*, flow::*, frequency::*, geometry::*, io::*,
-    matching::*, pyramid::*, stereo::*, stitch::*,
+    context::*, derivatives::*, features::*, filters::*, flow::*, frequency::*, geometry::*,
+    hough::*, io::*, matching::*, pyramid::*, stereo::*, stitch::*,
 };
 
 /// gpucv's Python module (the package `gpucv` re-exports it).
@@ -62,6 +63,9 @@ fn _gpucv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyImage>()?;
     m.add_class::<PyRecording>()?;
     m.add_function(wrap_pyfunction!(gaussian_blur, m)?)?;
+    m.add_function(wrap_pyfunction!(hough_lines, m)?)?;
+    m.add_function(wrap_pyfunction!(hough_lines_with_accumulator, m)?)?;
+    m.add_function(wrap_pyfunction!(hough_lines_p, m)?)?;
     m.add_function(wrap_pyfunction!(box_filter, m)?)?;
     m.add_function(wrap_pyfunction!(blur, m)?)?;
     m.add_function(wrap_pyfunction!(filter_2d, m)?)?;

@@ -564,3 +564,27 @@ def test_orb_finds_cv2s_keypoints_and_relates_views():
         gpucv.ORB_create().detect(img, mask[:10])
     with pytest.raises(ValueError, match="WTA_K"):
         gpucv.ORB_create(WTA_K=3)
+
+
+def test_hough_lines_and_segments_match_opencv():
+    # cv2.Canny of opencv-doc's sudoku.png (tests/data/make_hough_refs.py), through both.
+    edges = image("hough/sudoku_edges.png")
+    theta = np.pi / 180
+    for got, want in (
+        (gpucv.HoughLines(edges, 1, theta, 150), cv2.HoughLines(edges, 1, theta, 150)),
+        (gpucv.HoughLinesWithAccumulator(edges, 1, theta, 150, min_theta=0.5, max_theta=2.0),
+         cv2.HoughLinesWithAccumulator(edges, 1, theta, 150, min_theta=0.5, max_theta=2.0)),
+        (gpucv.HoughLinesP(edges, 1, theta, 80, minLineLength=30, maxLineGap=10),
+         cv2.HoughLinesP(edges, 1, theta, 80, minLineLength=30, maxLineGap=10)),
+    ):
+        # The same detections in the same order (lavapipe; see tests/suite/hough.rs).
+        assert got.dtype == want.dtype and got.shape == want.shape, (got.shape, want.shape)
+        assert np.array_equal(got, want)
+    blank = np.zeros((32, 32), np.uint8)
+    for f in ("HoughLines", "HoughLinesWithAccumulator", "HoughLinesP"):
+        got, want = getattr(gpucv, f)(blank, 1, theta, 10), getattr(cv2, f)(blank, 1, theta, 10)
+        assert got.shape == want.shape and got.dtype == want.dtype, f
+    with pytest.raises(ValueError, match="rho"):
+        gpucv.HoughLines(edges, 0, theta, 10)
+    with pytest.raises(ValueError, match="srn"):
+        gpucv.HoughLines(edges, 1, theta, 10, srn=2, stn=2)

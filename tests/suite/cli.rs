@@ -1959,7 +1959,9 @@ fn lines_command_prints_opencvs_lines_and_segments() {
         let w: Vec<f64> = want.split(',').map(|v| v.parse().unwrap()).collect();
         assert_eq!(g.len(), 3, "{got}");
         assert!(
-            (g[0] - w[0]).abs() <= 1.0 && (g[1] - w[1]).abs() <= 0.0175 && (g[2] - w[2]).abs() <= 2.0,
+            (g[0] - w[0]).abs() <= 1.0
+                && (g[1] - w[1]).abs() <= 0.0175
+                && (g[2] - w[2]).abs() <= 2.0,
             "{got} against cv2's {want}"
         );
     }
@@ -2010,9 +2012,23 @@ fn lines_command_prints_opencvs_lines_and_segments() {
     assert!(!never.exists());
     let out = gpucv(&["lines", edges.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
-    let out = gpucv(&["lines", edges.to_str().unwrap(), "--threshold", "10", "--rho", "0"]);
+    let out = gpucv(&[
+        "lines",
+        edges.to_str().unwrap(),
+        "--threshold",
+        "10",
+        "--rho",
+        "0",
+    ]);
     fails_with(&out, "rho");
-    let out = gpucv(&["lines", edges.to_str().unwrap(), "--threshold", "10", "--max-gap", "3"]);
+    let out = gpucv(&[
+        "lines",
+        edges.to_str().unwrap(),
+        "--threshold",
+        "10",
+        "--max-gap",
+        "3",
+    ]);
     fails_with(&out, "--segments");
     assert!(out.stdout.is_empty());
 }

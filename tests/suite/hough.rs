@@ -65,7 +65,9 @@ fn hough_lines_match_opencv() {
         let (map, w, h) = edges(name);
         let img = GpuImage::<Gray>::from_slice(g, w, h, &map).unwrap();
         let theta = std::f64::consts::PI / 180.0;
-        let found = g.hough_lines(&img, &HoughLines::new(1.0, theta, t)).unwrap();
+        let found = g
+            .hough_lines(&img, &HoughLines::new(1.0, theta, t))
+            .unwrap();
         check_lines(&found, &read_csv(&format!("{name}_lines_t{t}.csv")), name);
         // A range of angles (0.5 to 2 radians).
         let p = HoughLines {
@@ -132,15 +134,33 @@ fn hough_finds_drawn_lines_and_nothing_in_an_empty_map() {
     let img = GpuImage::<Gray>::from_slice(g, w, h, &map).unwrap();
     let pi = std::f32::consts::PI;
     let lines = g
-        .hough_lines(&img, &HoughLines::new(1.0, std::f64::consts::PI / 180.0, 50))
+        .hough_lines(
+            &img,
+            &HoughLines::new(1.0, std::f64::consts::PI / 180.0, 50),
+        )
         .unwrap();
     assert!(lines.len() >= 3, "{lines:?}");
-    let near = |l: &Line, rho: f32, theta: f32| (l.rho - rho).abs() <= 1.0 && (l.theta - theta).abs() < 0.02;
+    let near = |l: &Line, rho: f32, theta: f32| {
+        (l.rho - rho).abs() <= 1.0 && (l.theta - theta).abs() < 0.02
+    };
     // The horizontal line: theta pi/2, rho 30; the vertical: theta 0, rho 70; the diagonal:
     // theta 3 pi / 4, rho 0.
-    assert!(near(&lines[0], 30.0, pi / 2.0) && lines[0].votes >= 100, "{:?}", lines[0]);
-    assert!(near(&lines[1], 70.0, 0.0) && lines[1].votes >= 80, "{:?}", lines[1]);
-    assert!(lines[2..].iter().any(|l| near(l, 0.0, 0.75 * pi) && l.votes >= 60), "{lines:?}");
+    assert!(
+        near(&lines[0], 30.0, pi / 2.0) && lines[0].votes >= 100,
+        "{:?}",
+        lines[0]
+    );
+    assert!(
+        near(&lines[1], 70.0, 0.0) && lines[1].votes >= 80,
+        "{:?}",
+        lines[1]
+    );
+    assert!(
+        lines[2..]
+            .iter()
+            .any(|l| near(l, 0.0, 0.75 * pi) && l.votes >= 60),
+        "{lines:?}"
+    );
     let p = HoughLinesP {
         min_line_length: 50.0,
         max_line_gap: 2.0,
@@ -151,11 +171,20 @@ fn hough_finds_drawn_lines_and_nothing_in_an_empty_map() {
         let (p, q) = ((s.x1, s.y1), (s.x2, s.y2));
         (p == a && q == b) || (p == b && q == a)
     };
-    assert!(segs.iter().any(|s| spans(s, (10, 30), (109, 30))), "{segs:?}");
+    assert!(
+        segs.iter().any(|s| spans(s, (10, 30), (109, 30))),
+        "{segs:?}"
+    );
     assert!(segs.iter().any(|s| spans(s, (70, 5), (70, 84))), "{segs:?}");
-    assert!(segs.iter().any(|s| spans(s, (20, 20), (79, 79))), "{segs:?}");
+    assert!(
+        segs.iter().any(|s| spans(s, (20, 20), (79, 79))),
+        "{segs:?}"
+    );
     let empty = GpuImage::<Gray>::from_slice(g, w, h, &vec![0.0; (w * h) as usize]).unwrap();
-    assert!(g.hough_lines(&empty, &HoughLines::new(1.0, 0.01, 0)).unwrap().is_empty());
+    assert!(g
+        .hough_lines(&empty, &HoughLines::new(1.0, 0.01, 0))
+        .unwrap()
+        .is_empty());
     assert!(g.hough_lines_p(&empty, &p).unwrap().is_empty());
 }
 
@@ -178,9 +207,15 @@ fn hough_bad_input() {
         max_line_gap: f64::NAN,
         ..HoughLinesP::new(1.0, theta, 10)
     };
-    assert!(g.hough_lines_p(&img, &p).unwrap_err().to_string().contains("gap"));
-    assert!(hough_segments(&[0.0; 10], 8, 8, &HoughLinesP::new(1.0, theta, 10))
+    assert!(g
+        .hough_lines_p(&img, &p)
         .unwrap_err()
         .to_string()
-        .contains("8x8"));
+        .contains("gap"));
+    assert!(
+        hough_segments(&[0.0; 10], 8, 8, &HoughLinesP::new(1.0, theta, 10))
+            .unwrap_err()
+            .to_string()
+            .contains("8x8")
+    );
 }
