@@ -214,9 +214,16 @@ def features_workloads():
     v1 = np.c_[1000 * x / z + 800, 1000 * y / z + 600].astype(np.float32)
     v2 = np.c_[1000 * x2 / z2 + 800, 1000 * y / z2 + 600].astype(np.float32)
     v2[moved] += rng.integers(-100, 100, (int(moved.sum()), 2)).astype(np.float32)
+    # Hough lines of src/bench.rs's 1080p edge map: a 40-pixel grid, a diagonal every 97
+    # pixels and 1 % of the pixels at random, the same map.
+    i = np.arange(1920 * 1080, dtype=np.uint64)
+    hx, hy = i % 1920, i // 1920
+    on = (hx % 40 == 0) | (hy % 40 == 0) | ((hx + hy) % 97 == 0) | ((i * np.uint64(2654435761)) % 100 == 0)
+    grid = np.where(on, 255, 0).astype(np.uint8).reshape(1080, 1920)
     sift = cv2.SIFT_create()
     orb = cv2.ORB_create()
     return {
+        "hough_lines_1920x1080_grid_edges": lambda: cv2.HoughLines(grid, 1, np.pi / 180, 200),
         "sift_1920x1080": lambda: sift.detectAndCompute(scene, None),
         "orb_1920x1080": lambda: orb.detectAndCompute(scene, None),
         "knn_match_2000x2000_sift128_l2_k2": lambda: l2.knnMatch(fq, ft, k=2),

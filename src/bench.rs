@@ -348,6 +348,22 @@ pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
     let scene = sift_scene(1920, 1080)?;
     let scene = GpuImage::<Gray>::from_slice(gpu, 1920, 1080, &scene)?;
     let sift_params = crate::features::Sift::default();
+    // Hough lines of a 1080p edge map: a 40-pixel grid, a diagonal every 97 pixels and 1 %
+    // of the pixels at random (benches/opencv_compare.py makes the same map).
+    let (hw, hh) = (1920u32, 1080u32);
+    let grid: Vec<f32> = (0..u64::from(hw * hh))
+        .map(|i| {
+            let (x, y) = (i % u64::from(hw), i / u64::from(hw));
+            let on = x % 40 == 0 || y % 40 == 0 || (x + y) % 97 == 0 || (i * 2654435761) % 100 == 0;
+            if on {
+                255.0
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let grid = GpuImage::<Gray>::from_slice(gpu, hw, hh, &grid)?;
+    let hough = crate::hough::HoughLines::new(1.0, std::f64::consts::PI / 180.0, 200);
     let workloads: Vec<(&str, u64, Workload<'_>)> = vec![
         (
             "knn_match_2000x2000_sift128_l2_k2",
@@ -438,6 +454,14 @@ pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
         (n * 16 + 1000 * (32 + 3 * 48 + 3 * 4)) as u64,
         Box::new(|r| {
             r.ransac_fundamental_scores(&two_view, &seven, 9.0)
+                .map(drop)
+        }),
+    ));
+    workloads.push((
+        "hough_lines_1920x1080_grid_edges",
+        u64::from(hw * hh) * 4,
+        Box::new(|r| {
+            r.hough_votes(&grid, &hough, crate::hough::FIRST_CAPACITY)
                 .map(drop)
         }),
     ));

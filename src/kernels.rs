@@ -96,6 +96,7 @@ kernels! {
     StereoColormap => "stereo/colormap",
     HoughPoints => "hough/lines_points",
     HoughVote => "hough/lines_vote",
+    HoughVoteRows => "hough/lines_vote_rows",
     HoughPeaks => "hough/lines_peaks",
     CornerResponse => "features/corner_response",
     CornerCandidates => "features/corner_candidates",

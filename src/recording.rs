@@ -24,7 +24,7 @@ use std::sync::Arc;
 
 use crate::error::{Error, Result};
 use crate::gpu::{Gpu, Pipeline};
-use crate::image::{read_mapped, GpuImage, Pixel};
+use crate::image::{read_mapped, GpuImage, Gray, Pixel};
 use crate::kernels::{Kernel, PixelKind, Spec, SpecValue};
 use crate::pool::Lease;
 
@@ -237,6 +237,15 @@ impl<'g> Recorder<'g> {
         let img = GpuImage::<P>::new(self.gpu, width, height)?;
         self.keep(&img.lease);
         Ok(img)
+    }
+
+    /// A buffer for a list that kernels append to: at least `words` words (an image of rows
+    /// of 4096, as buffers are images here), its first 4 words (the counters) cleared.
+    pub(crate) fn list(&mut self, words: u32) -> Result<GpuImage<Gray>> {
+        const ROW: u32 = 4096;
+        let list = self.output::<Gray>(ROW, words.max(4).div_ceil(ROW))?;
+        self.encoder().clear_buffer(list.buffer(), 0, Some(16));
+        Ok(list)
     }
 
     /// A read-only storage buffer holding `data` (weights, tables), kept until submit.

@@ -1,6 +1,8 @@
 // Hough lines, first pass: the edge pixels (non-zero, as cv2.HoughLines takes an 8-bit edge
 // map) appended to a list by an atomic counter. Words: [0] the count, [1 + k] the k-th point
-// as x | y << 16 (in no particular order: the votes do not depend on it).
+// as x | y << 16 (in no particular order: the votes do not depend on it). An invocation
+// takes SEG pixels along a row (a specialisation: 1 on GPUs, more on CPU adapters, where each
+// invocation and each atomic costs) and appends its points with one atomic.
 
 struct Params {
     width: u32,
@@ -15,11 +17,25 @@ struct Params {
 
 @compute @workgroup_size(16, 16)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
-    if (gid.x >= params.width || gid.y >= params.height) {
+    let x0 = gid.x * SEG;
+    if (x0 >= params.width || gid.y >= params.height) {
         return;
     }
-    if (edges[gid.y * params.width + gid.x] != 0.0) {
-        let k = atomicAdd(&points[0], 1u);
-        atomicStore(&points[1u + k], gid.x | (gid.y << 16u));
+    let end = min(x0 + SEG, params.width);
+    let row = gid.y * params.width;
+    var found: array<u32, SEG>;
+    var n = 0u;
+    for (var x = x0; x < end; x++) {
+        if (edges[row + x] != 0.0) {
+            found[n] = x | (gid.y << 16u);
+            n++;
+        }
+    }
+    if (n == 0u) {
+        return;
+    }
+    let k = atomicAdd(&points[0], n);
+    for (var i = 0u; i < n; i++) {
+        atomicStore(&points[1u + k + i], found[i]);
     }
 }

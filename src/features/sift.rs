@@ -174,18 +174,6 @@ fn initial_capacity(w: u32, h: u32) -> [u32; 3] {
     [4 * cand, cand, cand + cand / 2]
 }
 
-/// Words per row of a list's buffer (an image of rows, as buffers are images here).
-const LIST_ROW: u32 = 4096;
-
-impl Recorder<'_> {
-    /// A list of `words` words with its counter (word 0) cleared.
-    fn list(&mut self, words: u32) -> Result<GpuImage<Gray>> {
-        let list = self.output::<Gray>(LIST_ROW, words.div_ceil(LIST_ROW))?;
-        self.encoder().clear_buffer(list.buffer(), 0, Some(16));
-        Ok(list)
-    }
-}
-
 impl Recorder<'_> {
     /// The scale space, points and keypoints of every octave of `img`, recorded; `caps` holds
     /// each octave's capacities where a run before overflowed.

@@ -17,9 +17,9 @@ mod probabilistic;
 pub use probabilistic::hough_segments;
 
 use crate::error::{Error, Result};
-use crate::gpu::Gpu;
+use crate::gpu::{Gpu, KernelShape};
 use crate::image::{GpuImage, Gray};
-use crate::kernels::{Kernel, Spec};
+use crate::kernels::{Kernel, Spec, SpecValue};
 use crate::recording::{OpTiming, Recorder};
 
 /// Parameters of [`Gpu::hough_lines`], as `cv2.HoughLines(edges, rho, theta, threshold,
@@ -199,7 +199,7 @@ fn numrho(w: u32, h: u32, rho: f64) -> u32 {
 /// Largest accumulator gpucv makes (one storage binding on every adapter it supports).
 const MAX_BINS: u64 = 1 << 25;
 /// Peaks the first run has room for (it runs again with room where more are found).
-const FIRST_CAPACITY: u32 = 4096;
+pub(crate) const FIRST_CAPACITY: u32 = 4096;
 /// Invocations that share the votes (each takes every `lanes`-th point).
 const VOTE_LANES: u32 = 64 * 1024;
 
@@ -243,7 +243,7 @@ impl Recorder<'_> {
     /// The Hough accumulator of an edge map (non-zero pixels are edges), `numrho` columns of
     /// distance by `numangle` rows of angle, and its local maxima above the threshold
     /// appended to a list with room for `capacity`.
-    fn hough_votes(
+    pub(crate) fn hough_votes(
         &mut self,
         edges: &GpuImage<Gray>,
         params: &HoughLines,
@@ -255,9 +255,10 @@ impl Recorder<'_> {
         let (w, h) = (edges.width(), edges.height());
         let (na, nr) = accumulator_size(params, w, h)?;
         // The point list: a count and a word a point.
-        let points = self.output::<Gray>(w * h + 1, 1)?;
-        self.encoder().clear_buffer(points.buffer(), 0, Some(4));
-        let pipe = self.gpu.pipeline(Kernel::HoughPoints, &Spec::plain())?;
+        let points = self.list(w * h + 1)?;
+        let cpu = self.gpu.shape() == KernelShape::Cpu;
+        let seg = if cpu { CPU_SEG } else { 1 };
+        let pipe = self.gpu.pipeline(Kernel::HoughPoints, &points_spec(seg))?;
         let u = self.uniform(bytemuck::cast_slice(&[w, h, 0, 0]));
         let bind = self.bind_group(
             &pipe,
@@ -269,35 +270,62 @@ impl Recorder<'_> {
         );
         self.run(
             "hough_points",
-            &[(pipe, bind, [w.div_ceil(16), h.div_ceil(16), 1])],
+            &[(pipe, bind, [w.div_ceil(16 * seg), h.div_ceil(16), 1])],
         );
         // The votes.
         let accum = self.output::<Gray>(nr, na)?;
         self.encoder().clear_buffer(accum.buffer(), 0, None);
         let table: Vec<f32> = params.table(na).into_iter().flatten().collect();
         let trig = self.storage_data(bytemuck::cast_slice(&table));
-        let lanes = VOTE_LANES.min((w * h).div_ceil(64).max(1) * 64);
-        let pipe = self.gpu.pipeline(Kernel::HoughVote, &Spec::plain())?;
-        let u = self.uniform(bytemuck::cast_slice(&[na, nr, lanes, 0]));
-        let bind = self.bind_group(
-            &pipe,
-            &[
-                u.buffer().as_entire_buffer_binding(),
-                points.binding(),
-                trig.buffer().as_entire_buffer_binding(),
-                accum.binding(),
-            ],
-        );
-        let per_lane = u64::from((w * h).div_ceil(lanes)) * u64::from(na);
-        self.run_looped(
-            "hough_vote",
-            &[(pipe, bind, [lanes / 64, 1, 1])],
-            per_lane,
-            None,
-        );
+        if cpu {
+            // An invocation per angle over every point, in chunks of points where the driver
+            // cuts long loops.
+            let pipe = self.gpu.pipeline(Kernel::HoughVoteRows, &Spec::plain())?;
+            let chunk = self.gpu.loop_budget().unwrap_or(u32::MAX).min(w * h).max(1);
+            let mut dispatches = Vec::new();
+            for first in (0..w * h).step_by(chunk as usize) {
+                let u = self.uniform(bytemuck::cast_slice(&[na, nr, first, chunk]));
+                let bind = self.bind_group(
+                    &pipe,
+                    &[
+                        u.buffer().as_entire_buffer_binding(),
+                        points.binding(),
+                        trig.buffer().as_entire_buffer_binding(),
+                        accum.binding(),
+                    ],
+                );
+                dispatches.push((pipe.clone(), bind, [na.div_ceil(8), 1, 1]));
+            }
+            self.run_looped(
+                "hough_vote",
+                &dispatches,
+                u64::from(chunk),
+                Some("an angle's votes are added in order, without atomics, on CPU adapters"),
+            );
+        } else {
+            let lanes = VOTE_LANES.min((w * h).div_ceil(64).max(1) * 64);
+            let pipe = self.gpu.pipeline(Kernel::HoughVote, &Spec::plain())?;
+            let u = self.uniform(bytemuck::cast_slice(&[na, nr, lanes, 0]));
+            let bind = self.bind_group(
+                &pipe,
+                &[
+                    u.buffer().as_entire_buffer_binding(),
+                    points.binding(),
+                    trig.buffer().as_entire_buffer_binding(),
+                    accum.binding(),
+                ],
+            );
+            // Typical edge maps hold a tenth of the pixels or less.
+            let per_lane = u64::from((w * h / 10).div_ceil(lanes)) * u64::from(na);
+            self.run_looped(
+                "hough_vote",
+                &[(pipe, bind, [lanes / 64, 1, 1])],
+                per_lane,
+                None,
+            );
+        }
         // The peaks.
-        let peaks = self.output::<Gray>(2 * capacity + 1, 1)?;
-        self.encoder().clear_buffer(peaks.buffer(), 0, Some(4));
+        let peaks = self.list(2 * capacity + 1)?;
         let pipe = self.gpu.pipeline(Kernel::HoughPeaks, &Spec::plain())?;
         let u = self.uniform(bytemuck::cast_slice(&[na, nr, params.threshold, capacity]));
         let bind = self.bind_group(
@@ -386,10 +414,18 @@ impl Gpu {
     }
 }
 
+/// Pixels along a row an invocation of `hough/lines_points` takes on CPU adapters.
+const CPU_SEG: u32 = 16;
+
+fn points_spec(seg: u32) -> Spec {
+    Spec::plain().with("SEG", SpecValue::U32(seg))
+}
+
 /// Every kernel of the family, for naga validation.
 pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
-    [Kernel::HoughPoints, Kernel::HoughVote, Kernel::HoughPeaks]
+    [Kernel::HoughVote, Kernel::HoughVoteRows, Kernel::HoughPeaks]
         .into_iter()
         .map(|k| (k, Spec::plain()))
+        .chain([1, CPU_SEG].map(|s| (Kernel::HoughPoints, points_spec(s))))
         .collect()
 }
