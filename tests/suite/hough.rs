@@ -1,9 +1,9 @@
 //! Hough transforms against OpenCV on real edge maps (tests/data/make_hough_refs.py: cv2.Canny
 //! of opencv-doc's sudoku.png and building.jpg, and cv2's lines and segments on them).
 
-use crate::common::{data, gpu, load};
+use crate::common::{data, gpu, gpu_of_shape, load};
 use gpucv::hough::{hough_segments, HoughLines, HoughLinesP, Line, Segment};
-use gpucv::{GpuImage, Gray};
+use gpucv::{Gpu, GpuImage, GpuOptions, Gray, KernelShape};
 
 fn read_csv(name: &str) -> Vec<Vec<f64>> {
     std::fs::read_to_string(data(&format!("hough/{name}")))
@@ -58,9 +58,27 @@ fn check_lines(found: &[Line], want: &[Vec<f64>], what: &str) {
     );
 }
 
+/// Both shapes of the votes (CPU adapters: an invocation per angle, no atomics; GPUs: lanes
+/// over the points, atomics), and the CPU shape with its points split over dispatches of
+/// 5,000 (as where a driver cuts long loops), give cv2's lines.
 #[test]
 fn hough_lines_match_opencv() {
-    let g = gpu();
+    let split = Gpu::with_options(GpuOptions {
+        shape: Some(KernelShape::Cpu),
+        loop_budget: Some(5000),
+        ..Default::default()
+    })
+    .unwrap();
+    for g in [
+        gpu_of_shape(KernelShape::Cpu),
+        gpu_of_shape(KernelShape::Workgroup),
+        split,
+    ] {
+        lines_match_opencv(&g);
+    }
+}
+
+fn lines_match_opencv(g: &Gpu) {
     for (name, t) in [("sudoku", 150u32), ("building", 120)] {
         let (map, w, h) = edges(name);
         let img = GpuImage::<Gray>::from_slice(g, w, h, &map).unwrap();
@@ -218,4 +236,90 @@ fn hough_bad_input() {
             .to_string()
             .contains("8x8")
     );
+}
+
+/// More peaks than the first run has room for (4,096): a noisy map at a low threshold, against
+/// OpenCV's algorithm written out on the host here (the f32 tables, cvRound, the local
+/// maxima and the order).
+#[test]
+fn hough_lines_with_many_peaks_match_a_host_reference() {
+    let (w, h) = (160u32, 120u32);
+    let mut s = 0x2545_f491_4f6c_dd1du64;
+    let map: Vec<f32> = (0..w * h)
+        .map(|_| {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            if s % 100 < 4 {
+                255.0
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let theta = std::f64::consts::PI / 180.0;
+    let threshold = 3u32;
+    // The reference: 180 angles, 2 (w + h) + 1 distances.
+    let (na, nr) = (180usize, (2 * (w + h) + 1) as usize);
+    let irho = 1.0f32;
+    let mut ang = 0.0f32;
+    let table: Vec<(f32, f32)> = (0..na)
+        .map(|_| {
+            let a = f64::from(ang);
+            ang += theta as f32;
+            (
+                (a.cos() * f64::from(irho)) as f32,
+                (a.sin() * f64::from(irho)) as f32,
+            )
+        })
+        .collect();
+    let mut acc = vec![0u32; (na + 2) * (nr + 2)];
+    for y in 0..h {
+        for x in 0..w {
+            if map[(y * w + x) as usize] != 0.0 {
+                for (n, &(c, s)) in table.iter().enumerate() {
+                    let r = (x as f32 * c + y as f32 * s).round_ties_even() as i64
+                        + (nr as i64 - 1) / 2;
+                    acc[(n + 1) * (nr + 2) + r as usize + 1] += 1;
+                }
+            }
+        }
+    }
+    let mut want: Vec<(usize, u32)> = Vec::new();
+    for r in 0..nr {
+        for n in 0..na {
+            let b = (n + 1) * (nr + 2) + r + 1;
+            let v = acc[b];
+            if v > threshold
+                && v > acc[b - 1]
+                && v >= acc[b + 1]
+                && v > acc[b - nr - 2]
+                && v >= acc[b + nr + 2]
+            {
+                want.push((n * nr + r, v));
+            }
+        }
+    }
+    want.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    assert!(
+        want.len() > 4096,
+        "{} peaks: the map must overflow the first run",
+        want.len()
+    );
+    for g in [
+        gpu_of_shape(KernelShape::Cpu),
+        gpu_of_shape(KernelShape::Workgroup),
+    ] {
+        let img = GpuImage::<Gray>::from_slice(&g, w, h, &map).unwrap();
+        let found = g
+            .hough_lines(&img, &HoughLines::new(1.0, theta, threshold))
+            .unwrap();
+        assert_eq!(found.len(), want.len());
+        for (l, &(bin, v)) in found.iter().zip(&want) {
+            let (n, r) = (bin / nr, bin % nr);
+            assert_eq!(l.votes, v);
+            assert_eq!(l.rho, r as f32 - (nr - 1) as f32 * 0.5);
+            assert_eq!(l.theta, n as f32 * theta as f32);
+        }
+    }
 }
