@@ -98,6 +98,8 @@ kernels! {
     HoughVote => "hough/lines_vote",
     HoughVoteRows => "hough/lines_vote_rows",
     HoughPeaks => "hough/lines_peaks",
+    HoughCirclesVote => "hough/circles_vote",
+    HoughCirclesCentres => "hough/circles_centres",
     CornerResponse => "features/corner_response",
     CornerCandidates => "features/corner_candidates",
     SiftDog => "features/sift_dog",

@@ -1,4 +1,4 @@
-// Hough lines, first pass: the edge pixels (non-zero, as cv2.HoughLines takes an 8-bit edge
+// Hough transforms, first pass: the edge pixels (non-zero, as cv2.HoughLines takes an 8-bit edge
 // map) appended to a list by an atomic counter. Words: [0] the count, [1 + k] the k-th point
 // as x | y << 16 (in no particular order: the votes do not depend on it). An invocation
 // takes SEG pixels along a row (a specialisation: 1 on GPUs, more on CPU adapters, where each

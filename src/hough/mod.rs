@@ -7,13 +7,19 @@
 //! maxima above the threshold are picked on the GPU (`hough/lines_peaks`); the host only
 //! sorts the peaks, strongest first, as OpenCV does. One submission.
 //!
+//! Circles ([`Gpu::hough_circles`]): `cv2.HoughCircles` with `HOUGH_GRADIENT` (see
+//! [`HoughCircles`]): Canny, the centre votes and their peaks on the GPU, the radii on the
+//! host.
+//!
 //! Segments ([`Gpu::hough_lines_p`], [`hough_segments`]): OpenCV's probabilistic transform
 //! is sequential by construction (each point's votes depend on the segments already taken
 //! out, in an order drawn from OpenCV's random generator), so it runs on the host, the
 //! points visited in OpenCV's order with its generator: the segments are cv2.HoughLinesP's.
 
+mod circles;
 mod probabilistic;
 
+pub use circles::{Circle, HoughCircles};
 pub use probabilistic::hough_segments;
 
 use crate::error::{Error, Result};
@@ -240,24 +246,16 @@ pub(crate) struct Votes {
 }
 
 impl Recorder<'_> {
-    /// The Hough accumulator of an edge map (non-zero pixels are edges), `numrho` columns of
-    /// distance by `numangle` rows of angle, and its local maxima above the threshold
-    /// appended to a list with room for `capacity`.
-    pub(crate) fn hough_votes(
-        &mut self,
-        edges: &GpuImage<Gray>,
-        params: &HoughLines,
-        capacity: u32,
-    ) -> Result<Votes> {
-        params.check()?;
-        check_map(edges)?;
-        self.input(edges, "hough_lines")?;
+    /// The edge pixels (non-zero) of a map as a list (`hough/lines_points`): word 0 the
+    /// count, then `x | y << 16` a point, in no particular order.
+    pub(crate) fn edge_points(&mut self, edges: &GpuImage<Gray>) -> Result<GpuImage<Gray>> {
         let (w, h) = (edges.width(), edges.height());
-        let (na, nr) = accumulator_size(params, w, h)?;
-        // The point list: a count and a word a point.
         let points = self.list(w * h + 1)?;
-        let cpu = self.gpu.shape() == KernelShape::Cpu;
-        let seg = if cpu { CPU_SEG } else { 1 };
+        let seg = if self.gpu.shape() == KernelShape::Cpu {
+            CPU_SEG
+        } else {
+            1
+        };
         let pipe = self.gpu.pipeline(Kernel::HoughPoints, &points_spec(seg))?;
         let u = self.uniform(bytemuck::cast_slice(&[w, h, 0, 0]));
         let bind = self.bind_group(
@@ -272,6 +270,25 @@ impl Recorder<'_> {
             "hough_points",
             &[(pipe, bind, [w.div_ceil(16 * seg), h.div_ceil(16), 1])],
         );
+        Ok(points)
+    }
+
+    /// The Hough accumulator of an edge map (non-zero pixels are edges), `numrho` columns of
+    /// distance by `numangle` rows of angle, and its local maxima above the threshold
+    /// appended to a list with room for `capacity`.
+    pub(crate) fn hough_votes(
+        &mut self,
+        edges: &GpuImage<Gray>,
+        params: &HoughLines,
+        capacity: u32,
+    ) -> Result<Votes> {
+        params.check()?;
+        check_map(edges)?;
+        self.input(edges, "hough_lines")?;
+        let (w, h) = (edges.width(), edges.height());
+        let (na, nr) = accumulator_size(params, w, h)?;
+        let cpu = self.gpu.shape() == KernelShape::Cpu;
+        let points = self.edge_points(edges)?;
         // The votes.
         let accum = self.output::<Gray>(nr, na)?;
         self.encoder().clear_buffer(accum.buffer(), 0, None);
@@ -427,5 +444,6 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
         .into_iter()
         .map(|k| (k, Spec::plain()))
         .chain([1, CPU_SEG].map(|s| (Kernel::HoughPoints, points_spec(s))))
+        .chain(circles::kernel_specs())
         .collect()
 }

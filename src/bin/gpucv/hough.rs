@@ -1,10 +1,11 @@
-//! `gpucv lines`: Hough lines (cv2.HoughLines) or segments (cv2.HoughLinesP) of an edge map.
+//! `gpucv lines`: Hough lines (cv2.HoughLines) or segments (cv2.HoughLinesP) of an edge map;
+//! `gpucv circles`: circles of an image (cv2.HoughCircles, HOUGH_GRADIENT).
 
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use gpucv::hough::{HoughLines, HoughLinesP, Line, Segment};
+use gpucv::hough::{Circle, HoughCircles, HoughLines, HoughLinesP, Line, Segment};
 use gpucv::io::Depth;
 use gpucv::{Error, Gpu, GpuImage, Gray, Result};
 
@@ -106,6 +107,64 @@ impl LinesArgs {
     }
 }
 
+#[derive(Args)]
+pub struct CirclesArgs {
+    /// Input image (8-bit levels; colour is taken as Rec. 601 grey).
+    input: PathBuf,
+    /// Inverse resolution of the centre accumulator (1: the image's).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    dp: f64,
+    /// Smallest distance between two centres, pixels.
+    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
+    min_dist: f64,
+    /// Canny's upper threshold (the lower is half of it).
+    #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
+    param1: f64,
+    /// Votes a centre needs.
+    #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
+    param2: f64,
+    /// Smallest radius, pixels.
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
+    min_radius: i32,
+    /// Largest radius, pixels (0: the image's larger side; below 0: the centres only).
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
+    max_radius: i32,
+    /// Also draw the circles in red over the image's grey levels into this image.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+}
+
+impl CirclesArgs {
+    pub fn run(self) -> Result<()> {
+        if let Some(out) = &self.output {
+            check_output(&self.input, out)?;
+        }
+        let img = Planes::read(&self.input)?;
+        let grey = img.luma();
+        let gpu = Gpu::new()?;
+        let g = GpuImage::<Gray>::from_slice(&gpu, img.width, img.height, &grey)?;
+        let params = HoughCircles {
+            param1: self.param1,
+            param2: self.param2,
+            min_radius: self.min_radius,
+            max_radius: self.max_radius,
+            ..HoughCircles::new(self.dp, self.min_dist)
+        };
+        let circles = gpu.hough_circles(&g, &params)?;
+        let mut text = String::new();
+        let mut overlay = Overlay::new(&img, &grey);
+        for c in &circles {
+            writeln!(text, "{} {} {}", c.x, c.y, c.radius).expect("a String");
+            overlay.circle(c);
+        }
+        if let Some(path) = &self.output {
+            overlay.write(path)?;
+        }
+        print!("{text}");
+        Ok(())
+    }
+}
+
 /// The edge map in grey with the detections drawn in red.
 struct Overlay {
     width: u32,
@@ -164,6 +223,21 @@ impl Overlay {
             x0 + reach * s,
             y0 - reach * c,
         );
+    }
+
+    /// A circle's outline (a point every half pixel of arc), its centre a cross.
+    fn circle(&mut self, c: &Circle) {
+        let (x, y, r) = (f64::from(c.x), f64::from(c.y), f64::from(c.radius));
+        let steps = (4.0 * std::f64::consts::PI * r).ceil().max(8.0) as usize;
+        for k in 0..steps {
+            let a = k as f64 * std::f64::consts::TAU / steps as f64;
+            self.put(
+                (x + r * a.cos()).round() as i64,
+                (y + r * a.sin()).round() as i64,
+            );
+        }
+        self.run(x - 3.0, y, x + 3.0, y);
+        self.run(x, y - 3.0, x, y + 3.0);
     }
 
     fn write(self, path: &Path) -> Result<()> {

@@ -81,6 +81,9 @@ enum Command {
     /// Hough lines of an edge map (cv2.HoughLines): `rho theta_radians votes` per line,
     /// strongest first; --segments for cv2.HoughLinesP's `x1 y1 x2 y2`.
     Lines(hough::LinesArgs),
+    /// Circles of an image (cv2.HoughCircles, HOUGH_GRADIENT): `x y radius` per line,
+    /// strongest first.
+    Circles(hough::CirclesArgs),
     /// Template matching (cv2.matchTemplate): writes the score map and prints the best
     /// positions as `x y score scale`, one per line, best first.
     Match(matching::MatchArgs),
@@ -141,6 +144,7 @@ fn run(command: Command) -> Result<()> {
         Command::Blend(args) => args.run(),
         Command::Canny(args) => args.run(),
         Command::Lines(args) => args.run(),
+        Command::Circles(args) => args.run(),
         Command::Match(args) => args.run(),
         Command::Stereo(args) => args.run(),
         Command::Corners(args) => args.run(),
