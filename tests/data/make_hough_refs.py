@@ -7,7 +7,9 @@ numpy and Debian's opencv-doc images, see ../shared/DATA.md; the tests need no P
 For sudoku.png and building.jpg: the cv2.Canny edge map (PNG, 0/255) and, on it,
 cv2.HoughLinesWithAccumulator's lines (rho,theta,votes; floats as Python writes them, exact)
 for a threshold and for a range of angles, and cv2.HoughLinesP's segments (x1,y1,x2,y2), all
-with rho 1 and theta pi/180, to tests/data/hough/.
+with rho 1 and theta pi/180; for smarties.png, its grey levels as cv2.imread reads them (PNG)
+and cv2.HoughCircles's circles (x,y,radius) with HOUGH_GRADIENT for a few parameter sets; all
+to tests/data/hough/.
 """
 import os
 import sys
@@ -23,6 +25,12 @@ CASES = (
     ("building", "building.jpg", 50, 200, 120, 60, 40, 5),
 )
 THETA = np.pi / 180
+# name, dp, minDist, param1, param2, minRadius, maxRadius
+CIRCLES = (
+    ("default", 1, 20, 100, 30, 0, 0),
+    ("dp2_r10_40", 2, 20, 100, 30, 10, 40),
+    ("centres", 1, 20, 100, 30, 0, -1),
+)
 
 
 def write_lines(path, lines):
@@ -50,6 +58,16 @@ def main():
             for x1, y1, x2, y2 in segs.reshape(-1, 4):
                 f.write(f"{x1},{y1},{x2},{y2}\n")
         print(name, edges.shape, int((edges > 0).sum()), "edge pixels")
+    grey = cv2.imread(os.path.join(src, "smarties.png"), cv2.IMREAD_GRAYSCALE)
+    cv2.imwrite(os.path.join(OUT, "smarties_gray.png"), grey)
+    for tag, dp, min_dist, p1, p2, min_r, max_r in CIRCLES:
+        found = cv2.HoughCircles(grey, cv2.HOUGH_GRADIENT, dp, min_dist, param1=p1, param2=p2,
+                                 minRadius=min_r, maxRadius=max_r)
+        with open(os.path.join(OUT, f"smarties_circles_{tag}.csv"), "w") as f:
+            f.write("x,y,radius\n")
+            for x, y, r in (found.reshape(-1, 3) if found is not None else []):
+                f.write(f"{float(x)!r},{float(y)!r},{float(r)!r}\n")
+        print("smarties", tag, 0 if found is None else found.shape[1], "circles")
 
 
 if __name__ == "__main__":

@@ -2,7 +2,7 @@
 //! of opencv-doc's sudoku.png and building.jpg, and cv2's lines and segments on them).
 
 use crate::common::{data, gpu, gpu_of_shape, load};
-use gpucv::hough::{hough_segments, HoughLines, HoughLinesP, Line, Segment};
+use gpucv::hough::{hough_segments, HoughCircles, HoughLines, HoughLinesP, Line, Segment};
 use gpucv::{Gpu, GpuImage, GpuOptions, Gray, KernelShape};
 
 fn read_csv(name: &str) -> Vec<Vec<f64>> {
@@ -321,5 +321,137 @@ fn hough_lines_with_many_peaks_match_a_host_reference() {
             assert_eq!(l.rho, r as f32 - (nr - 1) as f32 * 0.5);
             assert_eq!(l.theta, n as f32 * theta as f32);
         }
+    }
+}
+
+/// gpucv's circles against cv2.HoughCircles (HOUGH_GRADIENT) on opencv-doc's smarties.png
+/// (its grey levels as cv2.imread reads them), for OpenCV's whole radius range, dp 2 with a
+/// radius range, and the centres only. On lavapipe the lists are identical (Canny is
+/// OpenCV's to the bit, and the votes' fixed point and the radius histogram are OpenCV's);
+/// the assertion is the tolerance (each of cv2's circles within 2 px in centre and
+/// radius, counts within 10 %) and at least 90 % of the circles identical, for GPUs that
+/// round a vote's direction differently.
+#[test]
+fn hough_circles_match_opencv() {
+    let g = gpu();
+    let img = load("hough/smarties_gray.png");
+    let gi =
+        GpuImage::<Gray>::from_slice(g, img.width as u32, img.height as u32, &img.data).unwrap();
+    for (tag, dp, min_r, max_r) in [
+        ("default", 1.0, 0, 0),
+        ("dp2_r10_40", 2.0, 10, 40),
+        ("centres", 1.0, 0, -1),
+    ] {
+        let p = HoughCircles {
+            param1: 100.0,
+            param2: 30.0,
+            min_radius: min_r,
+            max_radius: max_r,
+            ..HoughCircles::new(dp, 20.0)
+        };
+        let found = g.hough_circles(&gi, &p).unwrap();
+        let want = read_csv(&format!("smarties_circles_{tag}.csv"));
+        let same = found
+            .iter()
+            .zip(&want)
+            .filter(|(c, w)| c.x == w[0] as f32 && c.y == w[1] as f32 && c.radius == w[2] as f32)
+            .count();
+        println!(
+            "{tag}: cv2 {} circles, gpucv {}, {same} identical in the same place",
+            want.len(),
+            found.len()
+        );
+        assert!(
+            found.len().abs_diff(want.len()) * 10 <= want.len(),
+            "{tag}: {} against {}",
+            found.len(),
+            want.len()
+        );
+        for w in &want {
+            assert!(
+                found.iter().any(
+                    |c| (f64::from(c.x) - w[0]).hypot(f64::from(c.y) - w[1]) <= 2.0
+                        && (f64::from(c.radius) - w[2]).abs() <= 2.0
+                ),
+                "{tag}: cv2's circle {w:?} not found in {found:?}"
+            );
+        }
+        assert!(
+            same * 10 >= 9 * want.len(),
+            "{tag}: {same} of {} identical",
+            want.len()
+        );
+        if max_r < 0 {
+            assert!(found.iter().all(|c| c.radius == 0.0));
+        }
+    }
+}
+
+/// Discs drawn at known centres and radii are found there (within a pixel), strongest (the
+/// largest) first; a flat image has none.
+#[test]
+fn hough_circles_find_drawn_discs() {
+    let g = gpu();
+    let (w, h) = (200u32, 150u32);
+    let discs = [
+        (60.0f32, 70.0f32, 30.0f32),
+        (145.0, 50.0, 20.0),
+        (140.0, 110.0, 25.0),
+    ];
+    let img: Vec<f32> = (0..w * h)
+        .map(|i| {
+            let (x, y) = ((i % w) as f32, (i / w) as f32);
+            let inside = discs.iter().any(|&(cx, cy, r)| (x - cx).hypot(y - cy) <= r);
+            if inside {
+                200.0
+            } else {
+                50.0
+            }
+        })
+        .collect();
+    let gi = GpuImage::<Gray>::from_slice(g, w, h, &img).unwrap();
+    // (cv2.HoughCircles finds none of them above 20 votes either: a hard disc's gradients
+    // point to a few directions, and its votes spread around the centre.)
+    let p = HoughCircles {
+        param1: 100.0,
+        param2: 10.0,
+        min_radius: 10,
+        max_radius: 40,
+        ..HoughCircles::new(1.0, 30.0)
+    };
+    let found = g.hough_circles(&gi, &p).unwrap();
+    assert_eq!(found.len(), 3, "{found:?}");
+    for &(cx, cy, r) in &discs {
+        assert!(
+            found
+                .iter()
+                .any(|c| (c.x - cx).hypot(c.y - cy) <= 1.0 && (c.radius - r).abs() <= 1.0),
+            "disc ({cx}, {cy}, {r}) not in {found:?}"
+        );
+    }
+    assert!(found.windows(2).all(|p| p[0].support >= p[1].support));
+    let flat = GpuImage::<Gray>::from_slice(g, w, h, &vec![90.0; (w * h) as usize]).unwrap();
+    assert!(g.hough_circles(&flat, &p).unwrap().is_empty());
+    // Bad parameters.
+    for (bad, what) in [
+        (HoughCircles { dp: 0.0, ..p }, "dp"),
+        (
+            HoughCircles {
+                min_dist: -1.0,
+                ..p
+            },
+            "min_dist",
+        ),
+        (
+            HoughCircles {
+                param1: f64::NAN,
+                ..p
+            },
+            "param1",
+        ),
+        (HoughCircles { param2: 0.0, ..p }, "param2"),
+    ] {
+        let msg = g.hough_circles(&gi, &bad).unwrap_err().to_string();
+        assert!(msg.contains(what), "{what}: {msg}");
     }
 }
