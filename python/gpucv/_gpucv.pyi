@@ -49,6 +49,8 @@ def HoughLinesWithAccumulator(image: Array, rho: float, theta: float, threshold:
     """cv2.HoughLinesWithAccumulator: N x 3 float32 (rho, theta, votes)."""
 def HoughLinesP(image: Array, rho: float, theta: float, threshold: int, lines: Optional[Array] = ..., minLineLength: float = ..., maxLineGap: float = ...) -> npt.NDArray[np.int32]:
     """cv2.HoughLinesP: N x 4 int32 segments (x1, y1, x2, y2) in cv2's order."""
+def HoughCircles(image: Array, method: int, dp: float, minDist: float, circles: Optional[Array] = ..., param1: float = ..., param2: float = ..., minRadius: int = ..., maxRadius: int = ...) -> Optional[npt.NDArray[np.float32]]:
+    """cv2.HoughCircles with HOUGH_GRADIENT: 1 x N x 3 float32 (x, y, radius), strongest first, or None."""
 def goodFeaturesToTrack(image: Array, maxCorners: int, qualityLevel: float, minDistance: float, corners: Optional[Array] = ..., mask: None = ..., blockSize: int = ..., useHarrisDetector: bool = ..., k: float = ...) -> npt.NDArray[np.float32]:
     """cv2.goodFeaturesToTrack: N x 1 x 2 float32 corners."""
 def calcOpticalFlowPyrLK(prevImg: Array, nextImg: Array, prevPts: npt.NDArray[np.float32], nextPts: Optional[Array] = ..., status: Optional[Array] = ..., err: Optional[Array] = ..., winSize: Tuple[int, int] = ..., maxLevel: int = ...) -> Tuple[npt.NDArray[np.float32], npt.NDArray[np.uint8], npt.NDArray[np.float32]]:

@@ -142,3 +142,50 @@ pub(crate) fn hough_lines_p<'py>(
         |n| vec![n, 4],
     )
 }
+
+/// cv2.HoughCircles(image, method, dp, minDist, circles=None, param1=100, param2=100,
+/// minRadius=0, maxRadius=0) with HOUGH_GRADIENT (3): a grey image's circles as a
+/// 1 x N x 3 float32 array (x, y, radius), strongest first; None where there are none, as cv2.
+#[pyfunction]
+#[pyo3(name = "HoughCircles", signature = (image, method, dp, minDist, circles=None, param1=100.0, param2=100.0, minRadius=0, maxRadius=0))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+pub(crate) fn hough_circles<'py>(
+    py: Python<'py>,
+    image: &Bound<'py, PyAny>,
+    method: i32,
+    dp: f64,
+    minDist: f64,
+    circles: Option<&Bound<'py, PyAny>>,
+    param1: f64,
+    param2: f64,
+    minRadius: i32,
+    maxRadius: i32,
+) -> PyResult<Bound<'py, PyAny>> {
+    let _ = circles;
+    if method != 3 {
+        return Err(PyValueError::new_err(format!(
+            "HoughCircles: method {method} is not HOUGH_GRADIENT (3); gpucv has no HOUGH_GRADIENT_ALT"
+        )));
+    }
+    let px = grey_input(host_pixels(image)?, "HoughCircles")?;
+    let params = gpucv::hough::HoughCircles {
+        param1,
+        param2,
+        min_radius: minRadius,
+        max_radius: maxRadius,
+        ..gpucv::hough::HoughCircles::new(dp, minDist)
+    };
+    let gpu = default_gpu()?;
+    let found = py
+        .detach(|| {
+            let img = GpuImage::<Gray>::from_slice(&gpu, px.width, px.height, &px.data)?;
+            gpu.hough_circles(&img, &params)
+        })
+        .map_err(py_err)?;
+    if found.is_empty() {
+        return Ok(py.None().into_bound(py));
+    }
+    let n = found.len();
+    let flat: Vec<f32> = found.iter().flat_map(|c| [c.x, c.y, c.radius]).collect();
+    Ok(PyArray1::from_vec(py, flat).reshape(vec![1, n, 3])?.into_any())
+}

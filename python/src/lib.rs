@@ -66,6 +66,7 @@ fn _gpucv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(hough_lines, m)?)?;
     m.add_function(wrap_pyfunction!(hough_lines_with_accumulator, m)?)?;
     m.add_function(wrap_pyfunction!(hough_lines_p, m)?)?;
+    m.add_function(wrap_pyfunction!(hough_circles, m)?)?;
     m.add_function(wrap_pyfunction!(box_filter, m)?)?;
     m.add_function(wrap_pyfunction!(blur, m)?)?;
     m.add_function(wrap_pyfunction!(filter_2d, m)?)?;

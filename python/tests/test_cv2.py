@@ -588,3 +588,22 @@ def test_hough_lines_and_segments_match_opencv():
         gpucv.HoughLines(edges, 0, theta, 10)
     with pytest.raises(ValueError, match="srn"):
         gpucv.HoughLines(edges, 1, theta, 10, srn=2, stn=2)
+
+
+def test_hough_circles_match_opencv():
+    # smarties.png's grey levels as cv2.imread reads them (tests/data/make_hough_refs.py).
+    grey = image("hough/smarties_gray.png")
+    for kw in (dict(param1=100, param2=30), dict(param1=100, param2=30, minRadius=10, maxRadius=40),
+               dict(param1=100, param2=30, maxRadius=-1)):
+        got = gpucv.HoughCircles(grey, gpucv.HOUGH_GRADIENT, 1, 20, **kw)
+        want = cv2.HoughCircles(grey, cv2.HOUGH_GRADIENT, 1, 20, **kw)
+        # The same circles in the same order (lavapipe; see tests/suite/hough.rs).
+        assert got.dtype == want.dtype and got.shape == want.shape, (got.shape, want.shape)
+        assert np.array_equal(got, want), kw
+    flat = np.full((40, 40), 90, np.uint8)
+    assert gpucv.HoughCircles(flat, gpucv.HOUGH_GRADIENT, 1, 20) is None
+    assert cv2.HoughCircles(flat, cv2.HOUGH_GRADIENT, 1, 20) is None
+    with pytest.raises(ValueError, match="HOUGH_GRADIENT"):
+        gpucv.HoughCircles(grey, 4, 1, 20)
+    with pytest.raises(ValueError, match="dp"):
+        gpucv.HoughCircles(grey, gpucv.HOUGH_GRADIENT, 0, 20)

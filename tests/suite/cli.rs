@@ -2032,3 +2032,33 @@ fn lines_command_prints_opencvs_lines_and_segments() {
     fails_with(&out, "--segments");
     assert!(out.stdout.is_empty());
 }
+
+/// `gpucv circles` prints cv2.HoughCircles's circles (`x y radius`, strongest first) as
+/// tests/data/make_hough_refs.py recorded them and draws them with -o; bad parameters fail
+/// with one line.
+#[test]
+fn circles_command_prints_opencvs_circles() {
+    let img = data("hough/smarties_gray.png");
+    let overlay = tmp("smarties_circles.png");
+    let _ = std::fs::remove_file(&overlay);
+    let out = gpucv(&["circles", img.to_str().unwrap(), "-o", overlay.to_str().unwrap()]);
+    ok(&out);
+    let want = std::fs::read_to_string(data("hough/smarties_circles_default.csv")).unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(text.lines().count(), want.lines().count() - 1, "{text}");
+    for (got, want) in text.lines().zip(want.lines().skip(1)) {
+        let g: Vec<f64> = got.split(' ').map(|v| v.parse().unwrap()).collect();
+        let w: Vec<f64> = want.split(',').map(|v| v.parse().unwrap()).collect();
+        assert!(
+            (g[0] - w[0]).hypot(g[1] - w[1]) <= 2.0 && (g[2] - w[2]).abs() <= 2.0,
+            "{got} against cv2's {want}"
+        );
+    }
+    let drawn = load_path(&overlay);
+    assert_eq!((drawn.width, drawn.height), (413, 356));
+    let out = gpucv(&["circles", img.to_str().unwrap(), "--dp", "0"]);
+    fails_with(&out, "dp");
+    let out = gpucv(&["circles", img.to_str().unwrap(), "--param2", "-3"]);
+    fails_with(&out, "param2");
+    assert!(out.stdout.is_empty());
+}
