@@ -220,9 +220,16 @@ def features_workloads():
     hx, hy = i % 1920, i // 1920
     on = (hx % 40 == 0) | (hy % 40 == 0) | ((hx + hy) % 97 == 0) | ((i * np.uint64(2654435761)) % 100 == 0)
     grid = np.where(on, 255, 0).astype(np.uint8).reshape(1080, 1920)
+    # Hough circles of src/bench.rs's disc_scene: discs of radius 20 to 35 on a 120-pixel grid.
+    dx, dy = (hx // 120 * 120 + 60).astype(np.int64), (hy // 120 * 120 + 60).astype(np.int64)
+    rr = 20 + 5 * ((hx // 120 + hy // 120) % 4).astype(np.int64)
+    inside = (hx.astype(np.int64) - dx) ** 2 + (hy.astype(np.int64) - dy) ** 2 <= rr * rr
+    discs = (np.where(inside, 200, 60) + (i * np.uint64(2654435761)) % 31).astype(np.uint8).reshape(1080, 1920)
     sift = cv2.SIFT_create()
     orb = cv2.ORB_create()
     return {
+        "hough_circles_1920x1080_discs": lambda: cv2.HoughCircles(discs, cv2.HOUGH_GRADIENT, 1, 20, param1=100,
+                                                                  param2=15, minRadius=15, maxRadius=45),
         "hough_lines_1920x1080_grid_edges": lambda: cv2.HoughLines(grid, 1, np.pi / 180, 200),
         "sift_1920x1080": lambda: sift.detectAndCompute(scene, None),
         "orb_1920x1080": lambda: orb.detectAndCompute(scene, None),

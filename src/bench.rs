@@ -481,6 +481,26 @@ pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
         gpu.orb_timed(&scene, &orb_params, None, &mut ops)?;
     }
     let orb = Timed::of(&ops, runs, Vec::new()).rows("orb_1920x1080", 1920 * 1080 * 4, "orb_");
+    // Hough circles read the centres back and estimate the radii on the host: timed through
+    // their own submissions, the host's part (wall time) a stage of its own.
+    let discs = GpuImage::<Gray>::from_slice(gpu, 1920, 1080, &disc_scene(1920, 1080))?;
+    let circle_params = crate::hough::HoughCircles {
+        param1: 100.0,
+        param2: 15.0,
+        min_radius: 15,
+        max_radius: 45,
+        ..crate::hough::HoughCircles::new(1.0, 20.0)
+    };
+    gpu.hough_circles(&discs, &circle_params)?;
+    let mut ops = Vec::new();
+    for _ in 0..runs {
+        gpu.hough_circles_timed(&discs, &circle_params, &mut ops)?;
+    }
+    let circles = Timed::of(&ops, runs, Vec::new()).rows(
+        "hough_circles_1920x1080_discs",
+        1920 * 1080 * 4,
+        "hough_",
+    );
     for (name, bytes, work) in &workloads {
         let runs = if name.starts_with("sift") {
             iters.clamp(1, 3)
@@ -490,7 +510,23 @@ pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
         rows.extend(time_workload(gpu, work, runs)?.rows(name, *bytes, "sift_"));
     }
     rows.extend(orb);
+    rows.extend(circles);
     Ok(rows)
+}
+
+/// The Hough circles bench scene: discs of radius 20 to 35 (200 on 60) on a 120-pixel grid,
+/// with noise of 0 to 30 levels. The same in `benches/opencv_compare.py`.
+pub fn disc_scene(w: u32, h: u32) -> Vec<f32> {
+    (0..u64::from(w) * u64::from(h))
+        .map(|i| {
+            let (x, y) = ((i % u64::from(w)) as i64, (i / u64::from(w)) as i64);
+            let (cx, cy) = (x / 120 * 120 + 60, y / 120 * 120 + 60);
+            let r = 20 + 5 * ((x / 120 + y / 120) % 4);
+            let inside = (x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r;
+            let noise = ((i * 2654435761) % 31) as f32;
+            (if inside { 200.0 } else { 60.0 }) + noise
+        })
+        .collect()
 }
 
 /// The SIFT bench scene: tests/data/camera_256.png mirrored into a 512x512 block (the image,

@@ -187,5 +187,7 @@ pub(crate) fn hough_circles<'py>(
     }
     let n = found.len();
     let flat: Vec<f32> = found.iter().flat_map(|c| [c.x, c.y, c.radius]).collect();
-    Ok(PyArray1::from_vec(py, flat).reshape(vec![1, n, 3])?.into_any())
+    Ok(PyArray1::from_vec(py, flat)
+        .reshape(vec![1, n, 3])?
+        .into_any())
 }

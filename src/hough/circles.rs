@@ -107,7 +107,8 @@ impl Gpu {
         self.hough_circles_timed(img, params, &mut Vec::new())
     }
 
-    /// As [`Gpu::hough_circles`], adding the GPU time of its operations to `timings`.
+    /// As [`Gpu::hough_circles`], adding the GPU time of its operations to `timings`, and the
+    /// host's radius estimation (wall time) as `host_radii`.
     pub fn hough_circles_timed(
         &self,
         img: &GpuImage<Gray>,
@@ -229,20 +230,29 @@ impl Gpu {
                 }
                 return Ok(out);
             }
-            let pts: Vec<(f32, f32)> = words(&support, 1 + u64::from(nz))?[1..]
-                .iter()
-                .map(|&p| ((p & 0xffff) as f32, (p >> 16) as f32))
-                .collect();
+            // The support as a map, so that each centre reads only the window its radii
+            // reach (as OpenCV's NZPointSet).
+            let mut map = vec![false; (w * h) as usize];
+            for &p in &words(&support, 1 + u64::from(nz))?[1..] {
+                map[((p >> 16) * w + (p & 0xffff)) as usize] = true;
+            }
+            let support_map = SupportMap { map, w, h };
+            let started = std::time::Instant::now();
             let mut circles: Vec<Circle> = cells
                 .iter()
                 .filter_map(|&(cell, _)| {
                     let (x, y) = (cell % step, cell / step);
                     let centre = ((x as f32 + 0.5) * dp, (y as f32 + 0.5) * dp);
-                    estimate_radius(centre, &pts, min_r, max_r, dp, threshold)
+                    estimate_radius(centre, &support_map, min_r, max_r, dp, threshold)
                 })
                 .collect();
             circles.sort_by(support_order);
-            return Ok(remove_overlaps(circles, min_dist));
+            let circles = remove_overlaps(circles, min_dist);
+            timings.push(OpTiming {
+                label: "host_radii".into(),
+                gpu_ms: started.elapsed().as_secs_f64() * 1e3,
+            });
+            return Ok(circles);
         }
     }
 }
@@ -286,9 +296,16 @@ fn remove_overlaps(mut circles: Vec<Circle>, min_dist: f32) -> Vec<Circle> {
 /// OpenCV's radius of a centre: the edge pixels between the radii binned 10 to a `dp`, and
 /// from the outermost bin inwards, windows of 10 bins compared by support per unit of
 /// radius; the circle is kept where its support exceeds the threshold.
+/// The edge pixels with a gradient, as a `w x h` map.
+struct SupportMap {
+    map: Vec<bool>,
+    w: u32,
+    h: u32,
+}
+
 fn estimate_radius(
     centre: (f32, f32),
-    pts: &[(f32, f32)],
+    support: &SupportMap,
     min_r: i32,
     max_r: i32,
     dr: f32,
@@ -299,15 +316,27 @@ fn estimate_radius(
     let (min2, max2) = ((min_r as f32) * min_r as f32, (max_r as f32) * max_r as f32);
     let mut bins = vec![0i32; n_bins.max(0) as usize];
     let mut any = false;
-    for &(px, py) in pts {
-        let (dx, dy) = (centre.0 - px, centre.1 - py);
-        let r2 = dx * dx + dy * dy;
-        if min2 <= r2 && r2 <= max2 {
-            any = true;
-            let v = ((r2.sqrt() - min_r as f32) / dr * PER_DR as f32).round_ties_even() as i32;
-            let bin = v.min(n_bins - 1).max(0);
-            if let Some(b) = bins.get_mut(bin as usize) {
-                *b += 1;
+    // The window the radii reach (OpenCV's, truncated toward zero).
+    let outer = (max_r + 1) as f32;
+    let xs = ((centre.0 - outer) as i32).max(0)..((centre.0 + outer) as i32).min(support.w as i32);
+    let ys = ((centre.1 - outer) as i32).max(0)..((centre.1 + outer) as i32).min(support.h as i32);
+    for y in ys {
+        let dy = centre.1 - y as f32;
+        let dy2 = dy * dy;
+        let row = &support.map[(y as u32 * support.w) as usize..][..support.w as usize];
+        for x in xs.clone() {
+            if !row[x as usize] {
+                continue;
+            }
+            let dx = centre.0 - x as f32;
+            let r2 = dx * dx + dy2;
+            if min2 <= r2 && r2 <= max2 {
+                any = true;
+                let v = ((r2.sqrt() - min_r as f32) / dr * PER_DR as f32).round_ties_even() as i32;
+                let bin = v.min(n_bins - 1).max(0);
+                if let Some(b) = bins.get_mut(bin as usize) {
+                    *b += 1;
+                }
             }
         }
     }

@@ -2041,7 +2041,12 @@ fn circles_command_prints_opencvs_circles() {
     let img = data("hough/smarties_gray.png");
     let overlay = tmp("smarties_circles.png");
     let _ = std::fs::remove_file(&overlay);
-    let out = gpucv(&["circles", img.to_str().unwrap(), "-o", overlay.to_str().unwrap()]);
+    let out = gpucv(&[
+        "circles",
+        img.to_str().unwrap(),
+        "-o",
+        overlay.to_str().unwrap(),
+    ]);
     ok(&out);
     let want = std::fs::read_to_string(data("hough/smarties_circles_default.csv")).unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
