@@ -94,6 +94,8 @@ kernels! {
     StereoFillGroup => "stereo/fill_group",
     StereoDepth => "stereo/depth",
     StereoColormap => "stereo/colormap",
+    KmeansAssign => "cluster/kmeans_assign",
+    KmeansReduce => "cluster/kmeans_reduce",
     HoughPoints => "hough/lines_points",
     HoughVote => "hough/lines_vote",
     HoughVoteRows => "hough/lines_vote_rows",

@@ -16,6 +16,7 @@
 
 pub mod bench;
 pub mod border;
+pub mod cluster;
 pub mod color;
 pub mod cpu;
 pub mod demo;
@@ -64,6 +65,7 @@ pub fn kernel_specs() -> Vec<(kernels::Kernel, kernels::Spec)> {
         geometry::kernel_specs,
         edges::kernel_specs,
         hough::kernel_specs,
+        cluster::kernel_specs,
         matching::kernel_specs,
         stitch::kernel_specs,
         stereo::kernel_specs,

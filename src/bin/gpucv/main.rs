@@ -10,6 +10,7 @@
 //! several commands share, `files` the image reading, output checks and kernel files.
 
 mod args;
+mod cluster;
 mod edges;
 mod features;
 mod files;
@@ -84,6 +85,9 @@ enum Command {
     /// Circles of an image (cv2.HoughCircles, HOUGH_GRADIENT): `x y radius` per line,
     /// strongest first.
     Circles(hough::CirclesArgs),
+    /// Colour quantisation by k-means (cv2.kmeans on the pixels, k-means++): writes the
+    /// quantised image and prints `compactness C`.
+    Kmeans(cluster::KmeansArgs),
     /// Template matching (cv2.matchTemplate): writes the score map and prints the best
     /// positions as `x y score scale`, one per line, best first.
     Match(matching::MatchArgs),
@@ -145,6 +149,7 @@ fn run(command: Command) -> Result<()> {
         Command::Canny(args) => args.run(),
         Command::Lines(args) => args.run(),
         Command::Circles(args) => args.run(),
+        Command::Kmeans(args) => args.run(),
         Command::Match(args) => args.run(),
         Command::Stereo(args) => args.run(),
         Command::Corners(args) => args.run(),
