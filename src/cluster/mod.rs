@@ -276,7 +276,7 @@ impl Gpu {
     /// cv2.kmeans(data, k, None, criteria, attempts, flags)`: the most compact attempt's
     /// compactness, labels and centres.
     pub fn kmeans(&self, data: &[f32], dims: usize, params: &KMeans) -> Result<Clusters> {
-        if dims == 0 || data.is_empty() || data.len() % dims != 0 {
+        if dims == 0 || data.is_empty() || !data.len().is_multiple_of(dims) {
             return Err(Error::param(
                 "samples",
                 format!(
