@@ -3,6 +3,7 @@
 //! run on lavapipe where there is no GPU, and none is skipped. (The parser fuzzing, which
 //! counts every allocation, is its own binary: tests/fuzz.rs.)
 
+mod cluster;
 mod common;
 
 #[cfg(feature = "cli")]
