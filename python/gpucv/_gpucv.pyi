@@ -51,6 +51,10 @@ def HoughLinesP(image: Array, rho: float, theta: float, threshold: int, lines: O
     """cv2.HoughLinesP: N x 4 int32 segments (x1, y1, x2, y2) in cv2's order."""
 def HoughCircles(image: Array, method: int, dp: float, minDist: float, circles: Optional[Array] = ..., param1: float = ..., param2: float = ..., minRadius: int = ..., maxRadius: int = ...) -> Optional[npt.NDArray[np.float32]]:
     """cv2.HoughCircles with HOUGH_GRADIENT: 1 x N x 3 float32 (x, y, radius), strongest first, or None."""
+def kmeans(data: npt.NDArray[np.float32], K: int, bestLabels: None, criteria: Tuple[int, int, float], attempts: int, flags: int, centers: None = ...) -> Tuple[float, npt.NDArray[np.int32], npt.NDArray[np.float32]]:
+    """cv2.kmeans (KMEANS_PP_CENTERS or KMEANS_RANDOM_CENTERS): (compactness, labels, centers)."""
+def setRNGSeed(seed: int) -> None:
+    """cv2.setRNGSeed: the generator kmeans draws from."""
 def goodFeaturesToTrack(image: Array, maxCorners: int, qualityLevel: float, minDistance: float, corners: Optional[Array] = ..., mask: None = ..., blockSize: int = ..., useHarrisDetector: bool = ..., k: float = ...) -> npt.NDArray[np.float32]:
     """cv2.goodFeaturesToTrack: N x 1 x 2 float32 corners."""
 def calcOpticalFlowPyrLK(prevImg: Array, nextImg: Array, prevPts: npt.NDArray[np.float32], nextPts: Optional[Array] = ..., status: Optional[Array] = ..., err: Optional[Array] = ..., winSize: Tuple[int, int] = ..., maxLevel: int = ...) -> Tuple[npt.NDArray[np.float32], npt.NDArray[np.uint8], npt.NDArray[np.float32]]:

@@ -34,6 +34,7 @@ macro_rules! per_plane {
     };
 }
 
+mod cluster;
 mod context;
 mod convert;
 mod derivatives;
@@ -51,8 +52,8 @@ mod stitch;
 
 use prelude::*;
 use {
-    context::*, derivatives::*, features::*, filters::*, flow::*, frequency::*, geometry::*,
-    hough::*, io::*, matching::*, pyramid::*, stereo::*, stitch::*,
+    cluster::*, context::*, derivatives::*, features::*, filters::*, flow::*, frequency::*,
+    geometry::*, hough::*, io::*, matching::*, pyramid::*, stereo::*, stitch::*,
 };
 
 /// gpucv's Python module (the package `gpucv` re-exports it).
@@ -67,6 +68,8 @@ fn _gpucv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(hough_lines_with_accumulator, m)?)?;
     m.add_function(wrap_pyfunction!(hough_lines_p, m)?)?;
     m.add_function(wrap_pyfunction!(hough_circles, m)?)?;
+    m.add_function(wrap_pyfunction!(kmeans, m)?)?;
+    m.add_function(wrap_pyfunction!(set_rng_seed, m)?)?;
     m.add_function(wrap_pyfunction!(box_filter, m)?)?;
     m.add_function(wrap_pyfunction!(blur, m)?)?;
     m.add_function(wrap_pyfunction!(filter_2d, m)?)?;

@@ -607,3 +607,26 @@ def test_hough_circles_match_opencv():
         gpucv.HoughCircles(grey, 4, 1, 20)
     with pytest.raises(ValueError, match="dp"):
         gpucv.HoughCircles(grey, gpucv.HOUGH_GRADIENT, 0, 20)
+
+
+def test_kmeans_matches_opencv():
+    # Colour quantisation as cv2's samples write it: the pixels as float32 B, G, R rows.
+    z = image("astronaut_128x96.png", cv2.IMREAD_COLOR).reshape(-1, 3).astype(np.float32)
+    criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 10, 1.0)
+    for flags in (cv2.KMEANS_PP_CENTERS, cv2.KMEANS_RANDOM_CENTERS):
+        cv2.setRNGSeed(4)
+        gpucv.setRNGSeed(4)
+        # Two calls in a row: the second continues the generator's stream, as cv2's.
+        for _ in range(2):
+            c, labels, centres = gpucv.kmeans(z, 6, None, criteria, 2, flags)
+            wc, wl, wcen = cv2.kmeans(z, 6, None, criteria, 2, flags)
+            assert labels.shape == wl.shape == (len(z), 1) and labels.dtype == wl.dtype
+            assert centres.shape == wcen.shape == (6, 3) and centres.dtype == wcen.dtype
+            # The same labels (lavapipe), compactness to f32 summation, centres to 1e-3.
+            assert (labels == wl).mean() >= 0.999
+            assert abs(c - wc) <= 1e-5 * wc, (c, wc)
+            assert np.abs(centres - wcen).max() <= 1e-3
+    with pytest.raises(ValueError, match="clusters"):
+        gpucv.kmeans(z[:3], 5, None, criteria, 1, cv2.KMEANS_PP_CENTERS)
+    with pytest.raises(ValueError, match="initial labels"):
+        gpucv.kmeans(z, 3, None, criteria, 1, 1)

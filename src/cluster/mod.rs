@@ -44,7 +44,8 @@ pub struct KMeans {
     pub attempts: u32,
     /// Initial centres.
     pub init: KMeansInit,
-    /// The generator's seed (`cv2.setRNGSeed`; 0 is OpenCV's default state).
+    /// The generator's seed (`cv2.setRNGSeed`; 0 is OpenCV's default state), or the
+    /// [`Clusters::rng_state`] of a previous run to continue its stream.
     pub seed: u64,
 }
 
@@ -72,6 +73,9 @@ pub struct Clusters {
     pub labels: Vec<u32>,
     /// The centres, `k` rows of `dims` values.
     pub centres: Vec<f32>,
+    /// The generator's state after the run: as the seed of the next run, it continues
+    /// OpenCV's stream (as consecutive cv2.kmeans calls draw from one `theRNG()`).
+    pub rng_state: u64,
 }
 
 /// OpenCV's `cv::RNG`: a multiply-with-carry generator.
@@ -381,10 +385,13 @@ impl Gpu {
                     compactness,
                     labels,
                     centres: centres.clone(),
+                    rng_state: 0,
                 });
             }
         }
-        Ok(best.expect("at least one attempt"))
+        let mut best = best.expect("at least one attempt");
+        best.rng_state = rng.0;
+        Ok(best)
     }
 }
 

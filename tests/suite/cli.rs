@@ -2067,3 +2067,67 @@ fn circles_command_prints_opencvs_circles() {
     fails_with(&out, "param2");
     assert!(out.stdout.is_empty());
 }
+
+/// `gpucv kmeans` quantises an image as cv2.kmeans does on its pixels (B, G, R): the
+/// compactness and labels of tests/data/make_cluster_refs.py's run with the same seed, and
+/// every output pixel its cluster's centre, rounded; bad input fails with one line.
+#[test]
+fn kmeans_command_quantises_as_opencv() {
+    let img = data("astronaut_128x96.png");
+    let out_path = tmp("astronaut_k8.png");
+    let labels_path = tmp("astronaut_k8_labels.png");
+    let out = gpucv(&[
+        "kmeans",
+        img.to_str().unwrap(),
+        "-k",
+        "8",
+        "--seed",
+        "1",
+        "--attempts",
+        "3",
+        "-o",
+        out_path.to_str().unwrap(),
+        "--labels",
+        labels_path.to_str().unwrap(),
+    ]);
+    ok(&out);
+    let text = String::from_utf8_lossy(&out.stdout);
+    let c: f64 = text
+        .trim()
+        .strip_prefix("compactness ")
+        .unwrap()
+        .parse()
+        .unwrap();
+    let want = std::fs::read_to_string(data("cluster/astronaut_k8_pp.csv")).unwrap();
+    let mut lines = want.lines();
+    let wc: f64 = lines.next().unwrap().parse().unwrap();
+    assert!((c - wc).abs() <= 1e-5 * wc, "{c} against {wc}");
+    let centres: Vec<Vec<f32>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let labels = load_path(&labels_path);
+    assert_eq!(labels.data, load("cluster/astronaut_k8_pp_labels.png").data);
+    let q = load_path(&out_path);
+    for (i, &l) in labels.data.iter().enumerate() {
+        let c = &centres[l as usize];
+        let p = &q.data[i * q.channels..];
+        // B, G, R centres; the file is R, G, B.
+        for (ch, v) in [(0, c[2]), (1, c[1]), (2, c[0])] {
+            assert!(
+                (p[ch] - v.round_ties_even()).abs() <= 1.0,
+                "pixel {i}: {p:?} against {c:?}"
+            );
+        }
+    }
+    let out = gpucv(&[
+        "kmeans",
+        img.to_str().unwrap(),
+        "-k",
+        "0",
+        "-o",
+        out_path.to_str().unwrap(),
+    ]);
+    fails_with(&out, "clusters");
+    let out = gpucv(&["kmeans", img.to_str().unwrap(), "-k", "4"]);
+    assert_eq!(out.status.code(), Some(2));
+}

@@ -1,0 +1,92 @@
+//! Clustering: kmeans, and setRNGSeed for the generator it draws from.
+
+use std::sync::Mutex;
+
+use crate::prelude::*;
+use gpucv::cluster::{KMeans, KMeansInit};
+
+/// The state of the generator k-means draws from (cv2's `theRNG()`; OpenCV's default state).
+static RNG_STATE: Mutex<u64> = Mutex::new(0xffff_ffff);
+
+/// cv2.setRNGSeed(seed): the state k-means draws its initial centres from (0 is OpenCV's
+/// default state); later calls continue the stream, as cv2's.
+#[pyfunction]
+#[pyo3(name = "setRNGSeed")]
+pub(crate) fn set_rng_seed(seed: i64) {
+    let s = seed as u32 as u64;
+    *RNG_STATE.lock().unwrap_or_else(|e| e.into_inner()) = if s == 0 { 0xffff_ffff } else { s };
+}
+
+/// cv2.kmeans(data, K, bestLabels, criteria, attempts, flags, centers=None): float32 samples
+/// (N x D, D up to what k x (D + 1) <= 327 allows, or N values), criteria as cv2's
+/// (type, max_iter, epsilon) tuple, flags KMEANS_RANDOM_CENTERS (0) or KMEANS_PP_CENTERS (2);
+/// returns (compactness, labels N x 1 int32, centers K x D float32), cv2's for the same
+/// generator state (cv2.setRNGSeed / gpucv.setRNGSeed).
+#[pyfunction]
+#[pyo3(name = "kmeans", signature = (data, K, bestLabels, criteria, attempts, flags, centers=None))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+pub(crate) fn kmeans<'py>(
+    py: Python<'py>,
+    data: &Bound<'py, PyAny>,
+    K: i64,
+    bestLabels: Option<&Bound<'py, PyAny>>,
+    criteria: (i32, i64, f64),
+    attempts: i64,
+    flags: i32,
+    centers: Option<&Bound<'py, PyAny>>,
+) -> PyResult<(f64, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let _ = centers;
+    if bestLabels.is_some_and(|b| !b.is_none()) || flags & 1 != 0 {
+        return Err(PyValueError::new_err(
+            "kmeans: gpucv takes no initial labels (bestLabels None, no KMEANS_USE_INITIAL_LABELS)",
+        ));
+    }
+    let init = match flags {
+        0 => KMeansInit::Random,
+        2 => KMeansInit::PlusPlus,
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "kmeans: flags {flags} are not KMEANS_RANDOM_CENTERS (0) or KMEANS_PP_CENTERS (2)"
+            )))
+        }
+    };
+    let arr = data
+        .extract::<PyReadonlyArrayDyn<'_, f32>>()
+        .map_err(|_| PyTypeError::new_err("kmeans: the data are a float32 array (N x D or N)"))?;
+    let shape = arr.shape().to_vec();
+    let dims = match shape.as_slice() {
+        [_] => 1,
+        [_, d] => *d,
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "kmeans: the data are N x D or N values, got shape {shape:?}"
+            )))
+        }
+    };
+    let values: Vec<f32> = arr.as_array().iter().copied().collect();
+    let (kind, max_iter, eps) = criteria;
+    let k = u32::try_from(K).map_err(|_| PyValueError::new_err(format!("kmeans: K {K}")))?;
+    let mut state = RNG_STATE.lock().unwrap_or_else(|e| e.into_inner());
+    let params = KMeans {
+        k,
+        max_iter: (kind & 1 != 0).then_some(max_iter.clamp(0, 1000) as u32),
+        epsilon: (kind & 2 != 0).then_some(eps),
+        attempts: attempts.clamp(1, 1000) as u32,
+        init,
+        seed: *state,
+    };
+    let gpu = default_gpu()?;
+    let found = py
+        .detach(|| gpu.kmeans(&values, dims, &params))
+        .map_err(py_err)?;
+    *state = found.rng_state;
+    let n = found.labels.len();
+    let labels: Vec<i32> = found.labels.iter().map(|&l| l as i32).collect();
+    let labels = PyArray1::from_vec(py, labels)
+        .reshape(vec![n, 1])?
+        .into_any();
+    let centres = PyArray1::from_vec(py, found.centres)
+        .reshape(vec![k as usize, dims])?
+        .into_any();
+    Ok((found.compactness, labels, centres))
+}
