@@ -225,9 +225,14 @@ def features_workloads():
     rr = 20 + 5 * ((hx // 120 + hy // 120) % 4).astype(np.int64)
     inside = (hx.astype(np.int64) - dx) ** 2 + (hy.astype(np.int64) - dy) ** 2 <= rr * rr
     discs = (np.where(inside, 200, 60) + (i * np.uint64(2654435761)) % 31).astype(np.uint8).reshape(1080, 1920)
+    # k-means of src/bench.rs's pixels: the SIFT scene v as (v, 255 - v, round(v / 2)).
+    sv = scene.reshape(-1).astype(np.float32)
+    pixels = np.stack([sv, 255 - sv, np.round(sv * 0.5)], axis=1).astype(np.float32)
+    km_criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 10, 1.0)
     sift = cv2.SIFT_create()
     orb = cv2.ORB_create()
     return {
+        "kmeans_1920x1080_k8_wall": lambda: cv2.kmeans(pixels, 8, None, km_criteria, 1, cv2.KMEANS_PP_CENTERS),
         "hough_circles_1920x1080_discs": lambda: cv2.HoughCircles(discs, cv2.HOUGH_GRADIENT, 1, 20, param1=100,
                                                                   param2=15, minRadius=15, maxRadius=45),
         "hough_lines_1920x1080_grid_edges": lambda: cv2.HoughLines(grid, 1, np.pi / 180, 200),

@@ -511,6 +511,31 @@ pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
     }
     rows.extend(orb);
     rows.extend(circles);
+    // k-means of a 1080p colour image's pixels (k-means++, 8 clusters, one attempt, cv2's
+    // criteria (EPS + MAX_ITER, 10, 1.0)): the host draws the initial centres and steers the
+    // Lloyd steps (a submission each), so the row is wall time, host and GPU together.
+    let scene = sift_scene(1920, 1080)?;
+    let pixels: Vec<f32> = scene
+        .iter()
+        .flat_map(|&v| [v, 255.0 - v, (v * 0.5).round_ties_even()])
+        .collect();
+    let km = crate::cluster::KMeans {
+        attempts: 1,
+        ..crate::cluster::KMeans::new(8)
+    };
+    gpu.kmeans(&pixels, 3, &km)?;
+    let mut walls = Vec::new();
+    for _ in 0..iters.clamp(1, 3) {
+        let t = std::time::Instant::now();
+        gpu.kmeans(&pixels, 3, &km)?;
+        walls.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    walls.sort_by(f64::total_cmp);
+    rows.push(BenchRow::timed(
+        "kmeans_1920x1080_k8_wall",
+        walls[walls.len() / 2],
+        1920 * 1080 * 12,
+    ));
     Ok(rows)
 }
 
