@@ -294,6 +294,19 @@ impl Recorder<'_> {
         self.encoder().clear_buffer(accum.buffer(), 0, None);
         let table: Vec<f32> = params.table(na).into_iter().flatten().collect();
         let trig = self.storage_data(bytemuck::cast_slice(&table));
+        // Both shapes bind the parameters, the points, the table and the accumulator.
+        let vote_bind = |rec: &mut Self, pipe: &crate::gpu::Pipeline, words: [u32; 4]| {
+            let u = rec.uniform(bytemuck::cast_slice(&words));
+            rec.bind_group(
+                pipe,
+                &[
+                    u.buffer().as_entire_buffer_binding(),
+                    points.binding(),
+                    trig.buffer().as_entire_buffer_binding(),
+                    accum.binding(),
+                ],
+            )
+        };
         if cpu {
             // An invocation per angle over every point, in chunks of points where the driver
             // cuts long loops.
@@ -301,16 +314,7 @@ impl Recorder<'_> {
             let chunk = self.gpu.loop_budget().unwrap_or(u32::MAX).min(w * h).max(1);
             let mut dispatches = Vec::new();
             for first in (0..w * h).step_by(chunk as usize) {
-                let u = self.uniform(bytemuck::cast_slice(&[na, nr, first, chunk]));
-                let bind = self.bind_group(
-                    &pipe,
-                    &[
-                        u.buffer().as_entire_buffer_binding(),
-                        points.binding(),
-                        trig.buffer().as_entire_buffer_binding(),
-                        accum.binding(),
-                    ],
-                );
+                let bind = vote_bind(self, &pipe, [na, nr, first, chunk]);
                 dispatches.push((pipe.clone(), bind, [na.div_ceil(8), 1, 1]));
             }
             self.run_looped(
@@ -322,16 +326,7 @@ impl Recorder<'_> {
         } else {
             let lanes = VOTE_LANES.min((w * h).div_ceil(64).max(1) * 64);
             let pipe = self.gpu.pipeline(Kernel::HoughVote, &Spec::plain())?;
-            let u = self.uniform(bytemuck::cast_slice(&[na, nr, lanes, 0]));
-            let bind = self.bind_group(
-                &pipe,
-                &[
-                    u.buffer().as_entire_buffer_binding(),
-                    points.binding(),
-                    trig.buffer().as_entire_buffer_binding(),
-                    accum.binding(),
-                ],
-            );
+            let bind = vote_bind(self, &pipe, [na, nr, lanes, 0]);
             // Typical edge maps hold a tenth of the pixels or less.
             let per_lane = u64::from((w * h / 10).div_ceil(lanes)) * u64::from(na);
             self.run_looped(
