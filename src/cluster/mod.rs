@@ -1,4 +1,5 @@
-//! Clustering with OpenCV's semantics: `cv2.kmeans`.
+//! Clustering and segmentation with OpenCV's semantics: `cv2.kmeans`, and connected
+//! components (`cv2.connectedComponentsWithStats`, [`Gpu::connected_components`]).
 //!
 //! [`Gpu::kmeans`] runs OpenCV's algorithm: the attempts draw their initial centres from
 //! OpenCV's generator (`cv::RNG`, seeded as `cv2.setRNGSeed(seed)` seeds it) by k-means++
@@ -12,6 +13,10 @@
 //! The k-means++ draws scan the samples' distances in OpenCV's order on the host (a
 //! cumulative search in f64 over every sample, once a trial), with the distances computed
 //! there too.
+
+mod components;
+
+pub use components::{ComponentStats, Components};
 
 use crate::error::{Error, Result};
 use crate::gpu::Gpu;
@@ -464,5 +469,6 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
     [Kernel::KmeansAssign, Kernel::KmeansReduce]
         .into_iter()
         .map(|k| (k, Spec::plain()))
+        .chain(components::kernel_specs())
         .collect()
 }

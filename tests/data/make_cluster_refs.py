@@ -2,15 +2,17 @@
 """Make the OpenCV k-means references of tests/suite/cluster.rs (needs opencv-python-headless
 5.1 and numpy; the tests need no Python):
 
-    python3 tests/data/make_cluster_refs.py
+    python3 tests/data/make_cluster_refs.py [DIR/usr/share/doc/opencv-doc/examples/data]
 
 For astronaut_128x96.png (its pixels as cv2.imread gives them: B, G, R floats) and
 camera_128x96.png (grey, one value a pixel): cv2.setRNGSeed(seed) then cv2.kmeans with
 criteria (EPS + MAX_ITER, 10, 1.0) for a few (K, attempts, flags, seed); writes the
 compactness and the centres (NAME.csv: a first line `compactness`, then a centre a line) and
-the labels (NAME_labels.png, a grey label map) to tests/data/cluster/.
+the labels (NAME_labels.png, a grey label map) to tests/data/cluster/; with opencv-doc's
+image folder, also cv2.connectedComponentsWithStats's statistics of a binarised sudoku.png.
 """
 import os
+import sys
 
 import cv2
 import numpy as np
@@ -54,6 +56,19 @@ def main():
             f.write(",".join(repr(float(v)) for v in c) + "\n")
     np.savetxt(os.path.join(OUT, "blobs_k5_random_labels.csv"), labels, fmt="%d")
     print("blobs", compactness, np.bincount(labels.ravel(), minlength=5))
+    # Connected components of a binarised sudoku.png (opencv-doc; the path as the first
+    # argument): the map, and cv2's statistics of each label for 4- and 8-connectivity.
+    if len(sys.argv) > 1:
+        grey = cv2.imread(os.path.join(sys.argv[1], "sudoku.png"), cv2.IMREAD_GRAYSCALE)
+        binary = cv2.adaptiveThreshold(grey, 255, cv2.ADAPTIVE_THRESH_MEAN_C, cv2.THRESH_BINARY_INV, 11, 2)
+        cv2.imwrite(os.path.join(OUT, "sudoku_binary.png"), binary)
+        for conn in (4, 8):
+            n, _, stats, centroids = cv2.connectedComponentsWithStats(binary, connectivity=conn)
+            with open(os.path.join(OUT, f"sudoku_components_{conn}.csv"), "w") as f:
+                f.write("left,top,width,height,area,cx,cy\n")
+                for st, c in zip(stats, centroids):
+                    f.write(",".join(str(int(v)) for v in st) + f",{float(c[0])!r},{float(c[1])!r}\n")
+            print("sudoku components", conn, n)
 
 
 if __name__ == "__main__":

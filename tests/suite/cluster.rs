@@ -163,3 +163,179 @@ fn kmeans_bad_input() {
     assert!((one.centres[0] - 3.0).abs() < 1e-6);
     assert!((one.compactness - 14.0).abs() < 1e-4, "{}", one.compactness);
 }
+
+/// Connected components against a flood fill written out here: random maps (a third of the
+/// pixels set, and a map with long snakes) in both connectivities give the same labels, the
+/// components numbered in the raster order of their first pixel.
+#[test]
+fn components_match_a_flood_fill() {
+    let g = gpu();
+    let (w, h) = (97usize, 61usize);
+    let mut s = 0x9e37_79b9_7f4a_7c15u64;
+    let random: Vec<f32> = (0..w * h)
+        .map(|_| {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            if s % 3 == 0 {
+                255.0
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    // Snakes: every other row set, joined at alternating ends (one long 4-connected path).
+    let snake: Vec<f32> = (0..w * h)
+        .map(|i| {
+            let (x, y) = (i % w, i / w);
+            let on = y % 2 == 0 || (y % 4 == 1 && x == w - 1) || (y % 4 == 3 && x == 0);
+            if on {
+                1.0
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    for map in [&random, &snake] {
+        for conn in [4u32, 8] {
+            let img =
+                gpucv::GpuImage::<gpucv::Gray>::from_slice(g, w as u32, h as u32, map).unwrap();
+            let found = g.connected_components(&img, conn).unwrap();
+            let want = flood(map, w, h, conn);
+            assert_eq!(found.labels, want, "connectivity {conn}");
+            let n = want.iter().max().copied().unwrap_or(0) + 1;
+            assert_eq!(found.count, n);
+            // Areas and boxes from the labels.
+            for (l, st) in found.stats.iter().enumerate() {
+                let px: Vec<usize> = (0..w * h).filter(|&i| want[i] == l as u32).collect();
+                assert_eq!(st.area as usize, px.len());
+                let left = px.iter().map(|i| i % w).min().unwrap() as i32;
+                let top = px.iter().map(|i| i / w).min().unwrap() as i32;
+                assert_eq!((st.left, st.top), (left, top));
+            }
+        }
+    }
+    let snake_img =
+        gpucv::GpuImage::<gpucv::Gray>::from_slice(g, w as u32, h as u32, &snake).unwrap();
+    assert_eq!(
+        g.connected_components(&snake_img, 4).unwrap().count,
+        2,
+        "one snake"
+    );
+    assert!(g
+        .connected_components(&snake_img, 6)
+        .unwrap_err()
+        .to_string()
+        .contains("4 or 8"));
+}
+
+fn flood(map: &[f32], w: usize, h: usize, conn: u32) -> Vec<u32> {
+    let mut labels = vec![0u32; w * h];
+    let mut next = 1;
+    for start in 0..w * h {
+        if map[start] == 0.0 || labels[start] != 0 {
+            continue;
+        }
+        labels[start] = next;
+        let mut stack = vec![start];
+        while let Some(i) = stack.pop() {
+            let (x, y) = ((i % w) as i64, (i / w) as i64);
+            for (dx, dy) in [
+                (-1, 0),
+                (1, 0),
+                (0, -1),
+                (0, 1),
+                (-1, -1),
+                (1, -1),
+                (-1, 1),
+                (1, 1),
+            ]
+            .into_iter()
+            .take(if conn == 8 { 8 } else { 4 })
+            {
+                let (nx, ny) = (x + dx, y + dy);
+                if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
+                    continue;
+                }
+                let j = ny as usize * w + nx as usize;
+                if map[j] != 0.0 && labels[j] == 0 {
+                    labels[j] = next;
+                    stack.push(j);
+                }
+            }
+        }
+        next += 1;
+    }
+    labels
+}
+
+/// A binarised sudoku.png (tests/data/make_cluster_refs.py): the same components as
+/// cv2.connectedComponentsWithStats (2,935 and 3,375 besides the background), compared as
+/// sets of (box, area, centroid) since the label order may differ; the background's row is
+/// the same row.
+#[test]
+fn components_match_opencv_on_a_real_image() {
+    let g = gpu();
+    let img = load("cluster/sudoku_binary.png");
+    let gi = gpucv::GpuImage::<gpucv::Gray>::from_slice(
+        g,
+        img.width as u32,
+        img.height as u32,
+        &img.data,
+    )
+    .unwrap();
+    for conn in [4u32, 8] {
+        let text = std::fs::read_to_string(data(&format!("cluster/sudoku_components_{conn}.csv")))
+            .unwrap();
+        let key = |v: &[f64]| -> (i64, i64, i64, i64, i64, i64, i64) {
+            let r = |x: f64| (x * 1e6).round() as i64;
+            (
+                v[0] as i64,
+                v[1] as i64,
+                v[2] as i64,
+                v[3] as i64,
+                v[4] as i64,
+                r(v[5]),
+                r(v[6]),
+            )
+        };
+        let want: Vec<_> = text
+            .lines()
+            .skip(1)
+            .map(|l| {
+                key(&l
+                    .split(',')
+                    .map(|v| v.parse::<f64>().unwrap())
+                    .collect::<Vec<_>>())
+            })
+            .collect();
+        let found = g.connected_components(&gi, conn).unwrap();
+        let got: Vec<_> = found
+            .stats
+            .iter()
+            .zip(&found.centroids)
+            .map(|(s, c)| {
+                key(&[
+                    f64::from(s.left),
+                    f64::from(s.top),
+                    f64::from(s.width),
+                    f64::from(s.height),
+                    f64::from(s.area),
+                    c[0],
+                    c[1],
+                ])
+            })
+            .collect();
+        println!(
+            "connectivity {conn}: cv2 {} labels, gpucv {}",
+            want.len(),
+            got.len()
+        );
+        assert_eq!(got.len(), want.len());
+        assert_eq!(got[0], want[0], "the background");
+        let (mut a, mut b) = (got[1..].to_vec(), want[1..].to_vec());
+        a.sort();
+        b.sort();
+        assert_eq!(a, b, "connectivity {conn}");
+    }
+}

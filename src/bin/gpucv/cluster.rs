@@ -1,11 +1,12 @@
-//! `gpucv kmeans`: colour quantisation by k-means (cv2.kmeans on the pixels).
+//! `gpucv kmeans`: colour quantisation by k-means (cv2.kmeans on the pixels);
+//! `gpucv components`: connected components (cv2.connectedComponentsWithStats).
 
 use std::path::PathBuf;
 
 use clap::Args;
 use gpucv::cluster::{KMeans, KMeansInit};
 use gpucv::io::Depth;
-use gpucv::{Error, Gpu, Result};
+use gpucv::{Error, Gpu, GpuImage, Gray, Result};
 
 use crate::files::{check_output, check_output_any, Planes};
 
@@ -110,6 +111,68 @@ impl KmeansArgs {
             .write(path)?;
         }
         println!("compactness {}", found.compactness);
+        Ok(())
+    }
+}
+
+#[derive(Args)]
+pub struct ComponentsArgs {
+    /// Input image: non-zero pixels are the foreground (colour is taken as Rec. 601 grey).
+    input: PathBuf,
+    /// The label map: 0 the background, the components 1, 2, ... in the raster order of
+    /// their first pixel (16-bit PNG, or PFM past 65,535 labels).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// 4 or 8.
+    #[arg(long, default_value_t = 8)]
+    connectivity: u32,
+    /// Also write each label's statistics as CSV: label,left,top,width,height,area,cx,cy.
+    #[arg(long)]
+    stats: Option<PathBuf>,
+}
+
+impl ComponentsArgs {
+    pub fn run(self) -> Result<()> {
+        check_output_any(&self.input, &self.output)?;
+        if let Some(s) = &self.stats {
+            check_output_any(&self.input, s)?;
+            check_output_any(&self.output, s)?;
+        }
+        let img = Planes::read(&self.input)?;
+        let gpu = Gpu::new()?;
+        let g = GpuImage::<Gray>::from_slice(&gpu, img.width, img.height, &img.luma())?;
+        let found = gpu.connected_components(&g, self.connectivity)?;
+        let pfm = crate::files::is_pfm(&self.output);
+        if found.count > 65536 && !pfm {
+            return Err(Error::InvalidParameter {
+                name: "--output",
+                message: format!(
+                    "{} labels do not fit a 16-bit PNG: write a .pfm",
+                    found.count
+                ),
+            });
+        }
+        // 16-bit files hold v * 65535 / 255 of the 0..255 scale.
+        let scale = if pfm { 1.0 } else { 255.0 / 65535.0 };
+        Planes {
+            width: img.width,
+            height: img.height,
+            planes: vec![found.labels.iter().map(|&l| l as f32 * scale).collect()],
+            alpha: None,
+            depth: if pfm { Depth::F32 } else { Depth::U16 },
+        }
+        .write(&self.output)?;
+        if let Some(path) = &self.stats {
+            let mut text = String::from("label,left,top,width,height,area,cx,cy\n");
+            for (l, (s, c)) in found.stats.iter().zip(&found.centroids).enumerate() {
+                text += &format!(
+                    "{l},{},{},{},{},{},{},{}\n",
+                    s.left, s.top, s.width, s.height, s.area, c[0], c[1]
+                );
+            }
+            gpucv::io::write_atomic(path, text.as_bytes())?;
+        }
+        println!("components {}", found.count - 1);
         Ok(())
     }
 }

@@ -88,6 +88,9 @@ enum Command {
     /// Colour quantisation by k-means (cv2.kmeans on the pixels, k-means++): writes the
     /// quantised image and prints `compactness C`.
     Kmeans(cluster::KmeansArgs),
+    /// Connected components of the non-zero pixels (cv2.connectedComponentsWithStats): writes
+    /// the label map and prints `components N` (the background not counted).
+    Components(cluster::ComponentsArgs),
     /// Template matching (cv2.matchTemplate): writes the score map and prints the best
     /// positions as `x y score scale`, one per line, best first.
     Match(matching::MatchArgs),
@@ -150,6 +153,7 @@ fn run(command: Command) -> Result<()> {
         Command::Lines(args) => args.run(),
         Command::Circles(args) => args.run(),
         Command::Kmeans(args) => args.run(),
+        Command::Components(args) => args.run(),
         Command::Match(args) => args.run(),
         Command::Stereo(args) => args.run(),
         Command::Corners(args) => args.run(),
