@@ -177,7 +177,7 @@ fn components_match_a_flood_fill() {
             s ^= s << 13;
             s ^= s >> 7;
             s ^= s << 17;
-            if s % 3 == 0 {
+            if s.is_multiple_of(3) {
                 255.0
             } else {
                 0.0
