@@ -55,6 +55,10 @@ def kmeans(data: npt.NDArray[np.float32], K: int, bestLabels: None, criteria: Tu
     """cv2.kmeans (KMEANS_PP_CENTERS or KMEANS_RANDOM_CENTERS): (compactness, labels, centers)."""
 def setRNGSeed(seed: int) -> None:
     """cv2.setRNGSeed: the generator kmeans draws from."""
+def connectedComponents(image: Array, labels: None = ..., connectivity: int = ..., ltype: int = ...) -> Tuple[int, npt.NDArray[np.int32]]:
+    """cv2.connectedComponents: (n, labels); labels in the raster order of each component's first pixel."""
+def connectedComponentsWithStats(image: Array, labels: None = ..., stats: None = ..., centroids: None = ..., connectivity: int = ..., ltype: int = ...) -> Tuple[int, npt.NDArray[np.int32], npt.NDArray[np.int32], npt.NDArray[np.float64]]:
+    """cv2.connectedComponentsWithStats: (n, labels, stats, centroids), cv2's up to label order."""
 def goodFeaturesToTrack(image: Array, maxCorners: int, qualityLevel: float, minDistance: float, corners: Optional[Array] = ..., mask: None = ..., blockSize: int = ..., useHarrisDetector: bool = ..., k: float = ...) -> npt.NDArray[np.float32]:
     """cv2.goodFeaturesToTrack: N x 1 x 2 float32 corners."""
 def calcOpticalFlowPyrLK(prevImg: Array, nextImg: Array, prevPts: npt.NDArray[np.float32], nextPts: Optional[Array] = ..., status: Optional[Array] = ..., err: Optional[Array] = ..., winSize: Tuple[int, int] = ..., maxLevel: int = ...) -> Tuple[npt.NDArray[np.float32], npt.NDArray[np.uint8], npt.NDArray[np.float32]]:

@@ -90,3 +90,92 @@ pub(crate) fn kmeans<'py>(
         .into_any();
     Ok((found.compactness, labels, centres))
 }
+
+fn components_of(
+    py: Python<'_>,
+    image: &Bound<'_, PyAny>,
+    connectivity: u32,
+    ltype: i32,
+    what: &str,
+) -> PyResult<(gpucv::cluster::Components, u32, u32)> {
+    if ltype != 4 {
+        return Err(PyValueError::new_err(format!(
+            "{what}: ltype {ltype} is not CV_32S (4)"
+        )));
+    }
+    let px = grey_input(host_pixels(image)?, what)?;
+    let gpu = default_gpu()?;
+    let found = py
+        .detach(|| {
+            let img = GpuImage::<Gray>::from_slice(&gpu, px.width, px.height, &px.data)?;
+            gpu.connected_components(&img, connectivity)
+        })
+        .map_err(py_err)?;
+    Ok((found, px.width, px.height))
+}
+
+fn label_map<'py>(
+    py: Python<'py>,
+    found: &gpucv::cluster::Components,
+    w: u32,
+    h: u32,
+) -> PyResult<Bound<'py, PyAny>> {
+    let labels: Vec<i32> = found.labels.iter().map(|&l| l as i32).collect();
+    Ok(PyArray1::from_vec(py, labels)
+        .reshape(vec![h as usize, w as usize])?
+        .into_any())
+}
+
+/// cv2.connectedComponents(image, labels=None, connectivity=8, ltype=CV_32S): (n, labels),
+/// the same components as cv2's, numbered in the raster order of their first pixel.
+#[pyfunction]
+#[pyo3(name = "connectedComponents", signature = (image, labels=None, connectivity=8, ltype=4))]
+pub(crate) fn connected_components<'py>(
+    py: Python<'py>,
+    image: &Bound<'py, PyAny>,
+    labels: Option<&Bound<'py, PyAny>>,
+    connectivity: u32,
+    ltype: i32,
+) -> PyResult<(u32, Bound<'py, PyAny>)> {
+    let _ = labels;
+    let (found, w, h) = components_of(py, image, connectivity, ltype, "connectedComponents")?;
+    Ok((found.count, label_map(py, &found, w, h)?))
+}
+
+/// cv2.connectedComponentsWithStats(image, labels=None, stats=None, centroids=None,
+/// connectivity=8, ltype=CV_32S): (n, labels, stats n x 5 int32, centroids n x 2 float64),
+/// cv2's up to the order of the labels.
+#[pyfunction]
+#[pyo3(name = "connectedComponentsWithStats", signature = (image, labels=None, stats=None, centroids=None, connectivity=8, ltype=4))]
+#[allow(clippy::type_complexity)]
+pub(crate) fn connected_components_with_stats<'py>(
+    py: Python<'py>,
+    image: &Bound<'py, PyAny>,
+    labels: Option<&Bound<'py, PyAny>>,
+    stats: Option<&Bound<'py, PyAny>>,
+    centroids: Option<&Bound<'py, PyAny>>,
+    connectivity: u32,
+    ltype: i32,
+) -> PyResult<(u32, Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let _ = (labels, stats, centroids);
+    let (found, w, h) = components_of(
+        py,
+        image,
+        connectivity,
+        ltype,
+        "connectedComponentsWithStats",
+    )?;
+    let n = found.count as usize;
+    let st: Vec<i32> = found
+        .stats
+        .iter()
+        .flat_map(|s| [s.left, s.top, s.width, s.height, s.area])
+        .collect();
+    let ce: Vec<f64> = found.centroids.iter().flatten().copied().collect();
+    Ok((
+        found.count,
+        label_map(py, &found, w, h)?,
+        PyArray1::from_vec(py, st).reshape(vec![n, 5])?.into_any(),
+        PyArray1::from_vec(py, ce).reshape(vec![n, 2])?.into_any(),
+    ))
+}

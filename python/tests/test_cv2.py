@@ -630,3 +630,21 @@ def test_kmeans_matches_opencv():
         gpucv.kmeans(z[:3], 5, None, criteria, 1, cv2.KMEANS_PP_CENTERS)
     with pytest.raises(ValueError, match="initial labels"):
         gpucv.kmeans(z, 3, None, criteria, 1, 1)
+
+
+def test_connected_components_match_opencv():
+    binary = image("cluster/sudoku_binary.png")
+    for conn in (4, 8):
+        n, labels, stats, centroids = gpucv.connectedComponentsWithStats(binary, connectivity=conn)
+        wn, wl, ws, wc = cv2.connectedComponentsWithStats(binary, connectivity=conn)
+        assert n == wn and labels.shape == wl.shape and labels.dtype == wl.dtype
+        assert stats.dtype == ws.dtype and centroids.dtype == wc.dtype
+        # The same partition: each gpucv label covers exactly one cv2 label's pixels.
+        pairs = np.unique(np.stack([labels.ravel(), wl.ravel()]), axis=1)
+        assert pairs.shape[1] == n
+        order = pairs[1][np.argsort(pairs[0])]
+        assert np.array_equal(stats, ws[order]) and np.allclose(centroids, wc[order], rtol=0, atol=1e-9)
+        m, only = gpucv.connectedComponents(binary, connectivity=conn)
+        assert m == n and np.array_equal(only, labels)
+    with pytest.raises(ValueError, match="4 or 8"):
+        gpucv.connectedComponents(binary, connectivity=6)

@@ -2131,3 +2131,48 @@ fn kmeans_command_quantises_as_opencv() {
     let out = gpucv(&["kmeans", img.to_str().unwrap(), "-k", "4"]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// `gpucv components` writes the label map (16-bit PNG) and the statistics, and prints the
+/// components' count, cv2.connectedComponentsWithStats's for the binarised sudoku.png.
+#[test]
+fn components_command_labels_as_opencv() {
+    let img = data("cluster/sudoku_binary.png");
+    let labels = tmp("sudoku_labels.png");
+    let stats = tmp("sudoku_stats.csv");
+    let out = gpucv(&[
+        "components",
+        img.to_str().unwrap(),
+        "-o",
+        labels.to_str().unwrap(),
+        "--stats",
+        stats.to_str().unwrap(),
+    ]);
+    ok(&out);
+    assert_eq!(
+        String::from_utf8_lossy(&out.stdout).trim(),
+        "components 2935"
+    );
+    let map = read_image(&labels).unwrap();
+    let HostImage::Gray { data: values, .. } = map else {
+        panic!("a grey label map");
+    };
+    // 16-bit: label l reads back as l * 255 / 65535.
+    let max = values
+        .iter()
+        .map(|v| (v * 65535.0 / 255.0).round() as u32)
+        .max()
+        .unwrap();
+    assert_eq!(max, 2935);
+    let text = std::fs::read_to_string(&stats).unwrap();
+    assert_eq!(text.lines().count(), 1 + 2936);
+    assert!(text.starts_with("label,left,top,width,height,area,cx,cy\n"));
+    let out = gpucv(&[
+        "components",
+        img.to_str().unwrap(),
+        "-o",
+        labels.to_str().unwrap(),
+        "--connectivity",
+        "6",
+    ]);
+    fails_with(&out, "4 or 8");
+}
