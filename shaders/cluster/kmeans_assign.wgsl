@@ -1,12 +1,13 @@
-// k-means (cv2.kmeans), one Lloyd step: each sample's nearest centre (squared L2 over the
-// dimensions in order, the first of equal distances, as OpenCV), or with `keep` its own
-// label's distance (OpenCV's last pass, which does not move samples), and per invocation the
+// k-means (cv2.kmeans), one Lloyd step (DIMS, the values of a sample, is a specialisation):
+// each sample's nearest centre (squared L2 over the dimensions in order, the first of equal
+// distances, as OpenCV), or with `keep` its own label's distance (OpenCV's last pass, which does not move samples), and per invocation the
 // partial sums the next centres and the compactness come from: an invocation takes `chunk`
 // consecutive samples and writes one row of `stride` words: the coordinate sums of each
 // cluster (k * dims), its count (k), and the sum of the samples' distances (1).
 
 struct Params {
     n: u32,
+    // DIMS again (the layout the host writes).
     dims: u32,
     k: u32,
     // 1: keep the labels, only measure the distances.
@@ -26,12 +27,23 @@ const ROOM: u32 = 328u;
 @group(0) @binding(3) var<storage, read_write> labels: array<u32>;
 @group(0) @binding(4) var<storage, read_write> partial: array<f32>;
 
-fn distance(s: u32, c: u32) -> f32 {
+// The sample's values (DIMS, a specialisation, of them).
+fn sample(s: u32) -> array<f32, DIMS> {
+    var v: array<f32, DIMS>;
+#unroll j DIMS
+    v[{j}] = data[s * DIMS + {j}u];
+#end_unroll
+    return v;
+}
+
+fn distance(v: array<f32, DIMS>, c: u32) -> f32 {
     var d = 0.0;
-    for (var j = 0u; j < params.dims; j++) {
-        let t = data[s * params.dims + j] - centres[c * params.dims + j];
+#unroll j DIMS
+    {
+        let t = v[{j}] - centres[c * DIMS + {j}u];
         d += t * t;
     }
+#end_unroll
     return d;
 }
 
@@ -42,21 +54,22 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let last = min(first + params.chunk, params.n);
-    let counts = params.k * params.dims;
+    let counts = params.k * DIMS;
     var acc: array<f32, ROOM>;
     for (var i = 0u; i < params.stride; i++) {
         acc[i] = 0.0;
     }
     for (var s = first; s < last; s++) {
-        var best = labels[s];
+        let v = sample(s);
+        var best = 0u;
         var d = 0.0;
         if (params.keep != 0u) {
-            d = distance(s, best);
+            best = labels[s];
+            d = distance(v, best);
         } else {
-            d = distance(s, 0u);
-            best = 0u;
+            d = distance(v, 0u);
             for (var c = 1u; c < params.k; c++) {
-                let e = distance(s, c);
+                let e = distance(v, c);
                 if (e < d) {
                     d = e;
                     best = c;
@@ -64,9 +77,9 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             }
             labels[s] = best;
         }
-        for (var j = 0u; j < params.dims; j++) {
-            acc[best * params.dims + j] += data[s * params.dims + j];
-        }
+#unroll j DIMS
+        acc[best * DIMS + {j}u] += v[{j}];
+#end_unroll
         acc[counts + best] += 1.0;
         acc[counts + params.k] += d;
     }

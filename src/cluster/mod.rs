@@ -141,11 +141,20 @@ fn centres_pp(data: &[f32], dims: usize, k: usize, rng: &mut CvRng) -> Vec<f32> 
                 ci += 1;
             }
             let c = row(ci);
-            let mut s = 0.0f64;
-            for (i, t) in trial.iter_mut().enumerate() {
-                *t = dist2(row(i), c).min(dist[i]);
-                s += f64::from(*t);
-            }
+            // The distances over the host's cores, their sum in OpenCV's order.
+            let threads = std::thread::available_parallelism().map_or(1, |n| n.get().min(8));
+            let per = n.div_ceil(threads).max(1);
+            std::thread::scope(|scope| {
+                for (part, (t, d)) in trial.chunks_mut(per).zip(dist.chunks(per)).enumerate() {
+                    scope.spawn(move || {
+                        for (k, (t, &d)) in t.iter_mut().zip(d).enumerate() {
+                            let i = part * per + k;
+                            *t = dist2(&data[i * dims..(i + 1) * dims], c).min(d);
+                        }
+                    });
+                }
+            });
+            let s: f64 = trial.iter().map(|&t| f64::from(t)).sum();
             if s < best_sum {
                 best_sum = s;
                 best = Some(ci);
@@ -229,7 +238,7 @@ impl Lloyd<'_> {
         let c = upload(gpu, centres)?;
         let mut rec = gpu.recorder();
         let partial = scratch(&mut rec, rows * stride)?;
-        let pipe = gpu.pipeline(Kernel::KmeansAssign, &Spec::plain())?;
+        let pipe = gpu.pipeline(Kernel::KmeansAssign, &assign_spec(dims))?;
         let words: [u32; 8] = [n, dims, k, u32::from(keep), CHUNK, stride, 0, 0];
         let u = rec.uniform(bytemuck::cast_slice(&words));
         let bind = rec.bind_group(
@@ -292,6 +301,12 @@ impl Gpu {
                     "k-means needs samples of {dims} values: got {} values",
                     data.len()
                 ),
+            ));
+        }
+        if dims > 16 {
+            return Err(Error::param(
+                "samples",
+                format!("k-means takes samples of up to 16 values, got {dims}"),
             ));
         }
         let n = data.len() / dims;
@@ -464,11 +479,16 @@ fn refill_empty(
     Ok(())
 }
 
-/// The family's kernels, for naga validation.
+/// The assignment's specialisation for samples of `dims` values.
+fn assign_spec(dims: u32) -> Spec {
+    Spec::plain().with("DIMS", crate::kernels::SpecValue::U32(dims))
+}
+
+/// The family's kernels, for naga validation (the assignment at every dimension up to 16).
 pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
-    [Kernel::KmeansAssign, Kernel::KmeansReduce]
-        .into_iter()
-        .map(|k| (k, Spec::plain()))
+    (1..=16)
+        .map(|d| (Kernel::KmeansAssign, assign_spec(d)))
+        .chain([(Kernel::KmeansReduce, Spec::plain())])
         .chain(components::kernel_specs())
         .collect()
 }

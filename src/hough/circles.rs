@@ -238,14 +238,29 @@ impl Gpu {
             }
             let support_map = SupportMap { map, w, h };
             let started = std::time::Instant::now();
-            let mut circles: Vec<Circle> = cells
-                .iter()
-                .filter_map(|&(cell, _)| {
-                    let (x, y) = (cell % step, cell / step);
-                    let centre = ((x as f32 + 0.5) * dp, (y as f32 + 0.5) * dp);
-                    estimate_radius(centre, &support_map, min_r, max_r, dp, threshold)
-                })
-                .collect();
+            // The centres are independent: split over the host's cores (the order is
+            // restored by the complete sort below).
+            let radii = |part: &[(u32, u32)]| -> Vec<Circle> {
+                part.iter()
+                    .filter_map(|&(cell, _)| {
+                        let (x, y) = (cell % step, cell / step);
+                        let centre = ((x as f32 + 0.5) * dp, (y as f32 + 0.5) * dp);
+                        estimate_radius(centre, &support_map, min_r, max_r, dp, threshold)
+                    })
+                    .collect()
+            };
+            let threads = std::thread::available_parallelism().map_or(1, |n| n.get().min(8));
+            let per = cells.len().div_ceil(threads).max(1);
+            let mut circles: Vec<Circle> = std::thread::scope(|scope| {
+                let parts: Vec<_> = cells
+                    .chunks(per)
+                    .map(|part| scope.spawn(move || radii(part)))
+                    .collect();
+                parts
+                    .into_iter()
+                    .flat_map(|p| p.join().expect("a radius thread"))
+                    .collect()
+            });
             circles.sort_by(support_order);
             let circles = remove_overlaps(circles, min_dist);
             timings.push(OpTiming {

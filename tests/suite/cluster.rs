@@ -157,6 +157,7 @@ fn kmeans_bad_input() {
     assert!(err(&[1.0, 2.0, 3.0], 2, 1).contains("samples of 2"));
     assert!(err(&[1.0, f32::NAN], 1, 1).contains("finite"));
     assert!(err(&vec![0.0; 8 * 200], 8, 100).contains("k x (dims + 1)"));
+    assert!(err(&vec![0.0; 17 * 4], 17, 2).contains("up to 16 values"));
     // One cluster: the mean, and the sum of squared distances to it.
     let one = g.kmeans(&[1.0, 2.0, 6.0], 1, &KMeans::new(1)).unwrap();
     assert_eq!(one.labels, vec![0, 0, 0]);
