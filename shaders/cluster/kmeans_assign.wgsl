@@ -1,7 +1,8 @@
 // k-means (cv2.kmeans), one Lloyd step (DIMS, the values of a sample, is a specialisation):
 // each sample's nearest centre (squared L2 over the dimensions in order, the first of equal
-// distances, as OpenCV), or with `keep` its own label's distance (OpenCV's last pass, which does not move samples), and per invocation the
-// partial sums the next centres and the compactness come from: an invocation takes `chunk`
+// distances, as OpenCV), or with `keep` its own label's distance (OpenCV's last pass, which
+// does not move samples), and per invocation the partial sums the next centres and the
+// compactness come from: an invocation takes `chunk`
 // consecutive samples and writes one row of `stride` words: the coordinate sums of each
 // cluster (k * dims), its count (k), and the sum of the samples' distances (1).
 
