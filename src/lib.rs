@@ -19,6 +19,7 @@ pub mod border;
 pub mod cluster;
 pub mod color;
 pub mod cpu;
+mod cv_rng;
 pub mod demo;
 pub mod derivative;
 pub mod edges;

@@ -18,6 +18,7 @@ mod components;
 
 pub use components::{ComponentStats, Components};
 
+use crate::cv_rng::CvRng;
 use crate::error::{Error, Result};
 use crate::gpu::Gpu;
 use crate::image::{GpuImage, Gray};
@@ -81,31 +82,6 @@ pub struct Clusters {
     /// The generator's state after the run: as the seed of the next run, it continues
     /// OpenCV's stream (as consecutive cv2.kmeans calls draw from one `theRNG()`).
     pub rng_state: u64,
-}
-
-/// OpenCV's `cv::RNG`: a multiply-with-carry generator.
-struct CvRng(u64);
-
-impl CvRng {
-    fn new(seed: u64) -> CvRng {
-        CvRng(if seed == 0 { 0xffff_ffff } else { seed })
-    }
-
-    fn next(&mut self) -> u32 {
-        self.0 = u64::from(self.0 as u32) * 4_164_903_690 + (self.0 >> 32);
-        self.0 as u32
-    }
-
-    /// OpenCV 5's `(double)rng`: two draws as the high and low halves of 64 bits, over 2^64.
-    fn unit_f64(&mut self) -> f64 {
-        let hi = u64::from(self.next());
-        let lo = u64::from(self.next());
-        ((hi << 32) | lo) as f64 / 18_446_744_073_709_551_616.0
-    }
-
-    fn unit_f32(&mut self) -> f32 {
-        self.next() as f32 * 2.328_306_4e-10_f32
-    }
 }
 
 /// OpenCV's `normL2Sqr` of two short float vectors (in order, in f32).

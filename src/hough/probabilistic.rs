@@ -7,25 +7,8 @@
 //! `min_line_length` along x or y. The same input gives cv2's segments in cv2's order.
 
 use super::{HoughLinesP, Segment};
+use crate::cv_rng::CvRng;
 use crate::error::{Error, Result};
-
-/// OpenCV's `cv::RNG`: a multiply-with-carry generator.
-struct CvRng(u64);
-
-impl CvRng {
-    fn next(&mut self) -> u32 {
-        self.0 = u64::from(self.0 as u32) * 4_164_903_690 + (self.0 >> 32);
-        self.0 as u32
-    }
-
-    /// `rng.uniform(0, n)` for n > 0.
-    fn below(&mut self, n: u32) -> u32 {
-        if n == 1 {
-            return 0;
-        }
-        self.next() % n
-    }
-}
 
 /// cvRound of an f32 / f64: halves to even.
 fn round_f32(v: f32) -> i32 {
@@ -90,7 +73,8 @@ pub fn hough_segments(edges: &[f32], w: u32, h: u32, params: &HoughLinesP) -> Re
         .flat_map(|y| (0..width).map(move |x| (x, y)))
         .filter(|&(x, y)| mask[(y * width + x) as usize])
         .collect();
-    let mut rng = CvRng(u64::MAX);
+    // OpenCV seeds it with all ones.
+    let mut rng = CvRng::new(u64::MAX);
     let mut lines = Vec::new();
     const SHIFT: i32 = 16;
     for count in (1..=points.len()).rev() {
