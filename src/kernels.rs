@@ -99,6 +99,7 @@ kernels! {
     ComponentsInit => "cluster/components_init",
     ComponentsLink => "cluster/components_link",
     ComponentsRoots => "cluster/components_roots",
+    PcaGemm => "pca/gemm",
     HoughPoints => "hough/lines_points",
     HoughVote => "hough/lines_vote",
     HoughVoteRows => "hough/lines_vote_rows",

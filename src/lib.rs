@@ -37,6 +37,7 @@ pub mod image;
 pub mod io;
 pub mod kernels;
 pub mod matching;
+pub mod pca;
 mod pool;
 pub mod pyramid;
 mod recording;
@@ -67,6 +68,7 @@ pub fn kernel_specs() -> Vec<(kernels::Kernel, kernels::Spec)> {
         edges::kernel_specs,
         hough::kernel_specs,
         cluster::kernel_specs,
+        pca::kernel_specs,
         matching::kernel_specs,
         stitch::kernel_specs,
         stereo::kernel_specs,

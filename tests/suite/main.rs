@@ -25,6 +25,7 @@ mod geometry;
 mod hough;
 mod matching;
 mod opencv_refs;
+mod pca;
 mod pyramid;
 mod shaders;
 mod sift;
