@@ -20,6 +20,6 @@ done
 # builds release; wgpu, which the viewer builds with more backends, is compiled again).
 venv="${CARGO_TARGET_DIR:-target}/pyenv"
 [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
-"$venv/bin/python" -m pip install -q --disable-pip-version-check numpy opencv-python-headless pytest "ray[data]"
+"$venv/bin/python" -m pip install -q --disable-pip-version-check numpy opencv-python-headless pytest "ray[data]" scikit-image
 MATURIN_PEP517_ARGS="--profile dev" "$venv/bin/python" -m pip install -q --disable-pip-version-check ./python
 "$venv/bin/python" -m pytest -q python/tests

@@ -59,6 +59,14 @@ def connectedComponents(image: Array, labels: None = ..., connectivity: int = ..
     """cv2.connectedComponents: (n, labels); labels in the raster order of each component's first pixel."""
 def connectedComponentsWithStats(image: Array, labels: None = ..., stats: None = ..., centroids: None = ..., connectivity: int = ..., ltype: int = ...) -> Tuple[int, npt.NDArray[np.int32], npt.NDArray[np.int32], npt.NDArray[np.float64]]:
     """cv2.connectedComponentsWithStats: (n, labels, stats, centroids), cv2's up to label order."""
+def PCACompute(data: Array, mean: Optional[Array], eigenvectors: None = ..., maxComponents: int = ..., retainedVariance: Optional[float] = ...) -> Tuple[Array, Array]:
+    """cv2.PCACompute (samples as rows): (mean 1 x D, eigenvectors K x D); float32 products on the GPU."""
+def PCACompute2(data: Array, mean: Optional[Array], eigenvectors: None = ..., eigenvalues: None = ..., maxComponents: int = ..., retainedVariance: Optional[float] = ...) -> Tuple[Array, Array, Array]:
+    """cv2.PCACompute2: (mean 1 x D, eigenvectors K x D, eigenvalues K x 1)."""
+def PCAProject(data: Array, mean: Array, eigenvectors: Array, result: None = ...) -> Array:
+    """cv2.PCAProject: N x K coordinates."""
+def PCABackProject(data: Array, mean: Array, eigenvectors: Array, result: None = ...) -> Array:
+    """cv2.PCABackProject: N x D samples."""
 def goodFeaturesToTrack(image: Array, maxCorners: int, qualityLevel: float, minDistance: float, corners: Optional[Array] = ..., mask: None = ..., blockSize: int = ..., useHarrisDetector: bool = ..., k: float = ...) -> npt.NDArray[np.float32]:
     """cv2.goodFeaturesToTrack: N x 1 x 2 float32 corners."""
 def calcOpticalFlowPyrLK(prevImg: Array, nextImg: Array, prevPts: npt.NDArray[np.float32], nextPts: Optional[Array] = ..., status: Optional[Array] = ..., err: Optional[Array] = ..., winSize: Tuple[int, int] = ..., maxLevel: int = ...) -> Tuple[npt.NDArray[np.float32], npt.NDArray[np.uint8], npt.NDArray[np.float32]]:

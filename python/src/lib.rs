@@ -46,6 +46,7 @@ mod geometry;
 mod hough;
 mod io;
 mod matching;
+mod pca;
 mod pyramid;
 mod stereo;
 mod stitch;
@@ -53,7 +54,7 @@ mod stitch;
 use prelude::*;
 use {
     cluster::*, context::*, derivatives::*, features::*, filters::*, flow::*, frequency::*,
-    geometry::*, hough::*, io::*, matching::*, pyramid::*, stereo::*, stitch::*,
+    geometry::*, hough::*, io::*, matching::*, pca::*, pyramid::*, stereo::*, stitch::*,
 };
 
 /// gpucv's Python module (the package `gpucv` re-exports it).
@@ -72,6 +73,10 @@ fn _gpucv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(set_rng_seed, m)?)?;
     m.add_function(wrap_pyfunction!(connected_components, m)?)?;
     m.add_function(wrap_pyfunction!(connected_components_with_stats, m)?)?;
+    m.add_function(wrap_pyfunction!(pca_compute, m)?)?;
+    m.add_function(wrap_pyfunction!(pca_compute2, m)?)?;
+    m.add_function(wrap_pyfunction!(pca_project, m)?)?;
+    m.add_function(wrap_pyfunction!(pca_back_project, m)?)?;
     m.add_function(wrap_pyfunction!(box_filter, m)?)?;
     m.add_function(wrap_pyfunction!(blur, m)?)?;
     m.add_function(wrap_pyfunction!(filter_2d, m)?)?;

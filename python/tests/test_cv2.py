@@ -648,3 +648,48 @@ def test_connected_components_match_opencv():
         assert m == n and np.array_equal(only, labels)
     with pytest.raises(ValueError, match="4 or 8"):
         gpucv.connectedComponents(binary, connectivity=6)
+
+
+def _patches(n=600, seed=4):
+    """8x8 patches of a real image (samples as rows, float32 in 0..1)."""
+    img = gpucv.imread(os.path.join(DATA, "camera_256.png"), 0).astype(np.float32) / 255
+    rng = np.random.default_rng(seed)
+    ys, xs = rng.integers(0, 248, n), rng.integers(0, 248, n)
+    return np.stack([img[y:y + 8, x:x + 8].reshape(-1) for y, x in zip(ys, xs)])
+
+
+def test_pca_matches_opencv_and_numpy():
+    # More samples than values (covariance) and fewer (the Gram matrix), float32 and float64.
+    for x in (_patches(), _patches(40).reshape(10, 256), _patches(30).astype(np.float64)):
+        mean, vectors, values = gpucv.PCACompute2(x, None, maxComponents=6)
+        wmean, wvectors, wvalues = cv2.PCACompute2(x, None, maxComponents=6)
+        assert mean.shape == wmean.shape and mean.dtype == wmean.dtype
+        assert vectors.shape == wvectors.shape and values.shape == wvalues.shape
+        assert np.abs(mean - wmean).max() <= 1e-5
+        x64 = x.astype(np.float64)
+        c = x64 - x64.mean(0)
+        cov = c.T @ c / len(x) if x.shape[1] <= len(x) else c @ c.T / len(x)
+        exact = np.linalg.eigvalsh(cov)[::-1][:6]
+        big = exact >= 1e-4 * exact[0]
+        assert np.all(np.abs(values[:, 0] - exact)[big] <= 1e-4 * exact[big])
+        # Components up to sign, where the eigenvalues stand apart.
+        cos = np.abs(np.sum(vectors.astype(np.float64) * wvectors, axis=1))
+        assert cos[:3].min() >= 0.9999, cos
+        # The retained-variance overload keeps what cv2's does.
+        for fraction in (0.5, 0.9):
+            _, kept = gpucv.PCACompute(x, None, retainedVariance=fraction)
+            _, wkept = cv2.PCACompute(x, None, retainedVariance=fraction)
+            assert kept.shape == wkept.shape
+    # Projection and back-projection against cv2's with the same subspace.
+    x = _patches()
+    mean, vectors = cv2.PCACompute(x, None, maxComponents=10)
+    coords = gpucv.PCAProject(x, mean, vectors)
+    assert np.abs(coords - cv2.PCAProject(x, mean, vectors)).max() <= 1e-4
+    back = gpucv.PCABackProject(coords, mean, vectors)
+    assert np.abs(back - cv2.PCABackProject(coords, mean, vectors)).max() <= 1e-4
+    with pytest.raises(ValueError):
+        gpucv.PCACompute(x, np.zeros((1, 3), np.float32))
+    with pytest.raises(ValueError):
+        gpucv.PCACompute(x, None, retainedVariance=1.5)
+    with pytest.raises(ValueError):
+        gpucv.PCAProject(x[:, :10], mean, vectors)
