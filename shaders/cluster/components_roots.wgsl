@@ -1,12 +1,13 @@
 // Connected components, the roots: each foreground pixel's tree root (its component's first
-// pixel in raster order), background pixels UF_NONE.
+// pixel in raster order), background pixels UF_NONE; with `every` (mean-shift segments)
+// every pixel is foreground and `img` is not read.
 #import union_find
 
 struct Params {
     width: u32,
     height: u32,
     _pad0: u32,
-    _pad1: u32,
+    every: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -20,7 +21,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let i = gid.y * params.width + gid.x;
-    if (img[i] == 0.0) {
+    if (params.every == 0u && img[i] == 0.0) {
         roots[i] = UF_NONE;
     } else {
         roots[i] = uf_find(i);

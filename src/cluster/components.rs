@@ -68,44 +68,14 @@ impl Gpu {
         }
         let mut rec = self.recorder();
         rec.input(img, "connected_components")?;
-        let parent = rec.output::<Rgba8>(w, h)?;
-        let roots = rec.output::<Rgba8>(w, h)?;
-        let count = w * h;
-        let groups = count.div_ceil(256);
-        let gx = groups.min(65535);
-        let pipe = self.pipeline(Kernel::ComponentsInit, &Spec::plain())?;
-        let u = rec.uniform(bytemuck::cast_slice(&[count, gx * 256, 0, 0]));
-        let bind = rec.bind_group(
-            &pipe,
-            &[u.buffer().as_entire_buffer_binding(), parent.binding()],
-        );
-        rec.run(
-            "components_init",
-            &[(pipe, bind, [gx, groups.div_ceil(gx), 1])],
-        );
-        let size = rec.uniform(bytemuck::cast_slice(&[w, h, connectivity, 0]));
-        let tiles = [w.div_ceil(16), h.div_ceil(16), 1];
         let pipe = self.pipeline(Kernel::ComponentsLink, &Spec::plain())?;
-        let bind = rec.bind_group(
-            &pipe,
-            &[
-                size.buffer().as_entire_buffer_binding(),
-                img.binding(),
-                parent.binding(),
-            ],
-        );
-        rec.run("components_link", &[(pipe, bind, tiles)]);
-        let pipe = self.pipeline(Kernel::ComponentsRoots, &Spec::plain())?;
-        let bind = rec.bind_group(
-            &pipe,
-            &[
-                size.buffer().as_entire_buffer_binding(),
-                img.binding(),
-                parent.binding(),
-                roots.binding(),
-            ],
-        );
-        rec.run("components_roots", &[(pipe, bind, tiles)]);
+        let roots = label(
+            &mut rec,
+            (w, h),
+            (pipe, [w, h, connectivity, 0]),
+            img.binding(),
+            false,
+        )?;
         rec.submit()?;
         let roots: Vec<u32> = roots
             .download(self)?
@@ -116,8 +86,60 @@ impl Gpu {
     }
 }
 
+/// Records the union-find of a `w x h` image: the forest started, `link` (a kernel binding
+/// its uniform, `img` and the forest, with these uniform words) joining the pixels, and the
+/// roots found (every pixel's, or with `every` false only the non-zero pixels' of `img`).
+pub(crate) fn label(
+    rec: &mut crate::recording::Recorder<'_>,
+    (w, h): (u32, u32),
+    (link, words): (std::sync::Arc<crate::gpu::Pipeline>, [u32; 4]),
+    img: wgpu::BufferBinding<'_>,
+    every: bool,
+) -> Result<GpuImage<Rgba8>> {
+    let gpu = rec.gpu;
+    let parent = rec.output::<Rgba8>(w, h)?;
+    let roots = rec.output::<Rgba8>(w, h)?;
+    let count = w * h;
+    let groups = count.div_ceil(256);
+    let gx = groups.min(65535);
+    let pipe = gpu.pipeline(Kernel::ComponentsInit, &Spec::plain())?;
+    let u = rec.uniform(bytemuck::cast_slice(&[count, gx * 256, 0, 0]));
+    let bind = rec.bind_group(
+        &pipe,
+        &[u.buffer().as_entire_buffer_binding(), parent.binding()],
+    );
+    rec.run(
+        "components_init",
+        &[(pipe, bind, [gx, groups.div_ceil(gx), 1])],
+    );
+    let tiles = [w.div_ceil(16), h.div_ceil(16), 1];
+    let u = rec.uniform(bytemuck::cast_slice(&words));
+    let bind = rec.bind_group(
+        &link,
+        &[
+            u.buffer().as_entire_buffer_binding(),
+            img.clone(),
+            parent.binding(),
+        ],
+    );
+    rec.run("components_link", &[(link, bind, tiles)]);
+    let pipe = gpu.pipeline(Kernel::ComponentsRoots, &Spec::plain())?;
+    let u = rec.uniform(bytemuck::cast_slice(&[w, h, 0, u32::from(every)]));
+    let bind = rec.bind_group(
+        &pipe,
+        &[
+            u.buffer().as_entire_buffer_binding(),
+            img,
+            parent.binding(),
+            roots.binding(),
+        ],
+    );
+    rec.run("components_roots", &[(pipe, bind, tiles)]);
+    Ok(roots)
+}
+
 /// Labels in the raster order of the roots, and the labels' statistics.
-fn number(roots: &[u32], w: u32) -> Components {
+pub(crate) fn number(roots: &[u32], w: u32) -> Components {
     const NONE: u32 = u32::MAX;
     let mut label_of_root = std::collections::HashMap::new();
     let mut labels = Vec::with_capacity(roots.len());

@@ -1,5 +1,7 @@
-//! Clustering and segmentation with OpenCV's semantics: `cv2.kmeans`, and connected
-//! components (`cv2.connectedComponentsWithStats`, [`Gpu::connected_components`]).
+//! Clustering and segmentation with OpenCV's semantics: `cv2.kmeans`, connected components
+//! (`cv2.connectedComponentsWithStats`, [`Gpu::connected_components`]), and mean-shift
+//! filtering and segmentation (`cv2.pyrMeanShiftFiltering`, [`Recorder::mean_shift`],
+//! [`Gpu::mean_shift_segments`]).
 //!
 //! [`Gpu::kmeans`] runs OpenCV's algorithm: the attempts draw their initial centres from
 //! OpenCV's generator (`cv::RNG`, seeded as `cv2.setRNGSeed(seed)` seeds it) by k-means++
@@ -15,8 +17,10 @@
 //! there too.
 
 mod components;
+mod meanshift;
 
 pub use components::{ComponentStats, Components};
+pub use meanshift::MeanShift;
 
 use crate::cv_rng::CvRng;
 use crate::error::{Error, Result};
@@ -466,5 +470,6 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
         .map(|d| (Kernel::KmeansAssign, assign_spec(d)))
         .chain([(Kernel::KmeansReduce, Spec::plain())])
         .chain(components::kernel_specs())
+        .chain(meanshift::kernel_specs())
         .collect()
 }

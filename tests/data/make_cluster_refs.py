@@ -8,7 +8,8 @@ For astronaut_128x96.png (its pixels as cv2.imread gives them: B, G, R floats) a
 camera_128x96.png (grey, one value a pixel): cv2.setRNGSeed(seed) then cv2.kmeans with
 criteria (EPS + MAX_ITER, 10, 1.0) for a few (K, attempts, flags, seed); writes the
 compactness and the centres (NAME.csv: a first line `compactness`, then a centre a line) and
-the labels (NAME_labels.png, a grey label map) to tests/data/cluster/; with opencv-doc's
+the labels (NAME_labels.png, a grey label map) to tests/data/cluster/; cv2.pyrMeanShiftFiltering
+of the colour image for a few (sp, sr, maxLevel, termcrit); with opencv-doc's
 image folder, also cv2.connectedComponentsWithStats's statistics of a binarised sudoku.png.
 """
 import os
@@ -56,6 +57,7 @@ def main():
             f.write(",".join(repr(float(v)) for v in c) + "\n")
     np.savetxt(os.path.join(OUT, "blobs_k5_random_labels.csv"), labels, fmt="%d")
     print("blobs", compactness, np.bincount(labels.ravel(), minlength=5))
+    mean_shift()
     # Connected components of a binarised sudoku.png (opencv-doc; the path as the first
     # argument): the map, and cv2's statistics of each label for 4- and 8-connectivity.
     if len(sys.argv) > 1:
@@ -69,6 +71,30 @@ def main():
                 for st, c in zip(stats, centroids):
                     f.write(",".join(str(int(v)) for v in st) + f",{float(c[0])!r},{float(c[1])!r}\n")
             print("sudoku components", conn, n)
+
+
+# name, crop (width, height) of astronaut_128x96.png from the top left, sp, sr, maxLevel,
+# termcrit (None: cv2's default)
+MEAN_SHIFT = (
+    ("meanshift_l0", (128, 96), 6, 20, 0, None),
+    ("meanshift_l1", (128, 96), 8, 16, 1, None),
+    ("meanshift_odd_l2", (127, 95), 12, 24, 2, None),
+    ("meanshift_frac", (128, 96), 5.5, 12.5, 1, (cv2.TERM_CRITERIA_MAX_ITER + cv2.TERM_CRITERIA_EPS, 10, 3)),
+)
+
+
+def mean_shift():
+    """cv2.pyrMeanShiftFiltering of astronaut_128x96.png (colour) and a crop of odd size:
+    NAME.png, the filtered image."""
+    img = cv2.imread(os.path.join(HERE, "astronaut_128x96.png"), cv2.IMREAD_COLOR)
+    for name, (w, h), sp, sr, level, crit in MEAN_SHIFT:
+        src = np.ascontiguousarray(img[:h, :w])
+        if crit is None:
+            out = cv2.pyrMeanShiftFiltering(src, sp, sr, maxLevel=level)
+        else:
+            out = cv2.pyrMeanShiftFiltering(src, sp, sr, maxLevel=level, termcrit=crit)
+        cv2.imwrite(os.path.join(OUT, f"{name}.png"), out)
+        print(name, "changed pixels", int(np.any(out != src, axis=2).sum()))
 
 
 if __name__ == "__main__":

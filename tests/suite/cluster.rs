@@ -340,3 +340,165 @@ fn components_match_opencv_on_a_real_image() {
         assert_eq!(a, b, "connectivity {conn}");
     }
 }
+
+/// An image of `load` (4 channels) as packed RGBA8, cropped to `w x h` from the top left.
+fn packed(img: &gpucv::cpu::CpuImage, w: usize, h: usize) -> Vec<[u8; 4]> {
+    let mut out = Vec::with_capacity(w * h);
+    for y in 0..h {
+        for x in 0..w {
+            let p = &img.data[(y * img.width + x) * 4..][..4];
+            out.push([p[0] as u8, p[1] as u8, p[2] as u8, 255]);
+        }
+    }
+    out
+}
+
+/// cv2.pyrMeanShiftFiltering (tests/data/make_cluster_refs.py) for 0, 1 and 2 pyramid levels,
+/// an odd size, a fractional sp and sr and other criteria: every pixel identical (asserted
+/// 100 %: the arithmetic is OpenCV's integer arithmetic, the pyramid exact).
+#[test]
+fn mean_shift_matches_opencv() {
+    use gpucv::cluster::MeanShift;
+    let g = gpu();
+    let img = load("astronaut_128x96.png");
+    let cases: [(&str, (usize, usize), MeanShift); 4] = [
+        (
+            "meanshift_l0",
+            (128, 96),
+            MeanShift {
+                max_level: 0,
+                ..MeanShift::new(6.0, 20.0)
+            },
+        ),
+        ("meanshift_l1", (128, 96), MeanShift::new(8.0, 16.0)),
+        (
+            "meanshift_odd_l2",
+            (127, 95),
+            MeanShift {
+                max_level: 2,
+                ..MeanShift::new(12.0, 24.0)
+            },
+        ),
+        (
+            "meanshift_frac",
+            (128, 96),
+            MeanShift {
+                max_iter: Some(10),
+                epsilon: Some(3.0),
+                ..MeanShift::new(5.5, 12.5)
+            },
+        ),
+    ];
+    for (name, (w, h), params) in cases {
+        let src = packed(&img, w, h);
+        let up = gpucv::GpuImage::<gpucv::Rgba8>::from_slice(g, w as u32, h as u32, &src).unwrap();
+        let mut rec = g.recorder();
+        let out = rec.mean_shift(&up, &params).unwrap();
+        rec.submit().unwrap();
+        let got = out.download(g).unwrap();
+        let want = packed(&load(&format!("cluster/{name}.png")), w, h);
+        let same = got
+            .iter()
+            .zip(&want)
+            .filter(|(a, b)| a[..3] == b[..3])
+            .count();
+        println!("{name}: {same} of {} pixels identical to cv2's", want.len());
+        for (i, (a, b)) in got.iter().zip(&want).enumerate() {
+            if a[..3] != b[..3] {
+                println!("DIFF {} {} got {:?} want {:?}", i % w, i / w, a, b);
+            }
+        }
+        assert_eq!(
+            same,
+            want.len(),
+            "{name}: {same} of {} pixels identical",
+            want.len()
+        );
+    }
+}
+
+/// Mean-shift segments against a flood fill here (4- and 8-connected, tolerance 1 as OpenCV's
+/// segmentation sample): the same partition of the pixels.
+#[test]
+fn mean_shift_segments_match_a_flood_fill() {
+    use gpucv::cluster::MeanShift;
+    let g = gpu();
+    let img = load("astronaut_128x96.png");
+    let (w, h) = (128usize, 96usize);
+    let src = packed(&img, w, h);
+    let up = gpucv::GpuImage::<gpucv::Rgba8>::from_slice(g, w as u32, h as u32, &src).unwrap();
+    let mut rec = g.recorder();
+    let filtered = rec.mean_shift(&up, &MeanShift::new(8.0, 16.0)).unwrap();
+    rec.submit().unwrap();
+    let colours = filtered.download(g).unwrap();
+    for (connectivity, tolerance) in [(4u32, 1u32), (8, 1), (4, 6)] {
+        let found = g
+            .mean_shift_segments(&filtered, tolerance, connectivity)
+            .unwrap();
+        let near = |a: [u8; 4], b: [u8; 4]| (0..3).all(|c| a[c].abs_diff(b[c]) as u32 <= tolerance);
+        let mut want = vec![0u32; w * h];
+        let mut next = 0;
+        for start in 0..w * h {
+            if want[start] != 0 {
+                continue;
+            }
+            next += 1;
+            want[start] = next;
+            let mut stack = vec![start];
+            while let Some(p) = stack.pop() {
+                let (x, y) = ((p % w) as i64, (p / w) as i64);
+                for (dx, dy) in [
+                    (-1i64, 0i64),
+                    (1, 0),
+                    (0, -1),
+                    (0, 1),
+                    (-1, -1),
+                    (1, -1),
+                    (-1, 1),
+                    (1, 1),
+                ]
+                .into_iter()
+                .take(if connectivity == 8 { 8 } else { 4 })
+                {
+                    let (nx, ny) = (x + dx, y + dy);
+                    if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
+                        continue;
+                    }
+                    let q = ny as usize * w + nx as usize;
+                    if want[q] == 0 && near(colours[p], colours[q]) {
+                        want[q] = next;
+                        stack.push(q);
+                    }
+                }
+            }
+        }
+        // Raster-order numbering on both sides: the partitions are equal iff the labels are.
+        println!(
+            "{connectivity}-connected, tolerance {tolerance}: {next} segments, gpucv {}",
+            found.count - 1
+        );
+        assert_eq!(found.count - 1, next);
+        assert_eq!(found.labels, want);
+        assert_eq!(found.stats[0].area, 0, "no background");
+    }
+}
+
+#[test]
+fn mean_shift_rejects_bad_parameters() {
+    use gpucv::cluster::MeanShift;
+    let g = gpu();
+    let up = gpucv::GpuImage::<gpucv::Rgba8>::from_slice(g, 2, 2, &[[0u8; 4]; 4]).unwrap();
+    let mut rec = g.recorder();
+    let bad = [
+        MeanShift {
+            max_level: 9,
+            ..MeanShift::new(5.0, 5.0)
+        },
+        MeanShift::new(-1.0, 5.0),
+        MeanShift::new(5.0, f64::NAN),
+    ];
+    for p in bad {
+        assert!(rec.mean_shift(&up, &p).is_err(), "{p:?}");
+    }
+    assert!(g.mean_shift_segments(&up, 1, 6).is_err());
+}
