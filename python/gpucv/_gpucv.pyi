@@ -59,6 +59,8 @@ def connectedComponents(image: Array, labels: None = ..., connectivity: int = ..
     """cv2.connectedComponents: (n, labels); labels in the raster order of each component's first pixel."""
 def connectedComponentsWithStats(image: Array, labels: None = ..., stats: None = ..., centroids: None = ..., connectivity: int = ..., ltype: int = ...) -> Tuple[int, npt.NDArray[np.int32], npt.NDArray[np.int32], npt.NDArray[np.float64]]:
     """cv2.connectedComponentsWithStats: (n, labels, stats, centroids), cv2's up to label order."""
+def pyrMeanShiftFiltering(src: npt.NDArray[np.uint8], sp: float, sr: float, dst: None = ..., maxLevel: int = ..., termcrit: Tuple[int, int, float] = ...) -> npt.NDArray[np.uint8]:
+    """cv2.pyrMeanShiftFiltering on a uint8 HxWx3 image, bit-exact."""
 def PCACompute(data: Array, mean: Optional[Array], eigenvectors: None = ..., maxComponents: int = ..., retainedVariance: Optional[float] = ...) -> Tuple[Array, Array]:
     """cv2.PCACompute (samples as rows): (mean 1 x D, eigenvectors K x D); float32 products on the GPU."""
 def PCACompute2(data: Array, mean: Optional[Array], eigenvectors: None = ..., eigenvalues: None = ..., maxComponents: int = ..., retainedVariance: Optional[float] = ...) -> Tuple[Array, Array, Array]:

@@ -179,3 +179,51 @@ pub(crate) fn connected_components_with_stats<'py>(
         PyArray1::from_vec(py, ce).reshape(vec![n, 2])?.into_any(),
     ))
 }
+
+/// cv2.pyrMeanShiftFiltering(src, sp, sr, dst=None, maxLevel=1, termcrit=(MAX_ITER + EPS, 5,
+/// 1)) on a uint8 HxWx3 image: bit-exact to cv2's.
+#[pyfunction]
+#[pyo3(name = "pyrMeanShiftFiltering", signature = (src, sp, sr, dst=None, maxLevel=1, termcrit=None))]
+#[allow(non_snake_case)]
+pub(crate) fn pyr_mean_shift_filtering<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    sp: f64,
+    sr: f64,
+    dst: Option<&Bound<'py, PyAny>>,
+    maxLevel: i64,
+    termcrit: Option<(i32, i64, f64)>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let _ = dst;
+    let px = host_pixels(src)?;
+    if !px.eight_bit || px.channels != 3 {
+        return Err(PyValueError::new_err(
+            "pyrMeanShiftFiltering: the source is a uint8 HxWx3 image (as cv2's)",
+        ));
+    }
+    let (kind, max_iter, eps) = termcrit.unwrap_or((3, 5, 1.0));
+    let params = gpucv::cluster::MeanShift {
+        sp,
+        sr,
+        max_level: u32::try_from(maxLevel).unwrap_or(u32::MAX),
+        max_iter: (kind & 1 != 0).then_some(max_iter.clamp(1, 100) as u32),
+        epsilon: (kind & 2 != 0).then_some(eps),
+    };
+    let (w, h) = (px.width, px.height);
+    let packed = packed8(&px);
+    let gpu = default_gpu()?;
+    let out = py
+        .detach(|| {
+            let img = GpuImage::<Rgba8>::from_slice(&gpu, w, h, &packed)?;
+            let mut rec = gpu.recorder();
+            let out = rec.mean_shift(&img, &params)?;
+            rec.submit()?;
+            out.download(&gpu)
+        })
+        .map_err(py_err)?;
+    // The channels in the order they came.
+    let flat: Vec<u8> = out.iter().flat_map(|p| [p[0], p[1], p[2]]).collect();
+    Ok(PyArray1::from_vec(py, flat)
+        .reshape(vec![h as usize, w as usize, 3])?
+        .into_any())
+}

@@ -73,6 +73,7 @@ fn _gpucv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(set_rng_seed, m)?)?;
     m.add_function(wrap_pyfunction!(connected_components, m)?)?;
     m.add_function(wrap_pyfunction!(connected_components_with_stats, m)?)?;
+    m.add_function(wrap_pyfunction!(pyr_mean_shift_filtering, m)?)?;
     m.add_function(wrap_pyfunction!(pca_compute, m)?)?;
     m.add_function(wrap_pyfunction!(pca_compute2, m)?)?;
     m.add_function(wrap_pyfunction!(pca_project, m)?)?;

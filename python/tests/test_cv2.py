@@ -693,3 +693,17 @@ def test_pca_matches_opencv_and_numpy():
         gpucv.PCACompute(x, None, retainedVariance=1.5)
     with pytest.raises(ValueError):
         gpucv.PCAProject(x[:, :10], mean, vectors)
+
+
+def test_pyr_mean_shift_filtering_matches_opencv():
+    img = cv2.imread(os.path.join(DATA, "astronaut_128x96.png"), cv2.IMREAD_COLOR)
+    for args, kw in (((8, 16), {}), ((6, 20), {"maxLevel": 0}), ((12, 24), {"maxLevel": 2}),
+                     ((5.5, 12.5), {"termcrit": (cv2.TERM_CRITERIA_MAX_ITER + cv2.TERM_CRITERIA_EPS, 10, 3)})):
+        got = gpucv.pyrMeanShiftFiltering(img[:95, :127], *args, **kw)
+        want = cv2.pyrMeanShiftFiltering(np.ascontiguousarray(img[:95, :127]), *args, **kw)
+        assert got.dtype == np.uint8 and got.shape == want.shape
+        assert np.array_equal(got, want), (args, kw, int((got != want).sum()))
+    with pytest.raises(ValueError):
+        gpucv.pyrMeanShiftFiltering(img[:, :, 0], 8, 16)
+    with pytest.raises(ValueError):
+        gpucv.pyrMeanShiftFiltering(img, 8, 16, maxLevel=9)

@@ -126,14 +126,8 @@ impl Recorder<'_> {
             let f = self.unpack_rgba8(&dst)?;
             let up = self.pyr_up_to(&f, w, h)?;
             let up = self.rounded_level(&up)?;
-            dst = self.mean_shift_level(
-                &levels[level],
-                Some((&dst, &up)),
-                level,
-                params,
-                k,
-                &ties,
-            )?;
+            dst =
+                self.mean_shift_level(&levels[level], Some((&dst, &up)), level, params, k, &ties)?;
         }
         Ok(dst)
     }

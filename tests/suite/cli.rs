@@ -2176,3 +2176,57 @@ fn components_command_labels_as_opencv() {
     ]);
     fails_with(&out, "4 or 8");
 }
+
+#[test]
+fn meanshift_command_filters_as_opencv() {
+    let img = data("astronaut_128x96.png");
+    let out_path = tmp("astronaut_meanshift.png");
+    let labels = tmp("astronaut_meanshift_labels.png");
+    let out = gpucv(&[
+        "meanshift",
+        img.to_str().unwrap(),
+        "--sp",
+        "8",
+        "--sr",
+        "16",
+        "-o",
+        out_path.to_str().unwrap(),
+        "--labels",
+        labels.to_str().unwrap(),
+    ]);
+    ok(&out);
+    // cv2.pyrMeanShiftFiltering(img, 8, 16) (tests/data/make_cluster_refs.py), every pixel.
+    assert_eq!(
+        load_path(&out_path).data,
+        load("cluster/meanshift_l1.png").data
+    );
+    // The segments of tests/suite/cluster.rs's flood fill of the same image (4-connected,
+    // tolerance 1).
+    assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), "segments 4146");
+    assert!(labels.exists());
+    let grey = data("camera_128x96.png");
+    let out = gpucv(&[
+        "meanshift",
+        grey.to_str().unwrap(),
+        "--sp",
+        "8",
+        "--sr",
+        "16",
+        "-o",
+        out_path.to_str().unwrap(),
+    ]);
+    fails_with(&out, "colour image");
+    let out = gpucv(&[
+        "meanshift",
+        img.to_str().unwrap(),
+        "--sp",
+        "8",
+        "--sr",
+        "16",
+        "--max-level",
+        "9",
+        "-o",
+        out_path.to_str().unwrap(),
+    ]);
+    fails_with(&out, "0 to 8 pyramid levels");
+}

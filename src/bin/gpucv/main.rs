@@ -91,6 +91,9 @@ enum Command {
     /// Connected components of the non-zero pixels (cv2.connectedComponentsWithStats): writes
     /// the label map and prints `components N` (the background not counted).
     Components(cluster::ComponentsArgs),
+    /// Mean-shift filtering of a colour image (cv2.pyrMeanShiftFiltering): writes the
+    /// filtered image; --labels also segments it and prints `segments N`.
+    Meanshift(cluster::MeanshiftArgs),
     /// Template matching (cv2.matchTemplate): writes the score map and prints the best
     /// positions as `x y score scale`, one per line, best first.
     Match(matching::MatchArgs),
@@ -154,6 +157,7 @@ fn run(command: Command) -> Result<()> {
         Command::Circles(args) => args.run(),
         Command::Kmeans(args) => args.run(),
         Command::Components(args) => args.run(),
+        Command::Meanshift(args) => args.run(),
         Command::Match(args) => args.run(),
         Command::Stereo(args) => args.run(),
         Command::Corners(args) => args.run(),
