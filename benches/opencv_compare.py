@@ -229,9 +229,18 @@ def features_workloads():
     sv = scene.reshape(-1).astype(np.float32)
     pixels = np.stack([sv, 255 - sv, np.round(sv * 0.5)], axis=1).astype(np.float32)
     km_criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 10, 1.0)
+    # Mean shift of src/bench.rs's 640x480 colour scene: the SIFT scene's v as
+    # (v, 255 - v, round(v / 2)).
+    mv = scene[:480, :640].astype(np.float32)
+    ms_scene = np.dstack([mv, 255 - mv, np.round(mv * 0.5)]).astype(np.uint8)
+    # PCA of the 16x16 blocks of the scene's 1024x1024 corner (4,096 samples of 256 values).
+    corner = np.tile(block, (2, 2)).astype(np.float32)
+    blocks = corner.reshape(64, 16, 64, 16).transpose(0, 2, 1, 3).reshape(4096, 256)
     sift = cv2.SIFT_create()
     orb = cv2.ORB_create()
     return {
+        "meanshift_640x480_sp10_sr20": lambda: cv2.pyrMeanShiftFiltering(ms_scene, 10, 20),
+        "pca_4096x256_wall": lambda: cv2.PCACompute2(blocks, None),
         "kmeans_1920x1080_k8_wall": lambda: cv2.kmeans(pixels, 8, None, km_criteria, 1, cv2.KMEANS_PP_CENTERS),
         "hough_circles_1920x1080_discs": lambda: cv2.HoughCircles(discs, cv2.HOUGH_GRADIENT, 1, 20, param1=100,
                                                                   param2=15, minRadius=15, maxRadius=45),

@@ -364,6 +364,21 @@ pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
         .collect();
     let grid = GpuImage::<Gray>::from_slice(gpu, hw, hh, &grid)?;
     let hough = crate::hough::HoughLines::new(1.0, std::f64::consts::PI / 180.0, 200);
+    // Mean-shift filtering (cv2.pyrMeanShiftFiltering(img, 10, 20), one pyramid level) of a
+    // 640x480 colour scene: the SIFT scene's v as (v, 255 - v, round(v / 2)).
+    let ms_scene: Vec<[u8; 4]> = sift_scene(640, 480)?
+        .iter()
+        .map(|&v| {
+            [
+                v as u8,
+                (255.0 - v) as u8,
+                (v * 0.5).round_ties_even() as u8,
+                255,
+            ]
+        })
+        .collect();
+    let ms_scene = GpuImage::<crate::image::Rgba8>::from_slice(gpu, 640, 480, &ms_scene)?;
+    let ms_params = crate::cluster::MeanShift::new(10.0, 20.0);
     let workloads: Vec<(&str, u64, Workload<'_>)> = vec![
         (
             "knn_match_2000x2000_sift128_l2_k2",
@@ -466,6 +481,11 @@ pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
         }),
     ));
     workloads.push((
+        "meanshift_640x480_sp10_sr20",
+        640 * 480 * 4,
+        Box::new(|r| r.mean_shift(&ms_scene, &ms_params).map(drop)),
+    ));
+    workloads.push((
         "sift_1920x1080",
         1920 * 1080 * 4,
         Box::new(|r| r.sift_octaves(&scene, &sift_params, &[]).map(drop)),
@@ -535,6 +555,29 @@ pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
         "kmeans_1920x1080_k8_wall",
         walls[walls.len() / 2],
         1920 * 1080 * 12,
+    ));
+    // PCA of 4,096 samples of 256 values (the 16x16 blocks of the SIFT scene's 1024x1024
+    // corner): the covariance on the GPU, the 256 x 256 eigenproblem on the host; wall time.
+    let block = sift_scene(1024, 1024)?;
+    let mut samples = Vec::with_capacity(4096 * 256);
+    for b in 0..4096 {
+        let (bx, by) = ((b % 64) * 16, (b / 64) * 16);
+        for y in 0..16 {
+            samples.extend_from_slice(&block[(by + y) * 1024 + bx..][..16]);
+        }
+    }
+    gpu.pca(&samples, 256, None, crate::pca::Keep::Max(0))?;
+    let mut walls = Vec::new();
+    for _ in 0..iters.clamp(1, 3) {
+        let t = std::time::Instant::now();
+        gpu.pca(&samples, 256, None, crate::pca::Keep::Max(0))?;
+        walls.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    walls.sort_by(f64::total_cmp);
+    rows.push(BenchRow::timed(
+        "pca_4096x256_wall",
+        walls[walls.len() / 2],
+        4096 * 256 * 4,
     ));
     Ok(rows)
 }
