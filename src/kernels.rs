@@ -103,6 +103,7 @@ kernels! {
     MeanShiftLevel => "cluster/meanshift_level",
     MeanShiftLink => "cluster/meanshift_link",
     PcaGemm => "pca/gemm",
+    CornerSubPix => "calib/corner_subpix",
     HoughPoints => "hough/lines_points",
     HoughVote => "hough/lines_vote",
     HoughVoteRows => "hough/lines_vote_rows",

@@ -16,6 +16,7 @@
 
 pub mod bench;
 pub mod border;
+pub mod calib;
 pub mod cluster;
 pub mod color;
 pub mod cpu;
@@ -69,6 +70,7 @@ pub fn kernel_specs() -> Vec<(kernels::Kernel, kernels::Spec)> {
         hough::kernel_specs,
         cluster::kernel_specs,
         pca::kernel_specs,
+        calib::kernel_specs,
         matching::kernel_specs,
         stitch::kernel_specs,
         stereo::kernel_specs,

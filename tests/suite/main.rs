@@ -7,6 +7,7 @@ mod cluster;
 mod common;
 
 #[cfg(feature = "cli")]
+mod calib;
 mod cli;
 mod derivative;
 mod descriptors;
