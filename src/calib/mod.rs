@@ -16,7 +16,7 @@ pub use chessboard::SubPix;
 use glam::{DMat3, DVec3};
 
 use crate::error::{Error, Result};
-use crate::geometry::{find_homography, Camera, Distortion};
+use crate::geometry::{find_homography, rows_of, Camera, Distortion};
 
 /// What [`calibrate_camera`] returns, as `cv2.calibrateCamera`'s `(rms, K, dist, rvecs,
 /// tvecs)`.
@@ -56,8 +56,7 @@ pub fn rodrigues(r: [f64; 3]) -> [[f64; 3]; 3] {
     } else {
         DMat3::from_axis_angle(v / theta, theta)
     };
-    let rows = m.transpose();
-    [rows.x_axis.into(), rows.y_axis.into(), rows.z_axis.into()]
+    rows_of(&m)
 }
 
 /// The Rodrigues vector of a rotation.
@@ -276,6 +275,153 @@ pub fn calibrate_camera(
             .map(|v| [x[12 + 6 * v], x[13 + 6 * v], x[14 + 6 * v]])
             .collect(),
         view_errors,
+    })
+}
+
+/// What [`stereo_calibrate`] returns, as `cv2.stereoCalibrate`'s `(rms, .., R, T, E, F)`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StereoCalibration {
+    /// The RMS reprojection error over both cameras' points, in pixels.
+    pub rms: f64,
+    /// The rotation from the left camera's frame to the right's (X_right = R X_left + T).
+    pub r: [[f64; 3]; 3],
+    /// The translation, in the board's units.
+    pub t: [f64; 3],
+    /// The essential matrix `[T]x R`.
+    pub e: [[f64; 3]; 3],
+    /// The fundamental matrix `K2^-T E K1^-1` (pixels of the right image against the left's).
+    pub f: [[f64; 3]; 3],
+}
+
+/// `cv2.stereoCalibrate(objectPoints, imagePoints1, imagePoints2, K1, D1, K2, D2, size,
+/// flags=CALIB_FIX_INTRINSIC)`: the pose of the right camera relative to the left, from
+/// views of a planar target seen by both, each camera's intrinsics kept as `left` and `right`
+/// calibrated them ([`calibrate_camera`] of the same views, whose poses start the search).
+/// The relative pose starts at the median of the views' (OpenCV's start), then it and every
+/// view's left pose are refined together by Levenberg-Marquardt on both images' reprojection
+/// errors.
+pub fn stereo_calibrate(
+    object: &[Vec<[f64; 3]>],
+    left_points: &[Vec<[f64; 2]>],
+    right_points: &[Vec<[f64; 2]>],
+    left: &Calibration,
+    right: &Calibration,
+) -> Result<StereoCalibration> {
+    let views = object.len();
+    if left_points.len() != views || right_points.len() != views {
+        return Err(Error::param(
+            "views",
+            format!(
+                "{views} views of object points, {} left and {} right",
+                left_points.len(),
+                right_points.len()
+            ),
+        ));
+    }
+    if left.rvecs.len() != views || right.rvecs.len() != views {
+        return Err(Error::param(
+            "views",
+            "each camera's calibration must be of the same views, in order",
+        ));
+    }
+    if views < 1 {
+        return Err(Error::param("views", "stereo calibration needs a view"));
+    }
+    for v in 0..views {
+        if left_points[v].len() != object[v].len() || right_points[v].len() != object[v].len() {
+            return Err(Error::param(
+                "views",
+                format!(
+                    "view {v}: the two images must see the target's {} points",
+                    object[v].len()
+                ),
+            ));
+        }
+    }
+    let intrinsics = |c: &Calibration| {
+        let (k, d) = (c.camera.k, c.camera.dist);
+        [
+            k[0][0], k[1][1], k[0][2], k[1][2], d.k1, d.k2, d.p1, d.p2, d.k3,
+        ]
+    };
+    let (kl, kr) = (intrinsics(left), intrinsics(right));
+    // Each view's relative pose, and their median.
+    let mut rel_r: Vec<[f64; 3]> = Vec::new();
+    let mut rel_t: Vec<[f64; 3]> = Vec::new();
+    for v in 0..views {
+        let rl = crate::geometry::mat3_of(&rodrigues(left.rvecs[v]));
+        let rr = crate::geometry::mat3_of(&rodrigues(right.rvecs[v]));
+        let r = rr * rl.transpose();
+        let t = DVec3::from(right.tvecs[v]) - r * DVec3::from(left.tvecs[v]);
+        rel_r.push(rodrigues_vector(&rows_of(&r)));
+        rel_t.push(t.into());
+    }
+    let median = |vals: &[[f64; 3]]| -> [f64; 3] {
+        let mut out = [0.0; 3];
+        for (i, o) in out.iter_mut().enumerate() {
+            let mut c: Vec<f64> = vals.iter().map(|v| v[i]).collect();
+            c.sort_by(f64::total_cmp);
+            *o = c[c.len() / 2];
+        }
+        out
+    };
+    let mut x0: Vec<f64> = median(&rel_r).to_vec();
+    x0.extend_from_slice(&median(&rel_t));
+    for v in 0..views {
+        x0.extend_from_slice(&left.rvecs[v]);
+        x0.extend_from_slice(&left.tvecs[v]);
+    }
+    let residuals = |x: &[f64]| -> Vec<f64> {
+        let rel = crate::geometry::mat3_of(&rodrigues([x[0], x[1], x[2]]));
+        let rel_t = DVec3::new(x[3], x[4], x[5]);
+        let mut out = Vec::new();
+        for v in 0..views {
+            let pose = &x[6 + 6 * v..12 + 6 * v];
+            let rl = rodrigues([pose[0], pose[1], pose[2]]);
+            let tl = [pose[3], pose[4], pose[5]];
+            let rr = rel * crate::geometry::mat3_of(&rl);
+            let tr = rel * DVec3::from(tl) + rel_t;
+            let rr = rows_of(&rr);
+            for (k, q) in object[v].iter().enumerate() {
+                let a = project(&kl, &rl, tl, *q);
+                out.push(a[0] - left_points[v][k][0]);
+                out.push(a[1] - left_points[v][k][1]);
+                let b = project(&kr, &rr, tr.into(), *q);
+                out.push(b[0] - right_points[v][k][0]);
+                out.push(b[1] - right_points[v][k][1]);
+            }
+        }
+        out
+    };
+    let x = crate::geometry::levenberg_marquardt(x0.clone(), residuals, 200).unwrap_or(x0);
+    let res = residuals(&x);
+    let points: usize = object.iter().map(Vec::len).sum();
+    let rms = (res.iter().map(|v| v * v).sum::<f64>() / (2 * points) as f64).sqrt();
+    if !rms.is_finite() {
+        return Err(Error::param("views", "the stereo calibration diverged"));
+    }
+    let r = rodrigues([x[0], x[1], x[2]]);
+    let t = [x[3], x[4], x[5]];
+    let tx = DMat3::from_cols(
+        DVec3::new(0.0, t[2], -t[1]),
+        DVec3::new(-t[2], 0.0, t[0]),
+        DVec3::new(t[1], -t[0], 0.0),
+    );
+    let e = tx * crate::geometry::mat3_of(&r);
+    let k1 = crate::geometry::mat3_of(&left.camera.k);
+    let k2 = crate::geometry::mat3_of(&right.camera.k);
+    let f = k2.inverse().transpose() * e * k1.inverse();
+    let f = if f.z_axis.z.abs() > 0.0 {
+        f * (1.0 / f.z_axis.z)
+    } else {
+        f
+    };
+    Ok(StereoCalibration {
+        rms,
+        r,
+        t,
+        e: rows_of(&e),
+        f: rows_of(&f),
     })
 }
 

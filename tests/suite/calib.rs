@@ -15,10 +15,15 @@ fn rows(name: &str) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// The board's corners in a view: found, then refined as the references were (11x11 window).
+/// The board's corners in a left view: found, then refined as the references were (11x11
+/// window).
 fn corners(view: u32) -> (Vec<[f64; 2]>, (u32, u32)) {
+    corners_of("left", view)
+}
+
+fn corners_of(side: &str, view: u32) -> (Vec<[f64; 2]>, (u32, u32)) {
     let g = gpu();
-    let img = load(&format!("calib/left{view:02}.jpg"));
+    let img = load(&format!("calib/{side}{view:02}.jpg"));
     let grey: Vec<f32> = if img.channels == 1 {
         img.data.clone()
     } else {
@@ -32,7 +37,7 @@ fn corners(view: u32) -> (Vec<[f64; 2]>, (u32, u32)) {
     let found = g
         .find_chessboard_corners(&up, (9, 6))
         .unwrap()
-        .unwrap_or_else(|| panic!("left{view:02}: no board found"));
+        .unwrap_or_else(|| panic!("{side}{view:02}: no board found"));
     let refined = g.corner_sub_pix(&up, &found, &SubPix::new(11)).unwrap();
     (
         refined
@@ -145,4 +150,84 @@ fn calibration_rejects_bad_input() {
     let blank = GpuImage::<Gray>::from_slice(g, 64, 48, &vec![128.0; 64 * 48]).unwrap();
     assert_eq!(g.find_chessboard_corners(&blank, (9, 6)).unwrap(), None);
     assert!(g.find_chessboard_corners(&blank, (1, 6)).is_err());
+}
+
+/// stereoCalibrate with each camera's intrinsics fixed, against cv2's on the same corners
+/// (cv2's, refined as the references were) and intrinsics: R within 1e-4 (entries), T within
+/// 1% of its length, the RMS within 0.05 px; and end to end on gpucv's corners and
+/// calibrations, the RMS within 0.05 px of cv2's.
+#[test]
+fn stereo_calibration_matches_opencv() {
+    use gpucv::calib::stereo_calibrate;
+    let want = rows("stereo.csv");
+    let (rms, r, t) = (want[0][0], &want[1], &want[2]);
+    let board = board_points((9, 6), 25.0);
+    let objects: Vec<Vec<[f64; 3]>> = VIEWS.iter().map(|_| board.clone()).collect();
+    let theirs = |side: &str| -> Vec<Vec<[f64; 2]>> {
+        VIEWS
+            .iter()
+            .map(|v| {
+                rows(&format!("{side}{v:02}_corners.csv"))
+                    .iter()
+                    .map(|p| [p[0], p[1]])
+                    .collect()
+            })
+            .collect()
+    };
+    let (l, rt) = (theirs("left"), theirs("right"));
+    let cal_l = calibrate_camera(&objects, &l, (640, 480)).unwrap();
+    let cal_r = calibrate_camera(&objects, &rt, (640, 480)).unwrap();
+    let found = stereo_calibrate(&objects, &l, &rt, &cal_l, &cal_r).unwrap();
+    println!("gpucv: rms {} R {:?} T {:?}", found.rms, found.r, found.t);
+    println!("cv2: rms {rms} R {r:?} T {t:?}");
+    for (a, b) in found.r.iter().flatten().zip(r) {
+        assert!((a - b).abs() <= 1e-4, "R {a} against cv2's {b}");
+    }
+    let len = t.iter().map(|v| v * v).sum::<f64>().sqrt();
+    for (a, b) in found.t.iter().zip(t) {
+        assert!((a - b).abs() <= 0.01 * len, "T {a} against cv2's {b}");
+    }
+    assert!(
+        (found.rms - rms).abs() <= 0.05,
+        "rms {} against {rms}",
+        found.rms
+    );
+    // The epipolar constraint on the corners with the lens taken out: x_r' F x_l ~ 0. The
+    // distance of each right corner from its left corner's line: the median asserted within
+    // 0.3 px (0.10 measured, as with cv2's F; the worst, 3.76 px, is cv2's worst too).
+    let f = found.f;
+    let mut dists = Vec::new();
+    for (a, b) in l.iter().flatten().zip(rt.iter().flatten()) {
+        let a = cal_l.camera.undistort_point(*a);
+        let b = cal_r.camera.undistort_point(*b);
+        let line = [
+            f[0][0] * a[0] + f[0][1] * a[1] + f[0][2],
+            f[1][0] * a[0] + f[1][1] * a[1] + f[1][2],
+            f[2][0] * a[0] + f[2][1] * a[1] + f[2][2],
+        ];
+        dists.push((line[0] * b[0] + line[1] * b[1] + line[2]).abs() / line[0].hypot(line[1]));
+    }
+    dists.sort_by(f64::total_cmp);
+    let median = dists[dists.len() / 2];
+    println!(
+        "distance from the epipolar line: median {median:.3} px, worst {:.3}",
+        dists[dists.len() - 1]
+    );
+    assert!(
+        median <= 0.3,
+        "the corners' median distance from their lines is {median} px"
+    );
+    let ours = |side: &str| -> Vec<Vec<[f64; 2]>> {
+        VIEWS.iter().map(|&v| corners_of(side, v).0).collect()
+    };
+    let (ol, or) = (ours("left"), ours("right"));
+    let own_l = calibrate_camera(&objects, &ol, (640, 480)).unwrap();
+    let own_r = calibrate_camera(&objects, &or, (640, 480)).unwrap();
+    let own = stereo_calibrate(&objects, &ol, &or, &own_l, &own_r).unwrap();
+    println!("gpucv end to end: rms {} T {:?}", own.rms, own.t);
+    assert!(
+        (own.rms - rms).abs() <= 0.05,
+        "rms {} against {rms}",
+        own.rms
+    );
 }
