@@ -2230,3 +2230,149 @@ fn meanshift_command_filters_as_opencv() {
     ]);
     fails_with(&out, "0 to 8 pyramid levels");
 }
+
+fn calib_views(side: &str) -> Vec<String> {
+    [1, 2, 3, 4, 5, 6, 7, 8, 9, 11, 12, 13, 14]
+        .iter()
+        .map(|v| {
+            data(&format!("calib/{side}{v:02}.jpg"))
+                .to_str()
+                .unwrap()
+                .to_string()
+        })
+        .collect()
+}
+
+#[test]
+fn calibrate_command_writes_what_undistort_reads() {
+    let views = calib_views("left");
+    let cam = tmp("left_camera.json");
+    let mut args: Vec<&str> = vec!["calibrate"];
+    args.extend(views.iter().map(String::as_str));
+    args.extend([
+        "--board",
+        "9x6",
+        "--square",
+        "25",
+        "-o",
+        cam.to_str().unwrap(),
+    ]);
+    let out = gpucv(&args);
+    ok(&out);
+    // cv2.calibrateCamera of cv2's corners: rms 0.40869 (tests/data/calib/calibration.csv).
+    let text = String::from_utf8_lossy(&out.stdout);
+    let rms: f64 = text.trim().strip_prefix("rms ").unwrap().parse().unwrap();
+    assert!((rms - 0.40869).abs() <= 0.05, "rms {rms}");
+    let camera = gpucv::geometry::Camera::read(&cam).unwrap();
+    assert!(
+        (camera.k[0][0] - 536.07).abs() <= 5.36,
+        "fx {}",
+        camera.k[0][0]
+    );
+    let undistorted = tmp("left01_undistorted.png");
+    ok(&gpucv(&[
+        "undistort",
+        &views[0],
+        "--camera",
+        cam.to_str().unwrap(),
+        "-o",
+        undistorted.to_str().unwrap(),
+    ]));
+    // Fewer than 3 views, and a view without the board (a grey image of the same size).
+    let out = gpucv(&[
+        "calibrate",
+        &views[0],
+        &views[1],
+        "--board",
+        "9x6",
+        "-o",
+        cam.to_str().unwrap(),
+    ]);
+    fails_with(&out, "at least 3 views");
+    let blank = tmp("blank_640x480.png");
+    gpucv::io::write_image(
+        &blank,
+        &HostImage::Gray {
+            width: 640,
+            height: 480,
+            data: vec![128.0; 640 * 480],
+        },
+    )
+    .unwrap();
+    let out = gpucv(&[
+        "calibrate",
+        &views[0],
+        &views[1],
+        &views[2],
+        blank.to_str().unwrap(),
+        "--board",
+        "9x6",
+        "-o",
+        cam.to_str().unwrap(),
+    ]);
+    fails_with(&out, "blank_640x480.png");
+    let out = gpucv(&[
+        "calibrate",
+        &views[0],
+        &views[1],
+        &views[2],
+        blank.to_str().unwrap(),
+        "--board",
+        "9x6",
+        "--skip-missing",
+        "-o",
+        cam.to_str().unwrap(),
+    ]);
+    ok(&out);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("skipped"));
+}
+
+#[test]
+fn stereo_calibrate_command_writes_what_rectify_reads() {
+    let (left, right) = (calib_views("left"), calib_views("right"));
+    let rig = tmp("rig.json");
+    let mut args: Vec<&str> = vec!["stereo-calibrate", "--left"];
+    args.extend(left.iter().map(String::as_str));
+    args.push("--right");
+    args.extend(right.iter().map(String::as_str));
+    args.extend([
+        "--board",
+        "9x6",
+        "--square",
+        "25",
+        "-o",
+        rig.to_str().unwrap(),
+    ]);
+    let out = gpucv(&args);
+    ok(&out);
+    // cv2.stereoCalibrate: rms 0.44777, T (-83.61, 1.04, 1.32) (tests/data/calib/stereo.csv).
+    let text = String::from_utf8_lossy(&out.stdout);
+    let rms: f64 = text.trim().strip_prefix("rms ").unwrap().parse().unwrap();
+    assert!((rms - 0.44777).abs() <= 0.05, "rms {rms}");
+    let parsed = gpucv::geometry::StereoRig::read(&rig, None).unwrap();
+    assert!((parsed.t[0] + 83.61).abs() <= 0.84, "T {:?}", parsed.t);
+    let dir = tmp("rectified");
+    ok(&gpucv(&[
+        "rectify",
+        &left[0],
+        &right[0],
+        "--calib",
+        rig.to_str().unwrap(),
+        "-o",
+        dir.to_str().unwrap(),
+    ]));
+    assert!(dir.join("left.png").exists() && dir.join("right.png").exists());
+    let out = gpucv(&[
+        "stereo-calibrate",
+        "--left",
+        &left[0],
+        &left[1],
+        "--right",
+        &right[0],
+        "--board",
+        "9x6",
+        "-o",
+        rig.to_str().unwrap(),
+    ]);
+    fails_with(&out, "in pairs");
+}

@@ -10,6 +10,7 @@
 //! several commands share, `files` the image reading, output checks and kernel files.
 
 mod args;
+mod calib;
 mod cluster;
 mod edges;
 mod features;
@@ -131,6 +132,12 @@ enum Command {
     /// Rectify a calibrated stereo pair (cv2.stereoRectify + initUndistortRectifyMap + remap):
     /// writes DIR/left.EXT, DIR/right.EXT and DIR/rectification.json (R1, R2, P1, P2, Q).
     Rectify(geometry::RectifyArgs),
+    /// Calibrate a camera from chessboard views (cv2.findChessboardCorners, cornerSubPix,
+    /// calibrateCamera): writes the camera file `undistort --camera` reads; prints `rms R`.
+    Calibrate(calib::CalibrateArgs),
+    /// Calibrate a stereo rig from views of a chessboard in both cameras (cv2.stereoCalibrate):
+    /// writes the file `rectify --calib` reads; prints `rms R`.
+    StereoCalibrate(calib::StereoCalibrateArgs),
     /// Colour to grey (Rec. 601 as cv2.cvtColor; --rec709 for Rec. 709).
     Gray(filters::GrayArgs),
 }
@@ -171,6 +178,8 @@ fn run(command: Command) -> Result<()> {
         Command::Warp(args) => args.run(),
         Command::Undistort(args) => args.run(),
         Command::Rectify(args) => args.run(),
+        Command::Calibrate(args) => args.run(),
+        Command::StereoCalibrate(args) => args.run(),
         Command::Gray(args) => args.run(),
     }
 }
