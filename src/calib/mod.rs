@@ -293,19 +293,60 @@ pub struct StereoCalibration {
     pub f: [[f64; 3]; 3],
 }
 
+/// A planar target's pose in one view seen by a calibrated camera (`cv2.solvePnP` for z = 0
+/// targets): from the homography of the undistorted points, refined by Levenberg-Marquardt on
+/// the reprojection error. Returns the Rodrigues vector and the translation.
+pub fn planar_pose(
+    object: &[[f64; 3]],
+    points: &[[f64; 2]],
+    camera: &Camera,
+) -> Result<([f64; 3], [f64; 3])> {
+    if object.len() != points.len() || object.len() < 4 {
+        return Err(Error::param(
+            "points",
+            format!(
+                "a pose needs 4 or more points on both sides, got {} and {}",
+                object.len(),
+                points.len()
+            ),
+        ));
+    }
+    let plane: Vec<[f64; 2]> = object.iter().map(|q| [q[0], q[1]]).collect();
+    let ideal: Vec<[f64; 2]> = points.iter().map(|p| camera.undistort_point(*p)).collect();
+    let hm = find_homography(&plane, &ideal)?;
+    let k = camera.k;
+    let (r, t) = initial_pose(&hm, k[0][0], k[1][1], k[0][2], k[1][2]);
+    let d = camera.dist;
+    let intr = [
+        k[0][0], k[1][1], k[0][2], k[1][2], d.k1, d.k2, d.p1, d.p2, d.k3,
+    ];
+    let x0: Vec<f64> = r.iter().chain(&t).copied().collect();
+    let residuals = |x: &[f64]| -> Vec<f64> {
+        let rot = rodrigues([x[0], x[1], x[2]]);
+        let mut out = Vec::with_capacity(2 * object.len());
+        for (q, p) in object.iter().zip(points) {
+            let e = project(&intr, &rot, [x[3], x[4], x[5]], *q);
+            out.push(e[0] - p[0]);
+            out.push(e[1] - p[1]);
+        }
+        out
+    };
+    let x = crate::geometry::levenberg_marquardt(x0.clone(), residuals, 100).unwrap_or(x0);
+    Ok(([x[0], x[1], x[2]], [x[3], x[4], x[5]]))
+}
+
 /// `cv2.stereoCalibrate(objectPoints, imagePoints1, imagePoints2, K1, D1, K2, D2, size,
 /// flags=CALIB_FIX_INTRINSIC)`: the pose of the right camera relative to the left, from
-/// views of a planar target seen by both, each camera's intrinsics kept as `left` and `right`
-/// calibrated them ([`calibrate_camera`] of the same views, whose poses start the search).
-/// The relative pose starts at the median of the views' (OpenCV's start), then it and every
-/// view's left pose are refined together by Levenberg-Marquardt on both images' reprojection
-/// errors.
+/// views of a planar target seen by both, each camera's intrinsics and lens kept fixed. Each
+/// view's pose in each camera ([`planar_pose`]) gives a relative pose; their median (OpenCV's
+/// start) and every view's left pose are then refined together by Levenberg-Marquardt on
+/// both images' reprojection errors.
 pub fn stereo_calibrate(
     object: &[Vec<[f64; 3]>],
     left_points: &[Vec<[f64; 2]>],
     right_points: &[Vec<[f64; 2]>],
-    left: &Calibration,
-    right: &Calibration,
+    left_camera: &Camera,
+    right_camera: &Camera,
 ) -> Result<StereoCalibration> {
     let views = object.len();
     if left_points.len() != views || right_points.len() != views {
@@ -316,12 +357,6 @@ pub fn stereo_calibrate(
                 left_points.len(),
                 right_points.len()
             ),
-        ));
-    }
-    if left.rvecs.len() != views || right.rvecs.len() != views {
-        return Err(Error::param(
-            "views",
-            "each camera's calibration must be of the same views, in order",
         ));
     }
     if views < 1 {
@@ -338,21 +373,25 @@ pub fn stereo_calibrate(
             ));
         }
     }
-    let intrinsics = |c: &Calibration| {
-        let (k, d) = (c.camera.k, c.camera.dist);
+    let intrinsics = |c: &Camera| {
+        let (k, d) = (c.k, c.dist);
         [
             k[0][0], k[1][1], k[0][2], k[1][2], d.k1, d.k2, d.p1, d.p2, d.k3,
         ]
     };
-    let (kl, kr) = (intrinsics(left), intrinsics(right));
+    let (kl, kr) = (intrinsics(left_camera), intrinsics(right_camera));
     // Each view's relative pose, and their median.
     let mut rel_r: Vec<[f64; 3]> = Vec::new();
     let mut rel_t: Vec<[f64; 3]> = Vec::new();
+    let mut left_poses = Vec::with_capacity(views);
     for v in 0..views {
-        let rl = crate::geometry::mat3_of(&rodrigues(left.rvecs[v]));
-        let rr = crate::geometry::mat3_of(&rodrigues(right.rvecs[v]));
+        let (lr, lt) = planar_pose(&object[v], &left_points[v], left_camera)?;
+        let (rr, rt) = planar_pose(&object[v], &right_points[v], right_camera)?;
+        left_poses.push((lr, lt));
+        let rl = crate::geometry::mat3_of(&rodrigues(lr));
+        let rr = crate::geometry::mat3_of(&rodrigues(rr));
         let r = rr * rl.transpose();
-        let t = DVec3::from(right.tvecs[v]) - r * DVec3::from(left.tvecs[v]);
+        let t = DVec3::from(rt) - r * DVec3::from(lt);
         rel_r.push(rodrigues_vector(&rows_of(&r)));
         rel_t.push(t.into());
     }
@@ -367,9 +406,9 @@ pub fn stereo_calibrate(
     };
     let mut x0: Vec<f64> = median(&rel_r).to_vec();
     x0.extend_from_slice(&median(&rel_t));
-    for v in 0..views {
-        x0.extend_from_slice(&left.rvecs[v]);
-        x0.extend_from_slice(&left.tvecs[v]);
+    for (r, t) in &left_poses {
+        x0.extend_from_slice(r);
+        x0.extend_from_slice(t);
     }
     let residuals = |x: &[f64]| -> Vec<f64> {
         let rel = crate::geometry::mat3_of(&rodrigues([x[0], x[1], x[2]]));
@@ -408,8 +447,8 @@ pub fn stereo_calibrate(
         DVec3::new(t[1], -t[0], 0.0),
     );
     let e = tx * crate::geometry::mat3_of(&r);
-    let k1 = crate::geometry::mat3_of(&left.camera.k);
-    let k2 = crate::geometry::mat3_of(&right.camera.k);
+    let k1 = crate::geometry::mat3_of(&left_camera.k);
+    let k2 = crate::geometry::mat3_of(&right_camera.k);
     let f = k2.inverse().transpose() * e * k1.inverse();
     let f = if f.z_axis.z.abs() > 0.0 {
         f * (1.0 / f.z_axis.z)

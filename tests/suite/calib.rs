@@ -177,7 +177,7 @@ fn stereo_calibration_matches_opencv() {
     let (l, rt) = (theirs("left"), theirs("right"));
     let cal_l = calibrate_camera(&objects, &l, (640, 480)).unwrap();
     let cal_r = calibrate_camera(&objects, &rt, (640, 480)).unwrap();
-    let found = stereo_calibrate(&objects, &l, &rt, &cal_l, &cal_r).unwrap();
+    let found = stereo_calibrate(&objects, &l, &rt, &cal_l.camera, &cal_r.camera).unwrap();
     println!("gpucv: rms {} R {:?} T {:?}", found.rms, found.r, found.t);
     println!("cv2: rms {rms} R {r:?} T {t:?}");
     for (a, b) in found.r.iter().flatten().zip(r) {
@@ -223,7 +223,7 @@ fn stereo_calibration_matches_opencv() {
     let (ol, or) = (ours("left"), ours("right"));
     let own_l = calibrate_camera(&objects, &ol, (640, 480)).unwrap();
     let own_r = calibrate_camera(&objects, &or, (640, 480)).unwrap();
-    let own = stereo_calibrate(&objects, &ol, &or, &own_l, &own_r).unwrap();
+    let own = stereo_calibrate(&objects, &ol, &or, &own_l.camera, &own_r.camera).unwrap();
     println!("gpucv end to end: rms {} T {:?}", own.rms, own.t);
     assert!(
         (own.rms - rms).abs() <= 0.05,

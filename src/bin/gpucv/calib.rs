@@ -233,7 +233,7 @@ impl StereoCalibrateArgs {
         let object = vec![board_points(self.board, self.square); left.len()];
         let cal_l = calibrate_camera(&object, &left, lsize)?;
         let cal_r = calibrate_camera(&object, &right, lsize)?;
-        let rig = stereo_calibrate(&object, &left, &right, &cal_l, &cal_r)?;
+        let rig = stereo_calibrate(&object, &left, &right, &cal_l.camera, &cal_r.camera)?;
         let doc = json!({
             "left": camera_json(&cal_l),
             "right": camera_json(&cal_r),
