@@ -61,6 +61,14 @@ def connectedComponentsWithStats(image: Array, labels: None = ..., stats: None =
     """cv2.connectedComponentsWithStats: (n, labels, stats, centroids), cv2's up to label order."""
 def pyrMeanShiftFiltering(src: npt.NDArray[np.uint8], sp: float, sr: float, dst: None = ..., maxLevel: int = ..., termcrit: Tuple[int, int, float] = ...) -> npt.NDArray[np.uint8]:
     """cv2.pyrMeanShiftFiltering on a uint8 HxWx3 image, bit-exact."""
+def findChessboardCorners(image: Array, patternSize: Tuple[int, int], corners: None = ..., flags: Optional[int] = ...) -> Tuple[bool, npt.NDArray[np.float32]]:
+    """cv2.findChessboardCorners: (found, N x 2 float32 corners in cv2's order, 0 x 2 if not found); flags ignored."""
+def cornerSubPix(image: Array, corners: npt.NDArray[np.float32], winSize: Tuple[int, int], zeroZone: Tuple[int, int], criteria: Tuple[int, int, float]) -> npt.NDArray[np.float32]:
+    """cv2.cornerSubPix (also in place into a float32 corners array)."""
+def calibrateCamera(objectPoints: Sequence[Array], imagePoints: Sequence[Array], imageSize: Tuple[int, int], cameraMatrix: Optional[Array], distCoeffs: Optional[Array], rvecs: None = ..., tvecs: None = ..., flags: int = ..., criteria: Optional[Tuple[int, int, float]] = ...) -> Tuple[float, npt.NDArray[np.float64], npt.NDArray[np.float64], Tuple[npt.NDArray[np.float64], ...], Tuple[npt.NDArray[np.float64], ...]]:
+    """cv2.calibrateCamera for planar targets, flags 0: (rms, K, dist 1x5, rvecs, tvecs)."""
+def stereoCalibrate(objectPoints: Sequence[Array], imagePoints1: Sequence[Array], imagePoints2: Sequence[Array], cameraMatrix1: Array, distCoeffs1: Optional[Array], cameraMatrix2: Array, distCoeffs2: Optional[Array], imageSize: Tuple[int, int], R: None = ..., T: None = ..., E: None = ..., F: None = ..., flags: int = ..., criteria: Optional[Tuple[int, int, float]] = ...) -> Tuple[float, Array, Array, Array, Array, Array, Array, Array, Array]:
+    """cv2.stereoCalibrate with CALIB_FIX_INTRINSIC: (rms, K1, D1, K2, D2, R, T, E, F)."""
 def PCACompute(data: Array, mean: Optional[Array], eigenvectors: None = ..., maxComponents: int = ..., retainedVariance: Optional[float] = ...) -> Tuple[Array, Array]:
     """cv2.PCACompute (samples as rows): (mean 1 x D, eigenvectors K x D); float32 products on the GPU."""
 def PCACompute2(data: Array, mean: Optional[Array], eigenvectors: None = ..., eigenvalues: None = ..., maxComponents: int = ..., retainedVariance: Optional[float] = ...) -> Tuple[Array, Array, Array]:

@@ -34,6 +34,7 @@ macro_rules! per_plane {
     };
 }
 
+mod calib;
 mod cluster;
 mod context;
 mod convert;
@@ -53,8 +54,9 @@ mod stitch;
 
 use prelude::*;
 use {
-    cluster::*, context::*, derivatives::*, features::*, filters::*, flow::*, frequency::*,
-    geometry::*, hough::*, io::*, matching::*, pca::*, pyramid::*, stereo::*, stitch::*,
+    calib::*, cluster::*, context::*, derivatives::*, features::*, filters::*, flow::*,
+    frequency::*, geometry::*, hough::*, io::*, matching::*, pca::*, pyramid::*, stereo::*,
+    stitch::*,
 };
 
 /// gpucv's Python module (the package `gpucv` re-exports it).
@@ -74,6 +76,10 @@ fn _gpucv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(connected_components, m)?)?;
     m.add_function(wrap_pyfunction!(connected_components_with_stats, m)?)?;
     m.add_function(wrap_pyfunction!(pyr_mean_shift_filtering, m)?)?;
+    m.add_function(wrap_pyfunction!(find_chessboard_corners, m)?)?;
+    m.add_function(wrap_pyfunction!(corner_sub_pix, m)?)?;
+    m.add_function(wrap_pyfunction!(calibrate_camera, m)?)?;
+    m.add_function(wrap_pyfunction!(stereo_calibrate, m)?)?;
     m.add_function(wrap_pyfunction!(pca_compute, m)?)?;
     m.add_function(wrap_pyfunction!(pca_compute2, m)?)?;
     m.add_function(wrap_pyfunction!(pca_project, m)?)?;

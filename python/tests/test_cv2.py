@@ -707,3 +707,47 @@ def test_pyr_mean_shift_filtering_matches_opencv():
         gpucv.pyrMeanShiftFiltering(img[:, :, 0], 8, 16)
     with pytest.raises(ValueError):
         gpucv.pyrMeanShiftFiltering(img, 8, 16, maxLevel=9)
+
+
+def test_chessboard_calibration_matches_opencv():
+    # opencv-doc's left/right views (tests/data/calib): the corners, each camera's calibration
+    # and the rig's, against cv2's on the same input.
+    calib = os.path.join(DATA, "calib")
+    crit = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 30, 0.001)
+    obj = np.zeros((54, 3), np.float32)
+    obj[:, :2] = np.mgrid[0:9, 0:6].T.reshape(-1, 2) * 25
+    points = {}
+    for side in ("left", "right"):
+        ours, theirs = [], []
+        for v in (1, 2, 3, 5, 8, 11, 14):
+            grey = cv2.imread(os.path.join(calib, f"{side}{v:02d}.jpg"), cv2.IMREAD_GRAYSCALE)
+            ok, c = gpucv.findChessboardCorners(grey, (9, 6))
+            wok, wc = cv2.findChessboardCorners(grey, (9, 6))
+            assert ok and wok and c.shape == wc.shape == (54, 2) and c.dtype == np.float32
+            refined = gpucv.cornerSubPix(grey, c, (11, 11), (-1, -1), crit)
+            # In place too, as cv2.
+            assert np.array_equal(refined, c)
+            want = cv2.cornerSubPix(grey, wc, (11, 11), (-1, -1), crit)
+            assert np.abs(refined - want).max() <= 0.1
+            ours.append(refined)
+            theirs.append(want)
+        points[side] = theirs
+        rms, k, dist, rvecs, tvecs = gpucv.calibrateCamera([obj] * len(ours), ours, (640, 480), None, None)
+        wrms, wk, wdist, _, _ = cv2.calibrateCamera([obj] * len(theirs), theirs, (640, 480), None, None)
+        assert abs(rms - wrms) <= 0.05 and k.shape == (3, 3) and dist.shape == (1, 5)
+        assert np.all(np.abs(k - wk) <= 0.01 * np.abs(wk) + 1e-9)
+        assert len(rvecs) == len(tvecs) == len(ours) and rvecs[0].shape == (3, 1)
+        assert isinstance(rvecs, tuple)
+    _, k1, d1, _, _ = cv2.calibrateCamera([obj] * 7, points["left"], (640, 480), None, None)
+    _, k2, d2, _, _ = cv2.calibrateCamera([obj] * 7, points["right"], (640, 480), None, None)
+    got = gpucv.stereoCalibrate([obj] * 7, points["left"], points["right"], k1, d1, k2, d2, (640, 480))
+    want = cv2.stereoCalibrate([obj] * 7, points["left"], points["right"], k1, d1, k2, d2, (640, 480),
+                               flags=cv2.CALIB_FIX_INTRINSIC)
+    assert abs(got[0] - want[0]) <= 0.05
+    assert np.abs(got[5] - want[5]).max() <= 1e-3
+    assert got[6].shape == (3, 1) and np.abs(got[6] - want[6]).max() <= 0.01 * np.linalg.norm(want[6])
+    flat = np.full((480, 640), 128, np.uint8)
+    ok, c = gpucv.findChessboardCorners(flat, (9, 6))
+    assert not ok and c.shape == (0, 2)
+    with pytest.raises(ValueError):
+        gpucv.calibrateCamera([obj] * 2, points["left"][:2], (640, 480), None, None)
