@@ -233,6 +233,9 @@ def features_workloads():
     # (v, 255 - v, round(v / 2)).
     mv = scene[:480, :640].astype(np.float32)
     ms_scene = np.dstack([mv, 255 - mv, np.round(mv * 0.5)]).astype(np.uint8)
+    # Chessboard corners of opencv-doc's left01.jpg (tests/data/calib), refined in 11x11.
+    view = cv2.imread(os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                                   "tests", "data", "calib", "left01.jpg"), cv2.IMREAD_GRAYSCALE)
     # PCA of the 16x16 blocks of the scene's 1024x1024 corner (4,096 samples of 256 values).
     corner = np.tile(block, (2, 2)).astype(np.float32)
     blocks = corner.reshape(64, 16, 64, 16).transpose(0, 2, 1, 3).reshape(4096, 256)
@@ -241,6 +244,9 @@ def features_workloads():
     return {
         "meanshift_640x480_sp10_sr20": lambda: cv2.pyrMeanShiftFiltering(ms_scene, 10, 20),
         "pca_4096x256_wall": lambda: cv2.PCACompute2(blocks, None),
+        "chessboard_640x480_9x6_wall": lambda: cv2.cornerSubPix(
+            view, cv2.findChessboardCorners(view, (9, 6))[1], (11, 11), (-1, -1),
+            (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 30, 0.001)),
         "kmeans_1920x1080_k8_wall": lambda: cv2.kmeans(pixels, 8, None, km_criteria, 1, cv2.KMEANS_PP_CENTERS),
         "hough_circles_1920x1080_discs": lambda: cv2.HoughCircles(discs, cv2.HOUGH_GRADIENT, 1, 20, param1=100,
                                                                   param2=15, minRadius=15, maxRadius=45),

@@ -579,6 +579,33 @@ pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
         walls[walls.len() / 2],
         4096 * 256 * 4,
     ));
+    // Chessboard corners of opencv-doc's left01.jpg (640x480, 9x6), then cornerSubPix in an
+    // 11x11 window: the saddle response on the GPU, the lattice on the host; wall time.
+    let view = image::load_from_memory(include_bytes!("../tests/data/calib/left01.jpg"))
+        .map_err(|e| Error::param("bench scene", format!("left01.jpg: {e}")))?
+        .to_luma8();
+    let view: Vec<f32> = view.pixels().map(|p| f32::from(p.0[0])).collect();
+    let view = GpuImage::<Gray>::from_slice(gpu, 640, 480, &view)?;
+    let board = |g: &Gpu| -> Result<()> {
+        let found = g
+            .find_chessboard_corners(&view, (9, 6))?
+            .ok_or_else(|| Error::param("bench scene", "no board in left01.jpg"))?;
+        g.corner_sub_pix(&view, &found, &crate::calib::SubPix::new(11))?;
+        Ok(())
+    };
+    board(gpu)?;
+    let mut walls = Vec::new();
+    for _ in 0..iters.clamp(1, 5) {
+        let t = std::time::Instant::now();
+        board(gpu)?;
+        walls.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    walls.sort_by(f64::total_cmp);
+    rows.push(BenchRow::timed(
+        "chessboard_640x480_9x6_wall",
+        walls[walls.len() / 2],
+        640 * 480 * 4,
+    ));
     Ok(rows)
 }
 
