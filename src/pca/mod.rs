@@ -77,6 +77,8 @@ struct Operand<'a> {
 }
 
 const TILE: u32 = 16;
+/// The side of the block of C a workgroup makes.
+const BLOCK: u32 = 64;
 
 /// The product `scale * op(A) op(B) + add` (an `m x n` result, inner dimension `k`) recorded
 /// as passes of `pca/gemm`, split along `k` where the driver ends long loops and along the
@@ -101,8 +103,8 @@ fn gemm(
         .loop_budget()
         .map_or(u32::MAX, |budget| budget.saturating_mul(TILE))
         .max(TILE);
-    let tiles_x = n.div_ceil(TILE);
-    let tiles_y = m.div_ceil(TILE);
+    let tiles_x = n.div_ceil(BLOCK);
+    let tiles_y = m.div_ceil(BLOCK);
     let max_y = gpu.limits().max_compute_workgroups_per_dimension.max(1);
     let offsets = u32::from(a.offset.is_some())
         | (u32::from(b.offset.is_some()) << 1)
