@@ -35,13 +35,16 @@ pub struct CalibrateArgs {
     output: PathBuf,
 }
 
+/// A view's refined board corners, or `None` where the board is not seen whole.
+type Corners = Option<Vec<[f64; 2]>>;
+
 /// The refined corners of the board in each view, or the views that have none.
 fn board_views(
     gpu: &Gpu,
     images: &[PathBuf],
     board: (u32, u32),
     window: u32,
-) -> Result<(Vec<Option<Vec<[f64; 2]>>>, (u32, u32))> {
+) -> Result<(Vec<Corners>, (u32, u32))> {
     let mut size = None;
     let mut out = Vec::new();
     for path in images {
