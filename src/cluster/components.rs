@@ -52,20 +52,8 @@ impl Gpu {
         img: &GpuImage<Gray>,
         connectivity: u32,
     ) -> Result<Components> {
-        if connectivity != 4 && connectivity != 8 {
-            return Err(Error::param(
-                "connectivity",
-                format!("the connectivity is 4 or 8, got {connectivity}"),
-            ));
-        }
         let (w, h) = (img.width(), img.height());
-        let n = u64::from(w) * u64::from(h);
-        if n >= u64::from(u32::MAX) {
-            return Err(Error::param(
-                "image",
-                format!("connected components take fewer than 2^32 pixels, got {w}x{h}"),
-            ));
-        }
+        check_labelling(connectivity, (w, h), "connected components")?;
         let mut rec = self.recorder();
         rec.input(img, "connected_components")?;
         let pipe = self.pipeline(Kernel::ComponentsLink, &Spec::plain())?;
@@ -84,6 +72,24 @@ impl Gpu {
             .collect();
         Ok(number(&roots, w))
     }
+}
+
+/// Checks a labelling's connectivity (4 or 8) and size (fewer than 2^32 pixels: the labels are
+/// pixel indices).
+pub(crate) fn check_labelling(connectivity: u32, (w, h): (u32, u32), what: &str) -> Result<()> {
+    if connectivity != 4 && connectivity != 8 {
+        return Err(Error::param(
+            "connectivity",
+            format!("the connectivity is 4 or 8, got {connectivity}"),
+        ));
+    }
+    if u64::from(w) * u64::from(h) >= u64::from(u32::MAX) {
+        return Err(Error::param(
+            "image",
+            format!("{what} take fewer than 2^32 pixels, got {w}x{h}"),
+        ));
+    }
+    Ok(())
 }
 
 /// Records the union-find of a `w x h` image: the forest started, `link` (a kernel binding

@@ -14,7 +14,7 @@
 //! `cv2.floodFill(loDiff = upDiff = tolerance)`; the union-find of [`Gpu::connected_components`]
 //! labels them.
 
-use super::components::{label, number, Components};
+use super::components::{check_labelling, label, number, Components};
 use crate::border::Border;
 use crate::error::{Error, Result};
 use crate::gpu::Gpu;
@@ -245,19 +245,8 @@ impl Gpu {
         tolerance: u32,
         connectivity: u32,
     ) -> Result<Components> {
-        if connectivity != 4 && connectivity != 8 {
-            return Err(Error::param(
-                "connectivity",
-                format!("the connectivity is 4 or 8, got {connectivity}"),
-            ));
-        }
         let (w, h) = (img.width(), img.height());
-        if u64::from(w) * u64::from(h) >= u64::from(u32::MAX) {
-            return Err(Error::param(
-                "image",
-                format!("segments take fewer than 2^32 pixels, got {w}x{h}"),
-            ));
-        }
+        check_labelling(connectivity, (w, h), "segments")?;
         let mut rec = self.recorder();
         rec.input(img, "mean_shift_segments")?;
         let pipe = self.pipeline(Kernel::MeanShiftLink, &Spec::plain())?;

@@ -162,6 +162,20 @@ fn gemm(
     Ok(out)
 }
 
+/// [`gemm`] in a submission of its own, the `m x n` result read back.
+fn product(
+    gpu: &Gpu,
+    (m, n, k): (u32, u32, u32),
+    a: &Operand<'_>,
+    b: &Operand<'_>,
+    add: Option<&GpuImage<Gray>>,
+) -> Result<Vec<f32>> {
+    let mut rec = gpu.recorder();
+    let out = gemm(&mut rec, gpu, (m, n, k), a, b, add, 1.0, false)?;
+    rec.submit()?;
+    out.download_prefix(gpu, u64::from(m) * u64::from(n))
+}
+
 /// The lower triangle of a symmetric `n x n` result of [`gemm`] with `upper`, from its upper
 /// one, in f64.
 fn mirror(upper: &[f32], n: usize) -> Vec<f64> {
@@ -309,25 +323,13 @@ impl Gpu {
         } else {
             // Components u' (X - mean), normalised.
             let u = upload(self, &vectors)?;
-            let mut rec = self.recorder();
             let us = Operand {
                 buf: &u,
                 cols: nu,
                 transposed: false,
                 offset: None,
             };
-            let out = gemm(
-                &mut rec,
-                self,
-                (kept as u32, du, nu),
-                &us,
-                &centred(false),
-                None,
-                1.0,
-                false,
-            )?;
-            rec.submit()?;
-            let mut v = out.download_prefix(self, kept as u64 * u64::from(du))?;
+            let mut v = product(self, (kept as u32, du, nu), &us, &centred(false), None)?;
             for row in v.chunks_mut(dims) {
                 let norm = row
                     .iter()
@@ -361,9 +363,7 @@ impl Gpu {
             upload(self, &pca.eigenvectors)?,
             upload(self, &pca.mean)?,
         );
-        let mut rec = self.recorder();
-        let out = gemm(
-            &mut rec,
+        product(
             self,
             (n as u32, k as u32, pca.dims as u32),
             &Operand {
@@ -379,11 +379,7 @@ impl Gpu {
                 offset: None,
             },
             None,
-            1.0,
-            false,
-        )?;
-        rec.submit()?;
-        out.download_prefix(self, (n * k) as u64)
+        )
     }
 
     /// Samples rebuilt from their subspace coordinates (`pca.components()` values each), as
@@ -397,9 +393,7 @@ impl Gpu {
             upload(self, &pca.eigenvectors)?,
             upload(self, &pca.mean)?,
         );
-        let mut rec = self.recorder();
-        let out = gemm(
-            &mut rec,
+        product(
             self,
             (n as u32, pca.dims as u32, k as u32),
             &Operand {
@@ -415,11 +409,7 @@ impl Gpu {
                 offset: None,
             },
             Some(&mean),
-            1.0,
-            false,
-        )?;
-        rec.submit()?;
-        out.download_prefix(self, (n * pca.dims) as u64)
+        )
     }
 }
 
