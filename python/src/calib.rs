@@ -108,10 +108,10 @@ fn views<const D: usize>(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Vec
             "{what}: expected a list of point arrays, one a view"
         ))
     })? {
-        let (_, v) = floats(&item?, what)?;
-        if v.len() % D != 0 {
+        let (shape, v) = floats(&item?, what)?;
+        if shape.last() != Some(&D) || v.is_empty() {
             return Err(PyValueError::new_err(format!(
-                "{what}: a view's points have {D} coordinates each"
+                "{what}: a view's points are N x {D} (or N x 1 x {D}), got shape {shape:?}"
             )));
         }
         out.push(

@@ -8,8 +8,11 @@
 //! or column and taken where a saddle point lies near the prediction. The board is found when
 //! the lattice is exactly `cols x rows`. The corners are ordered as OpenCV orders them on its
 //! boards: rows of `cols`, turning clockwise in the image from one row to the next, and the
-//! first cell (corners 0, 1, cols, cols + 1) dark where the two ends differ in colour. They
-//! are then refined by [`Gpu::corner_sub_pix`] in a 5x5 window.
+//! first cell (corners 0, 1, cols, cols + 1) dark where the two ends differ in colour (cv2's
+//! order on all 26 of opencv-doc's 9x6 views). On a square board (cols = rows) OpenCV's choice
+//! among the quarter turns is not reproduced: the order may be cv2's turned by 90 degrees,
+//! which calibrates the same. The corners are then refined by [`Gpu::corner_sub_pix`] in a 5x5
+//! window.
 //!
 //! [`Gpu::corner_sub_pix`] is OpenCV's iteration, an invocation a corner
 //! (`calib/corner_subpix`).
@@ -64,32 +67,41 @@ impl Gpu {
                 format!("the subpixel window's half sides are 1 to 100, got {wx}x{wy}"),
             ));
         }
-        if let Some((zx, zy)) = params.zero_zone {
-            if zx >= wx || zy >= wy {
-                return Err(Error::param(
-                    "zero zone",
-                    format!("the zero zone {zx}x{zy} must be smaller than the window {wx}x{wy}"),
-                ));
-            }
-        }
+        // A zero zone as large as the window is ignored, as OpenCV ignores it.
+        let zero_zone = params.zero_zone.filter(|&(zx, zy)| zx < wx && zy < wy);
         if corners.is_empty() {
             return Ok(Vec::new());
         }
         if corners.iter().flatten().any(|v| !v.is_finite()) {
             return Err(Error::param("corners", "corners must be finite"));
         }
-        let n = corners.len() as u32;
+        let n = u32::try_from(corners.len())
+            .map_err(|_| Error::param("corners", "too many corners"))?;
+        let max_iter = params.max_iter.unwrap_or(100).clamp(1, 100);
+        // Every step visits the window's (2 wy + 1) rows of 2 wx + 2 loop steps.
+        let steps = u64::from(max_iter) * u64::from(2 * wy + 1) * u64::from(2 * wx + 2);
+        if let Some(budget) = self.loop_budget() {
+            if steps > u64::from(budget) {
+                return Err(Error::param(
+                    "window",
+                    format!(
+                        "a {}x{} window and {max_iter} steps need {steps} loop steps a corner; this \
+                         driver stops loops after {budget} (a Mesa lavapipe older than 25): a smaller \
+                         window or fewer steps",
+                        2 * wx + 1,
+                        2 * wy + 1
+                    ),
+                ));
+            }
+        }
         let flat: Vec<f32> = corners.iter().flatten().copied().collect();
         let words = 2 * n;
         let (w, h) = (words.clamp(1, 4096), words.div_ceil(4096).max(1));
         let mut padded = flat.clone();
         padded.resize((w * h) as usize, 0.0);
         let buf = GpuImage::<Gray>::from_slice(self, w, h, &padded)?;
-        let max_iter = params.max_iter.unwrap_or(100).clamp(1, 100);
         let eps = params.epsilon.unwrap_or(0.0).max(0.0);
-        let (zx, zy) = params
-            .zero_zone
-            .map_or((-1, -1), |(x, y)| (x as i32, y as i32));
+        let (zx, zy) = zero_zone.map_or((-1, -1), |(x, y)| (x as i32, y as i32));
         let words: [u32; 12] = [
             img.width(),
             img.height(),
@@ -116,11 +128,10 @@ impl Gpu {
                 buf.binding(),
             ],
         );
-        let side = u64::from(2 * wx + 1);
         rec.run_looped(
             "corner_sub_pix",
             &[(pipe, bind, [n.div_ceil(64), 1, 1])],
-            u64::from(max_iter) * side,
+            steps,
             None,
         );
         rec.submit()?;
@@ -144,11 +155,22 @@ impl Gpu {
         }
         let (w, h) = (img.width(), img.height());
         let grey = img.download(self)?;
+        // The junction test's contrast floor: 10 levels of the 0..255 scale, relative to the
+        // image's own range (so that images on a 0..1 scale work too).
+        let (lo, hi) = grey
+            .iter()
+            .filter(|v| v.is_finite())
+            .fold((f32::MAX, f32::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+        if hi.is_nan() || hi <= lo {
+            return Ok(None);
+        }
+        let floor = (10.0f32).min(0.04 * (hi - lo));
+        let keep = (4 * cols * rows).max(1000) as usize;
         for sigma in [2.0f32, 1.3, 3.2] {
             let candidates: Vec<[f32; 2]> = self
-                .saddle_points(img, sigma)?
+                .saddle_points(img, sigma, keep)?
                 .into_iter()
-                .filter(|&p| x_junction(&grey, (w, h), p, 2.5 * sigma))
+                .filter(|&p| x_junction(&grey, (w, h), p, 2.5 * sigma, floor))
                 .collect();
             if let Some(grid) = grow_board(&candidates, (cols as usize, rows as usize)) {
                 let ordered = order(grid, (cols as usize, rows as usize), &grey, (w, h));
@@ -162,7 +184,12 @@ impl Gpu {
     /// The saddle points of `img` at scale `sigma`, strongest first: local maxima of the
     /// scale-normalised negative Hessian determinant above a fifth of the strongest, refined
     /// by a parabola through the neighbours.
-    fn saddle_points(&self, img: &GpuImage<Gray>, sigma: f32) -> Result<Vec<[f32; 2]>> {
+    fn saddle_points(
+        &self,
+        img: &GpuImage<Gray>,
+        sigma: f32,
+        keep: usize,
+    ) -> Result<Vec<[f32; 2]>> {
         let (w, h) = (img.width() as usize, img.height() as usize);
         let mut rec = self.recorder();
         let xx = rec.gaussian_derivative(img, sigma, 2, 0, Border::Reflect101)?;
@@ -174,7 +201,11 @@ impl Gpu {
         let r: Vec<f32> = (0..w * h)
             .map(|i| s4 * (xy[i] * xy[i] - xx[i] * yy[i]))
             .collect();
-        let top = r.iter().copied().fold(0.0f32, f32::max);
+        let top = r
+            .iter()
+            .copied()
+            .filter(|v| v.is_finite())
+            .fold(0.0f32, f32::max);
         if top <= 0.0 {
             return Ok(Vec::new());
         }
@@ -184,7 +215,7 @@ impl Gpu {
         for y in rad..h.saturating_sub(rad) {
             for x in rad..w.saturating_sub(rad) {
                 let v = r[y * w + x];
-                if v < floor {
+                if !(v >= floor && v.is_finite()) {
                     continue;
                 }
                 let mut best = true;
@@ -215,15 +246,16 @@ impl Gpu {
             }
         }
         found.sort_by(|a, b| b.0.total_cmp(&a.0));
-        found.truncate(1000);
+        found.truncate(keep);
         Ok(found.into_iter().map(|(_, p)| p).collect())
     }
 }
 
 /// An X junction at `p`: on a circle of `radius` around it, 16 samples alternate twice between
 /// darker and lighter than their mean (four sectors, as where four squares meet; an edge or
-/// the board's rim gives two), and opposite samples agree (the junction is point-symmetric).
-fn x_junction(grey: &[f32], (w, h): (u32, u32), p: [f32; 2], radius: f32) -> bool {
+/// the board's rim gives two), opposite samples agree (the junction is point-symmetric), and
+/// their range is at least `floor`.
+fn x_junction(grey: &[f32], (w, h): (u32, u32), p: [f32; 2], radius: f32, floor: f32) -> bool {
     let at = |x: f32, y: f32| {
         let x = x.clamp(0.0, w as f32 - 1.001);
         let y = y.clamp(0.0, h as f32 - 1.001);
@@ -250,7 +282,7 @@ fn x_junction(grey: &[f32], (w, h): (u32, u32), p: [f32; 2], radius: f32) -> boo
         .iter()
         .fold((f32::MAX, f32::MIN), |(a, b), &x| (a.min(x), b.max(x)));
     let contrast = hi - lo;
-    if contrast < 10.0 {
+    if contrast.is_nan() || contrast < floor {
         return false;
     }
     let changes = (0..16)

@@ -114,12 +114,14 @@ fn initial_focal(
         }
     }
     let det = ata[0][0] * ata[1][1] - ata[0][1] * ata[1][0];
-    if det.abs() < 1e-300 {
+    if det.abs() <= 1e-12 * (ata[0][0] * ata[1][1]).abs() {
         return None;
     }
     let f0 = (atb[0] * ata[1][1] - atb[1] * ata[0][1]) / det;
     let f1 = (ata[0][0] * atb[1] - ata[1][0] * atb[0]) / det;
-    (f0 > 0.0 && f1 > 0.0).then(|| ((1.0 / f0).sqrt(), (1.0 / f1).sqrt(), cx, cy))
+    // OpenCV takes the magnitudes (noisy views can give a negative estimate).
+    (f0 != 0.0 && f1 != 0.0 && f0.is_finite() && f1.is_finite())
+        .then(|| ((1.0 / f0.abs()).sqrt(), (1.0 / f1.abs()).sqrt(), cx, cy))
 }
 
 /// A view's pose from its homography and the intrinsics (no distortion).

@@ -117,6 +117,22 @@ impl Recorder<'_> {
                 ),
             ));
         }
+        // A pixel's steps run in one invocation: where the driver stops long loops, the
+        // window must fit its budget.
+        let per_pixel = u64::from(max_iter) * side * (side + 1) + 81;
+        if let Some(budget) = self.gpu.loop_budget() {
+            if per_pixel > u64::from(budget) {
+                return Err(Error::param(
+                    "sp",
+                    format!(
+                        "a spatial radius sp of {} with {max_iter} steps needs {per_pixel} loop \
+                         steps a pixel; this driver stops loops after {budget} (a Mesa lavapipe \
+                         older than 25): a smaller sp or fewer steps",
+                        params.sp
+                    ),
+                ));
+            }
+        }
         let most = (side * side).min(u64::from(src.width()) * u64::from(src.height()));
         let ties = self.upload_ties(most as u32)?;
         let k = (max_iter, eps, isr2, isr22);
@@ -134,7 +150,7 @@ impl Recorder<'_> {
 
     /// For n in 0..=most, the error `n M - 2^p` of the double `1. / n = M 2^-p` (M of 53
     /// bits) and `p - 52`: what `cluster/meanshift_filter` needs to round `sum * (1. / n)` at
-    /// exact halves as OpenCV's doubles do. Two words a count (a 2-wide image of words).
+    /// exact halves as OpenCV's doubles do. Two words a count.
     fn upload_ties(&mut self, most: u32) -> Result<GpuImage<Rgba8>> {
         let mut words: Vec<[u8; 4]> = Vec::with_capacity(2 * most as usize + 2);
         for n in 0..=most {
@@ -153,8 +169,11 @@ impl Recorder<'_> {
             words.push((d as i32).to_le_bytes());
             words.push((shift as i32).to_le_bytes());
         }
-        let img = GpuImage::<Rgba8>::from_slice(self.gpu, 2, most + 1, &words)?;
-        Ok(img)
+        // Rows of 4096 words (the kernel indexes the words as one array).
+        let total = words.len() as u32;
+        let (w, h) = (total.min(4096), total.div_ceil(4096));
+        words.resize((w * h) as usize, [0; 4]);
+        GpuImage::<Rgba8>::from_slice(self.gpu, w, h, &words)
     }
 
     /// A pyramid level (four f32 channels) as packed RGBA8, rounded half up.

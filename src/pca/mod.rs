@@ -56,6 +56,17 @@ impl Pca {
 
 /// A flat f32 buffer of at least `n` words (rows of 4096).
 fn upload(gpu: &Gpu, values: &[f32]) -> Result<GpuImage<Gray>> {
+    let bytes = 4 * values.len() as u64;
+    if bytes > gpu.binding_limit() {
+        return Err(Error::param(
+            "samples",
+            format!(
+                "{} values ({bytes} bytes) exceed the adapter's binding size of {} bytes",
+                values.len(),
+                gpu.binding_limit()
+            ),
+        ));
+    }
     let n = values.len().max(1) as u32;
     let (w, h) = (n.clamp(1, 4096), n.div_ceil(4096).max(1));
     let mut padded = values.to_vec();
@@ -98,11 +109,27 @@ fn gemm(
     let out = scratch(rec, m * n)?;
     let pipe = gpu.pipeline(Kernel::PcaGemm, &Spec::plain())?;
     let dummy = rec.output::<Gray>(1, 1)?;
-    // Each pass loops over k / 16 tiles, a loop of one per tile.
+    // A pass's loop steps: k / 16 steps, each with an inner loop of 16 (all loops count).
     let per_pass = gpu
         .loop_budget()
-        .map_or(u32::MAX, |budget| budget.saturating_mul(TILE))
+        .map_or(u32::MAX, |budget| budget / (TILE + 1) * TILE)
         .max(TILE);
+    let out_bytes = 4 * u64::from(m) * u64::from(n);
+    if out_bytes > gpu.binding_limit() {
+        return Err(Error::param(
+            "samples",
+            format!(
+                "a {m} x {n} product ({out_bytes} bytes) exceeds the adapter's binding size of {} bytes",
+                gpu.binding_limit()
+            ),
+        ));
+    }
+    if n.div_ceil(BLOCK) > gpu.limits().max_compute_workgroups_per_dimension {
+        return Err(Error::param(
+            "samples",
+            format!("a product {n} columns wide is wider than this adapter's dispatches allow"),
+        ));
+    }
     let tiles_x = n.div_ceil(BLOCK);
     let tiles_y = m.div_ceil(BLOCK);
     let max_y = gpu.limits().max_compute_workgroups_per_dimension.max(1);
@@ -218,6 +245,9 @@ impl Gpu {
     pub fn pca(&self, data: &[f32], dims: usize, mean: Option<&[f32]>, keep: Keep) -> Result<Pca> {
         let n = samples(data, dims, "samples")?;
         if let Some(m) = mean {
+            if m.iter().any(|v| !v.is_finite()) {
+                return Err(Error::param("mean", "the mean must be finite numbers"));
+            }
             if m.len() != dims {
                 return Err(Error::param(
                     "mean",
@@ -415,6 +445,17 @@ impl Gpu {
 
 fn check_subspace(pca: &Pca) -> Result<()> {
     let k = pca.eigenvalues.len();
+    if pca
+        .mean
+        .iter()
+        .chain(&pca.eigenvectors)
+        .any(|v| !v.is_finite())
+    {
+        return Err(Error::param(
+            "subspace",
+            "the mean and eigenvectors must be finite numbers",
+        ));
+    }
     if pca.dims == 0
         || pca.mean.len() != pca.dims
         || pca.eigenvectors.len() != k * pca.dims

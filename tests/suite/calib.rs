@@ -231,3 +231,44 @@ fn stereo_calibration_matches_opencv() {
         own.rms
     );
 }
+
+/// The board is found on an image of 0..1 values as on 0..255 (the junction test's contrast is
+/// relative to the image's range), the same corners to 1e-3 px; where the driver stops long
+/// loops a window too large for its budget is an error, not a silently short iteration.
+#[test]
+fn chessboard_scale_and_loop_budget() {
+    let g = gpu();
+    let img = load("calib/left03.jpg");
+    assert_eq!(img.channels, 1, "opencv-doc's views are grey JPEGs");
+    let grey = img.data.clone();
+    let (w, h) = (img.width as u32, img.height as u32);
+    let full = GpuImage::<Gray>::from_slice(g, w, h, &grey).unwrap();
+    let unit: Vec<f32> = grey.iter().map(|v| v / 255.0).collect();
+    let unit = GpuImage::<Gray>::from_slice(g, w, h, &unit).unwrap();
+    let a = g.find_chessboard_corners(&full, (9, 6)).unwrap().unwrap();
+    let b = g.find_chessboard_corners(&unit, (9, 6)).unwrap().unwrap();
+    for (p, q) in a.iter().zip(&b) {
+        assert!(
+            (p[0] - q[0]).abs() <= 1e-3 && (p[1] - q[1]).abs() <= 1e-3,
+            "{p:?} against {q:?}"
+        );
+    }
+    let budget = gpucv::Gpu::with_options(gpucv::GpuOptions {
+        loop_budget: Some(5000),
+        ..Default::default()
+    })
+    .unwrap();
+    let up = GpuImage::<Gray>::from_slice(&budget, w, h, &grey).unwrap();
+    let err = budget
+        .corner_sub_pix(
+            &up,
+            &a,
+            &SubPix {
+                max_iter: Some(100),
+                ..SubPix::new(11)
+            },
+        )
+        .unwrap_err();
+    assert!(err.to_string().contains("stops loops"), "{err}");
+    assert!(budget.corner_sub_pix(&up, &a, &SubPix::new(2)).is_ok());
+}

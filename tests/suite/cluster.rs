@@ -501,4 +501,17 @@ fn mean_shift_rejects_bad_parameters() {
         assert!(rec.mean_shift(&up, &p).is_err(), "{p:?}");
     }
     assert!(g.mean_shift_segments(&up, 1, 6).is_err());
+    // Where the driver stops long loops, a window beyond its budget is an error.
+    let budget = gpucv::Gpu::with_options(gpucv::GpuOptions {
+        loop_budget: Some(5000),
+        ..Default::default()
+    })
+    .unwrap();
+    let small = gpucv::GpuImage::<gpucv::Rgba8>::from_slice(&budget, 2, 2, &[[0u8; 4]; 4]).unwrap();
+    let mut rec = budget.recorder();
+    let err = rec
+        .mean_shift(&small, &MeanShift::new(40.0, 5.0))
+        .unwrap_err();
+    assert!(err.to_string().contains("stops loops"), "{err}");
+    assert!(rec.mean_shift(&small, &MeanShift::new(5.0, 5.0)).is_ok());
 }
