@@ -57,20 +57,13 @@ impl Gpu {
         let mut rec = self.recorder();
         rec.input(img, "connected_components")?;
         let pipe = self.pipeline(Kernel::ComponentsLink, &Spec::plain())?;
-        let roots = label(
-            &mut rec,
+        label(
+            rec,
             (w, h),
             (pipe, [w, h, connectivity, 0]),
             img.binding(),
             false,
-        )?;
-        rec.submit()?;
-        let roots: Vec<u32> = roots
-            .download(self)?
-            .into_iter()
-            .map(u32::from_le_bytes)
-            .collect();
-        Ok(number(&roots, w))
+        )
     }
 }
 
@@ -92,16 +85,17 @@ pub(crate) fn check_labelling(connectivity: u32, (w, h): (u32, u32), what: &str)
     Ok(())
 }
 
-/// Records the union-find of a `w x h` image: the forest started, `link` (a kernel binding
-/// its uniform, `img` and the forest, with these uniform words) joining the pixels, and the
-/// roots found (every pixel's, or with `every` false only the non-zero pixels' of `img`).
+/// The components of a `w x h` image through the union-find, in the recording `rec`: the
+/// forest started, `link` (a kernel binding its uniform, `img` and the forest, with these
+/// uniform words) joining the pixels, the roots found (every pixel's, or with `every` false
+/// only the non-zero pixels' of `img`), then submitted, read back and numbered.
 pub(crate) fn label(
-    rec: &mut crate::recording::Recorder<'_>,
+    mut rec: crate::recording::Recorder<'_>,
     (w, h): (u32, u32),
     (link, words): (std::sync::Arc<crate::gpu::Pipeline>, [u32; 4]),
     img: wgpu::BufferBinding<'_>,
     every: bool,
-) -> Result<GpuImage<Rgba8>> {
+) -> Result<Components> {
     let gpu = rec.gpu;
     let parent = rec.output::<Rgba8>(w, h)?;
     let roots = rec.output::<Rgba8>(w, h)?;
@@ -141,11 +135,17 @@ pub(crate) fn label(
         ],
     );
     rec.run("components_roots", &[(pipe, bind, tiles)]);
-    Ok(roots)
+    rec.submit()?;
+    let roots: Vec<u32> = roots
+        .download(gpu)?
+        .into_iter()
+        .map(u32::from_le_bytes)
+        .collect();
+    Ok(number(&roots, w))
 }
 
 /// Labels in the raster order of the roots, and the labels' statistics.
-pub(crate) fn number(roots: &[u32], w: u32) -> Components {
+fn number(roots: &[u32], w: u32) -> Components {
     const NONE: u32 = u32::MAX;
     let mut label_of_root = std::collections::HashMap::new();
     let mut labels = Vec::with_capacity(roots.len());

@@ -14,7 +14,7 @@
 //! `cv2.floodFill(loDiff = upDiff = tolerance)`; the union-find of [`Gpu::connected_components`]
 //! labels them.
 
-use super::components::{check_labelling, label, number, Components};
+use super::components::{check_labelling, label, Components};
 use crate::border::Border;
 use crate::error::{Error, Result};
 use crate::gpu::Gpu;
@@ -269,20 +269,13 @@ impl Gpu {
         let mut rec = self.recorder();
         rec.input(img, "mean_shift_segments")?;
         let pipe = self.pipeline(Kernel::MeanShiftLink, &Spec::plain())?;
-        let roots = label(
-            &mut rec,
+        label(
+            rec,
             (w, h),
             (pipe, [w, h, connectivity, tolerance.min(255)]),
             img.binding(),
             true,
-        )?;
-        rec.submit()?;
-        let roots: Vec<u32> = roots
-            .download(self)?
-            .into_iter()
-            .map(u32::from_le_bytes)
-            .collect();
-        Ok(number(&roots, w))
+        )
     }
 }
 
