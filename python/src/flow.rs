@@ -126,7 +126,9 @@ pub(crate) fn flow_to_color<'py>(
 
 /// Dense inverse search with OpenCV's presets and parameters (`gpucv::flow::DisParams`):
 /// `DISOpticalFlow_create(preset)` and `calc(I0, I1, flow)` as cv2's, the flow an H x W x 2
-/// float32 array. An initial `flow` is not taken (OpenCV's temporal candidate): pass None.
+/// float32 array. One parameter is gpucv's own: the damping of the patch steps
+/// (`setDamping`; 1 for medium, 0.5 otherwise), which keeps flat regions from drifting; `setDamping(0)`
+/// gives cv2's flow. An initial `flow` is not taken (OpenCV's temporal candidate): pass None.
 #[pyclass(name = "DISOpticalFlow")]
 pub(crate) struct PyDis {
     params: gpucv::flow::DisParams,
@@ -256,6 +258,17 @@ impl PyDis {
     #[allow(non_snake_case)]
     fn setVariationalRefinementDelta(&mut self, v: f32) {
         self.params.delta = v;
+    }
+    /// gpucv's own: the damping of the patch search's steps, grey levels per pixel (1 for
+    /// medium, 0.5 for fast and ultrafast; 0 gives OpenCV's flow). See `gpucv::flow::DisParams::damping`.
+    #[allow(non_snake_case)]
+    fn getDamping(&self) -> f32 {
+        self.params.damping
+    }
+    /// gpucv's own: sets the damping of the patch search's steps (0 gives OpenCV's flow).
+    #[allow(non_snake_case)]
+    fn setDamping(&mut self, v: f32) {
+        self.params.damping = v;
     }
 }
 

@@ -415,7 +415,10 @@ def test_dis_flow_matches_cv2():
     tol = 0.005 if gpucv.Gpu().info()["shape"] == "cpu" else 1.0
     for preset in (gpucv.DISOPTICAL_FLOW_PRESET_ULTRAFAST, gpucv.DISOPTICAL_FLOW_PRESET_FAST,
                    gpucv.DISOPTICAL_FLOW_PRESET_MEDIUM):
-        got = gpucv.DISOpticalFlow_create(preset).calc(a, b, None)
+        dis = gpucv.DISOpticalFlow_create(preset)
+        assert dis.getDamping() == (1.0 if preset == gpucv.DISOPTICAL_FLOW_PRESET_MEDIUM else 0.5)
+        dis.setDamping(0.0)  # OpenCV's undamped steps
+        got = dis.calc(a, b, None)
         want = cv2.DISOpticalFlow_create(preset).calc(a, b, None)
         assert got.shape == want.shape and got.dtype == np.float32
         assert np.hypot(*(got - want).transpose(2, 0, 1)).mean() < tol, preset
@@ -426,6 +429,26 @@ def test_dis_flow_matches_cv2():
         dis.calc(a, b)
     with pytest.raises(ValueError, match="preset"):
         gpucv.DISOpticalFlow_create(5)
+
+
+def test_dis_damping_holds_a_flat_sky():
+    # The camera image (its top quarter a flat sky) moved by (2.35, -1.6) px with OpenCV's cubic
+    # resampling: gpucv's default damping keeps the sky's patches from drifting, and its mean
+    # endpoint error (pixels 16 or more from the border) is below cv2's DIS medium's
+    # (benches/flow_accuracy.py: 0.105 against 0.314 px).
+    a = cv2.GaussianBlur(image("camera_256.png").astype(np.float32), (0, 0), 1.5)
+    ys, xs = np.mgrid[0:256, 0:256].astype(np.float32)
+    b = cv2.remap(a, xs - 2.35, ys + 1.6, cv2.INTER_CUBIC, borderMode=cv2.BORDER_REPLICATE)
+    a8 = np.clip(np.rint(a), 0, 255).astype(np.uint8)
+    b8 = np.clip(np.rint(b), 0, 255).astype(np.uint8)
+
+    def epe(f):
+        e = np.hypot(f[..., 0] - 2.35, f[..., 1] + 1.6)
+        return e[16:-16, 16:-16].mean()
+
+    got = epe(gpucv.DISOpticalFlow_create(gpucv.DISOPTICAL_FLOW_PRESET_MEDIUM).calc(a8, b8, None))
+    want = epe(cv2.DISOpticalFlow_create(cv2.DISOPTICAL_FLOW_PRESET_MEDIUM).calc(a8, b8, None))
+    assert got < 0.2 and got < 0.6 * want, (got, want)
 
 
 def test_bfmatcher_matches_cv2_on_sift_and_orb_descriptors():

@@ -32,7 +32,9 @@ struct Params {
     stripes: u32,
     // Words of a row of flow/dis_next_bytes's padded next frame (the CPU shape's; 0 on GPUs).
     byte_row_words: u32,
-    _pad1: u32,
+    // The step's damping, per pixel of the patch, in the squared Sobel units of H (0: OpenCV's
+    // undamped step).
+    damping: f32,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -49,9 +51,12 @@ struct Params {
 const PATCH_AREA: f32 = f32(PSZ * PSZ);
 const NO_SSD: f32 = 1e10;
 
-// The inverse of the patch Hessian (xx, xy, yy) as (H11, H12, H22) of the inverse; a
-// determinant below 0.001 in magnitude counts as 0.001, as OpenCV's.
-fn inverse_hessian(h: vec3<f32>) -> vec3<f32> {
+// The inverse of the patch Hessian (xx, xy, yy), damped (Tikhonov: the damping times the
+// patch area added to the diagonal), as (H11, H12, H22) of the inverse; a determinant below
+// 0.001 in magnitude counts as 0.001, as OpenCV's.
+fn inverse_hessian(undamped: vec3<f32>) -> vec3<f32> {
+    let d = params.damping * PATCH_AREA;
+    let h = undamped + vec3<f32>(d, 0.0, d);
     var det = h.x * h.z - h.y * h.y;
     if (abs(det) < 0.001) {
         det = 0.001;

@@ -48,12 +48,15 @@ impl DisPreset {
         }
     }
 
-    /// The preset's parameters, OpenCV's values.
+    /// The preset's parameters, OpenCV's values, with gpucv's damping (see
+    /// [`DisParams::damping`]): 1 for medium, 0.5 for fast and ultrafast, whose fewer steps a
+    /// stronger damping slows.
     pub fn params(self) -> DisParams {
-        let (finest_scale, patch_stride, grad_descent_iters, refinement_iters) = match self {
-            DisPreset::UltraFast => (2, 4, 12, 0),
-            DisPreset::Fast => (2, 4, 16, 5),
-            DisPreset::Medium => (1, 3, 25, 5),
+        let (finest_scale, patch_stride, grad_descent_iters, refinement_iters, damping) = match self
+        {
+            DisPreset::UltraFast => (2, 4, 12, 0, 0.5),
+            DisPreset::Fast => (2, 4, 16, 5, 0.5),
+            DisPreset::Medium => (1, 3, 25, 5, 1.0),
         };
         DisParams {
             finest_scale,
@@ -61,13 +64,15 @@ impl DisPreset {
             patch_stride,
             grad_descent_iters,
             refinement_iters,
+            damping,
             ..DisParams::default()
         }
     }
 }
 
 /// Parameters of [`Recorder::dis_flow`], named as OpenCV's; the default is the `Fast` preset
-/// (as `cv2.DISOpticalFlow_create()`).
+/// (as `cv2.DISOpticalFlow_create()`). Everything is OpenCV's but [`DisParams::damping`],
+/// gpucv's own (0 gives OpenCV's flow).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DisParams {
     /// The finest level computed (the flow is found at `1 / 2^finest_scale` of the frame
@@ -91,6 +96,14 @@ pub struct DisParams {
     pub delta: f32,
     /// The refinement's robust penalty's epsilon (OpenCV's 0.01).
     pub epsilon: f32,
+    /// gpucv's damping of each patch's Gauss-Newton step, as the slope in grey levels per
+    /// pixel that every pixel of a patch is taken to have on top of its own (Tikhonov: `64 *
+    /// damping^2` per pixel added to the diagonal of the patch Hessian of unscaled Sobel
+    /// derivatives). Patches without texture (a flat sky) then stay near where the pyramid
+    /// and their neighbours start them instead of drifting with the noise; textured patches
+    /// are barely changed. 0 is OpenCV's undamped step (and its flow); medium takes 1, fast
+    /// and ultrafast 0.5.
+    pub damping: f32,
 }
 
 impl Default for DisParams {
@@ -105,6 +118,7 @@ impl Default for DisParams {
             gamma: 10.0,
             delta: 5.0,
             epsilon: 0.01,
+            damping: 0.5,
         }
     }
 }
@@ -164,6 +178,15 @@ impl DisParams {
                     format!("the refinement weight {name} must be a number of 0 or more, got {v}"),
                 ));
             }
+        }
+        if !(p.damping.is_finite() && (0.0..=255.0).contains(&p.damping)) {
+            return Err(Error::param(
+                "damping",
+                format!(
+                    "the damping must be 0 to 255 grey levels per pixel, got {}",
+                    p.damping
+                ),
+            ));
         }
         if !(p.epsilon.is_finite() && p.epsilon > 0.0) {
             return Err(Error::param(
@@ -376,7 +399,8 @@ impl Recorder<'_> {
                     stripe_rows,
                     stripes,
                     byte_row_words,
-                    0,
+                    // A Sobel derivative is 8 per grey level of slope.
+                    (64.0 * params.damping * params.damping).to_bits(),
                 ];
                 let u = self.uniform(bytemuck::cast_slice(&words));
                 // The first pass reads no earlier flows: `src` is bound to the level's start.

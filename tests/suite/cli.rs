@@ -1145,10 +1145,10 @@ fn flow_command_writes_a_flo_file_and_its_colours() {
     }
     let (flo, colour) = (tmp("flow.flo"), tmp("flow.png"));
     // DIS (the default, medium), DIS fast and LK, with the share of pixels within 0.25 px
-    // each must reach (measured: 0.99, 0.78 and 1.0).
+    // each must reach (measured: 0.99, 0.76 and 1.0; fast was 0.78 before gpucv's damping).
     for (method, share) in [
         (&[][..], 0.8),
-        (&["--method", "dis", "--preset", "fast"], 0.75),
+        (&["--method", "dis", "--preset", "fast"], 0.72),
         (&["--method", "lk"], 0.9),
     ] {
         let mut args = vec![
@@ -1205,6 +1205,17 @@ fn flow_command_writes_a_flo_file_and_its_colours() {
             flo.to_str().unwrap(),
         ]),
         "unknown method",
+    );
+    fails_with(
+        &gpucv(&[
+            "flow",
+            a.to_str().unwrap(),
+            b.to_str().unwrap(),
+            "--damping=-1",
+            "-o",
+            flo.to_str().unwrap(),
+        ]),
+        "damping",
     );
     fails_with(
         &gpucv(&[

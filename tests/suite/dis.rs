@@ -3,7 +3,7 @@
 //! under a brightness change and across a scene cut, and its bad input.
 
 use crate::common::{data, gpu, gpu_of_shape, load};
-use crate::flow::{moved, Motion};
+use crate::flow::{dense, dense_epe, moved, small_motions, Motion};
 use gpucv::flow::{DisParams, DisPreset};
 use gpucv::{GpuImage, Gray, KernelShape};
 
@@ -50,8 +50,8 @@ const PRESETS: [(&str, DisPreset); 3] = [
     ("medium", DisPreset::Medium),
 ];
 
-/// The CPU shape visits the patches in OpenCV's order, rounds its levels as OpenCV's 8-bit
-/// pyramid, and so gives cv2.DISOpticalFlow's flow (tests/data/make_dis_refs.py: 192x144 of
+/// With damping 0 (OpenCV's undamped steps) the CPU shape visits the patches in OpenCV's
+/// order, rounds its levels as OpenCV's 8-bit pyramid, and so gives cv2.DISOpticalFlow's flow (tests/data/make_dis_refs.py: 192x144 of
 /// the basketball pair, up to 12 px of motion) up to f32 summation order: measured 4e-6 /
 /// 6e-4 / 1e-4 px mean and 6e-5 / 7e-3 / 5e-3 px at most (ultrafast / fast / medium).
 #[test]
@@ -65,7 +65,11 @@ fn dis_matches_opencv_on_a_real_pair() {
             gpucv::flow::read_flo(&data(&format!("dis/basketball_192x144_dis_{name}.flo")))
                 .unwrap();
         assert_eq!((fw as usize, fh as usize), (w, h));
-        let got = dis_on(&g, &a.data, &b.data, w, h, &preset.params());
+        let params = DisParams {
+            damping: 0.0,
+            ..preset.params()
+        };
+        let got = dis_on(&g, &a.data, &b.data, w, h, &params);
         let (mut sum, mut max) = (0.0f64, 0.0f64);
         for (p, q) in got.iter().zip(&want) {
             let d = f64::from(p[0] - q[0]).hypot(f64::from(p[1] - q[1]));
@@ -82,8 +86,9 @@ fn dis_matches_opencv_on_a_real_pair() {
 }
 
 /// Known motions of a real image (camera, blurred; the flat sky included), both shapes, every
-/// preset. The bounds are on the mean endpoint error over pixels 16 or more from the border,
-/// about 15 % over what the two shapes gave. cv2.DISOpticalFlow on the same motions
+/// preset, gpucv's damping on. The bounds are on the mean endpoint error over pixels 16 or
+/// more from the border, about 15 % over what the two shapes gave (before the damping, 0.38 to
+/// 0.72 px for the translations). cv2.DISOpticalFlow on the same motions
 /// (OpenCV's cubic resampling, 8-bit frames) gives, ultrafast / fast / medium: translation
 /// (2.35, -1.6) 0.59 / 0.48 / 0.31, translation (7.4, 5.2) 0.54 / 0.54 / 0.42, rotation 2 deg
 /// 0.56 / 0.39 / 0.30, zoom 3 % 0.47 / 0.40 / 0.47 px (cv2.calcOpticalFlowFarneback 1.00,
@@ -101,18 +106,18 @@ fn dis_follows_known_motions() {
         (
             "translation (2.35, -1.6)",
             Box::new(|_, _| (2.35, -1.6)),
-            [0.72, 0.62, 0.38],
+            [0.36, 0.24, 0.12],
         ),
         (
             "translation (7.4, 5.2)",
             Box::new(|_, _| (7.4, 5.2)),
-            [0.72, 0.8, 0.63],
+            [0.4, 0.44, 0.14],
         ),
-        ("rotation 2 deg", Box::new(rot(2.0)), [0.65, 0.46, 0.33]),
+        ("rotation 2 deg", Box::new(rot(2.0)), [0.63, 0.48, 0.34]),
         (
             "zoom 3 %",
             Box::new(|x, y| (0.03 * (x - 128.0), 0.03 * (y - 128.0))),
-            [0.65, 0.58, 0.56],
+            [0.46, 0.44, 0.3],
         ),
     ];
     let shapes = [
@@ -135,6 +140,49 @@ fn dis_follows_known_motions() {
                     g.shape()
                 );
             }
+        }
+    }
+}
+
+/// DIS medium (the default method) against dense LK on the small motions LK is held to
+/// (tests/suite/flow.rs), all computed here on the same frames, as mean endpoint errors over
+/// pixels 16 or more from the border. gpucv's damping (the default) is at or below OpenCV's
+/// undamped steps on every motion and 3-6 times below them on the two larger translations,
+/// where the undamped flat sky drifts (as cv2's DIS does); measured against LK: 0.116 / 0.034
+/// px (0.3, 0.2), 0.096 / 0.052, 0.094 / 0.078, rotation 0.261 / 0.221, affine 0.169 / 0.157,
+/// smooth field 0.291 / 0.218. Issue 17 asks for DIS at or below LK here: it is not yet (the
+/// sky's refinement, its normalised data term fitted to noise, is most of the gap), so the
+/// bound is LK's error plus 0.1 px.
+#[test]
+fn dis_against_dense_lk_on_small_motions() {
+    let g = gpu();
+    let medium = DisPreset::Medium.params();
+    let undamped = DisParams {
+        damping: 0.0,
+        ..medium
+    };
+    for (name, motion, _) in small_motions() {
+        let (a, b, w, h) = moved(&motion);
+        let lk = dense(&a, &b, w, h, &gpucv::flow::DenseParams::default());
+        let (lk_epe, _, _) = dense_epe(&lk, w, h, &*motion, 16, 1.0);
+        let (dis_epe, _) = epe(&dis_on(g, &a, &b, w, h, &medium), w, h, &*motion, 16);
+        let (opencv_epe, _) = epe(&dis_on(g, &a, &b, w, h, &undamped), w, h, &*motion, 16);
+        println!(
+            "{name}: mean EPE DIS medium {dis_epe:.4}, undamped {opencv_epe:.4}, dense LK {lk_epe:.4} px"
+        );
+        assert!(
+            dis_epe <= opencv_epe + 0.005,
+            "{name}: damped {dis_epe} px against undamped {opencv_epe}"
+        );
+        assert!(
+            dis_epe <= lk_epe + 0.1,
+            "{name}: DIS {dis_epe} px against LK's {lk_epe}"
+        );
+        if name.starts_with("translation (2") || name.starts_with("translation (7") {
+            assert!(
+                3.0 * dis_epe <= opencv_epe,
+                "{name}: damped {dis_epe} px against undamped {opencv_epe}"
+            );
         }
     }
 }
@@ -177,8 +225,9 @@ fn dis_is_robust() {
         corner_mean <= 0.5 && corner_max <= 2.0,
         "the corner out of the frame: {corner_mean} / {corner_max}"
     );
-    // Brightness up 5 % on top of a known translation: mean normalisation absorbs it (the
-    // error is within 10 % of the same motion's without the change).
+    // Brightness up 5 % on top of a known translation: the patch search's mean normalisation
+    // absorbs it; the refinement's brightness term does not, in the flat sky (measured 0.184
+    // px against 0.095 without the change; OpenCV's undamped steps 0.33 against 0.31).
     let shift: Box<Motion> = Box::new(|_, _| (2.35, -1.6));
     let (a, b, w, h) = moved(&shift);
     let (same, _) = epe(&dis_on(g, &a, &b, w, h, &p), w, h, &*shift, 16);
@@ -187,7 +236,7 @@ fn dis_is_robust() {
     let (mean, _) = epe(&f, w, h, &*shift, 16);
     println!("brightness +5 %: mean EPE {mean:.3} px ({same:.3} px without)");
     assert!(
-        mean <= 1.1 * same,
+        mean <= same + 0.12 && mean <= 0.25,
         "brightness change: mean EPE {mean} against {same}"
     );
     // A flat frame has no motion to find: the flow is exactly zero.
@@ -258,6 +307,7 @@ fn dis_bad_input() {
             },
             "alpha",
         ),
+        (DisParams { damping: -1.0, ..p }, "damping"),
     ] {
         let msg = err(rec.dis_flow(&a, &a, &bad));
         assert!(msg.contains(what), "{what}: {msg}");

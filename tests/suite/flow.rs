@@ -561,7 +561,13 @@ pub(crate) fn dense_epe(
     )
 }
 
-fn dense(a: &[f32], b: &[f32], w: usize, h: usize, p: &gpucv::flow::DenseParams) -> Vec<[f32; 4]> {
+pub(crate) fn dense(
+    a: &[f32],
+    b: &[f32],
+    w: usize,
+    h: usize,
+    p: &gpucv::flow::DenseParams,
+) -> Vec<[f32; 4]> {
     dense_on(gpu(), a, b, w, h, p)
 }
 
@@ -581,12 +587,11 @@ fn dense_on(
     f.download(g).unwrap()
 }
 
-#[test]
-fn dense_lk_follows_known_motions() {
-    // (motion, bound on the mean endpoint error over pixels 16 or more from the border: sky
-    // included). cv2.calcOpticalFlowFarneback (0.5, 3, 15, 3, 5, 1.2) on the same motions of
-    // the same image (OpenCV's own cubic resampling, 8-bit): 0.14, 1.00, 3.59 and 1.38 px.
-    let cases: [(&str, Box<Motion>, f64); 6] = [
+/// The small motions of the camera image that dense LK is held to, each with the bound on
+/// its mean endpoint error over pixels 16 or more from the border (sky included); DIS is
+/// compared with LK on the same (tests/suite/dis.rs).
+pub(crate) fn small_motions() -> Vec<(&'static str, Box<Motion>, f64)> {
+    vec![
         ("translation (0.3, 0.2)", Box::new(|_, _| (0.3, 0.2)), 0.1),
         (
             "translation (2.35, -1.6)",
@@ -619,7 +624,14 @@ fn dense_lk_follows_known_motions() {
             }),
             0.3,
         ),
-    ];
+    ]
+}
+
+#[test]
+fn dense_lk_follows_known_motions() {
+    // cv2.calcOpticalFlowFarneback (0.5, 3, 15, 3, 5, 1.2) on the first four motions of the
+    // same image (OpenCV's own cubic resampling, 8-bit): 0.14, 1.00, 3.59 and 1.38 px.
+    let cases = small_motions();
     let mut lambda = None;
     for (name, motion, bound) in cases {
         let (a, b, w, h) = moved(&motion);

@@ -24,6 +24,10 @@ pub struct FlowArgs {
     /// DIS: ultrafast, fast or medium (OpenCV's presets; default medium).
     #[arg(long, value_parser = parse_preset)]
     preset: Option<gpucv::flow::DisPreset>,
+    /// DIS: damping of the patch search's steps, grey levels per pixel (default the preset's:
+    /// 1 for medium, 0.5 otherwise; 0 gives OpenCV's flow).
+    #[arg(long)]
+    damping: Option<f32>,
     /// LK: pyramid levels above the frame (default: from the frame size).
     #[arg(long)]
     levels: Option<u32>,
@@ -79,17 +83,22 @@ impl FlowArgs {
                     message: "--levels, --win and --iters are for --method lk".into(),
                 })
             }
-            FlowMethod::Lk if self.preset.is_some() => {
+            FlowMethod::Lk if self.preset.is_some() || self.damping.is_some() => {
                 return Err(Error::InvalidParameter {
                     name: "method",
-                    message: "--preset is for --method dis".into(),
+                    message: "--preset and --damping are for --method dis".into(),
                 })
             }
-            FlowMethod::Dis => Method::Dis(
-                self.preset
+            FlowMethod::Dis => {
+                let mut p = self
+                    .preset
                     .unwrap_or(gpucv::flow::DisPreset::Medium)
-                    .params(),
-            ),
+                    .params();
+                if let Some(d) = self.damping {
+                    p.damping = d;
+                }
+                Method::Dis(p)
+            }
             FlowMethod::Lk => Method::Lk {
                 levels: self.levels,
                 params: gpucv::flow::DenseParams {
