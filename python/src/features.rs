@@ -177,9 +177,9 @@ impl PyKeyPoint {
 }
 
 /// SIFT on the GPU with cv2.SIFT's semantics, made by `SIFT_create` (or `SIFT.create`):
-/// `detect(image, mask=None)`, `compute(image, keypoints)` is not offered (descriptors come
-/// with detection), `detectAndCompute(image, mask)` gives (keypoints, float32 N x 128
-/// descriptors, None where none were found). `image` is uint8, grey or BGR (converted as
+/// `detect(image, mask=None)`, `compute(image, keypoints)` (the descriptors of given
+/// keypoints, cv2's or gpucv's, from any detector), `detectAndCompute(image, mask)` gives
+/// (keypoints, float32 N x 128 descriptors, None where none were found). `image` is uint8, grey or BGR (converted as
 /// cvtColor's BGR2GRAY); `mask` a uint8 array of the image's size.
 #[pyclass(frozen, name = "SIFT")]
 pub(crate) struct PySift {
@@ -366,6 +366,48 @@ impl PySift {
     ) -> PyResult<(Vec<PyKeyPoint>, Option<Bound<'py, PyAny>>)> {
         let f = self.run(py, image, mask)?;
         with_descriptors(py, &f.keypoints, f.descriptors, gpucv::features::SIFT_DIMS)
+    }
+
+    /// (keypoints, descriptors) as cv2.SIFT.compute: the descriptors of the given keypoints
+    /// (cv2.KeyPoint or gpucv.KeyPoint, from any detector: each described at its position,
+    /// size and angle in the Gaussian image its packed octave names, as OpenCV unpacks it),
+    /// a row each in their order; the keypoints come back as gpucv.KeyPoint.
+    fn compute<'py>(
+        &self,
+        py: Python<'py>,
+        image: &Bound<'py, PyAny>,
+        keypoints: Vec<Bound<'py, PyAny>>,
+    ) -> PyResult<(Vec<PyKeyPoint>, Option<Bound<'py, PyAny>>)> {
+        let (w, h, grey) = detector_input(image, "SIFT")?;
+        let mut kps = Vec::with_capacity(keypoints.len());
+        for (i, k) in keypoints.iter().enumerate() {
+            let field = |name: &str| {
+                k.getattr(name).map_err(|_| {
+                    PyTypeError::new_err(format!(
+                        "SIFT.compute: keypoint {i} is not a KeyPoint (it has no {name})"
+                    ))
+                })
+            };
+            let (x, y): (f32, f32) = field("pt")?.extract()?;
+            kps.push(gpucv::features::KeyPoint {
+                x,
+                y,
+                size: field("size")?.extract()?,
+                angle: field("angle")?.extract()?,
+                response: field("response")?.extract()?,
+                octave: field("octave")?.extract()?,
+            });
+        }
+        let gpu = default_gpu()?;
+        let params = self.params;
+        let kp = kps.clone();
+        let descriptors = py
+            .detach(move || {
+                let img = GpuImage::<Gray>::from_slice(&gpu, w, h, &grey)?;
+                gpu.sift_compute(&img, &kp, &params)
+            })
+            .map_err(py_err)?;
+        with_descriptors(py, &kps, descriptors, gpucv::features::SIFT_DIMS)
     }
 
     /// Floats per descriptor: 128.

@@ -523,6 +523,26 @@ def test_sift_matches_cv2_sift():
         gpucv.SIFT_create(nOctaveLayers=9).detect(img)
 
 
+def test_sift_compute_describes_cv2s_keypoints_as_cv2():
+    # cv2's own SIFT keypoints and cv2.ORB's (octave = ORB level: a scale space from the
+    # undoubled image), passed as cv2.KeyPoint: the rows of cv2.SIFT.compute, in order.
+    img = image("camera_256.png")
+    sift = gpucv.SIFT_create()
+    for kps in (cv2.SIFT_create().detect(img, None), cv2.ORB_create().detect(img, None)):
+        got_kp, got = sift.compute(img, kps)
+        want_kp, want = cv2.SIFT_create().compute(img, kps)
+        assert len(got_kp) == len(want_kp) == len(kps) > 200 and got.shape == want.shape
+        assert [k.pt for k in got_kp] == [k.pt for k in want_kp]
+        assert np.abs(got - want).max() <= 2
+    kp, d = sift.compute(img, [])
+    assert kp == [] and d is None
+    with pytest.raises(TypeError, match="not a KeyPoint"):
+        sift.compute(img, [(1.0, 2.0)])
+    bad = cv2.KeyPoint(10.0, 10.0, 3.0, 0.0, 0.0, 254)  # octave -2
+    with pytest.raises(ValueError, match="octave -2"):
+        sift.compute(img, [bad])
+
+
 def test_stitcher_puts_two_crops_back_together():
     img = image("astronaut_256.png", cv2.IMREAD_COLOR)
     left, right = img[:, :170].copy(), img[:, 86:].copy()

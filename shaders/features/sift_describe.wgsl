@@ -41,7 +41,9 @@ struct Params {
     cand_capacity: u32,
     // The candidates' first word in the point list.
     cand_offset: u32,
-    _pad0: u32,
+    // 1: the candidates are given keypoints (SIFT's compute): (0, 0, layer, x, y, scl, index,
+    // angle) in octave pixels, described at their own angle, no orientation histogram.
+    given: u32,
     _pad1: u32,
     _pad2: u32,
     _pad3: u32,
@@ -54,7 +56,8 @@ struct Params {
 // The octave's Gaussian image of `params.layer`: a dispatch takes the candidates of one layer.
 @group(0) @binding(1) var<storage, read> gauss: array<f32>;
 // The octave's point list (shared/sift_points.wgsl): [1] the candidates of features/sift_refine,
-// 8 words each from cand_offset on: (c, r, layer, xc, xr, xi, contrast, 0).
+// 8 words each from cand_offset on: (c, r, layer, xc, xr, xi, contrast, 0); or, with `given`,
+// the host's list of keypoints in the same place.
 @group(0) @binding(2) var<storage, read> candidates: array<u32>;
 // [0]: keypoints found (may exceed the capacity); then STRIDE words a keypoint: the
 // candidate's first 7 words, the angle, the 128 descriptor values.
@@ -289,11 +292,19 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
         let xr = bitcast<f32>(candidates[at + 4u]);
         let xi = bitcast<f32>(candidates[at + 5u]);
         // The keypoint's scale in octave pixels: cv2's size / 2 in this octave.
-        let scl = params.sigma * pow(2.0, (f32(layer) + xi) / f32(LAYERS));
-        orientations(lane, c, r, scl);
-        let peaks = workgroupUniformLoad(&peak_count);
+        var scl = params.sigma * pow(2.0, (f32(layer) + xi) / f32(LAYERS));
+        var peaks = 1u;
+        if (params.given != 0u) {
+            scl = xi;
+        } else {
+            orientations(lane, c, r, scl);
+            peaks = workgroupUniformLoad(&peak_count);
+        }
         for (var p = 0u; p < peaks; p++) {
-            let angle = peak_angles[p];
+            var angle = bitcast<f32>(candidates[at + 7u]);
+            if (params.given == 0u) {
+                angle = peak_angles[p];
+            }
             let v = descriptor(lane, vec2<f32>(f32(c) + xc, f32(r) + xr), angle, scl);
             if (lane == 0u) {
                 slot = atomicAdd(&out[0], 1u);

@@ -112,6 +112,15 @@ pub(crate) struct OctaveLists {
     capacity: [u32; 3],
 }
 
+/// Where `features/sift_describe` reads an octave's candidates and appends its keypoints.
+struct DescribeLists<'a> {
+    candidates: wgpu::BufferBinding<'a>,
+    cand_offset: u32,
+    cand_capacity: u32,
+    keypoints: &'a GpuImage<Gray>,
+    kp_capacity: u32,
+}
+
 /// Blur of Gaussian image `i` over image `i - 1` of an octave (index 0: the octave's first
 /// image), as buildGaussianPyramid computes it in double precision.
 fn layer_sigmas(sigma: f64, layers: u32) -> Vec<f64> {
@@ -175,6 +184,104 @@ fn initial_capacity(w: u32, h: u32) -> [u32; 3] {
 }
 
 impl Recorder<'_> {
+    /// The first image of the first octave: the input doubled (OpenCV's firstOctave -1) or
+    /// not (0, where `compute` is given no keypoint of the doubled octave), blurred to sigma
+    /// from the assumed camera blur of 0.5 input pixels.
+    fn sift_base(
+        &mut self,
+        img: &GpuImage<Gray>,
+        p: &Sift,
+        double: bool,
+    ) -> Result<GpuImage<Gray>> {
+        let sigma = f64::from(p.sigma);
+        let (w, h) = (img.width(), img.height());
+        let up = if double {
+            Some(self.resize(img, 2 * w, 2 * h, Interp::Bilinear)?)
+        } else {
+            None
+        };
+        let init = if double { 4.0 * 0.25 } else { 0.25 };
+        let sig_diff = (sigma * sigma - init).max(0.01).sqrt();
+        self.gaussian_blur(
+            up.as_ref().unwrap_or(img),
+            gaussian_ksize(sig_diff),
+            sig_diff as f32,
+            Border::Reflect101,
+        )
+    }
+
+    /// An octave's `layers + 3` Gaussian images from its first.
+    fn sift_gaussians(
+        &mut self,
+        first: GpuImage<Gray>,
+        sigmas: &[f64],
+    ) -> Result<Vec<GpuImage<Gray>>> {
+        let mut gauss = vec![first];
+        for (i, &s) in sigmas.iter().enumerate().skip(1) {
+            let g = self.gaussian_blur(
+                &gauss[i - 1],
+                gaussian_ksize(s),
+                s as f32,
+                Border::Reflect101,
+            )?;
+            gauss.push(g);
+        }
+        Ok(gauss)
+    }
+
+    /// Orientations (unless `given`) and descriptors of an octave's candidates, one dispatch
+    /// per Gaussian layer in `layers`, each binding its image.
+    fn sift_describe(
+        &mut self,
+        p: &Sift,
+        gauss: &[GpuImage<Gray>],
+        at: &DescribeLists<'_>,
+        layers: std::ops::RangeInclusive<u32>,
+        given: bool,
+    ) -> Result<()> {
+        let spec = Spec::plain().with("LAYERS", SpecValue::I32(p.n_octave_layers as i32));
+        let describe_pipe = self.gpu().pipeline(Kernel::SiftDescribe, &spec)?;
+        let (ow, oh) = (gauss[0].width(), gauss[0].height());
+        let groups = if self.gpu().shape() == KernelShape::Cpu {
+            // Two cores: a few workgroups a core keep them busy without idle groups.
+            64
+        } else {
+            DESCRIBE_GROUPS
+        };
+        let mut dispatches = Vec::new();
+        for layer in layers {
+            let uniform = self.uniform(bytemuck::cast_slice(&[
+                ow,
+                oh,
+                p.sigma.to_bits(),
+                at.kp_capacity,
+                groups,
+                u32::from(p.root_sift),
+                layer,
+                at.cand_capacity,
+                at.cand_offset,
+                u32::from(given),
+                0,
+                0,
+                0,
+                0,
+                0,
+                0,
+            ]));
+            let bind = self.bind_group(
+                &describe_pipe,
+                &[
+                    uniform.buffer().as_entire_buffer_binding(),
+                    gauss[layer as usize].binding(),
+                    at.candidates.clone(),
+                    at.keypoints.binding(),
+                ],
+            );
+            dispatches.push((describe_pipe.clone(), bind, [groups, 1, 1]));
+        }
+        self.run("sift_describe", &dispatches);
+        Ok(())
+    }
     /// The scale space, points and keypoints of every octave of `img`, recorded; `caps` holds
     /// each octave's capacities where a run before overflowed.
     pub(crate) fn sift_octaves(
@@ -185,16 +292,8 @@ impl Recorder<'_> {
     ) -> Result<Vec<OctaveLists>> {
         let layers = p.n_octave_layers;
         let (w, h) = (img.width(), img.height());
-        let up = self.resize(img, 2 * w, 2 * h, Interp::Bilinear)?;
         let sigma = f64::from(p.sigma);
-        let sig_diff = (sigma * sigma - 4.0 * 0.25).max(0.01).sqrt();
-        let base = self.gaussian_blur(
-            &up,
-            gaussian_ksize(sig_diff),
-            sig_diff as f32,
-            Border::Reflect101,
-        )?;
-        drop(up);
+        let base = self.sift_base(img, p, true)?;
         let octaves = octave_count(w, h);
         let sigmas = layer_sigmas(sigma, layers);
         let threshold = (0.5 * f64::from(p.contrast_threshold) / f64::from(layers) * 255.0).floor();
@@ -202,21 +301,11 @@ impl Recorder<'_> {
         let dog_pipe = self.gpu().pipeline(Kernel::SiftDog, &Spec::plain())?;
         let extrema_pipe = self.gpu().pipeline(Kernel::SiftExtrema, &spec)?;
         let refine_pipe = self.gpu().pipeline(Kernel::SiftRefine, &spec)?;
-        let describe_pipe = self.gpu().pipeline(Kernel::SiftDescribe, &spec)?;
         let mut lists = Vec::new();
         let mut first = base;
         for o in 0..octaves {
             let (ow, oh) = (first.width(), first.height());
-            let mut gauss = vec![first];
-            for (i, &s) in sigmas.iter().enumerate().skip(1) {
-                let g = self.gaussian_blur(
-                    &gauss[i - 1],
-                    gaussian_ksize(s),
-                    s as f32,
-                    Border::Reflect101,
-                )?;
-                gauss.push(g);
-            }
+            let gauss = self.sift_gaussians(first, &sigmas)?;
             // Differences of successive Gaussians, layers + 2 of them.
             let quads = (u64::from(ow) * u64::from(oh)).div_ceil(4) as u32;
             let mut dogs = Vec::new();
@@ -275,45 +364,14 @@ impl Recorder<'_> {
                 &[(refine_pipe.clone(), refine_bind, [refine_groups, 1, 1])],
             );
             let keypoints = self.list(1 + KEYPOINT_WORDS * kp_cap)?;
-            let groups = if self.gpu().shape() == KernelShape::Cpu {
-                // Two cores: a few workgroups a core keep them busy without idle groups.
-                64
-            } else {
-                DESCRIBE_GROUPS
+            let lists_at = DescribeLists {
+                candidates: points.binding(),
+                cand_offset,
+                cand_capacity: cand_cap,
+                keypoints: &keypoints,
+                kp_capacity: kp_cap,
             };
-            // One dispatch per layer, each binding its Gaussian image.
-            let mut dispatches = Vec::new();
-            for layer in 1..=layers {
-                let uniform = self.uniform(bytemuck::cast_slice(&[
-                    ow,
-                    oh,
-                    p.sigma.to_bits(),
-                    kp_cap,
-                    groups,
-                    u32::from(p.root_sift),
-                    layer,
-                    cand_cap,
-                    cand_offset,
-                    0,
-                    0,
-                    0,
-                    0,
-                    0,
-                    0,
-                    0,
-                ]));
-                let bind = self.bind_group(
-                    &describe_pipe,
-                    &[
-                        uniform.buffer().as_entire_buffer_binding(),
-                        gauss[layer as usize].binding(),
-                        points.binding(),
-                        keypoints.binding(),
-                    ],
-                );
-                dispatches.push((describe_pipe.clone(), bind, [groups, 1, 1]));
-            }
-            self.run("sift_describe", &dispatches);
+            self.sift_describe(p, &gauss, &lists_at, 1..=layers, false)?;
             lists.push(OctaveLists {
                 octave: o,
                 points,
@@ -375,6 +433,138 @@ impl Gpu {
             }
         }
         Ok(out)
+    }
+
+    /// `cv2.SIFT_create(...).compute(img, keypoints)`: the 128-value descriptors of given
+    /// keypoints (a row per keypoint, in their order), each at its own position, size and
+    /// angle in the Gaussian image its packed `octave` names, as OpenCV unpacks it (the octave
+    /// in the low byte, -1 for the doubled image; the layer, 0 to layers + 2, in the next).
+    /// As OpenCV, the scale space starts from the doubled image only where some keypoint
+    /// lies in octave -1, and reaches the largest octave asked for. Keypoints of any detector
+    /// can be described this way (an ORB keypoint's octave is its pyramid level, layer 0).
+    /// One submission.
+    pub fn sift_compute(
+        &self,
+        img: &GpuImage<Gray>,
+        keypoints: &[KeyPoint],
+        params: &Sift,
+    ) -> Result<Vec<f32>> {
+        check_params(params)?;
+        if keypoints.is_empty() {
+            return Ok(Vec::new());
+        }
+        let layers = params.n_octave_layers;
+        // OpenCV's unpackOctave.
+        let mut unpacked = Vec::with_capacity(keypoints.len());
+        for (i, k) in keypoints.iter().enumerate() {
+            let mut o = k.octave & 255;
+            if o >= 128 {
+                o |= -128;
+            }
+            let layer = ((k.octave >> 8) & 255) as u32;
+            if !(-1..=16).contains(&o) {
+                return Err(Error::param(
+                    "keypoints",
+                    format!(
+                        "keypoint {i}'s octave {o} is outside SIFT's pyramid (-1, the doubled image, to 16)"
+                    ),
+                ));
+            }
+            if layer > layers + 2 {
+                return Err(Error::param(
+                    "keypoints",
+                    format!(
+                        "keypoint {i}'s layer {layer} is past the {} Gaussian images of an octave with {layers} layers",
+                        layers + 3
+                    ),
+                ));
+            }
+            if !(k.x.is_finite() && k.y.is_finite() && k.size.is_finite() && k.angle.is_finite()) {
+                return Err(Error::param(
+                    "keypoints",
+                    format!("keypoint {i} has a position, size or angle that is not a number"),
+                ));
+            }
+            let scale = if o >= 0 {
+                1.0 / (1u32 << o) as f32
+            } else {
+                (1u32 << -o) as f32
+            };
+            unpacked.push((o, layer, scale));
+        }
+        let first = unpacked.iter().map(|u| u.0).min().unwrap_or(0).min(0);
+        let last = unpacked.iter().map(|u| u.0).max().unwrap_or(0);
+        let octaves = (last - first + 1) as u32;
+        let (w, h) = (img.width(), img.height());
+        let (bw, bh) = if first < 0 { (2 * w, 2 * h) } else { (w, h) };
+        if (bw >> (octaves - 1)) < 2 || (bh >> (octaves - 1)) < 2 {
+            return Err(Error::param(
+                "keypoints",
+                format!(
+                    "a keypoint's octave {last} is past the pyramid of this {w}x{h} image (its octave images would be under 2 pixels)"
+                ),
+            ));
+        }
+        // Per octave, the candidates' words (flow/sift_describe with `given`).
+        let mut per_octave: Vec<Vec<u32>> = vec![Vec::new(); octaves as usize];
+        for (i, (k, &(o, layer, scale))) in keypoints.iter().zip(&unpacked).enumerate() {
+            per_octave[(o - first) as usize].extend_from_slice(&[
+                0,
+                0,
+                layer,
+                (k.x * scale).to_bits(),
+                (k.y * scale).to_bits(),
+                (k.size * scale * 0.5).to_bits(),
+                i as u32,
+                k.angle.to_bits(),
+            ]);
+        }
+        let sigmas = layer_sigmas(f64::from(params.sigma), layers);
+        let mut rec = self.recorder();
+        let mut first_image = rec.sift_base(img, params, first < 0)?;
+        let mut lists = Vec::new();
+        for (o, words) in per_octave.iter().enumerate() {
+            let gauss = rec.sift_gaussians(first_image, &sigmas)?;
+            if !words.is_empty() {
+                let n = (words.len() / 8) as u32;
+                let mut list = vec![0u32, n];
+                list.extend_from_slice(words);
+                let candidates = rec.storage_data(bytemuck::cast_slice(&list));
+                let out = rec.list(1 + KEYPOINT_WORDS * n)?;
+                let at = DescribeLists {
+                    candidates: candidates.buffer().as_entire_buffer_binding(),
+                    cand_offset: 2,
+                    cand_capacity: n,
+                    keypoints: &out,
+                    kp_capacity: n,
+                };
+                rec.sift_describe(params, &gauss, &at, 0..=layers + 2, true)?;
+                lists.push((out, n));
+            }
+            if o + 1 == per_octave.len() {
+                break;
+            }
+            let src = &gauss[layers as usize];
+            first_image = rec.resize(src, src.width() / 2, src.height() / 2, Interp::Nearest)?;
+        }
+        rec.submit()?;
+        let mut descriptors = vec![0.0f32; keypoints.len() * SIFT_DIMS];
+        for (out, n) in lists {
+            let words = out.download_prefix(self, 1 + u64::from(n * KEYPOINT_WORDS))?;
+            if words[0].to_bits() != n {
+                return Err(Error::Gpu(format!(
+                    "SIFT compute described {} of {n} keypoints",
+                    words[0].to_bits()
+                )));
+            }
+            for k in 0..n as usize {
+                let at = 1 + k * KEYPOINT_WORDS as usize;
+                let index = words[at + 6].to_bits() as usize;
+                descriptors[index * SIFT_DIMS..(index + 1) * SIFT_DIMS]
+                    .copy_from_slice(&words[at + 8..at + 8 + SIFT_DIMS]);
+            }
+        }
+        Ok(descriptors)
     }
 
     /// As [`Gpu::sift`], adding the GPU time of its operations to `timings`.

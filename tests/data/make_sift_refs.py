@@ -9,7 +9,9 @@ nfeatures=100) detects and describes; the keypoints go to tests/data/sift/NAME.c
 (x,y,size,angle,response,octave, floats as Python writes them, exact) and the descriptors,
 integers 0..255 as cv2 rounds them, to NAME_desc.png (128 columns, a row per keypoint).
 cv2.ORB_create()'s keypoints of the same images go to NAME_orb.csv (gpucv's ORB samples its
-own pattern, so only the keypoints are compared).
+own pattern, so only the keypoints are compared), and cv2.SIFT's descriptors of those ORB
+keypoints (`compute`: a scale space from the undoubled image, octave = the ORB level, layer 0)
+to NAME_orb_sift_desc.png.
 """
 import os
 
@@ -44,6 +46,9 @@ def main():
                 for k in orb:
                     f.write(f"{k.pt[0]!r},{k.pt[1]!r},{k.size!r},{k.angle!r},{k.response!r},{k.octave}\n")
             print(name, "orb", len(orb))
+            kept, odesc = cv2.SIFT_create().compute(img, orb)
+            assert len(kept) == len(orb) and np.array_equal(odesc, np.rint(odesc))
+            cv2.imwrite(os.path.join(OUT, f"{name}_orb_sift_desc.png"), odesc.astype(np.uint8))
 
 
 if __name__ == "__main__":

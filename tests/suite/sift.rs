@@ -127,6 +127,77 @@ fn check_against_opencv(image: &str, name: &str, params: &Sift) {
     assert_eq!(ours.descriptors.len(), ours.keypoints.len() * SIFT_DIMS);
 }
 
+/// The largest difference of a value and the largest L2 distance between two sets of rows of
+/// 128.
+fn worst_differences(a: &[f32], b: &[f32]) -> (f32, f32) {
+    assert_eq!(a.len(), b.len());
+    let (mut diff, mut l2) = (0f32, 0f32);
+    for (x, y) in a.chunks(SIFT_DIMS).zip(b.chunks(SIFT_DIMS)) {
+        let d = x.iter().zip(y).map(|(p, q)| (p - q).abs());
+        diff = diff.max(d.clone().fold(0.0, f32::max));
+        l2 = l2.max(d.map(|v| v * v).sum::<f32>().sqrt());
+    }
+    (diff, l2)
+}
+
+/// `sift_compute` on cv2's own keypoints gives cv2's descriptors (the doubled scale space,
+/// every octave: each keypoint's octave and layer unpacked as OpenCV's), and on cv2.ORB's
+/// keypoints cv2.SIFT.compute's (tests/data/sift/NAME_orb_sift_desc.png: a scale space from
+/// the undoubled image, the octave the ORB level, layer 0), each row in the keypoints' order;
+/// within the bounds of detection's descriptors (a value may round the other way).
+#[test]
+fn sift_compute_describes_given_keypoints_as_opencv() {
+    let g = gpu();
+    for (name, image) in [
+        ("camera_256", "camera_256.png"),
+        ("astronaut_256", "astronaut_256_gray.png"),
+    ] {
+        let img = upload_gray(&load(image));
+        let cv = reference(name);
+        let got = g
+            .sift_compute(&img, &cv.keypoints, &Sift::default())
+            .unwrap();
+        let (diff, l2) = worst_differences(&got, &cv.descriptors);
+        println!("{name}: cv2's keypoints, worst value {diff}, worst L2 {l2:.3}");
+        assert!(diff <= 2.0 && l2 <= 3.0, "{name}: {diff} / {l2}");
+        let orb = keypoints_csv(&format!("sift/{name}_orb.csv"));
+        let want = load(&format!("sift/{name}_orb_sift_desc.png"));
+        assert_eq!((want.width, want.height), (SIFT_DIMS, orb.len()));
+        let got = g.sift_compute(&img, &orb, &Sift::default()).unwrap();
+        let (diff, l2) = worst_differences(&got, &want.data);
+        println!("{name}: cv2.ORB's keypoints, worst value {diff}, worst L2 {l2:.3}");
+        assert!(diff <= 2.0 && l2 <= 3.0, "{name} (ORB): {diff} / {l2}");
+        // The rows follow the keypoints: reversed keypoints, reversed rows.
+        let reversed: Vec<KeyPoint> = orb.iter().rev().copied().collect();
+        let back = g.sift_compute(&img, &reversed, &Sift::default()).unwrap();
+        for (i, row) in back.chunks(SIFT_DIMS).enumerate() {
+            let j = orb.len() - 1 - i;
+            assert_eq!(row, &got[j * SIFT_DIMS..(j + 1) * SIFT_DIMS], "row {i}");
+        }
+    }
+    // Keypoints SIFT's pyramid does not hold are refused, each by what is wrong.
+    let img = upload_gray(&load("camera_256.png"));
+    let k = KeyPoint {
+        x: 10.0,
+        y: 10.0,
+        size: 3.0,
+        angle: 0.0,
+        response: 0.0,
+        octave: 0,
+    };
+    assert!(g
+        .sift_compute(&img, &[], &Sift::default())
+        .unwrap()
+        .is_empty());
+    for (octave, what) in [(254, "octave -2"), (6 << 8, "layer 6"), (9, "octave 9")] {
+        let e = g
+            .sift_compute(&img, &[KeyPoint { octave, ..k }], &Sift::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(what), "{what}: {e}");
+    }
+}
+
 #[test]
 fn sift_matches_opencv_on_camera() {
     check_against_opencv("camera_256.png", "camera_256", &Sift::default());
