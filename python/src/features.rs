@@ -183,7 +183,7 @@ impl PyKeyPoint {
 /// cvtColor's BGR2GRAY); `mask` a uint8 array of the image's size.
 #[pyclass(frozen, name = "SIFT")]
 pub(crate) struct PySift {
-    params: gpucv::features::Sift,
+    pub(crate) params: gpucv::features::Sift,
 }
 
 /// cv2.SIFT_create(nfeatures=0, nOctaveLayers=3, contrastThreshold=0.04, edgeThreshold=10,
@@ -428,7 +428,7 @@ impl PySift {
 /// a uint8 array of the image's size, as cv2's (resized per level as cv2 resizes it).
 #[pyclass(frozen, name = "ORB")]
 pub(crate) struct PyOrb {
-    params: gpucv::features::Orb,
+    pub(crate) params: gpucv::features::Orb,
 }
 
 /// cv2.ORB_create(nfeatures=500, scaleFactor=1.2, nlevels=8, edgeThreshold=31, firstLevel=0,

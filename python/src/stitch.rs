@@ -1,8 +1,9 @@
 //! Panoramas as `cv2.Stitcher` makes them: `Stitcher_create(mode)` and `stitch(images)`
 //! returning `(status, pano)`.
 
+use crate::features::{PyOrb, PySift};
 use crate::prelude::*;
-use gpucv::stitch::{Stitch, Warp};
+use gpucv::stitch::{Blend, Stitch, Warp};
 
 /// cv2.Stitcher's status codes.
 const OK: i32 = 0;
@@ -15,7 +16,10 @@ const ERR_NEED_MORE_IMGS: i32 = 1;
 /// `None`) where fewer than two images are given or some image overlaps none of the others.
 /// Stitcher_PANORAMA draws the views on a sphere, as cv2's (the focal length and rotations
 /// from the homographies and a bundle adjustment, without cv2's wave correction);
-/// Stitcher_SCANS on the reference view's plane (cv2 fits affine transforms there).
+/// Stitcher_SCANS on the reference view's plane (cv2 fits affine transforms there). Settings as
+/// cv2's where cv2 takes plain values (`setPanoConfidenceThresh`, `setWaveCorrection`,
+/// `setFeaturesFinder` with gpucv's SIFT or ORB); by name where cv2 takes objects
+/// (`setWarper("cylindrical")`, `setBlender("feather")`, `setExposureCompensation(False)`).
 #[pyclass(frozen, name = "Stitcher")]
 pub(crate) struct PyStitcher {
     params: std::sync::Mutex<Stitch>,
@@ -43,6 +47,10 @@ impl PyStitcher {
     fn settings(&self) -> Stitch {
         *self.params.lock().unwrap_or_else(|e| e.into_inner())
     }
+
+    fn update(&self, f: impl FnOnce(&mut Stitch)) {
+        f(&mut self.params.lock().unwrap_or_else(|e| e.into_inner()));
+    }
 }
 
 #[pymethods]
@@ -51,16 +59,109 @@ impl PyStitcher {
     /// default, as cv2's).
     #[pyo3(name = "setWaveCorrection")]
     fn set_wave_correction(&self, flag: bool) {
-        self.params
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .wave_correct = flag;
+        self.update(|p| p.wave_correct = flag);
     }
 
     /// cv2.Stitcher.waveCorrection: whether the horizon is straightened.
     #[pyo3(name = "waveCorrection")]
     fn wave_correction(&self) -> bool {
         self.settings().wave_correct
+    }
+
+    /// cv2.Stitcher.setPanoConfidenceThresh: two views are related only where their RANSAC
+    /// inliers exceed this times 8 + 0.3 matches (cv2's pair confidence; 1 by default).
+    #[pyo3(name = "setPanoConfidenceThresh")]
+    fn set_pano_confidence_thresh(&self, conf_thresh: f64) -> PyResult<()> {
+        if !(conf_thresh.is_finite() && conf_thresh >= 0.0) {
+            return Err(PyValueError::new_err(format!(
+                "Stitcher.setPanoConfidenceThresh: the threshold must be 0 or more, got {conf_thresh}"
+            )));
+        }
+        self.update(|p| p.confidence = conf_thresh);
+        Ok(())
+    }
+
+    /// cv2.Stitcher.panoConfidenceThresh: the pair confidence threshold.
+    #[pyo3(name = "panoConfidenceThresh")]
+    fn pano_confidence_thresh(&self) -> f64 {
+        self.settings().confidence
+    }
+
+    /// cv2.Stitcher.setFeaturesFinder: the detector, gpucv's `SIFT_create(...)` (the default)
+    /// or `ORB_create(...)`, with its parameters.
+    #[pyo3(name = "setFeaturesFinder")]
+    fn set_features_finder(&self, features_finder: &Bound<'_, PyAny>) -> PyResult<()> {
+        let detector = if let Ok(s) = features_finder.cast::<PySift>() {
+            gpucv::features::Detector::Sift(s.get().params)
+        } else if let Ok(o) = features_finder.cast::<PyOrb>() {
+            gpucv::features::Detector::Orb(o.get().params)
+        } else {
+            return Err(PyTypeError::new_err(
+                "Stitcher.setFeaturesFinder: takes gpucv.SIFT_create(...) or gpucv.ORB_create(...)",
+            ));
+        };
+        self.update(|p| p.relate.detector = detector);
+        Ok(())
+    }
+
+    /// As cv2.Stitcher.setWarper, by name (gpucv's own form: cv2 takes a warper object):
+    /// "plane", "cylindrical" or "spherical".
+    #[pyo3(name = "setWarper")]
+    fn set_warper(&self, warper: &str) -> PyResult<()> {
+        let warp = Warp::parse(warper).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "Stitcher.setWarper: unknown warper {warper:?}: use plane, cylindrical or spherical"
+            ))
+        })?;
+        self.update(|p| p.warp = warp);
+        Ok(())
+    }
+
+    /// The surface's name: "plane", "cylindrical" or "spherical".
+    fn warper(&self) -> &'static str {
+        match self.settings().warp {
+            Warp::Plane => "plane",
+            Warp::Cylinder => "cylindrical",
+            Warp::Sphere => "spherical",
+        }
+    }
+
+    /// As cv2.Stitcher.setBlender, by name (gpucv's own form: cv2 takes a blender object):
+    /// "multiband" with `num_bands` pyramid levels (1 to 10; cv2's MultiBandBlender has 5) or
+    /// "feather".
+    #[pyo3(name = "setBlender", signature = (blender, num_bands=5))]
+    fn set_blender(&self, blender: &str, num_bands: u32) -> PyResult<()> {
+        let blend = match blender.to_ascii_lowercase().as_str() {
+            "multiband" | "multi-band" => {
+                if !(1..=10).contains(&num_bands) {
+                    return Err(PyValueError::new_err(format!(
+                        "Stitcher.setBlender: multi-band blending takes 1 to 10 bands, got {num_bands}"
+                    )));
+                }
+                Blend::MultiBand { bands: num_bands }
+            }
+            "feather" => Blend::Feather,
+            _ => {
+                return Err(PyValueError::new_err(format!(
+                    "Stitcher.setBlender: unknown blender {blender:?}: use multiband or feather"
+                )))
+            }
+        };
+        self.update(|p| p.blend = blend);
+        Ok(())
+    }
+
+    /// gpucv's own (cv2 takes a compensator object): whether views get OpenCV's gain
+    /// compensation (on by default).
+    #[pyo3(name = "setExposureCompensation")]
+    fn set_exposure_compensation(&self, flag: bool) {
+        self.update(|p| p.exposure = flag);
+    }
+
+    /// Whether views get gain compensation.
+    #[pyo3(name = "exposureCompensation")]
+    fn exposure_compensation(&self) -> bool {
+        self.settings().exposure
     }
 
     /// cv2.Stitcher.create, the same as Stitcher_create.

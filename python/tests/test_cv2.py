@@ -576,6 +576,44 @@ def test_stitcher_puts_two_crops_back_together():
         gpucv.Stitcher_create().stitch([left.astype(np.float32), right])
 
 
+def test_stitcher_settings_change_what_it_does():
+    img = image("astronaut_256.png", cv2.IMREAD_COLOR)
+    left, right = img[:, :170].copy(), img[:, 86:].copy()
+    st = gpucv.Stitcher_create(gpucv.Stitcher_SCANS)
+    assert st.panoConfidenceThresh() == 1.0 and st.warper() == "plane" and st.exposureCompensation()
+    # Feathering and no gains still put the crops back together.
+    st.setBlender("feather")
+    st.setExposureCompensation(False)
+    assert not st.exposureCompensation()
+    status, pano = st.stitch([right, left])
+    assert status == gpucv.Stitcher_OK and 255 <= pano.shape[1] <= 258
+    h, w = min(pano.shape[0], 256), min(pano.shape[1], 256)
+    err = np.abs(pano[8:h - 8, 8:w - 8].astype(np.float32) - img[8:h - 8, 8:w - 8].astype(np.float32)).mean()
+    assert err < 4.0, err
+    # ORB features relate the crops too (fewer inliers on views this small: 47 against
+    # SIFT's 174, and a looser homography, so only the panorama's size is checked).
+    orb = gpucv.Stitcher_create(gpucv.Stitcher_SCANS)
+    orb.setFeaturesFinder(gpucv.ORB_create(nfeatures=1500))
+    status, pano = orb.stitch([right, left])
+    assert status == gpucv.Stitcher_OK and 250 <= pano.shape[1] <= 265
+    # A cylinder instead of the plane: the same views, a panorama of about the same size.
+    st.setWarper("cylindrical")
+    assert st.warper() == "cylindrical"
+    status, cyl = st.stitch([right, left])
+    assert status == gpucv.Stitcher_OK and 240 <= cyl.shape[1] <= 262
+    # A confidence no pair reaches: the views are taken as unrelated, as cv2 reports it.
+    st.setPanoConfidenceThresh(1000.0)
+    assert st.stitch([right, left]) == (gpucv.Stitcher_ERR_NEED_MORE_IMGS, None)
+    with pytest.raises(ValueError, match="warper"):
+        st.setWarper("fisheye")
+    with pytest.raises(ValueError, match="bands"):
+        st.setBlender("multiband", 40)
+    with pytest.raises(TypeError, match="SIFT_create"):
+        st.setFeaturesFinder(cv2.SIFT_create())
+    with pytest.raises(ValueError, match="0 or more"):
+        st.setPanoConfidenceThresh(-1.0)
+
+
 def test_orb_finds_cv2s_keypoints_and_relates_views():
     img = image("astronaut_256.png", cv2.IMREAD_COLOR)
     got_kp, got_d = gpucv.ORB_create().detectAndCompute(img, None)

@@ -4,7 +4,8 @@
 //! 1. SIFT features of every view ([`Gpu::sift`]); each pair of views matched (2 nearest,
 //!    Lowe's ratio) and related by RANSAC ([`Gpu::relate_features`]). A pair is kept when
 //!    it has `min_inliers` inliers and, as OpenCV's matcher requires, more than
-//!    `8 + 0.3 matches`.
+//!    `confidence (8 + 0.3 matches)` (`confidence` 1 by default, OpenCV's
+//!    `panoConfidenceThresh`).
 //! 2. The maximum spanning tree of the kept pairs (by inlier count); the reference view is the
 //!    one with the most inliers to its neighbours in the tree, and each view's homography into
 //!    the reference's plane is the product along its path. Views the tree cannot reach are an
@@ -97,6 +98,10 @@ pub struct Stitch {
     pub blend: Blend,
     /// Exposure compensation (gains per view).
     pub exposure: bool,
+    /// OpenCV's `panoConfidenceThresh`: two views are related only where their RANSAC
+    /// inliers exceed this times `8 + 0.3 matches` (OpenCV's pair confidence `inliers / (8 +
+    /// 0.3 matches)` above it); 1 by default, as OpenCV's.
+    pub confidence: f64,
 }
 
 impl Default for Stitch {
@@ -107,6 +112,7 @@ impl Default for Stitch {
             wave_correct: true,
             blend: Blend::MultiBand { bands: 5 },
             exposure: true,
+            confidence: 1.0,
         }
     }
 }
@@ -175,8 +181,17 @@ impl Gpu {
                 ));
             }
         }
+        if !(params.confidence.is_finite() && params.confidence >= 0.0) {
+            return Err(Error::param(
+                "confidence",
+                format!(
+                    "the pair confidence threshold must be a number of 0 or more, got {}",
+                    params.confidence
+                ),
+            ));
+        }
         let features = self.stitch_features(views, &params.relate.detector, timings)?;
-        let links = self.pair_links(&features, &params.relate)?;
+        let links = self.pair_links(&features, &params.relate, params.confidence)?;
         let (tree, reference) = spanning_tree(views.len(), &links)?;
         let to_reference = chain_homographies(views.len(), reference, &tree, &links)?;
         let sizes: Vec<(u32, u32)> = views.iter().map(|v| (v.width(), v.height())).collect();
@@ -283,7 +298,12 @@ impl Gpu {
     }
 
     /// Every pair of views that RANSAC relates well enough.
-    fn pair_links(&self, features: &[ViewFeatures], relate: &Relate) -> Result<Vec<Link>> {
+    fn pair_links(
+        &self,
+        features: &[ViewFeatures],
+        relate: &Relate,
+        confidence: f64,
+    ) -> Result<Vec<Link>> {
         let mut links = Vec::new();
         for a in 0..features.len() {
             for b in a + 1..features.len() {
@@ -294,7 +314,7 @@ impl Gpu {
                     Err(e) => return Err(e),
                 };
                 let inliers = rel.inlier_count();
-                if inliers as f64 > 8.0 + 0.3 * rel.matches.len() as f64 {
+                if inliers as f64 > confidence * (8.0 + 0.3 * rel.matches.len() as f64) {
                     let (ka, kb) = &rel.keypoints;
                     let pairs = rel
                         .matches

@@ -163,6 +163,24 @@ fn stitching_refuses_what_it_cannot_place() {
         Err(e) => panic!("{e}"),
         Ok(_) => panic!("noise was stitched"),
     }
+    // OpenCV's pair confidence: the two crops relate at the default threshold (1) but not at
+    // one no pair reaches; a threshold that is not a number is refused.
+    let two = views(&[crop(&img, 0, 170, 1.0), crop(&img, 86, 256, 1.0)]);
+    assert!(g.stitch(&two, &Stitch::default()).is_ok());
+    let strict = Stitch {
+        confidence: 1000.0,
+        ..Stitch::default()
+    };
+    assert!(matches!(
+        g.stitch(&two, &strict),
+        Err(gpucv::Error::NoOverlap { .. })
+    ));
+    let bad = Stitch {
+        confidence: f64::NAN,
+        ..Stitch::default()
+    };
+    let e = g.stitch(&two, &bad).err().expect("NaN").to_string();
+    assert!(e.contains("confidence"), "{e}");
 }
 
 /// A camera of focal 250 px turning about its centre: three 200x200 views of a 512x512 scene

@@ -53,6 +53,10 @@ pub struct StitchArgs {
     /// Fewer RANSAC inliers than this and two views are taken as unrelated.
     #[arg(long, default_value_t = 10)]
     min_inliers: usize,
+    /// OpenCV's panoConfidenceThresh: two views are related where their inliers exceed this
+    /// times 8 + 0.3 matches.
+    #[arg(long, default_value_t = 1.0)]
+    confidence: f64,
     /// The features matched between views.
     #[arg(long, value_enum, default_value = "sift")]
     method: crate::features::Method,
@@ -122,6 +126,7 @@ impl StitchArgs {
             },
             exposure: !self.no_exposure,
             wave_correct: !self.no_wave_correct,
+            confidence: self.confidence,
         };
         let pano = gpu.stitch(&views, &params).map_err(|e| match e {
             // Name the files rather than their positions.
