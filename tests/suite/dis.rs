@@ -146,13 +146,18 @@ fn dis_follows_known_motions() {
 
 /// DIS medium (the default method) against dense LK on the small motions LK is held to
 /// (tests/suite/flow.rs), all computed here on the same frames, as mean endpoint errors over
-/// pixels 16 or more from the border. gpucv's damping (the default) is at or below OpenCV's
-/// undamped steps on every motion and 3-6 times below them on the two larger translations,
-/// where the undamped flat sky drifts (as cv2's DIS does); measured against LK: 0.116 / 0.034
-/// px (0.3, 0.2), 0.096 / 0.052, 0.094 / 0.078, rotation 0.261 / 0.221, affine 0.169 / 0.157,
-/// smooth field 0.291 / 0.218. Issue 17 asks for DIS at or below LK here: it is not yet (the
-/// sky's refinement, its normalised data term fitted to noise, is most of the gap), so the
-/// bound is LK's error plus 0.1 px.
+/// pixels 16 or more from the border.
+///
+/// On those float frames (cubic resampling, unrounded) gpucv's damping (the default) is at or
+/// below OpenCV's undamped steps on every motion and 3-6 times below them on the two larger
+/// translations, where the undamped flat sky drifts (as cv2's DIS does). Against LK, measured:
+/// 0.116 / 0.034 px (0.3, 0.2), 0.096 / 0.052, 0.094 / 0.078, rotation 0.261 / 0.221, affine
+/// 0.169 / 0.157, smooth field 0.291 / 0.218. Issue 17 asks for DIS at or below LK here: it is
+/// not (the bound is LK's error plus 0.1 px). LK gains most from the unrounded frames: on the
+/// same frames rounded to 8 bits, as cameras deliver them and as OpenCV's DIS takes them, LK
+/// gives 0.135, 0.141, 0.174, 0.248, 0.223 and 0.227 px and DIS medium 0.110, 0.093, 0.090,
+/// 0.267, 0.165 and 0.349: DIS is below LK on the translations and the affine motion (asserted),
+/// above it on the rotation and the smooth field.
 #[test]
 fn dis_against_dense_lk_on_small_motions() {
     let g = gpu();
@@ -161,14 +166,20 @@ fn dis_against_dense_lk_on_small_motions() {
         damping: 0.0,
         ..medium
     };
+    let eight_bit =
+        |v: &[f32]| -> Vec<f32> { v.iter().map(|x| x.round().clamp(0.0, 255.0)).collect() };
     for (name, motion, _) in small_motions() {
         let (a, b, w, h) = moved(&motion);
         let lk = dense(&a, &b, w, h, &gpucv::flow::DenseParams::default());
         let (lk_epe, _, _) = dense_epe(&lk, w, h, &*motion, 16, 1.0);
         let (dis_epe, _) = epe(&dis_on(g, &a, &b, w, h, &medium), w, h, &*motion, 16);
         let (opencv_epe, _) = epe(&dis_on(g, &a, &b, w, h, &undamped), w, h, &*motion, 16);
+        let (a8, b8) = (eight_bit(&a), eight_bit(&b));
+        let lk8 = dense(&a8, &b8, w, h, &gpucv::flow::DenseParams::default());
+        let (lk8_epe, _, _) = dense_epe(&lk8, w, h, &*motion, 16, 1.0);
+        let (dis8_epe, _) = epe(&dis_on(g, &a8, &b8, w, h, &medium), w, h, &*motion, 16);
         println!(
-            "{name}: mean EPE DIS medium {dis_epe:.4}, undamped {opencv_epe:.4}, dense LK {lk_epe:.4} px"
+            "{name}: mean EPE DIS medium {dis_epe:.4}, undamped {opencv_epe:.4}, dense LK {lk_epe:.4} px; 8-bit frames: DIS {dis8_epe:.4}, LK {lk8_epe:.4}"
         );
         assert!(
             dis_epe <= opencv_epe + 0.005,
@@ -182,6 +193,12 @@ fn dis_against_dense_lk_on_small_motions() {
             assert!(
                 3.0 * dis_epe <= opencv_epe,
                 "{name}: damped {dis_epe} px against undamped {opencv_epe}"
+            );
+        }
+        if name.starts_with("translation") || name.starts_with("affine") {
+            assert!(
+                dis8_epe <= lk8_epe,
+                "{name}, 8-bit frames: DIS {dis8_epe} px against LK's {lk8_epe}"
             );
         }
     }
