@@ -590,8 +590,9 @@ def test_stitcher_settings_change_what_it_does():
     h, w = min(pano.shape[0], 256), min(pano.shape[1], 256)
     err = np.abs(pano[8:h - 8, 8:w - 8].astype(np.float32) - img[8:h - 8, 8:w - 8].astype(np.float32)).mean()
     assert err < 4.0, err
-    # ORB features relate the crops too (fewer inliers on views this small: 47 against
-    # SIFT's 174, and a looser homography, so only the panorama's size is checked).
+    # ORB features relate the crops too (ORB localises less well than SIFT: a homography of
+    # scale 1.0035 against SIFT's 1.0007, about a pixel off at the far edge, so only the
+    # panorama's size is checked).
     orb = gpucv.Stitcher_create(gpucv.Stitcher_SCANS)
     orb.setFeaturesFinder(gpucv.ORB_create(nfeatures=1500))
     status, pano = orb.stitch([right, left])
