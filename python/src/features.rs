@@ -371,13 +371,21 @@ impl PySift {
     /// (keypoints, descriptors) as cv2.SIFT.compute: the descriptors of the given keypoints
     /// (cv2.KeyPoint or gpucv.KeyPoint, from any detector: each described at its position,
     /// size and angle in the Gaussian image its packed octave names, as OpenCV unpacks it),
-    /// a row each in their order; the keypoints come back as gpucv.KeyPoint.
+    /// a row each in their order; the keypoints come back as gpucv.KeyPoint. `descriptors`
+    /// (cv2's output argument) must be None.
+    #[pyo3(signature = (image, keypoints, descriptors=None))]
     fn compute<'py>(
         &self,
         py: Python<'py>,
         image: &Bound<'py, PyAny>,
         keypoints: Vec<Bound<'py, PyAny>>,
+        descriptors: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<(Vec<PyKeyPoint>, Option<Bound<'py, PyAny>>)> {
+        if descriptors.is_some_and(|d| !d.is_none()) {
+            return Err(PyValueError::new_err(
+                "SIFT.compute: gpucv returns new descriptors; pass None (or nothing)",
+            ));
+        }
         let (w, h, grey) = detector_input(image, "SIFT")?;
         let mut kps = Vec::with_capacity(keypoints.len());
         for (i, k) in keypoints.iter().enumerate() {

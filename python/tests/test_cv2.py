@@ -536,6 +536,8 @@ def test_sift_compute_describes_cv2s_keypoints_as_cv2():
         assert np.abs(got - want).max() <= 2
     kp, d = sift.compute(img, [])
     assert kp == [] and d is None
+    with pytest.raises(ValueError, match="pass None"):
+        sift.compute(img, kps, np.zeros((len(kps), 128), np.float32))
     with pytest.raises(TypeError, match="not a KeyPoint"):
         sift.compute(img, [(1.0, 2.0)])
     bad = cv2.KeyPoint(10.0, 10.0, 3.0, 0.0, 0.0, 254)  # octave -2

@@ -1710,6 +1710,65 @@ fn features_command_writes_cv2s_sift_keypoints_and_descriptors() {
         .collect();
     assert_eq!(rows.len(), ours.len());
     assert!(rows.iter().all(|&n| n == 128));
+    // --keypoints describes given keypoints (cv2.SIFT.compute): this run's own keypoints get
+    // back their descriptors (within 2 a value, as against cv2's), written in their order.
+    let (csv2, desc2) = (tmp("sift_given.csv"), tmp("sift_given_desc.csv"));
+    ok(&gpucv(&[
+        "features",
+        cam.to_str().unwrap(),
+        "--keypoints",
+        csv.to_str().unwrap(),
+        "-o",
+        csv2.to_str().unwrap(),
+        "--descriptors",
+        desc2.to_str().unwrap(),
+    ]));
+    assert_eq!(std::fs::read_to_string(&csv2).unwrap(), text);
+    let values = |p: &std::path::Path| -> Vec<f64> {
+        std::fs::read_to_string(p)
+            .unwrap()
+            .lines()
+            .flat_map(|l| {
+                l.split(',')
+                    .map(|t| t.parse::<f64>().unwrap())
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    };
+    let (d1, d2) = (values(&desc), values(&desc2));
+    assert_eq!(d1.len(), d2.len());
+    let worst = d1
+        .iter()
+        .zip(&d2)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(worst <= 2.0, "a described value differs by {worst}");
+    let broken = tmp("sift_broken.csv");
+    std::fs::write(
+        &broken,
+        "x,y,size,angle,response,octave\n1,2,3,4,5,0\n1,2,three,4,5,0\n",
+    )
+    .unwrap();
+    fails_with(
+        &gpucv(&[
+            "features",
+            cam.to_str().unwrap(),
+            "--keypoints",
+            broken.to_str().unwrap(),
+        ]),
+        "line 3",
+    );
+    fails_with(
+        &gpucv(&[
+            "features",
+            cam.to_str().unwrap(),
+            "--keypoints",
+            csv.to_str().unwrap(),
+            "-o",
+            csv.to_str().unwrap(),
+        ]),
+        "overwrite",
+    );
     // Bad input: one line, and an existing output left alone.
     let before = std::fs::read(&csv).unwrap();
     fails_with(

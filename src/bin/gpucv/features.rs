@@ -119,13 +119,81 @@ pub struct FeaturesArgs {
     /// SIFT: RootSIFT descriptors (L1-normalised, square-rooted).
     #[arg(long)]
     root_sift: bool,
+    /// SIFT: describe these keypoints (a CSV as this command writes it, `x,y,size,angle,
+    /// response,octave` with a header, from any detector) instead of detecting, as
+    /// cv2.SIFT.compute; the keypoints are written back as read.
+    #[arg(long)]
+    keypoints: Option<PathBuf>,
+}
+
+/// Keypoints of a CSV as `gpucv features` writes it (a header, then
+/// `x,y,size,angle,response,octave` a line); a bad line is an error naming it.
+fn read_keypoints(path: &Path) -> Result<Vec<gpucv::features::KeyPoint>> {
+    let text = std::fs::read_to_string(path).map_err(|e| gpucv::Error::Io {
+        path: path.into(),
+        message: e.to_string(),
+    })?;
+    let bad = |line: usize, why: &str| gpucv::Error::Io {
+        path: path.into(),
+        message: format!("line {line}: {why}"),
+    };
+    let mut lines = text.lines().enumerate();
+    match lines.next() {
+        Some((_, h)) if h.trim() == "x,y,size,angle,response,octave" => {}
+        _ => return Err(bad(1, "expected the header x,y,size,angle,response,octave")),
+    }
+    let mut out = Vec::new();
+    for (i, l) in lines {
+        if l.trim().is_empty() {
+            continue;
+        }
+        let f: Vec<&str> = l.split(',').map(str::trim).collect();
+        if f.len() != 6 {
+            return Err(bad(i + 1, &format!("{} fields, expected 6", f.len())));
+        }
+        let num = |k: usize| -> Result<f32> {
+            f[k].parse::<f32>()
+                .map_err(|_| bad(i + 1, &format!("{:?} is not a number", f[k])))
+        };
+        out.push(gpucv::features::KeyPoint {
+            x: num(0)?,
+            y: num(1)?,
+            size: num(2)?,
+            angle: num(3)?,
+            response: num(4)?,
+            octave: f[5]
+                .parse::<i32>()
+                .map_err(|_| bad(i + 1, &format!("the octave {:?} is not an integer", f[5])))?,
+        });
+    }
+    Ok(out)
 }
 
 impl FeaturesArgs {
     pub fn run(self) -> Result<()> {
         for o in [&self.output, &self.descriptors].into_iter().flatten() {
             check_output_any(&self.input, o)?;
+            if let Some(k) = &self.keypoints {
+                check_output_any(k, o)?;
+            }
         }
+        if self.keypoints.is_some() && self.max.is_some() {
+            return Err(gpucv::Error::InvalidParameter {
+                name: "--keypoints",
+                message: "--max selects detected keypoints; --keypoints describes all it is given"
+                    .into(),
+            });
+        }
+        if self.keypoints.is_some() && matches!(self.method, Method::Orb) {
+            return Err(gpucv::Error::InvalidParameter {
+                name: "--keypoints",
+                message: "--keypoints describes with SIFT (--method sift)".into(),
+            });
+        }
+        let given = match &self.keypoints {
+            Some(k) => Some(read_keypoints(k)?),
+            None => None,
+        };
         if let (Some(a), Some(b)) = (&self.output, &self.descriptors) {
             if a == b {
                 return Err(gpucv::Error::InvalidParameter {
@@ -139,17 +207,24 @@ impl FeaturesArgs {
         let g = GpuImage::<Gray>::from_slice(&gpu, img.width, img.height, &img.luma())?;
         let (keypoints, rows): (Vec<gpucv::features::KeyPoint>, Vec<String>) = match self.method {
             Method::Sift => {
-                let f = gpu.sift(
-                    &g,
-                    &gpucv::features::Sift {
-                        nfeatures: self.max.unwrap_or(0),
-                        n_octave_layers: self.layers,
-                        contrast_threshold: self.contrast_threshold,
-                        edge_threshold: self.edge_threshold,
-                        sigma: self.sigma,
-                        root_sift: self.root_sift,
-                    },
-                )?;
+                let params = gpucv::features::Sift {
+                    nfeatures: self.max.unwrap_or(0),
+                    n_octave_layers: self.layers,
+                    contrast_threshold: self.contrast_threshold,
+                    edge_threshold: self.edge_threshold,
+                    sigma: self.sigma,
+                    root_sift: self.root_sift,
+                };
+                let f = match given {
+                    Some(keypoints) => {
+                        let descriptors = gpu.sift_compute(&g, &keypoints, &params)?;
+                        gpucv::features::SiftFeatures {
+                            keypoints,
+                            descriptors,
+                        }
+                    }
+                    None => gpu.sift(&g, &params)?,
+                };
                 let rows = (0..f.keypoints.len())
                     .map(|i| row_of(f.descriptor(i).iter()))
                     .collect();
