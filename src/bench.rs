@@ -95,6 +95,18 @@ pub struct BenchResult {
     pub rows: Vec<BenchRow>,
 }
 
+/// The median wall time, ms, of `runs` calls of `f` after one untimed warm-up call.
+fn wall_median(runs: usize, mut f: impl FnMut() -> Result<()>) -> Result<f64> {
+    f()?;
+    let mut walls = Vec::with_capacity(runs);
+    for _ in 0..runs {
+        let t = std::time::Instant::now();
+        f()?;
+        walls.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    Ok(median(walls))
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     if v.is_empty() {
@@ -543,17 +555,10 @@ pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
         attempts: 1,
         ..crate::cluster::KMeans::new(8)
     };
-    gpu.kmeans(&pixels, 3, &km)?;
-    let mut walls = Vec::new();
-    for _ in 0..iters.clamp(1, 3) {
-        let t = std::time::Instant::now();
-        gpu.kmeans(&pixels, 3, &km)?;
-        walls.push(t.elapsed().as_secs_f64() * 1e3);
-    }
-    walls.sort_by(f64::total_cmp);
+    let wall = wall_median(iters.clamp(1, 3), || gpu.kmeans(&pixels, 3, &km).map(drop))?;
     rows.push(BenchRow::timed(
         "kmeans_1920x1080_k8_wall",
-        walls[walls.len() / 2],
+        wall,
         1920 * 1080 * 12,
     ));
     // PCA of 4,096 samples of 256 values (the 16x16 blocks of the SIFT scene's 1024x1024
@@ -566,19 +571,11 @@ pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
             samples.extend_from_slice(&block[(by + y) * 1024 + bx..][..16]);
         }
     }
-    gpu.pca(&samples, 256, None, crate::pca::Keep::Max(0))?;
-    let mut walls = Vec::new();
-    for _ in 0..iters.clamp(1, 3) {
-        let t = std::time::Instant::now();
-        gpu.pca(&samples, 256, None, crate::pca::Keep::Max(0))?;
-        walls.push(t.elapsed().as_secs_f64() * 1e3);
-    }
-    walls.sort_by(f64::total_cmp);
-    rows.push(BenchRow::timed(
-        "pca_4096x256_wall",
-        walls[walls.len() / 2],
-        4096 * 256 * 4,
-    ));
+    let wall = wall_median(iters.clamp(1, 3), || {
+        gpu.pca(&samples, 256, None, crate::pca::Keep::Max(0))
+            .map(drop)
+    })?;
+    rows.push(BenchRow::timed("pca_4096x256_wall", wall, 4096 * 256 * 4));
     // Chessboard corners of opencv-doc's left01.jpg (640x480, 9x6), then cornerSubPix in an
     // 11x11 window: the saddle response on the GPU, the lattice on the host; wall time.
     let view = image::load_from_memory(include_bytes!("../tests/data/calib/left01.jpg"))
@@ -586,24 +583,16 @@ pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
         .to_luma8();
     let view: Vec<f32> = view.pixels().map(|p| f32::from(p.0[0])).collect();
     let view = GpuImage::<Gray>::from_slice(gpu, 640, 480, &view)?;
-    let board = |g: &Gpu| -> Result<()> {
-        let found = g
+    let wall = wall_median(iters.clamp(1, 5), || {
+        let found = gpu
             .find_chessboard_corners(&view, (9, 6))?
             .ok_or_else(|| Error::param("bench scene", "no board in left01.jpg"))?;
-        g.corner_sub_pix(&view, &found, &crate::calib::SubPix::new(11))?;
+        gpu.corner_sub_pix(&view, &found, &crate::calib::SubPix::new(11))?;
         Ok(())
-    };
-    board(gpu)?;
-    let mut walls = Vec::new();
-    for _ in 0..iters.clamp(1, 5) {
-        let t = std::time::Instant::now();
-        board(gpu)?;
-        walls.push(t.elapsed().as_secs_f64() * 1e3);
-    }
-    walls.sort_by(f64::total_cmp);
+    })?;
     rows.push(BenchRow::timed(
         "chessboard_640x480_9x6_wall",
-        walls[walls.len() / 2],
+        wall,
         640 * 480 * 4,
     ));
     Ok(rows)
