@@ -140,6 +140,16 @@ fn column<'py>(py: Python<'py>, v: [f64; 3]) -> PyResult<Bound<'py, PyAny>> {
         .into_any())
 }
 
+/// A tuple of 3 x 1 float64 arrays, one per vector (cv2's rvecs / tvecs).
+fn columns<'py>(py: Python<'py>, vs: &[[f64; 3]]) -> PyResult<Bound<'py, PyTuple>> {
+    PyTuple::new(
+        py,
+        vs.iter()
+            .map(|&v| column(py, v))
+            .collect::<PyResult<Vec<_>>>()?,
+    )
+}
+
 /// cv2.calibrateCamera(objectPoints, imagePoints, imageSize, cameraMatrix, distCoeffs,
 /// rvecs=None, tvecs=None, flags=0, criteria=None) for planar targets: (rms, K 3x3, dist 1x5,
 /// rvecs, tvecs) as float64 (the poses as tuples of 3 x 1 arrays). No flags (the 5-coefficient model,
@@ -180,20 +190,8 @@ pub(crate) fn calibrate_camera<'py>(
         cal.rms,
         k_array(py, &cal.camera)?,
         dist_array(py, &cal.camera)?,
-        PyTuple::new(
-            py,
-            cal.rvecs
-                .iter()
-                .map(|&r| column(py, r))
-                .collect::<PyResult<Vec<_>>>()?,
-        )?,
-        PyTuple::new(
-            py,
-            cal.tvecs
-                .iter()
-                .map(|&t| column(py, t))
-                .collect::<PyResult<Vec<_>>>()?,
-        )?,
+        columns(py, &cal.rvecs)?,
+        columns(py, &cal.tvecs)?,
     ))
 }
 

@@ -126,6 +126,9 @@ pub struct FeaturesArgs {
     keypoints: Option<PathBuf>,
 }
 
+/// The header of `gpucv features`'s keypoint CSV.
+const KEYPOINT_HEADER: &str = "x,y,size,angle,response,octave";
+
 /// Keypoints of a CSV as `gpucv features` writes it (a header, then
 /// `x,y,size,angle,response,octave` a line); a bad line is an error naming it.
 fn read_keypoints(path: &Path) -> Result<Vec<gpucv::features::KeyPoint>> {
@@ -139,8 +142,8 @@ fn read_keypoints(path: &Path) -> Result<Vec<gpucv::features::KeyPoint>> {
     };
     let mut lines = text.lines().enumerate();
     match lines.next() {
-        Some((_, h)) if h.trim() == "x,y,size,angle,response,octave" => {}
-        _ => return Err(bad(1, "expected the header x,y,size,angle,response,octave")),
+        Some((_, h)) if h.trim() == KEYPOINT_HEADER => {}
+        _ => return Err(bad(1, &format!("expected the header {KEYPOINT_HEADER}"))),
     }
     let mut out = Vec::new();
     for (i, l) in lines {
@@ -244,7 +247,7 @@ impl FeaturesArgs {
                 (f.keypoints, rows)
             }
         };
-        let mut text = String::from("x,y,size,angle,response,octave\n");
+        let mut text = format!("{KEYPOINT_HEADER}\n");
         for k in &keypoints {
             text.push_str(&format!(
                 "{},{},{},{},{},{}\n",
