@@ -11,6 +11,7 @@
 
 const N: i32 = PSZ;
 const COLS: i32 = PSZ + 1;
+const NN: i32 = PSZ * PSZ;
 // Words that hold COLS bytes from any byte offset.
 const WORDS: i32 = (PSZ + 3) / 4 + 1;
 
@@ -35,8 +36,10 @@ fn next_row(xb: u32, y: i32) -> array<f32, COLS> {
 }
 
 // The sums (Gx, Gy, Sd, Sd2) of the patch at (j, i) against the next frame moved by u
-// (bilinear, OpenCV's weights), the template's rows read as they are needed.
-fn evaluate(j: i32, i: i32, u: vec2<f32>) -> vec4<f32> {
+// (bilinear, OpenCV's weights). The template `t` (the patch's packed pixels, row by row) is
+// indexed by literals only, so it stays in registers (or the driver's spills) for the whole
+// search instead of being loaded again at every evaluation.
+fn evaluate(t: array<u32, NN>, j: i32, i: i32, u: vec2<f32>) -> vec4<f32> {
     let b = sample_at(j, i, u);
     let w00 = b.w.x;
     let w01 = b.w.y;
@@ -47,20 +50,20 @@ fn evaluate(j: i32, i: i32, u: vec2<f32>) -> vec4<f32> {
     let xb = u32(b.x0 + PSZ);
     var top = next_row(xb, y0);
     var e = vec4<f32>(0.0);
-    var row = u32(i) * params.width + u32(j);
-    for (var r = 0; r < N; r++) {
-        let bottom = next_row(xb, y0 + r + 1);
+#unroll r N
+    {
+        let bottom = next_row(xb, y0 + {r + 1});
 #unroll c N
         {
             let s = w00 * top[{c}] + w01 * top[{c + 1}] + w10 * bottom[{c}] + w11 * bottom[{c + 1}];
-            let tp = dis_unpack(prev[row + {c}u]);
+            let tp = dis_unpack(t[{r * N + c}]);
             let d = s - tp.z;
             e += vec4<f32>(d * tp.x, d * tp.y, d, d * d);
         }
 #end_unroll
         top = bottom;
-        row += params.width;
     }
+#end_unroll
     return e;
 }
 
@@ -88,16 +91,18 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             // The template's sums.
             var hsum = vec3<f32>(0.0);
             var gsum = vec2<f32>(0.0);
-            for (var r = 0; r < N; r++) {
-                let row = u32(i + r) * params.width + u32(j);
+            var t: array<u32, NN>;
+            let top_left = u32(i) * params.width + u32(j);
+#unroll r N
 #unroll c N
-                {
-                    let v = dis_unpack(prev[row + {c}u]).xy;
-                    hsum += vec3<f32>(v.x * v.x, v.x * v.y, v.y * v.y);
-                    gsum += v;
-                }
-#end_unroll
+            {
+                t[{r * N + c}] = prev[top_left + {r}u * params.width + {c}u];
+                let v = dis_unpack(t[{r * N + c}]).xy;
+                hsum += vec3<f32>(v.x * v.x, v.x * v.y, v.y * v.y);
+                gsum += v;
             }
+#end_unroll
+#end_unroll
             let ih = inverse_hessian(hsum);
             var s: vec2<f32>;
             if (params.first != 0u) {
@@ -113,7 +118,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             let has = vec2<bool>(js != first_col, is != first_row);
             var st = search_start(s);
             loop {
-                let m = normalised(evaluate(j, i, st.probe), gsum);
+                let m = normalised(evaluate(t, j, i, st.probe), gsum);
                 if (search_step(&st, m, ih, near, has)) {
                     break;
                 }
