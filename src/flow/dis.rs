@@ -266,6 +266,23 @@ fn seg_groups(cpu: bool, w: u32, h: u32) -> [u32; 3] {
     [w.div_ceil(16 * seg), h.div_ceil(16), 1]
 }
 
+/// The whole factor by which `flow/dis_upsample` on CPU adapters resizes `from` to `to`
+/// where it has one that its shared-tap path takes (a power of two up to `CPU_SEG`, the same
+/// in both directions), else `None`.
+fn upsample_step(cpu: bool, from: (u32, u32), to: (u32, u32)) -> Option<u32> {
+    let f = to.0 / from.0.max(1);
+    (cpu && f.is_power_of_two() && f <= CPU_SEG && to.0 == f * from.0 && to.1 == f * from.1)
+        .then_some(f)
+}
+
+/// The specialisation of `flow/dis_upsample`: the shape's segment, and the shared-tap path's
+/// factor where it applies.
+fn upsample_spec(cpu: bool, step: Option<u32>) -> Spec {
+    seg_spec(cpu)
+        .with("STEP", SpecValue::U32(step.unwrap_or(1)))
+        .with("EXACT", SpecValue::U32(u32::from(step.is_some())))
+}
+
 /// The specialisation of the patch search kernels for a patch side.
 fn search_spec(patch_size: u32) -> Spec {
     Spec::plain().with("PSZ", SpecValue::I32(patch_size as i32))
@@ -339,7 +356,6 @@ impl Recorder<'_> {
             self.gpu.pipeline(Kernel::DisSearchGroup, &spec)?
         };
         let densify_pipe = self.gpu.pipeline(Kernel::DisDensify, &per_pixel)?;
-        let up_pipe = self.gpu.pipeline(Kernel::DisUpsample, &per_pixel)?;
         let mut flow: Option<(GpuImage<Complex>, Option<GpuImage<Complex>>)> = None;
         for (a, b) in frames.iter().rev() {
             let (lw, lh) = (a.width(), a.height());
@@ -351,7 +367,7 @@ impl Recorder<'_> {
                     self.encoder().clear_buffer(s.buffer(), 0, None);
                     s
                 }
-                Some((f, inc)) => self.upsample_flow(&up_pipe, &f, inc.as_ref(), (lw, lh), 2.0)?,
+                Some((f, inc)) => self.upsample_flow(&f, inc.as_ref(), (lw, lh), 2.0)?,
             };
             let u = self.uniform(bytemuck::cast_slice(&[lw, lh, 0, 0]));
             let packed = self.output::<Rgba8>(lw, lh)?;
@@ -456,7 +472,7 @@ impl Recorder<'_> {
             flow = Some((dense, inc));
         }
         let (f, inc) = flow.expect("at least one level");
-        self.upsample_flow(&up_pipe, &f, inc.as_ref(), (w, h), (1u32 << fs) as f32)
+        self.upsample_flow(&f, inc.as_ref(), (w, h), (1u32 << fs) as f32)
     }
 
     /// A copy of `img` (the recording's own, to be changed in place).
@@ -510,12 +526,30 @@ impl Recorder<'_> {
     /// `factor * resize(flow + inc, size, INTER_LINEAR)` (`flow/dis_upsample`).
     fn upsample_flow(
         &mut self,
-        pipe: &std::sync::Arc<crate::gpu::Pipeline>,
         flow: &GpuImage<Complex>,
         inc: Option<&GpuImage<Complex>>,
         size: (u32, u32),
         factor: f32,
     ) -> Result<GpuImage<Rgba>> {
+        let cpu = self.gpu.shape() == KernelShape::Cpu;
+        let step = upsample_step(cpu, (flow.width(), flow.height()), size);
+        self.upsample_with(step, flow, inc, size, factor)
+    }
+
+    /// [`Recorder::upsample_flow`] by the shared-tap path of factor `step` (which must be
+    /// [`upsample_step`]'s for the sizes) or, with `None`, the general one.
+    fn upsample_with(
+        &mut self,
+        step: Option<u32>,
+        flow: &GpuImage<Complex>,
+        inc: Option<&GpuImage<Complex>>,
+        size: (u32, u32),
+        factor: f32,
+    ) -> Result<GpuImage<Rgba>> {
+        let cpu = self.gpu.shape() == KernelShape::Cpu;
+        let pipe = &self
+            .gpu
+            .pipeline(Kernel::DisUpsample, &upsample_spec(cpu, step))?;
         let out = self.output::<Rgba>(size.0, size.1)?;
         let words: [u32; 8] = [
             flow.width(),
@@ -702,10 +736,15 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
             .map(|k| (k, Spec::plain())),
         )
         .chain(
+            [false, true]
+                .into_iter()
+                .map(|cpu| (Kernel::DisUpsample, upsample_spec(cpu, None)))
+                .chain([1, 2, 4, 8].map(|f| (Kernel::DisUpsample, upsample_spec(true, Some(f))))),
+        )
+        .chain(
             [
                 Kernel::DisGrad,
                 Kernel::DisDensify,
-                Kernel::DisUpsample,
                 Kernel::VarWarp,
                 Kernel::VarDerivs,
                 Kernel::VarSmooth,
@@ -715,4 +754,109 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
             .flat_map(|k| [(k, seg_spec(false)), (k, seg_spec(true))]),
         )
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{upsample_step, CPU_SEG};
+    use crate::gpu::{Gpu, GpuOptions, KernelShape};
+    use crate::image::{Complex, GpuImage};
+
+    /// OpenCV's INTER_LINEAR of a two-channel field (pixel centres, taps clamped), in f64.
+    fn resize_linear(f: &[[f32; 2]], w: usize, h: usize, tw: usize, th: usize) -> Vec<[f64; 2]> {
+        let (sx, sy) = (w as f64 / tw as f64, h as f64 / th as f64);
+        let at = |x: i64, y: i64, c: usize| {
+            let x = x.clamp(0, w as i64 - 1) as usize;
+            let y = y.clamp(0, h as i64 - 1) as usize;
+            f64::from(f[y * w + x][c])
+        };
+        let mut out = Vec::with_capacity(tw * th);
+        for y in 0..th {
+            for x in 0..tw {
+                let px = (x as f64 + 0.5) * sx - 0.5;
+                let py = (y as f64 + 0.5) * sy - 0.5;
+                let (qx, qy) = (px.floor(), py.floor());
+                let (tx, ty) = (px - qx, py - qy);
+                let (x0, y0) = (qx as i64, qy as i64);
+                let v = |c| {
+                    let top = at(x0, y0, c) * (1.0 - tx) + at(x0 + 1, y0, c) * tx;
+                    let bottom = at(x0, y0 + 1, c) * (1.0 - tx) + at(x0 + 1, y0 + 1, c) * tx;
+                    top * (1.0 - ty) + bottom * ty
+                };
+                out.push([v(0), v(1)]);
+            }
+        }
+        out
+    }
+
+    /// The CPU shape's shared-tap up-sampling (frames exactly 1, 2, 4 or 8 times the field)
+    /// gives the general path's values exactly, and both are cv2.resize's INTER_LINEAR of
+    /// flow + increment times the factor (to 1e-5 px); other sizes take the general path.
+    #[test]
+    fn shared_tap_upsampling_is_the_general_resize() {
+        let gpu = Gpu::with_options(GpuOptions {
+            shape: Some(KernelShape::Cpu),
+            ..Default::default()
+        })
+        .unwrap();
+        assert_eq!(upsample_step(true, (5, 3), (11, 6)), None);
+        assert_eq!(upsample_step(true, (5, 3), (10, 7)), None);
+        assert_eq!(upsample_step(true, (5, 3), (15, 9)), None);
+        assert_eq!(upsample_step(true, (2, 2), (32, 32)), None);
+        assert_eq!(upsample_step(false, (5, 3), (10, 6)), None);
+        for (w, h, f) in [
+            (5usize, 3usize, 2usize),
+            (7, 4, 4),
+            (3, 2, 8),
+            (9, 5, 1),
+            (13, 7, 2),
+        ] {
+            let (tw, th) = (w * f, h * f);
+            assert_eq!(
+                upsample_step(true, (w as u32, h as u32), (tw as u32, th as u32)),
+                Some(f as u32)
+            );
+            assert!(f as u32 <= CPU_SEG);
+            let flow: Vec<[f32; 2]> = (0..w * h)
+                .map(|i| {
+                    [
+                        ((i * 37) % 23) as f32 * 0.37 - 4.0,
+                        ((i * 11) % 17) as f32 * -0.21,
+                    ]
+                })
+                .collect();
+            let inc: Vec<[f32; 2]> = (0..w * h)
+                .map(|i| [((i * 7) % 5) as f32 * 0.01, ((i * 3) % 7) as f32 * -0.02])
+                .collect();
+            let sum: Vec<[f32; 2]> = flow
+                .iter()
+                .zip(&inc)
+                .map(|(a, b)| [a[0] + b[0], a[1] + b[1]])
+                .collect();
+            let want = resize_linear(&sum, w, h, tw, th);
+            let gf = GpuImage::<Complex>::from_slice(&gpu, w as u32, h as u32, &flow).unwrap();
+            let gi = GpuImage::<Complex>::from_slice(&gpu, w as u32, h as u32, &inc).unwrap();
+            let mut rec = gpu.recorder();
+            let size = (tw as u32, th as u32);
+            let shared = rec
+                .upsample_with(Some(f as u32), &gf, Some(&gi), size, 2.0)
+                .unwrap();
+            let general = rec.upsample_with(None, &gf, Some(&gi), size, 2.0).unwrap();
+            rec.submit().unwrap();
+            let shared = shared.download(&gpu).unwrap();
+            let general = general.download(&gpu).unwrap();
+            for (i, ((s, g), r)) in shared.iter().zip(&general).zip(&want).enumerate() {
+                assert_eq!(s, g, "{w}x{h} x{f}: pixel {i}");
+                for c in 0..2 {
+                    assert!(
+                        (f64::from(s[c]) - 2.0 * r[c]).abs() <= 1e-5,
+                        "{w}x{h} x{f}: pixel {i} channel {c}: {} against {}",
+                        s[c],
+                        2.0 * r[c]
+                    );
+                }
+                assert_eq!((s[2], s[3]), (0.0, 0.0));
+            }
+        }
+    }
 }
