@@ -141,7 +141,6 @@ kernels! {
     DisUpsample => "flow/dis_upsample",
     VarWarp => "flow/var_warp",
     VarDerivs => "flow/var_derivs",
-    VarSmooth => "flow/var_smooth",
     VarTerms => "flow/var_terms",
     VarSor => "flow/var_sor",
     VarSorStream => "flow/var_sor_stream",

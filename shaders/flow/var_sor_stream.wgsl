@@ -17,11 +17,14 @@ const SEG: u32 = 16u;
 @group(0) @binding(2) var<storage, read> rhs: array<vec4<f32>>;
 @group(0) @binding(3) var<storage, read_write> inc: array<vec2<f32>>;
 
-@compute @workgroup_size(8, 8)
+// Invocation n takes segment n % segments of row n / segments, so that lanes are not left
+// idle on narrow levels (a row of 32 pixels is one segment).
+@compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let y = gid.y;
     let w = params.width;
-    let x0 = 2u * SEG * gid.x + ((y + params.parity) & 1u);
+    let segments = (w + 2u * SEG - 1u) / (2u * SEG);
+    let y = gid.x / segments;
+    let x0 = 2u * SEG * (gid.x % segments) + ((y + params.parity) & 1u);
     if (x0 >= w || y >= params.height) {
         return;
     }

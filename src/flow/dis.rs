@@ -598,7 +598,6 @@ impl Recorder<'_> {
         let per_pixel = seg_spec(cpu);
         let warp_pipe = self.gpu.pipeline(Kernel::VarWarp, &per_pixel)?;
         let derivs_pipe = self.gpu.pipeline(Kernel::VarDerivs, &per_pixel)?;
-        let smooth_pipe = self.gpu.pipeline(Kernel::VarSmooth, &per_pixel)?;
         let terms_pipe = self.gpu.pipeline(Kernel::VarTerms, &per_pixel)?;
         let sor_pipe = if cpu {
             self.gpu.pipeline(Kernel::VarSorStream, &Spec::plain())?
@@ -638,22 +637,6 @@ impl Recorder<'_> {
         );
         let inc = self.output::<Complex>(w, h)?;
         self.encoder().clear_buffer(inc.buffer(), 0, None);
-        let smooth = self.output::<Gray>(w, h)?;
-        let smooth_u = self.uniform(bytemuck::cast_slice(&[
-            w,
-            h,
-            params.alpha.to_bits(),
-            (params.epsilon * params.epsilon).to_bits(),
-        ]));
-        let smooth_bind = self.bind_group(
-            &smooth_pipe,
-            &[
-                smooth_u.buffer().as_entire_buffer_binding(),
-                flow.binding(),
-                inc.binding(),
-                smooth.binding(),
-            ],
-        );
         let lhs = self.output::<Rgba>(w, h)?;
         let rhs = self.output::<Rgba>(w, h)?;
         let terms_u = self.uniform(bytemuck::cast_slice(&[
@@ -674,13 +657,12 @@ impl Recorder<'_> {
                 second.binding(),
                 flow.binding(),
                 inc.binding(),
-                smooth.binding(),
                 lhs.binding(),
                 rhs.binding(),
             ],
         );
         let sor_groups = if cpu {
-            [w.div_ceil(2 * SOR_SEG).div_ceil(8), h.div_ceil(8), 1]
+            [(w.div_ceil(2 * SOR_SEG) * h).div_ceil(64), 1, 1]
         } else {
             [w.div_ceil(2).div_ceil(16), h.div_ceil(16), 1]
         };
@@ -701,10 +683,7 @@ impl Recorder<'_> {
         for _ in 0..params.refinement_iters {
             self.run(
                 "var_terms",
-                &[
-                    (smooth_pipe.clone(), smooth_bind.clone(), groups),
-                    (terms_pipe.clone(), terms_bind.clone(), groups),
-                ],
+                &[(terms_pipe.clone(), terms_bind.clone(), groups)],
             );
             let mut sweeps = Vec::new();
             for _ in 0..SOR_SWEEPS {
@@ -747,7 +726,6 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
                 Kernel::DisDensify,
                 Kernel::VarWarp,
                 Kernel::VarDerivs,
-                Kernel::VarSmooth,
                 Kernel::VarTerms,
             ]
             .into_iter()
