@@ -283,6 +283,11 @@ fn upsample_spec(cpu: bool, step: Option<u32>) -> Spec {
         .with("EXACT", SpecValue::U32(u32::from(step.is_some())))
 }
 
+/// The specialisation of `flow/dis_halve` for the shape and the factor (2 or 4).
+fn shrink_spec(cpu: bool, f: u32) -> Spec {
+    seg_spec(cpu).with("F", SpecValue::U32(f))
+}
+
 /// The specialisation of the patch search kernels for a patch side.
 fn search_spec(patch_size: u32) -> Spec {
     Spec::plain().with("PSZ", SpecValue::I32(patch_size as i32))
@@ -320,27 +325,29 @@ impl Recorder<'_> {
         let mut frames: Vec<(GpuImage<Gray>, GpuImage<Gray>)> = Vec::new();
         let (mut lw, mut lh) = (w >> fs, h >> fs);
         for level in fs..=coarsest {
-            let (a, b) = match frames.last() {
+            let (pa, pb) = frames.last().map_or((prev, next), |(a, b)| (a, b));
+            let from = (pa.width(), pa.height());
+            let pair = if frames.is_empty() && fs == 0 {
                 // The frames themselves, copied to be rounded (the packed levels of
                 // flow/dis_grad hold integers 0..255, as OpenCV's 8-bit frames).
-                None if fs == 0 => (self.copy_of(prev)?, self.copy_of(next)?),
-                None => (
-                    self.resize(prev, lw, lh, Interp::Area)?,
-                    self.resize(next, lw, lh, Interp::Area)?,
-                ),
-                Some((pa, pb)) => (
-                    self.resize(pa, lw, lh, Interp::Area)?,
-                    self.resize(pb, lw, lh, Interp::Area)?,
-                ),
+                let (a, b) = (self.copy_of(prev)?, self.copy_of(next)?);
+                self.round_level(&a, false)?;
+                self.round_level(&b, false)?;
+                (a, b)
+            } else if from == (2 * lw, 2 * lh) || from == (4 * lw, 4 * lh) {
+                // Halving or quartering: the area mean and OpenCV's rounding of it in one
+                // pass.
+                let f = from.0 / lw;
+                (self.shrink_level(pa, f)?, self.shrink_level(pb, f)?)
+            } else {
+                // Other ratios: the area mean, rounded to even as OpenCV's cvRound.
+                let a = self.resize(pa, lw, lh, Interp::Area)?;
+                let b = self.resize(pb, lw, lh, Interp::Area)?;
+                self.round_level(&a, false)?;
+                self.round_level(&b, false)?;
+                (a, b)
             };
-            // Rounded as OpenCV's 8-bit levels: halving rounds halves up, other ratios to even.
-            let from = frames
-                .last()
-                .map_or((w, h), |(pa, _)| (pa.width(), pa.height()));
-            let half_up = from == (2 * lw, 2 * lh);
-            self.round_level(&a, half_up)?;
-            self.round_level(&b, half_up)?;
-            frames.push((a, b));
+            frames.push(pair);
             if level < coarsest {
                 lw /= 2;
                 lh /= 2;
@@ -473,6 +480,27 @@ impl Recorder<'_> {
         }
         let (f, inc) = flow.expect("at least one level");
         self.upsample_flow(&f, inc.as_ref(), (w, h), (1u32 << fs) as f32)
+    }
+
+    /// The level at `1 / f` of the size of `img` (exactly; `f` 2 or 4), rounded as OpenCV's
+    /// 8-bit levels (`flow/dis_halve`): what `resize(img, Interp::Area)` and `round_level`
+    /// give.
+    fn shrink_level(&mut self, img: &GpuImage<Gray>, f: u32) -> Result<GpuImage<Gray>> {
+        let cpu = self.gpu.shape() == KernelShape::Cpu;
+        let pipe = self.gpu.pipeline(Kernel::DisHalve, &shrink_spec(cpu, f))?;
+        let (w, h) = (img.width() / f, img.height() / f);
+        let out = self.output::<Gray>(w, h)?;
+        let u = self.uniform(bytemuck::cast_slice(&[w, h]));
+        let bind = self.bind_group(
+            &pipe,
+            &[
+                u.buffer().as_entire_buffer_binding(),
+                img.binding(),
+                out.binding(),
+            ],
+        );
+        self.run("resize", &[(pipe, bind, seg_groups(cpu, w, h))]);
+        Ok(out)
     }
 
     /// A copy of `img` (the recording's own, to be changed in place).
@@ -721,6 +749,11 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
                 .chain([1, 2, 4, 8].map(|f| (Kernel::DisUpsample, upsample_spec(true, Some(f))))),
         )
         .chain(
+            [2, 4]
+                .into_iter()
+                .flat_map(|f| [false, true].map(|cpu| (Kernel::DisHalve, shrink_spec(cpu, f)))),
+        )
+        .chain(
             [
                 Kernel::DisGrad,
                 Kernel::DisDensify,
@@ -737,8 +770,62 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
 #[cfg(test)]
 mod tests {
     use super::{upsample_step, CPU_SEG};
+    use crate::geometry::Interp;
     use crate::gpu::{Gpu, GpuOptions, KernelShape};
-    use crate::image::{Complex, GpuImage};
+    use crate::image::{Complex, GpuImage, Gray};
+
+    /// Halving and quartering a level in one pass (`flow/dis_halve`) gives what the area
+    /// resize and the rounding pass give, to the bit, in both shapes: on integer levels and on
+    /// float frames (non-integer values, exact halves, values past 0..255).
+    #[test]
+    fn shrinking_a_level_is_the_area_resize_rounded() {
+        for shape in [KernelShape::Cpu, KernelShape::Workgroup] {
+            let gpu = Gpu::with_options(GpuOptions {
+                shape: Some(shape),
+                ..Default::default()
+            })
+            .unwrap();
+            for (w, h, f) in [
+                (1u32, 1u32, 2u32),
+                (9, 5, 2),
+                (37, 6, 2),
+                (3, 2, 4),
+                (11, 7, 4),
+            ] {
+                let (sw, sh) = (w * f, h * f);
+                let n = (sw * sh) as usize;
+                let integers: Vec<f32> = (0..n).map(|i| ((i * 2654435761) % 256) as f32).collect();
+                let floats: Vec<f32> = (0..n)
+                    .map(|i| match i % 5 {
+                        0 => ((i * 7919) % 300) as f32 - 20.0,
+                        1 => ((i * 31) % 256) as f32 + 0.5,
+                        _ => ((i * 2654435761) % 25600) as f32 * 0.0137,
+                    })
+                    .collect();
+                for data in [integers, floats] {
+                    let img = GpuImage::<Gray>::from_slice(&gpu, sw, sh, &data).unwrap();
+                    let mut rec = gpu.recorder();
+                    let fused = rec.shrink_level(&img, f).unwrap();
+                    let resized = rec.resize(&img, w, h, Interp::Area).unwrap();
+                    rec.round_level(&resized, f == 2).unwrap();
+                    rec.submit().unwrap();
+                    let fused = fused.download(&gpu).unwrap();
+                    let resized = resized.download(&gpu).unwrap();
+                    assert_eq!(
+                        (fused.len(), resized.len()),
+                        ((w * h) as usize, (w * h) as usize)
+                    );
+                    for (i, (a, b)) in fused.iter().zip(&resized).enumerate() {
+                        assert_eq!(
+                            a.to_bits(),
+                            b.to_bits(),
+                            "{shape:?} {sw}x{sh} / {f}: pixel {i}: {a} against {b}"
+                        );
+                    }
+                }
+            }
+        }
+    }
 
     /// OpenCV's INTER_LINEAR of a two-channel field (pixel centres, taps clamped), in f64.
     fn resize_linear(f: &[[f32; 2]], w: usize, h: usize, tw: usize, th: usize) -> Vec<[f64; 2]> {
