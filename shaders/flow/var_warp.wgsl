@@ -42,26 +42,29 @@ fn mean_and_difference(x: i32, y: i32) -> vec2<f32> {
     return vec2<f32>(0.5 * i0 + 0.5 * jw, jw - i0);
 }
 
-fn pixel(gid: vec3<u32>) {
-    if (gid.x >= params.width || gid.y >= params.height) {
-        return;
-    }
-    let x = i32(gid.x);
-    let y = i32(gid.y);
-    let w = i32(params.width);
-    let h = i32(params.height);
-    let dx = mean_and_difference(min(x + 1, w - 1), y) - mean_and_difference(max(x - 1, 0), y);
-    let dy = mean_and_difference(x, min(y + 1, h - 1)) - mean_and_difference(x, max(y - 1, 0));
-    let i = gid.y * params.width + gid.x;
-    first[i] = vec4<f32>(dx.x, dy.x, dx.y, dy.y);
-    iz[i] = mean_and_difference(x, y).y;
-}
-
 // SEG pixels along a row an invocation (a specialisation: 1 on GPUs, more on CPU adapters,
-// where each invocation costs).
+// where each invocation costs), (A, Iz) of the pixel and of its left neighbour carried to the
+// next pixel: three evaluations a pixel instead of five.
 @compute @workgroup_size(16, 16)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    for (var k = 0u; k < SEG; k++) {
-        pixel(vec3<u32>(id.x * SEG + k, id.y, 0u));
+    let w = i32(params.width);
+    let h = i32(params.height);
+    let y = i32(id.y);
+    let x0 = i32(id.x * SEG);
+    if (x0 >= w || y >= h) {
+        return;
+    }
+    let end = min(x0 + i32(SEG), w);
+    var left = mean_and_difference(max(x0 - 1, 0), y);
+    var centre = mean_and_difference(x0, y);
+    for (var x = x0; x < end; x++) {
+        let right = mean_and_difference(min(x + 1, w - 1), y);
+        let dx = right - left;
+        let dy = mean_and_difference(x, min(y + 1, h - 1)) - mean_and_difference(x, max(y - 1, 0));
+        let i = u32(y * w + x);
+        first[i] = vec4<f32>(dx.x, dy.x, dx.y, dy.y);
+        iz[i] = centre.y;
+        left = centre;
+        centre = right;
     }
 }
