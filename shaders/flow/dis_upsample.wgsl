@@ -3,6 +3,8 @@
 // `factor`. The field is `flow + delta` (the variational refinement's increment; `has_delta`
 // 0 leaves it out), written as (u, v, 0, 0).
 
+#import border
+
 struct Params {
     src_w: u32,
     src_h: u32,
@@ -36,8 +38,8 @@ fn pixel(gid: vec3<u32>) {
     let p = (vec2<f32>(gid.xy) + 0.5) * vec2<f32>(params.scale_x, params.scale_y) - 0.5;
     let q = floor(p);
     let t = p - q;
-    let x = i32(q.x);
-    let y = i32(q.y);
+    let x = exact_int(q.x);
+    let y = exact_int(q.y);
     let f = mix(mix(at(x, y), at(x + 1, y), t.x), mix(at(x, y + 1), at(x + 1, y + 1), t.x), t.y);
     dst[gid.y * params.dst_w + gid.x] = vec4<f32>(params.factor * f, 0.0, 0.0);
 }
@@ -58,7 +60,7 @@ fn segment(gid: vec3<u32>) {
     let py = (f32(gid.y) + 0.5) * params.scale_y - 0.5;
     let qy = floor(py);
     let ty = py - qy;
-    let y0 = i32(qy);
+    let y0 = exact_int(qy);
     let m = i32(x0 / STEP) - 1;
     var top: array<vec2<f32>, NC>;
     var bottom: array<vec2<f32>, NC>;

@@ -2,6 +2,7 @@
 // (bilinear, edge replicated), and the first derivatives the data terms need, all as
 // OpenCV's: with A = (I0 + Jw) / 2 and Iz = Jw - I0, (Ix, Iy, Ixz, Iyz) = central differences
 // [-1 0 1] (not halved) of A and Iz, the edge replicated; Iz on its own.
+#import border
 #import var_refine
 #import dis_packed
 
@@ -33,8 +34,8 @@ fn mean_and_difference(x: i32, y: i32) -> vec2<f32> {
     let p = clamp(vec2<f32>(f32(x), f32(y)) + flow[i], vec2<f32>(-1.0), hi);
     let q = floor(p);
     let t = p - q;
-    let qx = i32(q.x);
-    let qy = i32(q.y);
+    let qx = exact_int(q.x);
+    let qy = exact_int(q.y);
     let top = mix(next_img[clamped(qx, qy, sz)], next_img[clamped(qx + 1, qy, sz)], t.x);
     let bottom = mix(next_img[clamped(qx, qy + 1, sz)], next_img[clamped(qx + 1, qy + 1, sz)], t.x);
     let jw = mix(top, bottom, t.y);
