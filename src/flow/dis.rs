@@ -5,7 +5,8 @@
 //! refinement (red-black SOR), every level and stage on the GPU in one recording.
 //!
 //! Per level `l` from the coarsest to `finest_scale`: the frames at `1 / 2^l` (area
-//! averages; the finest straight from the full frame, each coarser from the one below), the
+//! averages, rounded as OpenCV's 8-bit levels; the finest straight from the full frame, each
+//! coarser from the one below; exact halving and quartering in one pass, `flow/dis_halve`), the
 //! previous frame's unscaled Sobel derivatives (`flow/dis_grad`), the patch flows on a grid
 //! `patch_stride` apart (`flow/dis_search`, two passes), each pixel's flow as the
 //! photometric-error-weighted mean of the patches over it (`flow/dis_densify`), the
