@@ -400,7 +400,34 @@ fn five_point(q1: &[[f64; 2]], q2: &[[f64; 2]]) -> Vec<DMat3> {
             })
         })
     };
-    let det_at = |theta: f64| det10(hidden(theta));
+    // det(hidden(theta)) is homogeneous of degree 10 in (sin, cos) (the columns' degrees add
+    // up to 10), so a trigonometric polynomial of the even frequencies 0, 2, .., 10: its 11
+    // coefficients come exactly from 11 samples a period (pi) apart by a discrete Fourier
+    // transform, and the roots are searched on it (a few dozen flops a value instead of a
+    // 10x10 determinant).
+    let samples: [f64; 11] = std::array::from_fn(|i| {
+        det10(hidden(i as f64 * std::f64::consts::PI / 11.0))
+    });
+    let mut cos_k = [0.0f64; 6];
+    let mut sin_k = [0.0f64; 6];
+    for (i, v) in samples.iter().enumerate() {
+        for k in 0..6 {
+            let (sn, cs) = (2.0 * k as f64 * i as f64 * std::f64::consts::PI / 11.0).sin_cos();
+            cos_k[k] += v * cs;
+            sin_k[k] += v * sn;
+        }
+    }
+    let scale = |k: usize| if k == 0 { 1.0 / 11.0 } else { 2.0 / 11.0 };
+    let det_at = |theta: f64| -> f64 {
+        let (s2, c2) = (2.0 * theta).sin_cos();
+        let (mut c, mut s) = (1.0, 0.0);
+        let mut v = cos_k[0] * scale(0);
+        for k in 1..6 {
+            (c, s) = (c * c2 - s * s2, s * c2 + c * s2);
+            v += scale(k) * (cos_k[k] * c + sin_k[k] * s);
+        }
+        v
+    };
     let mut roots = Vec::new();
     let step = std::f64::consts::PI / STEPS as f64;
     let mut prev = (0.0, det_at(0.0));
@@ -431,19 +458,11 @@ fn five_point(q1: &[[f64; 2]], q2: &[[f64; 2]]) -> Vec<DMat3> {
         if c.abs() < 1e-9 {
             continue;
         }
-        let mh = hidden(theta);
-        let mut mtm = [[0.0f64; 10]; 10];
-        for i in 0..10 {
-            for j in 0..10 {
-                mtm[i][j] = (0..10).map(|r| mh[r][i] * mh[r][j]).sum();
-            }
-        }
-        let (vals, vecs) = jacobi(mtm);
-        let k = (0..10)
-            .min_by(|&i, &j| vals[i].total_cmp(&vals[j]))
-            .expect("ten");
+        let Some(v) = null10(hidden(theta)) else {
+            continue;
+        };
         // v = D v~: x = v~_x / (c v~_1), y likewise, z = s / c.
-        let (vx, vy, v1) = (vecs[7][k], vecs[8][k], vecs[9][k]);
+        let (vx, vy, v1) = (v[7], v[8], v[9]);
         if v1.abs() < 1e-12 {
             continue;
         }
@@ -488,6 +507,58 @@ fn det10(mut a: [[f64; 10]; 10]) -> f64 {
         }
     }
     det
+}
+
+/// The null vector of a 10x10 matrix of rank 9 (Gaussian elimination with complete pivoting:
+/// the last pivot is the one that vanishes; back substitution from it), unit length; `None`
+/// where the matrix is of lower rank.
+fn null10(mut a: [[f64; 10]; 10]) -> Option<[f64; 10]> {
+    let mut col: [usize; 10] = std::array::from_fn(|i| i);
+    let scale = a.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+    if scale == 0.0 || !scale.is_finite() {
+        return None;
+    }
+    for k in 0..9 {
+        let (mut pr, mut pc, mut best) = (k, k, -1.0);
+        for (r, row) in a.iter().enumerate().skip(k) {
+            for (c, v) in row.iter().enumerate().skip(k) {
+                if v.abs() > best {
+                    (pr, pc, best) = (r, c, v.abs());
+                }
+            }
+        }
+        if best <= 1e-14 * scale {
+            return None;
+        }
+        a.swap(pr, k);
+        if pc != k {
+            for row in a.iter_mut() {
+                row.swap(pc, k);
+            }
+            col.swap(pc, k);
+        }
+        for r in k + 1..10 {
+            let f = a[r][k] / a[k][k];
+            if f != 0.0 {
+                for c in k..10 {
+                    a[r][c] -= f * a[k][c];
+                }
+            }
+        }
+    }
+    // Unknown 9 (in pivot order) is free: 1; the others from the upper triangle.
+    let mut y = [0.0f64; 10];
+    y[9] = 1.0;
+    for k in (0..9).rev() {
+        let s: f64 = (k + 1..10).map(|c| a[k][c] * y[c]).sum();
+        y[k] = -s / a[k][k];
+    }
+    let norm = y.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let mut v = [0.0f64; 10];
+    for (k, &c) in col.iter().enumerate() {
+        v[c] = y[k] / norm;
+    }
+    Some(v)
 }
 
 /// E's two rotations and its translation direction (E = [t]x R up to scale): from the
