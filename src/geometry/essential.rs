@@ -537,11 +537,12 @@ fn null10(mut a: [[f64; 10]; 10]) -> Option<[f64; 10]> {
             }
             col.swap(pc, k);
         }
-        for r in k + 1..10 {
-            let f = a[r][k] / a[k][k];
+        let pivot = a[k];
+        for row in a.iter_mut().skip(k + 1) {
+            let f = row[k] / pivot[k];
             if f != 0.0 {
-                for c in k..10 {
-                    a[r][c] -= f * a[k][c];
+                for (x, p) in row[k..].iter_mut().zip(&pivot[k..]) {
+                    *x -= f * p;
                 }
             }
         }
