@@ -214,6 +214,7 @@ def features_workloads():
     v1 = np.c_[1000 * x / z + 800, 1000 * y / z + 600].astype(np.float32)
     v2 = np.c_[1000 * x2 / z2 + 800, 1000 * y / z2 + 600].astype(np.float32)
     v2[moved] += rng.integers(-100, 100, (int(moved.sum()), 2)).astype(np.float32)
+    k_views = np.array([[1000.0, 0, 800], [0, 1000, 600], [0, 0, 1]])
     # Hough lines of src/bench.rs's 1080p edge map: a 40-pixel grid, a diagonal every 97
     # pixels and 1 % of the pixels at random, the same map.
     i = np.arange(1920 * 1080, dtype=np.uint64)
@@ -259,6 +260,9 @@ def features_workloads():
             lambda: cv2.findHomography(src, dst, cv2.RANSAC, 3.0, maxIters=2000, confidence=0.995),
         "ransac_fundamental_2000pairs_1000samples":
             lambda: cv2.findFundamentalMat(v1, v2, cv2.FM_RANSAC, 3.0, 1 - 1e-15, 1000),
+        # The same views' essential matrix, findEssentialMat's defaults (gpucv: host RANSAC).
+        "essential_ransac_2000pairs_wall":
+            lambda: cv2.findEssentialMat(v1, v2, k_views, cv2.RANSAC, 0.999, 1.0),
     }
 
 

@@ -468,6 +468,16 @@ pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
         })
         .map(|w| w.map(f32::from_bits))
         .collect();
+    // The same views' pairs for the essential matrix's row (host RANSAC), in f64.
+    let views: (Vec<[f64; 2]>, Vec<[f64; 2]>) = two_view
+        .iter()
+        .map(|p| {
+            (
+                [f64::from(p[0]), f64::from(p[1])],
+                [f64::from(p[2]), f64::from(p[3])],
+            )
+        })
+        .unzip();
     let two_view = GpuImage::<Rgba>::from_slice(gpu, n as u32, 1, &two_view)?;
     let seven = GpuImage::<Rgba>::from_slice(gpu, 2000, 1, &seven)?;
     let mut workloads = workloads;
@@ -594,6 +604,19 @@ pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
         "chessboard_640x480_9x6_wall",
         wall,
         640 * 480 * 4,
+    ));
+    // RANSAC for E of the fundamental row's views (their camera: focal 1000 px, centre (800,
+    // 600)) with cv2.findEssentialMat's defaults (1 px Sampson, confidence 0.999): 5-point
+    // samples solved and scored on the host, the best refined; wall time.
+    let k = [[1000.0, 0.0, 800.0], [0.0, 1000.0, 600.0], [0.0, 0.0, 1.0]];
+    let ransac = crate::geometry::Ransac::essential();
+    let wall = wall_median(iters.clamp(1, 5), || {
+        crate::geometry::find_essential_ransac(&views.0, &views.1, &k, &ransac).map(drop)
+    })?;
+    rows.push(BenchRow::timed(
+        "essential_ransac_2000pairs_wall",
+        wall,
+        (views.0.len() * 32) as u64,
     ));
     Ok(rows)
 }
