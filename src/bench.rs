@@ -618,6 +618,16 @@ pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
         wall,
         (views.0.len() * 32) as u64,
     ));
+    // The same with the models scored on the GPU (Gpu::find_essential_ransac).
+    let wall = wall_median(iters.clamp(1, 5), || {
+        gpu.find_essential_ransac(&views.0, &views.1, &k, &ransac)
+            .map(drop)
+    })?;
+    rows.push(BenchRow::timed(
+        "essential_ransac_2000pairs_gpu_scores_wall",
+        wall,
+        (views.0.len() * 32) as u64,
+    ));
     Ok(rows)
 }
 

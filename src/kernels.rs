@@ -72,6 +72,7 @@ kernels! {
     RansacScore => "geometry/ransac_score",
     FundamentalHypotheses => "geometry/fundamental_hypotheses",
     FundamentalScore => "geometry/fundamental_score",
+    EssentialScore => "geometry/essential_score",
     MatchCorrelate => "matching/correlate",
     MatchRowBlocks => "matching/row_blocks",
     MatchRowSums => "matching/row_sums",

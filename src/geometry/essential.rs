@@ -75,17 +75,7 @@ pub fn find_essential_ransac(
     k: &[[f64; 3]; 3],
     params: &Ransac,
 ) -> Result<(Essential, Vec<bool>)> {
-    check_pairs(p1, p2)?;
-    let ok = params.threshold > 0.0 && params.confidence > 0.0 && params.confidence < 1.0;
-    if !ok {
-        return Err(Error::param(
-            "ransac",
-            "the threshold must be positive and the confidence in (0, 1)",
-        ));
-    }
-    let (q1, q2) = (normalised(p1, k)?, normalised(p2, k)?);
-    let t = params.threshold / ((k[0][0] + k[1][1]) / 2.0);
-    let t2 = t * t;
+    let (q1, q2, t2) = prepare(p1, p2, k, params)?;
     let n = p1.len();
     let mut draw = sampler::<5>(n, params.seed);
     let mut stop = Stopping::new(n, 5, params);
@@ -101,14 +91,51 @@ pub fn find_essential_ransac(
             }
         }
     }
+    finish(best, &q1, &q2, t2)
+}
+
+/// The points of both views through K^-1, and the threshold squared in those units.
+pub(super) type Normalised = (Vec<[f64; 2]>, Vec<[f64; 2]>, f64);
+
+/// What both RANSACs for E start from: the pairs and parameters checked, the points through
+/// K^-1 and the threshold squared in those units (divided by the mean focal length, as
+/// OpenCV does).
+pub(super) fn prepare(
+    p1: &[[f64; 2]],
+    p2: &[[f64; 2]],
+    k: &[[f64; 3]; 3],
+    params: &Ransac,
+) -> Result<Normalised> {
+    check_pairs(p1, p2)?;
+    let ok = params.threshold > 0.0 && params.confidence > 0.0 && params.confidence < 1.0;
+    if !ok {
+        return Err(Error::param(
+            "ransac",
+            "the threshold must be positive and the confidence in (0, 1)",
+        ));
+    }
+    let (q1, q2) = (normalised(p1, k)?, normalised(p2, k)?);
+    let t = params.threshold / ((k[0][0] + k[1][1]) / 2.0);
+    Ok((q1, q2, t * t))
+}
+
+/// Both RANSACs' end: the best model refined on its inliers, and the inliers.
+pub(super) fn finish(
+    best: Option<DMat3>,
+    q1: &[[f64; 2]],
+    q2: &[[f64; 2]],
+    t2: f64,
+) -> Result<(Essential, Vec<bool>)> {
     let e = best.ok_or_else(|| {
         Error::param(
             "points",
             "no sample of five pairs gave an essential matrix (degenerate points)",
         )
     })?;
-    let e = refine(&e, &q1, &q2, t2).unwrap_or(e);
-    let mask = (0..n).map(|i| sampson2(&e, q1[i], q2[i]) <= t2).collect();
+    let e = refine(&e, q1, q2, t2).unwrap_or(e);
+    let mask = (0..q1.len())
+        .map(|i| sampson2(&e, q1[i], q2[i]) <= t2)
+        .collect();
     Ok((rows(&e), mask))
 }
 
@@ -295,7 +322,7 @@ fn add(p: &Poly, q: &Poly, s: f64) -> Poly {
 }
 
 /// The 5-point models of a sample (normalised points).
-fn five_point(q1: &[[f64; 2]], q2: &[[f64; 2]]) -> Vec<DMat3> {
+pub(super) fn five_point(q1: &[[f64; 2]], q2: &[[f64; 2]]) -> Vec<DMat3> {
     let mut ata = [[0.0f64; 9]; 9];
     for (a, b) in q1.iter().zip(q2) {
         let r = [
@@ -405,9 +432,8 @@ fn five_point(q1: &[[f64; 2]], q2: &[[f64; 2]]) -> Vec<DMat3> {
     // coefficients come exactly from 11 samples a period (pi) apart by a discrete Fourier
     // transform, and the roots are searched on it (a few dozen flops a value instead of a
     // 10x10 determinant).
-    let samples: [f64; 11] = std::array::from_fn(|i| {
-        det10(hidden(i as f64 * std::f64::consts::PI / 11.0))
-    });
+    let samples: [f64; 11] =
+        std::array::from_fn(|i| det10(hidden(i as f64 * std::f64::consts::PI / 11.0)));
     let mut cos_k = [0.0f64; 6];
     let mut sin_k = [0.0f64; 6];
     for (i, v) in samples.iter().enumerate() {

@@ -411,6 +411,7 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
         Kernel::RansacScore,
         Kernel::FundamentalHypotheses,
         Kernel::FundamentalScore,
+        Kernel::EssentialScore,
     ] {
         specs.push((k, Spec::plain()));
     }

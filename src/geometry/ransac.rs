@@ -2,7 +2,10 @@
 //! matrices ([`Gpu::find_fundamental_ransac`]): the hypotheses of a batch of samples solved
 //! and scored in parallel (`geometry/ransac_hypotheses` or `geometry/fundamental_hypotheses`,
 //! then `geometry/ransac_score` or `geometry/fundamental_score` with a workgroup per
-//! hypothesis), one submission per batch. The host draws the samples as the CPU twins
+//! hypothesis), one submission per batch. Essential matrices
+//! ([`Gpu::find_essential_ransac`]): the 5-point models of a batch solved on the host (a
+//! degree-10 root search per sample), every model scored on the GPU
+//! (`geometry/essential_score`). The host draws the samples as the CPU twins
 //! ([`find_homography_ransac`](super::find_homography_ransac),
 //! [`find_fundamental_ransac`](super::find_fundamental_ransac)) do, rejects the degenerate
 //! ones, replays the adaptive stopping over the scores in drawing order (so the best is the
@@ -11,6 +14,7 @@
 
 use glam::DMat3;
 
+use super::essential::{self, Essential};
 use super::fundamental::{self, Fundamental};
 use super::homography::{
     all_degenerate, check_ransac, refit, sampler, usable_sample, Ransac, Stopping,
@@ -171,6 +175,82 @@ impl Gpu {
     }
 }
 
+impl Gpu {
+    /// `cv2.findEssentialMat(p1, p2, K, RANSAC, confidence, threshold, maxIters)` with the
+    /// models scored on the GPU: the host draws the samples and solves their 5-point models
+    /// as the CPU twin [`find_essential_ransac`](super::find_essential_ransac) does, in
+    /// batches of 64, 128, 256... samples; the GPU counts every model's inliers (squared
+    /// Sampson distance in coordinates through K^-1, one submission a batch); the adaptive
+    /// stop is replayed over the counts in drawing order and the best model refined on its
+    /// inliers on the host, as the twin does. E (row-major) and which pairs are its inliers;
+    /// the same as the twin's up to f32 against f64 at the threshold.
+    pub fn find_essential_ransac(
+        &self,
+        p1: &[[f64; 2]],
+        p2: &[[f64; 2]],
+        k: &[[f64; 3]; 3],
+        params: &Ransac,
+    ) -> Result<(Essential, Vec<bool>)> {
+        let (q1, q2, t2) = essential::prepare(p1, p2, k, params)?;
+        let n = p1.len();
+        let mut draw = sampler::<5>(n, params.seed);
+        let pairs_img = pairs_image(self, &q1, &q2)?;
+        let mut stop = Stopping::new(n, 5, params);
+        let mut best: Option<DMat3> = None;
+        let (mut drawn, mut batch) = (0usize, FIRST_BATCH);
+        let max = params.max_iters.max(1) as usize;
+        while drawn < max && stop.wants_more() {
+            // The batch's models, and how many each sample gave, in drawing order.
+            let take = batch.min(max - drawn);
+            let mut models: Vec<DMat3> = Vec::new();
+            let mut given = Vec::with_capacity(take);
+            for _ in 0..take {
+                let idx = draw();
+                let s: Vec<[f64; 2]> = idx.iter().map(|&i| q1[i]).collect();
+                let d: Vec<[f64; 2]> = idx.iter().map(|&i| q2[i]).collect();
+                let found = essential::five_point(&s, &d);
+                given.push(found.len());
+                models.extend(found);
+            }
+            drawn += take;
+            batch *= 2;
+            let counts = if models.is_empty() {
+                Vec::new()
+            } else {
+                let hyp: Vec<[f32; 4]> = models
+                    .iter()
+                    .flat_map(|m| {
+                        let e = m.transpose().to_cols_array().map(|v| v as f32);
+                        [
+                            [e[0], e[1], e[2], e[3]],
+                            [e[4], e[5], e[6], e[7]],
+                            [e[8], 0.0, 0.0, 1.0],
+                        ]
+                    })
+                    .collect();
+                let hyp = GpuImage::<Rgba>::from_slice(self, hyp.len() as u32, 1, &hyp)?;
+                let mut rec = self.recorder();
+                let counts = rec.ransac_essential_scores(&pairs_img, &hyp, t2 as f32)?;
+                rec.submit()?;
+                counts.download(self)?
+            };
+            let mut m = 0;
+            for &g in &given {
+                if !stop.goes_on() {
+                    break;
+                }
+                for (model, count) in models[m..m + g].iter().zip(&counts[m..m + g]) {
+                    if stop.better(count.to_bits() as usize) {
+                        best = Some(*model);
+                    }
+                }
+                m += g;
+            }
+        }
+        essential::finish(best, &q1, &q2, t2)
+    }
+}
+
 /// The pairs as one RGBA value each: (first x, y, second x, y).
 fn pairs_image(gpu: &Gpu, p1: &[[f64; 2]], p2: &[[f64; 2]]) -> Result<GpuImage<Rgba>> {
     let pairs: Vec<[f32; 4]> = p1
@@ -231,6 +311,38 @@ impl Recorder<'_> {
             label: "ransac_fundamental",
         };
         self.ransac_scores(&kind, pairs, samples, samples.width() / 2, t2)
+    }
+
+    /// The inlier counts of essential matrices: `pairs` holds (first x, y, second x, y) per
+    /// pair through K^-1, `hyp` three RGBA values per model (E row-major, then 0, 0, 1),
+    /// `t2` the threshold squared in those units. Returns a count per model (u32 bits).
+    pub(crate) fn ransac_essential_scores(
+        &mut self,
+        pairs: &GpuImage<Rgba>,
+        hyp: &GpuImage<Rgba>,
+        t2: f32,
+    ) -> Result<GpuImage<Gray>> {
+        let (n, models) = (pairs.width(), hyp.width() / 3);
+        let counts = self.output::<Gray>(models, 1)?;
+        let score = self
+            .gpu()
+            .pipeline(Kernel::EssentialScore, &Spec::plain())?;
+        let row_groups = models.min(ROW_GROUPS);
+        let uniform = self.uniform(bytemuck::cast_slice(&[models, n, row_groups, t2.to_bits()]));
+        let bind = self.bind_group(
+            &score,
+            &[
+                uniform.buffer().as_entire_buffer_binding(),
+                pairs.binding(),
+                hyp.binding(),
+                counts.binding(),
+            ],
+        );
+        self.run(
+            "ransac_essential",
+            &[(score, bind, [row_groups, models.div_ceil(row_groups), 1])],
+        );
+        Ok(counts)
     }
 
     /// Both RANSACs' recording: an invocation per sample solves its models, a workgroup per

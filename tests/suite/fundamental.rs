@@ -341,6 +341,35 @@ fn essential_matrices_and_the_pose_come_back() {
         "rotation {angle}, translation {t_angle}"
     );
     assert!(front >= kept * 9 / 10, "{front} of {kept} in front");
+    // The GPU scores the same samples' models: the twin's mask (f32 against f64 only matters
+    // at the threshold: at most 2 pairs apart) and the same E (to 1e-9, up to sign).
+    let g = crate::common::gpu();
+    let (eg, mg) = g
+        .find_essential_ransac(&rig.p1, &p2, &k, &Ransac::essential())
+        .unwrap();
+    let apart = mask.iter().zip(&mg).filter(|(a, b)| a != b).count();
+    let sign = if (0..9)
+        .map(|i| e[i / 3][i % 3] * eg[i / 3][i % 3])
+        .sum::<f64>()
+        < 0.0
+    {
+        -1.0
+    } else {
+        1.0
+    };
+    let diff = (0..9)
+        .map(|i| (e[i / 3][i % 3] - sign * eg[i / 3][i % 3]).abs())
+        .fold(0.0, f64::max);
+    println!("GPU scores: masks {apart} apart, E within {diff:.2e} of the twin's");
+    assert!(
+        apart <= 2 && diff < 1e-9,
+        "{apart} pairs apart, E {diff} from the twin's"
+    );
+    assert!(g
+        .find_essential_ransac(&rig.p1[..4], &p2[..4], &k, &Ransac::essential())
+        .unwrap_err()
+        .to_string()
+        .contains("at least 5"));
     // Bad input in words.
     let e = find_essential_ransac(&rig.p1[..4], &p2[..4], &k, &Ransac::essential()).unwrap_err();
     assert!(e.to_string().contains("at least 5"), "{e}");
