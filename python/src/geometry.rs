@@ -264,8 +264,9 @@ pub(crate) fn find_fundamental_mat<'py>(
 
 /// cv2.findEssentialMat(points1, points2, cameraMatrix, method=RANSAC, prob=0.999,
 /// threshold=1.0, maxIters=1000): E (3x3 float64) and the N x 1 uint8 inlier mask, by RANSAC
-/// over the 5-point models of 5-pair samples with cv2's Sampson error (on the host), the best
-/// refined on its inliers. Points are undistorted pixels of one camera.
+/// over the 5-point models of 5-pair samples with cv2's Sampson error (solved on the host,
+/// scored on the GPU where the device is one, on the host where it is a CPU adapter), the
+/// best refined on its inliers. Points are undistorted pixels of one camera.
 #[pyfunction]
 #[pyo3(name = "findEssentialMat", signature = (points1, points2, cameraMatrix, method=8, prob=0.999, threshold=1.0, maxIters=1000, mask=None))]
 #[allow(non_snake_case, clippy::too_many_arguments)]
@@ -297,8 +298,15 @@ pub(crate) fn find_essential_mat<'py>(
         max_iters: maxIters,
         ..gpucv::geometry::Ransac::essential()
     };
+    let gpu = default_gpu()?;
     let (e, inliers) = py
-        .detach(|| gpucv::geometry::find_essential_ransac(&p1, &p2, &k, &params))
+        .detach(|| {
+            if gpu.is_cpu() {
+                gpucv::geometry::find_essential_ransac(&p1, &p2, &k, &params)
+            } else {
+                gpu.find_essential_ransac(&p1, &p2, &k, &params)
+            }
+        })
         .map_err(py_err)?;
     let m: Vec<u8> = inliers.iter().map(|&b| u8::from(b)).collect();
     let n = m.len();
