@@ -187,6 +187,10 @@ const SHARED: &[(&str, &str)] = &[
         include_str!("../shaders/shared/dis_search.wgsl"),
     ),
     (
+        "ransac_count",
+        include_str!("../shaders/shared/ransac_count.wgsl"),
+    ),
+    (
         "workgroup_sum",
         include_str!("../shaders/shared/workgroup_sum.wgsl"),
     ),

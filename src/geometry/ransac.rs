@@ -19,8 +19,10 @@ use super::fundamental::{self, Fundamental};
 use super::homography::{
     all_degenerate, check_ransac, refit, sampler, usable_sample, Ransac, Stopping,
 };
+use std::sync::Arc;
+
 use crate::error::Result;
-use crate::gpu::Gpu;
+use crate::gpu::{Gpu, Pipeline};
 use crate::image::{GpuImage, Gray, Rgba};
 use crate::kernels::{Kernel, Spec};
 use crate::recording::Recorder;
@@ -322,11 +324,26 @@ impl Recorder<'_> {
         hyp: &GpuImage<Rgba>,
         t2: f32,
     ) -> Result<GpuImage<Gray>> {
-        let (n, models) = (pairs.width(), hyp.width() / 3);
+        let models = hyp.width() / 3;
         let counts = self.output::<Gray>(models, 1)?;
-        let score = self
-            .gpu()
-            .pipeline(Kernel::EssentialScore, &Spec::plain())?;
+        let score = self.score_dispatch(Kernel::EssentialScore, pairs, hyp, &counts, t2)?;
+        self.run("ransac_essential", &[score]);
+        Ok(counts)
+    }
+
+    /// The dispatch of a scoring kernel (`geometry/*_score`, whose shared part is
+    /// `shared/ransac_count.wgsl`): a workgroup per model of `hyp` (three RGBA values each),
+    /// in rows of at most 65,535.
+    fn score_dispatch(
+        &mut self,
+        kernel: Kernel,
+        pairs: &GpuImage<Rgba>,
+        hyp: &GpuImage<Rgba>,
+        counts: &GpuImage<Gray>,
+        t2: f32,
+    ) -> Result<(Arc<Pipeline>, wgpu::BindGroup, [u32; 3])> {
+        let (n, models) = (pairs.width(), hyp.width() / 3);
+        let score = self.gpu().pipeline(kernel, &Spec::plain())?;
         let row_groups = models.min(ROW_GROUPS);
         let uniform = self.uniform(bytemuck::cast_slice(&[models, n, row_groups, t2.to_bits()]));
         let bind = self.bind_group(
@@ -338,11 +355,7 @@ impl Recorder<'_> {
                 counts.binding(),
             ],
         );
-        self.run(
-            "ransac_essential",
-            &[(score, bind, [row_groups, models.div_ceil(row_groups), 1])],
-        );
-        Ok(counts)
+        Ok((score, bind, [row_groups, models.div_ceil(row_groups), 1]))
     }
 
     /// Both RANSACs' recording: an invocation per sample solves its models, a workgroup per
@@ -370,28 +383,10 @@ impl Recorder<'_> {
                 hyp.binding(),
             ],
         );
-        let score = self.gpu().pipeline(kind.score, &Spec::plain())?;
-        let row_groups = models.min(ROW_GROUPS);
-        let uniform = self.uniform(bytemuck::cast_slice(&[models, n, row_groups, t2.to_bits()]));
-        let bind_score = self.bind_group(
-            &score,
-            &[
-                uniform.buffer().as_entire_buffer_binding(),
-                pairs.binding(),
-                hyp.binding(),
-                counts.binding(),
-            ],
-        );
+        let score = self.score_dispatch(kind.score, pairs, &hyp, &counts, t2)?;
         self.run(
             kind.label,
-            &[
-                (solve, bind, [count.div_ceil(64), 1, 1]),
-                (
-                    score,
-                    bind_score,
-                    [row_groups, models.div_ceil(row_groups), 1],
-                ),
-            ],
+            &[(solve, bind, [count.div_ceil(64), 1, 1]), score],
         );
         Ok((hyp, counts))
     }
