@@ -1,15 +1,17 @@
 //! Essential matrices of calibrated views, as `cv2.findEssentialMat` and `cv2.recoverPose`:
 //! the 5-point algorithm (Nistér's constraints, solved by a hidden variable) inside RANSAC,
 //! with OpenCV's Sampson error, and the decomposition into a rotation and a translation
-//! direction by the points' cheirality. On the host in f64 (no GPU twin).
+//! direction by the points' cheirality. On the host in f64; [`Gpu::find_essential_ransac`]
+//! (crate::Gpu::find_essential_ransac) scores the same models on the GPU.
 //!
 //! The 5-point solver: the five equations `q2^T E q1 = 0` (normalised points) leave
 //! `E = x X + y Y + z Z + W`; `det E = 0` and `2 E E^T E - tr(E E^T) E = 0` are ten cubics in
 //! (x, y, z). With z hidden they are `M(z) m = 0` for the ten monomials m of (x, y) up to
 //! degree 3, so the solutions are the real roots of `det M(z)`, a polynomial of degree 10.
-//! Its roots are found as sign changes of the homogenised determinant along the half circle
-//! z = tan(theta) (no root is lost to a large z), refined by bisection; x and y follow from
-//! M(z)'s null vector. Roots closer than the sampling step (pi / 360) may merge: RANSAC then
+//! Homogenised along the half circle z = tan(theta) (no root is lost to a large z), the
+//! determinant is a trigonometric polynomial of the even frequencies up to 10: 11 samples
+//! give it exactly, and its roots are found as sign changes on it, refined by bisection; x
+//! and y follow from M(z)'s null vector (elimination with complete pivoting). Roots closer than the sampling step (pi / 360) may merge: RANSAC then
 //! misses one of a sample's up to ten models, not the answer.
 
 use glam::{DMat3, DVec3};
