@@ -3,10 +3,10 @@
 // the reverse), so that spatial propagation matches cv2.DISOpticalFlow's: before its
 // descent, a patch takes the flow of the patch before it in its row, or of the patch in the
 // row before it in its stripe, where that matches the patch better (smaller mean-normalised
-// SSD) than its own. PSZ is a specialisation: a row of the next frame under the patch is
-// indexed by literals (`#unroll`) and lives in registers, so each of the PSZ + 1 rows under
-// a patch is read once per step (a bilinear row mixes two), as the few words of bytes that
-// hold it (flow/dis_next_bytes: lavapipe pays per loaded word, per lane).
+// SSD) than its own. PSZ is a specialisation: the rows of the next frame under the patch are
+// indexed by literals (`#unroll`) and live in registers, read as the few words of bytes that
+// hold them (flow/dis_next_bytes: lavapipe pays per loaded word, per lane), and again only
+// when the patch moves to another whole pixel.
 #import dis_search
 
 const N: i32 = PSZ;
@@ -18,41 +18,64 @@ const WORDS: i32 = (PSZ + 3) / 4 + 1;
 // The bytes' frame, rows padded by PSZ replicated columns on each side.
 @group(0) @binding(2) var<storage, read> next_bytes: array<u32>;
 
-// The next frame at the COLS columns from padded byte `xb` of row y (the row replicated past
-// the top and bottom edges).
-fn next_row(xb: u32, y: i32) -> array<f32, COLS> {
-    let base = u32(clamp(y, 0, i32(params.height) - 1)) * params.byte_row_words + (xb >> 2u);
-    let o = xb & 3u;
-    var wd: array<u32, WORDS>;
+// Words of the PSZ + 1 rows under a patch.
+const CACHE: i32 = (PSZ + 1) * WORDS;
+
+// The words that hold the COLS bytes from padded byte `xb` of rows y0 .. y0 + PSZ (the rows
+// replicated past the top and bottom edges).
+fn load_rows(xb: u32, y0: i32, cache: ptr<function, array<u32, CACHE>>) {
+    let last = i32(params.height) - 1;
+    let col = xb >> 2u;
+#unroll r N + 1
+    {
+        let base = u32(clamp(y0 + {r}, 0, last)) * params.byte_row_words + col;
 #unroll k WORDS
-    wd[{k}] = next_bytes[base + {k}u];
+        (*cache)[{r * WORDS + k}] = next_bytes[base + {k}u];
 #end_unroll
-    var r: array<f32, COLS>;
-    // Byte o + c is in word c / 4, or the one after where o + c % 4 passes a word.
-#unroll c COLS
-    r[{c}] = f32((select(wd[{c / 4}], wd[{(c + 3) / 4}], o + {c % 4}u >= 4u) >> (((o + {c}u) & 3u) * 8u)) & 0xffu);
+    }
 #end_unroll
-    return r;
 }
 
 // The sums (Gx, Gy, Sd, Sd2) of the patch at (j, i) against the next frame moved by u
 // (bilinear, OpenCV's weights). The template `t` (the patch's packed pixels, row by row) is
 // indexed by literals only, so it stays in registers (or the driver's spills) for the whole
-// search instead of being loaded again at every evaluation.
-fn evaluate(t: array<u32, NN>, j: i32, i: i32, u: vec2<f32>) -> vec4<f32> {
+// search instead of being loaded again at every evaluation; so do the words of the next
+// frame's rows under the patch (`cache`, for the top-left pixel `key`), loaded again only
+// when a step moves the patch to another whole pixel (most of a descent's steps do not).
+fn evaluate(
+    t: array<u32, NN>,
+    j: i32,
+    i: i32,
+    u: vec2<f32>,
+    cache: ptr<function, array<u32, CACHE>>,
+    key: ptr<function, vec2<i32>>,
+) -> vec4<f32> {
     let b = sample_at(j, i, u);
     let w00 = b.w.x;
     let w01 = b.w.y;
     let w10 = b.w.z;
     let w11 = b.w.w;
-    let y0 = b.y0;
     // sample_at keeps x0 within 1 - PSZ .. width - 1: the padded byte is at least 1.
     let xb = u32(b.x0 + PSZ);
-    var top = next_row(xb, y0);
+    let at = vec2<i32>(i32(xb), b.y0);
+    if (any(at != *key)) {
+        load_rows(xb, b.y0, cache);
+        *key = at;
+    }
+    // Byte o + c of a row is in its word c / 4, or the one after where o + c % 4 passes a
+    // word.
+    let o = xb & 3u;
+    var top: array<f32, COLS>;
+#unroll c COLS
+    top[{c}] = f32((select((*cache)[{c / 4}], (*cache)[{(c + 3) / 4}], o + {c % 4}u >= 4u) >> (((o + {c}u) & 3u) * 8u)) & 0xffu);
+#end_unroll
     var e = vec4<f32>(0.0);
 #unroll r N
     {
-        let bottom = next_row(xb, y0 + {r + 1});
+        var bottom: array<f32, COLS>;
+#unroll c COLS
+        bottom[{c}] = f32((select((*cache)[{(r + 1) * WORDS + c / 4}], (*cache)[{(r + 1) * WORDS + (c + 3) / 4}], o + {c % 4}u >= 4u) >> (((o + {c}u) & 3u) * 8u)) & 0xffu);
+#end_unroll
 #unroll c N
         {
             let s = w00 * top[{c}] + w01 * top[{c + 1}] + w10 * bottom[{c}] + w11 * bottom[{c + 1}];
@@ -117,8 +140,11 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             }
             let has = vec2<bool>(js != first_col, is != first_row);
             var st = search_start(s);
+            var cache: array<u32, CACHE>;
+            // No rows loaded yet (no top-left pixel is this far out).
+            var key = vec2<i32>(-1073741824);
             loop {
-                let m = normalised(evaluate(t, j, i, st.probe), gsum);
+                let m = normalised(evaluate(t, j, i, st.probe, &cache, &key), gsum);
                 if (search_step(&st, m, ih, near, has)) {
                     break;
                 }
