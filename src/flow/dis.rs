@@ -775,17 +775,22 @@ mod tests {
     use crate::gpu::{Gpu, GpuOptions, KernelShape};
     use crate::image::{Complex, GpuImage, Gray};
 
+    /// A context whose kernels take `shape`.
+    fn gpu_of(shape: KernelShape) -> Gpu {
+        Gpu::with_options(GpuOptions {
+            shape: Some(shape),
+            ..Default::default()
+        })
+        .unwrap()
+    }
+
     /// Halving and quartering a level in one pass (`flow/dis_halve`) gives what the area
     /// resize and the rounding pass give, to the bit, in both shapes: on integer levels and on
     /// float frames (non-integer values, exact halves, values past 0..255).
     #[test]
     fn shrinking_a_level_is_the_area_resize_rounded() {
         for shape in [KernelShape::Cpu, KernelShape::Workgroup] {
-            let gpu = Gpu::with_options(GpuOptions {
-                shape: Some(shape),
-                ..Default::default()
-            })
-            .unwrap();
+            let gpu = gpu_of(shape);
             for (w, h, f) in [
                 (1u32, 1u32, 2u32),
                 (9, 5, 2),
@@ -860,11 +865,7 @@ mod tests {
     /// flow + increment times the factor (to 1e-5 px); other sizes take the general path.
     #[test]
     fn shared_tap_upsampling_is_the_general_resize() {
-        let gpu = Gpu::with_options(GpuOptions {
-            shape: Some(KernelShape::Cpu),
-            ..Default::default()
-        })
-        .unwrap();
+        let gpu = gpu_of(KernelShape::Cpu);
         assert_eq!(upsample_step(true, (5, 3), (11, 6)), None);
         assert_eq!(upsample_step(true, (5, 3), (10, 7)), None);
         assert_eq!(upsample_step(true, (5, 3), (15, 9)), None);
