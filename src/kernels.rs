@@ -135,7 +135,7 @@ kernels! {
     FlowColor => "flow/flow_color",
     DisGrad => "flow/dis_grad",
     DisRound => "flow/dis_round",
-    DisHalve => "flow/dis_halve",
+    DisShrink => "flow/dis_shrink",
     DisSearch => "flow/dis_search",
     DisSearchGroup => "flow/dis_search_group",
     DisNextBytes => "flow/dis_next_bytes",

@@ -6,7 +6,7 @@
 //!
 //! Per level `l` from the coarsest to `finest_scale`: the frames at `1 / 2^l` (area
 //! averages, rounded as OpenCV's 8-bit levels; the finest straight from the full frame, each
-//! coarser from the one below; exact halving and quartering in one pass, `flow/dis_halve`), the
+//! coarser from the one below; exact halving and quartering in one pass, `flow/dis_shrink`), the
 //! previous frame's unscaled Sobel derivatives (`flow/dis_grad`), the patch flows on a grid
 //! `patch_stride` apart (`flow/dis_search`, two passes), each pixel's flow as the
 //! photometric-error-weighted mean of the patches over it (`flow/dis_densify`), the
@@ -284,7 +284,7 @@ fn upsample_spec(cpu: bool, step: Option<u32>) -> Spec {
         .with("EXACT", SpecValue::U32(u32::from(step.is_some())))
 }
 
-/// The specialisation of `flow/dis_halve` for the shape and the factor (2 or 4).
+/// The specialisation of `flow/dis_shrink` for the shape and the factor (2 or 4).
 fn shrink_spec(cpu: bool, f: u32) -> Spec {
     seg_spec(cpu).with("F", SpecValue::U32(f))
 }
@@ -484,11 +484,11 @@ impl Recorder<'_> {
     }
 
     /// The level at `1 / f` of the size of `img` (exactly; `f` 2 or 4), rounded as OpenCV's
-    /// 8-bit levels (`flow/dis_halve`): what `resize(img, Interp::Area)` and `round_level`
+    /// 8-bit levels (`flow/dis_shrink`): what `resize(img, Interp::Area)` and `round_level`
     /// give.
     fn shrink_level(&mut self, img: &GpuImage<Gray>, f: u32) -> Result<GpuImage<Gray>> {
         let cpu = self.gpu.shape() == KernelShape::Cpu;
-        let pipe = self.gpu.pipeline(Kernel::DisHalve, &shrink_spec(cpu, f))?;
+        let pipe = self.gpu.pipeline(Kernel::DisShrink, &shrink_spec(cpu, f))?;
         let (w, h) = (img.width() / f, img.height() / f);
         let out = self.output::<Gray>(w, h)?;
         let u = self.uniform(bytemuck::cast_slice(&[w, h]));
@@ -752,7 +752,7 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
         .chain(
             [2, 4]
                 .into_iter()
-                .flat_map(|f| [false, true].map(|cpu| (Kernel::DisHalve, shrink_spec(cpu, f)))),
+                .flat_map(|f| [false, true].map(|cpu| (Kernel::DisShrink, shrink_spec(cpu, f)))),
         )
         .chain(
             [
@@ -784,7 +784,7 @@ mod tests {
         .unwrap()
     }
 
-    /// Halving and quartering a level in one pass (`flow/dis_halve`) gives what the area
+    /// Halving and quartering a level in one pass (`flow/dis_shrink`) gives what the area
     /// resize and the rounding pass give, to the bit, in both shapes: on integer levels and on
     /// float frames (non-integer values, exact halves, values past 0..255).
     #[test]
