@@ -1,6 +1,10 @@
 // Canny hysteresis, step 1: every candidate joins the union-find tree of the candidates
 // among its 8 neighbours that come before it (left and the row above), so that each
-// 8-connected set of candidates becomes one tree.
+// 8-connected set of candidates becomes one tree, except that two strong pixels are never
+// joined: a strong pixel is an edge on its own, and a weak one is an edge when its set
+// reaches a strong pixel; the first strong pixel on any path from a weak one is reached by
+// links that each have a weak end, so dropping the strong-strong links changes no weak
+// pixel's answer, and on a dense edge map (mostly strong) it drops most of the unions.
 //
 // Only the links a raster scan needs are made (Wu, Otoo and Suzuki's decision tree for
 // 8-connectivity): the pixel above, when a candidate, already joins every other earlier
@@ -70,28 +74,36 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let inner_row = y % p.block_rows != 0u;
     for (var q = 0u; q < 4u; q++) {
         let shift = 8u * q;
-        if (((cur >> shift) & 0xffu) == 0u) {
+        let cls = (cur >> shift) & 0xffu;
+        if (cls == 0u) {
             continue;
         }
+        // The class a neighbour must differ from for its link to count: 2 (strong) where
+        // this pixel is strong, none (4) where it is weak.
+        let skip = select(4u, 2u, cls == 2u);
         let i = id0 + q;
         let above = i - p.stride;
-        if (((up >> shift) & 0xffu) != 0u) {
-            if (!inner_row) {
+        let u = (up >> shift) & 0xffu;
+        if (u != 0u) {
+            if (!inner_row && u != skip) {
                 uf_union(i, above);
             }
             continue;
         }
         let made = inner_row && q > 0u;
-        if (((left >> shift) & 0xffu) != 0u) {
-            if (!made) {
+        let l = (left >> shift) & 0xffu;
+        let ul = (up_left >> shift) & 0xffu;
+        if (l != 0u) {
+            if (!made && l != skip) {
                 uf_union(i, i - 1u);
             }
-        } else if (((up_left >> shift) & 0xffu) != 0u) {
-            if (!made) {
+        } else if (ul != 0u) {
+            if (!made && ul != skip) {
                 uf_union(i, above - 1u);
             }
         }
-        if (((up_right >> shift) & 0xffu) != 0u) {
+        let ur = (up_right >> shift) & 0xffu;
+        if (ur != 0u && ur != skip) {
             uf_union(i, above + 1u);
         }
     }

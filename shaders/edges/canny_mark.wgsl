@@ -1,7 +1,10 @@
-// Canny hysteresis, step 2: every candidate points straight at its root (path compression),
-// and every strong pixel marks its root: bit 2 of the root's state byte says "this set
-// touches a strong pixel", so the whole set is an edge. An invocation owns one state word
-// (four pixels of a row, see canny_nms).
+// Canny hysteresis, step 2: every weak candidate points straight at its root (path
+// compression), and a strong pixel marks its root where the root may be weak: bit 2 of the
+// root's state byte says "this set touches a strong pixel", so the whole set is an edge.
+// A strong pixel that is a root needs no mark (canny_output reads the root's class), nor one
+// whose parent is strong: that parent marks the same root (or is it). So along any chain of
+// strong pixels only the last, whose parent is weak, walks to the root. An invocation owns
+// one state word (four pixels of a row, see canny_nms).
 #import union_find
 
 struct Params {
@@ -37,12 +40,22 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             continue;
         }
         let i = gid.y * p.stride + 4u * k + q;
-        let root = uf_find(i);
-        atomicStore(&parent[i], root);
+        if (s == 1u) {
+            // Weak: canny_output reads its root. Strong pixels' parents are never changed
+            // here, so compressing weak ones races with nothing that matters.
+            atomicStore(&parent[i], uf_find(i));
+            continue;
+        }
+        let up = atomicLoad(&parent[i]);
+        if (up == i || ((atomicLoad(&state[up >> 2u]) >> (8u * (up & 3u))) & 2u) != 0u) {
+            continue;
+        }
+        let root = uf_find(up);
         // Marked once: in a large set most strong pixels find the mark already there, and a
         // read is cheaper than contending for the root's word.
         let bit = 4u << (8u * (root & 3u));
-        if (s == 2u && (atomicLoad(&state[root >> 2u]) & bit) == 0u) {
+        let rs = atomicLoad(&state[root >> 2u]);
+        if ((rs & (bit | (bit >> 1u))) == 0u) {
             atomicOr(&state[root >> 2u], bit);
         }
     }

@@ -258,15 +258,26 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                 // The first link of the raster scan's (see canny_link), made here when it
                 // stays inside this block: the pixel above, else the one to the left, else
                 // the one above left. canny_link makes every other link.
+                // A link between two strong pixels is never made (canny_link says why).
                 var to = id;
                 if (py > by) {
                     let stride = 4u * p.words;
-                    if (((above >> (8u * (c - 1u))) & 3u) != 0u) {
+                    let up = (above >> (8u * (c - 1u))) & 3u;
+                    let left = select(0u, (word >> (8u * (c - 2u))) & 3u, c > 1u);
+                    let up_left = select(0u, (above >> (8u * (c - 2u))) & 3u, c > 1u);
+                    var other = 0u;
+                    if (up != 0u) {
+                        other = up;
                         to = id - stride;
-                    } else if (c > 1u && ((word >> (8u * (c - 2u))) & 3u) != 0u) {
+                    } else if (left != 0u) {
+                        other = left;
                         to = id - 1u;
-                    } else if (c > 1u && ((above >> (8u * (c - 2u))) & 3u) != 0u) {
+                    } else if (up_left != 0u) {
+                        other = up_left;
                         to = id - stride - 1u;
+                    }
+                    if (cls == 2u && other == 2u) {
+                        to = id;
                     }
                 }
                 parent[id] = to;

@@ -1,7 +1,7 @@
-// Canny hysteresis, step 3: a candidate is an edge (255) when its set touches a strong pixel
-// (its root's state byte has bit 2), else 0: cv2.Canny's output, as floats. An invocation
-// owns one state word (four pixels of a row, see canny_nms) and writes its four pixels, as
-// one vec4 where rows start on 16-byte boundaries.
+// Canny hysteresis, step 3: a strong pixel is an edge (255), and a weak one when its set
+// touches a strong pixel (its root is strong or has bit 2), else 0: cv2.Canny's output, as
+// floats. An invocation owns one state word (four pixels of a row, see canny_nms) and
+// writes its four pixels, as one vec4 where rows start on 16-byte boundaries.
 
 struct Params {
     width: u32,
@@ -31,9 +31,12 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     var v = vec4<f32>(0.0);
     if (word != 0u) {
         for (var q = 0u; q < 4u; q++) {
-            if (((word >> (8u * q)) & 3u) != 0u) {
+            let s = (word >> (8u * q)) & 3u;
+            if (s == 2u) {
+                v[q] = 255.0;
+            } else if (s == 1u) {
                 let root = parent[y * p.stride + 4u * k + q];
-                if (((state[root >> 2u] >> (8u * (root & 3u))) & 4u) != 0u) {
+                if (((state[root >> 2u] >> (8u * (root & 3u))) & 6u) != 0u) {
                     v[q] = 255.0;
                 }
             }
