@@ -220,7 +220,7 @@ def fft2(a: Array) -> npt.NDArray[np.complex64]:
 def rfft2(a: Array) -> npt.NDArray[np.complex64]:
     """numpy.fft.rfft2 of a real grey image."""
 def findHomography(srcPoints: Array, dstPoints: Array, method: int = ..., ransacReprojThreshold: float = ..., mask: None = ..., maxIters: int = ..., confidence: float = ...) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.uint8]]:
-    """cv2.findHomography (all points, or RANSAC = 8): (H, inlier mask)."""
+    """cv2.findHomography (all points, RANSAC = 8, or USAC_DEFAULT = 32: LO-RANSAC): (H, inlier mask)."""
 def findFundamentalMat(points1: Array, points2: Array, method: int = ..., ransacReprojThreshold: float = ..., confidence: float = ..., maxIters: int = ..., mask: None = ...) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.uint8]]:
     """cv2.findFundamentalMat (FM_7POINT, FM_8POINT, FM_LMEDS, FM_RANSAC as cv2 chooses them): (F, inlier mask)."""
 def findEssentialMat(points1: Array, points2: Array, cameraMatrix: Array, method: int = ..., prob: float = ..., threshold: float = ..., maxIters: int = ..., mask: None = ...) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.uint8]]:

@@ -128,8 +128,8 @@ pub(crate) fn point_pairs(arr: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<[f
 }
 
 /// cv2.findHomography(srcPoints, dstPoints, method=0, ransacReprojThreshold=3): the 3x3
-/// float64 homography (normalised DLT; method RANSAC (8) samples with a fixed seed) and the
-/// N x 1 uint8 inlier mask. RANSAC solves and scores its samples on the GPU where the
+/// float64 homography (normalised DLT; method RANSAC (8) samples with a fixed seed;
+/// USAC_DEFAULT (32) is LO-RANSAC, as OpenCV's) and the N x 1 uint8 inlier mask. RANSAC solves and scores its samples on the GPU where the
 /// default context is a GPU, and on the host where it is a CPU adapter such as lavapipe (the
 /// faster there); both give the same inliers.
 #[pyfunction]
@@ -155,11 +155,12 @@ pub(crate) fn find_homography<'py>(
             gpucv::geometry::find_homography(&src, &dst).map_err(py_err)?,
             vec![true; src.len()],
         ),
-        8 => {
+        8 | 32 => {
             let params = gpucv::geometry::Ransac {
                 threshold: ransacReprojThreshold,
                 max_iters: maxIters,
                 confidence,
+                local_optimization: method == 32,
                 ..Default::default()
             };
             let gpu = default_gpu()?;
@@ -174,7 +175,7 @@ pub(crate) fn find_homography<'py>(
         }
         _ => {
             return Err(PyValueError::new_err(format!(
-                "findHomography: method {method} is not 0 (all points) or RANSAC (8)"
+                "findHomography: method {method} is not 0 (all points), RANSAC (8) or USAC_DEFAULT (32)"
             )))
         }
     };

@@ -835,3 +835,31 @@ def test_chessboard_calibration_matches_opencv():
     assert not ok and c.shape == (0, 2)
     with pytest.raises(ValueError):
         gpucv.calibrateCamera([obj] * 2, points["left"][:2], (640, 480), None, None)
+
+
+def test_lo_ransac_is_as_accurate_as_opencvs_usac_default():
+    # Noisy pairs (2 px, so a third of the true pairs fall outside the 3 px threshold) with
+    # 20 % outliers: gpucv's LO-RANSAC (USAC_DEFAULT) maps the view's corners at least as
+    # near the truth as cv2's USAC_DEFAULT on average (0.70 against 0.84 px in
+    # benches/ransac_accuracy.py; asked: within 10 % of cv2's), and nearer than plain RANSAC.
+    truth = np.array([[0.9, 0.1, 30.0], [-0.08, 1.05, 12.0], [3e-4, -2e-4, 1.0]])
+    c = np.array([[0, 0, 1], [640, 0, 1], [640, 480, 1], [0, 480, 1]], float).T
+
+    def corner_error(h):
+        a, b = (h / h[2, 2]) @ c, truth @ c
+        return np.mean(np.hypot(*(a[:2] / a[2] - b[:2] / b[2])))
+
+    errs = {"lo": [], "plain": [], "cv2": []}
+    for draw in range(10):
+        rng = np.random.default_rng(draw)
+        src = rng.uniform(0, [640, 480], (500, 2))
+        p = np.c_[src, np.ones(500)] @ truth.T
+        dst = p[:, :2] / p[:, 2:] + rng.normal(0, 2.0, (500, 2))
+        out = rng.random(500) < 0.2
+        dst[out] = rng.uniform(0, [640, 480], (int(out.sum()), 2))
+        errs["lo"].append(corner_error(gpucv.findHomography(src, dst, gpucv.USAC_DEFAULT, 3.0)[0]))
+        errs["plain"].append(corner_error(gpucv.findHomography(src, dst, gpucv.RANSAC, 3.0)[0]))
+        errs["cv2"].append(corner_error(cv2.findHomography(src, dst, cv2.USAC_DEFAULT, 3.0)[0]))
+    lo, plain, ref = (np.mean(errs[k]) for k in ("lo", "plain", "cv2"))
+    assert lo <= 1.1 * ref, (lo, ref)
+    assert lo < plain, (lo, plain)

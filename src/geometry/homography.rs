@@ -5,6 +5,7 @@
 
 use glam::{DMat3, DVec3};
 
+use super::lo::{Family, Scored};
 use super::{mat3, rows};
 use crate::error::{Error, Result};
 
@@ -19,6 +20,11 @@ pub struct Ransac {
     pub confidence: f64,
     /// Seed of the sampler (results are reproducible).
     pub seed: u64,
+    /// LO-RANSAC (OpenCV's `USAC_DEFAULT`): every new best model locally optimised (an inner
+    /// RANSAC of non-minimal samples of its inliers, each refined by iterated least squares,
+    /// see `geometry/lo.rs`) before the search goes on. Off (the default): plain RANSAC, as
+    /// `cv2.RANSAC`. Homographies only; the fundamental and essential RANSACs ignore it.
+    pub local_optimization: bool,
 }
 
 impl Default for Ransac {
@@ -28,6 +34,7 @@ impl Default for Ransac {
             max_iters: 2000,
             confidence: 0.995,
             seed: 0x9e37_79b9_7f4a_7c15,
+            local_optimization: false,
         }
     }
 }
@@ -47,8 +54,9 @@ pub fn find_homography(src: &[[f64; 2]], dst: &[[f64; 2]]) -> Result<[[f64; 3]; 
     Ok(rows(&h))
 }
 
-/// RANSAC: the homography with the most inliers among 4-pair samples, refitted by the DLT on
-/// its inliers; returns it and which pairs are inliers. The CPU twin of
+/// RANSAC: the homography with the most inliers among 4-pair samples (each new best locally
+/// optimised where `params.local_optimization` asks), refitted by the DLT on its inliers;
+/// returns it and which pairs are inliers. The CPU twin of
 /// [`Gpu::find_homography_ransac`](crate::Gpu::find_homography_ransac).
 pub fn find_homography_ransac(
     src: &[[f64; 2]],
@@ -66,18 +74,62 @@ pub fn find_homography_ransac(
     let mut draw = sampler::<4>(n, params.seed);
     let mut stop = Stopping::new(n, 4, params);
     let mut best: Option<DMat3> = None;
+    // LO-RANSAC keeps the locally optimised model of least MSAC cost.
+    let mut best_cost = f64::INFINITY;
+    let mut drawn = 0u64;
     while stop.goes_on() {
         let idx = draw();
+        drawn += 1;
         let Some((s, d)) = usable_sample(src, dst, &idx) else {
             continue;
         };
         let Some(h) = dlt(&s, &d) else { continue };
         if stop.better(count_of(&h)) {
-            best = Some(h);
+            if params.local_optimization {
+                let lo = local_optimisation(src, dst, h, t2, params.seed, drawn);
+                if lo.cost < best_cost {
+                    best_cost = lo.cost;
+                    best = Some(lo.model);
+                }
+                // More inliers, a sooner stop.
+                stop.better(lo.count);
+            } else {
+                best = Some(h);
+            }
         }
     }
     let h = best.ok_or_else(all_degenerate)?;
     Ok(refit(src, dst, h, t2))
+}
+
+/// LO-RANSAC's local optimisation of the best homography so far, `h`, found by the
+/// `drawn`-th sample: the normalised DLT as the least-squares fit, the squared reprojection
+/// error. The cheapest model by MSAC (`h` where none is cheaper), with its inliers.
+pub(crate) fn local_optimisation(
+    src: &[[f64; 2]],
+    dst: &[[f64; 2]],
+    h: DMat3,
+    t2: f64,
+    seed: u64,
+    drawn: u64,
+) -> Scored<DMat3> {
+    let fit = |idx: &[usize]| -> Option<DMat3> {
+        let s: Points = idx.iter().map(|&i| src[i]).collect();
+        let d: Points = idx.iter().map(|&i| dst[i]).collect();
+        if collinear(&s) || collinear(&d) {
+            return None;
+        }
+        dlt(&s, &d)
+    };
+    let err2 = |h: &DMat3, i: usize| reproj_err2(h, src[i], dst[i]);
+    let family = Family {
+        pairs: src.len(),
+        least: 4,
+        minimal: 4,
+        fit: &fit,
+        err2: &err2,
+    };
+    family.optimise(h, t2, seed ^ drawn.wrapping_mul(0x9e37_79b9_7f4a_7c15))
 }
 
 /// The checks of both RANSACs: the pairs, the settings, and points that determine a homography.

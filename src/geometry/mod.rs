@@ -18,6 +18,7 @@ mod essential;
 mod fundamental;
 mod homography;
 mod lm;
+mod lo;
 mod ransac;
 mod rectify;
 

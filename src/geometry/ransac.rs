@@ -17,7 +17,8 @@ use glam::DMat3;
 use super::essential::{self, Essential};
 use super::fundamental::{self, Fundamental};
 use super::homography::{
-    all_degenerate, check_ransac, refit, sampler, usable_sample, Ransac, Stopping,
+    all_degenerate, check_ransac, local_optimisation, refit, sampler, usable_sample, Ransac,
+    Stopping,
 };
 use std::sync::Arc;
 
@@ -38,7 +39,8 @@ impl Gpu {
     /// `cv2.findHomography(src, dst, RANSAC, threshold)` with the samples' hypotheses solved
     /// and scored on the GPU, in batches of 64, 128, 256... samples (one submission each)
     /// until the adaptive stop is reached: the homography (row-major, H[2][2] = 1) and which
-    /// pairs are its inliers. The same errors as the CPU twin.
+    /// pairs are its inliers. With `params.local_optimization` (LO-RANSAC) each new best is
+    /// locally optimised on the host as the twin does it. The same errors as the CPU twin.
     pub fn find_homography_ransac(
         &self,
         src: &[[f64; 2]],
@@ -63,7 +65,9 @@ impl Gpu {
         // RANSAC's stop replayed over each batch's scores in drawing order: the first batch
         // is small (a few dozen samples often suffice), the later ones double.
         let mut stop = Stopping::new(n, 4, params);
-        let mut best: Option<[[f32; 4]; 3]> = None;
+        let t2d = params.threshold * params.threshold;
+        let mut best: Option<DMat3> = None;
+        let mut best_cost = f64::INFINITY;
         let (mut start, mut batch) = (0usize, FIRST_BATCH);
         while start < samples.len() && stop.wants_more() {
             let end = (start + batch).min(samples.len());
@@ -85,26 +89,44 @@ impl Gpu {
                     continue;
                 }
                 if stop.better(counts[k].to_bits() as usize) {
-                    best = Some([hyp[3 * k], hyp[3 * k + 1], hyp[3 * k + 2]]);
+                    let h = hypothesis(hyp[3 * k], hyp[3 * k + 1], hyp[3 * k + 2]);
+                    if params.local_optimization {
+                        // On the host, as the twin: the sample's place in drawing order
+                        // seeds the inner samples.
+                        let drawn = (start + k + 1) as u64;
+                        let lo = local_optimisation(src, dst, h, t2d, params.seed, drawn);
+                        if lo.cost < best_cost {
+                            best_cost = lo.cost;
+                            best = Some(lo.model);
+                        }
+                        stop.better(lo.count);
+                    } else {
+                        best = Some(h);
+                    }
                 }
             }
             start = end;
             batch *= 2;
         }
-        let [a, b, c] = best.ok_or_else(all_degenerate)?;
-        let h = DMat3::from_cols_array(&[
-            f64::from(a[0]),
-            f64::from(a[3]),
-            f64::from(b[2]),
-            f64::from(a[1]),
-            f64::from(b[0]),
-            f64::from(b[3]),
-            f64::from(a[2]),
-            f64::from(b[1]),
-            f64::from(c[0]),
-        ]);
-        Ok(refit(src, dst, h, params.threshold * params.threshold))
+        let h = best.ok_or_else(all_degenerate)?;
+        Ok(refit(src, dst, h, t2d))
     }
+}
+
+/// A homography of the hypothesis kernel (three vec4s: h00 h01 h02 h10, h11 h12 h20 h21,
+/// h22 and its flag), as a matrix.
+fn hypothesis(a: [f32; 4], b: [f32; 4], c: [f32; 4]) -> DMat3 {
+    DMat3::from_cols_array(&[
+        f64::from(a[0]),
+        f64::from(a[3]),
+        f64::from(b[2]),
+        f64::from(a[1]),
+        f64::from(b[0]),
+        f64::from(b[3]),
+        f64::from(a[2]),
+        f64::from(b[1]),
+        f64::from(c[0]),
+    ])
 }
 
 impl Gpu {

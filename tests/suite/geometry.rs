@@ -793,3 +793,79 @@ fn ransac_on_the_gpu_finds_the_cpu_twins_inliers() {
         .unwrap_err();
     assert!(e.to_string().contains("four"), "{e}");
 }
+
+/// LO-RANSAC (`Ransac::local_optimization`, Python's USAC_DEFAULT) against plain RANSAC on
+/// noisy pairs: 500 pairs of a 640x480 view, Gaussian noise of 2 px (so a third of the true
+/// pairs fall outside the 3 px threshold), 20 % outliers anywhere in the view, eight draws.
+/// Plain RANSAC keeps the 4-pair sample with the most inliers, and that count is a noisy
+/// measure here; LO's least-squares models put the view's corners nearer the truth (here
+/// 0.66 against 0.97 px mean; the test asks for 15 % better), on the GPU path as in the twin,
+/// the same from the same seed. `benches/ransac_accuracy.py` sets them beside OpenCV's.
+#[test]
+fn lo_ransac_beats_plain_ransac_on_noisy_pairs() {
+    let g = crate::common::gpu();
+    let h_true = [[0.9, 0.1, 30.0], [-0.08, 1.05, 12.0], [3e-4, -2e-4, 1.0]];
+    let corners = [[0.0, 0.0], [640.0, 0.0], [640.0, 480.0], [0.0, 480.0]];
+    let corner_error = |h: &[[f64; 3]; 3]| {
+        corners
+            .iter()
+            .map(|&c| {
+                let (a, b) = (apply_homography(h, c), apply_homography(&h_true, c));
+                (a[0] - b[0]).hypot(a[1] - b[1])
+            })
+            .sum::<f64>()
+            / 4.0
+    };
+    let plain = Ransac::default();
+    let lo = Ransac {
+        local_optimization: true,
+        ..Ransac::default()
+    };
+    let (mut e_plain, mut e_lo, mut e_gpu) = (0.0, 0.0, 0.0);
+    for draw in 0..8u64 {
+        let mut s = 777 + draw;
+        let mut rnd = move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((s >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        };
+        let n = 500;
+        let src: Vec<[f64; 2]> = (0..n).map(|_| [640.0 * rnd(), 480.0 * rnd()]).collect();
+        let dst: Vec<[f64; 2]> = src
+            .iter()
+            .map(|&p| {
+                if rnd() < 0.2 {
+                    return [640.0 * rnd(), 480.0 * rnd()];
+                }
+                let q = apply_homography(&h_true, p);
+                // Box-Muller: two normal deviates of 2 px.
+                let (r, a) = (
+                    (-2.0 * rnd().ln()).sqrt() * 2.0,
+                    std::f64::consts::TAU * rnd(),
+                );
+                [q[0] + r * a.cos(), q[1] + r * a.sin()]
+            })
+            .collect();
+        let (hp, _) = find_homography_ransac(&src, &dst, &plain).unwrap();
+        let (hl, ml) = find_homography_ransac(&src, &dst, &lo).unwrap();
+        let (hg, _) = g.find_homography_ransac(&src, &dst, &lo).unwrap();
+        assert_eq!(
+            find_homography_ransac(&src, &dst, &lo).unwrap(),
+            (hl, ml),
+            "draw {draw}: LO is not reproducible"
+        );
+        e_plain += corner_error(&hp) / 8.0;
+        e_lo += corner_error(&hl) / 8.0;
+        e_gpu += corner_error(&hg) / 8.0;
+    }
+    println!("mean corner error: plain {e_plain:.3} px, LO {e_lo:.3} px, LO on the GPU path {e_gpu:.3} px");
+    assert!(
+        e_lo <= 0.85 * e_plain,
+        "LO {e_lo} px against plain {e_plain}"
+    );
+    assert!(
+        e_gpu <= 0.85 * e_plain,
+        "GPU LO {e_gpu} px against plain {e_plain}"
+    );
+}

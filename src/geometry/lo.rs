@@ -1,0 +1,120 @@
+//! LO-RANSAC's local optimisation (Chum, Matas and Kittler 2003; the LO+ of Lebeda, Matas and
+//! Chum 2012), which OpenCV's `USAC_DEFAULT` also runs: each new best model of a RANSAC is
+//! improved before the search goes on, by an inner RANSAC over its inliers with non-minimal
+//! samples, each fit followed by iterated least squares at a threshold shrinking from
+//! [`WIDEN`] times the RANSAC's down to it. Models are ranked by the truncated quadratic cost
+//! (MSAC: each pair's squared error, at most the threshold's square), not the inlier count:
+//! with noisy pairs the count favours models that take in outliers at the threshold's edge.
+//! The improved model usually counts more inliers too, so the adaptive stop comes sooner. A
+//! model family supplies its least-squares fit and its error; everything else is here.
+
+/// Samples of the inner RANSAC.
+const INNER_SAMPLES: usize = 10;
+/// Least-squares rounds of one iterated fit, the threshold shrinking linearly.
+const ROUNDS: usize = 4;
+/// The first round's threshold, times the RANSAC's.
+const WIDEN: f64 = 3.0;
+
+/// A model family's part: its least-squares fit to pairs (`None` where they are degenerate)
+/// and its squared error on pair `i`.
+pub(crate) struct Family<'a, M> {
+    pub pairs: usize,
+    /// The least pairs a least-squares fit takes.
+    pub least: usize,
+    /// The RANSAC's minimal sample.
+    pub minimal: usize,
+    pub fit: &'a dyn Fn(&[usize]) -> Option<M>,
+    pub err2: &'a dyn Fn(&M, usize) -> f64,
+}
+
+/// A model with its MSAC cost and inlier count at the RANSAC's threshold.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Scored<M> {
+    pub model: M,
+    pub cost: f64,
+    pub count: usize,
+}
+
+impl<M: Copy> Family<'_, M> {
+    fn inliers(&self, m: &M, t2: f64) -> Vec<usize> {
+        (0..self.pairs)
+            .filter(|&i| (self.err2)(m, i) <= t2)
+            .collect()
+    }
+
+    /// `m` with its MSAC cost and inliers at `t2`.
+    pub(crate) fn score(&self, m: M, t2: f64) -> Scored<M> {
+        let (mut cost, mut count) = (0.0, 0);
+        for i in 0..self.pairs {
+            let e = (self.err2)(&m, i);
+            if e <= t2 {
+                cost += e;
+                count += 1;
+            } else {
+                cost += t2;
+            }
+        }
+        Scored {
+            model: m,
+            cost,
+            count,
+        }
+    }
+
+    /// Iterated least squares from `m`: each round refits on the pairs within the round's
+    /// threshold of the last fit. The cheapest of them by MSAC at `t2`.
+    fn iterate(&self, m: M, t2: f64) -> Scored<M> {
+        let mut best = self.score(m, t2);
+        let mut cur = m;
+        for r in 0..ROUNDS {
+            let k = WIDEN - (WIDEN - 1.0) * r as f64 / (ROUNDS - 1) as f64;
+            let within = self.inliers(&cur, t2 * k * k);
+            if within.len() < self.least {
+                break;
+            }
+            let Some(next) = (self.fit)(&within) else {
+                break;
+            };
+            cur = next;
+            let s = self.score(cur, t2);
+            if s.cost < best.cost {
+                best = s;
+            }
+        }
+        best
+    }
+
+    /// The local optimisation of `model`: the cheapest model found by MSAC at `t2` (`model`
+    /// itself where nothing beats it). `seed` drives the inner samples (the same seed, the
+    /// same result).
+    pub(crate) fn optimise(&self, model: M, t2: f64, seed: u64) -> Scored<M> {
+        let mut best = self.iterate(model, t2);
+        let inl = self.inliers(&model, t2);
+        let size = (inl.len() / 2).min(7 * self.minimal);
+        if size < self.least {
+            return best;
+        }
+        let mut rng = seed | 1;
+        let mut pick = vec![0usize; size];
+        for _ in 0..INNER_SAMPLES {
+            // A uniform sample of `size` of the inliers (partial Fisher-Yates on a copy).
+            let mut pool = inl.clone();
+            for (j, slot) in pick.iter_mut().enumerate() {
+                rng ^= rng << 13;
+                rng ^= rng >> 7;
+                rng ^= rng << 17;
+                let k = j + (rng % (pool.len() - j) as u64) as usize;
+                pool.swap(j, k);
+                *slot = pool[j];
+            }
+            let Some(fit) = (self.fit)(&pick) else {
+                continue;
+            };
+            let s = self.iterate(fit, t2);
+            if s.cost < best.cost {
+                best = s;
+            }
+        }
+        best
+    }
+}
