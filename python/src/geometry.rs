@@ -193,8 +193,9 @@ pub(crate) fn find_homography<'py>(
 /// to 3, every pair an inlier); FM_8POINT the 8-point fit of all pairs; FM_RANSAC with 15
 /// pairs or more RANSAC (on the GPU where the default context is a GPU, on the host where it
 /// is a CPU adapter such as lavapipe; both give the same inliers); anything else (FM_LMEDS,
-/// FM_7POINT with more than seven pairs, RANSAC with fewer than 15) LMedS. RANSAC's and
-/// LMedS's models are refitted on their inliers by the 8-point algorithm.
+/// FM_7POINT with more than seven pairs, RANSAC with fewer than 15) LMedS. USAC_DEFAULT (32)
+/// is FM_RANSAC as LO-RANSAC. RANSAC's and LMedS's models are refitted on their inliers by
+/// the 8-point algorithm.
 #[pyfunction]
 #[pyo3(name = "findFundamentalMat", signature = (points1, points2, method=8, ransacReprojThreshold=3.0, confidence=0.99, maxIters=1000, mask=None))]
 #[allow(non_snake_case, clippy::too_many_arguments)]
@@ -214,9 +215,9 @@ pub(crate) fn find_fundamental_mat<'py>(
         point_pairs(points1, "findFundamentalMat")?,
         point_pairs(points2, "findFundamentalMat")?,
     );
-    if ![1, 2, 4, 8].contains(&method) {
+    if ![1, 2, 4, 8, 32].contains(&method) {
         return Err(PyValueError::new_err(format!(
-            "findFundamentalMat: method {method} is not FM_7POINT (1), FM_8POINT (2), FM_LMEDS (4) or FM_RANSAC (8)"
+            "findFundamentalMat: method {method} is not FM_7POINT (1), FM_8POINT (2), FM_LMEDS (4), FM_RANSAC (8) or USAC_DEFAULT (32)"
         )));
     }
     let params = geo::Ransac {
@@ -227,6 +228,7 @@ pub(crate) fn find_fundamental_mat<'py>(
         },
         max_iters: maxIters,
         confidence,
+        local_optimization: method == 32,
         ..geo::Ransac::fundamental()
     };
     let (models, inliers) = if p1.len() == 7 && p2.len() == 7 {
@@ -241,7 +243,7 @@ pub(crate) fn find_fundamental_mat<'py>(
         let gpu = default_gpu()?;
         let (f, m) = py
             .detach(|| {
-                if method == 8 && p1.len() >= 15 {
+                if (method == 8 || method == 32) && p1.len() >= 15 {
                     if gpu.is_cpu() {
                         geo::find_fundamental_ransac(&p1, &p2, &params)
                     } else {

@@ -863,3 +863,28 @@ def test_lo_ransac_is_as_accurate_as_opencvs_usac_default():
     lo, plain, ref = (np.mean(errs[k]) for k in ("lo", "plain", "cv2"))
     assert lo <= 1.1 * ref, (lo, ref)
     assert lo < plain, (lo, plain)
+
+
+def test_lo_ransac_for_f_is_as_accurate_as_opencvs_usac_default():
+    # The rig of two_view_points with 1 px of noise in both views and half of the second
+    # view's points anywhere: FM_RANSAC's 7-point models fit poorly under this noise, and
+    # gpucv's LO-RANSAC (USAC_DEFAULT) brings the exact pairs' mean epipolar distance to cv2's
+    # USAC_DEFAULT's (0.27 against 0.31 px in benches/ransac_accuracy.py --model fundamental;
+    # asked: within 10 %) and under plain RANSAC's.
+    dist = {"lo": [], "plain": [], "cv2": []}
+    for draw in range(10):
+        rng = np.random.default_rng(draw)
+        p1, p2, _ = two_view_points(500, 40 + draw)
+        q1, q2 = p1 + rng.normal(0, 1.0, p1.shape), p2 + rng.normal(0, 1.0, p2.shape)
+        out = rng.random(500) < 0.5
+        q2[out] = rng.uniform(0, [1280, 960], (int(out.sum()), 2))
+        for key, f in (
+            ("lo", gpucv.findFundamentalMat(q1, q2, gpucv.USAC_DEFAULT, 3.0, 0.99, 1000)[0]),
+            ("plain", gpucv.findFundamentalMat(q1, q2, gpucv.FM_RANSAC, 3.0, 0.99, 1000)[0]),
+            ("cv2", cv2.findFundamentalMat(q1, q2, cv2.USAC_DEFAULT, 3.0, 0.99, 1000)[0]),
+        ):
+            d = epipolar_distance(f[:3], p1, p2)
+            dist[key].append(np.mean(d))
+    lo, plain, ref = (np.mean(dist[k]) for k in ("lo", "plain", "cv2"))
+    assert lo <= 1.1 * ref, (lo, ref)
+    assert lo < plain, (lo, plain)

@@ -15,6 +15,7 @@ use glam::{DMat3, DVec3};
 use super::homography::{
     any_three_collinear, jacobi, normalizer, sampler, usable_sample, Ransac, Stopping,
 };
+use super::lo::{Best, Family, Scored};
 use super::{mat3, rows};
 use crate::error::{Error, Result};
 
@@ -67,7 +68,8 @@ pub fn fundamental_8point(p1: &[[f64; 2]], p2: &[[f64; 2]]) -> Result<Fundamenta
 }
 
 /// RANSAC (`cv2.findFundamentalMat(p1, p2, FM_RANSAC, threshold, confidence, maxIters)`):
-/// the model with the most inliers among the 7-point solutions of 7-pair samples, then
+/// the model with the most inliers among the 7-point solutions of 7-pair samples (each new
+/// best locally optimised where `params.local_optimization` asks: LO-RANSAC), then
 /// refitted by the 8-point algorithm on its inliers while that keeps or gains inliers (OpenCV
 /// stops at the sample's model); returns it and which pairs are inliers. The CPU twin of
 /// [`Gpu::find_fundamental_ransac`](crate::Gpu::find_fundamental_ransac).
@@ -81,8 +83,10 @@ pub fn find_fundamental_ransac(
     let t2 = params.threshold * params.threshold;
     let mut draw = sampler::<7>(n, params.seed);
     let mut stop = Stopping::new(n, 7, params);
-    let mut best: Option<DMat3> = None;
+    let mut best = Best::new();
+    let mut drawn = 0u64;
     while stop.goes_on() {
+        drawn += 1;
         let Some((s, d)) = usable_sample(p1, p2, &draw()) else {
             continue;
         };
@@ -91,12 +95,41 @@ pub fn find_fundamental_ransac(
                 .filter(|&i| epipolar_err2(&f, p1[i], p2[i]) <= t2)
                 .count();
             if stop.better(count) {
-                best = Some(f);
+                best.found(f, &mut stop, params.local_optimization, |f| {
+                    local_optimisation(p1, p2, f, t2, params.seed, drawn)
+                });
             }
         }
     }
-    let f = best.ok_or_else(all_degenerate)?;
+    let f = best.model.ok_or_else(all_degenerate)?;
     Ok(refit(p1, p2, f, t2))
+}
+
+/// LO-RANSAC's local optimisation of the best fundamental matrix so far, `f`, found by the
+/// `drawn`-th sample: the normalised 8-point fit as the least-squares fit, OpenCV's error.
+/// The cheapest model by MSAC (`f` where none is cheaper), with its inliers.
+pub(crate) fn local_optimisation(
+    p1: &[[f64; 2]],
+    p2: &[[f64; 2]],
+    f: DMat3,
+    t2: f64,
+    seed: u64,
+    drawn: u64,
+) -> Scored<DMat3> {
+    let fit = |idx: &[usize]| -> Option<DMat3> {
+        let a: Vec<[f64; 2]> = idx.iter().map(|&i| p1[i]).collect();
+        let b: Vec<[f64; 2]> = idx.iter().map(|&i| p2[i]).collect();
+        eight_point(&a, &b)
+    };
+    let err2 = |f: &DMat3, i: usize| epipolar_err2(f, p1[i], p2[i]);
+    let family = Family {
+        pairs: p1.len(),
+        least: 8,
+        minimal: 7,
+        fit: &fit,
+        err2: &err2,
+    };
+    family.optimise(f, t2, seed, drawn)
 }
 
 /// LMedS (`cv2.findFundamentalMat(p1, p2, FM_LMEDS, 0, confidence, maxIters)`): the 7-point

@@ -5,7 +5,7 @@
 
 use glam::{DMat3, DVec3};
 
-use super::lo::{Family, Scored};
+use super::lo::{Best, Family, Scored};
 use super::{mat3, rows};
 use crate::error::{Error, Result};
 
@@ -23,7 +23,7 @@ pub struct Ransac {
     /// LO-RANSAC (OpenCV's `USAC_DEFAULT`): every new best model locally optimised (an inner
     /// RANSAC of non-minimal samples of its inliers, each refined by iterated least squares,
     /// see `geometry/lo.rs`) before the search goes on. Off (the default): plain RANSAC, as
-    /// `cv2.RANSAC`. Homographies only; the fundamental and essential RANSACs ignore it.
+    /// `cv2.RANSAC`. Homographies and fundamental matrices; the essential RANSAC ignores it.
     pub local_optimization: bool,
 }
 
@@ -73,9 +73,7 @@ pub fn find_homography_ransac(
     };
     let mut draw = sampler::<4>(n, params.seed);
     let mut stop = Stopping::new(n, 4, params);
-    let mut best: Option<DMat3> = None;
-    // LO-RANSAC keeps the locally optimised model of least MSAC cost.
-    let mut best_cost = f64::INFINITY;
+    let mut best = Best::new();
     let mut drawn = 0u64;
     while stop.goes_on() {
         let idx = draw();
@@ -85,20 +83,12 @@ pub fn find_homography_ransac(
         };
         let Some(h) = dlt(&s, &d) else { continue };
         if stop.better(count_of(&h)) {
-            if params.local_optimization {
-                let lo = local_optimisation(src, dst, h, t2, params.seed, drawn);
-                if lo.cost < best_cost {
-                    best_cost = lo.cost;
-                    best = Some(lo.model);
-                }
-                // More inliers, a sooner stop.
-                stop.better(lo.count);
-            } else {
-                best = Some(h);
-            }
+            best.found(h, &mut stop, params.local_optimization, |h| {
+                local_optimisation(src, dst, h, t2, params.seed, drawn)
+            });
         }
     }
-    let h = best.ok_or_else(all_degenerate)?;
+    let h = best.model.ok_or_else(all_degenerate)?;
     Ok(refit(src, dst, h, t2))
 }
 
@@ -129,7 +119,7 @@ pub(crate) fn local_optimisation(
         fit: &fit,
         err2: &err2,
     };
-    family.optimise(h, t2, seed ^ drawn.wrapping_mul(0x9e37_79b9_7f4a_7c15))
+    family.optimise(h, t2, seed, drawn)
 }
 
 /// The checks of both RANSACs: the pairs, the settings, and points that determine a homography.
@@ -243,14 +233,24 @@ impl Stopping {
             return false;
         }
         self.best = Some(count);
+        self.need_for(count);
+        true
+    }
+
+    /// The samples needed where the best model has `count` inliers, without making `count`
+    /// the bar that later samples must pass: LO-RANSAC stops on its optimised models'
+    /// inliers, but keeps comparing samples with samples (an optimised model counts more
+    /// inliers than any raw sample's, and were it the bar, no later sample would be
+    /// optimised).
+    pub(crate) fn need_for(&mut self, count: usize) {
         let w = count as f64 / self.n as f64;
         let p_fail = 1.0 - w.powi(self.sample);
-        self.needed = if p_fail <= 0.0 {
+        let needed = if p_fail <= 0.0 {
             0.0
         } else {
             ((1.0 - self.confidence).ln() / p_fail.ln()).ceil()
         };
-        true
+        self.needed = self.needed.min(needed);
     }
 }
 

@@ -8,6 +8,8 @@
 //! The improved model usually counts more inliers too, so the adaptive stop comes sooner. A
 //! model family supplies its least-squares fit and its error; everything else is here.
 
+use super::homography::Stopping;
+
 /// Samples of the inner RANSAC.
 const INNER_SAMPLES: usize = 10;
 /// Least-squares rounds of one iterated fit, the threshold shrinking linearly.
@@ -84,17 +86,17 @@ impl<M: Copy> Family<'_, M> {
         best
     }
 
-    /// The local optimisation of `model`: the cheapest model found by MSAC at `t2` (`model`
-    /// itself where nothing beats it). `seed` drives the inner samples (the same seed, the
-    /// same result).
-    pub(crate) fn optimise(&self, model: M, t2: f64, seed: u64) -> Scored<M> {
+    /// The local optimisation of `model`, the RANSAC's new best found by its `drawn`-th
+    /// sample: the cheapest model found by MSAC at `t2` (`model` itself where nothing beats
+    /// it). The seed and `drawn` drive the inner samples (the same pair, the same result).
+    pub(crate) fn optimise(&self, model: M, t2: f64, seed: u64, drawn: u64) -> Scored<M> {
         let mut best = self.iterate(model, t2);
         let inl = self.inliers(&model, t2);
         let size = (inl.len() / 2).min(7 * self.minimal);
         if size < self.least {
             return best;
         }
-        let mut rng = seed | 1;
+        let mut rng = (seed ^ drawn.wrapping_mul(0x9e37_79b9_7f4a_7c15)) | 1;
         let mut pick = vec![0usize; size];
         for _ in 0..INNER_SAMPLES {
             // A uniform sample of `size` of the inliers (partial Fisher-Yates on a copy).
@@ -116,5 +118,44 @@ impl<M: Copy> Family<'_, M> {
             }
         }
         best
+    }
+}
+
+/// The best model of a RANSAC so far: as plain RANSAC keeps it (the last sample model that
+/// raised the inlier count) or as LO-RANSAC does (the locally optimised model of least MSAC
+/// cost).
+pub(crate) struct Best<M> {
+    pub model: Option<M>,
+    cost: f64,
+}
+
+impl<M: Copy> Best<M> {
+    pub(crate) fn new() -> Best<M> {
+        Best {
+            model: None,
+            cost: f64::INFINITY,
+        }
+    }
+
+    /// `model` raised the samples' inlier count (`stop.better` said so): kept, or with `lo`
+    /// its local optimisation (`optimise`) where that is cheaper than the best so far; the
+    /// stop then comes as soon as the best optimised model's inliers allow.
+    pub(crate) fn found(
+        &mut self,
+        model: M,
+        stop: &mut Stopping,
+        lo: bool,
+        optimise: impl FnOnce(M) -> Scored<M>,
+    ) {
+        if !lo {
+            self.model = Some(model);
+            return;
+        }
+        let s = optimise(model);
+        if s.cost < self.cost {
+            self.cost = s.cost;
+            self.model = Some(s.model);
+            stop.need_for(s.count);
+        }
     }
 }

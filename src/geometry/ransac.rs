@@ -20,6 +20,7 @@ use super::homography::{
     all_degenerate, check_ransac, local_optimisation, refit, sampler, usable_sample, Ransac,
     Stopping,
 };
+use super::lo::Best;
 use std::sync::Arc;
 
 use crate::error::Result;
@@ -66,8 +67,7 @@ impl Gpu {
         // is small (a few dozen samples often suffice), the later ones double.
         let mut stop = Stopping::new(n, 4, params);
         let t2d = params.threshold * params.threshold;
-        let mut best: Option<DMat3> = None;
-        let mut best_cost = f64::INFINITY;
+        let mut best = Best::new();
         let (mut start, mut batch) = (0usize, FIRST_BATCH);
         while start < samples.len() && stop.wants_more() {
             let end = (start + batch).min(samples.len());
@@ -90,25 +90,18 @@ impl Gpu {
                 }
                 if stop.better(counts[k].to_bits() as usize) {
                     let h = hypothesis(hyp[3 * k], hyp[3 * k + 1], hyp[3 * k + 2]);
-                    if params.local_optimization {
-                        // On the host, as the twin: the sample's place in drawing order
-                        // seeds the inner samples.
-                        let drawn = (start + k + 1) as u64;
-                        let lo = local_optimisation(src, dst, h, t2d, params.seed, drawn);
-                        if lo.cost < best_cost {
-                            best_cost = lo.cost;
-                            best = Some(lo.model);
-                        }
-                        stop.better(lo.count);
-                    } else {
-                        best = Some(h);
-                    }
+                    // Locally optimised on the host, as the twin: the sample's place in
+                    // drawing order seeds the inner samples.
+                    let drawn = (start + k + 1) as u64;
+                    best.found(h, &mut stop, params.local_optimization, |h| {
+                        local_optimisation(src, dst, h, t2d, params.seed, drawn)
+                    });
                 }
             }
             start = end;
             batch *= 2;
         }
-        let h = best.ok_or_else(all_degenerate)?;
+        let h = best.model.ok_or_else(all_degenerate)?;
         Ok(refit(src, dst, h, t2d))
     }
 }
@@ -133,8 +126,10 @@ impl Gpu {
     /// `cv2.findFundamentalMat(p1, p2, FM_RANSAC, threshold, confidence, maxIters)` with the
     /// samples' 7-point models solved and scored on the GPU, in batches of 64, 128, 256...
     /// samples (one submission each) until the adaptive stop is reached, then refitted on the
-    /// host as the CPU twin [`find_fundamental_ransac`](super::find_fundamental_ransac) does:
-    /// F (row-major) and which pairs are its inliers. The same errors as the twin.
+    /// host as the CPU twin [`find_fundamental_ransac`](super::find_fundamental_ransac) does
+    /// (with `params.local_optimization`, each new best locally optimised on the host as the
+    /// twin does it): F (row-major) and which pairs are its inliers. The same errors as the
+    /// twin.
     pub fn find_fundamental_ransac(
         &self,
         p1: &[[f64; 2]],
@@ -154,9 +149,10 @@ impl Gpu {
             })
             .collect();
         let pairs_img = pairs_image(self, p1, p2)?;
-        let t2 = (params.threshold * params.threshold) as f32;
+        let t2d = params.threshold * params.threshold;
+        let t2 = t2d as f32;
         let mut stop = Stopping::new(n, 7, params);
-        let mut best: Option<[[f32; 4]; 3]> = None;
+        let mut best = Best::new();
         let (mut start, mut batch) = (0usize, FIRST_BATCH);
         while start < samples.len() && stop.wants_more() {
             let end = (start + batch).min(samples.len());
@@ -180,22 +176,21 @@ impl Gpu {
                         continue;
                     }
                     if stop.better(counts[m].to_bits() as usize) {
-                        best = Some([hyp[3 * m], hyp[3 * m + 1], hyp[3 * m + 2]]);
+                        let (a, b, c) = (hyp[3 * m], hyp[3 * m + 1], hyp[3 * m + 2]);
+                        let f = [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3], c[0]];
+                        let f = DMat3::from_cols_array(&f.map(f64::from)).transpose();
+                        let drawn = (start + k + 1) as u64;
+                        best.found(f, &mut stop, params.local_optimization, |f| {
+                            fundamental::local_optimisation(p1, p2, f, t2d, params.seed, drawn)
+                        });
                     }
                 }
             }
             start = end;
             batch *= 2;
         }
-        let [a, b, c] = best.ok_or_else(fundamental::all_degenerate)?;
-        let f = [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3], c[0]].map(f64::from);
-        let f = DMat3::from_cols_array(&f).transpose();
-        Ok(fundamental::refit(
-            p1,
-            p2,
-            f,
-            params.threshold * params.threshold,
-        ))
+        let f = best.model.ok_or_else(fundamental::all_degenerate)?;
+        Ok(fundamental::refit(p1, p2, f, t2d))
     }
 }
 

@@ -376,3 +376,61 @@ fn essential_matrices_and_the_pose_come_back() {
     let flat = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0]];
     assert!(find_essential_ransac(&rig.p1, &p2, &flat, &Ransac::essential()).is_err());
 }
+
+/// LO-RANSAC (`Ransac::local_optimization`, Python's USAC_DEFAULT) against plain RANSAC for F
+/// on noisy pairs: 500 pairs of the rig, Gaussian noise of 1 px in both views, half of the
+/// second view's points replaced by points anywhere in it, eight draws, OpenCV's F settings
+/// (3 px, 0.99, 1,000 samples). A 7-pair sample's model is a poor fit under this noise, and
+/// the most inliers a poor measure; LO's 8-point fits on inliers bring the exact pairs'
+/// epipolar distance down (here 0.26 against 0.67 px mean: the test asks for 40 % better
+/// than plain), on the GPU path too.
+#[test]
+fn lo_ransac_beats_plain_ransac_for_f_on_noisy_pairs() {
+    let g = crate::common::gpu();
+    let plain = Ransac::fundamental();
+    let lo = Ransac {
+        local_optimization: true,
+        ..Ransac::fundamental()
+    };
+    let (mut e_plain, mut e_lo, mut e_gpu) = (0.0, 0.0, 0.0);
+    for draw in 0..8u64 {
+        let rig = rig(500, 91 + draw);
+        let mut rnd = lcg(5 + draw);
+        // Box-Muller: normal deviates of 1 px.
+        let mut noisy = |p: [f64; 2]| {
+            let (r, a) = (
+                (-2.0 * (rnd() + 1e-12).ln()).sqrt(),
+                std::f64::consts::TAU * rnd(),
+            );
+            [p[0] + r * a.cos(), p[1] + r * a.sin()]
+        };
+        let q1: Vec<[f64; 2]> = rig.p1.iter().map(|&p| noisy(p)).collect();
+        let q2: Vec<[f64; 2]> = rig.p2.iter().map(|&p| noisy(p)).collect();
+        let mut rnd = lcg(17 + draw);
+        let q2: Vec<[f64; 2]> = q2
+            .into_iter()
+            .map(|p| {
+                if rnd() < 0.5 {
+                    [1280.0 * rnd(), 960.0 * rnd()]
+                } else {
+                    p
+                }
+            })
+            .collect();
+        let (fp, _) = find_fundamental_ransac(&q1, &q2, &plain).unwrap();
+        let (fl, _) = find_fundamental_ransac(&q1, &q2, &lo).unwrap();
+        let (fg, _) = g.find_fundamental_ransac(&q1, &q2, &lo).unwrap();
+        e_plain += mean_distance(&fp, &rig) / 8.0;
+        e_lo += mean_distance(&fl, &rig) / 8.0;
+        e_gpu += mean_distance(&fg, &rig) / 8.0;
+    }
+    println!("exact pairs' mean epipolar distance: plain {e_plain:.3} px, LO {e_lo:.3} px, LO on the GPU path {e_gpu:.3} px");
+    assert!(
+        e_lo <= 0.6 * e_plain,
+        "LO {e_lo} px against plain {e_plain}"
+    );
+    assert!(
+        e_gpu <= 0.6 * e_plain,
+        "GPU LO {e_gpu} px against plain {e_plain}"
+    );
+}

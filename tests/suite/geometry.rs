@@ -799,7 +799,7 @@ fn ransac_on_the_gpu_finds_the_cpu_twins_inliers() {
 /// pairs fall outside the 3 px threshold), 20 % outliers anywhere in the view, eight draws.
 /// Plain RANSAC keeps the 4-pair sample with the most inliers, and that count is a noisy
 /// measure here; LO's least-squares models put the view's corners nearer the truth (here
-/// 0.66 against 0.97 px mean; the test asks for 15 % better), on the GPU path as in the twin,
+/// 0.65 against 0.97 px mean; the test asks for 15 % better), on the GPU path as in the twin,
 /// the same from the same seed. `benches/ransac_accuracy.py` sets them beside OpenCV's.
 #[test]
 fn lo_ransac_beats_plain_ransac_on_noisy_pairs() {
