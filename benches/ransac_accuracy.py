@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """RANSAC accuracy and time: gpucv's RANSAC and LO-RANSAC (USAC_DEFAULT) against OpenCV's
-RANSAC, USAC_DEFAULT and USAC_MAGSAC on the same synthetic pairs, for homographies or
-fundamental matrices.
+RANSAC, USAC_DEFAULT and USAC_MAGSAC on the same synthetic pairs, for homographies,
+fundamental or essential matrices.
 
-    python3 benches/ransac_accuracy.py [--model homography|fundamental] [--draws 20]
+    python3 benches/ransac_accuracy.py [--model homography|fundamental|essential] [--draws 20]
                                        [--pairs 500] [--outliers 0.5] [--sigma 1.0]
 
 Homographies: each draw puts `--pairs` points in a 640x480 view under a fixed perspective
@@ -13,7 +13,8 @@ four corners mapped by the result from where the truth maps them. Fundamental ma
 4 to 12 units ahead of a 1280x960 camera (focal 900 px) and of a second one turned by a few
 degrees and moved, noise of `--sigma` px in both views, the outliers in the second; the error
 is the exact pairs' mean epipolar distance under the result (cv2's FM defaults: 0.99, 1,000
-samples). Every method at a 3 px threshold. Prints the mean, median and largest error, the
+samples; every method at a 3 px threshold). Essential matrices: the same views, K known, the
+distance under K^-T E K^-1 (cv2's findEssentialMat defaults: 1 px, 0.999, 1,000 samples). Prints the mean, median and largest error, the
 mean inlier count and the mean wall time of a call. Needs the gpucv Python package (pip
 install ./python) and opencv-python-headless.
 """
@@ -61,7 +62,7 @@ def epipolar_distance(f, p1, p2):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--model", choices=["homography", "fundamental"], default="homography")
+    ap.add_argument("--model", choices=["homography", "fundamental", "essential"], default="homography")
     ap.add_argument("--draws", type=int, default=20)
     ap.add_argument("--pairs", type=int, default=500)
     ap.add_argument("--outliers", type=float, default=0.5)
@@ -74,6 +75,14 @@ def main():
             "cv2 RANSAC": lambda s, d: cv2.findHomography(s, d, cv2.RANSAC, 3.0),
             "cv2 USAC_DEFAULT": lambda s, d: cv2.findHomography(s, d, cv2.USAC_DEFAULT, 3.0),
             "cv2 USAC_MAGSAC": lambda s, d: cv2.findHomography(s, d, cv2.USAC_MAGSAC, 3.0),
+        }
+    elif args.model == "essential":
+        methods = {
+            "gpucv RANSAC": lambda a, b: gpucv.findEssentialMat(a, b, K, gpucv.RANSAC, 0.999, 1.0, 1000),
+            "gpucv USAC_DEFAULT (LO)": lambda a, b: gpucv.findEssentialMat(a, b, K, gpucv.USAC_DEFAULT, 0.999, 1.0, 1000),
+            "cv2 RANSAC": lambda a, b: cv2.findEssentialMat(a, b, K, cv2.RANSAC, 0.999, 1.0, 1000),
+            "cv2 USAC_DEFAULT": lambda a, b: cv2.findEssentialMat(a, b, K, cv2.USAC_DEFAULT, 0.999, 1.0, 1000),
+            "cv2 USAC_MAGSAC": lambda a, b: cv2.findEssentialMat(a, b, K, cv2.USAC_MAGSAC, 0.999, 1.0, 1000),
         }
     else:
         methods = {
@@ -98,7 +107,11 @@ def main():
             error = lambda h: corner_error(h / h[2, 2])  # noqa: E731
         else:
             p1, p2, src, dst = two_views(rng, n, args.sigma, args.outliers)
-            error = lambda f: epipolar_distance(f[:3], p1, p2)  # noqa: E731
+            kinv = np.linalg.inv(K)
+            if args.model == "essential":
+                error = lambda e: epipolar_distance(kinv.T @ e[:3] @ kinv, p1, p2)  # noqa: E731
+            else:
+                error = lambda f: epipolar_distance(f[:3], p1, p2)  # noqa: E731
         for k, f in methods.items():
             t = time.perf_counter()
             h, m = f(src, dst)
@@ -106,7 +119,8 @@ def main():
             err[k].append(error(h))
             inl[k].append(int(m.sum()))
     what = "corner err" if args.model == "homography" else "epipolar px"
-    print(f"{args.model}: {args.draws} draws of {n} pairs, {args.outliers:.0%} outliers, noise {args.sigma} px, threshold 3 px")
+    thr = "1 px" if args.model == "essential" else "3 px"
+    print(f"{args.model}: {args.draws} draws of {n} pairs, {args.outliers:.0%} outliers, noise {args.sigma} px, threshold {thr}")
     print(f"{'method':26s} {what + ' mean':>16s} {'median':>7s} {'max':>7s} {'inliers':>8s} {'ms':>7s}")
     for k in methods:
         e = err[k]

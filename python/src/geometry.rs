@@ -269,7 +269,8 @@ pub(crate) fn find_fundamental_mat<'py>(
 /// threshold=1.0, maxIters=1000): E (3x3 float64) and the N x 1 uint8 inlier mask, by RANSAC
 /// over the 5-point models of 5-pair samples with cv2's Sampson error (solved on the host,
 /// scored on the GPU where the device is one, on the host where it is a CPU adapter), the
-/// best refined on its inliers. Points are undistorted pixels of one camera.
+/// best refined on its inliers; USAC_DEFAULT (32) is LO-RANSAC. Points are undistorted pixels
+/// of one camera.
 #[pyfunction]
 #[pyo3(name = "findEssentialMat", signature = (points1, points2, cameraMatrix, method=8, prob=0.999, threshold=1.0, maxIters=1000, mask=None))]
 #[allow(non_snake_case, clippy::too_many_arguments)]
@@ -285,9 +286,9 @@ pub(crate) fn find_essential_mat<'py>(
     mask: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
     let _ = mask;
-    if method != 8 {
+    if method != 8 && method != 32 {
         return Err(PyValueError::new_err(format!(
-            "findEssentialMat: method {method} is not RANSAC (8)"
+            "findEssentialMat: method {method} is not RANSAC (8) or USAC_DEFAULT (32)"
         )));
     }
     let (p1, p2) = (
@@ -299,6 +300,7 @@ pub(crate) fn find_essential_mat<'py>(
         threshold,
         confidence: prob,
         max_iters: maxIters,
+        local_optimization: method == 32,
         ..gpucv::geometry::Ransac::essential()
     };
     let gpu = default_gpu()?;

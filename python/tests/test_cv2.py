@@ -888,3 +888,28 @@ def test_lo_ransac_for_f_is_as_accurate_as_opencvs_usac_default():
     lo, plain, ref = (np.mean(dist[k]) for k in ("lo", "plain", "cv2"))
     assert lo <= 1.1 * ref, (lo, ref)
     assert lo < plain, (lo, plain)
+
+
+def test_lo_ransac_for_e_is_as_accurate_as_opencvs_usac_default():
+    # As the F test above, with K known and cv2's findEssentialMat defaults (1 px, 0.999):
+    # gpucv's LO-RANSAC (USAC_DEFAULT) at or below cv2's USAC_DEFAULT's exact-pair epipolar
+    # distance (0.31 against 0.48 px in benches/ransac_accuracy.py --model essential; asked:
+    # within 10 %) and below plain RANSAC's.
+    k = np.array([[900.0, 0, 640], [0, 900, 480], [0, 0, 1]])
+    kinv = np.linalg.inv(k)
+    dist = {"lo": [], "plain": [], "cv2": []}
+    for draw in range(6):
+        rng = np.random.default_rng(draw)
+        p1, p2, _ = two_view_points(500, 60 + draw)
+        q1, q2 = p1 + rng.normal(0, 1.0, p1.shape), p2 + rng.normal(0, 1.0, p2.shape)
+        out = rng.random(500) < 0.5
+        q2[out] = rng.uniform(0, [1280, 960], (int(out.sum()), 2))
+        for key, e in (
+            ("lo", gpucv.findEssentialMat(q1, q2, k, gpucv.USAC_DEFAULT, 0.999, 1.0)[0]),
+            ("plain", gpucv.findEssentialMat(q1, q2, k, gpucv.RANSAC, 0.999, 1.0)[0]),
+            ("cv2", cv2.findEssentialMat(q1, q2, k, cv2.USAC_DEFAULT, 0.999, 1.0)[0]),
+        ):
+            dist[key].append(np.mean(epipolar_distance(kinv.T @ e[:3] @ kinv, p1, p2)))
+    lo, plain, ref = (np.mean(dist[key]) for key in ("lo", "plain", "cv2"))
+    assert lo <= 1.1 * ref, (lo, ref)
+    assert lo < plain, (lo, plain)

@@ -17,6 +17,7 @@
 use glam::{DMat3, DVec3};
 
 use super::homography::{jacobi, sampler, Ransac, Stopping};
+use super::lo::{Best, Family, Scored};
 use super::{mat3, rows};
 use crate::error::{Error, Result};
 
@@ -66,8 +67,10 @@ pub fn essential_5point(q1: &[[f64; 2]], q2: &[[f64; 2]]) -> Result<Vec<Essentia
 }
 
 /// `cv2.findEssentialMat(p1, p2, K, RANSAC, confidence, threshold, maxIters)`: pixel points
-/// of two views taken by one camera of intrinsic matrix `k` (row-major; undistorted points), the essential matrix with the most inliers among the 5-point models of
-/// 5-pair samples and which pairs are inliers (Sampson error, `params.threshold` in pixels,
+/// of two views taken by one camera of intrinsic matrix `k` (row-major; undistorted points),
+/// the essential matrix with the most inliers among the 5-point models of 5-pair samples
+/// (each new best locally optimised where `params.local_optimization` asks: LO-RANSAC)
+/// and which pairs are inliers (Sampson error, `params.threshold` in pixels,
 /// divided by the mean focal length as OpenCV does). The best model is then refined on its
 /// inliers (its pose adjusted by Levenberg-Marquardt on their Sampson errors), which OpenCV
 /// does not do.
@@ -81,19 +84,71 @@ pub fn find_essential_ransac(
     let n = p1.len();
     let mut draw = sampler::<5>(n, params.seed);
     let mut stop = Stopping::new(n, 5, params);
-    let mut best: Option<DMat3> = None;
+    let mut best = Best::new();
+    let mut drawn = 0u64;
     while stop.goes_on() {
         let idx = draw();
+        drawn += 1;
         let s: Vec<[f64; 2]> = idx.iter().map(|&i| q1[i]).collect();
         let d: Vec<[f64; 2]> = idx.iter().map(|&i| q2[i]).collect();
         for e in five_point(&s, &d) {
             let count = (0..n).filter(|&i| sampson2(&e, q1[i], q2[i]) <= t2).count();
             if stop.better(count) {
-                best = Some(e);
+                best.found(e, &mut stop, params.local_optimization, |e| {
+                    local_optimisation(&q1, &q2, e, t2, params.seed, drawn)
+                });
             }
         }
     }
-    finish(best, &q1, &q2, t2)
+    finish(best.model, &q1, &q2, t2)
+}
+
+/// LO-RANSAC's local optimisation of the best E so far, `e`, found by the `drawn`-th sample
+/// (points through K^-1): the 8-point fit of the pairs made essential (the nearest matrix
+/// with two equal singular values and a zero one) as the least-squares fit, the squared
+/// Sampson error. The cheapest model by MSAC (`e` where none is cheaper), with its inliers.
+pub(super) fn local_optimisation(
+    q1: &[[f64; 2]],
+    q2: &[[f64; 2]],
+    e: DMat3,
+    t2: f64,
+    seed: u64,
+    drawn: u64,
+) -> Scored<DMat3> {
+    let fit = |idx: &[usize]| -> Option<DMat3> {
+        let a: Vec<[f64; 2]> = idx.iter().map(|&i| q1[i]).collect();
+        let b: Vec<[f64; 2]> = idx.iter().map(|&i| q2[i]).collect();
+        nearest_essential(super::fundamental::eight_point(&a, &b)?)
+    };
+    let err2 = |e: &DMat3, i: usize| sampson2(e, q1[i], q2[i]);
+    let family = Family {
+        pairs: q1.len(),
+        least: 8,
+        minimal: 5,
+        fit: &fit,
+        err2: &err2,
+    };
+    family.optimise(e, t2, seed, drawn)
+}
+
+/// The essential matrix nearest `m` up to scale: with m = U diag(s1, s2, s3) V^T, U diag(1,
+/// 1, 0) V^T, which is m (v1 v1^T / s1 + v2 v2^T / s2) (v the eigenvectors of m^T m).
+fn nearest_essential(m: DMat3) -> Option<DMat3> {
+    let mtm = m.transpose() * m;
+    let (values, v) = jacobi(std::array::from_fn(|r| mtm.row(r).to_array()));
+    let mut order = [0usize, 1, 2];
+    order.sort_by(|&a, &b| values[b].total_cmp(&values[a]));
+    let mut p = DMat3::ZERO;
+    for &c in &order[..2] {
+        let s = values[c].max(0.0).sqrt();
+        if s.is_nan() || s <= 0.0 {
+            return None;
+        }
+        let vc = DVec3::new(v[0][c], v[1][c], v[2][c]);
+        p += DMat3::from_cols(vc * vc.x, vc * vc.y, vc * vc.z) * (1.0 / s);
+    }
+    let e = m * p;
+    e.to_cols_array().iter().all(|x| x.is_finite()).then_some(e)
 }
 
 /// The points of both views through K^-1, and the threshold squared in those units.

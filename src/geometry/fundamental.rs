@@ -399,7 +399,7 @@ pub(crate) fn seven_point(p1: &[[f64; 2]], p2: &[[f64; 2]]) -> Vec<DMat3> {
 }
 
 /// The normalised 8-point algorithm: the least squares F of the pairs, made rank 2.
-fn eight_point(p1: &[[f64; 2]], p2: &[[f64; 2]]) -> Option<DMat3> {
+pub(crate) fn eight_point(p1: &[[f64; 2]], p2: &[[f64; 2]]) -> Option<DMat3> {
     let (ata, t1, t2) = normal_equations(p1, p2);
     let eigen = ascending_eigen(ata);
     // The system must pin F down to one direction: the second least eigenvalue is not zero.

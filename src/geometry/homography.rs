@@ -23,7 +23,7 @@ pub struct Ransac {
     /// LO-RANSAC (OpenCV's `USAC_DEFAULT`): every new best model locally optimised (an inner
     /// RANSAC of non-minimal samples of its inliers, each refined by iterated least squares,
     /// see `geometry/lo.rs`) before the search goes on. Off (the default): plain RANSAC, as
-    /// `cv2.RANSAC`. Homographies and fundamental matrices; the essential RANSAC ignores it.
+    /// `cv2.RANSAC`. Homographies, fundamental and essential matrices.
     pub local_optimization: bool,
 }
 

@@ -215,8 +215,9 @@ impl Gpu {
         let mut draw = sampler::<5>(n, params.seed);
         let pairs_img = pairs_image(self, &q1, &q2)?;
         let mut stop = Stopping::new(n, 5, params);
-        let mut best: Option<DMat3> = None;
-        let (mut drawn, mut batch) = (0usize, FIRST_BATCH);
+        let mut best = Best::new();
+        // Samples drawn, and replayed (the stop and the local optimisation, in drawing order).
+        let (mut drawn, mut batch, mut replayed) = (0usize, FIRST_BATCH, 0u64);
         let max = params.max_iters.max(1) as usize;
         while drawn < max && stop.wants_more() {
             // The batch's models, and how many each sample gave, in drawing order.
@@ -258,15 +259,18 @@ impl Gpu {
                 if !stop.goes_on() {
                     break;
                 }
+                replayed += 1;
                 for (model, count) in models[m..m + g].iter().zip(&counts[m..m + g]) {
                     if stop.better(count.to_bits() as usize) {
-                        best = Some(*model);
+                        best.found(*model, &mut stop, params.local_optimization, |e| {
+                            essential::local_optimisation(&q1, &q2, e, t2, params.seed, replayed)
+                        });
                     }
                 }
                 m += g;
             }
         }
-        essential::finish(best, &q1, &q2, t2)
+        essential::finish(best.model, &q1, &q2, t2)
     }
 }
 

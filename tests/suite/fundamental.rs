@@ -377,6 +377,35 @@ fn essential_matrices_and_the_pose_come_back() {
     assert!(find_essential_ransac(&rig.p1, &p2, &flat, &Ransac::essential()).is_err());
 }
 
+/// The rig's 500 pairs with Gaussian noise of 1 px in both views and half of the second view's
+/// points replaced by points anywhere in it (draw `draw` of eight).
+fn noisy_rig(draw: u64) -> (Rig, Vec<[f64; 2]>, Vec<[f64; 2]>) {
+    let rig = rig(500, 91 + draw);
+    let mut rnd = lcg(5 + draw);
+    // Box-Muller: normal deviates of 1 px.
+    let mut noisy = |p: [f64; 2]| {
+        let (r, a) = (
+            (-2.0 * (rnd() + 1e-12).ln()).sqrt(),
+            std::f64::consts::TAU * rnd(),
+        );
+        [p[0] + r * a.cos(), p[1] + r * a.sin()]
+    };
+    let q1: Vec<[f64; 2]> = rig.p1.iter().map(|&p| noisy(p)).collect();
+    let q2: Vec<[f64; 2]> = rig.p2.iter().map(|&p| noisy(p)).collect();
+    let mut rnd = lcg(17 + draw);
+    let q2 = q2
+        .into_iter()
+        .map(|p| {
+            if rnd() < 0.5 {
+                [1280.0 * rnd(), 960.0 * rnd()]
+            } else {
+                p
+            }
+        })
+        .collect();
+    (rig, q1, q2)
+}
+
 /// LO-RANSAC (`Ransac::local_optimization`, Python's USAC_DEFAULT) against plain RANSAC for F
 /// on noisy pairs: 500 pairs of the rig, Gaussian noise of 1 px in both views, half of the
 /// second view's points replaced by points anywhere in it, eight draws, OpenCV's F settings
@@ -394,29 +423,7 @@ fn lo_ransac_beats_plain_ransac_for_f_on_noisy_pairs() {
     };
     let (mut e_plain, mut e_lo, mut e_gpu) = (0.0, 0.0, 0.0);
     for draw in 0..8u64 {
-        let rig = rig(500, 91 + draw);
-        let mut rnd = lcg(5 + draw);
-        // Box-Muller: normal deviates of 1 px.
-        let mut noisy = |p: [f64; 2]| {
-            let (r, a) = (
-                (-2.0 * (rnd() + 1e-12).ln()).sqrt(),
-                std::f64::consts::TAU * rnd(),
-            );
-            [p[0] + r * a.cos(), p[1] + r * a.sin()]
-        };
-        let q1: Vec<[f64; 2]> = rig.p1.iter().map(|&p| noisy(p)).collect();
-        let q2: Vec<[f64; 2]> = rig.p2.iter().map(|&p| noisy(p)).collect();
-        let mut rnd = lcg(17 + draw);
-        let q2: Vec<[f64; 2]> = q2
-            .into_iter()
-            .map(|p| {
-                if rnd() < 0.5 {
-                    [1280.0 * rnd(), 960.0 * rnd()]
-                } else {
-                    p
-                }
-            })
-            .collect();
+        let (rig, q1, q2) = noisy_rig(draw);
         let (fp, _) = find_fundamental_ransac(&q1, &q2, &plain).unwrap();
         let (fl, _) = find_fundamental_ransac(&q1, &q2, &lo).unwrap();
         let (fg, _) = g.find_fundamental_ransac(&q1, &q2, &lo).unwrap();
@@ -431,6 +438,42 @@ fn lo_ransac_beats_plain_ransac_for_f_on_noisy_pairs() {
     );
     assert!(
         e_gpu <= 0.6 * e_plain,
+        "GPU LO {e_gpu} px against plain {e_plain}"
+    );
+}
+
+/// LO-RANSAC for E on the noisy rig (`noisy_rig`; OpenCV's E settings: 1 px, 0.999, 1,000
+/// samples): the exact pairs' mean epipolar distance under K^-T E K^-1 (here 0.31 against
+/// 0.61 px: the test asks for 25 % better than plain RANSAC, whose best 5-point model is
+/// refined on its inliers already), on the GPU path too.
+#[test]
+fn lo_ransac_for_e_on_noisy_pairs() {
+    let g = crate::common::gpu();
+    let plain = Ransac::essential();
+    let lo = Ransac {
+        local_optimization: true,
+        ..Ransac::essential()
+    };
+    let (mut e_plain, mut e_lo, mut e_gpu) = (0.0, 0.0, 0.0);
+    for draw in 0..8u64 {
+        let (rig, q1, q2) = noisy_rig(draw);
+        let k = rows(&rig.k);
+        let kinv = rig.k.inverse();
+        let distance = |e: &[[f64; 3]; 3]| {
+            let f = kinv.transpose() * DMat3::from_cols_array_2d(e).transpose() * kinv;
+            mean_distance(&rows(&f), &rig)
+        };
+        e_plain += distance(&find_essential_ransac(&q1, &q2, &k, &plain).unwrap().0) / 8.0;
+        e_lo += distance(&find_essential_ransac(&q1, &q2, &k, &lo).unwrap().0) / 8.0;
+        e_gpu += distance(&g.find_essential_ransac(&q1, &q2, &k, &lo).unwrap().0) / 8.0;
+    }
+    println!("E: exact pairs' mean epipolar distance: plain {e_plain:.3} px, LO {e_lo:.3} px, LO on the GPU path {e_gpu:.3} px");
+    assert!(
+        e_lo <= 0.75 * e_plain,
+        "LO {e_lo} px against plain {e_plain}"
+    );
+    assert!(
+        e_gpu <= 0.75 * e_plain,
         "GPU LO {e_gpu} px against plain {e_plain}"
     );
 }
