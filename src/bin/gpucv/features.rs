@@ -290,6 +290,10 @@ pub struct HomographyArgs {
     /// RANSAC's reprojection threshold, pixels of the second view.
     #[arg(long, default_value_t = 3.0)]
     threshold: f64,
+    /// LO-RANSAC (cv2's USAC_DEFAULT): each new best model locally optimised; more accurate
+    /// under noise than plain RANSAC (cv2.RANSAC, the default).
+    #[arg(long)]
+    lo: bool,
     /// Fewer inliers than this and the views are taken as unrelated (exit 1).
     #[arg(long, default_value_t = 10)]
     min_inliers: usize,
@@ -300,6 +304,7 @@ impl HomographyArgs {
         let (gpu, ga, gb) = two_views(&self.a, &self.b, self.output.as_deref())?;
         let ransac = gpucv::geometry::Ransac {
             threshold: self.threshold,
+            local_optimization: self.lo,
             ..Default::default()
         };
         let params = relate_params(self.method, self.ratio, ransac, self.min_inliers);
@@ -398,6 +403,10 @@ pub struct FundamentalArgs {
     /// RANSAC's confidence, as cv2.findFundamentalMat's.
     #[arg(long, default_value_t = 0.99)]
     confidence: f64,
+    /// LO-RANSAC (cv2's USAC_DEFAULT): each new best model locally optimised; more accurate
+    /// under noise than plain RANSAC (cv2.FM_RANSAC, the default).
+    #[arg(long)]
+    lo: bool,
     /// Fewer inliers than this (8 at least) and the views are taken as unrelated (exit 1).
     #[arg(long, default_value_t = 15)]
     min_inliers: usize,
@@ -409,6 +418,7 @@ impl FundamentalArgs {
         let ransac = gpucv::geometry::Ransac {
             threshold: self.threshold,
             confidence: self.confidence,
+            local_optimization: self.lo,
             ..gpucv::geometry::Ransac::fundamental()
         };
         let params = relate_params(self.method, self.ratio, ransac, self.min_inliers);
