@@ -865,6 +865,17 @@ def test_lo_ransac_is_as_accurate_as_opencvs_usac_default():
     assert lo < plain, (lo, plain)
 
 
+def noisy_two_views(draw, seed):
+    """two_view_points(500, seed) exact, and with 1 px of noise in both views and half of the
+    second view's points anywhere in it."""
+    rng = np.random.default_rng(draw)
+    p1, p2, _ = two_view_points(500, seed)
+    q1, q2 = p1 + rng.normal(0, 1.0, p1.shape), p2 + rng.normal(0, 1.0, p2.shape)
+    out = rng.random(500) < 0.5
+    q2[out] = rng.uniform(0, [1280, 960], (int(out.sum()), 2))
+    return p1, p2, q1, q2
+
+
 def test_lo_ransac_for_f_is_as_accurate_as_opencvs_usac_default():
     # The rig of two_view_points with 1 px of noise in both views and half of the second
     # view's points anywhere: FM_RANSAC's 7-point models fit poorly under this noise, and
@@ -873,19 +884,14 @@ def test_lo_ransac_for_f_is_as_accurate_as_opencvs_usac_default():
     # asked: within 10 %) and under plain RANSAC's.
     dist = {"lo": [], "plain": [], "cv2": []}
     for draw in range(10):
-        rng = np.random.default_rng(draw)
-        p1, p2, _ = two_view_points(500, 40 + draw)
-        q1, q2 = p1 + rng.normal(0, 1.0, p1.shape), p2 + rng.normal(0, 1.0, p2.shape)
-        out = rng.random(500) < 0.5
-        q2[out] = rng.uniform(0, [1280, 960], (int(out.sum()), 2))
+        p1, p2, q1, q2 = noisy_two_views(draw, 40 + draw)
         for key, f in (
             ("lo", gpucv.findFundamentalMat(q1, q2, gpucv.USAC_DEFAULT, 3.0, 0.99, 1000)[0]),
             ("plain", gpucv.findFundamentalMat(q1, q2, gpucv.FM_RANSAC, 3.0, 0.99, 1000)[0]),
             ("cv2", cv2.findFundamentalMat(q1, q2, cv2.USAC_DEFAULT, 3.0, 0.99, 1000)[0]),
         ):
-            d = epipolar_distance(f[:3], p1, p2)
-            dist[key].append(np.mean(d))
-    lo, plain, ref = (np.mean(dist[k]) for k in ("lo", "plain", "cv2"))
+            dist[key].append(np.mean(epipolar_distance(f[:3], p1, p2)))
+    lo, plain, ref = (np.mean(dist[key]) for key in ("lo", "plain", "cv2"))
     assert lo <= 1.1 * ref, (lo, ref)
     assert lo < plain, (lo, plain)
 
@@ -899,11 +905,7 @@ def test_lo_ransac_for_e_is_as_accurate_as_opencvs_usac_default():
     kinv = np.linalg.inv(k)
     dist = {"lo": [], "plain": [], "cv2": []}
     for draw in range(6):
-        rng = np.random.default_rng(draw)
-        p1, p2, _ = two_view_points(500, 60 + draw)
-        q1, q2 = p1 + rng.normal(0, 1.0, p1.shape), p2 + rng.normal(0, 1.0, p2.shape)
-        out = rng.random(500) < 0.5
-        q2[out] = rng.uniform(0, [1280, 960], (int(out.sum()), 2))
+        p1, p2, q1, q2 = noisy_two_views(draw, 60 + draw)
         for key, e in (
             ("lo", gpucv.findEssentialMat(q1, q2, k, gpucv.USAC_DEFAULT, 0.999, 1.0)[0]),
             ("plain", gpucv.findEssentialMat(q1, q2, k, gpucv.RANSAC, 0.999, 1.0)[0]),

@@ -17,7 +17,7 @@
 use glam::{DMat3, DVec3};
 
 use super::homography::{jacobi, sampler, Ransac, Stopping};
-use super::lo::{Best, Family, Scored};
+use super::lo::{Best, Pairs, Scored};
 use super::{mat3, rows};
 use crate::error::{Error, Result};
 
@@ -115,20 +115,15 @@ pub(super) fn local_optimisation(
     seed: u64,
     drawn: u64,
 ) -> Scored<DMat3> {
-    let fit = |idx: &[usize]| -> Option<DMat3> {
-        let a: Vec<[f64; 2]> = idx.iter().map(|&i| q1[i]).collect();
-        let b: Vec<[f64; 2]> = idx.iter().map(|&i| q2[i]).collect();
-        nearest_essential(super::fundamental::eight_point(&a, &b)?)
-    };
-    let err2 = |e: &DMat3, i: usize| sampson2(e, q1[i], q2[i]);
-    let family = Family {
-        pairs: q1.len(),
+    let pairs = Pairs {
+        p1: q1,
+        p2: q2,
         least: 8,
         minimal: 5,
-        fit: &fit,
-        err2: &err2,
     };
-    family.optimise(e, t2, seed, drawn)
+    let fit =
+        |a: &[[f64; 2]], b: &[[f64; 2]]| nearest_essential(super::fundamental::eight_point(a, b)?);
+    pairs.optimise(fit, sampson2, e, t2, (seed, drawn))
 }
 
 /// The essential matrix nearest `m` up to scale: with m = U diag(s1, s2, s3) V^T, U diag(1,

@@ -15,7 +15,7 @@ use glam::{DMat3, DVec3};
 use super::homography::{
     any_three_collinear, jacobi, normalizer, sampler, usable_sample, Ransac, Stopping,
 };
-use super::lo::{Best, Family, Scored};
+use super::lo::{Best, Pairs, Scored};
 use super::{mat3, rows};
 use crate::error::{Error, Result};
 
@@ -116,20 +116,13 @@ pub(crate) fn local_optimisation(
     seed: u64,
     drawn: u64,
 ) -> Scored<DMat3> {
-    let fit = |idx: &[usize]| -> Option<DMat3> {
-        let a: Vec<[f64; 2]> = idx.iter().map(|&i| p1[i]).collect();
-        let b: Vec<[f64; 2]> = idx.iter().map(|&i| p2[i]).collect();
-        eight_point(&a, &b)
-    };
-    let err2 = |f: &DMat3, i: usize| epipolar_err2(f, p1[i], p2[i]);
-    let family = Family {
-        pairs: p1.len(),
+    let pairs = Pairs {
+        p1,
+        p2,
         least: 8,
         minimal: 7,
-        fit: &fit,
-        err2: &err2,
     };
-    family.optimise(f, t2, seed, drawn)
+    pairs.optimise(eight_point, epipolar_err2, f, t2, (seed, drawn))
 }
 
 /// LMedS (`cv2.findFundamentalMat(p1, p2, FM_LMEDS, 0, confidence, maxIters)`): the 7-point

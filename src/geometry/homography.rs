@@ -5,7 +5,7 @@
 
 use glam::{DMat3, DVec3};
 
-use super::lo::{Best, Family, Scored};
+use super::lo::{Best, Pairs, Scored};
 use super::{mat3, rows};
 use crate::error::{Error, Result};
 
@@ -103,23 +103,19 @@ pub(crate) fn local_optimisation(
     seed: u64,
     drawn: u64,
 ) -> Scored<DMat3> {
-    let fit = |idx: &[usize]| -> Option<DMat3> {
-        let s: Points = idx.iter().map(|&i| src[i]).collect();
-        let d: Points = idx.iter().map(|&i| dst[i]).collect();
-        if collinear(&s) || collinear(&d) {
-            return None;
-        }
-        dlt(&s, &d)
-    };
-    let err2 = |h: &DMat3, i: usize| reproj_err2(h, src[i], dst[i]);
-    let family = Family {
-        pairs: src.len(),
+    let pairs = Pairs {
+        p1: src,
+        p2: dst,
         least: 4,
         minimal: 4,
-        fit: &fit,
-        err2: &err2,
     };
-    family.optimise(h, t2, seed, drawn)
+    let fit = |s: &[[f64; 2]], d: &[[f64; 2]]| {
+        if collinear(s) || collinear(d) {
+            return None;
+        }
+        dlt(s, d)
+    };
+    pairs.optimise(fit, reproj_err2, h, t2, (seed, drawn))
 }
 
 /// The checks of both RANSACs: the pairs, the settings, and points that determine a homography.

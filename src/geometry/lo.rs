@@ -8,6 +8,8 @@
 //! The improved model usually counts more inliers too, so the adaptive stop comes sooner. A
 //! model family supplies its least-squares fit and its error; everything else is here.
 
+use glam::DMat3;
+
 use super::homography::Stopping;
 
 /// Samples of the inner RANSAC.
@@ -118,6 +120,44 @@ impl<M: Copy> Family<'_, M> {
             }
         }
         best
+    }
+}
+
+/// A model of point pairs (a homography, F, E): the pairs and the sizes its fits take.
+pub(crate) struct Pairs<'a> {
+    pub p1: &'a [[f64; 2]],
+    pub p2: &'a [[f64; 2]],
+    /// The least pairs a least-squares fit takes.
+    pub least: usize,
+    /// The RANSAC's minimal sample.
+    pub minimal: usize,
+}
+
+impl Pairs<'_> {
+    /// [`Family::optimise`] of `model` with `fit` (least squares over the given pairs) and
+    /// `err2` (a pair's squared error).
+    pub(crate) fn optimise(
+        &self,
+        fit: impl Fn(&[[f64; 2]], &[[f64; 2]]) -> Option<DMat3>,
+        err2: impl Fn(&DMat3, [f64; 2], [f64; 2]) -> f64,
+        model: DMat3,
+        t2: f64,
+        (seed, drawn): (u64, u64),
+    ) -> Scored<DMat3> {
+        let subset = |idx: &[usize]| -> Option<DMat3> {
+            let a: Vec<[f64; 2]> = idx.iter().map(|&i| self.p1[i]).collect();
+            let b: Vec<[f64; 2]> = idx.iter().map(|&i| self.p2[i]).collect();
+            fit(&a, &b)
+        };
+        let error = |m: &DMat3, i: usize| err2(m, self.p1[i], self.p2[i]);
+        let family = Family {
+            pairs: self.p1.len(),
+            least: self.least,
+            minimal: self.minimal,
+            fit: &subset,
+            err2: &error,
+        };
+        family.optimise(model, t2, seed, drawn)
     }
 }
 
