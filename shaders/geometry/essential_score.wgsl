@@ -5,16 +5,10 @@
 #import ransac_count
 
 fn inlier(q: vec4<f32>, a: vec4<f32>, b: vec4<f32>, c: vec4<f32>) -> bool {
-    // E x1 and the first two entries of E^T x2.
-    let ea = vec3<f32>(
-        a.x * q.x + a.y * q.y + a.z,
-        a.w * q.x + b.x * q.y + b.y,
-        b.z * q.x + b.w * q.y + c.x,
-    );
-    let eb = vec2<f32>(
-        a.x * q.z + a.w * q.w + b.z,
-        a.y * q.z + b.x * q.w + b.w,
-    );
+    // E x1, and E^T x2 (its first two entries).
+    let lines = epipolar_lines(q, a, b, c);
+    let ea = lines.second;
+    let eb = lines.first.xy;
     let r = q.z * ea.x + q.w * ea.y + ea.z;
     let d = ea.x * ea.x + ea.y * ea.y + eb.x * eb.x + eb.y * eb.y;
     return d > 0.0 && r * r <= params.t2 * d;

@@ -6,16 +6,9 @@
 
 fn inlier(q: vec4<f32>, a: vec4<f32>, b: vec4<f32>, c: vec4<f32>) -> bool {
     // The line F p1 in the second image, and F^T p2 in the first.
-    let l2 = vec3<f32>(
-        a.x * q.x + a.y * q.y + a.z,
-        a.w * q.x + b.x * q.y + b.y,
-        b.z * q.x + b.w * q.y + c.x,
-    );
-    let l1 = vec3<f32>(
-        a.x * q.z + a.w * q.w + b.z,
-        a.y * q.z + b.x * q.w + b.w,
-        a.z * q.z + b.y * q.w + c.x,
-    );
+    let lines = epipolar_lines(q, a, b, c);
+    let l2 = lines.second;
+    let l1 = lines.first;
     let d2 = q.z * l2.x + q.w * l2.y + l2.z;
     let d1 = q.x * l1.x + q.y * l1.y + l1.z;
     let n2 = l2.x * l2.x + l2.y * l2.y;

@@ -20,6 +20,28 @@ struct Params {
 
 var<workgroup> total: atomic<u32>;
 
+// For the epipolar models (F, E: row-major a.xyzw b.xyzw c.x): the line M p1 in the second
+// view and M^T p2 in the first, of pair q = (p1, p2).
+struct EpipolarLines {
+    second: vec3<f32>,
+    first: vec3<f32>,
+}
+
+fn epipolar_lines(q: vec4<f32>, a: vec4<f32>, b: vec4<f32>, c: vec4<f32>) -> EpipolarLines {
+    return EpipolarLines(
+        vec3<f32>(
+            a.x * q.x + a.y * q.y + a.z,
+            a.w * q.x + b.x * q.y + b.y,
+            b.z * q.x + b.w * q.y + c.x,
+        ),
+        vec3<f32>(
+            a.x * q.z + a.w * q.w + b.z,
+            a.y * q.z + b.x * q.w + b.w,
+            a.z * q.z + b.y * q.w + c.x,
+        ),
+    );
+}
+
 fn count_inliers(wid: vec3<u32>, lane: u32) {
     let p = params;
     let s = wid.y * p.row_groups + wid.x;
