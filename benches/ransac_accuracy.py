@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""RANSAC accuracy and time: gpucv's RANSAC and LO-RANSAC (USAC_DEFAULT) against OpenCV's
+"""RANSAC accuracy and time: gpucv's RANSAC, LO-RANSAC (USAC_DEFAULT) and MAGSAC++ (USAC_MAGSAC) against OpenCV's
 RANSAC, USAC_DEFAULT and USAC_MAGSAC on the same synthetic pairs, for homographies,
 fundamental or essential matrices.
 
@@ -72,6 +72,7 @@ def main():
         methods = {
             "gpucv RANSAC": lambda s, d: gpucv.findHomography(s, d, gpucv.RANSAC, 3.0),
             "gpucv USAC_DEFAULT (LO)": lambda s, d: gpucv.findHomography(s, d, gpucv.USAC_DEFAULT, 3.0),
+            "gpucv USAC_MAGSAC": lambda s, d: gpucv.findHomography(s, d, gpucv.USAC_MAGSAC, 3.0),
             "cv2 RANSAC": lambda s, d: cv2.findHomography(s, d, cv2.RANSAC, 3.0),
             "cv2 USAC_DEFAULT": lambda s, d: cv2.findHomography(s, d, cv2.USAC_DEFAULT, 3.0),
             "cv2 USAC_MAGSAC": lambda s, d: cv2.findHomography(s, d, cv2.USAC_MAGSAC, 3.0),
@@ -80,6 +81,7 @@ def main():
         methods = {
             "gpucv RANSAC": lambda a, b: gpucv.findEssentialMat(a, b, K, gpucv.RANSAC, 0.999, 1.0, 1000),
             "gpucv USAC_DEFAULT (LO)": lambda a, b: gpucv.findEssentialMat(a, b, K, gpucv.USAC_DEFAULT, 0.999, 1.0, 1000),
+            "gpucv USAC_MAGSAC": lambda a, b: gpucv.findEssentialMat(a, b, K, gpucv.USAC_MAGSAC, 0.999, 1.0, 1000),
             "cv2 RANSAC": lambda a, b: cv2.findEssentialMat(a, b, K, cv2.RANSAC, 0.999, 1.0, 1000),
             "cv2 USAC_DEFAULT": lambda a, b: cv2.findEssentialMat(a, b, K, cv2.USAC_DEFAULT, 0.999, 1.0, 1000),
             "cv2 USAC_MAGSAC": lambda a, b: cv2.findEssentialMat(a, b, K, cv2.USAC_MAGSAC, 0.999, 1.0, 1000),
@@ -88,6 +90,7 @@ def main():
         methods = {
             "gpucv FM_RANSAC": lambda a, b: gpucv.findFundamentalMat(a, b, gpucv.FM_RANSAC, 3.0, 0.99, 1000),
             "gpucv USAC_DEFAULT (LO)": lambda a, b: gpucv.findFundamentalMat(a, b, gpucv.USAC_DEFAULT, 3.0, 0.99, 1000),
+            "gpucv USAC_MAGSAC": lambda a, b: gpucv.findFundamentalMat(a, b, gpucv.USAC_MAGSAC, 3.0, 0.99, 1000),
             "cv2 FM_RANSAC": lambda a, b: cv2.findFundamentalMat(a, b, cv2.FM_RANSAC, 3.0, 0.99, 1000),
             "cv2 USAC_DEFAULT": lambda a, b: cv2.findFundamentalMat(a, b, cv2.USAC_DEFAULT, 3.0, 0.99, 1000),
             "cv2 USAC_MAGSAC": lambda a, b: cv2.findFundamentalMat(a, b, cv2.USAC_MAGSAC, 3.0, 0.99, 1000),

@@ -220,11 +220,11 @@ def fft2(a: Array) -> npt.NDArray[np.complex64]:
 def rfft2(a: Array) -> npt.NDArray[np.complex64]:
     """numpy.fft.rfft2 of a real grey image."""
 def findHomography(srcPoints: Array, dstPoints: Array, method: int = ..., ransacReprojThreshold: float = ..., mask: None = ..., maxIters: int = ..., confidence: float = ...) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.uint8]]:
-    """cv2.findHomography (all points, RANSAC = 8, or USAC_DEFAULT = 32: LO-RANSAC): (H, inlier mask)."""
+    """cv2.findHomography (all points, RANSAC = 8, or USAC_DEFAULT = 32: LO-RANSAC, USAC_MAGSAC = 38: MAGSAC++): (H, inlier mask)."""
 def findFundamentalMat(points1: Array, points2: Array, method: int = ..., ransacReprojThreshold: float = ..., confidence: float = ..., maxIters: int = ..., mask: None = ...) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.uint8]]:
-    """cv2.findFundamentalMat (FM_7POINT, FM_8POINT, FM_LMEDS, FM_RANSAC as cv2 chooses them; USAC_DEFAULT = 32: FM_RANSAC as LO-RANSAC): (F, inlier mask)."""
+    """cv2.findFundamentalMat (FM_7POINT, FM_8POINT, FM_LMEDS, FM_RANSAC as cv2 chooses them; USAC_DEFAULT = 32: FM_RANSAC as LO-RANSAC, USAC_MAGSAC = 38: as MAGSAC++): (F, inlier mask)."""
 def findEssentialMat(points1: Array, points2: Array, cameraMatrix: Array, method: int = ..., prob: float = ..., threshold: float = ..., maxIters: int = ..., mask: None = ...) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.uint8]]:
-    """cv2.findEssentialMat (RANSAC over 5-point models, Sampson error; USAC_DEFAULT = 32: LO-RANSAC): (E, inlier mask)."""
+    """cv2.findEssentialMat (RANSAC over 5-point models, Sampson error; USAC_DEFAULT = 32: LO-RANSAC, USAC_MAGSAC = 38: MAGSAC++): (E, inlier mask)."""
 def recoverPose(E: Array, points1: Array, points2: Array, cameraMatrix: Array, R: None = ..., t: None = ..., mask: Optional[Array] = ...) -> Tuple[int, npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.uint8]]:
     """cv2.recoverPose: (pairs in front, R, t 3x1, mask)."""
 def computeCorrespondEpilines(points: Array, whichImage: int, F: Array, lines: None = ...) -> npt.NDArray[np.floating]:

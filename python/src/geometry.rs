@@ -129,7 +129,8 @@ pub(crate) fn point_pairs(arr: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<[f
 
 /// cv2.findHomography(srcPoints, dstPoints, method=0, ransacReprojThreshold=3): the 3x3
 /// float64 homography (normalised DLT; method RANSAC (8) samples with a fixed seed;
-/// USAC_DEFAULT (32) is LO-RANSAC, as OpenCV's) and the N x 1 uint8 inlier mask. RANSAC solves and scores its samples on the GPU where the
+/// USAC_DEFAULT (32) is LO-RANSAC, as OpenCV's; USAC_MAGSAC (38) MAGSAC++, on the host) and
+/// the N x 1 uint8 inlier mask. RANSAC solves and scores its samples on the GPU where the
 /// default context is a GPU, and on the host where it is a CPU adapter such as lavapipe (the
 /// faster there); both give the same inliers.
 #[pyfunction]
@@ -155,12 +156,13 @@ pub(crate) fn find_homography<'py>(
             gpucv::geometry::find_homography(&src, &dst).map_err(py_err)?,
             vec![true; src.len()],
         ),
-        8 | 32 => {
+        8 | 32 | 38 => {
             let params = gpucv::geometry::Ransac {
                 threshold: ransacReprojThreshold,
                 max_iters: maxIters,
                 confidence,
                 local_optimization: method == 32,
+                magsac: method == 38,
                 ..Default::default()
             };
             let gpu = default_gpu()?;
@@ -175,7 +177,7 @@ pub(crate) fn find_homography<'py>(
         }
         _ => {
             return Err(PyValueError::new_err(format!(
-                "findHomography: method {method} is not 0 (all points), RANSAC (8) or USAC_DEFAULT (32)"
+                "findHomography: method {method} is not 0 (all points), RANSAC (8), USAC_DEFAULT (32) or USAC_MAGSAC (38)"
             )))
         }
     };
@@ -194,7 +196,7 @@ pub(crate) fn find_homography<'py>(
 /// pairs or more RANSAC (on the GPU where the default context is a GPU, on the host where it
 /// is a CPU adapter such as lavapipe; both give the same inliers); anything else (FM_LMEDS,
 /// FM_7POINT with more than seven pairs, RANSAC with fewer than 15) LMedS. USAC_DEFAULT (32)
-/// is FM_RANSAC as LO-RANSAC. RANSAC's and LMedS's models are refitted on their inliers by
+/// is FM_RANSAC as LO-RANSAC, USAC_MAGSAC (38) as MAGSAC++ (on the host). RANSAC's and LMedS's models are refitted on their inliers by
 /// the 8-point algorithm.
 #[pyfunction]
 #[pyo3(name = "findFundamentalMat", signature = (points1, points2, method=8, ransacReprojThreshold=3.0, confidence=0.99, maxIters=1000, mask=None))]
@@ -215,9 +217,9 @@ pub(crate) fn find_fundamental_mat<'py>(
         point_pairs(points1, "findFundamentalMat")?,
         point_pairs(points2, "findFundamentalMat")?,
     );
-    if ![1, 2, 4, 8, 32].contains(&method) {
+    if ![1, 2, 4, 8, 32, 38].contains(&method) {
         return Err(PyValueError::new_err(format!(
-            "findFundamentalMat: method {method} is not FM_7POINT (1), FM_8POINT (2), FM_LMEDS (4), FM_RANSAC (8) or USAC_DEFAULT (32)"
+            "findFundamentalMat: method {method} is not FM_7POINT (1), FM_8POINT (2), FM_LMEDS (4), FM_RANSAC (8), USAC_DEFAULT (32) or USAC_MAGSAC (38)"
         )));
     }
     let params = geo::Ransac {
@@ -229,6 +231,7 @@ pub(crate) fn find_fundamental_mat<'py>(
         max_iters: maxIters,
         confidence,
         local_optimization: method == 32,
+        magsac: method == 38,
         ..geo::Ransac::fundamental()
     };
     let (models, inliers) = if p1.len() == 7 && p2.len() == 7 {
@@ -243,7 +246,7 @@ pub(crate) fn find_fundamental_mat<'py>(
         let gpu = default_gpu()?;
         let (f, m) = py
             .detach(|| {
-                if (method == 8 || method == 32) && p1.len() >= 15 {
+                if [8, 32, 38].contains(&method) && p1.len() >= 15 {
                     if gpu.is_cpu() {
                         geo::find_fundamental_ransac(&p1, &p2, &params)
                     } else {
@@ -269,7 +272,8 @@ pub(crate) fn find_fundamental_mat<'py>(
 /// threshold=1.0, maxIters=1000): E (3x3 float64) and the N x 1 uint8 inlier mask, by RANSAC
 /// over the 5-point models of 5-pair samples with cv2's Sampson error (solved on the host,
 /// scored on the GPU where the device is one, on the host where it is a CPU adapter), the
-/// best refined on its inliers; USAC_DEFAULT (32) is LO-RANSAC. Points are undistorted pixels
+/// best refined on its inliers; USAC_DEFAULT (32) is LO-RANSAC, USAC_MAGSAC (38) MAGSAC++ (on
+/// the host, its polished model not refined further). Points are undistorted pixels
 /// of one camera.
 #[pyfunction]
 #[pyo3(name = "findEssentialMat", signature = (points1, points2, cameraMatrix, method=8, prob=0.999, threshold=1.0, maxIters=1000, mask=None))]
@@ -286,9 +290,9 @@ pub(crate) fn find_essential_mat<'py>(
     mask: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
     let _ = mask;
-    if method != 8 && method != 32 {
+    if ![8, 32, 38].contains(&method) {
         return Err(PyValueError::new_err(format!(
-            "findEssentialMat: method {method} is not RANSAC (8) or USAC_DEFAULT (32)"
+            "findEssentialMat: method {method} is not RANSAC (8), USAC_DEFAULT (32) or USAC_MAGSAC (38)"
         )));
     }
     let (p1, p2) = (
@@ -301,6 +305,7 @@ pub(crate) fn find_essential_mat<'py>(
         confidence: prob,
         max_iters: maxIters,
         local_optimization: method == 32,
+        magsac: method == 38,
         ..gpucv::geometry::Ransac::essential()
     };
     let gpu = default_gpu()?;

@@ -915,3 +915,48 @@ def test_lo_ransac_for_e_is_as_accurate_as_opencvs_usac_default():
     lo, plain, ref = (np.mean(dist[key]) for key in ("lo", "plain", "cv2"))
     assert lo <= 1.1 * ref, (lo, ref)
     assert lo < plain, (lo, plain)
+
+
+def test_magsac_is_as_accurate_as_opencvs_usac_magsac():
+    # MAGSAC++ (USAC_MAGSAC) against cv2's, on the noisy pairs of the three tests above but
+    # with 1 px of noise and half the pairs outliers for H too: the homography's corner error
+    # and F's exact-pair epipolar distance within 10 % of cv2.USAC_MAGSAC's on average, E's
+    # within 15 % (benches/ransac_accuracy.py, 20 draws: H 0.29 against 0.30 px, F 0.26
+    # against 0.33, E 0.26 against 0.26; on these six draws E is 0.21 against 0.19), and
+    # below plain RANSAC's.
+    truth = np.array([[0.9, 0.1, 30.0], [-0.08, 1.05, 12.0], [3e-4, -2e-4, 1.0]])
+    c = np.array([[0, 0, 1], [640, 0, 1], [640, 480, 1], [0, 480, 1]], float).T
+    k = np.array([[900.0, 0, 640], [0, 900, 480], [0, 0, 1]])
+    kinv = np.linalg.inv(k)
+
+    def corner_error(h):
+        a, b = (h / h[2, 2]) @ c, truth @ c
+        return np.mean(np.hypot(*(a[:2] / a[2] - b[:2] / b[2])))
+
+    for model in ("H", "F", "E"):
+        errs = {"magsac": [], "plain": [], "cv2": []}
+        for draw in range(6):
+            if model == "H":
+                rng = np.random.default_rng(draw)
+                src = rng.uniform(0, [640, 480], (500, 2))
+                p = np.c_[src, np.ones(500)] @ truth.T
+                dst = p[:, :2] / p[:, 2:] + rng.normal(0, 1.0, (500, 2))
+                out = rng.random(500) < 0.5
+                dst[out] = rng.uniform(0, [640, 480], (int(out.sum()), 2))
+                runs = [(key, lib.findHomography(src, dst, m, 3.0)[0]) for key, lib, m in (
+                    ("magsac", gpucv, gpucv.USAC_MAGSAC), ("plain", gpucv, gpucv.RANSAC),
+                    ("cv2", cv2, cv2.USAC_MAGSAC))]
+                for key, h in runs:
+                    errs[key].append(corner_error(h))
+                continue
+            p1, p2, q1, q2 = noisy_two_views(draw, 80 + draw)
+            for key, lib, m in (("magsac", gpucv, gpucv.USAC_MAGSAC), ("plain", gpucv, gpucv.RANSAC),
+                                ("cv2", cv2, cv2.USAC_MAGSAC)):
+                if model == "F":
+                    f = lib.findFundamentalMat(q1, q2, m, 3.0, 0.99, 1000)[0][:3]
+                else:
+                    f = kinv.T @ lib.findEssentialMat(q1, q2, k, m, 0.999, 1.0)[0][:3] @ kinv
+                errs[key].append(np.mean(epipolar_distance(f, p1, p2)))
+        mag, plain, ref = (np.mean(errs[key]) for key in ("magsac", "plain", "cv2"))
+        assert mag <= (1.15 if model == "E" else 1.1) * ref, (model, mag, ref)
+        assert mag < plain, (model, mag, plain)

@@ -18,6 +18,7 @@ use glam::{DMat3, DVec3};
 
 use super::homography::{jacobi, sampler, Ransac, Stopping};
 use super::lo::{Best, Pairs, Scored};
+use super::magsac::{Dof, Magsac, Search, MAX_THRESHOLD_E};
 use super::{mat3, rows};
 use crate::error::{Error, Result};
 
@@ -85,6 +86,7 @@ pub fn find_essential_ransac(
     let mut draw = sampler::<5>(n, params.seed);
     let mut stop = Stopping::new(n, 5, params);
     let mut best = Best::new();
+    let mut magsac = params.magsac.then(|| Search::new(magsac_tables(k, params)));
     let mut drawn = 0u64;
     while stop.goes_on() {
         let idx = draw();
@@ -92,6 +94,10 @@ pub fn find_essential_ransac(
         let s: Vec<[f64; 2]> = idx.iter().map(|&i| q1[i]).collect();
         let d: Vec<[f64; 2]> = idx.iter().map(|&i| q2[i]).collect();
         for e in five_point(&s, &d) {
+            if let Some(search) = &mut magsac {
+                magsac_offer(&q1, &q2, e, &mut stop, search, (params.seed, drawn));
+                continue;
+            }
             let count = (0..n).filter(|&i| sampson2(&e, q1[i], q2[i]) <= t2).count();
             if stop.better(count) {
                 best.found(e, &mut stop, params.local_optimization, |e| {
@@ -100,7 +106,50 @@ pub fn find_essential_ransac(
             }
         }
     }
-    finish(best.model, &q1, &q2, t2)
+    let model = match &magsac {
+        Some(search) => search.model(),
+        None => best.model,
+    };
+    finish(model, &q1, &q2, t2)
+}
+
+/// MAGSAC++'s tables for E: the thresholds divided by the mean focal length (OpenCV's largest
+/// threshold for E, 2 px, capped at ten times the caller's). Its model is then refined as
+/// RANSAC's is.
+pub(super) fn magsac_tables(k: &[[f64; 3]; 3], params: &Ransac) -> Magsac {
+    let f = (k[0][0] + k[1][1]) / 2.0;
+    let t = params.threshold / f;
+    let max = (MAX_THRESHOLD_E.max(params.threshold) / f).min(10.0 * t);
+    Magsac::new(t, max, Dof::Four)
+}
+
+/// MAGSAC++'s step for a sample's E: scored by its loss and, where it is the cheapest sample
+/// yet, polished by sigma-consensus++ with the weighted 8-point fit made essential.
+pub(super) fn magsac_offer(
+    q1: &[[f64; 2]],
+    q2: &[[f64; 2]],
+    e: DMat3,
+    stop: &mut Stopping,
+    search: &mut Search<DMat3>,
+    seed: (u64, u64),
+) {
+    let pairs = Pairs {
+        p1: q1,
+        p2: q2,
+        least: 8,
+        minimal: 5,
+    };
+    let fit = |a: &[[f64; 2]], b: &[[f64; 2]], w: &[f64]| {
+        nearest_essential(super::fundamental::weighted_eight_point(a, b, w)?)
+    };
+    pairs.offer(search, e, stop, fit, sampson2, seed);
+}
+
+fn no_model() -> Error {
+    Error::param(
+        "points",
+        "no sample of five pairs gave an essential matrix (degenerate points)",
+    )
 }
 
 /// LO-RANSAC's local optimisation of the best E so far, `e`, found by the `drawn`-th sample
@@ -178,12 +227,7 @@ pub(super) fn finish(
     q2: &[[f64; 2]],
     t2: f64,
 ) -> Result<(Essential, Vec<bool>)> {
-    let e = best.ok_or_else(|| {
-        Error::param(
-            "points",
-            "no sample of five pairs gave an essential matrix (degenerate points)",
-        )
-    })?;
+    let e = best.ok_or_else(no_model)?;
     let e = refine(&e, q1, q2, t2).unwrap_or(e);
     let mask = (0..q1.len())
         .map(|i| sampson2(&e, q1[i], q2[i]) <= t2)

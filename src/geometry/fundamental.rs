@@ -16,6 +16,7 @@ use super::homography::{
     any_three_collinear, jacobi, normalizer, sampler, usable_sample, Ransac, Stopping,
 };
 use super::lo::{Best, Pairs, Scored};
+use super::magsac::{Dof, Magsac, Search, MAX_THRESHOLD_F};
 use super::{mat3, rows};
 use crate::error::{Error, Result};
 
@@ -84,6 +85,9 @@ pub fn find_fundamental_ransac(
     let mut draw = sampler::<7>(n, params.seed);
     let mut stop = Stopping::new(n, 7, params);
     let mut best = Best::new();
+    let mut magsac = params
+        .magsac
+        .then(|| Search::new(Magsac::new(params.threshold, MAX_THRESHOLD_F, Dof::Four)));
     let mut drawn = 0u64;
     while stop.goes_on() {
         drawn += 1;
@@ -91,6 +95,10 @@ pub fn find_fundamental_ransac(
             continue;
         };
         for f in seven_point(&s, &d) {
+            if let Some(search) = &mut magsac {
+                magsac_offer(p1, p2, f, &mut stop, search, (params.seed, drawn));
+                continue;
+            }
             let count = (0..n)
                 .filter(|&i| epipolar_err2(&f, p1[i], p2[i]) <= t2)
                 .count();
@@ -101,8 +109,34 @@ pub fn find_fundamental_ransac(
             }
         }
     }
+    if let Some(search) = &magsac {
+        let f = search.model().ok_or_else(all_degenerate)?;
+        let mask = (0..n)
+            .map(|i| epipolar_err2(&f, p1[i], p2[i]) <= t2)
+            .collect();
+        return Ok((rows(&scaled(f)), mask));
+    }
     let f = best.model.ok_or_else(all_degenerate)?;
     Ok(refit(p1, p2, f, t2))
+}
+
+/// MAGSAC++'s step for a sample's fundamental matrix `f`: scored by its loss and, where it is
+/// the cheapest sample yet, polished by sigma-consensus++ with the weighted 8-point fit.
+pub(crate) fn magsac_offer(
+    p1: &[[f64; 2]],
+    p2: &[[f64; 2]],
+    f: DMat3,
+    stop: &mut Stopping,
+    search: &mut Search<DMat3>,
+    seed: (u64, u64),
+) {
+    let pairs = Pairs {
+        p1,
+        p2,
+        least: 8,
+        minimal: 7,
+    };
+    pairs.offer(search, f, stop, weighted_eight_point, epipolar_err2, seed);
 }
 
 /// LO-RANSAC's local optimisation of the best fundamental matrix so far, `f`, found by the
@@ -338,16 +372,25 @@ fn equation(a: DVec3, b: DVec3) -> [f64; 9] {
 
 /// A^T A of the pairs' equations after Hartley's normalisation, with the normalisations.
 fn normal_equations(p1: &[[f64; 2]], p2: &[[f64; 2]]) -> ([[f64; 9]; 9], DMat3, DMat3) {
+    weighted_normal_equations(p1, p2, &vec![1.0; p1.len()])
+}
+
+/// [`normal_equations`] with pair i's equation weighted by `w[i]` (A^T W A).
+fn weighted_normal_equations(
+    p1: &[[f64; 2]],
+    p2: &[[f64; 2]],
+    w: &[f64],
+) -> ([[f64; 9]; 9], DMat3, DMat3) {
     let (t1, t2) = (normalizer(p1), normalizer(p2));
     let mut ata = [[0.0f64; 9]; 9];
-    for (a, b) in p1.iter().zip(p2) {
+    for ((a, b), &wi) in p1.iter().zip(p2).zip(w) {
         let r = equation(
             t1 * DVec3::new(a[0], a[1], 1.0),
             t2 * DVec3::new(b[0], b[1], 1.0),
         );
         for i in 0..9 {
             for j in 0..9 {
-                ata[i][j] += r[i] * r[j];
+                ata[i][j] += wi * r[i] * r[j];
             }
         }
     }
@@ -393,7 +436,12 @@ pub(crate) fn seven_point(p1: &[[f64; 2]], p2: &[[f64; 2]]) -> Vec<DMat3> {
 
 /// The normalised 8-point algorithm: the least squares F of the pairs, made rank 2.
 pub(crate) fn eight_point(p1: &[[f64; 2]], p2: &[[f64; 2]]) -> Option<DMat3> {
-    let (ata, t1, t2) = normal_equations(p1, p2);
+    weighted_eight_point(p1, p2, &vec![1.0; p1.len()])
+}
+
+/// The normalised 8-point algorithm with pair i's equation weighted by `w[i]` (MAGSAC++'s fit).
+pub(crate) fn weighted_eight_point(p1: &[[f64; 2]], p2: &[[f64; 2]], w: &[f64]) -> Option<DMat3> {
+    let (ata, t1, t2) = weighted_normal_equations(p1, p2, w);
     let eigen = ascending_eigen(ata);
     // The system must pin F down to one direction: the second least eigenvalue is not zero.
     if eigen[1].0.abs() <= 1e-12 * eigen[8].0.abs().max(f64::MIN_POSITIVE) {

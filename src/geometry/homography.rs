@@ -6,6 +6,7 @@
 use glam::{DMat3, DVec3};
 
 use super::lo::{Best, Pairs, Scored};
+use super::magsac::{Dof, Magsac, Search, MAX_THRESHOLD_H};
 use super::{mat3, rows};
 use crate::error::{Error, Result};
 
@@ -25,6 +26,13 @@ pub struct Ransac {
     /// see `geometry/lo.rs`) before the search goes on. Off (the default): plain RANSAC, as
     /// `cv2.RANSAC`. Homographies, fundamental and essential matrices.
     pub local_optimization: bool,
+    /// MAGSAC++ (OpenCV's `USAC_MAGSAC`, see `geometry/magsac.rs`): models ranked by a loss
+    /// marginalised over noise scales up to the larger of four times `threshold` and OpenCV's
+    /// maximum threshold (pixels: 7.5 for homographies, 2.5 for F, 2 for E; the threshold
+    /// itself only counts inliers), each new best polished by sigma-consensus++ (weighted
+    /// least squares, after LO-RANSAC's inner samples and iterated least squares). Takes precedence over `local_optimization`; runs on the host (the
+    /// [`Gpu`](crate::Gpu) RANSACs hand it to their CPU twins).
+    pub magsac: bool,
 }
 
 impl Default for Ransac {
@@ -35,6 +43,7 @@ impl Default for Ransac {
             confidence: 0.995,
             seed: 0x9e37_79b9_7f4a_7c15,
             local_optimization: false,
+            magsac: false,
         }
     }
 }
@@ -74,6 +83,9 @@ pub fn find_homography_ransac(
     let mut draw = sampler::<4>(n, params.seed);
     let mut stop = Stopping::new(n, 4, params);
     let mut best = Best::new();
+    let mut magsac = params
+        .magsac
+        .then(|| Search::new(Magsac::new(params.threshold, MAX_THRESHOLD_H, Dof::Two)));
     let mut drawn = 0u64;
     while stop.goes_on() {
         let idx = draw();
@@ -82,14 +94,83 @@ pub fn find_homography_ransac(
             continue;
         };
         let Some(h) = dlt(&s, &d) else { continue };
-        if stop.better(count_of(&h)) {
+        if let Some(search) = &mut magsac {
+            magsac_offer(src, dst, h, &mut stop, search, (params.seed, drawn));
+        } else if stop.better(count_of(&h)) {
             best.found(h, &mut stop, params.local_optimization, |h| {
                 local_optimisation(src, dst, h, t2, params.seed, drawn)
             });
         }
     }
+    if let Some(search) = &magsac {
+        let h = search.model().ok_or_else(all_degenerate)?;
+        let h = weighted_lm(src, dst, h, search.tables());
+        let mask = (0..n)
+            .map(|i| reproj_err2(&h, src[i], dst[i]) <= t2)
+            .collect();
+        return Ok((rows(&h), mask));
+    }
     let h = best.model.ok_or_else(all_degenerate)?;
     Ok(refit(src, dst, h, t2))
+}
+
+/// MAGSAC++'s last step: `h` refined by Levenberg-Marquardt on the reprojection errors of
+/// the pairs it weighs, each scaled by the square root of its weight (the weighted geometric
+/// error where the search minimised an algebraic one); kept where the MAGSAC++ cost falls.
+fn weighted_lm(src: &[[f64; 2]], dst: &[[f64; 2]], h: DMat3, g: &Magsac) -> DMat3 {
+    let n = src.len();
+    let cost = |m: &DMat3| -> f64 { (0..n).map(|i| g.loss(reproj_err2(m, src[i], dst[i]))).sum() };
+    let (idx, w): (Vec<usize>, Vec<f64>) = (0..n)
+        .map(|i| (i, g.weight(reproj_err2(&h, src[i], dst[i]))))
+        .filter(|&(_, w)| w > 0.0)
+        .map(|(i, w)| (i, w.sqrt()))
+        .unzip();
+    if idx.len() <= 4 {
+        return h;
+    }
+    let h = h * (1.0 / h.z_axis.z);
+    let x0: Vec<f64> = rows(&h).iter().flatten().take(8).copied().collect();
+    let matrix = |x: &[f64]| mat3(&[[x[0], x[1], x[2]], [x[3], x[4], x[5]], [x[6], x[7], 1.0]]);
+    let residuals = |x: &[f64]| -> Vec<f64> {
+        let m = matrix(x);
+        idx.iter()
+            .zip(&w)
+            .flat_map(|(&i, &wi)| {
+                let v = m * DVec3::new(src[i][0], src[i][1], 1.0);
+                let z = if v.z == 0.0 { f64::MIN_POSITIVE } else { v.z };
+                [wi * (v.x / z - dst[i][0]), wi * (v.y / z - dst[i][1])]
+            })
+            .collect()
+    };
+    match super::levenberg_marquardt(x0, residuals, 10) {
+        Some(x) if cost(&matrix(&x)) < cost(&h) => matrix(&x),
+        _ => h,
+    }
+}
+
+/// MAGSAC++'s step for a sample's homography `h`: scored by its loss and, where it is the
+/// cheapest sample yet, polished by sigma-consensus++ with the weighted normalised DLT.
+fn magsac_offer(
+    src: &[[f64; 2]],
+    dst: &[[f64; 2]],
+    h: DMat3,
+    stop: &mut Stopping,
+    search: &mut Search<DMat3>,
+    seed: (u64, u64),
+) {
+    let pairs = Pairs {
+        p1: src,
+        p2: dst,
+        least: 4,
+        minimal: 4,
+    };
+    let fit = |s: &[[f64; 2]], d: &[[f64; 2]], w: &[f64]| {
+        if collinear(s) || collinear(d) {
+            return None;
+        }
+        weighted_dlt(s, d, w)
+    };
+    pairs.offer(search, h, stop, fit, reproj_err2, seed);
 }
 
 /// LO-RANSAC's local optimisation of the best homography so far, `h`, found by the
@@ -408,10 +489,16 @@ pub(crate) fn normalizer(p: &[[f64; 2]]) -> DMat3 {
 }
 
 fn dlt(src: &[[f64; 2]], dst: &[[f64; 2]]) -> Option<DMat3> {
+    weighted_dlt(src, dst, &vec![1.0; src.len()])
+}
+
+/// The normalised DLT with each pair's two equations weighted by `w` (least squares of the
+/// weighted residuals, MAGSAC++'s fit).
+fn weighted_dlt(src: &[[f64; 2]], dst: &[[f64; 2]], w: &[f64]) -> Option<DMat3> {
     let (ts, td) = (normalizer(src), normalizer(dst));
-    // A^T A of the 2n x 9 system, accumulated row by row.
+    // A^T W A of the 2n x 9 system, accumulated row by row.
     let mut ata = [[0.0f64; 9]; 9];
-    for (s, d) in src.iter().zip(dst) {
+    for ((s, d), &wi) in src.iter().zip(dst).zip(w) {
         let a = ts * DVec3::new(s[0], s[1], 1.0);
         let b = td * DVec3::new(d[0], d[1], 1.0);
         let (x, y, u, v) = (a.x, a.y, b.x, b.y);
@@ -420,7 +507,7 @@ fn dlt(src: &[[f64; 2]], dst: &[[f64; 2]]) -> Option<DMat3> {
         for r in [r1, r2] {
             for i in 0..9 {
                 for j in 0..9 {
-                    ata[i][j] += r[i] * r[j];
+                    ata[i][j] += wi * r[i] * r[j];
                 }
             }
         }

@@ -13,11 +13,11 @@ use glam::DMat3;
 use super::homography::Stopping;
 
 /// Samples of the inner RANSAC.
-const INNER_SAMPLES: usize = 10;
+pub(crate) const INNER_SAMPLES: usize = 10;
 /// Least-squares rounds of one iterated fit, the threshold shrinking linearly.
-const ROUNDS: usize = 4;
+pub(crate) const ROUNDS: usize = 4;
 /// The first round's threshold, times the RANSAC's.
-const WIDEN: f64 = 3.0;
+pub(crate) const WIDEN: f64 = 3.0;
 
 /// A model family's part: its least-squares fit to pairs (`None` where they are degenerate)
 /// and its squared error on pair `i`.
@@ -98,19 +98,9 @@ impl<M: Copy> Family<'_, M> {
         if size < self.least {
             return best;
         }
-        let mut rng = (seed ^ drawn.wrapping_mul(0x9e37_79b9_7f4a_7c15)) | 1;
-        let mut pick = vec![0usize; size];
+        let mut inner = InnerSamples::new(seed, drawn);
         for _ in 0..INNER_SAMPLES {
-            // A uniform sample of `size` of the inliers (partial Fisher-Yates on a copy).
-            let mut pool = inl.clone();
-            for (j, slot) in pick.iter_mut().enumerate() {
-                rng ^= rng << 13;
-                rng ^= rng >> 7;
-                rng ^= rng << 17;
-                let k = j + (rng % (pool.len() - j) as u64) as usize;
-                pool.swap(j, k);
-                *slot = pool[j];
-            }
+            let pick: Vec<usize> = inner.draw(inl.len(), size).map(|j| inl[j]).collect();
             let Some(fit) = (self.fit)(&pick) else {
                 continue;
             };
@@ -120,6 +110,35 @@ impl<M: Copy> Family<'_, M> {
             }
         }
         best
+    }
+}
+
+/// The inner samples of a local optimisation: `size` distinct positions of `len` at a time,
+/// uniformly (a partial Fisher-Yates shuffle), from the RANSAC's seed and the place in
+/// drawing order of the sample being optimised (xorshift).
+pub(crate) struct InnerSamples {
+    rng: u64,
+}
+
+impl InnerSamples {
+    pub(crate) fn new(seed: u64, drawn: u64) -> InnerSamples {
+        InnerSamples {
+            rng: (seed ^ drawn.wrapping_mul(0x9e37_79b9_7f4a_7c15)) | 1,
+        }
+    }
+
+    /// `size` distinct positions in 0..len (`size <= len`).
+    pub(crate) fn draw(&mut self, len: usize, size: usize) -> impl Iterator<Item = usize> {
+        let mut pool: Vec<usize> = (0..len).collect();
+        for j in 0..size {
+            self.rng ^= self.rng << 13;
+            self.rng ^= self.rng >> 7;
+            self.rng ^= self.rng << 17;
+            let k = j + (self.rng % (len - j) as u64) as usize;
+            pool.swap(j, k);
+        }
+        pool.truncate(size);
+        pool.into_iter()
     }
 }
 

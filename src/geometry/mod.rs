@@ -19,6 +19,7 @@ mod fundamental;
 mod homography;
 mod lm;
 mod lo;
+mod magsac;
 mod ransac;
 mod rectify;
 

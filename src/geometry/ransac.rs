@@ -48,6 +48,9 @@ impl Gpu {
         dst: &[[f64; 2]],
         params: &Ransac,
     ) -> Result<([[f64; 3]; 3], Vec<bool>)> {
+        if params.magsac {
+            return super::find_homography_ransac(src, dst, params);
+        }
         check_ransac(src, dst, params)?;
         let n = src.len();
         let mut draw = sampler::<4>(n, params.seed);
@@ -136,6 +139,9 @@ impl Gpu {
         p2: &[[f64; 2]],
         params: &Ransac,
     ) -> Result<(Fundamental, Vec<bool>)> {
+        if params.magsac {
+            return super::find_fundamental_ransac(p1, p2, params);
+        }
         fundamental::check_ransac(p1, p2, params)?;
         let n = p1.len();
         let mut draw = sampler::<7>(n, params.seed);
@@ -210,6 +216,9 @@ impl Gpu {
         k: &[[f64; 3]; 3],
         params: &Ransac,
     ) -> Result<(Essential, Vec<bool>)> {
+        if params.magsac {
+            return super::find_essential_ransac(p1, p2, k, params);
+        }
         let (q1, q2, t2) = essential::prepare(p1, p2, k, params)?;
         let n = p1.len();
         let mut draw = sampler::<5>(n, params.seed);

@@ -1904,25 +1904,25 @@ fn homography_command_relates_two_views() {
             assert!((w - v).abs() <= 1e-12 * v.abs().max(1.0), "{w} against {v}");
         }
     }
-    // LO-RANSAC: as near the truth.
-    let out = gpucv(&[
-        "homography",
-        a.to_str().unwrap(),
-        b.to_str().unwrap(),
-        "--lo",
-    ]);
-    ok(&out);
-    let text = String::from_utf8_lossy(&out.stdout);
-    let rows: Vec<[f64; 3]> = text
-        .lines()
-        .take(3)
-        .map(|l| {
-            let v: Vec<f64> = l.split(' ').map(|t| t.parse().unwrap()).collect();
-            [v[0], v[1], v[2]]
-        })
-        .collect();
-    let err_lo = crate::sift::corner_error(&[rows[0], rows[1], rows[2]], &truth, 256.0, 256.0);
-    assert!(err_lo < 0.5, "LO: corner error {err_lo}");
+    // LO-RANSAC and MAGSAC++: as near the truth; the two do not go together.
+    for flag in ["--lo", "--magsac"] {
+        let out = gpucv(&["homography", a.to_str().unwrap(), b.to_str().unwrap(), flag]);
+        ok(&out);
+        let text = String::from_utf8_lossy(&out.stdout);
+        let rows: Vec<[f64; 3]> = text
+            .lines()
+            .take(3)
+            .map(|l| {
+                let v: Vec<f64> = l.split(' ').map(|t| t.parse().unwrap()).collect();
+                [v[0], v[1], v[2]]
+            })
+            .collect();
+        let err = crate::sift::corner_error(&[rows[0], rows[1], rows[2]], &truth, 256.0, 256.0);
+        assert!(err < 0.5, "{flag}: corner error {err}");
+    }
+    let both = [a.to_str().unwrap(), b.to_str().unwrap(), "--lo", "--magsac"];
+    let out = gpucv(&[&["homography"][..], &both[..]].concat());
+    assert_eq!(out.status.code(), Some(2), "--lo with --magsac");
     // Views that share nothing: one line, exit 1.
     let noise = tmp("noise.png");
     gpucv::io::write_image(

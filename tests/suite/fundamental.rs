@@ -412,26 +412,43 @@ fn noisy_rig(draw: u64) -> (Rig, Vec<[f64; 2]>, Vec<[f64; 2]>) {
 /// (3 px, 0.99, 1,000 samples). A 7-pair sample's model is a poor fit under this noise, and
 /// the most inliers a poor measure; LO's 8-point fits on inliers bring the exact pairs'
 /// epipolar distance down (here 0.26 against 0.67 px mean: the test asks for 40 % better
-/// than plain), on the GPU path too.
+/// than plain), on the GPU path too. MAGSAC++ (`Ransac::magsac`, USAC_MAGSAC) likewise (0.26
+/// px; within 10 % of LO asked), its mask the pairs within the threshold, the GPU path
+/// handing it to the twin.
 #[test]
-fn lo_ransac_beats_plain_ransac_for_f_on_noisy_pairs() {
+fn lo_ransac_and_magsac_beat_plain_ransac_for_f_on_noisy_pairs() {
     let g = crate::common::gpu();
     let plain = Ransac::fundamental();
     let lo = Ransac {
         local_optimization: true,
         ..Ransac::fundamental()
     };
-    let (mut e_plain, mut e_lo, mut e_gpu) = (0.0, 0.0, 0.0);
+    let magsac = Ransac {
+        magsac: true,
+        ..Ransac::fundamental()
+    };
+    let (mut e_plain, mut e_lo, mut e_gpu, mut e_mag) = (0.0, 0.0, 0.0, 0.0);
     for draw in 0..8u64 {
         let (rig, q1, q2) = noisy_rig(draw);
         let (fp, _) = find_fundamental_ransac(&q1, &q2, &plain).unwrap();
         let (fl, _) = find_fundamental_ransac(&q1, &q2, &lo).unwrap();
         let (fg, _) = g.find_fundamental_ransac(&q1, &q2, &lo).unwrap();
+        let (fm, mm) = find_fundamental_ransac(&q1, &q2, &magsac).unwrap();
+        if draw == 0 {
+            let gm = g.find_fundamental_ransac(&q1, &q2, &magsac).unwrap();
+            assert_eq!(gm, (fm, mm.clone()), "MAGSAC++ on the GPU path");
+        }
+        let t2 = magsac.threshold * magsac.threshold;
+        for (i, &m) in mm.iter().enumerate() {
+            let e2 = epipolar_error2(&fm, q1[i], q2[i]);
+            assert_eq!(m, e2 <= t2, "draw {draw}: MAGSAC++'s mask at pair {i}");
+        }
         e_plain += mean_distance(&fp, &rig) / 8.0;
         e_lo += mean_distance(&fl, &rig) / 8.0;
         e_gpu += mean_distance(&fg, &rig) / 8.0;
+        e_mag += mean_distance(&fm, &rig) / 8.0;
     }
-    println!("exact pairs' mean epipolar distance: plain {e_plain:.3} px, LO {e_lo:.3} px, LO on the GPU path {e_gpu:.3} px");
+    println!("exact pairs' mean epipolar distance: plain {e_plain:.3} px, LO {e_lo:.3} px, LO on the GPU path {e_gpu:.3} px, MAGSAC++ {e_mag:.3} px");
     assert!(
         e_lo <= 0.6 * e_plain,
         "LO {e_lo} px against plain {e_plain}"
@@ -440,21 +457,29 @@ fn lo_ransac_beats_plain_ransac_for_f_on_noisy_pairs() {
         e_gpu <= 0.6 * e_plain,
         "GPU LO {e_gpu} px against plain {e_plain}"
     );
+    assert!(
+        e_mag <= 0.6 * e_plain && e_mag <= 1.1 * e_lo,
+        "MAGSAC++ {e_mag} px against plain {e_plain}, LO {e_lo}"
+    );
 }
 
 /// LO-RANSAC for E on the noisy rig (`noisy_rig`; OpenCV's E settings: 1 px, 0.999, 1,000
 /// samples): the exact pairs' mean epipolar distance under K^-T E K^-1 (here 0.31 against
 /// 0.61 px: the test asks for 25 % better than plain RANSAC, whose best 5-point model is
-/// refined on its inliers already), on the GPU path too.
+/// refined on its inliers already), on the GPU path too; MAGSAC++ likewise (0.27 px).
 #[test]
-fn lo_ransac_for_e_on_noisy_pairs() {
+fn lo_ransac_and_magsac_for_e_on_noisy_pairs() {
     let g = crate::common::gpu();
     let plain = Ransac::essential();
     let lo = Ransac {
         local_optimization: true,
         ..Ransac::essential()
     };
-    let (mut e_plain, mut e_lo, mut e_gpu) = (0.0, 0.0, 0.0);
+    let magsac = Ransac {
+        magsac: true,
+        ..Ransac::essential()
+    };
+    let (mut e_plain, mut e_lo, mut e_gpu, mut e_mag) = (0.0, 0.0, 0.0, 0.0);
     for draw in 0..8u64 {
         let (rig, q1, q2) = noisy_rig(draw);
         let k = rows(&rig.k);
@@ -466,8 +491,14 @@ fn lo_ransac_for_e_on_noisy_pairs() {
         e_plain += distance(&find_essential_ransac(&q1, &q2, &k, &plain).unwrap().0) / 8.0;
         e_lo += distance(&find_essential_ransac(&q1, &q2, &k, &lo).unwrap().0) / 8.0;
         e_gpu += distance(&g.find_essential_ransac(&q1, &q2, &k, &lo).unwrap().0) / 8.0;
+        let em = find_essential_ransac(&q1, &q2, &k, &magsac).unwrap();
+        if draw == 0 {
+            let gm = g.find_essential_ransac(&q1, &q2, &k, &magsac).unwrap();
+            assert_eq!(gm, em, "MAGSAC++ on the GPU path");
+        }
+        e_mag += distance(&em.0) / 8.0;
     }
-    println!("E: exact pairs' mean epipolar distance: plain {e_plain:.3} px, LO {e_lo:.3} px, LO on the GPU path {e_gpu:.3} px");
+    println!("E: exact pairs' mean epipolar distance: plain {e_plain:.3} px, LO {e_lo:.3} px, LO on the GPU path {e_gpu:.3} px, MAGSAC++ {e_mag:.3} px");
     assert!(
         e_lo <= 0.75 * e_plain,
         "LO {e_lo} px against plain {e_plain}"
@@ -475,5 +506,9 @@ fn lo_ransac_for_e_on_noisy_pairs() {
     assert!(
         e_gpu <= 0.75 * e_plain,
         "GPU LO {e_gpu} px against plain {e_plain}"
+    );
+    assert!(
+        e_mag <= 0.75 * e_plain && e_mag <= 1.1 * e_lo,
+        "MAGSAC++ {e_mag} px against plain {e_plain}, LO {e_lo}"
     );
 }

@@ -800,9 +800,12 @@ fn ransac_on_the_gpu_finds_the_cpu_twins_inliers() {
 /// Plain RANSAC keeps the 4-pair sample with the most inliers, and that count is a noisy
 /// measure here; LO's least-squares models put the view's corners nearer the truth (here
 /// 0.65 against 0.97 px mean; the test asks for 15 % better), on the GPU path as in the twin,
-/// the same from the same seed. `benches/ransac_accuracy.py` sets them beside OpenCV's.
+/// the same from the same seed. MAGSAC++ (`Ransac::magsac`, USAC_MAGSAC) more so (0.51 px;
+/// the test asks for 30 % better than plain and within 10 % of LO), its mask the pairs within
+/// the threshold, the GPU path handing it to the twin. `benches/ransac_accuracy.py` sets them
+/// beside OpenCV's.
 #[test]
-fn lo_ransac_beats_plain_ransac_on_noisy_pairs() {
+fn lo_ransac_and_magsac_beat_plain_ransac_on_noisy_pairs() {
     let g = crate::common::gpu();
     let h_true = [[0.9, 0.1, 30.0], [-0.08, 1.05, 12.0], [3e-4, -2e-4, 1.0]];
     let corners = [[0.0, 0.0], [640.0, 0.0], [640.0, 480.0], [0.0, 480.0]];
@@ -821,7 +824,11 @@ fn lo_ransac_beats_plain_ransac_on_noisy_pairs() {
         local_optimization: true,
         ..Ransac::default()
     };
-    let (mut e_plain, mut e_lo, mut e_gpu) = (0.0, 0.0, 0.0);
+    let magsac = Ransac {
+        magsac: true,
+        ..Ransac::default()
+    };
+    let (mut e_plain, mut e_lo, mut e_gpu, mut e_mag) = (0.0, 0.0, 0.0, 0.0);
     for draw in 0..8u64 {
         let mut s = 777 + draw;
         let mut rnd = move || {
@@ -855,11 +862,24 @@ fn lo_ransac_beats_plain_ransac_on_noisy_pairs() {
             (hl, ml),
             "draw {draw}: LO is not reproducible"
         );
+        let (hm, mm) = find_homography_ransac(&src, &dst, &magsac).unwrap();
+        if draw == 0 {
+            // The GPU path hands MAGSAC++ to its twin.
+            let gm = g.find_homography_ransac(&src, &dst, &magsac).unwrap();
+            assert_eq!(gm, (hm, mm.clone()), "MAGSAC++ on the GPU path");
+        }
+        let t2 = magsac.threshold * magsac.threshold;
+        for (i, &m) in mm.iter().enumerate() {
+            let q = apply_homography(&hm, src[i]);
+            let e2 = (q[0] - dst[i][0]).powi(2) + (q[1] - dst[i][1]).powi(2);
+            assert_eq!(m, e2 <= t2, "draw {draw}: MAGSAC++'s mask at pair {i}");
+        }
         e_plain += corner_error(&hp) / 8.0;
         e_lo += corner_error(&hl) / 8.0;
         e_gpu += corner_error(&hg) / 8.0;
+        e_mag += corner_error(&hm) / 8.0;
     }
-    println!("mean corner error: plain {e_plain:.3} px, LO {e_lo:.3} px, LO on the GPU path {e_gpu:.3} px");
+    println!("mean corner error: plain {e_plain:.3} px, LO {e_lo:.3} px, LO on the GPU path {e_gpu:.3} px, MAGSAC++ {e_mag:.3} px");
     assert!(
         e_lo <= 0.85 * e_plain,
         "LO {e_lo} px against plain {e_plain}"
@@ -867,5 +887,9 @@ fn lo_ransac_beats_plain_ransac_on_noisy_pairs() {
     assert!(
         e_gpu <= 0.85 * e_plain,
         "GPU LO {e_gpu} px against plain {e_plain}"
+    );
+    assert!(
+        e_mag <= 0.7 * e_plain && e_mag <= 1.1 * e_lo,
+        "MAGSAC++ {e_mag} px against plain {e_plain}, LO {e_lo}"
     );
 }

@@ -292,8 +292,12 @@ pub struct HomographyArgs {
     threshold: f64,
     /// LO-RANSAC (cv2's USAC_DEFAULT): each new best model locally optimised; more accurate
     /// under noise than plain RANSAC (cv2.RANSAC, the default).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "magsac")]
     lo: bool,
+    /// MAGSAC++ (cv2's USAC_MAGSAC): models ranked by a loss marginalised over noise scales,
+    /// each new best polished by weighted least squares; the most accurate under noise.
+    #[arg(long)]
+    magsac: bool,
     /// Fewer inliers than this and the views are taken as unrelated (exit 1).
     #[arg(long, default_value_t = 10)]
     min_inliers: usize,
@@ -305,6 +309,7 @@ impl HomographyArgs {
         let ransac = gpucv::geometry::Ransac {
             threshold: self.threshold,
             local_optimization: self.lo,
+            magsac: self.magsac,
             ..Default::default()
         };
         let params = relate_params(self.method, self.ratio, ransac, self.min_inliers);
@@ -405,8 +410,12 @@ pub struct FundamentalArgs {
     confidence: f64,
     /// LO-RANSAC (cv2's USAC_DEFAULT): each new best model locally optimised; more accurate
     /// under noise than plain RANSAC (cv2.FM_RANSAC, the default).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "magsac")]
     lo: bool,
+    /// MAGSAC++ (cv2's USAC_MAGSAC): models ranked by a loss marginalised over noise scales,
+    /// each new best polished by weighted least squares; the most accurate under noise.
+    #[arg(long)]
+    magsac: bool,
     /// Fewer inliers than this (8 at least) and the views are taken as unrelated (exit 1).
     #[arg(long, default_value_t = 15)]
     min_inliers: usize,
@@ -419,6 +428,7 @@ impl FundamentalArgs {
             threshold: self.threshold,
             confidence: self.confidence,
             local_optimization: self.lo,
+            magsac: self.magsac,
             ..gpucv::geometry::Ransac::fundamental()
         };
         let params = relate_params(self.method, self.ratio, ransac, self.min_inliers);
