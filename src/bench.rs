@@ -480,17 +480,36 @@ pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
         .unzip();
     let two_view = GpuImage::<Rgba>::from_slice(gpu, n as u32, 1, &two_view)?;
     let seven = GpuImage::<Rgba>::from_slice(gpu, 2000, 1, &seven)?;
+    use crate::geometry::{LossTable, Ransac};
+    let counting = LossTable::homographies(gpu, &Ransac::default())?;
+    let magsac = Ransac {
+        magsac: true,
+        ..Ransac::default()
+    };
+    let magsac = LossTable::homographies(gpu, &magsac)?;
     let mut workloads = workloads;
     workloads.push((
         "ransac_homography_2000pairs_2000samples",
         (n * 16 * 2 + n * 4) as u64,
-        Box::new(|r| r.ransac_homography_scores(&pairs, &samples, 9.0).map(drop)),
+        Box::new(|r| {
+            r.ransac_homography_scores(&pairs, &samples, 9.0, &counting)
+                .map(drop)
+        }),
+    ));
+    // The same with MAGSAC++'s summed loss (a table read a pair and a workgroup reduction).
+    workloads.push((
+        "ransac_homography_magsac_2000pairs_2000samples",
+        (n * 16 * 2 + n * 4) as u64,
+        Box::new(|r| {
+            r.ransac_homography_scores(&pairs, &samples, 9.0, &magsac)
+                .map(drop)
+        }),
     ));
     workloads.push((
         "ransac_fundamental_2000pairs_1000samples",
         (n * 16 + 1000 * (32 + 3 * 48 + 3 * 4)) as u64,
         Box::new(|r| {
-            r.ransac_fundamental_scores(&two_view, &seven, 9.0)
+            r.ransac_fundamental_scores(&two_view, &seven, 9.0, &counting)
                 .map(drop)
         }),
     ));

@@ -14,6 +14,19 @@ fn inlier(q: vec4<f32>, a: vec4<f32>, b: vec4<f32>, c: vec4<f32>) -> bool {
     return d > 0.0 && r * r <= params.t2 * d;
 }
 
+// The squared Sampson error (MAGSAC++).
+fn error2(q: vec4<f32>, a: vec4<f32>, b: vec4<f32>, c: vec4<f32>) -> f32 {
+    let lines = epipolar_lines(q, a, b, c);
+    let ea = lines.second;
+    let eb = lines.first.xy;
+    let r = q.z * ea.x + q.w * ea.y + ea.z;
+    let d = ea.x * ea.x + ea.y * ea.y + eb.x * eb.x + eb.y * eb.y;
+    if (d <= 0.0) {
+        return FAR;
+    }
+    return r * r / d;
+}
+
 @compute @workgroup_size(64)
 fn main(
     @builtin(workgroup_id) wid: vec3<u32>,

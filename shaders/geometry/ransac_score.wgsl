@@ -13,6 +13,17 @@ fn inlier(q: vec4<f32>, a: vec4<f32>, b: vec4<f32>, c: vec4<f32>) -> bool {
     return x * x + y * y <= params.t2;
 }
 
+// The squared reprojection error (MAGSAC++'s loss).
+fn error2(q: vec4<f32>, a: vec4<f32>, b: vec4<f32>, c: vec4<f32>) -> f32 {
+    let w = b.z * q.x + b.w * q.y + c.x;
+    if (w == 0.0) {
+        return FAR;
+    }
+    let x = (a.x * q.x + a.y * q.y + a.z) / w - q.z;
+    let y = (a.w * q.x + b.x * q.y + b.y) / w - q.w;
+    return x * x + y * y;
+}
+
 @compute @workgroup_size(64)
 fn main(
     @builtin(workgroup_id) wid: vec3<u32>,

@@ -18,7 +18,7 @@ use glam::{DMat3, DVec3};
 
 use super::homography::{jacobi, sampler, Ransac, Stopping};
 use super::lo::{Best, Pairs, Scored};
-use super::magsac::{Dof, Magsac, Search, MAX_THRESHOLD_E};
+use super::magsac::{Dof, Magsac, Offer, Search, MAX_THRESHOLD_E};
 use super::{mat3, rows};
 use crate::error::{Error, Result};
 
@@ -86,7 +86,7 @@ pub fn find_essential_ransac(
     let mut draw = sampler::<5>(n, params.seed);
     let mut stop = Stopping::new(n, 5, params);
     let mut best = Best::new();
-    let mut magsac = params.magsac.then(|| Search::new(magsac_tables(k, params)));
+    let mut magsac = params.magsac.then(|| magsac_search(k, params));
     let mut drawn = 0u64;
     while stop.goes_on() {
         let idx = draw();
@@ -95,7 +95,18 @@ pub fn find_essential_ransac(
         let d: Vec<[f64; 2]> = idx.iter().map(|&i| q2[i]).collect();
         for e in five_point(&s, &d) {
             if let Some(search) = &mut magsac {
-                magsac_offer(&q1, &q2, e, &mut stop, search, (params.seed, drawn));
+                magsac_offer(
+                    &q1,
+                    &q2,
+                    e,
+                    &mut stop,
+                    search,
+                    Offer {
+                        seed: params.seed,
+                        drawn,
+                        cost: None,
+                    },
+                );
                 continue;
             }
             let count = (0..n).filter(|&i| sampson2(&e, q1[i], q2[i]) <= t2).count();
@@ -113,14 +124,14 @@ pub fn find_essential_ransac(
     finish(model, &q1, &q2, t2)
 }
 
-/// MAGSAC++'s tables for E: the thresholds divided by the mean focal length (OpenCV's largest
+/// A MAGSAC++ search for E: the thresholds divided by the mean focal length (OpenCV's largest
 /// threshold for E, 2 px, capped at ten times the caller's). Its model is then refined as
 /// RANSAC's is.
-pub(super) fn magsac_tables(k: &[[f64; 3]; 3], params: &Ransac) -> Magsac {
+pub(super) fn magsac_search(k: &[[f64; 3]; 3], params: &Ransac) -> Search<DMat3> {
     let f = (k[0][0] + k[1][1]) / 2.0;
     let t = params.threshold / f;
     let max = (MAX_THRESHOLD_E.max(params.threshold) / f).min(10.0 * t);
-    Magsac::new(t, max, Dof::Four)
+    Search::new(Magsac::new(t, max, Dof::Four))
 }
 
 /// MAGSAC++'s step for a sample's E: scored by its loss and, where it is the cheapest sample
@@ -131,7 +142,7 @@ pub(super) fn magsac_offer(
     e: DMat3,
     stop: &mut Stopping,
     search: &mut Search<DMat3>,
-    seed: (u64, u64),
+    offer: Offer,
 ) {
     let pairs = Pairs {
         p1: q1,
@@ -142,7 +153,7 @@ pub(super) fn magsac_offer(
     let fit = |a: &[[f64; 2]], b: &[[f64; 2]], w: &[f64]| {
         nearest_essential(super::fundamental::weighted_eight_point(a, b, w)?)
     };
-    pairs.offer(search, e, stop, fit, sampson2, seed);
+    pairs.offer(search, e, stop, fit, sampson2, offer);
 }
 
 fn no_model() -> Error {

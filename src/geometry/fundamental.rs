@@ -16,7 +16,7 @@ use super::homography::{
     any_three_collinear, jacobi, normalizer, sampler, usable_sample, Ransac, Stopping,
 };
 use super::lo::{Best, Pairs, Scored};
-use super::magsac::{Dof, Magsac, Search, MAX_THRESHOLD_F};
+use super::magsac::{Dof, Magsac, Offer, Search, MAX_THRESHOLD_F};
 use super::{mat3, rows};
 use crate::error::{Error, Result};
 
@@ -85,9 +85,7 @@ pub fn find_fundamental_ransac(
     let mut draw = sampler::<7>(n, params.seed);
     let mut stop = Stopping::new(n, 7, params);
     let mut best = Best::new();
-    let mut magsac = params
-        .magsac
-        .then(|| Search::new(Magsac::new(params.threshold, MAX_THRESHOLD_F, Dof::Four)));
+    let mut magsac = params.magsac.then(|| magsac_search(params));
     let mut drawn = 0u64;
     while stop.goes_on() {
         drawn += 1;
@@ -96,7 +94,18 @@ pub fn find_fundamental_ransac(
         };
         for f in seven_point(&s, &d) {
             if let Some(search) = &mut magsac {
-                magsac_offer(p1, p2, f, &mut stop, search, (params.seed, drawn));
+                magsac_offer(
+                    p1,
+                    p2,
+                    f,
+                    &mut stop,
+                    search,
+                    Offer {
+                        seed: params.seed,
+                        drawn,
+                        cost: None,
+                    },
+                );
                 continue;
             }
             let count = (0..n)
@@ -110,14 +119,30 @@ pub fn find_fundamental_ransac(
         }
     }
     if let Some(search) = &magsac {
-        let f = search.model().ok_or_else(all_degenerate)?;
-        let mask = (0..n)
-            .map(|i| epipolar_err2(&f, p1[i], p2[i]) <= t2)
-            .collect();
-        return Ok((rows(&scaled(f)), mask));
+        return magsac_finish(p1, p2, search);
     }
     let f = best.model.ok_or_else(all_degenerate)?;
     Ok(refit(p1, p2, f, t2))
+}
+
+/// A MAGSAC++ search for fundamental matrices: errors of four degrees of freedom, OpenCV's
+/// largest threshold for F.
+pub(crate) fn magsac_search(params: &Ransac) -> Search<DMat3> {
+    Search::new(Magsac::new(params.threshold, MAX_THRESHOLD_F, Dof::Four))
+}
+
+/// The end of a MAGSAC++ search: its model and the pairs within the threshold.
+pub(crate) fn magsac_finish(
+    p1: &[[f64; 2]],
+    p2: &[[f64; 2]],
+    search: &Search<DMat3>,
+) -> Result<(Fundamental, Vec<bool>)> {
+    let f = search.model().ok_or_else(all_degenerate)?;
+    let t2 = search.tables().t2;
+    let mask = (0..p1.len())
+        .map(|i| epipolar_err2(&f, p1[i], p2[i]) <= t2)
+        .collect();
+    Ok((rows(&scaled(f)), mask))
 }
 
 /// MAGSAC++'s step for a sample's fundamental matrix `f`: scored by its loss and, where it is
@@ -128,7 +153,7 @@ pub(crate) fn magsac_offer(
     f: DMat3,
     stop: &mut Stopping,
     search: &mut Search<DMat3>,
-    seed: (u64, u64),
+    offer: Offer,
 ) {
     let pairs = Pairs {
         p1,
@@ -136,7 +161,7 @@ pub(crate) fn magsac_offer(
         least: 8,
         minimal: 7,
     };
-    pairs.offer(search, f, stop, weighted_eight_point, epipolar_err2, seed);
+    pairs.offer(search, f, stop, weighted_eight_point, epipolar_err2, offer);
 }
 
 /// LO-RANSAC's local optimisation of the best fundamental matrix so far, `f`, found by the

@@ -6,7 +6,7 @@
 use glam::{DMat3, DVec3};
 
 use super::lo::{Best, Pairs, Scored};
-use super::magsac::{Dof, Magsac, Search, MAX_THRESHOLD_H};
+use super::magsac::{Dof, Magsac, Offer, Search, MAX_THRESHOLD_H};
 use super::{mat3, rows};
 use crate::error::{Error, Result};
 
@@ -30,8 +30,9 @@ pub struct Ransac {
     /// marginalised over noise scales up to the larger of four times `threshold` and OpenCV's
     /// maximum threshold (pixels: 7.5 for homographies, 2.5 for F, 2 for E; the threshold
     /// itself only counts inliers), each new best polished by sigma-consensus++ (weighted
-    /// least squares, after LO-RANSAC's inner samples and iterated least squares). Takes precedence over `local_optimization`; runs on the host (the
-    /// [`Gpu`](crate::Gpu) RANSACs hand it to their CPU twins).
+    /// least squares, after LO-RANSAC's inner samples and iterated least squares). Takes
+    /// precedence over `local_optimization`. The [`Gpu`](crate::Gpu) RANSACs sum the losses
+    /// in their score kernels and polish on the host, as the twins do.
     pub magsac: bool,
 }
 
@@ -83,9 +84,7 @@ pub fn find_homography_ransac(
     let mut draw = sampler::<4>(n, params.seed);
     let mut stop = Stopping::new(n, 4, params);
     let mut best = Best::new();
-    let mut magsac = params
-        .magsac
-        .then(|| Search::new(Magsac::new(params.threshold, MAX_THRESHOLD_H, Dof::Two)));
+    let mut magsac = params.magsac.then(|| magsac_search(params));
     let mut drawn = 0u64;
     while stop.goes_on() {
         let idx = draw();
@@ -95,7 +94,18 @@ pub fn find_homography_ransac(
         };
         let Some(h) = dlt(&s, &d) else { continue };
         if let Some(search) = &mut magsac {
-            magsac_offer(src, dst, h, &mut stop, search, (params.seed, drawn));
+            magsac_offer(
+                src,
+                dst,
+                h,
+                &mut stop,
+                search,
+                Offer {
+                    seed: params.seed,
+                    drawn,
+                    cost: None,
+                },
+            );
         } else if stop.better(count_of(&h)) {
             best.found(h, &mut stop, params.local_optimization, |h| {
                 local_optimisation(src, dst, h, t2, params.seed, drawn)
@@ -103,15 +113,31 @@ pub fn find_homography_ransac(
         }
     }
     if let Some(search) = &magsac {
-        let h = search.model().ok_or_else(all_degenerate)?;
-        let h = weighted_lm(src, dst, h, search.tables());
-        let mask = (0..n)
-            .map(|i| reproj_err2(&h, src[i], dst[i]) <= t2)
-            .collect();
-        return Ok((rows(&h), mask));
+        return magsac_finish(src, dst, search);
     }
     let h = best.model.ok_or_else(all_degenerate)?;
     Ok(refit(src, dst, h, t2))
+}
+
+/// A MAGSAC++ search for homographies: transfer errors of two degrees of freedom, OpenCV's
+/// largest threshold for them.
+pub(crate) fn magsac_search(params: &Ransac) -> Search<DMat3> {
+    Search::new(Magsac::new(params.threshold, MAX_THRESHOLD_H, Dof::Two))
+}
+
+/// The end of a MAGSAC++ search: its model refined by [`weighted_lm`], and the pairs within
+/// the threshold.
+pub(crate) fn magsac_finish(
+    src: &[[f64; 2]],
+    dst: &[[f64; 2]],
+    search: &Search<DMat3>,
+) -> Result<([[f64; 3]; 3], Vec<bool>)> {
+    let g = search.tables();
+    let h = weighted_lm(src, dst, search.model().ok_or_else(all_degenerate)?, g);
+    let mask = (0..src.len())
+        .map(|i| reproj_err2(&h, src[i], dst[i]) <= g.t2)
+        .collect();
+    Ok((rows(&h), mask))
 }
 
 /// MAGSAC++'s last step: `h` refined by Levenberg-Marquardt on the reprojection errors of
@@ -150,13 +176,13 @@ fn weighted_lm(src: &[[f64; 2]], dst: &[[f64; 2]], h: DMat3, g: &Magsac) -> DMat
 
 /// MAGSAC++'s step for a sample's homography `h`: scored by its loss and, where it is the
 /// cheapest sample yet, polished by sigma-consensus++ with the weighted normalised DLT.
-fn magsac_offer(
+pub(crate) fn magsac_offer(
     src: &[[f64; 2]],
     dst: &[[f64; 2]],
     h: DMat3,
     stop: &mut Stopping,
     search: &mut Search<DMat3>,
-    seed: (u64, u64),
+    offer: Offer,
 ) {
     let pairs = Pairs {
         p1: src,
@@ -170,7 +196,7 @@ fn magsac_offer(
         }
         weighted_dlt(s, d, w)
     };
-    pairs.offer(search, h, stop, fit, reproj_err2, seed);
+    pairs.offer(search, h, stop, fit, reproj_err2, offer);
 }
 
 /// LO-RANSAC's local optimisation of the best homography so far, `h`, found by the

@@ -194,6 +194,16 @@ impl Magsac {
         table[i] + (table[i + 1] - table[i]) * f
     }
 
+    /// The loss table in f32 (TABLE + 1 values over [0, max2]), for the GPU's score kernels.
+    pub(crate) fn loss_table(&self) -> Vec<f32> {
+        self.loss.iter().map(|&l| l as f32).collect()
+    }
+
+    /// The largest threshold squared.
+    pub(crate) fn max2(&self) -> f64 {
+        self.max2
+    }
+
     /// A pair's loss at squared error `r2`, in [0, 1].
     pub(crate) fn loss(&self, r2: f64) -> f64 {
         self.lookup(&self.loss, r2, 1.0)
@@ -327,6 +337,16 @@ impl<M: Copy> Weighted<'_, M> {
     }
 }
 
+/// A sample model offered to a [`Search`]: the RANSAC's seed and the sample's place in
+/// drawing order (they drive the inner samples), and its cost where the GPU has summed it
+/// (else the host does).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Offer {
+    pub seed: u64,
+    pub drawn: u64,
+    pub cost: Option<f64>,
+}
+
 /// The search of a MAGSAC++ RANSAC: each sample model cheaper than every earlier sample's is
 /// polished by sigma-consensus++, and the cheapest polished model is kept; the adaptive stop
 /// follows its inliers at the caller's threshold.
@@ -350,21 +370,15 @@ impl<M: Copy> Search<M> {
         &self.tables
     }
 
-    /// Offers the `drawn`-th sample's model (the seed and `drawn` drive the inner samples).
-    pub(crate) fn offer(
-        &mut self,
-        m: M,
-        stop: &mut Stopping,
-        w: &Weighted<'_, M>,
-        seed: (u64, u64),
-    ) {
+    /// Offers a sample's model.
+    pub(crate) fn offer(&mut self, m: M, stop: &mut Stopping, w: &Weighted<'_, M>, offer: Offer) {
         let g = &self.tables;
-        let s = w.score(m, g);
-        if s.cost >= self.sample_cost {
+        let cost = offer.cost.unwrap_or_else(|| w.score(m, g).cost);
+        if cost >= self.sample_cost {
             return;
         }
-        self.sample_cost = s.cost;
-        let p = w.consensus(m, g, seed);
+        self.sample_cost = cost;
+        let p = w.consensus(m, g, (offer.seed, offer.drawn));
         if self.best.is_none_or(|b| p.cost < b.cost) {
             stop.need_for(p.count);
             self.best = Some(p);
@@ -387,7 +401,7 @@ impl Pairs<'_> {
         stop: &mut Stopping,
         fit: impl Fn(&[[f64; 2]], &[[f64; 2]], &[f64]) -> Option<DMat3>,
         err2: impl Fn(&DMat3, [f64; 2], [f64; 2]) -> f64,
-        seed: (u64, u64),
+        offer: Offer,
     ) {
         let subset = |idx: &[usize], w: &[f64]| -> Option<DMat3> {
             let a: Vec<[f64; 2]> = idx.iter().map(|&i| self.p1[i]).collect();
@@ -402,7 +416,7 @@ impl Pairs<'_> {
             fit: &subset,
             err2: &error,
         };
-        search.offer(model, stop, &family, seed);
+        search.offer(model, stop, &family, offer);
     }
 }
 

@@ -32,6 +32,7 @@ pub use fundamental::{
 pub(crate) use homography::jacobi;
 pub use homography::{apply_homography, find_homography, find_homography_ransac, Ransac};
 pub(crate) use lm::levenberg_marquardt;
+pub(crate) use ransac::LossTable;
 pub use rectify::{stereo_rectify, Rectification, StereoRig};
 
 use glam::{DMat3, DVec3};

@@ -10,17 +10,20 @@
 //! [`find_fundamental_ransac`](super::find_fundamental_ransac)) do, rejects the degenerate
 //! ones, replays the adaptive stopping over the scores in drawing order (so the best is the
 //! one the sequential RANSAC would keep, up to f32 against f64 at the threshold), and refits
-//! it on its inliers in f64.
+//! it on its inliers in f64. With MAGSAC++ (`Ransac::magsac`) the score kernels also sum each
+//! model's loss (a table read a pair, a workgroup reduction), the replay picks the samples by
+//! those sums and the host polishes them as the twins do (the same models up to the f32 sums).
 
 use glam::DMat3;
 
 use super::essential::{self, Essential};
 use super::fundamental::{self, Fundamental};
 use super::homography::{
-    all_degenerate, check_ransac, local_optimisation, refit, sampler, usable_sample, Ransac,
+    self, all_degenerate, check_ransac, local_optimisation, refit, sampler, usable_sample, Ransac,
     Stopping,
 };
 use super::lo::Best;
+use super::magsac::{Offer, Search};
 use std::sync::Arc;
 
 use crate::error::Result;
@@ -48,9 +51,6 @@ impl Gpu {
         dst: &[[f64; 2]],
         params: &Ransac,
     ) -> Result<([[f64; 3]; 3], Vec<bool>)> {
-        if params.magsac {
-            return super::find_homography_ransac(src, dst, params);
-        }
         check_ransac(src, dst, params)?;
         let n = src.len();
         let mut draw = sampler::<4>(n, params.seed);
@@ -71,6 +71,8 @@ impl Gpu {
         let mut stop = Stopping::new(n, 4, params);
         let t2d = params.threshold * params.threshold;
         let mut best = Best::new();
+        let mut magsac = params.magsac.then(|| homography::magsac_search(params));
+        let losses = LossTable::new(self, magsac.as_ref())?;
         let (mut start, mut batch) = (0usize, FIRST_BATCH);
         while start < samples.len() && stop.wants_more() {
             let end = (start + batch).min(samples.len());
@@ -80,10 +82,12 @@ impl Gpu {
                 .collect();
             let samples_img = GpuImage::<Rgba>::from_slice(self, words.len() as u32, 1, &words)?;
             let mut rec = self.recorder();
-            let (hyp, counts) = rec.ransac_homography_scores(&pairs_img, &samples_img, t2)?;
+            let (hyp, counts, costs) =
+                rec.ransac_homography_scores(&pairs_img, &samples_img, t2, &losses)?;
             rec.submit()?;
             let hyp = hyp.download(self)?;
             let counts = counts.download(self)?;
+            let costs = costs.download(self)?;
             for k in 0..end - start {
                 if !stop.goes_on() {
                     break;
@@ -91,7 +95,16 @@ impl Gpu {
                 if hyp[3 * k + 2][3] == 0.0 {
                     continue;
                 }
-                if stop.better(counts[k].to_bits() as usize) {
+                if let Some(search) = &mut magsac {
+                    // The GPU's summed loss picks the samples; the host polishes them.
+                    let h = hypothesis(hyp[3 * k], hyp[3 * k + 1], hyp[3 * k + 2]);
+                    let offer = Offer {
+                        seed: params.seed,
+                        drawn: (start + k + 1) as u64,
+                        cost: Some(f64::from(costs[k])),
+                    };
+                    homography::magsac_offer(src, dst, h, &mut stop, search, offer);
+                } else if stop.better(counts[k].to_bits() as usize) {
                     let h = hypothesis(hyp[3 * k], hyp[3 * k + 1], hyp[3 * k + 2]);
                     // Locally optimised on the host, as the twin: the sample's place in
                     // drawing order seeds the inner samples.
@@ -103,6 +116,9 @@ impl Gpu {
             }
             start = end;
             batch *= 2;
+        }
+        if let Some(search) = &magsac {
+            return homography::magsac_finish(src, dst, search);
         }
         let h = best.model.ok_or_else(all_degenerate)?;
         Ok(refit(src, dst, h, t2d))
@@ -139,9 +155,6 @@ impl Gpu {
         p2: &[[f64; 2]],
         params: &Ransac,
     ) -> Result<(Fundamental, Vec<bool>)> {
-        if params.magsac {
-            return super::find_fundamental_ransac(p1, p2, params);
-        }
         fundamental::check_ransac(p1, p2, params)?;
         let n = p1.len();
         let mut draw = sampler::<7>(n, params.seed);
@@ -159,6 +172,8 @@ impl Gpu {
         let t2 = t2d as f32;
         let mut stop = Stopping::new(n, 7, params);
         let mut best = Best::new();
+        let mut magsac = params.magsac.then(|| fundamental::magsac_search(params));
+        let losses = LossTable::new(self, magsac.as_ref())?;
         let (mut start, mut batch) = (0usize, FIRST_BATCH);
         while start < samples.len() && stop.wants_more() {
             let end = (start + batch).min(samples.len());
@@ -169,10 +184,12 @@ impl Gpu {
                 .collect();
             let samples_img = GpuImage::<Rgba>::from_slice(self, words.len() as u32, 1, &words)?;
             let mut rec = self.recorder();
-            let (hyp, counts) = rec.ransac_fundamental_scores(&pairs_img, &samples_img, t2)?;
+            let (hyp, counts, costs) =
+                rec.ransac_fundamental_scores(&pairs_img, &samples_img, t2, &losses)?;
             rec.submit()?;
             let hyp = hyp.download(self)?;
             let counts = counts.download(self)?;
+            let costs = costs.download(self)?;
             for k in 0..end - start {
                 if !stop.goes_on() {
                     break;
@@ -181,11 +198,19 @@ impl Gpu {
                     if hyp[3 * m + 2][3] == 0.0 {
                         continue;
                     }
-                    if stop.better(counts[m].to_bits() as usize) {
-                        let (a, b, c) = (hyp[3 * m], hyp[3 * m + 1], hyp[3 * m + 2]);
-                        let f = [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3], c[0]];
-                        let f = DMat3::from_cols_array(&f.map(f64::from)).transpose();
-                        let drawn = (start + k + 1) as u64;
+                    let (a, b, c) = (hyp[3 * m], hyp[3 * m + 1], hyp[3 * m + 2]);
+                    let f = [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3], c[0]];
+                    let f = DMat3::from_cols_array(&f.map(f64::from)).transpose();
+                    let drawn = (start + k + 1) as u64;
+                    if let Some(search) = &mut magsac {
+                        let cost = Some(f64::from(costs[m]));
+                        let offer = Offer {
+                            seed: params.seed,
+                            drawn,
+                            cost,
+                        };
+                        fundamental::magsac_offer(p1, p2, f, &mut stop, search, offer);
+                    } else if stop.better(counts[m].to_bits() as usize) {
                         best.found(f, &mut stop, params.local_optimization, |f| {
                             fundamental::local_optimisation(p1, p2, f, t2d, params.seed, drawn)
                         });
@@ -194,6 +219,9 @@ impl Gpu {
             }
             start = end;
             batch *= 2;
+        }
+        if let Some(search) = &magsac {
+            return fundamental::magsac_finish(p1, p2, search);
         }
         let f = best.model.ok_or_else(fundamental::all_degenerate)?;
         Ok(fundamental::refit(p1, p2, f, t2d))
@@ -216,15 +244,14 @@ impl Gpu {
         k: &[[f64; 3]; 3],
         params: &Ransac,
     ) -> Result<(Essential, Vec<bool>)> {
-        if params.magsac {
-            return super::find_essential_ransac(p1, p2, k, params);
-        }
         let (q1, q2, t2) = essential::prepare(p1, p2, k, params)?;
         let n = p1.len();
         let mut draw = sampler::<5>(n, params.seed);
         let pairs_img = pairs_image(self, &q1, &q2)?;
         let mut stop = Stopping::new(n, 5, params);
         let mut best = Best::new();
+        let mut magsac = params.magsac.then(|| essential::magsac_search(k, params));
+        let losses = LossTable::new(self, magsac.as_ref())?;
         // Samples drawn, and replayed (the stop and the local optimisation, in drawing order).
         let (mut drawn, mut batch, mut replayed) = (0usize, FIRST_BATCH, 0u64);
         let max = params.max_iters.max(1) as usize;
@@ -243,8 +270,8 @@ impl Gpu {
             }
             drawn += take;
             batch *= 2;
-            let counts = if models.is_empty() {
-                Vec::new()
+            let (counts, costs) = if models.is_empty() {
+                (Vec::new(), Vec::new())
             } else {
                 let hyp: Vec<[f32; 4]> = models
                     .iter()
@@ -259,9 +286,10 @@ impl Gpu {
                     .collect();
                 let hyp = GpuImage::<Rgba>::from_slice(self, hyp.len() as u32, 1, &hyp)?;
                 let mut rec = self.recorder();
-                let counts = rec.ransac_essential_scores(&pairs_img, &hyp, t2 as f32)?;
+                let (counts, costs) =
+                    rec.ransac_essential_scores(&pairs_img, &hyp, t2 as f32, &losses)?;
                 rec.submit()?;
-                counts.download(self)?
+                (counts.download(self)?, costs.download(self)?)
             };
             let mut m = 0;
             for &g in &given {
@@ -269,8 +297,15 @@ impl Gpu {
                     break;
                 }
                 replayed += 1;
-                for (model, count) in models[m..m + g].iter().zip(&counts[m..m + g]) {
-                    if stop.better(count.to_bits() as usize) {
+                for (j, model) in models[m..m + g].iter().enumerate() {
+                    if let Some(search) = &mut magsac {
+                        let offer = Offer {
+                            seed: params.seed,
+                            drawn: replayed,
+                            cost: Some(f64::from(costs[m + j])),
+                        };
+                        essential::magsac_offer(&q1, &q2, *model, &mut stop, search, offer);
+                    } else if stop.better(counts[m + j].to_bits() as usize) {
                         best.found(*model, &mut stop, params.local_optimization, |e| {
                             essential::local_optimisation(&q1, &q2, e, t2, params.seed, replayed)
                         });
@@ -279,7 +314,34 @@ impl Gpu {
                 m += g;
             }
         }
-        essential::finish(best.model, &q1, &q2, t2)
+        let model = match &magsac {
+            Some(search) => search.model(),
+            None => best.model,
+        };
+        essential::finish(model, &q1, &q2, t2)
+    }
+}
+
+/// MAGSAC++'s loss table for the score kernels (two zeros and no losses without MAGSAC++).
+pub(crate) struct LossTable {
+    table: GpuImage<Gray>,
+    max2: f32,
+}
+
+impl LossTable {
+    /// The table of a homography RANSAC with `params` (none unless `params.magsac`).
+    pub(crate) fn homographies(gpu: &Gpu, params: &Ransac) -> Result<LossTable> {
+        let search = params.magsac.then(|| homography::magsac_search(params));
+        LossTable::new(gpu, search.as_ref())
+    }
+
+    fn new(gpu: &Gpu, search: Option<&Search<DMat3>>) -> Result<LossTable> {
+        let (values, max2) = match search.map(Search::tables) {
+            Some(g) => (g.loss_table(), g.max2() as f32),
+            None => (vec![0.0; 2], 0.0),
+        };
+        let table = GpuImage::<Gray>::from_slice(gpu, values.len() as u32, 1, &values)?;
+        Ok(LossTable { table, max2 })
     }
 }
 
@@ -292,6 +354,9 @@ fn pairs_image(gpu: &Gpu, p1: &[[f64; 2]], p2: &[[f64; 2]]) -> Result<GpuImage<R
         .collect();
     GpuImage::<Rgba>::from_slice(gpu, pairs.len() as u32, 1, &pairs)
 }
+
+/// A batch's models, their inlier counts (u32 bits) and their MAGSAC++ costs.
+pub(crate) type Scores = (GpuImage<Rgba>, GpuImage<Gray>, GpuImage<Gray>);
 
 /// What one RANSAC's kernels need: the solving and scoring kernels, the models a sample
 /// gives and the RGBA values a model takes, and the label of the recorded operation.
@@ -307,13 +372,15 @@ impl Recorder<'_> {
     /// The hypotheses and inlier counts of RANSAC samples: `pairs` holds (source x, y,
     /// destination x, y) per pair, `samples` four pair indices per sample (`u32::MAX` in the
     /// first: degenerate), as bits; `t2` is the threshold squared. Returns three RGBA values
-    /// per sample (H row-major, h22 = 1, validity last) and a count per sample (u32 bits).
+    /// per sample (H row-major, h22 = 1, validity last), a count per sample (u32 bits) and
+    /// its MAGSAC++ cost (0 where `losses` has none).
     pub(crate) fn ransac_homography_scores(
         &mut self,
         pairs: &GpuImage<Rgba>,
         samples: &GpuImage<Rgba>,
         t2: f32,
-    ) -> Result<(GpuImage<Rgba>, GpuImage<Gray>)> {
+        losses: &LossTable,
+    ) -> Result<Scores> {
         let kind = ModelKind {
             solve: Kernel::RansacHypotheses,
             score: Kernel::RansacScore,
@@ -321,20 +388,21 @@ impl Recorder<'_> {
             values: 3,
             label: "ransac_homography",
         };
-        self.ransac_scores(&kind, pairs, samples, samples.width(), t2)
+        self.ransac_scores(&kind, pairs, samples, samples.width(), t2, losses)
     }
 
     /// The 7-point models and inlier counts of fundamental-matrix RANSAC samples: `pairs` as
     /// for homographies, `samples` seven pair indices per sample in two RGBA values
     /// (`u32::MAX` first: degenerate), as bits; `t2` is the threshold squared. Returns nine
-    /// RGBA values per sample (three models of three: F row-major, validity last) and a count
-    /// per model (u32 bits).
+    /// RGBA values per sample (three models of three: F row-major, validity last), a count
+    /// per model (u32 bits) and its MAGSAC++ cost.
     pub(crate) fn ransac_fundamental_scores(
         &mut self,
         pairs: &GpuImage<Rgba>,
         samples: &GpuImage<Rgba>,
         t2: f32,
-    ) -> Result<(GpuImage<Rgba>, GpuImage<Gray>)> {
+        losses: &LossTable,
+    ) -> Result<Scores> {
         let kind = ModelKind {
             solve: Kernel::FundamentalHypotheses,
             score: Kernel::FundamentalScore,
@@ -342,23 +410,27 @@ impl Recorder<'_> {
             values: 3,
             label: "ransac_fundamental",
         };
-        self.ransac_scores(&kind, pairs, samples, samples.width() / 2, t2)
+        self.ransac_scores(&kind, pairs, samples, samples.width() / 2, t2, losses)
     }
 
     /// The inlier counts of essential matrices: `pairs` holds (first x, y, second x, y) per
     /// pair through K^-1, `hyp` three RGBA values per model (E row-major, then 0, 0, 1),
-    /// `t2` the threshold squared in those units. Returns a count per model (u32 bits).
-    pub(crate) fn ransac_essential_scores(
+    /// `t2` the threshold squared in those units. Returns a count per model (u32 bits) and
+    /// its MAGSAC++ cost.
+    fn ransac_essential_scores(
         &mut self,
         pairs: &GpuImage<Rgba>,
         hyp: &GpuImage<Rgba>,
         t2: f32,
-    ) -> Result<GpuImage<Gray>> {
+        losses: &LossTable,
+    ) -> Result<(GpuImage<Gray>, GpuImage<Gray>)> {
         let models = hyp.width() / 3;
         let counts = self.output::<Gray>(models, 1)?;
-        let score = self.score_dispatch(Kernel::EssentialScore, pairs, hyp, &counts, t2)?;
+        let costs = self.output::<Gray>(models, 1)?;
+        let score = (pairs, hyp, &counts, &costs);
+        let score = self.score_dispatch(Kernel::EssentialScore, score, t2, losses)?;
         self.run("ransac_essential", &[score]);
-        Ok(counts)
+        Ok((counts, costs))
     }
 
     /// The dispatch of a scoring kernel (`geometry/*_score`, whose shared part is
@@ -367,15 +439,30 @@ impl Recorder<'_> {
     fn score_dispatch(
         &mut self,
         kernel: Kernel,
-        pairs: &GpuImage<Rgba>,
-        hyp: &GpuImage<Rgba>,
-        counts: &GpuImage<Gray>,
+        (pairs, hyp, counts, costs): (
+            &GpuImage<Rgba>,
+            &GpuImage<Rgba>,
+            &GpuImage<Gray>,
+            &GpuImage<Gray>,
+        ),
         t2: f32,
+        losses: &LossTable,
     ) -> Result<(Arc<Pipeline>, wgpu::BindGroup, [u32; 3])> {
         let (n, models) = (pairs.width(), hyp.width() / 3);
         let score = self.gpu().pipeline(kernel, &Spec::plain())?;
         let row_groups = models.min(ROW_GROUPS);
-        let uniform = self.uniform(bytemuck::cast_slice(&[models, n, row_groups, t2.to_bits()]));
+        let intervals = losses.table.width() - 1;
+        let words = [
+            models,
+            n,
+            row_groups,
+            t2.to_bits(),
+            losses.max2.to_bits(),
+            intervals,
+            0,
+            0,
+        ];
+        let uniform = self.uniform(bytemuck::cast_slice(&words));
         let bind = self.bind_group(
             &score,
             &[
@@ -383,6 +470,8 @@ impl Recorder<'_> {
                 pairs.binding(),
                 hyp.binding(),
                 counts.binding(),
+                losses.table.binding(),
+                costs.binding(),
             ],
         );
         Ok((score, bind, [row_groups, models.div_ceil(row_groups), 1]))
@@ -397,11 +486,13 @@ impl Recorder<'_> {
         samples: &GpuImage<Rgba>,
         count: u32,
         t2: f32,
-    ) -> Result<(GpuImage<Rgba>, GpuImage<Gray>)> {
+        losses: &LossTable,
+    ) -> Result<Scores> {
         let n = pairs.width();
         let models = kind.per_sample * count;
         let hyp = self.output::<Rgba>(kind.values * models, 1)?;
         let counts = self.output::<Gray>(models, 1)?;
+        let costs = self.output::<Gray>(models, 1)?;
         let solve = self.gpu().pipeline(kind.solve, &Spec::plain())?;
         let uniform = self.uniform(bytemuck::cast_slice(&[count, n, 0, 0]));
         let bind = self.bind_group(
@@ -413,11 +504,12 @@ impl Recorder<'_> {
                 hyp.binding(),
             ],
         );
-        let score = self.score_dispatch(kind.score, pairs, &hyp, &counts, t2)?;
+        let score = (pairs, &hyp, &counts, &costs);
+        let score = self.score_dispatch(kind.score, score, t2, losses)?;
         self.run(
             kind.label,
             &[(solve, bind, [count.div_ceil(64), 1, 1]), score],
         );
-        Ok((hyp, counts))
+        Ok((hyp, counts, costs))
     }
 }

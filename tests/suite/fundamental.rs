@@ -414,7 +414,7 @@ fn noisy_rig(draw: u64) -> (Rig, Vec<[f64; 2]>, Vec<[f64; 2]>) {
 /// epipolar distance down (here 0.26 against 0.67 px mean: the test asks for 40 % better
 /// than plain), on the GPU path too. MAGSAC++ (`Ransac::magsac`, USAC_MAGSAC) likewise (0.26
 /// px; within 10 % of LO asked), its mask the pairs within the threshold, the GPU path
-/// handing it to the twin.
+/// (losses summed on the GPU) giving the twin's models.
 #[test]
 fn lo_ransac_and_magsac_beat_plain_ransac_for_f_on_noisy_pairs() {
     let g = crate::common::gpu();
@@ -428,16 +428,16 @@ fn lo_ransac_and_magsac_beat_plain_ransac_for_f_on_noisy_pairs() {
         ..Ransac::fundamental()
     };
     let (mut e_plain, mut e_lo, mut e_gpu, mut e_mag) = (0.0, 0.0, 0.0, 0.0);
+    let (mut e_mag_gpu, mut same_mag) = (0.0, 0);
     for draw in 0..8u64 {
         let (rig, q1, q2) = noisy_rig(draw);
         let (fp, _) = find_fundamental_ransac(&q1, &q2, &plain).unwrap();
         let (fl, _) = find_fundamental_ransac(&q1, &q2, &lo).unwrap();
         let (fg, _) = g.find_fundamental_ransac(&q1, &q2, &lo).unwrap();
         let (fm, mm) = find_fundamental_ransac(&q1, &q2, &magsac).unwrap();
-        if draw == 0 {
-            let gm = g.find_fundamental_ransac(&q1, &q2, &magsac).unwrap();
-            assert_eq!(gm, (fm, mm.clone()), "MAGSAC++ on the GPU path");
-        }
+        let (gf, _) = g.find_fundamental_ransac(&q1, &q2, &magsac).unwrap();
+        same_mag += usize::from(gf == fm);
+        e_mag_gpu += mean_distance(&gf, &rig) / 8.0;
         let t2 = magsac.threshold * magsac.threshold;
         for (i, &m) in mm.iter().enumerate() {
             let e2 = epipolar_error2(&fm, q1[i], q2[i]);
@@ -448,7 +448,7 @@ fn lo_ransac_and_magsac_beat_plain_ransac_for_f_on_noisy_pairs() {
         e_gpu += mean_distance(&fg, &rig) / 8.0;
         e_mag += mean_distance(&fm, &rig) / 8.0;
     }
-    println!("exact pairs' mean epipolar distance: plain {e_plain:.3} px, LO {e_lo:.3} px, LO on the GPU path {e_gpu:.3} px, MAGSAC++ {e_mag:.3} px");
+    println!("exact pairs' mean epipolar distance: plain {e_plain:.3} px, LO {e_lo:.3} px, LO on the GPU path {e_gpu:.3} px, MAGSAC++ {e_mag:.3} px, on the GPU path {e_mag_gpu:.3} px ({same_mag} of 8 models the twin's)");
     assert!(
         e_lo <= 0.6 * e_plain,
         "LO {e_lo} px against plain {e_plain}"
@@ -460,6 +460,10 @@ fn lo_ransac_and_magsac_beat_plain_ransac_for_f_on_noisy_pairs() {
     assert!(
         e_mag <= 0.6 * e_plain && e_mag <= 1.1 * e_lo,
         "MAGSAC++ {e_mag} px against plain {e_plain}, LO {e_lo}"
+    );
+    assert!(
+        e_mag_gpu <= 1.05 * e_mag && same_mag >= 4,
+        "MAGSAC++ on the GPU path {e_mag_gpu} px against {e_mag}, {same_mag} the same"
     );
 }
 
@@ -480,6 +484,7 @@ fn lo_ransac_and_magsac_for_e_on_noisy_pairs() {
         ..Ransac::essential()
     };
     let (mut e_plain, mut e_lo, mut e_gpu, mut e_mag) = (0.0, 0.0, 0.0, 0.0);
+    let (mut e_mag_gpu, mut same_mag) = (0.0, 0);
     for draw in 0..8u64 {
         let (rig, q1, q2) = noisy_rig(draw);
         let k = rows(&rig.k);
@@ -492,13 +497,12 @@ fn lo_ransac_and_magsac_for_e_on_noisy_pairs() {
         e_lo += distance(&find_essential_ransac(&q1, &q2, &k, &lo).unwrap().0) / 8.0;
         e_gpu += distance(&g.find_essential_ransac(&q1, &q2, &k, &lo).unwrap().0) / 8.0;
         let em = find_essential_ransac(&q1, &q2, &k, &magsac).unwrap();
-        if draw == 0 {
-            let gm = g.find_essential_ransac(&q1, &q2, &k, &magsac).unwrap();
-            assert_eq!(gm, em, "MAGSAC++ on the GPU path");
-        }
+        let ge = g.find_essential_ransac(&q1, &q2, &k, &magsac).unwrap();
+        same_mag += usize::from(ge.0 == em.0);
         e_mag += distance(&em.0) / 8.0;
+        e_mag_gpu += distance(&ge.0) / 8.0;
     }
-    println!("E: exact pairs' mean epipolar distance: plain {e_plain:.3} px, LO {e_lo:.3} px, LO on the GPU path {e_gpu:.3} px, MAGSAC++ {e_mag:.3} px");
+    println!("E: exact pairs' mean epipolar distance: plain {e_plain:.3} px, LO {e_lo:.3} px, LO on the GPU path {e_gpu:.3} px, MAGSAC++ {e_mag:.3} px, on the GPU path {e_mag_gpu:.3} px ({same_mag} of 8 models the twin's)");
     assert!(
         e_lo <= 0.75 * e_plain,
         "LO {e_lo} px against plain {e_plain}"
@@ -510,5 +514,9 @@ fn lo_ransac_and_magsac_for_e_on_noisy_pairs() {
     assert!(
         e_mag <= 0.75 * e_plain && e_mag <= 1.1 * e_lo,
         "MAGSAC++ {e_mag} px against plain {e_plain}, LO {e_lo}"
+    );
+    assert!(
+        e_mag_gpu <= 1.05 * e_mag && same_mag >= 4,
+        "MAGSAC++ on the GPU path {e_mag_gpu} px against {e_mag}, {same_mag} the same"
     );
 }

@@ -802,8 +802,8 @@ fn ransac_on_the_gpu_finds_the_cpu_twins_inliers() {
 /// 0.65 against 0.97 px mean; the test asks for 15 % better), on the GPU path as in the twin,
 /// the same from the same seed. MAGSAC++ (`Ransac::magsac`, USAC_MAGSAC) more so (0.51 px;
 /// the test asks for 30 % better than plain and within 10 % of LO), its mask the pairs within
-/// the threshold, the GPU path handing it to the twin. `benches/ransac_accuracy.py` sets them
-/// beside OpenCV's.
+/// the threshold, the GPU path (losses summed on the GPU) giving the twin's models (half of
+/// them asked, all seen). `benches/ransac_accuracy.py` sets them beside OpenCV's.
 #[test]
 fn lo_ransac_and_magsac_beat_plain_ransac_on_noisy_pairs() {
     let g = crate::common::gpu();
@@ -829,6 +829,7 @@ fn lo_ransac_and_magsac_beat_plain_ransac_on_noisy_pairs() {
         ..Ransac::default()
     };
     let (mut e_plain, mut e_lo, mut e_gpu, mut e_mag) = (0.0, 0.0, 0.0, 0.0);
+    let (mut e_mag_gpu, mut same_mag) = (0.0, 0);
     for draw in 0..8u64 {
         let mut s = 777 + draw;
         let mut rnd = move || {
@@ -863,11 +864,10 @@ fn lo_ransac_and_magsac_beat_plain_ransac_on_noisy_pairs() {
             "draw {draw}: LO is not reproducible"
         );
         let (hm, mm) = find_homography_ransac(&src, &dst, &magsac).unwrap();
-        if draw == 0 {
-            // The GPU path hands MAGSAC++ to its twin.
-            let gm = g.find_homography_ransac(&src, &dst, &magsac).unwrap();
-            assert_eq!(gm, (hm, mm.clone()), "MAGSAC++ on the GPU path");
-        }
+        // The GPU path sums the losses in f32: the same model, up to that.
+        let (gh, _) = g.find_homography_ransac(&src, &dst, &magsac).unwrap();
+        same_mag += usize::from(gh == hm);
+        e_mag_gpu += corner_error(&gh) / 8.0;
         let t2 = magsac.threshold * magsac.threshold;
         for (i, &m) in mm.iter().enumerate() {
             let q = apply_homography(&hm, src[i]);
@@ -879,7 +879,7 @@ fn lo_ransac_and_magsac_beat_plain_ransac_on_noisy_pairs() {
         e_gpu += corner_error(&hg) / 8.0;
         e_mag += corner_error(&hm) / 8.0;
     }
-    println!("mean corner error: plain {e_plain:.3} px, LO {e_lo:.3} px, LO on the GPU path {e_gpu:.3} px, MAGSAC++ {e_mag:.3} px");
+    println!("mean corner error: plain {e_plain:.3} px, LO {e_lo:.3} px, LO on the GPU path {e_gpu:.3} px, MAGSAC++ {e_mag:.3} px, on the GPU path {e_mag_gpu:.3} px ({same_mag} of 8 models the twin's)");
     assert!(
         e_lo <= 0.85 * e_plain,
         "LO {e_lo} px against plain {e_plain}"
@@ -891,5 +891,9 @@ fn lo_ransac_and_magsac_beat_plain_ransac_on_noisy_pairs() {
     assert!(
         e_mag <= 0.7 * e_plain && e_mag <= 1.1 * e_lo,
         "MAGSAC++ {e_mag} px against plain {e_plain}, LO {e_lo}"
+    );
+    assert!(
+        e_mag_gpu <= 1.05 * e_mag && same_mag >= 4,
+        "MAGSAC++ on the GPU path {e_mag_gpu} px against {e_mag}, {same_mag} the same"
     );
 }
