@@ -129,7 +129,7 @@ pub(crate) fn point_pairs(arr: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<[f
 
 /// cv2.findHomography(srcPoints, dstPoints, method=0, ransacReprojThreshold=3): the 3x3
 /// float64 homography (normalised DLT; method RANSAC (8) samples with a fixed seed;
-/// USAC_DEFAULT (32) is LO-RANSAC, as OpenCV's; USAC_MAGSAC (38) MAGSAC++, on the host) and
+/// USAC_DEFAULT (32) is LO-RANSAC, as OpenCV's; USAC_MAGSAC (38) MAGSAC++) and
 /// the N x 1 uint8 inlier mask. RANSAC solves and scores its samples on the GPU where the
 /// default context is a GPU, and on the host where it is a CPU adapter such as lavapipe (the
 /// faster there); both give the same inliers.
@@ -196,7 +196,7 @@ pub(crate) fn find_homography<'py>(
 /// pairs or more RANSAC (on the GPU where the default context is a GPU, on the host where it
 /// is a CPU adapter such as lavapipe; both give the same inliers); anything else (FM_LMEDS,
 /// FM_7POINT with more than seven pairs, RANSAC with fewer than 15) LMedS. USAC_DEFAULT (32)
-/// is FM_RANSAC as LO-RANSAC, USAC_MAGSAC (38) as MAGSAC++ (on the host). RANSAC's and LMedS's models are refitted on their inliers by
+/// is FM_RANSAC as LO-RANSAC, USAC_MAGSAC (38) as MAGSAC++. RANSAC's and LMedS's models are refitted on their inliers by
 /// the 8-point algorithm.
 #[pyfunction]
 #[pyo3(name = "findFundamentalMat", signature = (points1, points2, method=8, ransacReprojThreshold=3.0, confidence=0.99, maxIters=1000, mask=None))]
@@ -272,8 +272,7 @@ pub(crate) fn find_fundamental_mat<'py>(
 /// threshold=1.0, maxIters=1000): E (3x3 float64) and the N x 1 uint8 inlier mask, by RANSAC
 /// over the 5-point models of 5-pair samples with cv2's Sampson error (solved on the host,
 /// scored on the GPU where the device is one, on the host where it is a CPU adapter), the
-/// best refined on its inliers; USAC_DEFAULT (32) is LO-RANSAC, USAC_MAGSAC (38) MAGSAC++ (on
-/// the host, its polished model not refined further). Points are undistorted pixels
+/// best refined on its inliers; USAC_DEFAULT (32) is LO-RANSAC, USAC_MAGSAC (38) MAGSAC++. Points are undistorted pixels
 /// of one camera.
 #[pyfunction]
 #[pyo3(name = "findEssentialMat", signature = (points1, points2, cameraMatrix, method=8, prob=0.999, threshold=1.0, maxIters=1000, mask=None))]
