@@ -4,27 +4,25 @@
 // EMEstimatorCallback error (shared/ransac_count). A model is E row-major, validity last.
 #import ransac_count
 
-fn inlier(q: vec4<f32>, a: vec4<f32>, b: vec4<f32>, c: vec4<f32>) -> bool {
-    // E x1, and E^T x2 (its first two entries).
+// A pair's squared Sampson error as a fraction r^2 / d: the epipolar constraint's residual
+// squared over the squared gradient of E x1 and E^T x2 (their first two entries).
+fn sampson(q: vec4<f32>, a: vec4<f32>, b: vec4<f32>, c: vec4<f32>) -> vec2<f32> {
     let lines = epipolar_lines(q, a, b, c);
     let ea = lines.second;
     let eb = lines.first.xy;
     let r = q.z * ea.x + q.w * ea.y + ea.z;
-    let d = ea.x * ea.x + ea.y * ea.y + eb.x * eb.x + eb.y * eb.y;
-    return d > 0.0 && r * r <= params.t2 * d;
+    return vec2<f32>(r * r, ea.x * ea.x + ea.y * ea.y + eb.x * eb.x + eb.y * eb.y);
+}
+
+fn inlier(q: vec4<f32>, a: vec4<f32>, b: vec4<f32>, c: vec4<f32>) -> bool {
+    let s = sampson(q, a, b, c);
+    return s.y > 0.0 && s.x <= params.t2 * s.y;
 }
 
 // The squared Sampson error (MAGSAC++).
 fn error2(q: vec4<f32>, a: vec4<f32>, b: vec4<f32>, c: vec4<f32>) -> f32 {
-    let lines = epipolar_lines(q, a, b, c);
-    let ea = lines.second;
-    let eb = lines.first.xy;
-    let r = q.z * ea.x + q.w * ea.y + ea.z;
-    let d = ea.x * ea.x + ea.y * ea.y + eb.x * eb.x + eb.y * eb.y;
-    if (d <= 0.0) {
-        return FAR;
-    }
-    return r * r / d;
+    let s = sampson(q, a, b, c);
+    return select(FAR, s.x / s.y, s.y > 0.0);
 }
 
 @compute @workgroup_size(64)

@@ -3,17 +3,7 @@
 // scores (shared/ransac_count). A hypothesis is H row-major (h22 = 1), validity last.
 #import ransac_count
 
-fn inlier(q: vec4<f32>, a: vec4<f32>, b: vec4<f32>, c: vec4<f32>) -> bool {
-    let w = b.z * q.x + b.w * q.y + c.x;
-    if (w == 0.0) {
-        return false;
-    }
-    let x = (a.x * q.x + a.y * q.y + a.z) / w - q.z;
-    let y = (a.w * q.x + b.x * q.y + b.y) / w - q.w;
-    return x * x + y * y <= params.t2;
-}
-
-// The squared reprojection error (MAGSAC++'s loss).
+// The reprojection error's squared length, or FAR where H maps the point to infinity.
 fn error2(q: vec4<f32>, a: vec4<f32>, b: vec4<f32>, c: vec4<f32>) -> f32 {
     let w = b.z * q.x + b.w * q.y + c.x;
     if (w == 0.0) {
@@ -22,6 +12,10 @@ fn error2(q: vec4<f32>, a: vec4<f32>, b: vec4<f32>, c: vec4<f32>) -> f32 {
     let x = (a.x * q.x + a.y * q.y + a.z) / w - q.z;
     let y = (a.w * q.x + b.x * q.y + b.y) / w - q.w;
     return x * x + y * y;
+}
+
+fn inlier(q: vec4<f32>, a: vec4<f32>, b: vec4<f32>, c: vec4<f32>) -> bool {
+    return error2(q, a, b, c) <= params.t2;
 }
 
 @compute @workgroup_size(64)
