@@ -151,10 +151,11 @@ fn weighted_lm(src: &[[f64; 2]], dst: &[[f64; 2]], h: DMat3, g: &Magsac) -> DMat
         .filter(|&(_, w)| w > 0.0)
         .map(|(i, w)| (i, w.sqrt()))
         .unzip();
-    if idx.len() <= 4 {
+    let z = h.z_axis.z;
+    if idx.len() <= 4 || !z.is_finite() || z.abs() < 1e-300 {
         return h;
     }
-    let h = h * (1.0 / h.z_axis.z);
+    let h = h * (1.0 / z);
     let x0: Vec<f64> = rows(&h).iter().flatten().take(8).copied().collect();
     let matrix = |x: &[f64]| mat3(&[[x[0], x[1], x[2]], [x[3], x[4], x[5]], [x[6], x[7], 1.0]]);
     let residuals = |x: &[f64]| -> Vec<f64> {
