@@ -1,7 +1,8 @@
 //! MAGSAC++ (Barath, Noskova, Ivashechkin and Matas 2020), OpenCV's `USAC_MAGSAC`: models
 //! are ranked by a loss marginalised over the noise scale instead of an inlier count at one
 //! threshold, and each new best is polished by sigma-consensus++, iteratively reweighted least
-//! squares with weights from the same marginalisation.
+//! squares with weights from the same marginalisation, after LO-RANSAC's inner samples and
+//! shrinking-threshold least squares have brought a rough sample's model into its basin.
 //!
 //! The residuals of a pair are taken as chi-distributed with n degrees of freedom (as OpenCV:
 //! 2 for a homography's transfer error in one image, 4 for F's and E's errors, which involve
