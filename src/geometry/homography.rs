@@ -125,7 +125,7 @@ pub(crate) fn magsac_search(params: &Ransac) -> Search<DMat3> {
     Search::new(Magsac::new(params.threshold, MAX_THRESHOLD_H, Dof::Two))
 }
 
-/// The end of a MAGSAC++ search: its model refined by [`weighted_lm`], and the pairs within
+/// The end of a MAGSAC++ search: its model refined by [`support_lm`], and the pairs within
 /// the threshold.
 pub(crate) fn magsac_finish(
     src: &[[f64; 2]],
@@ -133,7 +133,7 @@ pub(crate) fn magsac_finish(
     search: &Search<DMat3>,
 ) -> Result<([[f64; 3]; 3], Vec<bool>)> {
     let g = search.tables();
-    let h = weighted_lm(src, dst, search.model().ok_or_else(all_degenerate)?, g);
+    let h = support_lm(src, dst, search.model().ok_or_else(all_degenerate)?, g);
     let mask = (0..src.len())
         .map(|i| reproj_err2(&h, src[i], dst[i]) <= g.t2)
         .collect();
@@ -141,16 +141,19 @@ pub(crate) fn magsac_finish(
 }
 
 /// MAGSAC++'s last step: `h` refined by Levenberg-Marquardt on the reprojection errors of
-/// the pairs it weighs, each scaled by the square root of its weight (the weighted geometric
-/// error where the search minimised an algebraic one); kept where the MAGSAC++ cost falls.
-fn weighted_lm(src: &[[f64; 2]], dst: &[[f64; 2]], h: DMat3, g: &Magsac) -> DMat3 {
+/// its support, every pair whose loss is below the maximum (past it every pair costs the same,
+/// an outlier's cost; a little inside the largest threshold), unweighted: the search has
+/// found the model and its support, and for Gaussian noise the least-squares fit of the
+/// geometric error over that support is the likelihood's optimum, where the marginalised
+/// weights would discount the true pairs far from the model (on the noisy pairs of
+/// `benches/ransac_accuracy.py` 0.46 against 0.57 px at 2 px of noise; kept only where it
+/// lost no inlier at the threshold, 0.51 px: the count at one threshold is the noisy measure
+/// MAGSAC++ avoids). `h` where it does not converge.
+fn support_lm(src: &[[f64; 2]], dst: &[[f64; 2]], h: DMat3, g: &Magsac) -> DMat3 {
     let n = src.len();
-    let cost = |m: &DMat3| -> f64 { (0..n).map(|i| g.loss(reproj_err2(m, src[i], dst[i]))).sum() };
-    let (idx, w): (Vec<usize>, Vec<f64>) = (0..n)
-        .map(|i| (i, g.weight(reproj_err2(&h, src[i], dst[i]))))
-        .filter(|&(_, w)| w > 0.0)
-        .map(|(i, w)| (i, w.sqrt()))
-        .unzip();
+    let idx: Vec<usize> = (0..n)
+        .filter(|&i| g.loss(reproj_err2(&h, src[i], dst[i])) < 1.0)
+        .collect();
     let z = h.z_axis.z;
     if idx.len() <= 4 || !z.is_finite() || z.abs() < 1e-300 {
         return h;
@@ -161,16 +164,15 @@ fn weighted_lm(src: &[[f64; 2]], dst: &[[f64; 2]], h: DMat3, g: &Magsac) -> DMat
     let residuals = |x: &[f64]| -> Vec<f64> {
         let m = matrix(x);
         idx.iter()
-            .zip(&w)
-            .flat_map(|(&i, &wi)| {
+            .flat_map(|&i| {
                 let v = m * DVec3::new(src[i][0], src[i][1], 1.0);
                 let z = if v.z == 0.0 { f64::MIN_POSITIVE } else { v.z };
-                [wi * (v.x / z - dst[i][0]), wi * (v.y / z - dst[i][1])]
+                [v.x / z - dst[i][0], v.y / z - dst[i][1]]
             })
             .collect()
     };
     match super::levenberg_marquardt(x0, residuals, 10) {
-        Some(x) if cost(&matrix(&x)) < cost(&h) => matrix(&x),
+        Some(x) if x.iter().all(|v| v.is_finite()) => matrix(&x),
         _ => h,
     }
 }

@@ -800,8 +800,8 @@ fn ransac_on_the_gpu_finds_the_cpu_twins_inliers() {
 /// Plain RANSAC keeps the 4-pair sample with the most inliers, and that count is a noisy
 /// measure here; LO's least-squares models put the view's corners nearer the truth (here
 /// 0.65 against 0.97 px mean; the test asks for 15 % better), on the GPU path as in the twin,
-/// the same from the same seed. MAGSAC++ (`Ransac::magsac`, USAC_MAGSAC) more so (0.51 px;
-/// the test asks for 30 % better than plain and within 10 % of LO), its mask the pairs within
+/// the same from the same seed. MAGSAC++ (`Ransac::magsac`, USAC_MAGSAC) more so (0.42 px;
+/// the test asks for 45 % below plain and 20 % below LO), its mask the pairs within
 /// the threshold, the GPU path (losses summed on the GPU) giving the twin's models (half of
 /// them asked, all seen). `benches/ransac_accuracy.py` sets them beside OpenCV's.
 #[test]
@@ -889,7 +889,7 @@ fn lo_ransac_and_magsac_beat_plain_ransac_on_noisy_pairs() {
         "GPU LO {e_gpu} px against plain {e_plain}"
     );
     assert!(
-        e_mag <= 0.7 * e_plain && e_mag <= 1.1 * e_lo,
+        e_mag <= 0.55 * e_plain && e_mag <= 0.8 * e_lo,
         "MAGSAC++ {e_mag} px against plain {e_plain}, LO {e_lo}"
     );
     assert!(
