@@ -96,16 +96,21 @@ fn count_inliers(wid: vec3<u32>, lane: u32) {
         cost = f32((p.pairs + 63u - lane) / 64u);
     }
     atomicAdd(&total, n);
-    partial[lane] = cost;
-    workgroupBarrier();
-    for (var half = 32u; half > 0u; half /= 2u) {
-        if (lane < half) {
-            partial[lane] += partial[lane + half];
+    // The losses' reduction only with MAGSAC++ (a uniform branch: max2 is a parameter).
+    if (magsac) {
+        partial[lane] = cost;
+        workgroupBarrier();
+        for (var half = 32u; half > 0u; half /= 2u) {
+            if (lane < half) {
+                partial[lane] += partial[lane + half];
+            }
+            workgroupBarrier();
         }
+    } else {
         workgroupBarrier();
     }
     if (lane == 0u) {
         counts[s] = atomicLoad(&total);
-        costs[s] = partial[0];
+        costs[s] = select(0.0, partial[0], magsac);
     }
 }

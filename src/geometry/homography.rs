@@ -159,6 +159,13 @@ fn support_lm(src: &[[f64; 2]], dst: &[[f64; 2]], h: DMat3, g: &Magsac) -> DMat3
         return h;
     }
     let h = h * (1.0 / z);
+    reprojection_lm(src, dst, &idx, h).unwrap_or(h)
+}
+
+/// `h` (h22 = 1) refined by Levenberg-Marquardt on the reprojection errors |H src - dst| of
+/// pairs `idx` (ten iterations), as `cv2.findHomography` refines; `None` where it does not
+/// converge to a finite matrix.
+fn reprojection_lm(src: &[[f64; 2]], dst: &[[f64; 2]], idx: &[usize], h: DMat3) -> Option<DMat3> {
     let x0: Vec<f64> = rows(&h).iter().flatten().take(8).copied().collect();
     let matrix = |x: &[f64]| mat3(&[[x[0], x[1], x[2]], [x[3], x[4], x[5]], [x[6], x[7], 1.0]]);
     let residuals = |x: &[f64]| -> Vec<f64> {
@@ -166,15 +173,13 @@ fn support_lm(src: &[[f64; 2]], dst: &[[f64; 2]], h: DMat3, g: &Magsac) -> DMat3
         idx.iter()
             .flat_map(|&i| {
                 let v = m * DVec3::new(src[i][0], src[i][1], 1.0);
-                let z = if v.z == 0.0 { f64::MIN_POSITIVE } else { v.z };
-                [v.x / z - dst[i][0], v.y / z - dst[i][1]]
+                let w = if v.z == 0.0 { f64::MIN_POSITIVE } else { v.z };
+                [v.x / w - dst[i][0], v.y / w - dst[i][1]]
             })
             .collect()
     };
-    match super::levenberg_marquardt(x0, residuals, 10) {
-        Some(x) if x.iter().all(|v| v.is_finite()) => matrix(&x),
-        _ => h,
-    }
+    let x = super::levenberg_marquardt(x0, residuals, 10)?;
+    x.iter().all(|v| v.is_finite()).then(|| matrix(&x))
 }
 
 /// MAGSAC++'s step for a sample's homography `h`: scored by its loss and, where it is the
@@ -397,20 +402,7 @@ pub(crate) fn refit(
     }
     let inl: Vec<usize> = (0..n).filter(|&i| mask[i]).collect();
     if inl.len() > 4 {
-        let x0: Vec<f64> = rows(&h).iter().flatten().take(8).copied().collect();
-        let matrix = |x: &[f64]| mat3(&[[x[0], x[1], x[2]], [x[3], x[4], x[5]], [x[6], x[7], 1.0]]);
-        let residuals = |x: &[f64]| -> Vec<f64> {
-            let m = matrix(x);
-            inl.iter()
-                .flat_map(|&i| {
-                    let v = m * DVec3::new(src[i][0], src[i][1], 1.0);
-                    let w = if v.z == 0.0 { f64::MIN_POSITIVE } else { v.z };
-                    [v.x / w - dst[i][0], v.y / w - dst[i][1]]
-                })
-                .collect()
-        };
-        if let Some(x) = super::levenberg_marquardt(x0, residuals, 10) {
-            let refined = matrix(&x);
+        if let Some(refined) = reprojection_lm(src, dst, &inl, h) {
             let m = inliers_of(&refined);
             if m.iter().filter(|&&b| b).count() >= inl.len() {
                 h = refined;

@@ -13,11 +13,11 @@ use glam::DMat3;
 use super::homography::Stopping;
 
 /// Samples of the inner RANSAC.
-pub(crate) const INNER_SAMPLES: usize = 10;
+const INNER_SAMPLES: usize = 10;
 /// Least-squares rounds of one iterated fit, the threshold shrinking linearly.
-pub(crate) const ROUNDS: usize = 4;
+const ROUNDS: usize = 4;
 /// The first round's threshold, times the RANSAC's.
-pub(crate) const WIDEN: f64 = 3.0;
+const WIDEN: f64 = 3.0;
 
 /// A model family's part: its least-squares fit to pairs (`None` where they are degenerate)
 /// and its squared error on pair `i`.
@@ -66,9 +66,9 @@ impl<M: Copy> Family<'_, M> {
     }
 
     /// Iterated least squares from `m`: each round refits on the pairs within the round's
-    /// threshold of the last fit. The cheapest of them by MSAC at `t2`.
-    fn iterate(&self, m: M, t2: f64) -> Scored<M> {
-        let mut best = self.score(m, t2);
+    /// threshold of the last fit. The cheapest of them by `rank`, then `polish`ed.
+    fn iterate(&self, m: M, t2: f64, rank: &Rank<'_, M>) -> Scored<M> {
+        let mut best = (rank.cost)(m);
         let mut cur = m;
         for r in 0..ROUNDS {
             let k = WIDEN - (WIDEN - 1.0) * r as f64 / (ROUNDS - 1) as f64;
@@ -80,19 +80,36 @@ impl<M: Copy> Family<'_, M> {
                 break;
             };
             cur = next;
-            let s = self.score(cur, t2);
+            let s = (rank.cost)(cur);
             if s.cost < best.cost {
                 best = s;
             }
         }
-        best
+        (rank.polish)(best)
     }
 
     /// The local optimisation of `model`, the RANSAC's new best found by its `drawn`-th
     /// sample: the cheapest model found by MSAC at `t2` (`model` itself where nothing beats
     /// it). The seed and `drawn` drive the inner samples (the same pair, the same result).
     pub(crate) fn optimise(&self, model: M, t2: f64, seed: u64, drawn: u64) -> Scored<M> {
-        let mut best = self.iterate(model, t2);
+        let rank = Rank {
+            cost: &|m| self.score(m, t2),
+            polish: &|s| s,
+        };
+        self.optimise_by(model, t2, (seed, drawn), &rank)
+    }
+
+    /// [`Self::optimise`] with the models ranked and each round's best polished by `rank`
+    /// (MAGSAC++ ranks by its loss and polishes by reweighted least squares); `t2` still picks
+    /// the inliers that the inner samples and the rounds draw from.
+    pub(crate) fn optimise_by(
+        &self,
+        model: M,
+        t2: f64,
+        (seed, drawn): (u64, u64),
+        rank: &Rank<'_, M>,
+    ) -> Scored<M> {
+        let mut best = self.iterate(model, t2, rank);
         let inl = self.inliers(&model, t2);
         let size = (inl.len() / 2).min(7 * self.minimal);
         if size < self.least {
@@ -104,7 +121,7 @@ impl<M: Copy> Family<'_, M> {
             let Some(fit) = (self.fit)(&pick) else {
                 continue;
             };
-            let s = self.iterate(fit, t2);
+            let s = self.iterate(fit, t2, rank);
             if s.cost < best.cost {
                 best = s;
             }
@@ -113,22 +130,29 @@ impl<M: Copy> Family<'_, M> {
     }
 }
 
+/// How a local optimisation ranks models (lower cost is better) and polishes the best of
+/// each run of rounds.
+pub(crate) struct Rank<'a, M> {
+    pub cost: &'a dyn Fn(M) -> Scored<M>,
+    pub polish: &'a dyn Fn(Scored<M>) -> Scored<M>,
+}
+
 /// The inner samples of a local optimisation: `size` distinct positions of `len` at a time,
 /// uniformly (a partial Fisher-Yates shuffle), from the RANSAC's seed and the place in
 /// drawing order of the sample being optimised (xorshift).
-pub(crate) struct InnerSamples {
+struct InnerSamples {
     rng: u64,
 }
 
 impl InnerSamples {
-    pub(crate) fn new(seed: u64, drawn: u64) -> InnerSamples {
+    fn new(seed: u64, drawn: u64) -> InnerSamples {
         InnerSamples {
             rng: (seed ^ drawn.wrapping_mul(0x9e37_79b9_7f4a_7c15)) | 1,
         }
     }
 
     /// `size` distinct positions in 0..len (`size <= len`).
-    pub(crate) fn draw(&mut self, len: usize, size: usize) -> impl Iterator<Item = usize> {
+    fn draw(&mut self, len: usize, size: usize) -> impl Iterator<Item = usize> {
         let mut pool: Vec<usize> = (0..len).collect();
         for j in 0..size {
             self.rng ^= self.rng << 13;

@@ -21,7 +21,7 @@
 use glam::DMat3;
 
 use super::homography::Stopping;
-use super::lo::{InnerSamples, Pairs, Scored, INNER_SAMPLES, ROUNDS, WIDEN};
+use super::lo::{Family, Pairs, Rank, Scored};
 
 /// The degrees of freedom of a family's residual.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -282,59 +282,25 @@ impl<M: Copy> Weighted<'_, M> {
         best
     }
 
-    /// LO-RANSAC's iterated least squares from `m` (unweighted fits to the pairs within a
-    /// threshold shrinking from [`WIDEN`] times the caller's to it), then IRLS from the
-    /// cheapest fit by the MAGSAC++ cost: the rounds reach the model's basin from a rough
-    /// sample, the weights then settle it.
-    fn rounds(&self, m: M, g: &Magsac) -> Scored<M> {
-        let mut best = self.score(m, g);
-        let mut cur = m;
-        for r in 0..ROUNDS {
-            let k = WIDEN - (WIDEN - 1.0) * r as f64 / (ROUNDS - 1) as f64;
-            let within: Vec<usize> = (0..self.pairs)
-                .filter(|&i| (self.err2)(&cur, i) <= g.t2 * k * k)
-                .collect();
-            if within.len() < self.least {
-                break;
-            }
-            let Some(next) = (self.fit)(&within, &vec![1.0; within.len()]) else {
-                break;
-            };
-            cur = next;
-            let s = self.score(cur, g);
-            if s.cost < best.cost {
-                best = s;
-            }
-        }
-        self.irls(best.model, g)
-    }
-
     /// sigma-consensus++ of `m`, the `drawn`-th sample's model, with LO-RANSAC's search
-    /// around it: [`Self::rounds`] from `m` and from the fits of [`INNER_SAMPLES`] subsets of
-    /// its inliers (min(half of them, 7 x minimal) each; a poor sample's model is often
-    /// recovered from part of its support). The cheapest model met by the MAGSAC++ cost (`m`
-    /// where none is cheaper).
-    pub(crate) fn consensus(&self, m: M, g: &Magsac, (seed, drawn): (u64, u64)) -> Scored<M> {
-        let mut best = self.rounds(m, g);
-        let inl: Vec<usize> = (0..self.pairs)
-            .filter(|&i| (self.err2)(&m, i) <= g.t2)
-            .collect();
-        let size = (inl.len() / 2).min(7 * self.minimal);
-        if size < self.least {
-            return best;
-        }
-        let mut inner = InnerSamples::new(seed, drawn);
-        for _ in 0..INNER_SAMPLES {
-            let sub: Vec<usize> = inner.draw(inl.len(), size).map(|j| inl[j]).collect();
-            let Some(fit) = (self.fit)(&sub, &vec![1.0; size]) else {
-                continue;
-            };
-            let s = self.rounds(fit, g);
-            if s.cost < best.cost {
-                best = s;
-            }
-        }
-        best
+    /// around it (`lo.rs`: unweighted fits of inner samples of its inliers and rounds at a
+    /// threshold shrinking to the caller's, which reach the model's basin from a rough
+    /// sample), every model ranked by the MAGSAC++ cost and the best of each run of rounds
+    /// settled by IRLS. The cheapest model met (`m` where none is cheaper).
+    pub(crate) fn consensus(&self, m: M, g: &Magsac, seed: (u64, u64)) -> Scored<M> {
+        let unweighted = |idx: &[usize]| (self.fit)(idx, &vec![1.0; idx.len()]);
+        let family = Family {
+            pairs: self.pairs,
+            least: self.least,
+            minimal: self.minimal,
+            fit: &unweighted,
+            err2: self.err2,
+        };
+        let rank = Rank {
+            cost: &|m| self.score(m, g),
+            polish: &|s: Scored<M>| self.irls(s.model, g),
+        };
+        family.optimise_by(m, g.t2, seed, &rank)
     }
 }
 

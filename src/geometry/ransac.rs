@@ -87,7 +87,12 @@ impl Gpu {
             rec.submit()?;
             let hyp = hyp.download(self)?;
             let counts = counts.download(self)?;
-            let costs = costs.download(self)?;
+            // The losses are read back only where MAGSAC++ ranks by them.
+            let costs = if magsac.is_some() {
+                costs.download(self)?
+            } else {
+                Vec::new()
+            };
             for k in 0..end - start {
                 if !stop.goes_on() {
                     break;
@@ -189,7 +194,12 @@ impl Gpu {
             rec.submit()?;
             let hyp = hyp.download(self)?;
             let counts = counts.download(self)?;
-            let costs = costs.download(self)?;
+            // The losses are read back only where MAGSAC++ ranks by them.
+            let costs = if magsac.is_some() {
+                costs.download(self)?
+            } else {
+                Vec::new()
+            };
             for k in 0..end - start {
                 if !stop.goes_on() {
                     break;
@@ -289,7 +299,12 @@ impl Gpu {
                 let (counts, costs) =
                     rec.ransac_essential_scores(&pairs_img, &hyp, t2 as f32, &losses)?;
                 rec.submit()?;
-                (counts.download(self)?, costs.download(self)?)
+                let costs = if magsac.is_some() {
+                    costs.download(self)?
+                } else {
+                    Vec::new()
+                };
+                (counts.download(self)?, costs)
             };
             let mut m = 0;
             for &g in &given {
