@@ -6,6 +6,10 @@
 //!
 //!     cargo run --release --example stages -- dis [RUNS] [ultrafast|fast|medium]
 //!     cargo run --release --example stages -- canny [RUNS]
+//!     cargo run --release --example stages -- sift [RUNS]
+//!
+//! SIFT runs on `gpucv bench`'s 1080p scene (`bench::sift_scene`), a submission (and its
+//! read-back) a run; its check is the number of keypoints.
 //!
 //! The last column says what the result is (DIS: the flow's mean |error| against the true
 //! motion; Canny: the edge pixels counted), which changes only when the result does.
@@ -13,6 +17,7 @@
 use std::collections::BTreeMap;
 
 use gpucv::edges::Canny;
+use gpucv::features::Sift;
 use gpucv::flow::DisPreset;
 use gpucv::{Gpu, GpuImage, Gray, Recorder, Result, Rgba};
 
@@ -30,6 +35,9 @@ fn main() -> Result<()> {
     let workload = args.get(1).map_or("dis", String::as_str);
     let runs: usize = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(8);
     let gpu = Gpu::new()?;
+    if workload == "sift" {
+        return sift_stages(&gpu, runs);
+    }
     let (w, h, check_name): (u32, u32, &str);
     let record: Record<'_>;
     match workload {
@@ -119,5 +127,41 @@ fn main() -> Result<()> {
         print!(" {label} {:.2}", least[label]);
     }
     println!(" | {check_name} {checked:.5}");
+    Ok(())
+}
+
+/// Least time of each stage and least total of `runs` SIFT runs at 1080p.
+fn sift_stages(gpu: &Gpu, runs: usize) -> Result<()> {
+    let (w, h) = (1920, 1080);
+    let img = GpuImage::<Gray>::from_slice(gpu, w, h, &gpucv::bench::sift_scene(w, h)?)?;
+    let params = Sift::default();
+    let keypoints = gpu.sift(&img, &params)?.keypoints.len();
+    let mut order: Vec<String> = Vec::new();
+    let mut least: BTreeMap<String, f64> = BTreeMap::new();
+    let mut total = f64::MAX;
+    for _ in 0..runs {
+        let mut ops = Vec::new();
+        gpu.sift_timed(&img, &params, &mut ops)?;
+        let mut sums: BTreeMap<String, f64> = BTreeMap::new();
+        for op in &ops {
+            if !order.contains(&op.label) {
+                order.push(op.label.clone());
+            }
+            *sums.entry(op.label.clone()).or_default() += op.gpu_ms;
+        }
+        total = total.min(sums.values().sum());
+        for (label, ms) in sums {
+            let e = least.entry(label).or_insert(f64::MAX);
+            *e = e.min(ms);
+        }
+    }
+    print!(
+        "{} sift {w}x{h}: least total {total:.2} ms |",
+        gpu.adapter_name()
+    );
+    for label in &order {
+        print!(" {label} {:.2}", least[label]);
+    }
+    println!(" | keypoints {keypoints}");
     Ok(())
 }

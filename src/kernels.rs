@@ -117,6 +117,9 @@ kernels! {
     SiftExtrema => "features/sift_extrema",
     SiftRefine => "features/sift_refine",
     SiftDescribe => "features/sift_describe",
+    SiftLayerIndex => "features/sift_layer_index",
+    SiftOrientLane => "features/sift_orient_lane",
+    SiftDescriptorLane => "features/sift_descriptor_lane",
     OrbFast => "features/orb_fast",
     OrbCandidates => "features/orb_candidates",
     OrbDescribe => "features/orb_describe",
@@ -228,6 +231,10 @@ const SHARED: &[(&str, &str)] = &[
     (
         "fast_atan",
         include_str!("../shaders/shared/fast_atan.wgsl"),
+    ),
+    (
+        "sift_samples",
+        include_str!("../shaders/shared/sift_samples.wgsl"),
     ),
     (
         "match_window",

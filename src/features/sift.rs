@@ -11,7 +11,13 @@
 //!    `1..=layers`, refined by up to 5 Newton steps, filtered by contrast and by the ratio of
 //!    principal curvatures (`shaders/features/sift_extrema.wgsl`).
 //! 4. For each survivor a 36-bin orientation histogram, a keypoint per peak within 80% of the
-//!    highest, and its 128-value descriptor (`shaders/features/sift_describe.wgsl`).
+//!    highest, and its 128-value descriptor (`shaders/shared/sift_samples.wgsl`), in one of
+//!    two shapes chosen by adapter: on GPUs a workgroup a candidate, its invocations adding
+//!    into workgroup memory (`features/sift_describe`); on CPU adapters (lavapipe) an
+//!    invocation a candidate, then an invocation a keypoint (`features/sift_orient_lane`,
+//!    `features/sift_descriptor_lane`, after `features/sift_layer_index` lists the candidates
+//!    of each layer apart), each histogram in the invocation's own memory, which lavapipe
+//!    runs without barriers or atomics.
 //!
 //! Everything runs in one submission; each octave's points are appended to lists on the GPU
 //! through atomic counters. The host then only reads the lists back, converts them to
@@ -20,9 +26,10 @@
 //! the `nfeatures` strongest when asked. Keypoints come sorted by x, then y, then decreasing
 //! size, as OpenCV sorts them before `retainBest`.
 //!
-//! Descriptors are rounded to integers 0..255 exactly as OpenCV's (float) descriptors are;
-//! histogram sums are accumulated in a different order (fixed-point atomics on the GPU), so
-//! a value may differ from cv2's by one where its unrounded value lies near a half.
+//! Descriptors are rounded to integers 0..255 exactly as OpenCV's (float) descriptors are.
+//! The CPU shape sums each histogram in OpenCV's order; the GPU shape sums in fixed point
+//! (WGSL has no float atomics) in any order, so that a value may differ from cv2's by one
+//! where its unrounded value lies near a half.
 
 use crate::border::Border;
 use crate::error::{Error, Result};
@@ -47,6 +54,11 @@ const CANDIDATE_WORDS: u32 = 8;
 const KEYPOINT_WORDS: u32 = 8 + SIFT_DIMS as u32;
 /// Most workgroups of `features/sift_describe` (a grid-stride loop covers the rest).
 const DESCRIBE_GROUPS: u32 = 4096;
+/// Most workgroups of the CPU shape's description kernels (grid-stride loops).
+const LANE_GROUPS: u32 = 1024;
+/// Layers `features/sift_layer_index` lists apart (every Gaussian image of an octave with
+/// MAX_LAYERS layers), and the words before its segments.
+const LAYER_SEGMENTS: u32 = MAX_LAYERS + 3;
 
 /// Parameters of [`Gpu::sift`], as `cv2.SIFT_create`'s (same names, same defaults).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -239,6 +251,9 @@ impl Recorder<'_> {
         layers: std::ops::RangeInclusive<u32>,
         given: bool,
     ) -> Result<()> {
+        if self.gpu().shape() == KernelShape::Cpu {
+            return self.sift_describe_lanes(p, gauss, at, layers, given);
+        }
         let spec = Spec::plain().with("LAYERS", SpecValue::I32(p.n_octave_layers as i32));
         let describe_pipe = self.gpu().pipeline(Kernel::SiftDescribe, &spec)?;
         let (ow, oh) = (gauss[0].width(), gauss[0].height());
@@ -280,6 +295,110 @@ impl Recorder<'_> {
             dispatches.push((describe_pipe.clone(), bind, [groups, 1, 1]));
         }
         self.run("sift_describe", &dispatches);
+        Ok(())
+    }
+
+    /// [`Recorder::sift_describe`]'s CPU shape: the candidates listed by layer, then per layer
+    /// an invocation a candidate for its orientations (appending keypoints) and an invocation
+    /// a keypoint for its descriptor, each histogram in the invocation's own memory.
+    fn sift_describe_lanes(
+        &mut self,
+        p: &Sift,
+        gauss: &[GpuImage<Gray>],
+        at: &DescribeLists<'_>,
+        layers: std::ops::RangeInclusive<u32>,
+        given: bool,
+    ) -> Result<()> {
+        let spec = Spec::plain().with("LAYERS", SpecValue::I32(p.n_octave_layers as i32));
+        let index_pipe = self
+            .gpu()
+            .pipeline(Kernel::SiftLayerIndex, &Spec::plain())?;
+        let orient_pipe = self.gpu().pipeline(Kernel::SiftOrientLane, &spec)?;
+        let descriptor_pipe = self.gpu().pipeline(Kernel::SiftDescriptorLane, &spec)?;
+        let seg = at.cand_capacity;
+        let index = self.list(LAYER_SEGMENTS + LAYER_SEGMENTS * seg)?;
+        self.encoder()
+            .clear_buffer(index.buffer(), 0, Some(4 * u64::from(LAYER_SEGMENTS)));
+        // Grid-stride loops over lists whose counts the GPU holds: enough workgroups for a
+        // full list, at most LANE_GROUPS.
+        let groups = |n: u32| n.div_ceil(64).clamp(1, LANE_GROUPS);
+        let cand_groups = groups(at.cand_capacity);
+        let uniform = self.uniform(bytemuck::cast_slice(&[
+            at.cand_offset,
+            at.cand_capacity,
+            seg,
+            64 * cand_groups,
+        ]));
+        let bind = self.bind_group(
+            &index_pipe,
+            &[
+                uniform.buffer().as_entire_buffer_binding(),
+                at.candidates.clone(),
+                index.binding(),
+            ],
+        );
+        self.run("sift_orient", &[(index_pipe, bind, [cand_groups, 1, 1])]);
+        // The keypoint count before each layer's orientations: where its keypoints start.
+        let marks = self.output::<Gray>(LAYER_SEGMENTS, 1)?;
+        let kp_groups = groups(at.kp_capacity);
+        for layer in layers {
+            let words = |stride: u32| {
+                [
+                    gauss[0].width(),
+                    gauss[0].height(),
+                    p.sigma.to_bits(),
+                    at.kp_capacity,
+                    stride,
+                    u32::from(p.root_sift),
+                    layer,
+                    at.cand_capacity,
+                    at.cand_offset,
+                    u32::from(given),
+                    seg,
+                    0,
+                    0,
+                    0,
+                    0,
+                    0,
+                ]
+            };
+            self.encoder().copy_buffer_to_buffer(
+                at.keypoints.buffer(),
+                0,
+                marks.buffer(),
+                4 * u64::from(layer),
+                4,
+            );
+            let uniform = self.uniform(bytemuck::cast_slice(&words(64 * cand_groups)));
+            let bind = self.bind_group(
+                &orient_pipe,
+                &[
+                    uniform.buffer().as_entire_buffer_binding(),
+                    gauss[layer as usize].binding(),
+                    at.candidates.clone(),
+                    index.binding(),
+                    at.keypoints.binding(),
+                ],
+            );
+            self.run(
+                "sift_orient",
+                &[(orient_pipe.clone(), bind, [cand_groups, 1, 1])],
+            );
+            let uniform = self.uniform(bytemuck::cast_slice(&words(64 * kp_groups)));
+            let bind = self.bind_group(
+                &descriptor_pipe,
+                &[
+                    uniform.buffer().as_entire_buffer_binding(),
+                    gauss[layer as usize].binding(),
+                    marks.binding(),
+                    at.keypoints.binding(),
+                ],
+            );
+            self.run(
+                "sift_describe",
+                &[(descriptor_pipe.clone(), bind, [kp_groups, 1, 1])],
+            );
+        }
         Ok(())
     }
     /// The scale space, points and keypoints of every octave of `img`, recorded; `caps` holds
@@ -567,8 +686,10 @@ impl Gpu {
         Ok(descriptors)
     }
 
-    /// As [`Gpu::sift`], adding the GPU time of its operations to `timings`.
-    pub(crate) fn sift_timed(
+    /// As [`Gpu::sift`], adding the GPU time of each recorded operation (the blurs, the
+    /// differences, the extrema, their refinement, the descriptions) to `timings`: for
+    /// profiling (`examples/stages.rs`) and `gpucv bench`.
+    pub fn sift_timed(
         &self,
         img: &GpuImage<Gray>,
         params: &Sift,
@@ -695,13 +816,18 @@ fn finish(raw: Vec<(u32, Vec<f32>)>, p: &Sift) -> SiftFeatures {
 
 /// Every specialisation of the SIFT kernels that gpucv may compile, for naga validation.
 pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
-    let mut specs = vec![(Kernel::SiftDog, Spec::plain())];
+    let mut specs = vec![
+        (Kernel::SiftDog, Spec::plain()),
+        (Kernel::SiftLayerIndex, Spec::plain()),
+    ];
     for layers in 1..=MAX_LAYERS {
         let spec = Spec::plain().with("LAYERS", SpecValue::I32(layers as i32));
         for k in [
             Kernel::SiftExtrema,
             Kernel::SiftRefine,
             Kernel::SiftDescribe,
+            Kernel::SiftOrientLane,
+            Kernel::SiftDescriptorLane,
         ] {
             specs.push((k, spec.clone()));
         }

@@ -3,6 +3,7 @@
 
 use crate::common::*;
 use gpucv::features::{KeyPoint, Sift, SiftFeatures, SIFT_DIMS};
+use gpucv::{Gpu, KernelShape};
 
 struct Reference {
     keypoints: Vec<KeyPoint>,
@@ -38,6 +39,12 @@ fn reference(name: &str) -> Reference {
     }
 }
 
+/// A grey test image uploaded to `g`.
+fn upload_to(g: &Gpu, image: &str) -> gpucv::GpuImage<gpucv::Gray> {
+    let img = load(image);
+    gpucv::GpuImage::from_slice(g, img.width as u32, img.height as u32, &img.data).unwrap()
+}
+
 fn sift_of(image: &str, params: &Sift) -> SiftFeatures {
     gpu().sift(&upload_gray(&load(image)), params).unwrap()
 }
@@ -67,6 +74,7 @@ fn agreeing(ours: &SiftFeatures, cv: &Reference) -> Vec<(usize, usize)> {
 /// Every agreeing keypoint's descriptor within `max_diff` of cv2's in every value, and within
 /// an L2 distance of `max_l2` (descriptors have norm ~512).
 fn check_descriptors(ours: &SiftFeatures, cv: &Reference, pairs: &[(usize, usize)]) {
+    let mut exact = 0;
     let (mut worst_diff, mut worst_l2) = (0f32, 0f32);
     for &(i, j) in pairs {
         let a = &cv.descriptors[i * SIFT_DIMS..(i + 1) * SIFT_DIMS];
@@ -84,7 +92,12 @@ fn check_descriptors(ours: &SiftFeatures, cv: &Reference, pairs: &[(usize, usize
             .sqrt();
         worst_diff = worst_diff.max(diff);
         worst_l2 = worst_l2.max(l2);
+        exact += usize::from(diff == 0.0);
     }
+    println!(
+        "{exact} of {} agreeing descriptors equal to cv2's; worst value {worst_diff}, worst L2 {worst_l2:.3}",
+        pairs.len()
+    );
     // Histogram sums run in another order on the GPU: a value whose unrounded value lies
     // within float error of a half may round the other way.
     assert!(
@@ -97,10 +110,20 @@ fn check_descriptors(ours: &SiftFeatures, cv: &Reference, pairs: &[(usize, usize
     );
 }
 
+/// Both shapes of the description (the CPU's: an invocation a point; the GPU's: a workgroup a
+/// candidate) against cv2.
 fn check_against_opencv(image: &str, name: &str, params: &Sift) {
+    for shape in [KernelShape::Cpu, KernelShape::Workgroup] {
+        let g = gpu_of_shape(shape);
+        let ours = g.sift(&upload_to(&g, image), params).unwrap();
+        println!("{name}, {shape:?} shape:");
+        check_features_against_opencv(&ours, name);
+    }
+}
+
+fn check_features_against_opencv(ours: &SiftFeatures, name: &str) {
     let cv = reference(name);
-    let ours = sift_of(image, params);
-    let pairs = agreeing(&ours, &cv);
+    let pairs = agreeing(ours, &cv);
     let n = cv.keypoints.len();
     // cv2 and gpucv find the same keypoints: 99% of cv2's at the same place, size, octave
     // and angle, and no more than 1% more of gpucv's own.
@@ -123,7 +146,7 @@ fn check_against_opencv(image: &str, name: &str, params: &Sift) {
             r.response
         );
     }
-    check_descriptors(&ours, &cv, &pairs);
+    check_descriptors(ours, &cv, &pairs);
     assert_eq!(ours.descriptors.len(), ours.keypoints.len() * SIFT_DIMS);
 }
 
@@ -147,19 +170,28 @@ fn worst_differences(a: &[f32], b: &[f32]) -> (f32, f32) {
 /// within the bounds of detection's descriptors (a value may round the other way).
 #[test]
 fn sift_compute_describes_given_keypoints_as_opencv() {
-    let g = gpu();
+    // The CPU shape sums each histogram in OpenCV's order, so that on cv2's own keypoints a
+    // value may differ only where exp or the square root rounds differently: within 1 (seen:
+    // 0). The GPU shape's fixed-point sums run in any order: within 2 (seen: 1).
+    for (shape, within) in [(KernelShape::Cpu, 1.0), (KernelShape::Workgroup, 2.0)] {
+        println!("{shape:?} shape:");
+        compute_as_opencv(&gpu_of_shape(shape), within);
+    }
+}
+
+fn compute_as_opencv(g: &Gpu, within: f32) {
     for (name, image) in [
         ("camera_256", "camera_256.png"),
         ("astronaut_256", "astronaut_256_gray.png"),
     ] {
-        let img = upload_gray(&load(image));
+        let img = upload_to(g, image);
         let cv = reference(name);
         let got = g
             .sift_compute(&img, &cv.keypoints, &Sift::default())
             .unwrap();
         let (diff, l2) = worst_differences(&got, &cv.descriptors);
         println!("{name}: cv2's keypoints, worst value {diff}, worst L2 {l2:.3}");
-        assert!(diff <= 2.0 && l2 <= 3.0, "{name}: {diff} / {l2}");
+        assert!(diff <= within && l2 <= 3.0, "{name}: {diff} / {l2}");
         let orb = keypoints_csv(&format!("sift/{name}_orb.csv"));
         let want = load(&format!("sift/{name}_orb_sift_desc.png"));
         assert_eq!((want.width, want.height), (SIFT_DIMS, orb.len()));
@@ -176,7 +208,7 @@ fn sift_compute_describes_given_keypoints_as_opencv() {
         }
     }
     // Keypoints SIFT's pyramid does not hold are refused, each by what is wrong.
-    let img = upload_gray(&load("camera_256.png"));
+    let img = upload_to(g, "camera_256.png");
     let k = KeyPoint {
         x: 10.0,
         y: 10.0,
