@@ -7,9 +7,10 @@
 //!     cargo run --release --example stages -- dis [RUNS] [ultrafast|fast|medium]
 //!     cargo run --release --example stages -- canny [RUNS]
 //!     cargo run --release --example stages -- sift [RUNS]
+//!     cargo run --release --example stages -- orb [RUNS]
 //!
-//! SIFT runs on `gpucv bench`'s 1080p scene (`bench::sift_scene`), a submission (and its
-//! read-back) a run; its check is the number of keypoints.
+//! SIFT and ORB run on `gpucv bench`'s 1080p scene (`bench::sift_scene`), a detection (its
+//! submissions and read-backs) a run; their check is the number of keypoints.
 //!
 //! The last column says what the result is (DIS: the flow's mean |error| against the true
 //! motion; Canny: the edge pixels counted), which changes only when the result does.
@@ -17,9 +18,9 @@
 use std::collections::BTreeMap;
 
 use gpucv::edges::Canny;
-use gpucv::features::Sift;
+use gpucv::features::{Orb, Sift};
 use gpucv::flow::DisPreset;
-use gpucv::{Gpu, GpuImage, Gray, Recorder, Result, Rgba};
+use gpucv::{Gpu, GpuImage, Gray, OpTiming, Recorder, Result, Rgba};
 
 /// What a run leaves to read back for the check.
 enum Output {
@@ -35,8 +36,8 @@ fn main() -> Result<()> {
     let workload = args.get(1).map_or("dis", String::as_str);
     let runs: usize = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(8);
     let gpu = Gpu::new()?;
-    if workload == "sift" {
-        return sift_stages(&gpu, runs);
+    if workload == "sift" || workload == "orb" {
+        return feature_stages(&gpu, workload, runs);
     }
     let (w, h, check_name): (u32, u32, &str);
     let record: Record<'_>;
@@ -130,18 +131,26 @@ fn main() -> Result<()> {
     Ok(())
 }
 
-/// Least time of each stage and least total of `runs` SIFT runs at 1080p.
-fn sift_stages(gpu: &Gpu, runs: usize) -> Result<()> {
+/// Least time of each stage and least total of `runs` SIFT or ORB detections at 1080p.
+fn feature_stages(gpu: &Gpu, workload: &str, runs: usize) -> Result<()> {
     let (w, h) = (1920, 1080);
     let img = GpuImage::<Gray>::from_slice(gpu, w, h, &gpucv::bench::sift_scene(w, h)?)?;
-    let params = Sift::default();
-    let keypoints = gpu.sift(&img, &params)?.keypoints.len();
+    let detect = |ops: &mut Vec<OpTiming>| -> Result<usize> {
+        Ok(if workload == "sift" {
+            gpu.sift_timed(&img, &Sift::default(), ops)?.keypoints.len()
+        } else {
+            gpu.orb_timed(&img, &Orb::default(), None, ops)?
+                .keypoints
+                .len()
+        })
+    };
+    let keypoints = detect(&mut Vec::new())?;
     let mut order: Vec<String> = Vec::new();
     let mut least: BTreeMap<String, f64> = BTreeMap::new();
     let mut total = f64::MAX;
     for _ in 0..runs {
         let mut ops = Vec::new();
-        gpu.sift_timed(&img, &params, &mut ops)?;
+        detect(&mut ops)?;
         let mut sums: BTreeMap<String, f64> = BTreeMap::new();
         for op in &ops {
             if !order.contains(&op.label) {
@@ -156,7 +165,7 @@ fn sift_stages(gpu: &Gpu, runs: usize) -> Result<()> {
         }
     }
     print!(
-        "{} sift {w}x{h}: least total {total:.2} ms |",
+        "{} {workload} {w}x{h}: least total {total:.2} ms |",
         gpu.adapter_name()
     );
     for label in &order {

@@ -121,7 +121,10 @@ kernels! {
     SiftOrientLane => "features/sift_orient_lane",
     SiftDescriptorLane => "features/sift_descriptor_lane",
     OrbFast => "features/orb_fast",
+    OrbFastStream => "features/orb_fast_stream",
     OrbCandidates => "features/orb_candidates",
+    OrbCandidatesStream => "features/orb_candidates_stream",
+    OrbHarris => "features/orb_harris",
     OrbDescribe => "features/orb_describe",
     StitchAccumulate => "stitch/accumulate",
     StitchNormalize => "stitch/normalize",
@@ -231,6 +234,10 @@ const SHARED: &[(&str, &str)] = &[
     (
         "fast_atan",
         include_str!("../shaders/shared/fast_atan.wgsl"),
+    ),
+    (
+        "fast_score",
+        include_str!("../shaders/shared/fast_score.wgsl"),
     ),
     (
         "sift_samples",
@@ -734,7 +741,17 @@ pub fn validate(kernel: Kernel, spec: &Spec) -> Result<Preprocessed> {
         Error::Shader {
             kernel: kernel.name().into(),
             location,
-            message: format!("{}", e.as_inner()),
+            message: {
+                // The error and its causes ("Entry point main is invalid: ... Expression [9]
+                // is invalid: ..."), so that the message says what is wrong.
+                let mut message = e.as_inner().to_string();
+                let mut cause = std::error::Error::source(e.as_inner());
+                while let Some(c) = cause {
+                    message += &format!(": {c}");
+                    cause = c.source();
+                }
+                message
+            },
         }
     })?;
     let mut pre = pre;

@@ -1,10 +1,11 @@
 // ORB's FAST-9 corner score of one pyramid level, as cv2.FAST(threshold, nonmaxSuppression)
-// scores it (cornerScore<16>): the 16 pixels of the radius-3 Bresenham circle against the
-// centre, d = centre - pixel on the level's 8-bit grey levels; a pixel is a corner when 9
-// contiguous circle pixels are all darker or all brighter by more than the threshold, and its
-// score is then the largest threshold for which it still is (the best arc's smallest |d|,
-// less one). Non-corners, and pixels within 3 of the edge, score 0 (what the non-maximum
-// suppression of features/orb_candidates compares against, as OpenCV's score buffer holds).
+// scores it (shared/fast_score.wgsl) on the level's 8-bit grey levels, an invocation a pixel:
+// the GPU shape (features/orb_fast_stream is the CPU adapters'). Pixels within 3 of the edge
+// score 0 (what the non-maximum suppression of features/orb_candidates compares against, as
+// OpenCV's score buffer holds).
+#import fast_score
+
+alias V = f32;
 
 struct Params {
     width: u32,
@@ -46,31 +47,9 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let v = grey(x, y);
-    var d: array<f32, 16>;
+    var d: array<V, 16>;
 #unroll k 16
     d[{k}] = v - grey(x + CIRCLE[{k}].x, y + CIRCLE[{k}].y);
 #end_unroll
-    // The best arc of 9 either way: the largest, over the 16 starts, of the arc's smallest d
-    // (darker circle) and of its smallest -d (brighter circle). Minima over runs of 2, 4 and 8
-    // first, so that each arc takes two more.
-    var lo2: array<f32, 16>;
-    var hi2: array<f32, 16>;
-#unroll k 16
-    lo2[{k}] = min(d[{k}], d[{(k + 1) % 16}]);
-    hi2[{k}] = max(d[{k}], d[{(k + 1) % 16}]);
-#end_unroll
-    var lo4: array<f32, 16>;
-    var hi4: array<f32, 16>;
-#unroll k 16
-    lo4[{k}] = min(lo2[{k}], lo2[{(k + 2) % 16}]);
-    hi4[{k}] = max(hi2[{k}], hi2[{(k + 2) % 16}]);
-#end_unroll
-    var dark = -1000.0;
-    var bright = -1000.0;
-#unroll k 16
-    dark = max(dark, min(min(lo4[{k}], lo4[{(k + 4) % 16}]), d[{(k + 8) % 16}]));
-    bright = max(bright, -max(max(hi4[{k}], hi4[{(k + 4) % 16}]), d[{(k + 8) % 16}]));
-#end_unroll
-    let best = max(dark, bright);
-    score[at] = select(0.0, best - 1.0, best > f32(params.threshold));
+    score[at] = fast_score(d, f32(params.threshold));
 }

@@ -22,7 +22,7 @@
 use crate::border::Border;
 use crate::error::{Error, Result};
 use crate::geometry::Interp;
-use crate::gpu::Gpu;
+use crate::gpu::{Gpu, KernelShape};
 use crate::image::{GpuImage, Gray};
 use crate::kernels::{Kernel, Spec};
 use crate::matching::descriptors::Descriptors;
@@ -36,6 +36,12 @@ pub const ORB_BYTES: usize = 32;
 const PATCH: u32 = 31;
 /// Words per candidate of `features/orb_candidates`.
 const CANDIDATE_WORDS: u32 = 4;
+/// Most workgroups of `features/orb_harris` on GPUs (a grid-stride loop covers the rest; on
+/// CPU adapters, where each workgroup launched costs time, 32).
+const HARRIS_GROUPS: u32 = 1024;
+/// Rows an invocation of `features/orb_fast_stream` and `features/orb_candidates_stream`
+/// takes (their BH).
+const FAST_STREAM_ROWS: u32 = 32;
 
 /// Parameters of [`Gpu::orb`], as `cv2.ORB_create`'s (same defaults).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -251,8 +257,10 @@ impl Gpu {
         self.orb_timed(img, params, Some(mask), &mut Vec::new())
     }
 
-    /// As [`Gpu::orb`], adding the GPU time of its operations to `timings`.
-    pub(crate) fn orb_timed(
+    /// As [`Gpu::orb`] (with [`Gpu::orb_masked`]'s mask where one is given), adding the GPU
+    /// time of each recorded operation to `timings`: for profiling (`examples/stages.rs`) and
+    /// `gpucv bench`.
+    pub fn orb_timed(
         &self,
         img: &GpuImage<Gray>,
         params: &Orb,
@@ -278,8 +286,23 @@ impl Gpu {
         if sizes.is_empty() {
             return Ok(OrbFeatures::default());
         }
-        let fast_pipe = self.pipeline(Kernel::OrbFast, &Spec::plain())?;
-        let cand_pipe = self.pipeline(Kernel::OrbCandidates, &Spec::plain())?;
+        // FAST scores and the candidates among them: on CPU adapters four columns an
+        // invocation streamed down (each pixel read a few times instead of 17 or 9, and a
+        // 64th of the workgroups), on GPUs a pixel an invocation.
+        let stream = self.shape() == KernelShape::Cpu;
+        let fast_kernel = if stream {
+            Kernel::OrbFastStream
+        } else {
+            Kernel::OrbFast
+        };
+        let fast_pipe = self.pipeline(fast_kernel, &Spec::plain())?;
+        let cand_kernel = if stream {
+            Kernel::OrbCandidatesStream
+        } else {
+            Kernel::OrbCandidates
+        };
+        let cand_pipe = self.pipeline(cand_kernel, &Spec::plain())?;
+        let harris_pipe = self.pipeline(Kernel::OrbHarris, &Spec::plain())?;
         let mut capacities: Vec<u32> = sizes.iter().map(|&(w, h)| (w * h / 16).max(256)).collect();
         let (levels, blurred, found) = loop {
             let mut rec = self.recorder();
@@ -306,31 +329,46 @@ impl Gpu {
                         score.binding(),
                     ],
                 );
-                let groups = [w.div_ceil(16), h.div_ceil(16), 1];
-                rec.run("orb_fast", &[(fast_pipe.clone(), bind, groups)]);
+                let fast_groups = if stream {
+                    [
+                        w.div_ceil(4).div_ceil(16),
+                        h.div_ceil(FAST_STREAM_ROWS).div_ceil(4),
+                        1,
+                    ]
+                } else {
+                    [w.div_ceil(16), h.div_ceil(16), 1]
+                };
+                rec.run("orb_fast", &[(fast_pipe.clone(), bind, fast_groups)]);
                 let cap = capacities[l];
                 let list = rec.output::<Gray>(4096, (1 + CANDIDATE_WORDS * cap).div_ceil(4096))?;
                 rec.encoder().clear_buffer(list.buffer(), 0, Some(16));
-                let uniform = rec.uniform(bytemuck::cast_slice(&[
-                    w,
-                    h,
-                    border as u32,
-                    cap,
-                    0.04f32.to_bits(),
-                    0,
-                    0,
-                    0,
-                ]));
+                let uniform = rec.uniform(bytemuck::cast_slice(&[w, h, border as u32, cap]));
                 let bind = rec.bind_group(
                     &cand_pipe,
                     &[
                         uniform.buffer().as_entire_buffer_binding(),
-                        level.binding(),
                         score.binding(),
                         list.binding(),
                     ],
                 );
-                rec.run("orb_candidates", &[(cand_pipe.clone(), bind, groups)]);
+                let uniform = rec.uniform(bytemuck::cast_slice(&[w, h, cap, 0.04f32.to_bits()]));
+                let harris_bind = rec.bind_group(
+                    &harris_pipe,
+                    &[
+                        uniform.buffer().as_entire_buffer_binding(),
+                        level.binding(),
+                        list.binding(),
+                    ],
+                );
+                // The candidates' Harris responses, an invocation a candidate (a grid-stride
+                // loop over a list the GPU counts).
+                let most = if stream { 32 } else { HARRIS_GROUPS };
+                let harris_groups = [cap.div_ceil(64).min(most), 1, 1];
+                rec.run("orb_candidates", &[(cand_pipe.clone(), bind, fast_groups)]);
+                rec.run(
+                    "orb_harris",
+                    &[(harris_pipe.clone(), harris_bind, harris_groups)],
+                );
                 blurred.push(rec.gaussian_blur(level, 7, 2.0, Border::Reflect101)?);
                 lists.push(list);
             }
@@ -437,10 +475,17 @@ impl Gpu {
 
 /// Every specialisation of the ORB kernels, for naga validation.
 pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
-    [Kernel::OrbFast, Kernel::OrbCandidates, Kernel::OrbDescribe]
-        .into_iter()
-        .map(|k| (k, Spec::plain()))
-        .collect()
+    [
+        Kernel::OrbFast,
+        Kernel::OrbFastStream,
+        Kernel::OrbCandidates,
+        Kernel::OrbCandidatesStream,
+        Kernel::OrbHarris,
+        Kernel::OrbDescribe,
+    ]
+    .into_iter()
+    .map(|k| (k, Spec::plain()))
+    .collect()
 }
 
 #[cfg(test)]

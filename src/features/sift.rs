@@ -54,8 +54,9 @@ const CANDIDATE_WORDS: u32 = 8;
 const KEYPOINT_WORDS: u32 = 8 + SIFT_DIMS as u32;
 /// Most workgroups of `features/sift_describe` (a grid-stride loop covers the rest).
 const DESCRIBE_GROUPS: u32 = 4096;
-/// Most workgroups of the CPU shape's description kernels (grid-stride loops).
-const LANE_GROUPS: u32 = 1024;
+/// Most workgroups of the CPU shape's description kernels (grid-stride loops; on lavapipe
+/// each workgroup launched costs time, and a few a core keep the cores busy).
+const LANE_GROUPS: u32 = 64;
 /// Layers `features/sift_layer_index` lists apart (every Gaussian image of an octave with
 /// MAX_LAYERS layers), and the words before its segments.
 const LAYER_SEGMENTS: u32 = MAX_LAYERS + 3;

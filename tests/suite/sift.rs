@@ -442,9 +442,15 @@ fn orb_keypoints_follow_cv2() {
         ("astronaut_256_gray.png", "astronaut_256"),
     ] {
         let cv = orb_reference(name);
-        let ours = gpu()
-            .orb(&upload_gray(&load(image)), &gpucv::features::Orb::default())
-            .unwrap();
+        // FAST in both shapes (the CPU's streams four columns an invocation, the GPU's scores
+        // a pixel an invocation): the same scores, so the same keypoints and descriptors.
+        let [ours, gpu_shaped] = [KernelShape::Cpu, KernelShape::Workgroup].map(|shape| {
+            let g = gpu_of_shape(shape);
+            g.orb(&upload_to(&g, image), &gpucv::features::Orb::default())
+                .unwrap()
+        });
+        assert_eq!(ours.keypoints, gpu_shaped.keypoints, "{name}");
+        assert_eq!(ours.descriptors, gpu_shaped.descriptors, "{name}");
         assert_eq!(ours.descriptors.len(), ours.keypoints.len() * 32);
         // gpucv's levels are resized in float and read rounded where cv2's are 8-bit
         // throughout, so a few FAST scores and Harris ranks differ at the margins: 90% of
