@@ -64,7 +64,20 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         d[13] = centre - V(ring[4][0], ring[4][1], ring[4][2], ring[4][3]);
         d[14] = centre - V(ring[5][1], ring[5][2], ring[5][3], ring[5][4]);
         d[15] = centre - V(ring[6][2], ring[6][3], ring[6][4], ring[6][5]);
-        var s = fast_score(d, f32(params.threshold));
+        // An arc of 9 holds one pixel of each of the 8 opposite pairs: where some pair has
+        // neither beyond the threshold on a side, no arc is on that side (OpenCV's quick
+        // test); the score runs only where some pixel of the group passes it.
+        let t = V(f32(params.threshold));
+        var dark = vec4<bool>(true);
+        var bright = vec4<bool>(true);
+#unroll k 8
+        dark = dark & ((d[{k}] > t) | (d[{k + 8}] > t));
+        bright = bright & ((d[{k}] < -t) | (d[{k + 8}] < -t));
+#end_unroll
+        var s = V(0.0);
+        if (any(dark | bright)) {
+            s = fast_score(d, f32(params.threshold));
+        }
         let cols = vec4<i32>(c0) + vec4<i32>(0, 1, 2, 3);
         let inside = (cols >= vec4<i32>(3)) & (cols < vec4<i32>(w - 3)) & vec4<bool>(r >= 3 && r < h - 3);
         s = select(V(0.0), s, inside);
