@@ -263,7 +263,7 @@ def features_workloads():
         # The same views' essential matrix, findEssentialMat's defaults (gpucv: host RANSAC).
         "essential_ransac_2000pairs_wall":
             lambda: cv2.findEssentialMat(v1, v2, k_views, cv2.RANSAC, 0.999, 1.0),
-        "essential_ransac_2000pairs_gpu_scores_wall":
+        "essential_ransac_2000pairs_gpu_wall":
             lambda: cv2.findEssentialMat(v1, v2, k_views, cv2.RANSAC, 0.999, 1.0),
     }
 

@@ -637,13 +637,13 @@ pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
         wall,
         (views.0.len() * 32) as u64,
     ));
-    // The same with the models scored on the GPU (Gpu::find_essential_ransac).
+    // The same on the GPU (Gpu::find_essential_ransac: 5-point models solved and scored there).
     let wall = wall_median(iters.clamp(1, 5), || {
         gpu.find_essential_ransac(&views.0, &views.1, &k, &ransac)
             .map(drop)
     })?;
     rows.push(BenchRow::timed(
-        "essential_ransac_2000pairs_gpu_scores_wall",
+        "essential_ransac_2000pairs_gpu_wall",
         wall,
         (views.0.len() * 32) as u64,
     ));

@@ -73,6 +73,7 @@ kernels! {
     FundamentalHypotheses => "geometry/fundamental_hypotheses",
     FundamentalScore => "geometry/fundamental_score",
     EssentialScore => "geometry/essential_score",
+    EssentialHypotheses => "geometry/essential_hypotheses",
     MatchCorrelate => "matching/correlate",
     MatchRowBlocks => "matching/row_blocks",
     MatchRowSums => "matching/row_sums",

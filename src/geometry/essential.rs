@@ -54,6 +54,12 @@ pub struct Pose {
 
 /// The essential matrices of five pairs of normalised points (K^-1 applied; up to ten).
 pub fn essential_5point(q1: &[[f64; 2]], q2: &[[f64; 2]]) -> Result<Vec<Essential>> {
+    check_five(q1, q2)?;
+    Ok(five_point(q1, q2).iter().map(rows).collect())
+}
+
+/// Five pairs of finite points, or an error that says what is wrong.
+pub(super) fn check_five(q1: &[[f64; 2]], q2: &[[f64; 2]]) -> Result<()> {
     if q1.len() != 5 || q2.len() != 5 {
         return Err(Error::param(
             "points",
@@ -64,7 +70,10 @@ pub fn essential_5point(q1: &[[f64; 2]], q2: &[[f64; 2]]) -> Result<Vec<Essentia
             ),
         ));
     }
-    Ok(five_point(q1, q2).iter().map(rows).collect())
+    if q1.iter().chain(q2).flatten().any(|v| !v.is_finite()) {
+        return Err(Error::param("points", "a point is not a number"));
+    }
+    Ok(())
 }
 
 /// `cv2.findEssentialMat(p1, p2, K, RANSAC, confidence, threshold, maxIters)`: pixel points

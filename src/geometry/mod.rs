@@ -415,6 +415,7 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
         Kernel::FundamentalHypotheses,
         Kernel::FundamentalScore,
         Kernel::EssentialScore,
+        Kernel::EssentialHypotheses,
     ] {
         specs.push((k, Spec::plain()));
     }

@@ -3,9 +3,10 @@
 //! and scored in parallel (`geometry/ransac_hypotheses` or `geometry/fundamental_hypotheses`,
 //! then `geometry/ransac_score` or `geometry/fundamental_score` with a workgroup per
 //! hypothesis), one submission per batch. Essential matrices
-//! ([`Gpu::find_essential_ransac`]): the 5-point models of a batch solved on the host (a
-//! degree-10 root search per sample), every model scored on the GPU
-//! (`geometry/essential_score`). The host draws the samples as the CPU twins
+//! ([`Gpu::find_essential_ransac`]) likewise on GPUs (`geometry/essential_hypotheses`: an
+//! invocation per sample runs the 5-point algorithm's degree-10 root search in f32, then
+//! `geometry/essential_score`); on CPU adapters the host solves the samples (in f64, faster
+//! there than the kernel) and the GPU scores every model. The host draws the samples as the CPU twins
 //! ([`find_homography_ransac`](super::find_homography_ransac),
 //! [`find_fundamental_ransac`](super::find_fundamental_ransac)) do, rejects the degenerate
 //! ones, replays the adaptive stopping over the scores in drawing order (so the best is the
@@ -27,7 +28,7 @@ use super::magsac::{Offer, Search};
 use std::sync::Arc;
 
 use crate::error::Result;
-use crate::gpu::{Gpu, Pipeline};
+use crate::gpu::{Gpu, KernelShape, Pipeline};
 use crate::image::{GpuImage, Gray, Rgba};
 use crate::kernels::{Kernel, Spec};
 use crate::recording::Recorder;
@@ -38,6 +39,8 @@ const SKIP: u32 = u32::MAX;
 const ROW_GROUPS: u32 = 65535;
 /// Samples of the first batch; each later batch doubles.
 const FIRST_BATCH: usize = 64;
+/// Model slots per sample of `geometry/essential_hypotheses` (the 5-point algorithm's most).
+const ESSENTIAL_MODELS: usize = 10;
 
 impl Gpu {
     /// `cv2.findHomography(src, dst, RANSAC, threshold)` with the samples' hypotheses solved
@@ -239,14 +242,43 @@ impl Gpu {
 }
 
 impl Gpu {
-    /// `cv2.findEssentialMat(p1, p2, K, RANSAC, confidence, threshold, maxIters)` with the
-    /// models scored on the GPU: the host draws the samples and solves their 5-point models
-    /// as the CPU twin [`find_essential_ransac`](super::find_essential_ransac) does, in
-    /// batches of 64, 128, 256... samples; the GPU counts every model's inliers (squared
-    /// Sampson distance in coordinates through K^-1, one submission a batch); the adaptive
-    /// stop is replayed over the counts in drawing order and the best model refined on its
-    /// inliers on the host, as the twin does. E (row-major) and which pairs are its inliers;
-    /// the same as the twin's up to f32 against f64 at the threshold.
+    /// [`essential_5point`](super::essential_5point) on the GPU (in f32, as
+    /// [`Gpu::find_essential_ransac`] solves its samples): the essential matrices (row-major,
+    /// unit Frobenius norm, up to ten) of five pairs of normalised points.
+    pub fn essential_5point(&self, q1: &[[f64; 2]], q2: &[[f64; 2]]) -> Result<Vec<Essential>> {
+        essential::check_five(q1, q2)?;
+        let pairs_img = pairs_image(self, q1, q2)?;
+        let words = [[0u32, 1, 2, 3], [4, 0, 0, 0]].map(|w| w.map(f32::from_bits));
+        let samples_img = GpuImage::<Rgba>::from_slice(self, 2, 1, &words)?;
+        let losses = LossTable::new(self, None)?;
+        let mut rec = self.recorder();
+        let (hyp, _, _) = rec.ransac_essential_scores(&pairs_img, &samples_img, 0.0, &losses)?;
+        rec.submit()?;
+        let hyp = hyp.download(self)?;
+        Ok(hyp
+            .chunks(3)
+            .filter(|m| m[2][3] != 0.0)
+            .map(|m| {
+                let e = [
+                    m[0][0], m[0][1], m[0][2], m[0][3], m[1][0], m[1][1], m[1][2], m[1][3], m[2][0],
+                ];
+                std::array::from_fn(|r| std::array::from_fn(|c| f64::from(e[3 * r + c])))
+            })
+            .collect())
+    }
+
+    /// `cv2.findEssentialMat(p1, p2, K, RANSAC, confidence, threshold, maxIters)` on the GPU:
+    /// the host draws the samples as the CPU twin
+    /// [`find_essential_ransac`](super::find_essential_ransac) does; in batches of 64, 128,
+    /// 256... samples, the sample's up to ten 5-point models are solved and a workgroup per
+    /// model counts its inliers (squared Sampson distance in coordinates through K^-1), one
+    /// submission a batch; the adaptive stop is replayed over the counts in drawing order and
+    /// the best model refined on its inliers on the host, as the twin does. On GPUs an
+    /// invocation per sample solves (in f32, `geometry/essential_hypotheses`); on CPU adapters
+    /// (lavapipe), where that kernel runs 20x slower than the host, the host solves as the
+    /// twin and uploads the models. E (row-major) and which pairs are its inliers: the twin's
+    /// up to f32 (solved on the GPU: the same samples' models to about 1e-4, and after the
+    /// refinement the same E wherever the inliers are the same).
     pub fn find_essential_ransac(
         &self,
         p1: &[[f64; 2]],
@@ -262,78 +294,156 @@ impl Gpu {
         let mut best = Best::new();
         let mut magsac = params.magsac.then(|| essential::magsac_search(k, params));
         let losses = LossTable::new(self, magsac.as_ref())?;
-        // Samples drawn, and replayed (the stop and the local optimisation, in drawing order).
-        let (mut drawn, mut batch, mut replayed) = (0usize, FIRST_BATCH, 0u64);
+        let on_gpu = self.shape() != KernelShape::Cpu;
+        let (mut drawn, mut batch) = (0usize, FIRST_BATCH);
         let max = params.max_iters.max(1) as usize;
         while drawn < max && stop.wants_more() {
-            // The batch's models, and how many each sample gave, in drawing order.
             let take = batch.min(max - drawn);
-            let mut models: Vec<DMat3> = Vec::new();
-            let mut given = Vec::with_capacity(take);
-            for _ in 0..take {
-                let idx = draw();
-                let s: Vec<[f64; 2]> = idx.iter().map(|&i| q1[i]).collect();
-                let d: Vec<[f64; 2]> = idx.iter().map(|&i| q2[i]).collect();
-                let found = essential::five_point(&s, &d);
-                given.push(found.len());
-                models.extend(found);
-            }
-            drawn += take;
-            batch *= 2;
-            let (counts, costs) = if models.is_empty() {
-                (Vec::new(), Vec::new())
+            let samples: Vec<[usize; 5]> = (0..take).map(|_| draw()).collect();
+            let per_sample = if on_gpu {
+                self.essential_batch_on_gpu(&pairs_img, &samples, t2, &losses)?
             } else {
-                let hyp: Vec<[f32; 4]> = models
-                    .iter()
-                    .flat_map(|m| {
-                        let e = m.transpose().to_cols_array().map(|v| v as f32);
-                        [
-                            [e[0], e[1], e[2], e[3]],
-                            [e[4], e[5], e[6], e[7]],
-                            [e[8], 0.0, 0.0, 1.0],
-                        ]
-                    })
-                    .collect();
-                let hyp = GpuImage::<Rgba>::from_slice(self, hyp.len() as u32, 1, &hyp)?;
-                let mut rec = self.recorder();
-                let (counts, costs) =
-                    rec.ransac_essential_scores(&pairs_img, &hyp, t2 as f32, &losses)?;
-                rec.submit()?;
-                let costs = if magsac.is_some() {
-                    costs.download(self)?
-                } else {
-                    Vec::new()
-                };
-                (counts.download(self)?, costs)
+                self.essential_batch_on_host(&pairs_img, &q1, &q2, &samples, t2, &losses)?
             };
-            let mut m = 0;
-            for &g in &given {
+            for (s, models) in per_sample.iter().enumerate() {
                 if !stop.goes_on() {
                     break;
                 }
-                replayed += 1;
-                for (j, model) in models[m..m + g].iter().enumerate() {
+                let replayed = (drawn + s + 1) as u64;
+                for &(model, count, cost) in models {
                     if let Some(search) = &mut magsac {
                         let offer = Offer {
                             seed: params.seed,
                             drawn: replayed,
-                            cost: Some(f64::from(costs[m + j])),
+                            cost: Some(f64::from(cost)),
                         };
-                        essential::magsac_offer(&q1, &q2, *model, &mut stop, search, offer);
-                    } else if stop.better(counts[m + j].to_bits() as usize) {
-                        best.found(*model, &mut stop, params.local_optimization, |e| {
+                        essential::magsac_offer(&q1, &q2, model, &mut stop, search, offer);
+                    } else if stop.better(count as usize) {
+                        best.found(model, &mut stop, params.local_optimization, |e| {
                             essential::local_optimisation(&q1, &q2, e, t2, params.seed, replayed)
                         });
                     }
                 }
-                m += g;
             }
+            drawn += take;
+            batch *= 2;
         }
         let model = match &magsac {
             Some(search) => search.model(),
             None => best.model,
         };
         essential::finish(model, &q1, &q2, t2)
+    }
+
+    /// A batch of essential-matrix samples solved and scored on the GPU: per sample its
+    /// models with their inlier counts and MAGSAC++ costs (0 without MAGSAC++).
+    fn essential_batch_on_gpu(
+        &self,
+        pairs_img: &GpuImage<Rgba>,
+        samples: &[[usize; 5]],
+        t2: f64,
+        losses: &LossTable,
+    ) -> Result<Vec<Vec<(DMat3, u32, f32)>>> {
+        let words: Vec<[f32; 4]> = samples
+            .iter()
+            .flat_map(|idx| {
+                let w = |k: usize| idx[k] as u32;
+                [[w(0), w(1), w(2), w(3)], [w(4), 0, 0, 0]]
+            })
+            .map(|w| w.map(f32::from_bits))
+            .collect();
+        let samples_img = GpuImage::<Rgba>::from_slice(self, words.len() as u32, 1, &words)?;
+        let mut rec = self.recorder();
+        let (hyp, counts, costs) =
+            rec.ransac_essential_scores(pairs_img, &samples_img, t2 as f32, losses)?;
+        rec.submit()?;
+        let hyp = hyp.download(self)?;
+        let counts = counts.download(self)?;
+        let costs = losses.read(self, &costs)?;
+        Ok((0..samples.len())
+            .map(|s| {
+                (ESSENTIAL_MODELS * s..ESSENTIAL_MODELS * (s + 1))
+                    .filter(|&m| hyp[3 * m + 2][3] != 0.0)
+                    .map(|m| {
+                        let (a, b, c) = (hyp[3 * m], hyp[3 * m + 1], hyp[3 * m + 2]);
+                        let e = [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3], c[0]];
+                        let model = DMat3::from_cols_array(&e.map(f64::from)).transpose();
+                        (
+                            model,
+                            counts[m].to_bits(),
+                            costs.get(m).copied().unwrap_or(0.0),
+                        )
+                    })
+                    .collect()
+            })
+            .collect())
+    }
+
+    /// A batch of essential-matrix samples solved on the host (the twin's f64 models) and
+    /// scored on the GPU, as [`Gpu::essential_batch_on_gpu`] returns them.
+    fn essential_batch_on_host(
+        &self,
+        pairs_img: &GpuImage<Rgba>,
+        q1: &[[f64; 2]],
+        q2: &[[f64; 2]],
+        samples: &[[usize; 5]],
+        t2: f64,
+        losses: &LossTable,
+    ) -> Result<Vec<Vec<(DMat3, u32, f32)>>> {
+        let solved: Vec<Vec<DMat3>> = samples
+            .iter()
+            .map(|idx| {
+                let s: Vec<[f64; 2]> = idx.iter().map(|&i| q1[i]).collect();
+                let d: Vec<[f64; 2]> = idx.iter().map(|&i| q2[i]).collect();
+                essential::five_point(&s, &d)
+            })
+            .collect();
+        let hyp: Vec<[f32; 4]> = solved
+            .iter()
+            .flatten()
+            .flat_map(|m| {
+                let e = m.transpose().to_cols_array().map(|v| v as f32);
+                [
+                    [e[0], e[1], e[2], e[3]],
+                    [e[4], e[5], e[6], e[7]],
+                    [e[8], 0.0, 0.0, 1.0],
+                ]
+            })
+            .collect();
+        let (counts, costs) = if hyp.is_empty() {
+            (Vec::new(), Vec::new())
+        } else {
+            let hyp = GpuImage::<Rgba>::from_slice(self, hyp.len() as u32, 1, &hyp)?;
+            let mut rec = self.recorder();
+            let (counts, costs) = rec.ransac_model_scores(
+                Kernel::EssentialScore,
+                "ransac_essential",
+                pairs_img,
+                &hyp,
+                t2 as f32,
+                losses,
+            )?;
+            rec.submit()?;
+            (counts.download(self)?, losses.read(self, &costs)?)
+        };
+        let mut m = 0;
+        Ok(solved
+            .into_iter()
+            .map(|models| {
+                models
+                    .into_iter()
+                    .map(|model| {
+                        let scored = (
+                            model,
+                            counts[m].to_bits(),
+                            costs.get(m).copied().unwrap_or(0.0),
+                        );
+                        m += 1;
+                        scored
+                    })
+                    .collect()
+            })
+            .collect())
     }
 }
 
@@ -344,6 +454,16 @@ pub(crate) struct LossTable {
 }
 
 impl LossTable {
+    /// The MAGSAC++ costs of `costs`, read back only where MAGSAC++ ranks by them (empty
+    /// otherwise).
+    fn read(&self, gpu: &Gpu, costs: &GpuImage<Gray>) -> Result<Vec<f32>> {
+        if self.max2 > 0.0 {
+            costs.download(gpu)
+        } else {
+            Ok(Vec::new())
+        }
+    }
+
     /// The table of a homography RANSAC with `params` (none unless `params.magsac`).
     pub(crate) fn homographies(gpu: &Gpu, params: &Ransac) -> Result<LossTable> {
         let search = params.magsac.then(|| homography::magsac_search(params));
@@ -428,12 +548,34 @@ impl Recorder<'_> {
         self.ransac_scores(&kind, pairs, samples, samples.width() / 2, t2, losses)
     }
 
-    /// The inlier counts of essential matrices: `pairs` holds (first x, y, second x, y) per
-    /// pair through K^-1, `hyp` three RGBA values per model (E row-major, then 0, 0, 1),
-    /// `t2` the threshold squared in those units. Returns a count per model (u32 bits) and
-    /// its MAGSAC++ cost.
+    /// The 5-point models of essential matrices and their inlier counts: `pairs` holds (first
+    /// x, y, second x, y) per pair through K^-1, `samples` two RGBA values (u32 bits) per
+    /// sample of five pair indices, `t2` the threshold squared in those units. Returns
+    /// [`ESSENTIAL_MODELS`] models of three RGBA values per sample (E row-major, then 0, 0,
+    /// valid), a count per model (u32 bits) and its MAGSAC++ cost.
     fn ransac_essential_scores(
         &mut self,
+        pairs: &GpuImage<Rgba>,
+        samples: &GpuImage<Rgba>,
+        t2: f32,
+        losses: &LossTable,
+    ) -> Result<Scores> {
+        let kind = ModelKind {
+            solve: Kernel::EssentialHypotheses,
+            score: Kernel::EssentialScore,
+            per_sample: ESSENTIAL_MODELS as u32,
+            values: 3,
+            label: "ransac_essential",
+        };
+        self.ransac_scores(&kind, pairs, samples, samples.width() / 2, t2, losses)
+    }
+
+    /// The inlier counts and MAGSAC++ costs of given models: `hyp` three RGBA values per
+    /// model (row-major, then 0, 0, 1), scored by `kernel` (`geometry/*_score`).
+    fn ransac_model_scores(
+        &mut self,
+        kernel: Kernel,
+        label: &str,
         pairs: &GpuImage<Rgba>,
         hyp: &GpuImage<Rgba>,
         t2: f32,
@@ -443,8 +585,8 @@ impl Recorder<'_> {
         let counts = self.output::<Gray>(models, 1)?;
         let costs = self.output::<Gray>(models, 1)?;
         let score = (pairs, hyp, &counts, &costs);
-        let score = self.score_dispatch(Kernel::EssentialScore, score, t2, losses)?;
-        self.run("ransac_essential", &[score]);
+        let score = self.score_dispatch(kernel, score, t2, losses)?;
+        self.run(label, &[score]);
         Ok((counts, costs))
     }
 

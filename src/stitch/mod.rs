@@ -15,9 +15,9 @@
 //!    alongside. [`Warp::Plane`] keeps the reference's plane (the canvas the bounding box of
 //!    all warped corners); [`Warp::Cylinder`] and [`Warp::Sphere`] take the views as cameras
 //!    turning about one centre, with a focal length and rotations estimated from the
-//!    homographies, and draw them on a cylinder or a sphere (see `surface.rs`: OpenCV's
-//!    HomographyBasedEstimator and its warpers, without bundle adjustment or wave
-//!    correction).
+//!    homographies, refined by bundle adjustment and levelled by wave correction, and draw
+//!    them on a cylinder or a sphere (see `surface.rs`: OpenCV's HomographyBasedEstimator,
+//!    BundleAdjusterReproj without principal points, waveCorrect and its warpers).
 //! 4. Exposure: OpenCV's GainCompensator, one gain per view from the mean intensities (the
 //!    norm of the colour vector, as OpenCV's) of every overlap, found on a copy of the canvas
 //!    at most [`GAIN_SIDE`] pixels a side, minimising

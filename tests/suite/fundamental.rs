@@ -341,30 +341,35 @@ fn essential_matrices_and_the_pose_come_back() {
         "rotation {angle}, translation {t_angle}"
     );
     assert!(front >= kept * 9 / 10, "{front} of {kept} in front");
-    // The GPU scores the same samples' models: the twin's mask (f32 against f64 only matters
-    // at the threshold: at most 2 pairs apart) and the same E (to 1e-9, up to sign).
+    // The GPU path in both shapes, the CPU adapters' (the host solves, the GPU scores) and
+    // the GPU's (the GPU solves too, in f32), on the same samples: the twin's mask (f32
+    // against f64 only matters at the threshold: at most 2 pairs apart) and, refined on the
+    // same inliers, the same E (to 1e-9, up to sign).
+    for shape in [gpucv::KernelShape::Cpu, gpucv::KernelShape::Workgroup] {
+        let g = crate::common::gpu_of_shape(shape);
+        let (eg, mg) = g
+            .find_essential_ransac(&rig.p1, &p2, &k, &Ransac::essential())
+            .unwrap();
+        let apart = mask.iter().zip(&mg).filter(|(a, b)| a != b).count();
+        let sign = if (0..9)
+            .map(|i| e[i / 3][i % 3] * eg[i / 3][i % 3])
+            .sum::<f64>()
+            < 0.0
+        {
+            -1.0
+        } else {
+            1.0
+        };
+        let diff = (0..9)
+            .map(|i| (e[i / 3][i % 3] - sign * eg[i / 3][i % 3]).abs())
+            .fold(0.0, f64::max);
+        println!("{shape:?} shape: masks {apart} apart, E within {diff:.2e} of the twin's");
+        assert!(
+            apart <= 2 && diff < 1e-9,
+            "{shape:?}: {apart} pairs apart, E {diff} from the twin's"
+        );
+    }
     let g = crate::common::gpu();
-    let (eg, mg) = g
-        .find_essential_ransac(&rig.p1, &p2, &k, &Ransac::essential())
-        .unwrap();
-    let apart = mask.iter().zip(&mg).filter(|(a, b)| a != b).count();
-    let sign = if (0..9)
-        .map(|i| e[i / 3][i % 3] * eg[i / 3][i % 3])
-        .sum::<f64>()
-        < 0.0
-    {
-        -1.0
-    } else {
-        1.0
-    };
-    let diff = (0..9)
-        .map(|i| (e[i / 3][i % 3] - sign * eg[i / 3][i % 3]).abs())
-        .fold(0.0, f64::max);
-    println!("GPU scores: masks {apart} apart, E within {diff:.2e} of the twin's");
-    assert!(
-        apart <= 2 && diff < 1e-9,
-        "{apart} pairs apart, E {diff} from the twin's"
-    );
     assert!(g
         .find_essential_ransac(&rig.p1[..4], &p2[..4], &k, &Ransac::essential())
         .unwrap_err()
@@ -470,10 +475,11 @@ fn lo_ransac_and_magsac_beat_plain_ransac_for_f_on_noisy_pairs() {
 /// LO-RANSAC for E on the noisy rig (`noisy_rig`; OpenCV's E settings: 1 px, 0.999, 1,000
 /// samples): the exact pairs' mean epipolar distance under K^-T E K^-1 (here 0.31 against
 /// 0.61 px: the test asks for 25 % better than plain RANSAC, whose best 5-point model is
-/// refined on its inliers already), on the GPU path too; MAGSAC++ likewise (0.27 px).
+/// refined on its inliers already), on the GPU path too (the GPU's shape: the 5-point models
+/// solved on the GPU in f32); MAGSAC++ likewise (0.27 px).
 #[test]
 fn lo_ransac_and_magsac_for_e_on_noisy_pairs() {
-    let g = crate::common::gpu();
+    let g = crate::common::gpu_of_shape(gpucv::KernelShape::Workgroup);
     let plain = Ransac::essential();
     let lo = Ransac {
         local_optimization: true,
@@ -519,4 +525,83 @@ fn lo_ransac_and_magsac_for_e_on_noisy_pairs() {
         e_mag_gpu <= 1.05 * e_mag && same_mag >= 4,
         "MAGSAC++ on the GPU path {e_mag_gpu} px against {e_mag}, {same_mag} the same"
     );
+}
+
+/// The largest difference of two essential matrices' entries, up to sign (both scaled to unit
+/// Frobenius norm).
+fn essential_apart(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> f64 {
+    let unit = |e: &[[f64; 3]; 3]| {
+        let m = DMat3::from_cols_array_2d(e).transpose();
+        m * (1.0 / m.to_cols_array().iter().map(|v| v * v).sum::<f64>().sqrt())
+    };
+    let (a, b) = (unit(a), unit(b));
+    let apart = |d: DMat3| {
+        d.to_cols_array()
+            .iter()
+            .map(|v| v.abs())
+            .fold(0.0, f64::max)
+    };
+    apart(a - b).min(apart(a + b))
+}
+
+/// The GPU's 5-point solver (f32, an invocation a sample) against the host's (f64): on 200
+/// samples of the rig's exact pairs, the truth among the GPU's models (within 1e-3), and
+/// nearly every host model found by the GPU within 1e-3 (a pair of nearby roots may merge
+/// in f32); no GPU model the host lacks (within 1e-2); five pairs exactly, else an error.
+#[test]
+fn five_point_on_the_gpu_finds_the_hosts_models() {
+    let g = crate::common::gpu();
+    let rig = rig(400, 33);
+    let tx = DMat3::from_cols(
+        DVec3::new(0.0, rig.t.z, -rig.t.y),
+        DVec3::new(-rig.t.z, 0.0, rig.t.x),
+        DVec3::new(rig.t.y, -rig.t.x, 0.0),
+    );
+    let e_true = rows(&(tx * rig.r));
+    let kinv = rig.k.inverse();
+    let norm = |p: [f64; 2]| {
+        let v = kinv * DVec3::new(p[0], p[1], 1.0);
+        [v.x, v.y]
+    };
+    let (mut host_models, mut found, mut truth, mut extra, mut worst_truth) = (0, 0, 0, 0, 0f64);
+    let samples = 200;
+    for s in 0..samples {
+        let idx: Vec<usize> = (0..5).map(|k| (s * 37 + k * 71) % 400).collect();
+        let q1: Vec<[f64; 2]> = idx.iter().map(|&i| norm(rig.p1[i])).collect();
+        let q2: Vec<[f64; 2]> = idx.iter().map(|&i| norm(rig.p2[i])).collect();
+        let host = essential_5point(&q1, &q2).unwrap();
+        let gpu = g.essential_5point(&q1, &q2).unwrap();
+        assert!(gpu.len() <= 10);
+        host_models += host.len();
+        found += host
+            .iter()
+            .filter(|h| gpu.iter().any(|e| essential_apart(e, h) < 1e-3))
+            .count();
+        extra += gpu
+            .iter()
+            .filter(|e| host.iter().all(|h| essential_apart(e, h) >= 1e-2))
+            .count();
+        let t = gpu
+            .iter()
+            .map(|e| essential_apart(e, &e_true))
+            .fold(f64::INFINITY, f64::min);
+        worst_truth = worst_truth.max(t);
+        truth += usize::from(t < 1e-3);
+    }
+    println!(
+        "GPU 5-point: {found} of the host's {host_models} models (1e-3), {extra} of its own not the host's, the truth in {truth} of {samples} samples (worst {worst_truth:.1e})"
+    );
+    assert!(
+        truth * 100 >= samples * 98,
+        "the truth in {truth} of {samples}"
+    );
+    assert!(found * 100 >= host_models * 95, "{found} of {host_models}");
+    assert!(
+        extra * 100 <= host_models * 2,
+        "{extra} models of the GPU's own"
+    );
+    let e = g
+        .essential_5point(&[[0.0; 2]; 4], &[[0.0; 2]; 4])
+        .unwrap_err();
+    assert!(e.to_string().contains("exactly five"), "{e}");
 }
