@@ -500,7 +500,11 @@ pub(crate) fn normalizer(p: &[[f64; 2]]) -> DMat3 {
     let (mx, my) = p
         .iter()
         .fold((0.0, 0.0), |a, q| (a.0 + q[0] / n, a.1 + q[1] / n));
-    let mean = p.iter().map(|q| (q[0] - mx).hypot(q[1] - my)).sum::<f64>() / n;
+    let mean = p
+        .iter()
+        .map(|q| ((q[0] - mx) * (q[0] - mx) + (q[1] - my) * (q[1] - my)).sqrt())
+        .sum::<f64>()
+        / n;
     let s = if mean > 0.0 {
         std::f64::consts::SQRT_2 / mean
     } else {
@@ -517,22 +521,41 @@ fn dlt(src: &[[f64; 2]], dst: &[[f64; 2]]) -> Option<DMat3> {
 /// weighted residuals, MAGSAC++'s fit).
 fn weighted_dlt(src: &[[f64; 2]], dst: &[[f64; 2]], w: &[f64]) -> Option<DMat3> {
     let (ts, td) = (normalizer(src), normalizer(dst));
-    // A^T W A of the 2n x 9 system, accumulated row by row.
-    let mut ata = [[0.0f64; 9]; 9];
+    // A^T W A of the 2n x 9 system. A pair's rows are (-q, 0, u q) and (0, -q, v q) with
+    // q = (x, y, 1), so its share is w [qq^T, 0, -u qq^T; 0, qq^T, -v qq^T; -u qq^T, -v qq^T,
+    // (u^2 + v^2) qq^T]: four sums of the six distinct entries of qq^T, by 1, u, v and
+    // u^2 + v^2, instead of 162 products a pair.
+    let mut sums = [[0.0f64; 6]; 4];
     for ((s, d), &wi) in src.iter().zip(dst).zip(w) {
         let a = ts * DVec3::new(s[0], s[1], 1.0);
         let b = td * DVec3::new(d[0], d[1], 1.0);
         let (x, y, u, v) = (a.x, a.y, b.x, b.y);
-        let r1 = [-x, -y, -1.0, 0.0, 0.0, 0.0, u * x, u * y, u];
-        let r2 = [0.0, 0.0, 0.0, -x, -y, -1.0, v * x, v * y, v];
-        for r in [r1, r2] {
-            for i in 0..9 {
-                for j in 0..9 {
-                    ata[i][j] += wi * r[i] * r[j];
-                }
+        let qq = [x * x, x * y, x, y * y, y, 1.0];
+        for (sum, f) in sums
+            .iter_mut()
+            .zip([wi, wi * u, wi * v, wi * (u * u + v * v)])
+        {
+            for (acc, e) in sum.iter_mut().zip(qq) {
+                *acc += f * e;
             }
         }
     }
+    let block = |k: usize, i: usize, j: usize| {
+        const AT: [[usize; 3]; 3] = [[0, 1, 2], [1, 3, 4], [2, 4, 5]];
+        sums[k][AT[i][j]]
+    };
+    let ata: [[f64; 9]; 9] = std::array::from_fn(|r| {
+        std::array::from_fn(|c| {
+            let (br, bc, i, j) = (r / 3, c / 3, r % 3, c % 3);
+            match (br, bc) {
+                (0, 0) | (1, 1) => block(0, i, j),
+                (0, 2) | (2, 0) => -block(1, i, j),
+                (1, 2) | (2, 1) => -block(2, i, j),
+                (2, 2) => block(3, i, j),
+                _ => 0.0,
+            }
+        })
+    });
     let h = smallest_eigenvector(ata);
     let hn = mat3(&[[h[0], h[1], h[2]], [h[3], h[4], h[5]], [h[6], h[7], h[8]]]);
     let m = td.inverse() * hn * ts;
@@ -544,13 +567,87 @@ fn weighted_dlt(src: &[[f64; 2]], dst: &[[f64; 2]], w: &[f64]) -> Option<DMat3> 
     m.to_cols_array().iter().all(|v| v.is_finite()).then_some(m)
 }
 
-/// The eigenvector of the least eigenvalue of a symmetric 9x9 matrix.
+/// The eigenvector of the least eigenvalue of a symmetric positive semi-definite 9x9 matrix
+/// (a normal-equations matrix): by inverse iteration on its Cholesky factor where that
+/// converges (a clear gap below the second eigenvalue: a few solves, a tenth of Jacobi's
+/// work), else by Jacobi rotations.
 fn smallest_eigenvector(a: [[f64; 9]; 9]) -> [f64; 9] {
+    if let Some(v) = inverse_iteration(&a) {
+        return v;
+    }
     let (values, v) = jacobi(a);
     let k = (0..9)
         .min_by(|&i, &j| values[i].total_cmp(&values[j]))
         .expect("nine eigenvalues");
     std::array::from_fn(|i| v[i][k])
+}
+
+/// Inverse iteration for the least eigenvector of a symmetric positive semi-definite 9x9
+/// matrix, shifted by a trace's 1e-13 so that an exactly singular one factors; `None` where
+/// it does not factor, converge in a few steps, or leave a residual above 1e-11 of the
+/// trace (then the caller falls back to Jacobi).
+fn inverse_iteration(a: &[[f64; 9]; 9]) -> Option<[f64; 9]> {
+    let trace: f64 = (0..9).map(|i| a[i][i]).sum();
+    if !(trace.is_finite() && trace > 0.0) {
+        return None;
+    }
+    let shift = 1e-13 * trace;
+    let mut l = [[0.0f64; 9]; 9];
+    for i in 0..9 {
+        for j in 0..=i {
+            let mut s = a[i][j] + if i == j { shift } else { 0.0 };
+            for k in 0..j {
+                s -= l[i][k] * l[j][k];
+            }
+            if i == j {
+                if !(s > 0.0) {
+                    return None;
+                }
+                l[i][i] = s.sqrt();
+            } else {
+                l[i][j] = s / l[j][j];
+            }
+        }
+    }
+    // A start with no symmetry that the eigenvector could be orthogonal to by design.
+    let mut x: [f64; 9] = std::array::from_fn(|i| 1.0 + 0.1 * i as f64);
+    let mut converged = false;
+    for _ in 0..12 {
+        let mut y = [0.0f64; 9];
+        for i in 0..9 {
+            let s: f64 = (0..i).map(|k| l[i][k] * y[k]).sum();
+            y[i] = (x[i] - s) / l[i][i];
+        }
+        let mut z = [0.0f64; 9];
+        for i in (0..9).rev() {
+            let s: f64 = (i + 1..9).map(|k| l[k][i] * z[k]).sum();
+            z[i] = (y[i] - s) / l[i][i];
+        }
+        let norm = z.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !(norm.is_finite() && norm > 0.0) {
+            return None;
+        }
+        let z = z.map(|v| v / norm);
+        let dot: f64 = z.iter().zip(&x).map(|(p, q)| p * q).sum();
+        let xn = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+        x = z;
+        if (1.0 - dot.abs() / xn).abs() < 1e-15 {
+            converged = true;
+            break;
+        }
+    }
+    if !converged {
+        return None;
+    }
+    let ax: [f64; 9] = std::array::from_fn(|i| (0..9).map(|k| a[i][k] * x[k]).sum());
+    let lambda: f64 = ax.iter().zip(&x).map(|(p, q)| p * q).sum();
+    let residual = ax
+        .iter()
+        .zip(&x)
+        .map(|(p, q)| (p - lambda * q) * (p - lambda * q))
+        .sum::<f64>()
+        .sqrt();
+    (residual <= 1e-11 * trace).then_some(x)
 }
 
 /// The eigenvalues of a symmetric N x N matrix and its eigenvectors (as columns), by cyclic
@@ -596,4 +693,58 @@ pub(crate) fn jacobi<const N: usize>(mut a: [[f64; N]; N]) -> ([f64; N], [[f64; 
         }
     }
     (std::array::from_fn(|i| a[i][i]), v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A^T A of a 14 x 9 matrix of pseudo-random rows, its last column made `dependence` times
+    /// the sum of the others plus `noise` (so the least eigenvalue is small or zero).
+    fn normal_matrix(seed: u64, noise: f64) -> [[f64; 9]; 9] {
+        let mut s = seed;
+        let mut rnd = move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut ata = [[0.0; 9]; 9];
+        for _ in 0..14 {
+            let mut r: [f64; 9] = std::array::from_fn(|_| rnd());
+            r[8] = r[..8].iter().sum::<f64>() * 0.3 + noise * rnd();
+            for i in 0..9 {
+                for j in 0..9 {
+                    ata[i][j] += r[i] * r[j];
+                }
+            }
+        }
+        ata
+    }
+
+    #[test]
+    fn inverse_iteration_finds_jacobis_least_eigenvector() {
+        for (seed, noise) in [(1, 1e-3), (2, 1e-6), (3, 0.0), (4, 0.5)] {
+            let a = normal_matrix(seed, noise);
+            // With a clear gap the inverse iteration itself answers (not the fallback).
+            assert!(
+                noise > 0.1 || inverse_iteration(&a).is_some(),
+                "seed {seed}"
+            );
+            let fast = smallest_eigenvector(a);
+            let (values, v) = jacobi(a);
+            let k = (0..9)
+                .min_by(|&i, &j| values[i].total_cmp(&values[j]))
+                .unwrap();
+            let slow: [f64; 9] = std::array::from_fn(|i| v[i][k]);
+            let dot: f64 = fast.iter().zip(&slow).map(|(p, q)| p * q).sum();
+            // Unit vectors, equal up to sign: |dot| = 1 to 1e-10.
+            assert!((dot.abs() - 1.0).abs() < 1e-10, "seed {seed}: {dot}");
+            if noise == 0.0 {
+                // Exactly singular: the null vector (0.3, .., 0.3, -1) up to scale.
+                let r = fast[0] / 0.3;
+                assert!((fast[8] + r).abs() < 1e-9, "{fast:?}");
+            }
+        }
+    }
 }
