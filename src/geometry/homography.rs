@@ -595,12 +595,10 @@ fn inverse_iteration(a: &[[f64; 9]; 9]) -> Option<[f64; 9]> {
     let mut l = [[0.0f64; 9]; 9];
     for i in 0..9 {
         for j in 0..=i {
-            let mut s = a[i][j] + if i == j { shift } else { 0.0 };
-            for k in 0..j {
-                s -= l[i][k] * l[j][k];
-            }
+            let dot: f64 = l[i][..j].iter().zip(&l[j][..j]).map(|(p, q)| p * q).sum();
+            let s = a[i][j] + if i == j { shift } else { 0.0 } - dot;
             if i == j {
-                if !(s > 0.0) {
+                if s.is_nan() || s <= 0.0 {
                     return None;
                 }
                 l[i][i] = s.sqrt();
