@@ -16,7 +16,7 @@
 
 use glam::{DMat3, DVec3};
 
-use super::homography::{jacobi, sampler, Ransac, Stopping};
+use super::homography::{jacobi, null_space, sampler, Ransac, Stopping};
 use super::lo::{Best, Pairs, Scored};
 use super::magsac::{Dof, Magsac, Offer, Search, MAX_THRESHOLD_E};
 use super::{mat3, rows};
@@ -439,32 +439,28 @@ fn add(p: &Poly, q: &Poly, s: f64) -> Poly {
 
 /// The 5-point models of a sample (normalised points).
 pub(super) fn five_point(q1: &[[f64; 2]], q2: &[[f64; 2]]) -> Vec<DMat3> {
-    let mut ata = [[0.0f64; 9]; 9];
-    for (a, b) in q1.iter().zip(q2) {
-        let r = [
-            b[0] * a[0],
-            b[0] * a[1],
-            b[0],
-            b[1] * a[0],
-            b[1] * a[1],
-            b[1],
-            a[0],
-            a[1],
-            1.0,
-        ];
-        for i in 0..9 {
-            for j in 0..9 {
-                ata[i][j] += r[i] * r[j];
-            }
-        }
-    }
-    let (values, v) = jacobi(ata);
-    let mut order: Vec<usize> = (0..9).collect();
-    order.sort_by(|&i, &j| values[i].total_cmp(&values[j]));
-    let basis: Vec<[f64; 9]> = order[..4]
+    let rows: Vec<[f64; 9]> = q1
         .iter()
-        .map(|&c| std::array::from_fn(|r| v[r][c]))
+        .zip(q2)
+        .map(|(a, b)| {
+            [
+                b[0] * a[0],
+                b[0] * a[1],
+                b[0],
+                b[1] * a[0],
+                b[1] * a[1],
+                b[1],
+                a[0],
+                a[1],
+                1.0,
+            ]
+        })
         .collect();
+    // The four-dimensional null space of the five equations (orthonormal).
+    let basis = null_space(&rows);
+    if basis.len() != 4 {
+        return Vec::new();
+    }
     let (exps, index) = monomials();
     // E's entries as polynomials: x X + y Y + z Z + W.
     let entry = |k: usize| -> Poly {

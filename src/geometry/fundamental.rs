@@ -13,7 +13,7 @@
 use glam::{DMat3, DVec3};
 
 use super::homography::{
-    any_three_collinear, jacobi, normalizer, sampler, usable_sample, Ransac, Stopping,
+    any_three_collinear, jacobi, normalizer, null_space, sampler, usable_sample, Ransac, Stopping,
 };
 use super::lo::{Best, Pairs, Scored};
 use super::magsac::{Dof, Magsac, Offer, Search, MAX_THRESHOLD_F};
@@ -395,12 +395,8 @@ fn equation(a: DVec3, b: DVec3) -> [f64; 9] {
     ]
 }
 
-/// A^T A of the pairs' equations after Hartley's normalisation, with the normalisations.
-fn normal_equations(p1: &[[f64; 2]], p2: &[[f64; 2]]) -> ([[f64; 9]; 9], DMat3, DMat3) {
-    weighted_normal_equations(p1, p2, &vec![1.0; p1.len()])
-}
-
-/// [`normal_equations`] with pair i's equation weighted by `w[i]` (A^T W A).
+/// A^T W A of the pairs' equations after Hartley's normalisation (pair i's equation weighted
+/// by `w[i]`), with the normalisations.
 fn weighted_normal_equations(
     p1: &[[f64; 2]],
     p2: &[[f64; 2]],
@@ -438,9 +434,22 @@ fn ascending_eigen(ata: [[f64; 9]; 9]) -> Vec<(f64, [f64; 9])> {
 
 /// The 7-point solutions of a sample (pixel coordinates), each scaled as the outputs are.
 pub(crate) fn seven_point(p1: &[[f64; 2]], p2: &[[f64; 2]]) -> Vec<DMat3> {
-    let (ata, t1, t2) = normal_equations(p1, p2);
-    let basis = ascending_eigen(ata);
-    let (fa, fb) = (matrix_of(&basis[0].1), matrix_of(&basis[1].1));
+    let (t1, t2) = (normalizer(p1), normalizer(p2));
+    let rows: Vec<[f64; 9]> = p1
+        .iter()
+        .zip(p2)
+        .map(|(a, b)| {
+            equation(
+                t1 * DVec3::new(a[0], a[1], 1.0),
+                t2 * DVec3::new(b[0], b[1], 1.0),
+            )
+        })
+        .collect();
+    let basis = null_space(&rows);
+    let [ref fa, ref fb] = basis[..] else {
+        return Vec::new();
+    };
+    let (fa, fb) = (matrix_of(fa), matrix_of(fb));
     // det(a Fa + (1 - a) Fb) = det(Fb + a (Fa - Fb)), a cubic in a: its coefficients from
     // four values.
     let d = fa - fb;

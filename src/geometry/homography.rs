@@ -648,6 +648,49 @@ fn inverse_iteration(a: &[[f64; 9]; 9]) -> Option<[f64; 9]> {
     (residual <= 1e-11 * trace).then_some(x)
 }
 
+/// An orthonormal basis of the null space of `rows` (m < 9 equations in 9 unknowns, of full
+/// rank m), 9 - m vectors: by Householder QR of the 9 x m transpose, the last columns of Q.
+/// The minimal solvers' (7- and 5-point) null spaces, exact where the normal equations'
+/// eigenvectors square the condition number, in a fiftieth of Jacobi's work.
+pub(crate) fn null_space(rows: &[[f64; 9]]) -> Vec<[f64; 9]> {
+    let m = rows.len().min(9);
+    // Columns of the 9 x m matrix being reduced, and the reflections' unit vectors.
+    let mut cols: Vec<[f64; 9]> = rows[..m].to_vec();
+    let mut reflections: Vec<[f64; 9]> = Vec::with_capacity(m);
+    for k in 0..m {
+        let norm = cols[k][k..].iter().map(|v| v * v).sum::<f64>().sqrt();
+        let mut v = [0.0f64; 9];
+        v[k..].copy_from_slice(&cols[k][k..]);
+        v[k] += if cols[k][k] < 0.0 { -norm } else { norm };
+        let vn = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if vn == 0.0 || !vn.is_finite() {
+            reflections.push([0.0; 9]);
+            continue;
+        }
+        let v = v.map(|x| x / vn);
+        for col in cols.iter_mut().skip(k) {
+            let d: f64 = col.iter().zip(&v).map(|(a, b)| a * b).sum();
+            for (c, vi) in col.iter_mut().zip(&v) {
+                *c -= 2.0 * d * vi;
+            }
+        }
+        reflections.push(v);
+    }
+    (m..9)
+        .map(|j| {
+            let mut e = [0.0f64; 9];
+            e[j] = 1.0;
+            for v in reflections.iter().rev() {
+                let d: f64 = e.iter().zip(v).map(|(a, b)| a * b).sum();
+                for (c, vi) in e.iter_mut().zip(v) {
+                    *c -= 2.0 * d * vi;
+                }
+            }
+            e
+        })
+        .collect()
+}
+
 /// The eigenvalues of a symmetric N x N matrix and its eigenvectors (as columns), by cyclic
 /// Jacobi rotations.
 pub(crate) fn jacobi<const N: usize>(mut a: [[f64; N]; N]) -> ([f64; N], [[f64; N]; N]) {
@@ -718,6 +761,33 @@ mod tests {
             }
         }
         ata
+    }
+
+    #[test]
+    fn null_space_is_orthonormal_and_annihilated() {
+        let mut s = 9u64;
+        let mut rnd = move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for m in [5, 7, 8] {
+            let rows: Vec<[f64; 9]> = (0..m).map(|_| std::array::from_fn(|_| rnd())).collect();
+            let basis = null_space(&rows);
+            assert_eq!(basis.len(), 9 - m);
+            for (i, v) in basis.iter().enumerate() {
+                for r in &rows {
+                    let d: f64 = r.iter().zip(v).map(|(a, b)| a * b).sum();
+                    assert!(d.abs() < 1e-14, "m {m}: row . v = {d}");
+                }
+                for (j, w) in basis.iter().enumerate() {
+                    let d: f64 = v.iter().zip(w).map(|(a, b)| a * b).sum();
+                    let want = if i == j { 1.0 } else { 0.0 };
+                    assert!((d - want).abs() < 1e-14, "m {m}: v{i} . v{j} = {d}");
+                }
+            }
+        }
     }
 
     #[test]
