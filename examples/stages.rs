@@ -96,37 +96,17 @@ fn main() -> Result<()> {
                 / v.len() as f64
         }
     };
-    let mut order: Vec<String> = Vec::new();
-    let mut least: BTreeMap<String, f64> = BTreeMap::new();
-    let mut total = f64::MAX;
+    let mut least = Least::default();
     for _ in 0..runs {
         let mut rec = gpu.recorder();
         record(&mut rec)?;
-        let report = rec.submit()?;
-        let mut sums: BTreeMap<String, f64> = BTreeMap::new();
-        for op in &report.ops {
-            if !order.contains(&op.label) {
-                order.push(op.label.clone());
-            }
-            *sums.entry(op.label.clone()).or_default() += op.gpu_ms;
-        }
-        total = total.min(sums.values().sum());
-        for (label, ms) in sums {
-            let e = least.entry(label).or_insert(f64::MAX);
-            *e = e.min(ms);
-        }
+        least.add(&rec.submit()?.ops);
     }
-    if order.is_empty() {
+    if least.order.is_empty() {
         println!("this adapter records no timestamps");
         return Ok(());
     }
-    print!(
-        "{} {workload} {w}x{h}: least total {total:.2} ms |",
-        gpu.adapter_name()
-    );
-    for label in &order {
-        print!(" {label} {:.2}", least[label]);
-    }
+    least.print(&gpu, workload, (w, h));
     println!(" | {check_name} {checked:.5}");
     Ok(())
 }
@@ -145,32 +125,60 @@ fn feature_stages(gpu: &Gpu, workload: &str, runs: usize) -> Result<()> {
         })
     };
     let keypoints = detect(&mut Vec::new())?;
-    let mut order: Vec<String> = Vec::new();
-    let mut least: BTreeMap<String, f64> = BTreeMap::new();
-    let mut total = f64::MAX;
+    let mut least = Least::default();
     for _ in 0..runs {
         let mut ops = Vec::new();
         detect(&mut ops)?;
+        least.add(&ops);
+    }
+    least.print(gpu, workload, (w, h));
+    println!(" | keypoints {keypoints}");
+    Ok(())
+}
+
+/// Each stage's least time over runs (the stages in their first order) and the least total.
+struct Least {
+    order: Vec<String>,
+    least: BTreeMap<String, f64>,
+    total: f64,
+}
+
+impl Default for Least {
+    fn default() -> Self {
+        Least {
+            order: Vec::new(),
+            least: BTreeMap::new(),
+            total: f64::MAX,
+        }
+    }
+}
+
+impl Least {
+    /// One run's operations, summed by label.
+    fn add(&mut self, ops: &[OpTiming]) {
         let mut sums: BTreeMap<String, f64> = BTreeMap::new();
-        for op in &ops {
-            if !order.contains(&op.label) {
-                order.push(op.label.clone());
+        for op in ops {
+            if !self.order.contains(&op.label) {
+                self.order.push(op.label.clone());
             }
             *sums.entry(op.label.clone()).or_default() += op.gpu_ms;
         }
-        total = total.min(sums.values().sum());
+        self.total = self.total.min(sums.values().sum());
         for (label, ms) in sums {
-            let e = least.entry(label).or_insert(f64::MAX);
+            let e = self.least.entry(label).or_insert(f64::MAX);
             *e = e.min(ms);
         }
     }
-    print!(
-        "{} {workload} {w}x{h}: least total {total:.2} ms |",
-        gpu.adapter_name()
-    );
-    for label in &order {
-        print!(" {label} {:.2}", least[label]);
+
+    /// The line's start: adapter, workload, least total and each stage (the caller ends it).
+    fn print(&self, gpu: &Gpu, workload: &str, (w, h): (u32, u32)) {
+        print!(
+            "{} {workload} {w}x{h}: least total {:.2} ms |",
+            gpu.adapter_name(),
+            self.total
+        );
+        for label in &self.order {
+            print!(" {label} {:.2}", self.least[label]);
+        }
     }
-    println!(" | keypoints {keypoints}");
-    Ok(())
 }

@@ -13,30 +13,6 @@
 #import workgroup_sum
 #import sift_samples
 
-struct Params {
-    width: u32,
-    height: u32,
-    sigma: f32,
-    capacity: u32,
-    groups: u32,
-    root: u32,
-    // The layer whose candidates this dispatch describes.
-    layer: u32,
-    // The candidate list's capacity (its count may exceed it when it overflowed).
-    cand_capacity: u32,
-    // The candidates' first word in the point list.
-    cand_offset: u32,
-    // 1: the candidates are given keypoints (SIFT's compute): (0, 0, layer, x, y, scl, index,
-    // angle) in octave pixels, described at their own angle, no orientation histogram.
-    given: u32,
-    _pad1: u32,
-    _pad2: u32,
-    _pad3: u32,
-    _pad4: u32,
-    _pad5: u32,
-    _pad6: u32,
-}
-
 @group(0) @binding(0) var<uniform> params: Params;
 // The octave's Gaussian image of `params.layer`: a dispatch takes the candidates of one layer.
 @group(0) @binding(1) var<storage, read> gauss: array<f32>;
@@ -144,7 +120,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
         item_count = min(candidates[1], params.cand_capacity);
     }
     let count = workgroupUniformLoad(&item_count);
-    for (var item = wid.x; item < count; item += params.groups) {
+    for (var item = wid.x; item < count; item += params.stride) {
         let at = params.cand_offset + 8u * item;
         let c = i32(candidates[at]);
         let r = i32(candidates[at + 1u]);

@@ -7,25 +7,6 @@
 
 #import sift_samples
 
-struct Params {
-    width: u32,
-    height: u32,
-    sigma: f32,
-    capacity: u32,
-    stride: u32,
-    root: u32,
-    layer: u32,
-    cand_capacity: u32,
-    cand_offset: u32,
-    given: u32,
-    seg_capacity: u32,
-    _pad1: u32,
-    _pad2: u32,
-    _pad3: u32,
-    _pad4: u32,
-    _pad5: u32,
-}
-
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> gauss: array<f32>;
 // The keypoint list's count before each layer's orientations, one word a layer.

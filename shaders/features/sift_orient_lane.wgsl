@@ -6,29 +6,6 @@
 
 #import sift_samples
 
-struct Params {
-    width: u32,
-    height: u32,
-    sigma: f32,
-    // Keypoints the list has room for.
-    capacity: u32,
-    // Invocations dispatched (the grid-stride step).
-    stride: u32,
-    root: u32,
-    layer: u32,
-    cand_capacity: u32,
-    cand_offset: u32,
-    // 1: the candidates are given keypoints (0, 0, layer, x, y, scl, index, angle).
-    given: u32,
-    // Candidate numbers per layer in the index (features/sift_layer_index).
-    seg_capacity: u32,
-    _pad1: u32,
-    _pad2: u32,
-    _pad3: u32,
-    _pad4: u32,
-    _pad5: u32,
-}
-
 @group(0) @binding(0) var<uniform> params: Params;
 // The octave's Gaussian image of `params.layer`.
 @group(0) @binding(1) var<storage, read> gauss: array<f32>;

@@ -1,8 +1,8 @@
 // The samples of cv2.SIFT's calcOrientationHist and calcSIFTDescriptor, shared by the two shapes
 // of SIFT's description (features/sift_describe: a workgroup a candidate, histograms in
 // workgroup memory; features/sift_orient_lane and features/sift_descriptor_lane: an invocation
-// a point, histograms in its own memory). The importer declares `params` (with `width` and
-// `height`) and the octave layer's Gaussian image `gauss`.
+// a point, histograms in its own memory), and their parameters. The importer binds `params`
+// (Params, below) and the octave layer's Gaussian image `gauss`.
 //
 // Orientation: a 36-bin histogram of gradient directions (fastAtan2, degrees) weighted by
 // magnitude and a Gaussian of sigma 1.5 scl over a square of radius round(4.5 scl), smoothed
@@ -17,6 +17,35 @@
 // order sums as OpenCV does.
 #import border
 #import fast_atan
+
+// The description kernels' parameters (the importer binds `params` of this type).
+struct Params {
+    width: u32,
+    height: u32,
+    sigma: f32,
+    // Keypoints the list has room for.
+    capacity: u32,
+    // Workgroups (features/sift_describe) or invocations (the lane kernels) dispatched: the
+    // grid-stride step.
+    stride: u32,
+    root: u32,
+    // The layer whose points this dispatch describes.
+    layer: u32,
+    // The candidate list's capacity (its count may exceed it when it overflowed).
+    cand_capacity: u32,
+    // The candidates' first word in the point list.
+    cand_offset: u32,
+    // 1: the candidates are given keypoints (SIFT's compute): (0, 0, layer, x, y, scl, index,
+    // angle) in octave pixels, described at their own angle, no orientation histogram.
+    given: u32,
+    // Candidate numbers per layer in features/sift_layer_index's lists (the lane kernels).
+    seg_capacity: u32,
+    _pad1: u32,
+    _pad2: u32,
+    _pad3: u32,
+    _pad4: u32,
+    _pad5: u32,
+}
 
 const ORI_BINS: u32 = 36u;
 const DESC_SLOTS: u32 = 360u;

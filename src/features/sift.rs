@@ -134,6 +134,34 @@ struct DescribeLists<'a> {
     kp_capacity: u32,
 }
 
+/// The 16 words of the description kernels' `Params` (shared/sift_samples.wgsl) for one
+/// layer of an octave of `size`; `stride` the grid-stride step, `seg` the layer lists' room.
+fn describe_params(
+    p: &Sift,
+    size: (u32, u32),
+    at: &DescribeLists<'_>,
+    layer: u32,
+    given: bool,
+    stride: u32,
+    seg: u32,
+) -> [u32; 16] {
+    let mut w = [0u32; 16];
+    w[..11].copy_from_slice(&[
+        size.0,
+        size.1,
+        p.sigma.to_bits(),
+        at.kp_capacity,
+        stride,
+        u32::from(p.root_sift),
+        layer,
+        at.cand_capacity,
+        at.cand_offset,
+        u32::from(given),
+        seg,
+    ]);
+    w
+}
+
 /// Blur of Gaussian image `i` over image `i - 1` of an octave (index 0: the octave's first
 /// image), as buildGaussianPyramid computes it in double precision.
 fn layer_sigmas(sigma: f64, layers: u32) -> Vec<f64> {
@@ -266,24 +294,8 @@ impl Recorder<'_> {
         };
         let mut dispatches = Vec::new();
         for layer in layers {
-            let uniform = self.uniform(bytemuck::cast_slice(&[
-                ow,
-                oh,
-                p.sigma.to_bits(),
-                at.kp_capacity,
-                groups,
-                u32::from(p.root_sift),
-                layer,
-                at.cand_capacity,
-                at.cand_offset,
-                u32::from(given),
-                0,
-                0,
-                0,
-                0,
-                0,
-                0,
-            ]));
+            let words = describe_params(p, (ow, oh), at, layer, given, groups, 0);
+            let uniform = self.uniform(bytemuck::cast_slice(&words));
             let bind = self.bind_group(
                 &describe_pipe,
                 &[
@@ -343,26 +355,8 @@ impl Recorder<'_> {
         let marks = self.output::<Gray>(LAYER_SEGMENTS, 1)?;
         let kp_groups = groups(at.kp_capacity);
         for layer in layers {
-            let words = |stride: u32| {
-                [
-                    gauss[0].width(),
-                    gauss[0].height(),
-                    p.sigma.to_bits(),
-                    at.kp_capacity,
-                    stride,
-                    u32::from(p.root_sift),
-                    layer,
-                    at.cand_capacity,
-                    at.cand_offset,
-                    u32::from(given),
-                    seg,
-                    0,
-                    0,
-                    0,
-                    0,
-                    0,
-                ]
-            };
+            let size = (gauss[0].width(), gauss[0].height());
+            let words = |stride| describe_params(p, size, at, layer, given, stride, seg);
             self.encoder().copy_buffer_to_buffer(
                 at.keypoints.buffer(),
                 0,
