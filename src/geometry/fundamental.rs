@@ -13,7 +13,8 @@
 use glam::{DMat3, DVec3};
 
 use super::homography::{
-    any_three_collinear, jacobi, normalizer, null_space, sampler, usable_sample, Ransac, Stopping,
+    any_three_collinear, inverse_iteration, jacobi, normalizer, null_space, sampler, usable_sample,
+    Ransac, Stopping,
 };
 use super::lo::{Best, Pairs, Scored};
 use super::magsac::{Dof, Magsac, Offer, Search, MAX_THRESHOLD_F};
@@ -476,12 +477,20 @@ pub(crate) fn eight_point(p1: &[[f64; 2]], p2: &[[f64; 2]]) -> Option<DMat3> {
 /// The normalised 8-point algorithm with pair i's equation weighted by `w[i]` (MAGSAC++'s fit).
 pub(crate) fn weighted_eight_point(p1: &[[f64; 2]], p2: &[[f64; 2]], w: &[f64]) -> Option<DMat3> {
     let (ata, t1, t2) = weighted_normal_equations(p1, p2, w);
-    let eigen = ascending_eigen(ata);
-    // The system must pin F down to one direction: the second least eigenvalue is not zero.
-    if eigen[1].0.abs() <= 1e-12 * eigen[8].0.abs().max(f64::MIN_POSITIVE) {
-        return None;
-    }
-    let f = matrix_of(&eigen[0].1);
+    // The system must pin F down to one direction: the second least eigenvalue is not zero
+    // (above 1e-12 of the largest). Inverse iteration converges only where it is well above
+    // the least (by a factor of 17 with its shift of 1e-13 of the trace), which then holds;
+    // otherwise Jacobi's eigenvalues decide.
+    let f = match inverse_iteration(&ata) {
+        Some(v) => matrix_of(&v),
+        None => {
+            let eigen = ascending_eigen(ata);
+            if eigen[1].0.abs() <= 1e-12 * eigen[8].0.abs().max(f64::MIN_POSITIVE) {
+                return None;
+            }
+            matrix_of(&eigen[0].1)
+        }
+    };
     let f = t2.transpose() * rank2(f) * t1;
     let f = scaled(f);
     f.to_cols_array().iter().all(|v| v.is_finite()).then_some(f)

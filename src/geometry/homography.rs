@@ -586,7 +586,7 @@ fn smallest_eigenvector(a: [[f64; 9]; 9]) -> [f64; 9] {
 /// matrix, shifted by a trace's 1e-13 so that an exactly singular one factors; `None` where
 /// it does not factor, converge in a few steps, or leave a residual above 1e-11 of the
 /// trace (then the caller falls back to Jacobi).
-fn inverse_iteration(a: &[[f64; 9]; 9]) -> Option<[f64; 9]> {
+pub(crate) fn inverse_iteration(a: &[[f64; 9]; 9]) -> Option<[f64; 9]> {
     let trace: f64 = (0..9).map(|i| a[i][i]).sum();
     if !(trace.is_finite() && trace > 0.0) {
         return None;
