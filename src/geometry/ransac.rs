@@ -275,8 +275,8 @@ impl Gpu {
     /// submission a batch; the adaptive stop is replayed over the counts in drawing order and
     /// the best model refined on its inliers on the host, as the twin does. On GPUs an
     /// invocation per sample solves (in f32, `geometry/essential_hypotheses`); on CPU adapters
-    /// (lavapipe), where that kernel runs 20x slower than the host, the host solves as the
-    /// twin and uploads the models. E (row-major) and which pairs are its inliers: the twin's
+    /// (lavapipe), where the whole RANSAC runs 12x slower with that kernel, the host solves as
+    /// the twin and uploads the models. E (row-major) and which pairs are its inliers: the twin's
     /// up to f32 (solved on the GPU: the same samples' models to about 1e-4, and after the
     /// refinement the same E wherever the inliers are the same).
     pub fn find_essential_ransac(
