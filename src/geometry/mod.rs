@@ -205,13 +205,14 @@ impl Recorder<'_> {
             (sy as f32).to_bits(),
         ];
         // CPU adapters take the bilinear modes 4 x RESIZE_ROWS outputs an invocation where the
-        // image grows down, each source row read once for the output rows that share it;
-        // GPUs, shrinking and the other modes one output an invocation (shrinking shares no
-        // rows between output rows: the stream was slower there, 27 ms against 19 ms for
-        // RGBA 1920x1080 to half on lavapipe).
+        // image grows down or shrinks by less than half, each source row read once for the
+        // output rows that share it (ORB's pyramid, 1 / 1.2 a level: 31.5 -> 14.6 ms for
+        // seven levels of 1080p grey on lavapipe); GPUs, shrinking to half or more and the
+        // other modes one output an invocation (halving shares no rows between output rows:
+        // the stream was slower there, 27 ms against 19 ms for RGBA 1920x1080 to half).
         let streamed = self.gpu.shape() == crate::gpu::KernelShape::Cpu
             && matches!(mode, 1 | 4)
-            && height > src.height();
+            && 2 * height > src.height();
         let (kernel, block) = if streamed {
             (Kernel::ResizeLinearStream, (4, RESIZE_ROWS))
         } else {

@@ -655,7 +655,7 @@ fn stereo_rectification_matches_opencv_and_aligns_rows() {
 }
 
 /// The bilinear resize modes (INTER_LINEAR, and INTER_AREA growing) have two shapes where the
-/// image grows down: the CPU adapters' stream of 4 x 16 outputs an invocation (the shape the
+/// image grows down or shrinks by less than half: the CPU adapters' stream of 4 x 16 outputs an invocation (the shape the
 /// OpenCV references above check on lavapipe) and one output an invocation on GPUs. Their sums are the same in the
 /// same order, so they must agree exactly, grey and colour, growing, shrinking and mixed, at
 /// widths and heights that leave partial blocks.
@@ -681,6 +681,8 @@ fn resize_shapes_agree_exactly() {
         (37, 23),
         (1, 1),
         (128, 96),
+        // Shrinking by less than half both ways (ORB's 1 / 1.2 levels): streamed on CPUs.
+        (107, 80),
     ];
     for interp in [Interp::Bilinear, Interp::Area] {
         for (w, h) in sizes {
