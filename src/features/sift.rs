@@ -286,12 +286,7 @@ impl Recorder<'_> {
         let spec = Spec::plain().with("LAYERS", SpecValue::I32(p.n_octave_layers as i32));
         let describe_pipe = self.gpu().pipeline(Kernel::SiftDescribe, &spec)?;
         let (ow, oh) = (gauss[0].width(), gauss[0].height());
-        let groups = if self.gpu().shape() == KernelShape::Cpu {
-            // Two cores: a few workgroups a core keep them busy without idle groups.
-            64
-        } else {
-            DESCRIBE_GROUPS
-        };
+        let groups = DESCRIBE_GROUPS;
         let mut dispatches = Vec::new();
         for layer in layers {
             let words = describe_params(p, (ow, oh), at, layer, given, groups, 0);

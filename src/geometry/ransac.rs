@@ -41,6 +41,14 @@ const ROW_GROUPS: u32 = 65535;
 const FIRST_BATCH: usize = 64;
 /// Model slots per sample of `geometry/essential_hypotheses` (the 5-point algorithm's most).
 const ESSENTIAL_MODELS: usize = 10;
+/// The 5-point models' kernels.
+const ESSENTIAL: ModelKind = ModelKind {
+    solve: Kernel::EssentialHypotheses,
+    score: Kernel::EssentialScore,
+    per_sample: ESSENTIAL_MODELS as u32,
+    values: 3,
+    label: "ransac_essential",
+};
 
 impl Gpu {
     /// `cv2.findHomography(src, dst, RANSAC, threshold)` with the samples' hypotheses solved
@@ -133,8 +141,8 @@ impl Gpu {
     }
 }
 
-/// A homography of the hypothesis kernel (three vec4s: h00 h01 h02 h10, h11 h12 h20 h21,
-/// h22 and its flag), as a matrix.
+/// A model of the hypothesis kernels (three vec4s, row-major: m00 m01 m02 m10, m11 m12 m20
+/// m21, m22 and its flag), as a matrix.
 fn hypothesis(a: [f32; 4], b: [f32; 4], c: [f32; 4]) -> DMat3 {
     DMat3::from_cols_array(&[
         f64::from(a[0]),
@@ -211,9 +219,7 @@ impl Gpu {
                     if hyp[3 * m + 2][3] == 0.0 {
                         continue;
                     }
-                    let (a, b, c) = (hyp[3 * m], hyp[3 * m + 1], hyp[3 * m + 2]);
-                    let f = [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3], c[0]];
-                    let f = DMat3::from_cols_array(&f.map(f64::from)).transpose();
+                    let f = hypothesis(hyp[3 * m], hyp[3 * m + 1], hyp[3 * m + 2]);
                     let drawn = (start + k + 1) as u64;
                     if let Some(search) = &mut magsac {
                         let cost = Some(f64::from(costs[m]));
@@ -250,20 +256,15 @@ impl Gpu {
         let pairs_img = pairs_image(self, q1, q2)?;
         let words = [[0u32, 1, 2, 3], [4, 0, 0, 0]].map(|w| w.map(f32::from_bits));
         let samples_img = GpuImage::<Rgba>::from_slice(self, 2, 1, &words)?;
-        let losses = LossTable::new(self, None)?;
         let mut rec = self.recorder();
-        let (hyp, _, _) = rec.ransac_essential_scores(&pairs_img, &samples_img, 0.0, &losses)?;
+        let (hyp, solve) = rec.ransac_solve(&ESSENTIAL, &pairs_img, &samples_img, 1)?;
+        rec.run(ESSENTIAL.label, &[solve]);
         rec.submit()?;
         let hyp = hyp.download(self)?;
         Ok(hyp
             .chunks(3)
             .filter(|m| m[2][3] != 0.0)
-            .map(|m| {
-                let e = [
-                    m[0][0], m[0][1], m[0][2], m[0][3], m[1][0], m[1][1], m[1][2], m[1][3], m[2][0],
-                ];
-                std::array::from_fn(|r| std::array::from_fn(|c| f64::from(e[3 * r + c])))
-            })
+            .map(|m| super::rows(&hypothesis(m[0], m[1], m[2])))
             .collect())
     }
 
@@ -365,9 +366,7 @@ impl Gpu {
                 (ESSENTIAL_MODELS * s..ESSENTIAL_MODELS * (s + 1))
                     .filter(|&m| hyp[3 * m + 2][3] != 0.0)
                     .map(|m| {
-                        let (a, b, c) = (hyp[3 * m], hyp[3 * m + 1], hyp[3 * m + 2]);
-                        let e = [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3], c[0]];
-                        let model = DMat3::from_cols_array(&e.map(f64::from)).transpose();
+                        let model = hypothesis(hyp[3 * m], hyp[3 * m + 1], hyp[3 * m + 2]);
                         (
                             model,
                             counts[m].to_bits(),
@@ -495,6 +494,9 @@ pub(crate) type Scores = (GpuImage<Rgba>, GpuImage<Gray>, GpuImage<Gray>);
 
 /// What one RANSAC's kernels need: the solving and scoring kernels, the models a sample
 /// gives and the RGBA values a model takes, and the label of the recorded operation.
+/// One recorded dispatch: pipeline, bind group, workgroups.
+type Dispatch = (Arc<Pipeline>, wgpu::BindGroup, [u32; 3]);
+
 struct ModelKind {
     solve: Kernel,
     score: Kernel,
@@ -560,14 +562,7 @@ impl Recorder<'_> {
         t2: f32,
         losses: &LossTable,
     ) -> Result<Scores> {
-        let kind = ModelKind {
-            solve: Kernel::EssentialHypotheses,
-            score: Kernel::EssentialScore,
-            per_sample: ESSENTIAL_MODELS as u32,
-            values: 3,
-            label: "ransac_essential",
-        };
-        self.ransac_scores(&kind, pairs, samples, samples.width() / 2, t2, losses)
+        self.ransac_scores(&ESSENTIAL, pairs, samples, samples.width() / 2, t2, losses)
     }
 
     /// The inlier counts and MAGSAC++ costs of given models: `hyp` three RGBA values per
@@ -604,7 +599,7 @@ impl Recorder<'_> {
         ),
         t2: f32,
         losses: &LossTable,
-    ) -> Result<(Arc<Pipeline>, wgpu::BindGroup, [u32; 3])> {
+    ) -> Result<Dispatch> {
         let (n, models) = (pairs.width(), hyp.width() / 3);
         let score = self.gpu().pipeline(kernel, &Spec::plain())?;
         let row_groups = models.min(ROW_GROUPS);
@@ -645,13 +640,28 @@ impl Recorder<'_> {
         t2: f32,
         losses: &LossTable,
     ) -> Result<Scores> {
-        let n = pairs.width();
         let models = kind.per_sample * count;
-        let hyp = self.output::<Rgba>(kind.values * models, 1)?;
+        let (hyp, solve) = self.ransac_solve(kind, pairs, samples, count)?;
         let counts = self.output::<Gray>(models, 1)?;
         let costs = self.output::<Gray>(models, 1)?;
+        let score = (pairs, &hyp, &counts, &costs);
+        let score = self.score_dispatch(kind.score, score, t2, losses)?;
+        self.run(kind.label, &[solve, score]);
+        Ok((hyp, counts, costs))
+    }
+
+    /// The models buffer of `count` samples and the dispatch that solves them (an invocation
+    /// per sample), for the caller to record.
+    fn ransac_solve(
+        &mut self,
+        kind: &ModelKind,
+        pairs: &GpuImage<Rgba>,
+        samples: &GpuImage<Rgba>,
+        count: u32,
+    ) -> Result<(GpuImage<Rgba>, Dispatch)> {
+        let hyp = self.output::<Rgba>(kind.values * kind.per_sample * count, 1)?;
         let solve = self.gpu().pipeline(kind.solve, &Spec::plain())?;
-        let uniform = self.uniform(bytemuck::cast_slice(&[count, n, 0, 0]));
+        let uniform = self.uniform(bytemuck::cast_slice(&[count, pairs.width(), 0, 0]));
         let bind = self.bind_group(
             &solve,
             &[
@@ -661,12 +671,6 @@ impl Recorder<'_> {
                 hyp.binding(),
             ],
         );
-        let score = (pairs, &hyp, &counts, &costs);
-        let score = self.score_dispatch(kind.score, score, t2, losses)?;
-        self.run(
-            kind.label,
-            &[(solve, bind, [count.div_ceil(64), 1, 1]), score],
-        );
-        Ok((hyp, counts, costs))
+        Ok((hyp, (solve, bind, [count.div_ceil(64), 1, 1])))
     }
 }
