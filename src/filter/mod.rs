@@ -92,7 +92,10 @@ pub(crate) fn kernel_specs() -> Vec<(Kernel, Spec)> {
         // (filter2d's, whose taps are all unrolled, at a few of them).
         for r in 0..=RADIUS_BUCKETS[2] {
             for (rx, ry) in [(r, r), (r, RADIUS_BUCKETS[2] - r)] {
-                specs.push((Kernel::SeparableStream, separable::stream_spec(px, rx, ry)));
+                specs.push((
+                    Kernel::SeparableStream,
+                    separable::separable_stream_spec(px, rx, ry),
+                ));
                 if r % 5 == 0 || r < 4 {
                     specs.push((Kernel::Filter2dStream, separable::stream_spec(px, rx, ry)));
                 }

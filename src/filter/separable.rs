@@ -48,8 +48,8 @@ impl Recorder<'_> {
         let (kernel, spec, tile) = if self.gpu.shape() == KernelShape::Cpu {
             (
                 Kernel::SeparableStream,
-                stream_spec(P::KIND, rx, ry),
-                (64, 4 * STREAM_ROWS),
+                separable_stream_spec(P::KIND, rx, ry),
+                (64, 4 * separable_stream_rows(ry)),
             )
         } else {
             let max_r = radius_bucket(ry);
@@ -87,7 +87,26 @@ impl Recorder<'_> {
 /// Output rows a `filter/separable_stream` invocation owns (four columns each).
 pub(crate) const STREAM_ROWS: u32 = 32;
 
+/// Output rows a `filter/separable_stream` invocation owns for a column radius `ry`: each
+/// invocation filters `rows + 2 ry` source rows, so wide kernels take longer columns.
+pub(crate) fn separable_stream_rows(ry: u32) -> u32 {
+    match ry {
+        0..=4 => STREAM_ROWS,
+        5..=8 => 2 * STREAM_ROWS,
+        _ => 4 * STREAM_ROWS,
+    }
+}
+
 /// The specialisation of `filter/separable_stream` for a pixel type and the two radii.
+pub(crate) fn separable_stream_spec(px: PixelKind, rx: u32, ry: u32) -> Spec {
+    Spec::px(px)
+        .with("RX", SpecValue::I32(rx as i32))
+        .with("RY", SpecValue::I32(ry as i32))
+        .with("BH", SpecValue::U32(separable_stream_rows(ry)))
+}
+
+/// The specialisation of `filter/filter2d_stream` (and, with its own rows,
+/// `filter/separable_stream`) for a pixel type and the two radii.
 pub(crate) fn stream_spec(px: PixelKind, rx: u32, ry: u32) -> Spec {
     Spec::px(px)
         .with("RX", SpecValue::I32(rx as i32))

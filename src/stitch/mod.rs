@@ -17,7 +17,12 @@
 //!    turning about one centre, with a focal length and rotations estimated from the
 //!    homographies, refined by bundle adjustment and levelled by wave correction, and draw
 //!    them on a cylinder or a sphere (see `surface.rs`: OpenCV's HomographyBasedEstimator,
-//!    BundleAdjusterReproj without principal points, waveCorrect and its warpers).
+//!    BundleAdjusterReproj without principal points, waveCorrect and its warpers). The
+//!    bundle adjustment takes every related pair, so a loop of views closes. Views that go
+//!    all the way round (every longitude seen) make a full turn: the canvas is exactly one
+//!    turn wide from -pi (its scale the width over 2 pi), and it is blended on a canvas wider
+//!    by the blend's reach each side, where the surface repeats, before the turn is cut out,
+//!    so the last column continues into the first ([`Panorama::full_turn`]).
 //! 4. Exposure: OpenCV's GainCompensator, one gain per view from the mean intensities (the
 //!    norm of the colour vector, as OpenCV's) of every overlap, found on a copy of the canvas
 //!    at most [`GAIN_SIDE`] pixels a side, minimising
@@ -43,6 +48,8 @@ use crate::recording::{OpTiming, Recorder};
 
 /// Side of the reduced canvas the exposure gains are measured on.
 pub const GAIN_SIDE: u32 = 512;
+/// A full turn's canvas is blended this many times 2^levels columns wider each side.
+const TURN_REACH: u32 = 4;
 /// Most pixels of a panorama (more means views far from the reference's plane).
 pub const MAX_PANORAMA_PIXELS: u64 = 64 << 20;
 
@@ -127,14 +134,21 @@ pub struct Panorama {
     /// Each view's homography into the panorama's pixels (plane), or into the reference
     /// view's pixels (cylinder, sphere).
     pub placements: Vec<[[f64; 3]; 3]>,
-    /// The focal length the cylinder or sphere is drawn with (its pixels per radian), from
-    /// the homographies; `None` for a plane.
+    /// The cameras' focal length (pixels), from the homographies and the bundle adjustment;
+    /// `None` for a plane.
     pub focal: Option<f64>,
+    /// The canvas's pixels per radian on a cylinder or sphere: the focal length, or for a
+    /// full turn the canvas's width over 2 pi (within half a pixel a turn of it); `None`
+    /// for a plane.
+    pub scale: Option<f64>,
+    /// The views go all the way round (cylinder, sphere): the canvas is one turn wide,
+    /// from -pi, and its last column continues into its first (blended across).
+    pub full_turn: bool,
     /// Each view's rotation (world to camera; the reference's the identity but for the wave
     /// correction), row-major; the identity for a plane.
     pub rotations: Vec<[[f64; 3]; 3]>,
     /// The surface coordinates (radians) of the canvas's pixel (0, 0) (cylinder, sphere):
-    /// pixel (x, y) is (u, v) = (x / focal + origin[0], y / focal + origin[1]).
+    /// pixel (x, y) is (u, v) = (x / scale + origin[0], y / scale + origin[1]).
     pub origin: [f64; 2],
     /// Each view's exposure gain (1 without compensation).
     pub gains: Vec<f64>,
@@ -196,12 +210,20 @@ impl Gpu {
         let to_reference = chain_homographies(views.len(), reference, &tree, &links)?;
         let sizes: Vec<(u32, u32)> = views.iter().map(|v| (v.width(), v.height())).collect();
         let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-        let (size, places, focal, rotations, origin) = match params.warp {
+        let mut wrap = false;
+        let (size, places, focal, rotations, origin, scale) = match params.warp {
             Warp::Plane => {
                 let (size, placements) = plane_canvas(&sizes, &to_reference)?;
                 let places: Vec<Placement> =
                     placements.iter().map(|&h| Placement::Plane(h)).collect();
-                (size, places, None, vec![identity; views.len()], [0.0; 2])
+                (
+                    size,
+                    places,
+                    None,
+                    vec![identity; views.len()],
+                    [0.0; 2],
+                    1.0,
+                )
             }
             Warp::Cylinder | Warp::Sphere => {
                 let surface = if params.warp == Warp::Cylinder {
@@ -212,15 +234,28 @@ impl Gpu {
                 let tree_links: Vec<&Link> = tree.iter().map(|&k| &links[k]).collect();
                 let focal = surface::estimate_focal(&sizes, &tree_links);
                 let rotations = surface::rotations(&sizes, reference, &to_reference, focal)?;
+                // Every related pair, not only the tree's: a loop of views (a full turn)
+                // closes, its error shared out.
+                let all_links: Vec<&Link> = links.iter().collect();
                 let (focal, rotations) =
-                    surface::bundle_adjust(&sizes, &tree_links, reference, focal, rotations);
+                    surface::bundle_adjust(&sizes, &all_links, reference, focal, rotations);
                 let rotations = if params.wave_correct {
                     surface::wave_correct(&rotations)
                 } else {
                     rotations
                 };
                 let [u0, v0, u1, v1] = surface::surface_bounds(surface, &sizes, &rotations, focal);
-                let (cw, ch) = ((u1 - u0).ceil(), (v1 - v0).ceil());
+                // All the way round: the canvas is one turn, its columns wrapping.
+                let turn = surface::full_turn(surface, &sizes, &rotations, focal, [v0, v1]);
+                let (scale, u0, cw) = if turn {
+                    let cw = (std::f64::consts::TAU * focal).round();
+                    let scale = cw / std::f64::consts::TAU;
+                    (scale, -std::f64::consts::PI * scale, cw)
+                } else {
+                    (focal, u0, (u1 - u0).ceil())
+                };
+                let (v0, v1) = (v0 * scale / focal, v1 * scale / focal);
+                let ch = (v1 - v0).ceil();
                 if !(cw * ch <= MAX_PANORAMA_PIXELS as f64 && cw <= 16384.0 && ch <= 16384.0) {
                     return Err(too_wide());
                 }
@@ -233,18 +268,20 @@ impl Gpu {
                             rotation: *r,
                             focal,
                             centre: [f64::from(w) / 2.0, f64::from(h) / 2.0],
-                            scale: focal,
+                            scale,
                             origin: [u0, v0],
                         })
                     })
                     .collect();
                 let rows = rotations.iter().map(rows_of).collect();
+                wrap = turn;
                 (
                     (cw as u32, ch as u32),
                     places,
                     Some(focal),
                     rows,
-                    [u0 / focal, v0 / focal],
+                    [u0 / scale, v0 / scale],
+                    scale,
                 )
             }
         };
@@ -264,12 +301,18 @@ impl Gpu {
         } else {
             vec![1.0; views.len()]
         };
-        let image = self.blend_views(views, &places, &gains, (cw, ch), params.blend, timings)?;
+        let image = if wrap {
+            self.blend_turn(views, &places, &gains, (cw, ch), params.blend, timings)?
+        } else {
+            self.blend_views(views, &places, &gains, (cw, ch), params.blend, timings)?
+        };
         Ok(Panorama {
             image,
             reference,
             placements,
             focal,
+            scale: focal.map(|_| scale),
+            full_turn: wrap,
             rotations,
             origin,
             gains,
@@ -399,6 +442,49 @@ impl Gpu {
         Ok(solve_gains(&count, &mean))
     }
 
+    /// A full turn: the views blended on a canvas wider by the blend's reach each side (the
+    /// surface repeats itself there, so each side sees what lies across the seam), and the
+    /// middle turn cut out: the last column then continues into the first.
+    fn blend_turn(
+        &self,
+        views: &[GpuImage<Rgba>],
+        placements: &[Placement],
+        gains: &[f64],
+        (cw, ch): (u32, u32),
+        blend: Blend,
+        timings: &mut Vec<OpTiming>,
+    ) -> Result<GpuImage<Rgba>> {
+        let pad = match blend {
+            Blend::Feather => {
+                return self.blend_views(views, placements, gains, (cw, ch), blend, timings)
+            }
+            Blend::MultiBand { bands } => {
+                let levels = bands.min(crate::pyramid::max_levels(cw, ch)).max(1);
+                (TURN_REACH << levels).min(cw)
+            }
+        };
+        let wide: Vec<Placement> = placements
+            .iter()
+            .map(|p| p.shifted(-f64::from(pad)))
+            .collect();
+        let padded = self.blend_views(views, &wide, gains, (cw + 2 * pad, ch), blend, timings)?;
+        let mut rec = self.recorder();
+        let out = rec.output::<Rgba>(cw, ch)?;
+        let px = std::mem::size_of::<[f32; 4]>() as u64;
+        let (row, wide_row) = (u64::from(cw) * px, u64::from(cw + 2 * pad) * px);
+        for y in 0..u64::from(ch) {
+            rec.encoder().copy_buffer_to_buffer(
+                padded.buffer(),
+                y * wide_row + u64::from(pad) * px,
+                out.buffer(),
+                y * row,
+                row,
+            );
+        }
+        rec.submit()?;
+        Ok(out)
+    }
+
     fn blend_views(
         &self,
         views: &[GpuImage<Rgba>],
@@ -513,6 +599,20 @@ enum Placement {
 }
 
 impl Placement {
+    /// The same placement on a canvas whose columns start `dx` pixels further left.
+    fn shifted(&self, dx: f64) -> Placement {
+        match self {
+            Placement::Plane(h) => {
+                let shift = [[1.0, 0.0, -dx], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+                Placement::Plane(rows_of(&(mat3_of(&shift) * mat3_of(h))))
+            }
+            Placement::Surface(s) => Placement::Surface(SurfacePlacement {
+                origin: [s.origin[0] + dx, s.origin[1]],
+                ..*s
+            }),
+        }
+    }
+
     /// The same placement on a canvas `zoom` times as large.
     fn zoomed(&self, zoom: f64) -> Placement {
         match self {

@@ -113,6 +113,41 @@ pub(crate) fn surface_point(surface: Surface, ray: DVec3) -> [f64; 2] {
     }
 }
 
+/// The world ray of surface coordinates (radians, before the scale): [`surface_point`]'s
+/// inverse.
+pub(crate) fn surface_ray(surface: Surface, u: f64, v: f64) -> DVec3 {
+    match surface {
+        Surface::Cylinder => DVec3::new(u.sin(), v, u.cos()),
+        Surface::Sphere => DVec3::new(v.sin() * u.sin(), -v.cos(), v.sin() * u.cos()),
+    }
+}
+
+/// Whether the views go all the way round: each of 720 longitudes seen by some view at one
+/// of 9 heights across the panorama's `[v0, v1]` (scaled surface coordinates).
+pub(crate) fn full_turn(
+    surface: Surface,
+    sizes: &[(u32, u32)],
+    rotations: &[DMat3],
+    focal: f64,
+    [v0, v1]: [f64; 2],
+) -> bool {
+    const LONGITUDES: usize = 720;
+    const HEIGHTS: usize = 9;
+    (0..LONGITUDES).all(|k| {
+        let u = std::f64::consts::TAU * (k as f64 + 0.5) / LONGITUDES as f64 - std::f64::consts::PI;
+        (0..HEIGHTS).any(|j| {
+            let v = (v0 + (v1 - v0) * (j as f64 + 0.5) / HEIGHTS as f64) / focal;
+            let ray = surface_ray(surface, u, v);
+            sizes.iter().zip(rotations).any(|(&(w, h), r)| {
+                let q = *r * ray;
+                q.z > 0.0
+                    && (focal * q.x / q.z).abs() <= f64::from(w) / 2.0
+                    && (focal * q.y / q.z).abs() <= f64::from(h) / 2.0
+            })
+        })
+    })
+}
+
 /// The focal lengths of both views (`None` where the homography does not determine one) of
 /// a homography in centred coordinates that maps view a onto view b, by the two equations
 /// of OpenCV's `focalsFromHomography` for each; each focal is taken from the equation whose

@@ -328,3 +328,216 @@ fn a_turning_camera_stitches_onto_a_cylinder_and_a_sphere() {
         );
     }
 }
+
+/// The texture of a cylinder around the camera (the astronaut and the cameraman side by side,
+/// 512 columns one turn) and eight 200x150 views of it from the axis, turned 45 degrees apart
+/// about the vertical (focal 512 / 2 pi: a texture column a radian / f). Returns the
+/// texture, the views, their true rotations (world to camera) and the focal length.
+fn full_turn() -> (CpuImage, Vec<GpuImage<Rgba>>, Vec<DMat3>, f64) {
+    let g = gpu();
+    // astronaut_256 and the grey camera_256 side by side, rows 48..208: 512 x 160.
+    let (left, right) = (load("astronaut_256.png"), load("camera_256.png"));
+    let (tw, th) = (512usize, 160usize);
+    let mut data = Vec::with_capacity(tw * th * 4);
+    for y in 48..48 + th {
+        data.extend_from_slice(&left.data[y * 256 * 4..(y + 1) * 256 * 4]);
+        for &v in &right.data[y * 256..(y + 1) * 256] {
+            data.extend_from_slice(&[v, v, v, 255.0]);
+        }
+    }
+    let texture = CpuImage::new(tw, th, 4, data);
+    let tex = upload_rgba(&texture);
+    let f = tw as f64 / std::f64::consts::TAU;
+    let (vw, vh) = (200u32, 150u32);
+    let mut views = Vec::new();
+    let mut turns = Vec::new();
+    let mut rec = g.recorder();
+    for k in 0..8 {
+        let r = DMat3::from_rotation_y(k as f64 * std::f64::consts::FRAC_PI_4);
+        let mut map = Vec::with_capacity((vw * vh) as usize);
+        for y in 0..vh {
+            for x in 0..vw {
+                let ray = DVec3::new(
+                    (f64::from(x) - f64::from(vw) / 2.0) / f,
+                    (f64::from(y) - f64::from(vh) / 2.0) / f,
+                    1.0,
+                );
+                let w = r.transpose() * ray;
+                let u = w.x.atan2(w.z);
+                let h = w.y / (w.x * w.x + w.z * w.z).sqrt();
+                let tx = (u / std::f64::consts::TAU).rem_euclid(1.0) * tw as f64;
+                map.push([tx as f32, (h * f + th as f64 / 2.0) as f32]);
+            }
+        }
+        let map = GpuImage::<gpucv::Complex>::from_slice(g, vw, vh, &map).unwrap();
+        views.push(
+            rec.remap(&tex, &map, Interp::Bilinear, Border::Wrap)
+                .unwrap(),
+        );
+        turns.push(r);
+    }
+    rec.submit().unwrap();
+    (texture, views, turns, f)
+}
+
+/// Eight views all the way round, on a cylinder and a sphere, blended both ways: the
+/// panorama is one turn (`full_turn`, 2 pi focal columns, the focal within 1 % of the truth),
+/// every column is covered, and the covered pixels show the texture their rays meet through
+/// the true cameras: within 2 grey levels at the median and 6 on average, over the whole
+/// canvas and over the 24 columns each side of the seam (where the last column continues
+/// into the first).
+#[test]
+fn a_full_turn_stitches_into_one_turn() {
+    let (texture, views, turns, f) = full_turn();
+    let tau = std::f64::consts::TAU;
+    for (warp, blend) in [
+        (Warp::Cylinder, Blend::MultiBand { bands: 5 }),
+        (Warp::Sphere, Blend::MultiBand { bands: 5 }),
+        (Warp::Cylinder, Blend::Feather),
+    ] {
+        let params = Stitch {
+            warp,
+            blend,
+            exposure: false,
+            ..Stitch::default()
+        };
+        let pano = gpu().stitch(&views, &params).unwrap();
+        let (focal, scale) = (pano.focal.unwrap(), pano.scale.unwrap());
+        let out = download_rgba(&pano.image);
+        assert!(pano.full_turn, "{warp:?}: not seen as a full turn");
+        assert_eq!(out.width as f64, (tau * focal).round(), "{warp:?}");
+        assert!(
+            (focal - f).abs() < 0.01 * f,
+            "{warp:?}: focal {focal}, truth {f}"
+        );
+        assert!((scale * tau - out.width as f64).abs() < 1e-9);
+        let r: Vec<DMat3> = pano
+            .rotations
+            .iter()
+            .map(|m| DMat3::from_cols_array_2d(m).transpose())
+            .collect();
+        let rr = r[pano.reference].transpose() * turns[pano.reference];
+        let tw = texture.width as f64;
+        let mut uncovered = 0;
+        let (mut all, mut seam) = (Vec::new(), Vec::new());
+        for x in 0..out.width {
+            let mut covered = false;
+            for y in 0..out.height {
+                let p = &out.data[(y * out.width + x) * 4..][..4];
+                if p[3] < 255.0 {
+                    continue;
+                }
+                covered = true;
+                let u = x as f64 / scale + pano.origin[0];
+                let v = y as f64 / scale + pano.origin[1];
+                let ray = match warp {
+                    Warp::Cylinder => DVec3::new(u.sin(), v, u.cos()),
+                    _ => DVec3::new(v.sin() * u.sin(), -v.cos(), v.sin() * u.cos()),
+                };
+                let w = rr.transpose() * ray;
+                let h = w.y / (w.x * w.x + w.z * w.z).sqrt();
+                let tx = (w.x.atan2(w.z) / tau).rem_euclid(1.0) * tw;
+                let ty = h * f + texture.height as f64 / 2.0;
+                if ty < 0.0 || ty >= texture.height as f64 - 1.0 {
+                    continue;
+                }
+                let (x0, y0) = (tx.floor() as usize % texture.width, ty.floor() as usize);
+                let (fx, fy) = (tx - tx.floor(), ty - ty.floor());
+                let x1 = (x0 + 1) % texture.width;
+                let t = |xx: usize, yy: usize, c: usize| {
+                    f64::from(texture.data[(yy * texture.width + xx) * 4 + c])
+                };
+                let e = (0..3)
+                    .map(|c| {
+                        let top = t(x0, y0, c) * (1.0 - fx) + t(x1, y0, c) * fx;
+                        let bottom = t(x0, y0 + 1, c) * (1.0 - fx) + t(x1, y0 + 1, c) * fx;
+                        (f64::from(p[c]) - (top * (1.0 - fy) + bottom * fy)).abs()
+                    })
+                    .sum::<f64>()
+                    / 3.0;
+                all.push(e);
+                if x < 24 || x + 24 >= out.width {
+                    seam.push(e);
+                }
+            }
+            uncovered += usize::from(!covered);
+        }
+        let stats = |e: &mut Vec<f64>| {
+            e.sort_by(f64::total_cmp);
+            (e.iter().sum::<f64>() / e.len() as f64, e[e.len() / 2])
+        };
+        let ((mean, median), (seam_mean, seam_median)) = (stats(&mut all), stats(&mut seam));
+        println!(
+            "{warp:?} {blend:?}: {}x{} canvas, focal {focal:.2} (true {f:.2}), {} pixels: mean \
+             error {mean:.2}, median {median:.2}; at the seam {seam_mean:.2}, {seam_median:.2}",
+            out.width,
+            out.height,
+            all.len()
+        );
+        assert_eq!(uncovered, 0, "{warp:?}: {uncovered} columns uncovered");
+        assert!(
+            all.len() > out.width * out.height / 2,
+            "{warp:?}: {} pixels",
+            all.len()
+        );
+        for (what, m, md) in [("all", mean, median), ("seam", seam_mean, seam_median)] {
+            assert!(
+                m < 6.0 && md < 2.0,
+                "{warp:?} {blend:?} {what}: mean {m}, median {md}"
+            );
+        }
+    }
+}
+
+/// A full turn whose views alternate in exposure (gains 0.8 and 1.2, not compensated): the
+/// multi-band blend runs across the seam, so the step from the last column to the first is
+/// no larger than the steps between the columns beside it (within 1.5 times their mean, grey
+/// levels; with the canvas's edges blended as borders it was twice their mean).
+#[test]
+fn a_full_turn_blends_across_its_seam() {
+    let (_, views, _, _) = full_turn();
+    let views: Vec<GpuImage<Rgba>> = views
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let c = download_rgba(v);
+            let g = if i % 2 == 0 { 0.8 } else { 1.2 };
+            let data = c
+                .data
+                .chunks(4)
+                .flat_map(|p| [p[0] * g, p[1] * g, p[2] * g, 255.0])
+                .collect();
+            upload_rgba(&CpuImage::new(c.width, c.height, 4, data))
+        })
+        .collect();
+    let params = Stitch {
+        warp: Warp::Cylinder,
+        exposure: false,
+        ..Stitch::default()
+    };
+    let pano = gpu().stitch(&views, &params).unwrap();
+    assert!(pano.full_turn);
+    let out = download_rgba(&pano.image);
+    let w = out.width;
+    // Mean |step| of the grey level from column x to column x + 1 (mod w), opaque pairs.
+    let step = |x: usize| {
+        let (mut sum, mut n) = (0f64, 0usize);
+        for y in 0..out.height {
+            let a = &out.data[(y * w + x) * 4..][..4];
+            let b = &out.data[(y * w + (x + 1) % w) * 4..][..4];
+            if a[3] == 255.0 && b[3] == 255.0 {
+                sum += f64::from((a[0] - b[0]).abs());
+                n += 1;
+            }
+        }
+        sum / n as f64
+    };
+    let seam = step(w - 1);
+    let beside = [w - 5, w - 4, w - 3, w - 2, 0, 1, 2, 3]
+        .iter()
+        .map(|&x| step(x))
+        .sum::<f64>()
+        / 8.0;
+    println!("step across the seam {seam:.2}, beside it {beside:.2}");
+    assert!(seam < 1.5 * beside, "seam step {seam}, beside {beside}");
+}

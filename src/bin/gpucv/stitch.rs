@@ -155,9 +155,12 @@ impl StitchArgs {
                 data,
             },
         )?;
+        let turn = if pano.full_turn { ", a full turn," } else { "" };
         let surface = match (self.warp, pano.focal) {
-            (WarpMode::Cylinder, Some(f)) => format!("on a cylinder (focal {f:.1} px) about"),
-            (WarpMode::Sphere, Some(f)) => format!("on a sphere (focal {f:.1} px) about"),
+            (WarpMode::Cylinder, Some(f)) => {
+                format!("on a cylinder (focal {f:.1} px{turn}) about")
+            }
+            (WarpMode::Sphere, Some(f)) => format!("on a sphere (focal {f:.1} px{turn}) about"),
             _ => "in the plane of".to_string(),
         };
         eprintln!(
