@@ -240,9 +240,27 @@ def features_workloads():
     # PCA of the 16x16 blocks of the scene's 1024x1024 corner (4,096 samples of 256 values).
     corner = np.tile(block, (2, 2)).astype(np.float32)
     blocks = corner.reshape(64, 16, 64, 16).transpose(0, 2, 1, 3).reshape(4096, 256)
+    # Panoramas (src/bench.rs, turning_views): four 640x480 views of rubberwhale1.png doubled
+    # (1168x776, bilinear) by a camera of focal 700 px turned -0.24, -0.08, 0.08, 0.24 rad about
+    # the vertical; cv2.Stitcher's PANORAMA mode (a sphere) against gpucv's sphere row. cv2's
+    # Python Stitcher takes no other warper, so the cylinder row has no counterpart.
+    photo = cv2.imread(os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                                    "tests", "data", "rubberwhale1.png"), cv2.IMREAD_GRAYSCALE)
+    plane = cv2.cvtColor(cv2.resize(photo, (1168, 776), interpolation=cv2.INTER_LINEAR), cv2.COLOR_GRAY2BGR)
+    pano_views = []
+    for a in (-0.24, -0.08, 0.08, 0.24):
+        c, s = np.cos(a), np.sin(a)
+        m = np.array([[c, 0, -s * 700.0], [0, 1, 0], [s / 700.0, 0, c]])
+        to_scene = np.array([[1, 0, 584.0], [0, 1, 388.0], [0, 0, 1]]) @ m @ np.array(
+            [[1, 0, -320.0], [0, 1, -240.0], [0, 0, 1]])
+        pano_views.append(cv2.warpPerspective(plane, to_scene, (640, 480),
+                                              flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
+                                              borderMode=cv2.BORDER_REFLECT_101))
+    stitcher = cv2.Stitcher_create(cv2.Stitcher_PANORAMA)
     sift = cv2.SIFT_create()
     orb = cv2.ORB_create()
     return {
+        "stitch_4x640x480_sphere_wall": lambda: stitcher.stitch(pano_views),
         "meanshift_640x480_sp10_sr20": lambda: cv2.pyrMeanShiftFiltering(ms_scene, 10, 20),
         "pca_4096x256_wall": lambda: cv2.PCACompute2(blocks, None),
         "chessboard_640x480_9x6_wall": lambda: cv2.cornerSubPix(

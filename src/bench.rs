@@ -647,7 +647,81 @@ pub fn features_rows(gpu: &Gpu, iters: usize) -> Result<Vec<BenchRow>> {
         wall,
         (views.0.len() * 32) as u64,
     ));
+    // Panoramas of four 640x480 views of a scene plane (tests/data/rubberwhale1.png doubled
+    // to 1168x776, bilinear, as RGBA; the SIFT scene's mirrored tiles would relate views
+    // through their copies) by a camera of focal 700 px turned -0.24, -0.08, 0.08 and 0.24 rad
+    // about the vertical, on a sphere and on a cylinder with the stitcher's defaults (SIFT,
+    // RANSAC, the bundle adjustment, gains, five bands); wall time of the whole `Gpu::stitch`.
+    let photo = image::load_from_memory(include_bytes!("../tests/data/rubberwhale1.png"))
+        .map_err(|e| Error::param("bench scene", format!("rubberwhale1.png: {e}")))?
+        .to_luma8();
+    let rgba: Vec<[f32; 4]> = photo
+        .pixels()
+        .map(|p| {
+            let v = f32::from(p.0[0]);
+            [v, v, v, 255.0]
+        })
+        .collect();
+    let photo = GpuImage::<Rgba>::from_slice(gpu, photo.width(), photo.height(), &rgba)?;
+    let views = turning_views(gpu, &photo, 700.0, &[-0.24, -0.08, 0.08, 0.24], (640, 480))?;
+    for (name, warp) in [
+        ("stitch_4x640x480_sphere_wall", crate::stitch::Warp::Sphere),
+        (
+            "stitch_4x640x480_cylinder_wall",
+            crate::stitch::Warp::Cylinder,
+        ),
+    ] {
+        let params = crate::stitch::Stitch {
+            warp,
+            ..crate::stitch::Stitch::default()
+        };
+        let wall = wall_median(iters.clamp(1, 3), || gpu.stitch(&views, &params).map(drop))?;
+        rows.push(BenchRow::timed(name, wall, 4 * 640 * 480 * 16));
+    }
     Ok(rows)
+}
+
+/// Views `size` of a scene plane `photo` (doubled, bilinear) by a camera of focal `f` that,
+/// unturned, sees the plane's centre at its own scale, turned by each angle about the
+/// vertical: view pixels to scene pixels `T_scene K R^T K^-1 T_view^-1`, bilinear. The same
+/// in `benches/opencv_compare.py`.
+fn turning_views(
+    gpu: &Gpu,
+    photo: &GpuImage<Rgba>,
+    f: f64,
+    turns: &[f64],
+    (w, h): (u32, u32),
+) -> Result<Vec<GpuImage<Rgba>>> {
+    let mut rec = gpu.recorder();
+    let (sw, sh) = (2 * photo.width(), 2 * photo.height());
+    let plane = rec.resize(photo, sw, sh, crate::geometry::Interp::Bilinear)?;
+    let mut views = Vec::with_capacity(turns.len());
+    for &a in turns {
+        let (c, s) = (a.cos(), a.sin());
+        // K R^T K^-1 for R = rot_y(a), R^T = [[c, 0, -s], [0, 1, 0], [s, 0, c]]; then the
+        // centres moved.
+        let m =
+            glam::DMat3::from_cols_array_2d(&[[c, 0.0, s / f], [0.0, 1.0, 0.0], [-s * f, 0.0, c]]);
+        let to_scene = glam::DMat3::from_translation(glam::DVec2::new(
+            f64::from(sw) / 2.0,
+            f64::from(sh) / 2.0,
+        )) * m
+            * glam::DMat3::from_translation(glam::DVec2::new(
+                -f64::from(w) / 2.0,
+                -f64::from(h) / 2.0,
+            ));
+        let hm: [[f64; 3]; 3] = std::array::from_fn(|i| to_scene.row(i).to_array());
+        views.push(rec.warp_perspective(
+            &plane,
+            &hm,
+            (w, h),
+            crate::geometry::Interp::Bilinear,
+            Border::Reflect101,
+            true,
+        )?);
+    }
+    rec.submit()?;
+    Ok(views)
 }
 
 /// The Hough circles bench scene: discs of radius 20 to 35 (200 on 60) on a 120-pixel grid,
