@@ -301,11 +301,15 @@ impl Gpu {
         } else {
             vec![1.0; views.len()]
         };
-        let image = if wrap {
-            self.blend_turn(views, &places, &gains, (cw, ch), params.blend, timings)?
-        } else {
-            self.blend_views(views, &places, &gains, (cw, ch), params.blend, timings)?
-        };
+        let image = self.blend_views(
+            views,
+            &places,
+            &gains,
+            (cw, ch),
+            params.blend,
+            wrap,
+            timings,
+        )?;
         Ok(Panorama {
             image,
             reference,
@@ -442,58 +446,41 @@ impl Gpu {
         Ok(solve_gains(&count, &mean))
     }
 
-    /// A full turn: the views blended on a canvas wider by the blend's reach each side (the
-    /// surface repeats itself there, so each side sees what lies across the seam), and the
-    /// middle turn cut out: the last column then continues into the first.
-    fn blend_turn(
-        &self,
-        views: &[GpuImage<Rgba>],
-        placements: &[Placement],
-        gains: &[f64],
-        (cw, ch): (u32, u32),
-        blend: Blend,
-        timings: &mut Vec<OpTiming>,
-    ) -> Result<GpuImage<Rgba>> {
-        let pad = match blend {
-            Blend::Feather => {
-                return self.blend_views(views, placements, gains, (cw, ch), blend, timings)
-            }
-            Blend::MultiBand { bands } => {
-                let levels = bands.min(crate::pyramid::max_levels(cw, ch)).max(1);
-                (TURN_REACH << levels).min(cw)
-            }
-        };
-        let wide: Vec<Placement> = placements
-            .iter()
-            .map(|p| p.shifted(-f64::from(pad)))
-            .collect();
-        let padded = self.blend_views(views, &wide, gains, (cw + 2 * pad, ch), blend, timings)?;
-        let mut rec = self.recorder();
-        let out = rec.output::<Rgba>(cw, ch)?;
-        let px = std::mem::size_of::<[f32; 4]>() as u64;
-        let (row, wide_row) = (u64::from(cw) * px, u64::from(cw + 2 * pad) * px);
-        for y in 0..u64::from(ch) {
-            rec.encoder().copy_buffer_to_buffer(
-                padded.buffer(),
-                y * wide_row + u64::from(pad) * px,
-                out.buffer(),
-                y * row,
-                row,
-            );
-        }
-        rec.submit()?;
-        Ok(out)
-    }
-
+    /// The views warped onto a `canvas` and blended. A full turn (`turn`) is blended on a
+    /// canvas wider by the multi-band blend's reach each side (the surface repeats itself
+    /// there, so each side sees what lies across the seam), then the middle turn is cut out:
+    /// its last column continues into its first.
+    #[allow(clippy::too_many_arguments)]
     fn blend_views(
         &self,
         views: &[GpuImage<Rgba>],
         placements: &[Placement],
         gains: &[f64],
-        (cw, ch): (u32, u32),
+        canvas: (u32, u32),
         blend: Blend,
+        turn: bool,
         timings: &mut Vec<OpTiming>,
     ) -> Result<GpuImage<Rgba>> {
+        let pad = match blend {
+            Blend::MultiBand { bands } if turn => {
+                let levels = bands
+                    .min(crate::pyramid::max_levels(canvas.0, canvas.1))
+                    .max(1);
+                (TURN_REACH << levels).min(canvas.0)
+            }
+            _ => 0,
+        };
+        let shifted: Vec<Placement>;
+        let placements = if pad > 0 {
+            shifted = placements
+                .iter()
+                .map(|p| p.shifted(-f64::from(pad)))
+                .collect();
+            &shifted
+        } else {
+            placements
+        };
+        let (cw, ch) = (canvas.0 + 2 * pad, canvas.1);
         let mut rec = self.recorder();
         let mut warped = Vec::with_capacity(views.len());
         for (v, p) in views.iter().zip(placements) {
@@ -561,6 +548,23 @@ impl Gpu {
                 // positive.
                 normalize(&mut rec, &collapsed, &top, true)?
             }
+        };
+        let out = if pad > 0 {
+            let turn = rec.output::<Rgba>(canvas.0, ch)?;
+            let px = std::mem::size_of::<[f32; 4]>() as u64;
+            let (row, wide_row) = (u64::from(canvas.0) * px, u64::from(cw) * px);
+            for y in 0..u64::from(ch) {
+                rec.encoder().copy_buffer_to_buffer(
+                    out.buffer(),
+                    y * wide_row + u64::from(pad) * px,
+                    turn.buffer(),
+                    y * row,
+                    row,
+                );
+            }
+            turn
+        } else {
+            out
         };
         timings.extend(rec.submit()?.ops);
         Ok(out)
