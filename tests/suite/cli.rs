@@ -1943,6 +1943,44 @@ fn homography_command_relates_two_views() {
     assert_eq!(out.status.code(), Some(1));
 }
 
+/// Eight views all the way round (tests/suite/stitch.rs's `full_turn`): `gpucv stitch
+/// --warp cylinder` says it made a full turn, and the panorama is one turn wide (2 pi times
+/// the true focal of 81.49 px, within 1 %).
+#[test]
+fn stitch_command_says_when_the_views_make_a_full_turn() {
+    let (_, views, _, f) = crate::stitch::full_turn();
+    let mut paths = Vec::new();
+    for (i, v) in views.iter().enumerate() {
+        let path = tmp(&format!("turn_{i}.png"));
+        let (width, height) = (v.width(), v.height());
+        let data = v.download(gpu()).unwrap();
+        gpucv::io::write_image(
+            &path,
+            &HostImage::Rgba {
+                width,
+                height,
+                data,
+            },
+        )
+        .unwrap();
+        paths.push(path.to_str().unwrap().to_string());
+    }
+    let pano = tmp("turn_pano.png");
+    let mut args: Vec<&str> = vec!["stitch"];
+    args.extend(paths.iter().map(String::as_str));
+    args.extend(["-o", pano.to_str().unwrap(), "--warp", "cylinder"]);
+    let out = gpucv(&args);
+    ok(&out);
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(said.contains("a full turn"), "{said}");
+    let (w, _) = read_image(&pano).unwrap().size();
+    let turn = std::f64::consts::TAU * f;
+    assert!(
+        (f64::from(w) - turn).abs() < 0.01 * turn,
+        "{w} columns, a turn is {turn:.1}"
+    );
+}
+
 #[test]
 fn stitch_command_writes_a_panorama_and_names_what_it_cannot_place() {
     let img = load("astronaut_256.png");

@@ -333,7 +333,7 @@ fn a_turning_camera_stitches_onto_a_cylinder_and_a_sphere() {
 /// 512 columns one turn) and eight 200x150 views of it from the axis, turned 45 degrees apart
 /// about the vertical (focal 512 / 2 pi: a texture column a radian / f). Returns the
 /// texture, the views, their true rotations (world to camera) and the focal length.
-fn full_turn() -> (CpuImage, Vec<GpuImage<Rgba>>, Vec<DMat3>, f64) {
+pub(crate) fn full_turn() -> (CpuImage, Vec<GpuImage<Rgba>>, Vec<DMat3>, f64) {
     let g = gpu();
     // astronaut_256 and the grey camera_256 side by side, rows 48..208: 512 x 160.
     let (left, right) = (load("astronaut_256.png"), load("camera_256.png"));
