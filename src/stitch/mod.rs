@@ -138,8 +138,8 @@ pub struct Panorama {
     /// `None` for a plane.
     pub focal: Option<f64>,
     /// The canvas's pixels per radian on a cylinder or sphere: the focal length, or for a
-    /// full turn the canvas's width over 2 pi (within half a pixel a turn of it); `None`
-    /// for a plane.
+    /// full turn the canvas's width over 2 pi (the focal length adjusted so that a turn is a
+    /// whole number of columns); `None` for a plane.
     pub scale: Option<f64>,
     /// The views go all the way round (cylinder, sphere): the canvas is one turn wide,
     /// from -pi, and its last column continues into its first (blended across).
