@@ -84,7 +84,8 @@ impl Recorder<'_> {
     }
 }
 
-/// Output rows a `filter/separable_stream` invocation owns (four columns each).
+/// Output rows a stream-kernel invocation owns (four columns each): `filter/filter2d_stream`
+/// and the narrow kernels of `filter/separable_stream`.
 pub(crate) const STREAM_ROWS: u32 = 32;
 
 /// Output rows a `filter/separable_stream` invocation owns for a column radius `ry`: each
@@ -99,17 +100,17 @@ pub(crate) fn separable_stream_rows(ry: u32) -> u32 {
 
 /// The specialisation of `filter/separable_stream` for a pixel type and the two radii.
 pub(crate) fn separable_stream_spec(px: PixelKind, rx: u32, ry: u32) -> Spec {
-    Spec::px(px)
-        .with("RX", SpecValue::I32(rx as i32))
-        .with("RY", SpecValue::I32(ry as i32))
-        .with("BH", SpecValue::U32(separable_stream_rows(ry)))
+    stream_rows_spec(px, rx, ry, separable_stream_rows(ry))
 }
 
-/// The specialisation of `filter/filter2d_stream` (and, with its own rows,
-/// `filter/separable_stream`) for a pixel type and the two radii.
+/// The specialisation of `filter/filter2d_stream` for a pixel type and the two radii.
 pub(crate) fn stream_spec(px: PixelKind, rx: u32, ry: u32) -> Spec {
+    stream_rows_spec(px, rx, ry, STREAM_ROWS)
+}
+
+fn stream_rows_spec(px: PixelKind, rx: u32, ry: u32, rows: u32) -> Spec {
     Spec::px(px)
         .with("RX", SpecValue::I32(rx as i32))
         .with("RY", SpecValue::I32(ry as i32))
-        .with("BH", SpecValue::U32(STREAM_ROWS))
+        .with("BH", SpecValue::U32(rows))
 }

@@ -210,8 +210,7 @@ impl Gpu {
         let to_reference = chain_homographies(views.len(), reference, &tree, &links)?;
         let sizes: Vec<(u32, u32)> = views.iter().map(|v| (v.width(), v.height())).collect();
         let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-        let mut wrap = false;
-        let (size, places, focal, rotations, origin, scale) = match params.warp {
+        let (size, places, focal, rotations, origin, scale, wrap) = match params.warp {
             Warp::Plane => {
                 let (size, placements) = plane_canvas(&sizes, &to_reference)?;
                 let places: Vec<Placement> =
@@ -223,6 +222,7 @@ impl Gpu {
                     vec![identity; views.len()],
                     [0.0; 2],
                     1.0,
+                    false,
                 )
             }
             Warp::Cylinder | Warp::Sphere => {
@@ -274,7 +274,6 @@ impl Gpu {
                     })
                     .collect();
                 let rows = rotations.iter().map(rows_of).collect();
-                wrap = turn;
                 (
                     (cw as u32, ch as u32),
                     places,
@@ -282,6 +281,7 @@ impl Gpu {
                     rows,
                     [u0 / scale, v0 / scale],
                     scale,
+                    turn,
                 )
             }
         };
